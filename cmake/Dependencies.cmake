@@ -1,0 +1,14 @@
+# Every third-party dependency, found once (Debian 12 packages, see
+# deploy/install-deps.sh).
+find_package(PkgConfig REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(glm REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(DCMTK REQUIRED)
+find_package(CLI11 REQUIRED)
+# Debian's OpenImageIOConfig.cmake names a non-existent OpenCV include path;
+# its pkg-config file is clean.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+add_library(obscura::oiio ALIAS PkgConfig::OIIO)

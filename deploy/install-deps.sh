@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package the build, the tests and the clients need.
+# Idempotent: packages already present are skipped by apt. Run as root (or
+# with sudo available).
+set -euo pipefail
+
+PACKAGES=(
+    # toolchain
+    build-essential cmake ninja-build pkg-config clang clang-format git ca-certificates
+    # GPU context: EGL + OpenGL (Mesa llvmpipe here; NVIDIA's driver brings its own)
+    libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
+    # libraries
+    libglm-dev libopenimageio-dev openimageio-tools libturbojpeg0-dev libjpeg-turbo-progs
+    libboost-dev libboost-system-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libcli11-dev
+    libdcmtk-dev zlib1g-dev libusb-1.0-0-dev libglfw3-dev
+    # tests and benchmarks
+    libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+    echo "install-deps: all ${#PACKAGES[@]} packages present"
+    exit 0
+fi
+echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,17 @@
+
+# The server library: GPU context, volumes, rendering. Apps link it.
+add_library(obscura_server STATIC)
+target_include_directories(obscura_server PUBLIC include PRIVATE .)
+target_link_libraries(obscura_server
+    PUBLIC obscura_protocol glm::glm OpenGL::OpenGL OpenGL::EGL nlohmann_json::nlohmann_json
+           spdlog::spdlog
+    PRIVATE obscura_warnings ZLIB::ZLIB obscura::oiio ${DCMTK_LIBRARIES})
+target_include_directories(obscura_server SYSTEM PRIVATE ${DCMTK_INCLUDE_DIRS})
+target_compile_definitions(obscura_server PUBLIC GL_GLEXT_PROTOTYPES)
+
+# Each area lists its own sources.
+include(volume/Sources.cmake)
+include(gpu/Sources.cmake)
+include(render/Sources.cmake)
+
+add_subdirectory(app)

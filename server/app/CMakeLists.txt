@@ -1,0 +1,11 @@
+
+add_library(obscura_app_support STATIC SceneOptions.cpp ImageWriter.cpp GlSession.cpp)
+target_include_directories(obscura_app_support PUBLIC .)
+target_link_libraries(obscura_app_support PUBLIC obscura_server CLI11::CLI11
+    PRIVATE obscura_warnings obscura::oiio)
+
+add_executable(obscura-render RenderMain.cpp)
+target_link_libraries(obscura-render PRIVATE obscura_app_support obscura_warnings)
+
+add_executable(obscura-bench BenchMain.cpp)
+target_link_libraries(obscura-bench PRIVATE obscura_app_support obscura_warnings)

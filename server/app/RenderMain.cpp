@@ -1,0 +1,54 @@
+// obscura-render: renders one image of a volume offline.
+#include <chrono>
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include "GlSession.h"
+#include "ImageWriter.h"
+#include "SceneOptions.h"
+#include "obscura/render/Renderer.h"
+#include "obscura/volume/VolumeLoader.h"
+
+int main(int argc, char** argv) {
+    using namespace obscura;
+    CLI::App app{"obscura-render: render a volume to an image file.\nVolume formats: " +
+                 supportedVolumeFormats()};
+    SceneOptions options;
+    options.addTo(app);
+    std::string output;
+    app.add_option("--out", output, "Output image (.png, .jpg, .tif, .exr)")->required();
+    CLI11_PARSE(app, argc, argv);
+
+    const auto loadStart = std::chrono::steady_clock::now();
+    auto scene = buildScene(options);
+    if (!scene) {
+        std::fprintf(stderr, "obscura-render: %s\n", scene.message().c_str());
+        return 2;
+    }
+    const double loadMs = std::chrono::duration<double, std::milli>(
+                              std::chrono::steady_clock::now() - loadStart)
+                              .count();
+    auto context = openGlSession(options.device);
+    if (!context) {
+        std::fprintf(stderr, "obscura-render: %s\n", context.message().c_str());
+        return 3;
+    }
+    Renderer renderer;
+    auto frame = renderer.render(*scene);
+    if (!frame) {
+        std::fprintf(stderr, "obscura-render: %s\n", frame.message().c_str());
+        return 4;
+    }
+    if (Status s = writeFrameImage(output, *frame); !s) {
+        std::fprintf(stderr, "obscura-render: %s\n", s.message().c_str());
+        return 5;
+    }
+    const glm::ivec3 d = scene->volume->dims;
+    std::printf("wrote %s (%dx%d) volume %dx%dx%d %s, method %s: load %.1f ms, gpu %.2f ms, "
+                "wall %.2f ms (first frame, structures built), structures %.2f MiB\n",
+                output.c_str(), frame->width, frame->height, d.x, d.y, d.z,
+                scalarTypeName(scene->volume->type), scene->method.c_str(), loadMs, frame->gpuMs,
+                frame->wallMs, static_cast<double>(frame->structureBytes) / (1024.0 * 1024.0));
+    return 0;
+}

@@ -1,0 +1,8 @@
+target_sources(obscura_server PRIVATE
+    gpu/EglContext.cpp
+    gpu/GlDebug.cpp
+    gpu/GlProgram.cpp
+    gpu/GpuTimer.cpp
+    gpu/PixelReadback.cpp
+    gpu/ShaderSource.cpp
+)

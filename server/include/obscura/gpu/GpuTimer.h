@@ -1,0 +1,20 @@
+#pragma once
+// GPU time of a span of commands through GL_TIME_ELAPSED queries.
+#include "obscura/gpu/GlObjects.h"
+
+namespace obscura {
+
+class GpuTimer {
+public:
+    GpuTimer();
+    void begin();
+    void end();
+    // Waits for the result; milliseconds of GPU time between begin() and end().
+    double elapsedMs() const;
+
+private:
+    GlQuery mQuery;
+    bool mActive = false;
+};
+
+}  // namespace obscura

@@ -1,0 +1,74 @@
+#pragma once
+// What a method sees while drawing one frame: the scene, the structures it
+// asks for (built on first use and cached), shared programs, and a record of
+// the structures it touched, for memory reports.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "obscura/gpu/GlProgram.h"
+#include "obscura/render/Scene.h"
+#include "obscura/render/StructureCache.h"
+
+namespace obscura {
+
+class VolumeTexture;
+class GradientVolume;
+class BrickGrid;
+class OccupancyGrid;
+class TransferFunctionTexture;
+
+struct StructureUse {
+    std::string key;
+    std::size_t bytes;
+};
+
+class ProgramCache {
+public:
+    // Compiled once per (stages, defines) and kept for the renderer's life.
+    Result<const GlProgram*> get(std::initializer_list<ShaderStage> stages,
+                                 std::span<const ShaderDefine> defines = {});
+
+private:
+    std::map<std::string, GlProgram> mPrograms;
+};
+
+class RenderContext {
+public:
+    RenderContext(const Scene& scene, StructureCache& cache, ProgramCache& programs);
+
+    const Scene& scene() const { return mScene; }
+    ProgramCache& programs() { return mPrograms; }
+    StructureCache& cache() { return mCache; }
+
+    // Sample step in world mm and as a ratio of the reference step (1 voxel).
+    float stepWorld() const;
+    double stepRatio() const { return mScene.settings.stepVoxels; }
+
+    Result<std::shared_ptr<VolumeTexture>> volumeTexture();
+    Result<std::shared_ptr<GradientVolume>> gradientVolume();
+    std::shared_ptr<BrickGrid> brickGrid();
+    std::shared_ptr<TransferFunctionTexture> transferFunctionTexture();
+    std::shared_ptr<OccupancyGrid> occupancyGrid();
+
+    // Records a structure as used by this frame (the accessors above do it).
+    void noteUse(const std::string& key, std::size_t bytes);
+    const std::vector<StructureUse>& used() const { return mUsed; }
+    std::size_t usedBytes() const;
+
+    void drawFullscreenTriangle();
+
+private:
+    std::string volumeKey() const;
+
+    const Scene& mScene;
+    StructureCache& mCache;
+    ProgramCache& mPrograms;
+    std::vector<StructureUse> mUsed;
+    GlVertexArray mEmptyVao;
+};
+
+}  // namespace obscura

@@ -1,0 +1,54 @@
+#pragma once
+// The interface every illumination method implements (METHODS.md preamble):
+// its parameters with ranges, the GPU structures it needs and what
+// invalidates each, and the passes that draw a frame.
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "obscura/render/FrameTarget.h"
+#include "obscura/render/MethodParameters.h"
+#include "obscura/util/Result.h"
+
+namespace obscura {
+
+class RenderContext;
+
+// What a change of the scene invalidates.
+enum InvalidatedBy : unsigned {
+    INVALIDATED_BY_VOLUME = 1u << 0,
+    INVALIDATED_BY_TRANSFER_FUNCTION = 1u << 1,
+    INVALIDATED_BY_LIGHT = 1u << 2,
+    INVALIDATED_BY_CAMERA = 1u << 3,
+    INVALIDATED_BY_VIEWPORT = 1u << 4,
+    INVALIDATED_BY_PARAMETERS = 1u << 5,
+    INVALIDATED_BY_STEP = 1u << 6,
+};
+
+struct StructureDeclaration {
+    std::string name;
+    unsigned invalidatedBy = 0;
+    std::string memory;  // how the footprint scales, e.g. "4 B/voxel"
+};
+
+class RenderMethod {
+public:
+    virtual ~RenderMethod() = default;
+    virtual std::string_view name() const = 0;
+    virtual std::string_view description() const = 0;
+    virtual const std::vector<ParameterSpec>& parameters() const = 0;
+    virtual std::vector<StructureDeclaration> structures() const = 0;
+    // Draws into `target` (already sized to the viewport). The context gives
+    // the scene, the structure cache and the shared programs.
+    virtual Status render(RenderContext& context, FrameTarget& target) = 0;
+
+    // name, description, parameter schema and structures, for `welcome`.
+    nlohmann::json describe() const;
+};
+
+std::vector<std::unique_ptr<RenderMethod>> createBuiltinMethods();
+
+}  // namespace obscura

@@ -1,0 +1,62 @@
+#pragma once
+// Renders a Scene with the scene's method into pixels. GL thread only; the
+// context must be current when it is created, used and destroyed.
+#include <cstdint>
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include "obscura/render/RenderContext.h"
+#include "obscura/render/RenderMethod.h"
+#include "obscura/render/Scene.h"
+#include "obscura/render/StructureCache.h"
+
+namespace obscura {
+
+struct RenderLimits {
+    int maxViewport = 8192;  // per side
+};
+
+struct Frame {
+    int width = 0;
+    int height = 0;
+    std::vector<std::uint8_t> rgba;  // RGBA8, top row first
+    double gpuMs = 0.0;              // GL timer query over the method's passes
+    double wallMs = 0.0;             // CPU wall time of render + readback
+    std::size_t structureBytes = 0;  // GPU memory of the structures this frame used
+    std::vector<StructureUse> structures;
+};
+
+class FrameTarget;
+class PixelReadback;
+
+class Renderer {
+public:
+    explicit Renderer(std::size_t cacheBudgetBytes = std::size_t{2} << 30,
+                      RenderLimits limits = {});
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    // Validates the scene (viewport, camera, light, settings, method and its
+    // parameters) and renders it. Missing parameters take their defaults.
+    Result<Frame> render(const Scene& scene);
+
+    const RenderMethod* findMethod(std::string_view name) const;
+    const std::vector<std::unique_ptr<RenderMethod>>& methods() const { return mMethods; }
+    StructureCache& cache() { return mCache; }
+
+    // Checks a scene without rendering; returns the parameters completed with
+    // defaults on success.
+    Result<ParameterValues> validate(const Scene& scene) const;
+
+private:
+    std::vector<std::unique_ptr<RenderMethod>> mMethods;
+    StructureCache mCache;
+    ProgramCache mPrograms;
+    RenderLimits mLimits;
+    std::unique_ptr<FrameTarget> mTarget;
+    std::unique_ptr<PixelReadback> mReadback;
+};
+
+}  // namespace obscura

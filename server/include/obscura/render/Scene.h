@@ -1,0 +1,54 @@
+#pragma once
+// Everything a frame depends on. Renderers read it; sessions own and edit it.
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "obscura/render/Camera.h"
+#include "obscura/render/Light.h"
+#include "obscura/render/MethodParameters.h"
+#include "obscura/render/TransferFunction.h"
+#include "obscura/volume/Volume.h"
+
+namespace obscura {
+
+struct RenderSettings {
+    float stepVoxels = 0.5f;     // sample spacing in voxels of the smallest spacing
+    bool jitter = true;          // per-pixel random ray start (no wood-grain)
+    bool emptySpaceSkipping = true;
+    bool earlyTermination = true;
+    float terminationOpacity = 0.99f;
+    glm::vec3 clipMin{0.0f};     // axis-aligned clip box in normalised volume coordinates
+    glm::vec3 clipMax{1.0f};
+    // Arbitrary clip plane in normalised volume coordinates: points p with
+    // dot(xyz, p) + w < 0 are removed. A zero normal disables it.
+    glm::vec4 clipPlane{0.0f};
+    glm::vec4 background{0.0f, 0.0f, 0.0f, 1.0f};
+    std::uint32_t frameIndex = 0;  // seeds the jitter
+
+    Status validate() const;
+};
+
+struct Scene {
+    std::shared_ptr<const Volume> volume;
+    std::uint64_t volumeId = 0;  // identifies the volume's contents for caches
+    TransferFunction transferFunction;
+    Camera camera;
+    Light light;
+    RenderSettings settings;
+    std::string method = "phong";
+    ParameterValues parameters;  // for `method`; defaults filled in by the renderer
+    glm::ivec2 viewport{512, 512};
+
+    // World extent of the volume (mm) and its bounding radius.
+    glm::vec3 boxSize() const;
+    float boundingRadius() const;
+};
+
+// Hash of a volume's geometry and voxels, stable across runs (FNV-1a over a
+// sample of the bytes plus the sizes; cheap for large volumes).
+std::uint64_t volumeFingerprint(const Volume& volume);
+
+}  // namespace obscura

@@ -1,0 +1,41 @@
+#pragma once
+// Built-in volumes generated in code so the server runs without any files.
+#include <string_view>
+
+#include "obscura/util/Result.h"
+#include "obscura/volume/Volume.h"
+
+namespace obscura {
+
+// 3D Shepp-Logan head phantom (Kak & Slaney ellipsoids, modified contrast)
+// with small disconnected spheres beside it; uint8, `size`^3 voxels.
+// Index axes are the phantom's x, y, z over [-1,1]. Values (uint8):
+//   0 air and ventricles, ~51 brain, ~76-102 the small inner structures,
+//   255 skull; spheres outside the head at 102, 153, 204 and 255.
+// Edges are anti-aliased over about one voxel.
+Volume makeSheppLoganPhantom(int size = 128);
+
+// Volumetric Cornell box: coloured walls are encoded as distinct scalar
+// ranges (left wall, right wall, the rest), a sphere and a box inside; uint8.
+// Index x runs left to right, y floor to ceiling, z from the open front
+// (z = 0) to the back wall. Walls are about size/32 voxels thick (at least 2).
+// Every surface is a one-voxel linear ramp from 0 up to the material value,
+// so ramp voxels take values below it: transfer functions should map narrow
+// windows (about +-10) around the values below, e.g. 50-70 red, 110-130
+// green, 170-190 white, 220-240 sphere, 245-255 box. Where two materials
+// touch, the higher value wins.
+struct CornellValues {
+    static constexpr int EMPTY = 0;
+    static constexpr int LEFT_WALL = 60;    // red in the preset
+    static constexpr int RIGHT_WALL = 120;  // green
+    static constexpr int WHITE = 180;       // back wall, floor, ceiling
+    static constexpr int SPHERE = 230;
+    static constexpr int BOX = 250;
+};
+Volume makeCornellBox(int size = 128);
+
+// "demo:phantom", "demo:cornell" (optionally "demo:phantom:64" for a size,
+// 1..512; default 128). Sizes outside 1..512 and unknown names are errors.
+Result<Volume> makeDemoVolume(std::string_view spec);
+
+}  // namespace obscura

@@ -1,0 +1,100 @@
+#include "render/RaycastPass.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "render/BrickGrid.h"
+#include "render/GradientVolume.h"
+#include "render/ShaderBindings.h"
+#include "render/TransferFunctionTexture.h"
+#include "render/VolumeTexture.h"
+
+namespace obscura {
+
+void setRayUniforms(const GlProgram& program, const RenderContext& context,
+                    const FrameTarget& target) {
+    const Scene& scene = context.scene();
+    const Camera& camera = scene.camera;
+    program.set("uViewport", glm::vec2(target.width(), target.height()));
+    program.set("uEye", camera.eye);
+    program.set("uForward", camera.forward());
+    program.set("uRight", camera.right());
+    program.set("uUp", camera.trueUp());
+    program.set("uTanHalfFovY", std::tan(glm::radians(camera.fovYDegrees) * 0.5f));
+    program.set("uOrthographic", camera.projection == Projection::Orthographic ? 1 : 0);
+    program.set("uOrthoHalfHeight", camera.orthoHeight * 0.5f);
+    program.set("uBoxSize", scene.boxSize());
+    program.set("uClipMin", scene.settings.clipMin);
+    program.set("uClipMax", scene.settings.clipMax);
+    program.set("uClipPlane", scene.settings.clipPlane);
+    program.set("uStep", context.stepWorld());
+    program.set("uJitter", scene.settings.jitter ? 1 : 0);
+    glProgramUniform1ui(program.id(), program.uniform("uFrameIndex"), scene.settings.frameIndex);
+    program.set("uBackground", scene.settings.background);
+}
+
+Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading shading,
+                   const PhongParameters& phong) {
+    const Scene& scene = context.scene();
+    const bool lit = shading == RaycastShading::Phong;
+    std::vector<ShaderDefine> defines;
+    if (lit) defines.push_back({"SHADING_PHONG", "1"});
+    auto program = context.programs().get(
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "raycast.frag"}}, defines);
+    if (!program) return program.error();
+    const GlProgram& p = **program;
+
+    auto scalar = context.volumeTexture();
+    if (!scalar) return scalar.error();
+    const auto tf = context.transferFunctionTexture();
+
+    p.use();
+    setRayUniforms(p, context, target);
+    p.set("uValueScale", (*scalar)->valueScale());
+    p.set("uValueBias", (*scalar)->valueBias());
+    p.set("uTfSize", static_cast<float>(TF_TABLE_SIZE));
+    p.set("uTermination", scene.settings.earlyTermination ? scene.settings.terminationOpacity : 2.0f);
+    glBindTextureUnit(BINDING_TRANSFER_FUNCTION, tf->texture().id());
+
+    if (lit) {
+        auto gradient = context.gradientVolume();
+        if (!gradient) return gradient.error();
+        glBindTextureUnit(BINDING_GRADIENT, (*gradient)->texture().id());
+        const glm::dvec3 spacing = scene.volume->spacing;
+        const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
+        p.set("uInvRelSpacing", glm::vec3(minSpacing / spacing));
+        glm::vec3 toLight = -scene.camera.forward();
+        if (scene.light.type == LightType::Directional) toLight = -glm::normalize(scene.light.direction);
+        if (scene.light.type == LightType::Point)
+            toLight = glm::normalize(scene.light.position - scene.camera.target);
+        p.set("uLightDir", toLight);
+        p.set("uLightColor", scene.light.color * scene.light.intensity);
+        p.set("uAmbient", phong.ambient);
+        p.set("uDiffuse", phong.diffuse);
+        p.set("uSpecular", phong.specular);
+        p.set("uShininess", phong.shininess);
+        p.set("uFadeLow", phong.fadeLow);
+        p.set("uFadeHigh", std::max(phong.fadeHigh, phong.fadeLow + 1e-5f));
+    } else {
+        glBindTextureUnit(BINDING_VOLUME, (*scalar)->texture().id());
+    }
+
+    if (scene.settings.emptySpaceSkipping) {
+        const auto occupancy = context.occupancyGrid();
+        glBindTextureUnit(BINDING_OCCUPANCY, occupancy->texture().id());
+        p.set("uSkipEmpty", 1);
+        p.set("uBrickScale", glm::vec3(scene.volume->dims) / static_cast<float>(BRICK_SIZE));
+        p.set("uBrickGrid", occupancy->gridDims());
+    } else {
+        p.set("uSkipEmpty", 0);
+    }
+
+    target.bind();
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    context.drawFullscreenTriangle();
+    glUseProgram(0);
+    return {};
+}
+
+}  // namespace obscura

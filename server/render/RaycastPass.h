@@ -1,0 +1,28 @@
+#pragma once
+// The shared front-to-back ray-casting pass of the baseline methods:
+// camera rays, clip box and plane, jitter, empty-space skipping, early
+// termination, optional Blinn-Phong. Other methods reuse it for primary rays.
+#include "obscura/render/FrameTarget.h"
+#include "obscura/render/RenderContext.h"
+
+namespace obscura {
+
+struct PhongParameters {
+    float ambient = 0.25f;
+    float diffuse = 0.75f;
+    float specular = 0.35f;
+    float shininess = 32.0f;
+    float fadeLow = 0.004f;
+    float fadeHigh = 0.04f;
+};
+
+enum class RaycastShading { None, Phong };
+
+// Sets the camera/clip/step uniforms shared by every ray-casting shader.
+void setRayUniforms(const GlProgram& program, const RenderContext& context,
+                    const FrameTarget& target);
+
+Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading shading,
+                   const PhongParameters& phong = {});
+
+}  // namespace obscura

@@ -1,0 +1,117 @@
+#include "obscura/render/RenderContext.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "render/BrickGrid.h"
+#include "render/GradientVolume.h"
+#include "render/TransferFunctionTexture.h"
+#include "render/VolumeTexture.h"
+
+namespace obscura {
+
+Result<const GlProgram*> ProgramCache::get(std::initializer_list<ShaderStage> stages,
+                                           std::span<const ShaderDefine> defines) {
+    std::string key;
+    for (const ShaderStage& s : stages) key += std::string(s.file) + "|";
+    for (const ShaderDefine& d : defines) key += d.name + "=" + d.value + ";";
+    auto it = mPrograms.find(key);
+    if (it != mPrograms.end()) return &it->second;
+    auto program = GlProgram::build(stages, defines);
+    if (!program) return program.error();
+    auto [inserted, ok] = mPrograms.emplace(key, std::move(*program));
+    (void)ok;
+    return &inserted->second;
+}
+
+RenderContext::RenderContext(const Scene& scene, StructureCache& cache, ProgramCache& programs)
+    : mScene(scene), mCache(cache), mPrograms(programs) {}
+
+float RenderContext::stepWorld() const {
+    const glm::dvec3 spacing = mScene.volume ? mScene.volume->spacing : glm::dvec3(1.0);
+    const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
+    return static_cast<float>(mScene.settings.stepVoxels * minSpacing);
+}
+
+std::string RenderContext::volumeKey() const {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "volume/%016llx",
+                  static_cast<unsigned long long>(mScene.volumeId));
+    return buffer;
+}
+
+void RenderContext::noteUse(const std::string& key, std::size_t bytes) {
+    for (const StructureUse& u : mUsed)
+        if (u.key == key) return;
+    mUsed.push_back({key, bytes});
+}
+
+std::size_t RenderContext::usedBytes() const {
+    std::size_t total = 0;
+    for (const StructureUse& u : mUsed) total += u.bytes;
+    return total;
+}
+
+Result<std::shared_ptr<VolumeTexture>> RenderContext::volumeTexture() {
+    const std::string key = volumeKey() + "/scalar";
+    auto result = mCache.getOrBuild<VolumeTexture>(key, [&] { return VolumeTexture::create(*mScene.volume); });
+    if (result) noteUse(key, (*result)->memoryBytes());
+    return result;
+}
+
+Result<std::shared_ptr<GradientVolume>> RenderContext::gradientVolume() {
+    const std::string key = volumeKey() + "/gradient";
+    auto result = mCache.getOrBuild<GradientVolume>(
+        key, [&]() -> Result<std::shared_ptr<GradientVolume>> {
+            auto scalar = volumeTexture();
+            if (!scalar) return scalar.error();
+            return GradientVolume::build(**scalar);
+        });
+    if (result) noteUse(key, (*result)->memoryBytes());
+    return result;
+}
+
+std::shared_ptr<BrickGrid> RenderContext::brickGrid() {
+    const std::string key = volumeKey() + "/bricks";
+    auto result = mCache.getOrBuild<BrickGrid>(
+        key, [&]() -> Result<std::shared_ptr<BrickGrid>> { return BrickGrid::build(*mScene.volume); });
+    noteUse(key, (*result)->memoryBytes());
+    return *result;
+}
+
+std::shared_ptr<TransferFunctionTexture> RenderContext::transferFunctionTexture() {
+    char buffer[96];
+    std::snprintf(buffer, sizeof buffer, "tf/%016llx/step/%.6g",
+                  static_cast<unsigned long long>(mScene.transferFunction.hash()), stepRatio());
+    const std::string key = buffer;
+    auto result = mCache.getOrBuild<TransferFunctionTexture>(
+        key, [&]() -> Result<std::shared_ptr<TransferFunctionTexture>> {
+            return TransferFunctionTexture::build(mScene.transferFunction, stepRatio());
+        });
+    noteUse(key, (*result)->memoryBytes());
+    return *result;
+}
+
+std::shared_ptr<OccupancyGrid> RenderContext::occupancyGrid() {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "/occupancy/tf/%016llx",
+                  static_cast<unsigned long long>(mScene.transferFunction.hash()));
+    const std::string key = volumeKey() + buffer;
+    auto result = mCache.getOrBuild<OccupancyGrid>(
+        key, [&]() -> Result<std::shared_ptr<OccupancyGrid>> {
+            // Zero opacity is zero at any step, so the step does not key this.
+            const auto bricks = brickGrid();
+            return OccupancyGrid::build(*bricks, transferFunctionTexture()->table());
+        });
+    noteUse(key, (*result)->memoryBytes());
+    return *result;
+}
+
+void RenderContext::drawFullscreenTriangle() {
+    if (!mEmptyVao) mEmptyVao = createVertexArray();
+    glBindVertexArray(mEmptyVao.id());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+}
+
+}  // namespace obscura

@@ -1,0 +1,94 @@
+#include "obscura/render/Renderer.h"
+
+#include <chrono>
+#include <cstring>
+
+#include "obscura/gpu/GpuTimer.h"
+#include "obscura/gpu/PixelReadback.h"
+#include "obscura/render/FrameTarget.h"
+
+namespace obscura {
+
+Renderer::Renderer(std::size_t cacheBudgetBytes, RenderLimits limits)
+    : mMethods(createBuiltinMethods()),
+      mCache(cacheBudgetBytes),
+      mLimits(limits),
+      mTarget(std::make_unique<FrameTarget>()),
+      mReadback(std::make_unique<PixelReadback>()) {}
+
+Renderer::~Renderer() = default;
+
+const RenderMethod* Renderer::findMethod(std::string_view name) const {
+    for (const auto& m : mMethods)
+        if (m->name() == name) return m.get();
+    return nullptr;
+}
+
+Result<ParameterValues> Renderer::validate(const Scene& scene) const {
+    if (!scene.volume || scene.volume->voxelCount() == 0)
+        return makeError("Renderer::render(): the scene has no volume");
+    if (scene.viewport.x < 1 || scene.viewport.y < 1 || scene.viewport.x > mLimits.maxViewport ||
+        scene.viewport.y > mLimits.maxViewport)
+        return makeError("Renderer::render(): viewport " + std::to_string(scene.viewport.x) + "x" +
+                         std::to_string(scene.viewport.y) + " outside 1.." +
+                         std::to_string(mLimits.maxViewport));
+    if (Status s = scene.camera.validate(); !s) return s.error();
+    if (Status s = scene.light.validate(); !s) return s.error();
+    if (Status s = scene.settings.validate(); !s) return s.error();
+    if (scene.transferFunction.points().empty())
+        return makeError("Renderer::render(): the transfer function has no points");
+    const RenderMethod* method = findMethod(scene.method);
+    if (method == nullptr) {
+        std::string names;
+        for (const auto& m : mMethods) names += (names.empty() ? "" : ", ") + std::string(m->name());
+        return makeError("Renderer::render(): unknown method '" + scene.method + "' (" + names + ")");
+    }
+    ParameterValues values = ParameterValues::defaults(method->parameters());
+    for (const auto& [name, value] : scene.parameters.all()) {
+        if (Status s = values.set(method->parameters(), name, value); !s)
+            return makeError("Renderer::render(): " + scene.method + ": " + s.message());
+    }
+    return values;
+}
+
+Result<Frame> Renderer::render(const Scene& input) {
+    const auto wallStart = std::chrono::steady_clock::now();
+    auto parameters = validate(input);
+    if (!parameters) return parameters.error();
+    Scene scene = input;
+    scene.parameters = std::move(*parameters);
+    RenderMethod* method = nullptr;
+    for (auto& m : mMethods)
+        if (m->name() == scene.method) method = m.get();
+
+    mTarget->resize(scene.viewport.x, scene.viewport.y);
+    RenderContext context(scene, mCache, mPrograms);
+    GpuTimer timer;
+    timer.begin();
+    Status status = method->render(context, *mTarget);
+    timer.end();
+    if (!status) return status.error();
+
+    mReadback->start(mTarget->color(), scene.viewport.x, scene.viewport.y);
+    std::vector<std::uint8_t> bottomUp = mReadback->finish();
+
+    Frame frame;
+    frame.width = scene.viewport.x;
+    frame.height = scene.viewport.y;
+    frame.gpuMs = timer.elapsedMs();
+    frame.structures = context.used();
+    frame.structureBytes = context.usedBytes();
+    // GL rows start at the bottom; images and the wire start at the top.
+    const std::size_t rowBytes = static_cast<std::size_t>(frame.width) * 4;
+    frame.rgba.resize(bottomUp.size());
+    for (int y = 0; y < frame.height; ++y)
+        std::memcpy(frame.rgba.data() + static_cast<std::size_t>(y) * rowBytes,
+                    bottomUp.data() + static_cast<std::size_t>(frame.height - 1 - y) * rowBytes,
+                    rowBytes);
+    frame.wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                             wallStart)
+                       .count();
+    return frame;
+}
+
+}  // namespace obscura

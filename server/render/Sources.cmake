@@ -1,0 +1,34 @@
+target_sources(obscura_server PRIVATE
+    render/BrickGrid.cpp
+    render/Camera.cpp
+    render/FrameTarget.cpp
+    render/GradientVolume.cpp
+    render/Light.cpp
+    render/MethodParameters.cpp
+    render/RaycastPass.cpp
+    render/RenderContext.cpp
+    render/RenderMethod.cpp
+    render/Renderer.cpp
+    render/Scene.cpp
+    render/StructureCache.cpp
+    render/TransferFunction.cpp
+    render/TransferFunctionTexture.cpp
+    render/VolumeTexture.cpp
+    render/methods/EmissionAbsorptionMethod.cpp
+    render/methods/PhongMethod.cpp
+)
+target_include_directories(obscura_server PRIVATE ${CMAKE_SOURCE_DIR}/shaders)
+
+set(OBSCURA_SHADER_FILES
+    common_bindings.glsl
+    common_ray.glsl
+    common_shading.glsl
+    fullscreen.vert
+    gradient_build.comp
+    raycast.frag
+)
+obscura_embed_files(TARGET obscura_server NAME embeddedShaders
+    BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})
+obscura_embed_files(TARGET obscura_server NAME embeddedPresets
+    BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/render/presets
+    FILES ct-bone.json ct-soft-tissue.json generic.json mri-brain.json cornell.json)

@@ -1,0 +1,46 @@
+#include "render/methods/PhongMethod.h"
+
+#include "obscura/render/RenderContext.h"
+#include "render/RaycastPass.h"
+
+namespace obscura {
+
+const std::vector<ParameterSpec>& PhongMethod::parameters() const {
+    static const std::vector<ParameterSpec> schema = {
+        {"ambient", ParameterType::Float, 0.0, 1.0, {0.25}, {}, "Ambient reflection"},
+        {"diffuse", ParameterType::Float, 0.0, 2.0, {0.75}, {}, "Diffuse (Lambert) reflection"},
+        {"specular", ParameterType::Float, 0.0, 2.0, {0.35}, {}, "Specular reflection"},
+        {"shininess", ParameterType::Float, 1.0, 256.0, {32.0}, {}, "Blinn-Phong exponent"},
+        {"fadeLow", ParameterType::Float, 0.0, 0.5, {0.004}, {},
+         "Gradient magnitude (per voxel, f in [0,1]) below which shading is off"},
+        {"fadeHigh", ParameterType::Float, 0.0, 0.5, {0.04}, {},
+         "Gradient magnitude above which shading is fully on"},
+    };
+    return schema;
+}
+
+std::vector<StructureDeclaration> PhongMethod::structures() const {
+    return {
+        {"scalar volume", INVALIDATED_BY_VOLUME, "1 B/voxel (8-bit) or 2 B/voxel"},
+        {"gradient volume", INVALIDATED_BY_VOLUME, "4 B/voxel (8-bit) or 8 B/voxel"},
+        {"transfer-function table", INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_STEP,
+         "64 KiB"},
+        {"brick min/max", INVALIDATED_BY_VOLUME, "8 B per 8^3 brick (host)"},
+        {"occupancy grid", INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION,
+         "1 B per 8^3 brick"},
+    };
+}
+
+Status PhongMethod::render(RenderContext& context, FrameTarget& target) {
+    const ParameterValues& v = context.scene().parameters;
+    PhongParameters phong;
+    phong.ambient = static_cast<float>(v.number("ambient"));
+    phong.diffuse = static_cast<float>(v.number("diffuse"));
+    phong.specular = static_cast<float>(v.number("specular"));
+    phong.shininess = static_cast<float>(v.number("shininess"));
+    phong.fadeLow = static_cast<float>(v.number("fadeLow"));
+    phong.fadeHigh = static_cast<float>(v.number("fadeHigh"));
+    return drawRaycast(context, target, RaycastShading::Phong, phong);
+}
+
+}  // namespace obscura

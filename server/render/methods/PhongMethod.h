@@ -1,0 +1,20 @@
+#pragma once
+#include "obscura/render/RenderMethod.h"
+
+namespace obscura {
+
+// `phong`: Blinn-Phong with precomputed central-difference gradients and a
+// gradient-magnitude fade (METHODS.md 0).
+class PhongMethod final : public RenderMethod {
+public:
+    std::string_view name() const override { return "phong"; }
+    std::string_view description() const override {
+        return "Blinn-Phong shading with central-difference gradients, faded by gradient "
+               "magnitude.";
+    }
+    const std::vector<ParameterSpec>& parameters() const override;
+    std::vector<StructureDeclaration> structures() const override;
+    Status render(RenderContext& context, FrameTarget& target) override;
+};
+
+}  // namespace obscura

@@ -1,0 +1,90 @@
+#version 450 core
+// Front-to-back ray casting (METHODS.md section 0): emission-absorption, or
+// Blinn-Phong when SHADING_PHONG is defined. Opacity correction for the step
+// is baked into the transfer-function table on the CPU.
+#include "common_bindings.glsl"
+#include "common_ray.glsl"
+#include "common_shading.glsl"
+
+#ifdef SHADING_PHONG
+// rgb = gradient + 0.5, a = stored scalar (see gradient_build.comp)
+layout(binding = BINDING_GRADIENT) uniform sampler3D uVolume;
+#else
+layout(binding = BINDING_VOLUME) uniform sampler3D uVolume;
+#endif
+layout(binding = BINDING_TRANSFER_FUNCTION) uniform sampler1D uTransferFunction;
+layout(binding = BINDING_OCCUPANCY) uniform usampler3D uOccupancy;
+
+uniform float uStep;           // world mm between samples
+uniform int uJitter;
+uniform uint uFrameIndex;
+uniform int uSkipEmpty;
+uniform vec3 uBrickScale;      // texture space -> brick space (dims / brick size)
+uniform ivec3 uBrickGrid;
+uniform float uTermination;    // early ray termination opacity (1.0 disables)
+uniform float uValueScale;     // stored value -> f
+uniform float uValueBias;
+uniform float uTfSize;         // entries in the TF table
+uniform vec4 uBackground;
+
+out vec4 fragColor;
+
+vec4 transfer(float f) {
+    float u = (clamp(f, 0.0, 1.0) * (uTfSize - 1.0) + 0.5) / uTfSize;
+    return texture(uTransferFunction, u);
+}
+
+// Leaps over the cube of empty bricks around p (Chebyshev radius dist-1) and
+// returns the world t where the ray leaves it.
+float leapEmpty(Ray ray, vec3 p, uint dist, float t) {
+    vec3 b = p * uBrickScale;
+    vec3 brick = clamp(floor(b), vec3(0.0), vec3(uBrickGrid - 1));
+    vec3 lo = brick - float(dist - 1u);
+    vec3 hi = brick + float(dist);
+    vec3 db = ray.direction * uBrickScale;
+    vec3 ob = ray.origin * uBrickScale;
+    vec3 exitPlane = mix(lo, hi, step(0.0, db));
+    vec3 tAxis = (exitPlane - ob) / db;  // +inf for axes the ray runs parallel to
+    return min(min(tAxis.x, tAxis.y), tAxis.z);
+}
+
+void main() {
+    Ray ray = makeRay(gl_FragCoord.xy);
+    vec4 acc = vec4(0.0);
+    if (ray.tFar > ray.tNear) {
+        float offset = uJitter != 0 ? jitter01(uvec2(gl_FragCoord.xy), uFrameIndex) : 0.5;
+        float t0 = ray.tNear + offset * uStep;
+        float t = t0;
+        vec3 viewDir = -ray.worldDir;
+        while (t < ray.tFar) {
+            vec3 p = ray.origin + t * ray.direction;
+            if (uSkipEmpty != 0) {
+                ivec3 brick = clamp(ivec3(p * uBrickScale), ivec3(0), uBrickGrid - 1);
+                uint dist = texelFetch(uOccupancy, brick, 0).r;
+                if (dist > 0u) {
+                    // Stay on the sample lattice t0 + k*step so skipping
+                    // changes no sample that matters.
+                    float tExit = leapEmpty(ray, p, dist, t);
+                    t = max(t + uStep, t0 + ceil((tExit - t0) / uStep) * uStep);
+                    continue;
+                }
+            }
+            vec4 s = texture(uVolume, p);
+#ifdef SHADING_PHONG
+            float f = s.a * uValueScale + uValueBias;
+#else
+            float f = s.r * uValueScale + uValueBias;
+#endif
+            vec4 c = transfer(f);
+#ifdef SHADING_PHONG
+            c.rgb = shadePhong(c.rgb, s.rgb - 0.5, viewDir);
+#endif
+            acc.rgb += (1.0 - acc.a) * c.a * c.rgb;
+            acc.a += (1.0 - acc.a) * c.a;
+            if (acc.a >= uTermination) break;
+            t += uStep;
+        }
+    }
+    fragColor = vec4(acc.rgb + (1.0 - acc.a) * uBackground.rgb,
+                     1.0 - (1.0 - acc.a) * (1.0 - uBackground.a));
+}

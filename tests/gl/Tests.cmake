@@ -1,0 +1,16 @@
+# GL tier: needs a context (llvmpipe in CI).
+add_executable(obscura_gl_tests)
+target_link_libraries(obscura_gl_tests PRIVATE obscura_server obscura_warnings GTest::gtest
+    obscura::oiio)
+target_compile_definitions(obscura_gl_tests PRIVATE
+    OBSCURA_DATA_DIR="${OBSCURA_DATA_DIR}"
+    OBSCURA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_include_directories(obscura_gl_tests PRIVATE ${CMAKE_SOURCE_DIR}/server
+    ${CMAKE_SOURCE_DIR}/shaders)
+target_sources(obscura_gl_tests PRIVATE
+    gl/GlTestMain.cpp
+    gl/GlTestSupport.cpp
+    gl/ShaderGLTest.cpp
+    gl/RaycastGLTest.cpp
+)
+gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
