@@ -10,7 +10,7 @@ namespace obscura {
 // 3D Shepp-Logan head phantom (Kak & Slaney ellipsoids, modified contrast)
 // with small disconnected spheres beside it; uint8, `size`^3 voxels.
 // Index axes are the phantom's x, y, z over [-1,1]. Values (uint8):
-//   0 air and ventricles, ~51 brain, ~76-102 the small inner structures,
+//   0 air and ventricles, ~51 brain, ~25-102 the small inner structures,
 //   255 skull; spheres outside the head at 102, 153, 204 and 255.
 // Edges are anti-aliased over about one voxel.
 Volume makeSheppLoganPhantom(int size = 128);

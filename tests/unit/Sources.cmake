@@ -1,0 +1,13 @@
+target_sources(obscura_unit_tests PRIVATE
+    unit/DemoVolumesTest.cpp
+    unit/DicomLoaderTest.cpp
+    unit/MetaImageLoaderTest.cpp
+    unit/NiftiLoaderTest.cpp
+    unit/NrrdLoaderTest.cpp
+    unit/RawLoaderTest.cpp
+    unit/TiffLoaderTest.cpp
+    unit/VolumeLoaderTest.cpp
+    unit/VolumeTest.cpp
+    unit/VtiLoaderTest.cpp
+    unit/VtkLoaderTest.cpp
+)
