@@ -49,7 +49,7 @@ Result<std::string> readWholeFile(const LoadContext& ctx, const std::filesystem:
 // so a binary file without newlines cannot make it allocate without limit.
 class HeaderReader {
   public:
-    static constexpr std::size_t MAX_LINE = 1 << 20;
+    static constexpr std::size_t MAX_LINE = 1 << 18;
 
     explicit HeaderReader(const std::filesystem::path& file);
     bool isOpen() const { return mStream.is_open(); }

@@ -224,8 +224,9 @@ Result<Volume> loadNifti(const std::filesystem::path& path, const LoadLimits& li
         if (!endsWithNoCase(name, ".hdr")) return ctx.error("\"ni1\" header must be a .hdr file");
         name.replace(name.size() - 3, 3, "img");
         img = path.parent_path() / name;
-        if (!std::filesystem::exists(img)) img = path.parent_path() / (name + ".gz");
-        if (!std::filesystem::exists(img)) {
+        std::error_code ec;
+        if (!std::filesystem::exists(img, ec)) img = path.parent_path() / (name + ".gz");
+        if (!std::filesystem::exists(img, ec)) {
             return ctx.error("image file " + (path.parent_path() / name).string() + " is missing");
         }
         auto data = SequentialSource::open(ctx, img);

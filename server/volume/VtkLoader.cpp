@@ -89,7 +89,7 @@ Result<Volume> loadVtkLegacy(const std::filesystem::path& path, const LoadLimits
             datasetOk = true;
         } else if (key == "dimensions") {
             if (words.size() != 4) return ctx.error("malformed DIMENSIONS line");
-            glm::ivec3 d;
+            glm::ivec3 d{0};
             for (int i = 0; i < 3; ++i) {
                 auto v = parseInt(words[static_cast<std::size_t>(i + 1)]);
                 auto c = checkedDim(ctx, v ? *v : -1, limits);

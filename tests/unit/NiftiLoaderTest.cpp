@@ -169,6 +169,20 @@ TEST(NiftiLoader, QformRotationAndSpacing) {
     EXPECT_NEAR(v->origin.z, 30.0, 1e-6);
 }
 
+TEST(NiftiLoader, ReadsHdrImgPair) {
+    TempDir dir;
+    NiftiHeader h(2, 2, 1, 2, 8);
+    std::memcpy(h.bytes.data() + 344, "ni1\0", 4);
+    h.put<float>(108, 0.0f);
+    test::writeBytes(dir / "pair.hdr", h.bytes.data(), 348);
+    test::writeBytes(dir / "pair.img", std::vector<std::uint8_t>{1, 2, 3, 4});
+    auto v = loadVolume(dir / "pair.hdr");
+    ASSERT_TRUE(v.ok()) << v.message();
+    EXPECT_EQ(v->valueAt(1, 1, 0), 4.0);
+    std::filesystem::remove(dir / "pair.img");
+    EXPECT_LOAD_ERROR(loadVolume(dir / "pair.hdr"), "pair.hdr", "pair.img is missing");
+}
+
 TEST(NiftiLoader, TruncatedDataIsAnError) {
     TempDir dir;
     NiftiHeader h(4, 4, 4, 2, 8);

@@ -114,6 +114,45 @@ TEST(VolumeLoader, EmptyFilesAreErrors) {
     }
 }
 
+// Cut and corrupted copies of the real files: errors, never crashes (run under ASan too).
+TEST(VolumeLoader, TruncatedAndCorruptedCopiesNeverCrash) {
+    test::TempDir dir;
+    const char* files[] = {"FLAIR.nrrd",
+                           "SpinePhantomFreehandReconstructed.mha",
+                           "ironProt.vtk",
+                           "CT_pitch.nii.gz",
+                           "headsq_64x64x93_int16.raw.gz",
+                           "dicom_vsseg001_t1_3slices/1-001.dcm"};
+    for (const char* name : files) {
+        const auto full = test::readBytes(dataPath(name));
+        const std::string base = std::filesystem::path(name).filename().string();
+        for (double fraction : {0.001, 0.02, 0.3, 0.999}) {
+            SCOPED_TRACE(std::string(name) + " cut at " + std::to_string(fraction));
+            const auto file = dir / ("cut_" + base);
+            test::writeBytes(file, full.data(), static_cast<std::size_t>(fraction * full.size()));
+            auto v = loadVolume(file);
+            ASSERT_FALSE(v.ok());
+            EXPECT_NE(v.message().find("cut_" + base), std::string::npos) << v.message();
+        }
+        // Flip bytes in the first 2 KiB (headers): any outcome but a crash is fine.
+        std::uint32_t seed = 12345;
+        for (int round = 0; round < 8; ++round) {
+            auto bytes = full;
+            for (int k = 0; k < 16; ++k) {
+                seed = seed * 1664525u + 1013904223u;
+                bytes[(seed >> 8) % std::min<std::size_t>(2048, bytes.size())] ^=
+                    static_cast<std::uint8_t>(seed >> 24);
+            }
+            const auto file = dir / ("flip_" + base);
+            test::writeBytes(file, bytes);
+            auto v = loadVolume(file);
+            if (!v.ok()) {
+                EXPECT_NE(v.message().find("flip_" + base), std::string::npos) << v.message();
+            }
+        }
+    }
+}
+
 TEST(VolumeLoader, DemoSpecsGoThroughLoadVolume) {
     auto v = loadVolume("demo:cornell:16");
     ASSERT_TRUE(v.ok()) << v.message();
