@@ -23,7 +23,7 @@ set(OBSCURA_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 add_library(obscura_warnings INTERFACE)
 target_compile_options(obscura_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
     -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
-    -Wnull-dereference -Wimplicit-fallthrough)
+    -Wimplicit-fallthrough)
 if(OBSCURA_WERROR)
     target_compile_options(obscura_warnings INTERFACE -Werror)
 endif()

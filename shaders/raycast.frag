@@ -34,13 +34,13 @@ vec4 transfer(float f) {
     return texture(uTransferFunction, u);
 }
 
-// Leaps over the cube of empty bricks around p (Chebyshev radius dist-1) and
-// returns the world t where the ray leaves it.
-float leapEmpty(Ray ray, vec3 p, uint dist, float t) {
-    vec3 b = p * uBrickScale;
-    vec3 brick = clamp(floor(b), vec3(0.0), vec3(uBrickGrid - 1));
-    vec3 lo = brick - float(dist - 1u);
-    vec3 hi = brick + float(dist);
+// World t where the ray leaves the cube of bricks around p with Chebyshev
+// radius radius-1 (radius 1: p's own brick). An occupancy value d > 0 says
+// every brick within radius d-1 is empty.
+float exitBrickCube(Ray ray, vec3 p, uint radius) {
+    vec3 brick = clamp(floor(p * uBrickScale), vec3(0.0), vec3(uBrickGrid - 1));
+    vec3 lo = brick - float(radius - 1u);
+    vec3 hi = brick + float(radius);
     vec3 db = ray.direction * uBrickScale;
     vec3 ob = ray.origin * uBrickScale;
     vec3 exitPlane = mix(lo, hi, step(0.0, db));
@@ -56,19 +56,26 @@ void main() {
         float t0 = ray.tNear + offset * uStep;
         float t = t0;
         vec3 viewDir = -ray.worldDir;
+        // One flat loop whose iterations are either a leap over empty
+        // bricks or a sample, so neighbouring rays stay in step (SIMD
+        // rasterisers run 8 lanes together). The occupancy grid is read only
+        // when the ray enters a new brick (t passes tRecheck).
+        float tRecheck = -1.0;
         while (t < ray.tFar) {
-            vec3 p = ray.origin + t * ray.direction;
-            if (uSkipEmpty != 0) {
+            if (uSkipEmpty != 0 && t >= tRecheck) {
+                vec3 p = ray.origin + t * ray.direction;
                 ivec3 brick = clamp(ivec3(p * uBrickScale), ivec3(0), uBrickGrid - 1);
                 uint dist = texelFetch(uOccupancy, brick, 0).r;
+                float tExit = exitBrickCube(ray, p, max(dist, 1u));
                 if (dist > 0u) {
                     // Stay on the sample lattice t0 + k*step so skipping
-                    // changes no sample that matters.
-                    float tExit = leapEmpty(ray, p, dist, t);
+                    // changes no sample that contributes.
                     t = max(t + uStep, t0 + ceil((tExit - t0) / uStep) * uStep);
                     continue;
                 }
+                tRecheck = tExit;
             }
+            vec3 p = ray.origin + t * ray.direction;
             vec4 s = texture(uVolume, p);
 #ifdef SHADING_PHONG
             float f = s.a * uValueScale + uValueBias;

@@ -3,7 +3,8 @@ include(GoogleTest)
 
 # Test tiers (STYLE.md 13): *Test needs only the CPU, *GLTest needs a GL context.
 add_executable(obscura_unit_tests)
-target_link_libraries(obscura_unit_tests PRIVATE obscura_server obscura_warnings GTest::gtest_main)
+target_link_libraries(obscura_unit_tests PRIVATE obscura_server obscura_warnings GTest::gtest_main
+    ZLIB::ZLIB ${DCMTK_LIBRARIES})
 target_compile_definitions(obscura_unit_tests PRIVATE
     OBSCURA_DATA_DIR="${OBSCURA_DATA_DIR}"
     OBSCURA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -15,3 +16,8 @@ include(unit/RenderSources.cmake)
 gtest_discover_tests(obscura_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 include(gl/Tests.cmake)
+
+# Protocol tier: decoder/encoder tests, no GL, no server.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/protocol/Tests.cmake)
+    include(protocol/Tests.cmake)
+endif()

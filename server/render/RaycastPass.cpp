@@ -44,11 +44,20 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     if (!program) return program.error();
     const GlProgram& p = **program;
 
+    // Acquire (and possibly build) every structure before binding anything:
+    // builds run their own passes and leave their own bindings.
     auto scalar = context.volumeTexture();
     if (!scalar) return scalar.error();
     const auto tf = context.transferFunctionTexture();
+    std::shared_ptr<GradientVolume> gradient;
+    if (lit) {
+        auto built = context.gradientVolume();
+        if (!built) return built.error();
+        gradient = *built;
+    }
+    std::shared_ptr<OccupancyGrid> occupancy;
+    if (scene.settings.emptySpaceSkipping) occupancy = context.occupancyGrid();
 
-    p.use();
     setRayUniforms(p, context, target);
     p.set("uValueScale", (*scalar)->valueScale());
     p.set("uValueBias", (*scalar)->valueBias());
@@ -57,9 +66,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     glBindTextureUnit(BINDING_TRANSFER_FUNCTION, tf->texture().id());
 
     if (lit) {
-        auto gradient = context.gradientVolume();
-        if (!gradient) return gradient.error();
-        glBindTextureUnit(BINDING_GRADIENT, (*gradient)->texture().id());
+        glBindTextureUnit(BINDING_GRADIENT, gradient->texture().id());
         const glm::dvec3 spacing = scene.volume->spacing;
         const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
         p.set("uInvRelSpacing", glm::vec3(minSpacing / spacing));
@@ -79,8 +86,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
         glBindTextureUnit(BINDING_VOLUME, (*scalar)->texture().id());
     }
 
-    if (scene.settings.emptySpaceSkipping) {
-        const auto occupancy = context.occupancyGrid();
+    if (occupancy) {
         glBindTextureUnit(BINDING_OCCUPANCY, occupancy->texture().id());
         p.set("uSkipEmpty", 1);
         p.set("uBrickScale", glm::vec3(scene.volume->dims) / static_cast<float>(BRICK_SIZE));
@@ -90,6 +96,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     }
 
     target.bind();
+    p.use();  // structure builds above may have bound their own programs
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
     context.drawFullscreenTriangle();

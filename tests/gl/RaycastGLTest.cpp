@@ -46,9 +46,10 @@ TEST(RaycastGLTest, PhantomEmissionAbsorptionMatchesGolden) {
 
 TEST(RaycastGLTest, CornellPhongMatchesGolden) {
     Scene scene = makeScene(cornell(), "cornell", "phong");
-    scene.camera = Camera::orbit(0.0f, 0.0f, 2.4f, scene.boundingRadius());
+    // The open front is at z = 0, so look from -z.
+    scene.camera = Camera::orbit(180.0f, 10.0f, 2.4f, scene.boundingRadius());
     scene.light.type = LightType::Directional;
-    scene.light.direction = glm::normalize(glm::vec3(0.4f, -0.6f, -1.0f));
+    scene.light.direction = glm::normalize(glm::vec3(0.4f, -0.6f, 1.0f));
     EXPECT_EQ(checkGolden("cornell_phong", renderOk(scene)), "");
 }
 
@@ -180,6 +181,10 @@ TEST(RaycastGLTest, DegenerateVolumesRender) {
         v.voxels[0] = std::byte{10};
         for (const char* method : {"emission-absorption", "phong"}) {
             Scene scene = makeScene(std::make_shared<const Volume>(v), "generic", method);
+            // A single voxel has a zero value range: every f maps to 0, so
+            // use a TF that is visible there.
+            scene.transferFunction = *TransferFunction::fromPoints(
+                {{0.0, glm::vec4(1, 1, 1, 0.5)}, {1.0, glm::vec4(1, 1, 1, 0.5)}});
             auto frame = sharedRenderer().render(scene);
             ASSERT_TRUE(frame) << frame.message();
             EXPECT_GT(countForeground(*frame), 0) << dims.x << "x" << dims.y << "x" << dims.z;

@@ -1,5 +1,5 @@
 #pragma once
-// GPU time of a span of commands through GL_TIME_ELAPSED queries.
+// GPU time of a span of commands through GL timestamp queries.
 #include "obscura/gpu/GlObjects.h"
 
 namespace obscura {
@@ -13,7 +13,8 @@ public:
     double elapsedMs() const;
 
 private:
-    GlQuery mQuery;
+    GlQuery mBegin;
+    GlQuery mEnd;
     bool mActive = false;
 };
 
