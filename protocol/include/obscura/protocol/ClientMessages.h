@@ -1,0 +1,225 @@
+#pragma once
+// Messages a client sends (PROTOCOL.md "Client messages"). Each struct's TYPE
+// is its wire `type`; every one carries the client's `seq` (uint32, strictly
+// increasing within a connection). A changed meaning gets a new struct and a
+// new TYPE, never an edit of an old one, so older peers keep working.
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "obscura/protocol/Types.h"
+#include "obscura/protocol/Version.h"
+
+namespace obscura::protocol {
+
+struct Hello {
+    static constexpr std::string_view TYPE = "hello";
+    std::uint32_t seq = 0;
+    // The client speaks every version in [minProtocolVersion, protocolVersion].
+    std::uint32_t protocolVersion = PROTOCOL_VERSION;
+    std::uint32_t minProtocolVersion = MIN_PROTOCOL_VERSION;
+    std::string client;  // free-form name/version, for logs
+    bool operator==(const Hello&) const = default;
+};
+
+struct Auth {
+    static constexpr std::string_view TYPE = "auth";
+    std::uint32_t seq = 0;
+    std::string token;
+    bool operator==(const Auth&) const = default;
+};
+
+struct ListDatasets {
+    static constexpr std::string_view TYPE = "list_datasets";
+    std::uint32_t seq = 0;
+    bool operator==(const ListDatasets&) const = default;
+};
+
+struct OpenDataset {
+    static constexpr std::string_view TYPE = "open_dataset";
+    std::uint32_t seq = 0;
+    std::string datasetId;
+    bool operator==(const OpenDataset&) const = default;
+};
+
+struct UploadBegin {
+    static constexpr std::string_view TYPE = "upload_begin";
+    std::uint32_t seq = 0;
+    std::string name;      // catalog name of the new dataset
+    std::string fileName;  // its extension selects the loader, e.g. "head.nrrd"
+    std::uint64_t totalSize = 0;
+    std::string sha256;  // 64 lowercase hex digits of the whole file
+    bool operator==(const UploadBegin&) const = default;
+};
+
+// One piece of an upload: as JSON (`data` in base64) or as a binary message
+// (UploadChunkFrame.h); both decode to this struct.
+struct UploadChunk {
+    static constexpr std::string_view TYPE = "upload_chunk";
+    std::uint32_t seq = 0;
+    std::uint32_t uploadId = 0;
+    std::uint64_t offset = 0;  // byte offset of data in the file
+    std::vector<std::uint8_t> data;
+    bool operator==(const UploadChunk&) const = default;
+};
+
+struct UploadEnd {
+    static constexpr std::string_view TYPE = "upload_end";
+    std::uint32_t seq = 0;
+    std::uint32_t uploadId = 0;
+    bool operator==(const UploadEnd&) const = default;
+};
+
+// Camera pose given as eye/target/up.
+struct LookAt {
+    Vec3 eye{0.0, 0.0, 3.0};
+    Vec3 target{0.0, 0.0, 0.0};
+    Vec3 up{0.0, 1.0, 0.0};
+    bool operator==(const LookAt&) const = default;
+};
+
+// Camera pose given as angles around a target: azimuth about +y from +z
+// towards +x, elevation above the xz plane, both in degrees.
+struct Orbit {
+    double azimuth = 0.0;
+    double elevation = 0.0;
+    double distance = 3.0;
+    Vec3 target{0.0, 0.0, 0.0};
+    bool operator==(const Orbit&) const = default;
+};
+
+struct SetCamera {
+    static constexpr std::string_view TYPE = "set_camera";
+    std::uint32_t seq = 0;
+    std::variant<LookAt, Orbit> pose;
+    Projection projection = Projection::Perspective;
+    // Vertical field of view in degrees; for orthographic projection the view
+    // height is the one this fov gives at the target distance.
+    double fov = 45.0;
+    bool operator==(const SetCamera&) const = default;
+};
+
+struct SetLight {
+    static constexpr std::string_view TYPE = "set_light";
+    std::uint32_t seq = 0;
+    LightKind kind = LightKind::Directional;
+    LightSpace space = LightSpace::Camera;
+    Vec3 direction{0.0, 0.0, -1.0};  // directional: the way light travels
+    Vec3 position{0.0, 0.0, 3.0};    // point
+    Vec3 color{1.0, 1.0, 1.0};
+    double intensity = 1.0;
+    bool operator==(const SetLight&) const = default;
+};
+
+struct SetTransferFunction {
+    static constexpr std::string_view TYPE = "set_tf";
+    std::uint32_t seq = 0;
+    TfDomain domain = TfDomain::Normalized;
+    std::vector<TfPoint> points;  // values non-decreasing
+    bool operator==(const SetTransferFunction&) const = default;
+};
+
+struct SetMethod {
+    static constexpr std::string_view TYPE = "set_method";
+    std::uint32_t seq = 0;
+    std::string name;
+    // Checked against the method's schema by validateMethodParameters(), not
+    // by the decoder, which does not know the server's methods.
+    nlohmann::json parameters = nlohmann::json::object();
+    bool operator==(const SetMethod&) const = default;
+};
+
+struct SetViewport {
+    static constexpr std::string_view TYPE = "set_viewport";
+    std::uint32_t seq = 0;
+    std::uint32_t width = 1;
+    std::uint32_t height = 1;
+    bool operator==(const SetViewport&) const = default;
+};
+
+struct SetQuality {
+    static constexpr std::string_view TYPE = "set_quality";
+    std::uint32_t seq = 0;
+    double interactiveScale = 0.5;  // resolution factor while interacting
+    double stillQuality = 1.0;      // sampling-rate factor of final frames
+    Encoding encoding = Encoding::Jpeg;
+    std::uint32_t jpegQuality = 85;
+    bool operator==(const SetQuality&) const = default;
+};
+
+// Renders a final-quality frame in the current encoding.
+struct RequestStill {
+    static constexpr std::string_view TYPE = "request_still";
+    std::uint32_t seq = 0;
+    bool operator==(const RequestStill&) const = default;
+};
+
+// Renders a final-quality lossless frame: PNG with the pixel checksum.
+struct Screenshot {
+    static constexpr std::string_view TYPE = "screenshot";
+    std::uint32_t seq = 0;
+    bool operator==(const Screenshot&) const = default;
+};
+
+struct Pick {
+    static constexpr std::string_view TYPE = "pick";
+    std::uint32_t seq = 0;
+    std::uint32_t x = 0;  // pixel of the current viewport, origin top-left
+    std::uint32_t y = 0;
+    bool operator==(const Pick&) const = default;
+};
+
+struct GetStats {
+    static constexpr std::string_view TYPE = "get_stats";
+    std::uint32_t seq = 0;
+    bool operator==(const GetStats&) const = default;
+};
+
+// Flow control: the client has drawn this frame (PROTOCOL.md "Flow control").
+struct FrameAck {
+    static constexpr std::string_view TYPE = "frame_ack";
+    std::uint32_t seq = 0;
+    std::uint32_t frameId = 0;
+    bool operator==(const FrameAck&) const = default;
+};
+
+struct JoinSession {
+    static constexpr std::string_view TYPE = "join_session";
+    std::uint32_t seq = 0;
+    std::string sessionId;
+    SessionRole role = SessionRole::Viewer;
+    bool operator==(const JoinSession&) const = default;
+};
+
+struct CancelTask {
+    static constexpr std::string_view TYPE = "cancel_task";
+    std::uint32_t seq = 0;
+    std::uint32_t taskId = 0;
+    bool operator==(const CancelTask&) const = default;
+};
+
+struct ClientBye {
+    static constexpr std::string_view TYPE = "bye";
+    std::uint32_t seq = 0;
+    std::string reason;
+    bool operator==(const ClientBye&) const = default;
+};
+
+using ClientMessage = std::variant<Hello, Auth, ListDatasets, OpenDataset, UploadBegin, UploadChunk,
+                                   UploadEnd, SetCamera, SetLight, SetTransferFunction, SetMethod,
+                                   SetViewport, SetQuality, RequestStill, Screenshot, Pick,
+                                   GetStats, FrameAck, JoinSession, CancelTask, ClientBye>;
+
+// The seq of any client message.
+inline std::uint32_t seqOf(const ClientMessage& message) {
+    return std::visit([](const auto& m) { return m.seq; }, message);
+}
+inline std::string_view typeOf(const ClientMessage& message) {
+    return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::TYPE; }, message);
+}
+
+}  // namespace obscura::protocol

@@ -1,0 +1,149 @@
+#pragma once
+// Messages a server sends (PROTOCOL.md "Server messages"). Replies carry the
+// seq of the input they answer; unsolicited messages have no seq. Rendered
+// frames are binary (FrameHeader.h), not listed here.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "obscura/protocol/ErrorCode.h"
+#include "obscura/protocol/Limits.h"
+#include "obscura/protocol/Types.h"
+#include "obscura/protocol/Version.h"
+
+namespace obscura::protocol {
+
+struct Capabilities {
+    // The renderer's method descriptions, opaque to the protocol except that
+    // each is an object with a string `name` and an array `parameters` of
+    // [{name,type,min,max,default,choices,help}] (ParameterValidation.h).
+    nlohmann::json methods = nlohmann::json::array();
+    std::vector<Encoding> encodings{Encoding::Jpeg, Encoding::Png, Encoding::Raw};
+    Limits limits;
+    // Optional features, e.g. "upload", "shared_sessions", "pick".
+    std::vector<std::string> features;
+    bool operator==(const Capabilities&) const = default;
+};
+
+struct Welcome {
+    static constexpr std::string_view TYPE = "welcome";
+    std::uint32_t seq = 0;                             // of the hello
+    std::uint32_t protocolVersion = PROTOCOL_VERSION;  // the negotiated version
+    std::string server;                                // free-form name/version
+    std::string sessionId;                             // for join_session by viewers
+    bool authRequired = false;
+    Capabilities capabilities;
+    bool operator==(const Welcome&) const = default;
+};
+
+struct AuthOk {
+    static constexpr std::string_view TYPE = "auth_ok";
+    std::uint32_t seq = 0;
+    std::string user;
+    bool operator==(const AuthOk&) const = default;
+};
+
+struct Datasets {
+    static constexpr std::string_view TYPE = "datasets";
+    std::uint32_t seq = 0;
+    std::vector<DatasetInfo> datasets;
+    bool operator==(const Datasets&) const = default;
+};
+
+struct DatasetOpened {
+    static constexpr std::string_view TYPE = "dataset_opened";
+    std::uint32_t seq = 0;
+    DatasetInfo dataset;
+    bool operator==(const DatasetOpened&) const = default;
+};
+
+struct UploadAccepted {
+    static constexpr std::string_view TYPE = "upload_accepted";
+    std::uint32_t seq = 0;
+    std::uint32_t uploadId = 0;
+    std::uint32_t maxChunkBytes = 0;
+    bool operator==(const UploadAccepted&) const = default;
+};
+
+struct UploadComplete {
+    static constexpr std::string_view TYPE = "upload_complete";
+    std::uint32_t seq = 0;  // of the upload_end
+    std::uint32_t uploadId = 0;
+    DatasetInfo dataset;
+    bool operator==(const UploadComplete&) const = default;
+};
+
+// A long task (loading, preprocessing, upload verification) moved on.
+struct Progress {
+    static constexpr std::string_view TYPE = "progress";
+    std::optional<std::uint32_t> seq;  // of the input that started the task
+    std::uint32_t taskId = 0;
+    double fraction = 0.0;  // [0, 1]; 1 means done
+    std::string message;
+    bool operator==(const Progress&) const = default;
+};
+
+struct ErrorMessage {
+    static constexpr std::string_view TYPE = "error";
+    std::optional<std::uint32_t> seq;  // of the refused input, when known
+    ErrorCode code = ErrorCode::Internal;
+    std::string message;
+    std::string field;  // path of the offending field, or empty
+    bool operator==(const ErrorMessage&) const = default;
+};
+
+struct PickResult {
+    static constexpr std::string_view TYPE = "pick_result";
+    std::uint32_t seq = 0;
+    bool hit = false;
+    // Present only when hit.
+    Vec3 position{0.0, 0.0, 0.0};                 // world space
+    std::array<std::uint32_t, 3> voxel{0, 0, 0};  // index into the dataset
+    double value = 0.0;                           // scalar at the voxel, data units
+    bool operator==(const PickResult&) const = default;
+};
+
+struct Stats {
+    static constexpr std::string_view TYPE = "stats";
+    std::uint32_t seq = 0;
+    double fps = 0.0;
+    std::uint64_t framesRendered = 0;
+    std::uint64_t framesSent = 0;
+    std::uint64_t framesDropped = 0;
+    std::uint64_t bytesSent = 0;
+    std::uint32_t renderUs = 0;  // mean over the last second
+    std::uint32_t encodeUs = 0;
+    std::uint64_t gpuMemoryBytes = 0;
+    std::uint32_t sessions = 0;
+    bool operator==(const Stats&) const = default;
+};
+
+struct SessionJoined {
+    static constexpr std::string_view TYPE = "session_joined";
+    std::uint32_t seq = 0;
+    std::string sessionId;
+    SessionRole role = SessionRole::Viewer;
+    std::uint32_t viewers = 0;  // viewers now in the session, this one included
+    bool operator==(const SessionJoined&) const = default;
+};
+
+struct ServerBye {
+    static constexpr std::string_view TYPE = "bye";
+    std::string reason;  // e.g. "idle_timeout", "shutdown"
+    bool operator==(const ServerBye&) const = default;
+};
+
+using ServerMessage =
+    std::variant<Welcome, AuthOk, Datasets, DatasetOpened, UploadAccepted, UploadComplete, Progress,
+                 ErrorMessage, PickResult, Stats, SessionJoined, ServerBye>;
+
+inline std::string_view typeOf(const ServerMessage& message) {
+    return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::TYPE; }, message);
+}
+
+}  // namespace obscura::protocol

@@ -1,0 +1,90 @@
+#pragma once
+// Value types shared by several messages, and the wire names of every
+// enumeration. Numbers are doubles because JSON numbers are; the renderer
+// narrows them.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+
+namespace obscura::protocol {
+
+using Vec3 = std::array<double, 3>;
+using Rgba = std::array<double, 4>;
+
+enum class Projection { Perspective, Orthographic };
+enum class LightKind { Directional, Point };
+// Whether light vectors are in world space or move with the camera (headlight).
+enum class LightSpace { World, Camera };
+// Transfer-function control point values: [0,1] over the dataset's value
+// range, or raw data values.
+enum class TfDomain { Normalized, Data };
+// Frame payload encodings. The numeric values are the `encoding` byte of the
+// binary frame header and never change.
+enum class Encoding : std::uint8_t { Raw = 0, Jpeg = 1, Png = 2 };
+enum class SessionRole { Viewer };
+
+// Wire names of each enumeration: one table per enum, used by encoders,
+// decoders, the schema consistency test and PROTOCOL.md.
+template <typename E>
+struct EnumNames;
+
+#define OBSCURA_PROTOCOL_ENUM_NAMES(E, N, ...)                                                \
+    template <>                                                                               \
+    struct EnumNames<E> {                                                                     \
+        static constexpr std::array<std::pair<E, std::string_view>, N> VALUES{{__VA_ARGS__}}; \
+    };
+
+OBSCURA_PROTOCOL_ENUM_NAMES(Projection, 2, {Projection::Perspective, "perspective"},
+                            {Projection::Orthographic, "orthographic"})
+OBSCURA_PROTOCOL_ENUM_NAMES(LightKind, 2, {LightKind::Directional, "directional"},
+                            {LightKind::Point, "point"})
+OBSCURA_PROTOCOL_ENUM_NAMES(LightSpace, 2, {LightSpace::World, "world"},
+                            {LightSpace::Camera, "camera"})
+OBSCURA_PROTOCOL_ENUM_NAMES(TfDomain, 2, {TfDomain::Normalized, "normalized"},
+                            {TfDomain::Data, "data"})
+OBSCURA_PROTOCOL_ENUM_NAMES(Encoding, 3, {Encoding::Raw, "raw"}, {Encoding::Jpeg, "jpeg"},
+                            {Encoding::Png, "png"})
+OBSCURA_PROTOCOL_ENUM_NAMES(SessionRole, 1, {SessionRole::Viewer, "viewer"})
+#undef OBSCURA_PROTOCOL_ENUM_NAMES
+
+template <typename E>
+constexpr std::string_view toString(E value) {
+    for (const auto& [v, name] : EnumNames<E>::VALUES)
+        if (v == value) return name;
+    return "?";
+}
+
+template <typename E>
+constexpr std::optional<E> enumFromString(std::string_view name) {
+    for (const auto& [v, n] : EnumNames<E>::VALUES)
+        if (n == name) return v;
+    return std::nullopt;
+}
+
+// One entry of the dataset catalog (`datasets`, `dataset_opened`,
+// `upload_complete`).
+struct DatasetInfo {
+    std::string id;
+    std::string name;
+    std::array<std::uint32_t, 3> dims{1, 1, 1};  // voxels along x, y, z
+    // Voxel type, e.g. "uint8", "uint16", "int16", "float32". A string, not an
+    // enum, so a server adding a type does not break older clients.
+    std::string voxelType = "uint8";
+    std::string modality;                             // "CT", "MR", "synthetic", ... or empty
+    Vec3 spacing{1.0, 1.0, 1.0};                      // voxel size in millimetres
+    std::optional<std::array<double, 2>> valueRange;  // [min, max] scalar, when known
+
+    bool operator==(const DatasetInfo&) const = default;
+};
+
+struct TfPoint {
+    double value = 0.0;
+    Rgba rgba{0.0, 0.0, 0.0, 0.0};  // each in [0, 1], straight (not premultiplied) alpha
+    bool operator==(const TfPoint&) const = default;
+};
+
+}  // namespace obscura::protocol

@@ -1,0 +1,255 @@
+// Decoding of client messages: one decodeBody() per message, following the
+// field tables of PROTOCOL.md "Client messages".
+#include "obscura/protocol/ClientCodec.h"
+
+#include <cmath>
+#include <limits>
+
+#include "CommonCodec.h"
+#include "JsonReader.h"
+#include "JsonText.h"
+#include "obscura/protocol/Base64.h"
+
+namespace obscura::protocol {
+namespace {
+
+using detail::fail;
+using detail::indexPath;
+using detail::json;
+using detail::MAX_COORDINATE;
+using detail::ObjectReader;
+
+constexpr std::uint32_t MAX_WIRE_VERSION = 0xFFFF;  // frame headers carry it in 16 bits
+
+double length(const Vec3& v) {
+    return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+void requireNonZero(const Vec3& v, const std::string& path) {
+    if (length(v) < 1e-9) fail(ErrorCode::BadValue, path, "must not be the zero vector");
+}
+
+bool isLowerHex(const std::string& s) {
+    for (const char c : s)
+        if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+    return true;
+}
+
+void decodeBody(ObjectReader& r, Hello& m) {
+    m.protocolVersion = r.u32("protocol_version", 1, MAX_WIRE_VERSION);
+    m.minProtocolVersion = r.u32("min_protocol_version", 1, MAX_WIRE_VERSION, m.protocolVersion);
+    if (m.minProtocolVersion > m.protocolVersion)
+        fail(ErrorCode::BadValue, "min_protocol_version", "must not exceed protocol_version");
+    m.client = r.string("client", true, "");
+}
+
+void decodeBody(ObjectReader& r, Auth& m) {
+    m.token = r.string("token");
+}
+
+void decodeBody(ObjectReader&, ListDatasets&) {}
+
+void decodeBody(ObjectReader& r, OpenDataset& m) {
+    m.datasetId = r.string("dataset_id");
+}
+
+void decodeBody(ObjectReader& r, UploadBegin& m) {
+    m.name = r.string("name");
+    m.fileName = r.string("file_name");
+    m.totalSize = r.unsignedInt("total_size", 1, std::numeric_limits<std::uint64_t>::max());
+    if (m.totalSize > r.limits().maxUploadBytes)
+        fail(ErrorCode::TooLarge, "total_size",
+             "upload exceeds the limit of " + std::to_string(r.limits().maxUploadBytes) + " bytes");
+    m.sha256 = r.string("sha256");
+    if (m.sha256.size() != 64 || !isLowerHex(m.sha256))
+        fail(ErrorCode::BadValue, "sha256", "must be 64 lowercase hexadecimal digits");
+}
+
+void decodeBody(ObjectReader& r, UploadChunk& m) {
+    m.uploadId = r.u32("upload_id");
+    m.offset = r.unsignedInt("offset", 0, r.limits().maxUploadBytes);
+    const json& data = r.require("data");
+    if (!data.is_string()) fail(ErrorCode::BadValue, "data", "must be a base64 string");
+    // base64 carries 3 bytes per 4 characters; check before decoding.
+    const auto& text = data.get_ref<const std::string&>();
+    if (text.size() / 4 * 3 > r.limits().maxUploadChunkBytes + 2u)
+        fail(ErrorCode::TooLarge, "data",
+             "chunk exceeds " + std::to_string(r.limits().maxUploadChunkBytes) + " bytes");
+    auto bytes = base64Decode(text);
+    if (!bytes) fail(ErrorCode::BadValue, "data", "must be padded standard base64");
+    if (bytes->empty()) fail(ErrorCode::BadValue, "data", "must not be empty");
+    if (bytes->size() > r.limits().maxUploadChunkBytes)
+        fail(ErrorCode::TooLarge, "data",
+             "chunk exceeds " + std::to_string(r.limits().maxUploadChunkBytes) + " bytes");
+    if (bytes->size() > r.limits().maxUploadBytes - m.offset)
+        fail(ErrorCode::TooLarge, "offset", "chunk ends beyond the upload limit");
+    m.data = std::move(*bytes);
+}
+
+void decodeBody(ObjectReader& r, UploadEnd& m) {
+    m.uploadId = r.u32("upload_id");
+}
+
+void decodeBody(ObjectReader& r, SetCamera& m) {
+    if (r.has("eye") && r.has("orbit"))
+        fail(ErrorCode::BadValue, "orbit", "give either eye/target/up or orbit, not both");
+    if (r.has("orbit")) {
+        ObjectReader o = r.object("orbit");
+        Orbit orbit;
+        orbit.azimuth = o.number("azimuth", -360.0, 360.0);
+        orbit.elevation = o.number("elevation", -90.0, 90.0);
+        orbit.distance = o.number("distance", 0.0, MAX_COORDINATE);
+        if (orbit.distance <= 0.0)
+            fail(ErrorCode::OutOfRange, o.path("distance"), "must be positive");
+        orbit.target = o.vec3("target", -MAX_COORDINATE, MAX_COORDINATE, orbit.target);
+        o.finish();
+        m.pose = orbit;
+    } else {
+        LookAt look;
+        look.eye = r.vec3("eye", -MAX_COORDINATE, MAX_COORDINATE);
+        look.target = r.vec3("target", -MAX_COORDINATE, MAX_COORDINATE, look.target);
+        look.up = r.vec3("up", -MAX_COORDINATE, MAX_COORDINATE, look.up);
+        const Vec3 view{look.target[0] - look.eye[0], look.target[1] - look.eye[1],
+                        look.target[2] - look.eye[2]};
+        if (length(view) < 1e-9) fail(ErrorCode::BadValue, "target", "must differ from eye");
+        requireNonZero(look.up, "up");
+        const Vec3 cross{view[1] * look.up[2] - view[2] * look.up[1],
+                         view[2] * look.up[0] - view[0] * look.up[2],
+                         view[0] * look.up[1] - view[1] * look.up[0]};
+        if (length(cross) < 1e-9 * length(view) * length(look.up))
+            fail(ErrorCode::BadValue, "up", "must not be parallel to the view direction");
+        m.pose = look;
+    }
+    m.projection = r.enumeration("projection", Projection::Perspective);
+    m.fov = r.number("fov", 1.0, 179.0, 45.0);
+}
+
+void decodeBody(ObjectReader& r, SetLight& m) {
+    m.kind = r.enumeration("kind", LightKind::Directional);
+    m.space = r.enumeration("space", LightSpace::Camera);
+    if (m.kind == LightKind::Directional) {
+        m.direction = r.vec3("direction", -MAX_COORDINATE, MAX_COORDINATE, m.direction);
+        requireNonZero(m.direction, "direction");
+    } else {
+        m.position = r.vec3("position", -MAX_COORDINATE, MAX_COORDINATE, m.position);
+    }
+    m.color = r.vec3("color", 0.0, 1.0, m.color);
+    m.intensity = r.number("intensity", 0.0, 1000.0, m.intensity);
+}
+
+void decodeBody(ObjectReader& r, SetTransferFunction& m) {
+    m.domain = r.enumeration("domain", TfDomain::Normalized);
+    const double lo = m.domain == TfDomain::Normalized ? 0.0 : -std::numeric_limits<double>::max();
+    const double hi = m.domain == TfDomain::Normalized ? 1.0 : std::numeric_limits<double>::max();
+    const json& points =
+        detail::readArray(r.require("points"), "points", 1, r.limits().maxTfPoints);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        ObjectReader p = r.nested(points[i], indexPath("points", i));
+        TfPoint point;
+        point.value = p.number("value", lo, hi);
+        point.rgba = detail::readNumbers<4>(p.require("rgba"), p.path("rgba"), 0.0, 1.0);
+        if (i > 0 && point.value < m.points.back().value)
+            fail(ErrorCode::BadValue, p.path("value"), "values must not decrease");
+        p.finish();
+        m.points.push_back(point);
+    }
+}
+
+void decodeBody(ObjectReader& r, SetMethod& m) {
+    m.name = r.string("name");
+    if (const json* parameters = r.find("parameters")) {
+        if (!parameters->is_object()) fail(ErrorCode::BadValue, "parameters", "must be an object");
+        m.parameters = *parameters;
+    }
+}
+
+void decodeBody(ObjectReader& r, SetViewport& m) {
+    m.width = r.u32("width", 1, r.limits().maxViewport);
+    m.height = r.u32("height", 1, r.limits().maxViewport);
+    if (std::uint64_t{m.width} * m.height > r.limits().maxPixels)
+        fail(ErrorCode::TooLarge, "width",
+             "width*height exceeds " + std::to_string(r.limits().maxPixels) + " pixels");
+}
+
+void decodeBody(ObjectReader& r, SetQuality& m) {
+    m.interactiveScale = r.number("interactive_scale", 0.05, 1.0, m.interactiveScale);
+    m.stillQuality = r.number("still_quality", 0.25, 8.0, m.stillQuality);
+    m.encoding = r.enumeration("encoding", m.encoding);
+    m.jpegQuality = r.u32("jpeg_quality", 1, 100, m.jpegQuality);
+}
+
+void decodeBody(ObjectReader&, RequestStill&) {}
+void decodeBody(ObjectReader&, Screenshot&) {}
+void decodeBody(ObjectReader&, GetStats&) {}
+
+void decodeBody(ObjectReader& r, Pick& m) {
+    m.x = r.u32("x", 0, r.limits().maxViewport - 1);
+    m.y = r.u32("y", 0, r.limits().maxViewport - 1);
+}
+
+void decodeBody(ObjectReader& r, FrameAck& m) {
+    m.frameId = r.u32("frame_id");
+}
+
+void decodeBody(ObjectReader& r, JoinSession& m) {
+    m.sessionId = r.string("session_id");
+    m.role = r.enumeration("role", SessionRole::Viewer);
+}
+
+void decodeBody(ObjectReader& r, CancelTask& m) {
+    m.taskId = r.u32("task_id");
+}
+
+void decodeBody(ObjectReader& r, ClientBye& m) {
+    m.reason = r.string("reason", true, "");
+}
+
+// Finds the alternative whose TYPE matches; seq is read first so a message
+// with a bad body still names its seq.
+template <std::size_t I = 0>
+ClientMessage decodeByType(std::string_view type, ObjectReader& r) {
+    if constexpr (I == std::variant_size_v<ClientMessage>) {
+        fail(ErrorCode::UnknownType, "type", "unknown message type '" + std::string(type) + "'");
+    } else {
+        using T = std::variant_alternative_t<I, ClientMessage>;
+        if (type != T::TYPE) return decodeByType<I + 1>(type, r);
+        T message;
+        message.seq = r.u32("seq");
+        decodeBody(r, message);
+        return message;
+    }
+}
+
+template <std::size_t... I>
+std::vector<std::string_view> typeNames(std::index_sequence<I...>) {
+    return {std::variant_alternative_t<I, ClientMessage>::TYPE...};
+}
+
+}  // namespace
+
+Expected<Decoded<ClientMessage>> decodeClientMessage(std::string_view text, const Limits& limits) {
+    std::optional<std::uint32_t> seq;
+    try {
+        const json document = detail::parseJsonText(text, limits);
+        seq = detail::peekSeq(document);
+        Decoded<ClientMessage> decoded;
+        ObjectReader reader(document, "", decoded.unknownFields, limits);
+        const json& type = reader.require("type");
+        if (!type.is_string()) fail(ErrorCode::BadValue, "type", "must be a string");
+        decoded.message = decodeByType(type.get_ref<const std::string&>(), reader);
+        reader.finish();
+        return decoded;
+    } catch (detail::DecodeFailure& failure) {
+        failure.error.seq = seq;
+        return std::move(failure.error);
+    } catch (const std::exception& e) {
+        // Only resource exhaustion gets here (bad_alloc); report, never throw.
+        return DecodeError{ErrorCode::Internal, "", e.what(), seq};
+    }
+}
+
+std::vector<std::string_view> clientMessageTypes() {
+    return typeNames(std::make_index_sequence<std::variant_size_v<ClientMessage>>{});
+}
+
+}  // namespace obscura::protocol

@@ -1,0 +1,137 @@
+// Encoding of client messages: the inverse of ClientDecoder.cpp. Fields at
+// their defaults are still written, so a message means the same to a peer
+// with other defaults.
+#include "obscura/protocol/ClientCodec.h"
+
+#include "CommonCodec.h"
+#include "JsonText.h"
+#include "obscura/protocol/Base64.h"
+
+namespace obscura::protocol {
+namespace {
+
+using detail::enumName;
+using nlohmann::json;
+
+void encodeBody(const Hello& m, json& j) {
+    j["protocol_version"] = m.protocolVersion;
+    j["min_protocol_version"] = m.minProtocolVersion;
+    j["client"] = m.client;
+}
+
+void encodeBody(const Auth& m, json& j) {
+    j["token"] = m.token;
+}
+void encodeBody(const ListDatasets&, json&) {}
+void encodeBody(const OpenDataset& m, json& j) {
+    j["dataset_id"] = m.datasetId;
+}
+
+void encodeBody(const UploadBegin& m, json& j) {
+    j["name"] = m.name;
+    j["file_name"] = m.fileName;
+    j["total_size"] = m.totalSize;
+    j["sha256"] = m.sha256;
+}
+
+void encodeBody(const UploadChunk& m, json& j) {
+    j["upload_id"] = m.uploadId;
+    j["offset"] = m.offset;
+    j["data"] = base64Encode(m.data);
+}
+
+void encodeBody(const UploadEnd& m, json& j) {
+    j["upload_id"] = m.uploadId;
+}
+
+void encodeBody(const SetCamera& m, json& j) {
+    if (const auto* look = std::get_if<LookAt>(&m.pose)) {
+        j["eye"] = look->eye;
+        j["target"] = look->target;
+        j["up"] = look->up;
+    } else {
+        const auto& orbit = std::get<Orbit>(m.pose);
+        j["orbit"] = {{"azimuth", orbit.azimuth},
+                      {"elevation", orbit.elevation},
+                      {"distance", orbit.distance},
+                      {"target", orbit.target}};
+    }
+    j["projection"] = enumName(m.projection);
+    j["fov"] = m.fov;
+}
+
+void encodeBody(const SetLight& m, json& j) {
+    j["kind"] = enumName(m.kind);
+    j["space"] = enumName(m.space);
+    if (m.kind == LightKind::Directional)
+        j["direction"] = m.direction;
+    else
+        j["position"] = m.position;
+    j["color"] = m.color;
+    j["intensity"] = m.intensity;
+}
+
+void encodeBody(const SetTransferFunction& m, json& j) {
+    j["domain"] = enumName(m.domain);
+    json points = json::array();
+    for (const TfPoint& p : m.points) points.push_back({{"value", p.value}, {"rgba", p.rgba}});
+    j["points"] = std::move(points);
+}
+
+void encodeBody(const SetMethod& m, json& j) {
+    j["name"] = m.name;
+    j["parameters"] = m.parameters.is_object() ? m.parameters : json::object();
+}
+
+void encodeBody(const SetViewport& m, json& j) {
+    j["width"] = m.width;
+    j["height"] = m.height;
+}
+
+void encodeBody(const SetQuality& m, json& j) {
+    j["interactive_scale"] = m.interactiveScale;
+    j["still_quality"] = m.stillQuality;
+    j["encoding"] = enumName(m.encoding);
+    j["jpeg_quality"] = m.jpegQuality;
+}
+
+void encodeBody(const RequestStill&, json&) {}
+void encodeBody(const Screenshot&, json&) {}
+void encodeBody(const GetStats&, json&) {}
+
+void encodeBody(const Pick& m, json& j) {
+    j["x"] = m.x;
+    j["y"] = m.y;
+}
+
+void encodeBody(const FrameAck& m, json& j) {
+    j["frame_id"] = m.frameId;
+}
+
+void encodeBody(const JoinSession& m, json& j) {
+    j["session_id"] = m.sessionId;
+    j["role"] = enumName(m.role);
+}
+
+void encodeBody(const CancelTask& m, json& j) {
+    j["task_id"] = m.taskId;
+}
+void encodeBody(const ClientBye& m, json& j) {
+    j["reason"] = m.reason;
+}
+
+}  // namespace
+
+std::string encodeClientMessage(const ClientMessage& message) {
+    return std::visit(
+        [](const auto& m) {
+            json j = json::object();
+            j["type"] = std::decay_t<decltype(m)>::TYPE;
+            j["seq"] = m.seq;
+            encodeBody(m, j);
+            return detail::dumpJson(j);
+        },
+        message);
+}
+
+}  // namespace obscura::protocol

@@ -1,0 +1,23 @@
+#pragma once
+// JSON forms of the value types both directions share.
+#include <nlohmann/json.hpp>
+
+#include "JsonReader.h"
+#include "obscura/protocol/Limits.h"
+#include "obscura/protocol/Types.h"
+
+namespace obscura::protocol::detail {
+
+nlohmann::json encodeDatasetInfo(const DatasetInfo& info);
+DatasetInfo decodeDatasetInfo(ObjectReader& reader);
+
+// Every limit is optional on decode: a server omitting one means the default.
+nlohmann::json encodeLimits(const Limits& limits);
+Limits decodeLimits(ObjectReader& reader);
+
+template <typename E>
+std::string enumName(E value) {
+    return std::string(toString(value));
+}
+
+}  // namespace obscura::protocol::detail

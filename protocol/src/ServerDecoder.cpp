@@ -1,0 +1,227 @@
+// Decoding of server messages (client side), following PROTOCOL.md "Server
+// messages". Values a newer server may add to enumerations (encodings, error
+// codes) are tolerated and reported as unknown fields, not refused: an older
+// client must still understand the rest of a welcome.
+#include "obscura/protocol/ServerCodec.h"
+
+#include <limits>
+#include <type_traits>
+
+#include "CommonCodec.h"
+#include "JsonReader.h"
+#include "JsonText.h"
+
+namespace obscura::protocol {
+namespace {
+
+using detail::fail;
+using detail::indexPath;
+using detail::json;
+using detail::MAX_COORDINATE;
+using detail::ObjectReader;
+
+constexpr std::size_t MAX_LIST = 1u << 16;  // catalog entries, methods, features
+constexpr double MAX_REAL = std::numeric_limits<double>::max();
+constexpr std::uint64_t MAX_U64 = std::numeric_limits<std::uint64_t>::max();
+
+template <typename T>
+struct IsOptional : std::false_type {};
+template <typename T>
+struct IsOptional<std::optional<T>> : std::true_type {};
+
+DatasetInfo decodeDataset(ObjectReader& r, std::string_view key) {
+    ObjectReader d = r.object(key);
+    return detail::decodeDatasetInfo(d);
+}
+
+void decodeCapabilities(ObjectReader& r, Capabilities& c) {
+    const json& methods = detail::readArray(r.require("methods"), r.path("methods"), 0, MAX_LIST);
+    for (std::size_t i = 0; i < methods.size(); ++i) {
+        const std::string path = indexPath(r.path("methods"), i);
+        if (!methods[i].is_object()) fail(ErrorCode::BadValue, path, "must be an object");
+        const auto name = methods[i].find("name");
+        if (name == methods[i].end()) fail(ErrorCode::MissingField, path + ".name", "is required");
+        detail::readString(*name, path + ".name", r.limits().maxStringBytes, false);
+        const auto parameters = methods[i].find("parameters");
+        if (parameters != methods[i].end() && !parameters->is_array())
+            fail(ErrorCode::BadValue, path + ".parameters", "must be an array");
+    }
+    c.methods = methods;
+    c.encodings.clear();
+    if (const json* encodings = r.find("encodings")) {
+        const json& list = detail::readArray(*encodings, r.path("encodings"), 0, MAX_LIST);
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            const std::string path = indexPath(r.path("encodings"), i);
+            if (!list[i].is_string()) fail(ErrorCode::BadValue, path, "must be a string");
+            if (auto e = enumFromString<Encoding>(list[i].get_ref<const std::string&>()))
+                c.encodings.push_back(*e);
+            else
+                r.reportUnknown(path);
+        }
+    }
+    if (r.has("limits")) {
+        ObjectReader limits = r.object("limits");
+        c.limits = detail::decodeLimits(limits);
+    }
+    c.features.clear();
+    if (const json* features = r.find("features")) {
+        const json& list = detail::readArray(*features, r.path("features"), 0, MAX_LIST);
+        for (std::size_t i = 0; i < list.size(); ++i)
+            c.features.push_back(detail::readString(list[i], indexPath(r.path("features"), i),
+                                                    r.limits().maxStringBytes, false));
+    }
+    r.finish();
+}
+
+void decodeBody(ObjectReader& r, Welcome& m) {
+    m.protocolVersion = r.u32("protocol_version", 1, 0xFFFF);
+    m.server = r.string("server", true, "");
+    m.sessionId = r.string("session_id");
+    m.authRequired = r.boolean("auth_required", false);
+    ObjectReader capabilities = r.object("capabilities");
+    decodeCapabilities(capabilities, m.capabilities);
+}
+
+void decodeBody(ObjectReader& r, AuthOk& m) {
+    m.user = r.string("user", true, "");
+}
+
+void decodeBody(ObjectReader& r, Datasets& m) {
+    const json& list = detail::readArray(r.require("datasets"), "datasets", 0, MAX_LIST);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        ObjectReader d = r.nested(list[i], indexPath("datasets", i));
+        m.datasets.push_back(detail::decodeDatasetInfo(d));
+    }
+}
+
+void decodeBody(ObjectReader& r, DatasetOpened& m) {
+    m.dataset = decodeDataset(r, "dataset");
+}
+
+void decodeBody(ObjectReader& r, UploadAccepted& m) {
+    m.uploadId = r.u32("upload_id");
+    m.maxChunkBytes = r.u32("max_chunk_bytes", 1);
+}
+
+void decodeBody(ObjectReader& r, UploadComplete& m) {
+    m.uploadId = r.u32("upload_id");
+    m.dataset = decodeDataset(r, "dataset");
+}
+
+void decodeBody(ObjectReader& r, Progress& m) {
+    m.taskId = r.u32("task_id");
+    m.fraction = r.number("fraction", 0.0, 1.0);
+    m.message = r.string("message", true, "");
+}
+
+void decodeBody(ObjectReader& r, ErrorMessage& m) {
+    const std::string code = r.string("code");
+    if (auto known = errorCodeFromString(code)) {
+        m.code = *known;
+    } else {
+        // Codes are only ever added; an unknown one is a server-side failure
+        // as far as this client can tell.
+        m.code = ErrorCode::Internal;
+        r.reportUnknown("code");
+    }
+    m.message = r.string("message", true, "");
+    m.field = r.string("field", true, "");
+}
+
+void decodeBody(ObjectReader& r, PickResult& m) {
+    m.hit = r.boolean("hit");
+    if (!m.hit) return;
+    m.position = r.vec3("position", -MAX_REAL, MAX_REAL);
+    const json& voxel = detail::readArray(r.require("voxel"), "voxel", 3, 3);
+    for (std::size_t i = 0; i < 3; ++i)
+        m.voxel[i] = static_cast<std::uint32_t>(
+            detail::readUnsigned(voxel[i], indexPath("voxel", i), 0, 0xFFFFFFFFu));
+    m.value = r.number("value", -MAX_REAL, MAX_REAL);
+}
+
+void decodeBody(ObjectReader& r, Stats& m) {
+    m.fps = r.number("fps", 0.0, 1e9, 0.0);
+    m.framesRendered = r.unsignedInt("frames_rendered", 0, MAX_U64, 0);
+    m.framesSent = r.unsignedInt("frames_sent", 0, MAX_U64, 0);
+    m.framesDropped = r.unsignedInt("frames_dropped", 0, MAX_U64, 0);
+    m.bytesSent = r.unsignedInt("bytes_sent", 0, MAX_U64, 0);
+    m.renderUs = r.u32("render_us", 0, 0xFFFFFFFFu, 0);
+    m.encodeUs = r.u32("encode_us", 0, 0xFFFFFFFFu, 0);
+    m.gpuMemoryBytes = r.unsignedInt("gpu_memory_bytes", 0, MAX_U64, 0);
+    m.sessions = r.u32("sessions", 0, 0xFFFFFFFFu, 0);
+}
+
+void decodeBody(ObjectReader& r, SessionJoined& m) {
+    m.sessionId = r.string("session_id");
+    m.role = r.enumeration("role", SessionRole::Viewer);
+    m.viewers = r.u32("viewers", 0, 0xFFFFFFFFu, 0);
+}
+
+void decodeBody(ObjectReader& r, ServerBye& m) {
+    m.reason = r.string("reason", true, "");
+}
+
+template <typename T>
+void decodeSeq(ObjectReader& r, T& message) {
+    if constexpr (requires { message.seq; }) {
+        if constexpr (IsOptional<decltype(message.seq)>::value) {
+            if (r.has("seq"))
+                message.seq = r.u32("seq");
+            else
+                r.find("seq");
+        } else {
+            message.seq = r.u32("seq");
+        }
+    }
+}
+
+template <std::size_t I = 0>
+ServerMessage decodeByType(std::string_view type, ObjectReader& r) {
+    if constexpr (I == std::variant_size_v<ServerMessage>) {
+        fail(ErrorCode::UnknownType, "type", "unknown message type '" + std::string(type) + "'");
+    } else {
+        using T = std::variant_alternative_t<I, ServerMessage>;
+        if (type != T::TYPE) return decodeByType<I + 1>(type, r);
+        T message;
+        decodeSeq(r, message);
+        decodeBody(r, message);
+        return message;
+    }
+}
+
+template <std::size_t... I>
+std::vector<std::string_view> typeNames(std::index_sequence<I...>) {
+    return {std::variant_alternative_t<I, ServerMessage>::TYPE...};
+}
+
+}  // namespace
+
+Expected<Decoded<ServerMessage>> decodeServerMessage(std::string_view text, const Limits& limits) {
+    std::optional<std::uint32_t> seq;
+    try {
+        const json document = detail::parseJsonText(text, limits);
+        seq = detail::peekSeq(document);
+        Decoded<ServerMessage> decoded;
+        ObjectReader reader(document, "", decoded.unknownFields, limits);
+        const json& type = reader.require("type");
+        if (!type.is_string()) fail(ErrorCode::BadValue, "type", "must be a string");
+        decoded.message = decodeByType(type.get_ref<const std::string&>(), reader);
+        reader.finish();
+        return decoded;
+    } catch (detail::DecodeFailure& failure) {
+        failure.error.seq = seq;
+        return std::move(failure.error);
+    } catch (const std::exception& e) {
+        return DecodeError{ErrorCode::Internal, "", e.what(), seq};
+    }
+}
+
+std::vector<std::string_view> serverMessageTypes() {
+    return typeNames(std::make_index_sequence<std::variant_size_v<ServerMessage>>{});
+}
+
+ErrorMessage toErrorMessage(const DecodeError& error) {
+    return ErrorMessage{error.seq, error.code, error.message, error.field};
+}
+
+}  // namespace obscura::protocol

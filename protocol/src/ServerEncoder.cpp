@@ -1,0 +1,123 @@
+// Encoding of server messages: the inverse of ServerDecoder.cpp.
+#include "obscura/protocol/ServerCodec.h"
+
+#include <type_traits>
+
+#include "CommonCodec.h"
+#include "JsonText.h"
+
+namespace obscura::protocol {
+namespace {
+
+using detail::enumName;
+using nlohmann::json;
+
+json encodeCapabilities(const Capabilities& c) {
+    json encodings = json::array();
+    for (Encoding e : c.encodings) encodings.push_back(enumName(e));
+    return {{"methods", c.methods.is_array() ? c.methods : json::array()},
+            {"encodings", std::move(encodings)},
+            {"limits", detail::encodeLimits(c.limits)},
+            {"features", c.features}};
+}
+
+void encodeBody(const Welcome& m, json& j) {
+    j["protocol_version"] = m.protocolVersion;
+    j["server"] = m.server;
+    j["session_id"] = m.sessionId;
+    j["auth_required"] = m.authRequired;
+    j["capabilities"] = encodeCapabilities(m.capabilities);
+}
+
+void encodeBody(const AuthOk& m, json& j) {
+    j["user"] = m.user;
+}
+
+void encodeBody(const Datasets& m, json& j) {
+    json list = json::array();
+    for (const DatasetInfo& d : m.datasets) list.push_back(detail::encodeDatasetInfo(d));
+    j["datasets"] = std::move(list);
+}
+
+void encodeBody(const DatasetOpened& m, json& j) {
+    j["dataset"] = detail::encodeDatasetInfo(m.dataset);
+}
+
+void encodeBody(const UploadAccepted& m, json& j) {
+    j["upload_id"] = m.uploadId;
+    j["max_chunk_bytes"] = m.maxChunkBytes;
+}
+
+void encodeBody(const UploadComplete& m, json& j) {
+    j["upload_id"] = m.uploadId;
+    j["dataset"] = detail::encodeDatasetInfo(m.dataset);
+}
+
+void encodeBody(const Progress& m, json& j) {
+    j["task_id"] = m.taskId;
+    j["fraction"] = m.fraction;
+    j["message"] = m.message;
+}
+
+void encodeBody(const ErrorMessage& m, json& j) {
+    j["code"] = std::string(toString(m.code));
+    j["message"] = m.message;
+    j["field"] = m.field;
+}
+
+void encodeBody(const PickResult& m, json& j) {
+    j["hit"] = m.hit;
+    if (!m.hit) return;
+    j["position"] = m.position;
+    j["voxel"] = m.voxel;
+    j["value"] = m.value;
+}
+
+void encodeBody(const Stats& m, json& j) {
+    j["fps"] = m.fps;
+    j["frames_rendered"] = m.framesRendered;
+    j["frames_sent"] = m.framesSent;
+    j["frames_dropped"] = m.framesDropped;
+    j["bytes_sent"] = m.bytesSent;
+    j["render_us"] = m.renderUs;
+    j["encode_us"] = m.encodeUs;
+    j["gpu_memory_bytes"] = m.gpuMemoryBytes;
+    j["sessions"] = m.sessions;
+}
+
+void encodeBody(const SessionJoined& m, json& j) {
+    j["session_id"] = m.sessionId;
+    j["role"] = enumName(m.role);
+    j["viewers"] = m.viewers;
+}
+
+void encodeBody(const ServerBye& m, json& j) {
+    j["reason"] = m.reason;
+}
+
+template <typename T>
+struct IsOptional : std::false_type {};
+template <typename T>
+struct IsOptional<std::optional<T>> : std::true_type {};
+
+}  // namespace
+
+std::string encodeServerMessage(const ServerMessage& message) {
+    return std::visit(
+        [](const auto& m) {
+            json j = json::object();
+            j["type"] = std::decay_t<decltype(m)>::TYPE;
+            if constexpr (requires { m.seq; }) {
+                if constexpr (IsOptional<std::decay_t<decltype(m.seq)>>::value) {
+                    if (m.seq) j["seq"] = *m.seq;
+                } else {
+                    j["seq"] = m.seq;
+                }
+            }
+            encodeBody(m, j);
+            return detail::dumpJson(j);
+        },
+        message);
+}
+
+}  // namespace obscura::protocol

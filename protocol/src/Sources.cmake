@@ -1,0 +1,19 @@
+target_sources(obscura_protocol PRIVATE
+    src/Base64.cpp
+    src/ByteReader.cpp
+    src/ClientDecoder.cpp
+    src/ClientEncoder.cpp
+    src/CommonCodec.cpp
+    src/Crc32.cpp
+    src/ErrorCode.cpp
+    src/FrameHeader.cpp
+    src/Handshake.cpp
+    src/JsonReader.cpp
+    src/JsonText.cpp
+    src/ParameterValidation.cpp
+    src/RateLimiter.cpp
+    src/SequenceChecker.cpp
+    src/ServerDecoder.cpp
+    src/ServerEncoder.cpp
+    src/UploadChunkFrame.cpp
+)
