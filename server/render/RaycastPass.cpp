@@ -15,11 +15,14 @@ void setRayUniforms(const GlProgram& program, const RenderContext& context,
                     const FrameTarget& target) {
     const Scene& scene = context.scene();
     const Camera& camera = scene.camera;
+    // The shaders work in the volume's local frame: move the camera there
+    // (the rotation is orthogonal, so its inverse is its transpose).
+    const glm::mat3 toLocal = glm::transpose(scene.volumeToWorld());
     program.set("uViewport", glm::vec2(target.width(), target.height()));
-    program.set("uEye", camera.eye);
-    program.set("uForward", camera.forward());
-    program.set("uRight", camera.right());
-    program.set("uUp", camera.trueUp());
+    program.set("uEye", toLocal * camera.eye);
+    program.set("uForward", toLocal * camera.forward());
+    program.set("uRight", toLocal * camera.right());
+    program.set("uUp", toLocal * camera.trueUp());
     program.set("uTanHalfFovY", std::tan(glm::radians(camera.fovYDegrees) * 0.5f));
     program.set("uOrthographic", camera.projection == Projection::Orthographic ? 1 : 0);
     program.set("uOrthoHalfHeight", camera.orthoHeight * 0.5f);
@@ -74,7 +77,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
         if (scene.light.type == LightType::Directional) toLight = -glm::normalize(scene.light.direction);
         if (scene.light.type == LightType::Point)
             toLight = glm::normalize(scene.light.position - scene.camera.target);
-        p.set("uLightDir", toLight);
+        p.set("uLightDir", glm::transpose(scene.volumeToWorld()) * toLight);
         p.set("uLightColor", scene.light.color * scene.light.intensity);
         p.set("uAmbient", phong.ambient);
         p.set("uDiffuse", phong.diffuse);

@@ -42,7 +42,14 @@ struct Scene {
     ParameterValues parameters;  // for `method`; defaults filled in by the renderer
     glm::ivec2 viewport{512, 512};
 
-    // World extent of the volume (mm) and its bounding radius.
+    // Rotation from the volume's local frame (index axes, mm, centred) to
+    // world space. Scanned volumes are placed in patient orientation so that
+    // superior is world +y and anterior faces the default camera (+z):
+    // world = (L, S, -P) of the LPS patient axes. Synthetic volumes keep
+    // their index axes.
+    glm::mat3 volumeToWorld() const;
+
+    // Local extent of the volume (mm) and its bounding radius.
     glm::vec3 boxSize() const;
     float boundingRadius() const;
 };
