@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 #include <string_view>
 #include <vector>
 
@@ -125,6 +126,9 @@ Result<EglContext> EglContext::create(const EglOptions& options) {
     if (const char* env = std::getenv("OBSCURA_EGL_DEVICE"); env != nullptr && *env != '\0')
         request = env;
     bool debug = options.debugContext;
+#ifndef NDEBUG
+    debug = true;  // debug builds always report GL errors through KHR_debug
+#endif
     if (const char* env = std::getenv("OBSCURA_GL_DEBUG"); env != nullptr && *env == '1')
         debug = true;
 

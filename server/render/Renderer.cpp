@@ -14,7 +14,13 @@ Renderer::Renderer(std::size_t cacheBudgetBytes, RenderLimits limits)
       mCache(cacheBudgetBytes),
       mLimits(limits),
       mTarget(std::make_unique<FrameTarget>()),
-      mReadback(std::make_unique<PixelReadback>()) {}
+      mReadback(std::make_unique<PixelReadback>()) {
+    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    const std::string name = renderer != nullptr ? renderer : "";
+    mSoftwareRasteriser = name.find("llvmpipe") != std::string::npos ||
+                          name.find("softpipe") != std::string::npos ||
+                          name.find("SwiftShader") != std::string::npos;
+}
 
 Renderer::~Renderer() = default;
 
@@ -64,9 +70,16 @@ Result<Frame> Renderer::render(const Scene& input) {
     mTarget->resize(scene.viewport.x, scene.viewport.y);
     RenderContext context(scene, mCache, mPrograms);
     GpuTimer timer;
+    const auto renderStart = std::chrono::steady_clock::now();
     timer.begin();
     Status status = method->render(context, *mTarget);
     timer.end();
+    // The readback below waits for the frame anyway, so finishing here costs
+    // nothing and gives the CPU-side span of the GL work.
+    glFinish();
+    const double finishedMs = std::chrono::duration<double, std::milli>(
+                                  std::chrono::steady_clock::now() - renderStart)
+                                  .count();
     if (!status) return status.error();
 
     mReadback->start(mTarget->color(), scene.viewport.x, scene.viewport.y);
@@ -75,7 +88,11 @@ Result<Frame> Renderer::render(const Scene& input) {
     Frame frame;
     frame.width = scene.viewport.x;
     frame.height = scene.viewport.y;
-    frame.gpuMs = timer.elapsedMs();
+    // llvmpipe stamps timer queries when its deferred command queue is
+    // flushed, not when rasterisation runs, so its query results are
+    // meaningless; there the GL work runs on the CPU and its span is the
+    // GPU time.
+    frame.gpuMs = mSoftwareRasteriser ? finishedMs : timer.elapsedMs();
     frame.structures = context.used();
     frame.structureBytes = context.usedBytes();
     // GL rows start at the bottom; images and the wire start at the top.

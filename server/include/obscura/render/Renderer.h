@@ -21,7 +21,7 @@ struct Frame {
     int width = 0;
     int height = 0;
     std::vector<std::uint8_t> rgba;  // RGBA8, top row first
-    double gpuMs = 0.0;              // GL timer query over the method's passes
+    double gpuMs = 0.0;              // GPU time of the method's passes (see Renderer.cpp)
     double wallMs = 0.0;             // CPU wall time of render + readback
     std::size_t structureBytes = 0;  // GPU memory of the structures this frame used
     std::vector<StructureUse> structures;
@@ -55,6 +55,7 @@ private:
     StructureCache mCache;
     ProgramCache mPrograms;
     RenderLimits mLimits;
+    bool mSoftwareRasteriser = false;
     std::unique_ptr<FrameTarget> mTarget;
     std::unique_ptr<PixelReadback> mReadback;
 };
