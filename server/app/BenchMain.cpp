@@ -61,8 +61,12 @@ int main(int argc, char** argv) {
     int frames = 20;
     int warmup = 3;
     bool compare = true;
-    app.add_option("--frames", frames, "Measured frames")->check(CLI::Range(1, 100000))->capture_default_str();
-    app.add_option("--warmup", warmup, "Frames before measuring")->check(CLI::Range(0, 1000))->capture_default_str();
+    app.add_option("--frames", frames, "Measured frames")
+        ->check(CLI::Range(1, 100000))
+        ->capture_default_str();
+    app.add_option("--warmup", warmup, "Frames before measuring")
+        ->check(CLI::Range(0, 1000))
+        ->capture_default_str();
     app.add_flag("!--no-compare", compare, "Skip the run without empty-space skipping");
     CLI11_PARSE(app, argc, argv);
 
@@ -103,8 +107,7 @@ int main(int argc, char** argv) {
         return 4;
     }
     std::printf("skipping=%s median_ms=%.2f min_ms=%.2f max_ms=%.2f gpu_median_ms=%.2f\n",
-                skipping ? "on" : "off", stats->median, stats->min, stats->max,
-                stats->gpuMedian);
+                skipping ? "on" : "off", stats->median, stats->min, stats->max, stats->gpuMedian);
     if (compare && skipping)
         std::printf("empty-space skipping speed-up: %.2fx (off/on median, same run)\n",
                     withoutSkipping.median / stats->median);

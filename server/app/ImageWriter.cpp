@@ -6,7 +6,9 @@ namespace obscura {
 
 Status writeFrameImage(const std::string& path, const Frame& frame) {
     auto out = OIIO::ImageOutput::create(path);
-    if (!out) return makeError("writeFrameImage(): no image format for '" + path + "': " + OIIO::geterror());
+    if (!out)
+        return makeError("writeFrameImage(): no image format for '" + path +
+                         "': " + OIIO::geterror());
     // Frames are composited over an opaque background: store RGB.
     OIIO::ImageSpec spec(frame.width, frame.height, 3, OIIO::TypeDesc::UINT8);
     if (!out->open(path, spec)) return makeError("writeFrameImage(): " + out->geterror());

@@ -26,9 +26,9 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "obscura-render: %s\n", scene.message().c_str());
         return 2;
     }
-    const double loadMs = std::chrono::duration<double, std::milli>(
-                              std::chrono::steady_clock::now() - loadStart)
-                              .count();
+    const double loadMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - loadStart)
+            .count();
     auto context = openGlSession(options.device);
     if (!context) {
         std::fprintf(stderr, "obscura-render: %s\n", context.message().c_str());
@@ -45,10 +45,11 @@ int main(int argc, char** argv) {
         return 5;
     }
     const glm::ivec3 d = scene->volume->dims;
-    std::printf("wrote %s (%dx%d) volume %dx%dx%d %s, method %s: load %.1f ms, gpu %.2f ms, "
-                "wall %.2f ms (first frame, structures built), structures %.2f MiB\n",
-                output.c_str(), frame->width, frame->height, d.x, d.y, d.z,
-                scalarTypeName(scene->volume->type), scene->method.c_str(), loadMs, frame->gpuMs,
-                frame->wallMs, static_cast<double>(frame->structureBytes) / (1024.0 * 1024.0));
+    std::printf(
+        "wrote %s (%dx%d) volume %dx%dx%d %s, method %s: load %.1f ms, gpu %.2f ms, "
+        "wall %.2f ms (first frame, structures built), structures %.2f MiB\n",
+        output.c_str(), frame->width, frame->height, d.x, d.y, d.z,
+        scalarTypeName(scene->volume->type), scene->method.c_str(), loadMs, frame->gpuMs,
+        frame->wallMs, static_cast<double>(frame->structureBytes) / (1024.0 * 1024.0));
     return 0;
 }

@@ -59,7 +59,8 @@ void SceneOptions::addTo(CLI::App& app) {
     app.add_option("--method", method, "Render method (emission-absorption, phong)")
         ->capture_default_str();
     app.add_option("--param", parameters, "Method parameter NAME=VALUE (repeatable)");
-    app.add_option("--camera", camera, "orbit:AZ,EL,DIST[,ortho] or lookat:EX,EY,EZ,TX,TY,TZ[,UX,UY,UZ[,FOV]]")
+    app.add_option("--camera", camera,
+                   "orbit:AZ,EL,DIST[,ortho] or lookat:EX,EY,EZ,TX,TY,TZ[,UX,UY,UZ[,FOV]]")
         ->capture_default_str();
     app.add_option("--size", size, "Image size WxH")->capture_default_str();
     app.add_option("--step", step, "Sample step in voxels")->capture_default_str();

@@ -2,8 +2,8 @@
 
 #include <cstdlib>
 #include <cstring>
-#include <utility>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <EGL/eglext.h>
@@ -55,8 +55,7 @@ std::vector<EGLDeviceEXT> queryDevices() {
 }
 
 bool isSoftwareDevice(EGLDeviceEXT device) {
-    auto queryDeviceString =
-        eglProc<PFNEGLQUERYDEVICESTRINGEXTPROC>("eglQueryDeviceStringEXT");
+    auto queryDeviceString = eglProc<PFNEGLQUERYDEVICESTRINGEXTPROC>("eglQueryDeviceStringEXT");
     if (queryDeviceString == nullptr) return false;
     return hasExtension(queryDeviceString(device, EGL_EXTENSIONS), "EGL_MESA_device_software");
 }
@@ -79,8 +78,8 @@ Result<DisplayChoice> surfacelessDisplay() {
             "EglContext::create(): no hardware EGL device and no "
             "EGL_MESA_platform_surfaceless (install libegl-mesa0 and libgl1-mesa-dri)");
     auto getPlatformDisplay = eglProc<PFNEGLGETPLATFORMDISPLAYEXTPROC>("eglGetPlatformDisplayEXT");
-    EGLDisplay display = getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY,
-                                            nullptr);
+    EGLDisplay display =
+        getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (display == EGL_NO_DISPLAY)
         return makeError("EglContext::create(): the surfaceless platform gave no display");
     return DisplayChoice{display, "surfaceless", true};
@@ -97,8 +96,7 @@ Result<DisplayChoice> chooseDisplay(const std::string& request) {
                              "' is neither 'auto', 'surfaceless' nor a device number");
         if (static_cast<std::size_t>(index) >= devices.size())
             return makeError("EglContext::create(): EGL device " + request +
-                             " requested but only " + std::to_string(devices.size()) +
-                             " found");
+                             " requested but only " + std::to_string(devices.size()) + " found");
         const auto device = devices[static_cast<std::size_t>(index)];
         return deviceDisplay(device, static_cast<int>(index), isSoftwareDevice(device));
     }
@@ -178,7 +176,9 @@ Result<EglContext> EglContext::create(const EglOptions& options) {
     return context;
 }
 
-EglContext::EglContext(EglContext&& other) noexcept { *this = std::move(other); }
+EglContext::EglContext(EglContext&& other) noexcept {
+    *this = std::move(other);
+}
 
 EglContext& EglContext::operator=(EglContext&& other) noexcept {
     if (this != &other) {
@@ -194,7 +194,9 @@ EglContext& EglContext::operator=(EglContext&& other) noexcept {
     return *this;
 }
 
-EglContext::~EglContext() { destroy(); }
+EglContext::~EglContext() {
+    destroy();
+}
 
 void EglContext::destroy() noexcept {
     if (mContext != EGL_NO_CONTEXT) {

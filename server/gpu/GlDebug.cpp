@@ -8,8 +8,7 @@ namespace obscura {
 namespace {
 
 void GLAPIENTRY onDebugMessage(GLenum /*source*/, GLenum type, GLuint id, GLenum severity,
-                               GLsizei /*length*/, const GLchar* message,
-                               const void* /*user*/) {
+                               GLsizei /*length*/, const GLchar* message, const void* /*user*/) {
     if (severity == GL_DEBUG_SEVERITY_NOTIFICATION) return;
     if (type == GL_DEBUG_TYPE_ERROR)
         spdlog::error("GL error {}: {}", id, message);

@@ -19,7 +19,8 @@ struct Expander {
             return makeError("expandShader(): includes nested deeper than 16 at " +
                              std::string(name));
         const EmbeddedFile* file = findEmbeddedFile(files, name);
-        if (file == nullptr) return makeError("expandShader(): no shader file " + std::string(name));
+        if (file == nullptr)
+            return makeError("expandShader(): no shader file " + std::string(name));
         const int number = static_cast<int>(result.files.size());
         result.files.emplace_back(name);
         included.emplace(name);

@@ -69,10 +69,18 @@ std::shared_ptr<BrickGrid> BrickGrid::build(const Volume& volume) {
                          static_cast<std::size_t>(grid->mGridDims.z));
     volume.valueRange();  // fill the cache before threads read it
     switch (volume.type) {
-        case ScalarType::UInt8: buildAll<std::uint8_t>(volume, grid->mGridDims, grid->mMinMax); break;
-        case ScalarType::UInt16: buildAll<std::uint16_t>(volume, grid->mGridDims, grid->mMinMax); break;
-        case ScalarType::Int16: buildAll<std::int16_t>(volume, grid->mGridDims, grid->mMinMax); break;
-        case ScalarType::Float32: buildAll<float>(volume, grid->mGridDims, grid->mMinMax); break;
+        case ScalarType::UInt8:
+            buildAll<std::uint8_t>(volume, grid->mGridDims, grid->mMinMax);
+            break;
+        case ScalarType::UInt16:
+            buildAll<std::uint16_t>(volume, grid->mGridDims, grid->mMinMax);
+            break;
+        case ScalarType::Int16:
+            buildAll<std::int16_t>(volume, grid->mGridDims, grid->mMinMax);
+            break;
+        case ScalarType::Float32:
+            buildAll<float>(volume, grid->mGridDims, grid->mMinMax);
+            break;
     }
     return grid;
 }
@@ -129,11 +137,13 @@ std::shared_ptr<OccupancyGrid> OccupancyGrid::build(const BrickGrid& bricks,
     for (std::size_t i = 0; i < minMax.size(); ++i) {
         // The shader interpolates between table entries, so widen to the
         // neighbouring entries.
-        const int lo = std::clamp(static_cast<int>(minMax[i].x * static_cast<float>(n - 1)), 0, n - 1);
+        const int lo =
+            std::clamp(static_cast<int>(minMax[i].x * static_cast<float>(n - 1)), 0, n - 1);
         const int hi =
             std::clamp(static_cast<int>(minMax[i].y * static_cast<float>(n - 1)) + 1, 0, n - 1);
         occupied[i] = visiblePrefix[static_cast<std::size_t>(hi) + 1] -
-                          visiblePrefix[static_cast<std::size_t>(lo)] > 0;
+                          visiblePrefix[static_cast<std::size_t>(lo)] >
+                      0;
         if (!occupied[i]) ++emptyCount;
     }
     auto grid = std::make_shared<OccupancyGrid>();

@@ -17,7 +17,7 @@ namespace obscura {
 inline constexpr int BRICK_SIZE = 8;
 
 class BrickGrid : public GpuStructure {
-public:
+  public:
     static std::shared_ptr<BrickGrid> build(const Volume& volume);
 
     glm::ivec3 gridDims() const { return mGridDims; }
@@ -25,7 +25,7 @@ public:
     // Lives in host memory; counted for the budget all the same.
     std::size_t memoryBytes() const override { return mMinMax.size() * sizeof(glm::vec2); }
 
-private:
+  private:
     glm::ivec3 mGridDims{0};
     std::vector<glm::vec2> mMinMax;
 };
@@ -34,7 +34,7 @@ private:
 // the TF, otherwise the Chebyshev distance (in bricks, capped at 255) to the
 // nearest such brick, so a ray can leap over a whole cube of empty bricks.
 class OccupancyGrid : public GpuStructure {
-public:
+  public:
     // `opacityTable` is the baked TF (any step): a brick is empty when every
     // table entry its value range touches has zero opacity.
     static std::shared_ptr<OccupancyGrid> build(const BrickGrid& bricks,
@@ -46,7 +46,7 @@ public:
     const std::vector<std::uint8_t>& distances() const { return mDistances; }
     std::size_t memoryBytes() const override { return mDistances.size(); }
 
-private:
+  private:
     GlTexture mTexture;
     glm::ivec3 mGridDims{0};
     std::vector<std::uint8_t> mDistances;

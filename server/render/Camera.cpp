@@ -10,8 +10,7 @@
 namespace obscura {
 namespace {
 
-Result<std::vector<float>> parseNumbers(std::string_view text, std::string_view spec,
-                                        bool* ortho) {
+Result<std::vector<float>> parseNumbers(std::string_view text, std::string_view spec, bool* ortho) {
     std::vector<float> numbers;
     std::size_t start = 0;
     while (start <= text.size()) {
@@ -41,7 +40,8 @@ Camera Camera::orbit(float azimuthDeg, float elevationDeg, float distance, float
     const float az = glm::radians(azimuthDeg);
     const float el = glm::radians(elevationDeg);
     Camera camera;
-    const glm::vec3 direction(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
+    const glm::vec3 direction(std::cos(el) * std::sin(az), std::sin(el),
+                              std::cos(el) * std::cos(az));
     camera.eye = direction * distance * boundingRadius;
     camera.target = glm::vec3(0.0f);
     // Near the poles +y is parallel to the view: use the azimuth's horizontal
@@ -104,11 +104,19 @@ Status Camera::validate() const {
     return {};
 }
 
-glm::vec3 Camera::forward() const { return glm::normalize(target - eye); }
-glm::vec3 Camera::right() const { return glm::normalize(glm::cross(forward(), up)); }
-glm::vec3 Camera::trueUp() const { return glm::cross(right(), forward()); }
+glm::vec3 Camera::forward() const {
+    return glm::normalize(target - eye);
+}
+glm::vec3 Camera::right() const {
+    return glm::normalize(glm::cross(forward(), up));
+}
+glm::vec3 Camera::trueUp() const {
+    return glm::cross(right(), forward());
+}
 
-glm::mat4 Camera::viewMatrix() const { return glm::lookAt(eye, target, up); }
+glm::mat4 Camera::viewMatrix() const {
+    return glm::lookAt(eye, target, up);
+}
 
 glm::mat4 Camera::projectionMatrix(float aspect, float nearPlane, float farPlane) const {
     if (projection == Projection::Orthographic) {

@@ -9,7 +9,7 @@
 namespace obscura {
 
 class GradientVolume : public GpuStructure {
-public:
+  public:
     // Built on the GPU from the scalar texture: RGBA8 for 8-bit volumes,
     // RGBA16 for wider ones (the scalar keeps its precision).
     static Result<std::shared_ptr<GradientVolume>> build(const VolumeTexture& volume);
@@ -17,7 +17,7 @@ public:
     const GlTexture& texture() const { return mTexture; }
     std::size_t memoryBytes() const override { return mBytes; }
 
-private:
+  private:
     GlTexture mTexture;
     std::size_t mBytes = 0;
 };

@@ -12,11 +12,16 @@ namespace {
 
 const char* typeName(ParameterType type) {
     switch (type) {
-        case ParameterType::Float: return "float";
-        case ParameterType::Int: return "int";
-        case ParameterType::Bool: return "bool";
-        case ParameterType::Color: return "color";
-        case ParameterType::Enum: return "enum";
+        case ParameterType::Float:
+            return "float";
+        case ParameterType::Int:
+            return "int";
+        case ParameterType::Bool:
+            return "bool";
+        case ParameterType::Color:
+            return "color";
+        case ParameterType::Enum:
+            return "enum";
     }
     return "?";
 }
@@ -42,7 +47,8 @@ Status checkRange(const ParameterSpec& spec, const std::vector<double>& value) {
         if (!std::isfinite(v)) return makeError("parameter '" + spec.name + "' is not finite");
         if (spec.type == ParameterType::Enum) {
             if (v < 0 || v >= static_cast<double>(spec.choices.size()) || v != std::floor(v))
-                return makeError("parameter '" + spec.name + "' has no choice " + std::to_string(v));
+                return makeError("parameter '" + spec.name + "' has no choice " +
+                                 std::to_string(v));
             continue;
         }
         if (spec.type == ParameterType::Bool) continue;
@@ -100,13 +106,16 @@ Status ParameterValues::setFromString(const std::vector<ParameterSpec>& schema,
     const std::string text(assignment.substr(eq + 1));
     const ParameterSpec* spec = findSpec(schema, name);
     if (spec == nullptr)
-        return makeError("unknown parameter '" + std::string(name) + "' (known: " +
-                         knownNames(schema) + ")");
+        return makeError("unknown parameter '" + std::string(name) +
+                         "' (known: " + knownNames(schema) + ")");
     std::vector<double> value;
     if (spec->type == ParameterType::Bool) {
-        if (text == "true" || text == "1" || text == "on") value = {1.0};
-        else if (text == "false" || text == "0" || text == "off") value = {0.0};
-        else return makeError("parameter '" + spec->name + "' expects true or false");
+        if (text == "true" || text == "1" || text == "on")
+            value = {1.0};
+        else if (text == "false" || text == "0" || text == "off")
+            value = {0.0};
+        else
+            return makeError("parameter '" + spec->name + "' expects true or false");
     } else if (spec->type == ParameterType::Enum) {
         for (std::size_t i = 0; i < spec->choices.size(); ++i)
             if (spec->choices[i] == text) value = {static_cast<double>(i)};
@@ -119,8 +128,7 @@ Status ParameterValues::setFromString(const std::vector<ParameterSpec>& schema,
             char* end = nullptr;
             const double v = std::strtod(token.c_str(), &end);
             if (token.empty() || end != token.c_str() + token.size())
-                return makeError("parameter '" + spec->name + "': '" + token +
-                                 "' is not a number");
+                return makeError("parameter '" + spec->name + "': '" + token + "' is not a number");
             value.push_back(v);
         }
     }
@@ -129,12 +137,12 @@ Status ParameterValues::setFromString(const std::vector<ParameterSpec>& schema,
     return {};
 }
 
-Status ParameterValues::setFromJson(const std::vector<ParameterSpec>& schema,
-                                    std::string_view name, const nlohmann::json& json) {
+Status ParameterValues::setFromJson(const std::vector<ParameterSpec>& schema, std::string_view name,
+                                    const nlohmann::json& json) {
     const ParameterSpec* spec = findSpec(schema, name);
     if (spec == nullptr)
-        return makeError("unknown parameter '" + std::string(name) + "' (known: " +
-                         knownNames(schema) + ")");
+        return makeError("unknown parameter '" + std::string(name) +
+                         "' (known: " + knownNames(schema) + ")");
     std::vector<double> value;
     if (spec->type == ParameterType::Bool && json.is_boolean()) {
         value = {json.get<bool>() ? 1.0 : 0.0};
@@ -151,8 +159,8 @@ Status ParameterValues::setFromJson(const std::vector<ParameterSpec>& schema,
             value.push_back(v.get<double>());
         }
     } else {
-        return makeError("parameter '" + spec->name + "' expects a " +
-                         typeName(spec->type) + " value");
+        return makeError("parameter '" + spec->name + "' expects a " + typeName(spec->type) +
+                         " value");
     }
     if (Status s = checkRange(*spec, value); !s) return s;
     mValues[spec->name] = std::move(value);
@@ -163,8 +171,8 @@ Status ParameterValues::set(const std::vector<ParameterSpec>& schema, std::strin
                             std::vector<double> value) {
     const ParameterSpec* spec = findSpec(schema, name);
     if (spec == nullptr)
-        return makeError("unknown parameter '" + std::string(name) + "' (known: " +
-                         knownNames(schema) + ")");
+        return makeError("unknown parameter '" + std::string(name) +
+                         "' (known: " + knownNames(schema) + ")");
     if (Status s = checkRange(*spec, value); !s) return s;
     mValues[spec->name] = std::move(value);
     return {};

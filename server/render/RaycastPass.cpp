@@ -65,7 +65,8 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     p.set("uValueScale", (*scalar)->valueScale());
     p.set("uValueBias", (*scalar)->valueBias());
     p.set("uTfSize", static_cast<float>(TF_TABLE_SIZE));
-    p.set("uTermination", scene.settings.earlyTermination ? scene.settings.terminationOpacity : 2.0f);
+    p.set("uTermination",
+          scene.settings.earlyTermination ? scene.settings.terminationOpacity : 2.0f);
     glBindTextureUnit(BINDING_TRANSFER_FUNCTION, tf->texture().id());
 
     if (lit) {
@@ -74,7 +75,8 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
         const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
         p.set("uInvRelSpacing", glm::vec3(minSpacing / spacing));
         glm::vec3 toLight = -scene.camera.forward();
-        if (scene.light.type == LightType::Directional) toLight = -glm::normalize(scene.light.direction);
+        if (scene.light.type == LightType::Directional)
+            toLight = -glm::normalize(scene.light.direction);
         if (scene.light.type == LightType::Point)
             toLight = glm::normalize(scene.light.position - scene.camera.target);
         p.set("uLightDir", glm::transpose(scene.volumeToWorld()) * toLight);

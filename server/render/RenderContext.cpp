@@ -54,15 +54,16 @@ std::size_t RenderContext::usedBytes() const {
 
 Result<std::shared_ptr<VolumeTexture>> RenderContext::volumeTexture() {
     const std::string key = volumeKey() + "/scalar";
-    auto result = mCache.getOrBuild<VolumeTexture>(key, [&] { return VolumeTexture::create(*mScene.volume); });
+    auto result = mCache.getOrBuild<VolumeTexture>(
+        key, [&] { return VolumeTexture::create(*mScene.volume); });
     if (result) noteUse(key, (*result)->memoryBytes());
     return result;
 }
 
 Result<std::shared_ptr<GradientVolume>> RenderContext::gradientVolume() {
     const std::string key = volumeKey() + "/gradient";
-    auto result = mCache.getOrBuild<GradientVolume>(
-        key, [&]() -> Result<std::shared_ptr<GradientVolume>> {
+    auto result =
+        mCache.getOrBuild<GradientVolume>(key, [&]() -> Result<std::shared_ptr<GradientVolume>> {
             auto scalar = volumeTexture();
             if (!scalar) return scalar.error();
             return GradientVolume::build(**scalar);
@@ -73,8 +74,9 @@ Result<std::shared_ptr<GradientVolume>> RenderContext::gradientVolume() {
 
 std::shared_ptr<BrickGrid> RenderContext::brickGrid() {
     const std::string key = volumeKey() + "/bricks";
-    auto result = mCache.getOrBuild<BrickGrid>(
-        key, [&]() -> Result<std::shared_ptr<BrickGrid>> { return BrickGrid::build(*mScene.volume); });
+    auto result = mCache.getOrBuild<BrickGrid>(key, [&]() -> Result<std::shared_ptr<BrickGrid>> {
+        return BrickGrid::build(*mScene.volume);
+    });
     noteUse(key, (*result)->memoryBytes());
     return *result;
 }
@@ -97,8 +99,8 @@ std::shared_ptr<OccupancyGrid> RenderContext::occupancyGrid() {
     std::snprintf(buffer, sizeof buffer, "/occupancy/tf/%016llx",
                   static_cast<unsigned long long>(mScene.transferFunction.hash()));
     const std::string key = volumeKey() + buffer;
-    auto result = mCache.getOrBuild<OccupancyGrid>(
-        key, [&]() -> Result<std::shared_ptr<OccupancyGrid>> {
+    auto result =
+        mCache.getOrBuild<OccupancyGrid>(key, [&]() -> Result<std::shared_ptr<OccupancyGrid>> {
             // Zero opacity is zero at any step, so the step does not key this.
             const auto bricks = brickGrid();
             return OccupancyGrid::build(*bricks, transferFunctionTexture()->table());

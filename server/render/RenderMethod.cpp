@@ -12,9 +12,9 @@ nlohmann::json RenderMethod::describe() const {
     for (const StructureDeclaration& s : structures()) {
         nlohmann::json by = nlohmann::json::array();
         const std::pair<unsigned, const char*> flags[] = {
-            {INVALIDATED_BY_VOLUME, "volume"},       {INVALIDATED_BY_TRANSFER_FUNCTION, "tf"},
-            {INVALIDATED_BY_LIGHT, "light"},         {INVALIDATED_BY_CAMERA, "camera"},
-            {INVALIDATED_BY_VIEWPORT, "viewport"},   {INVALIDATED_BY_PARAMETERS, "parameters"},
+            {INVALIDATED_BY_VOLUME, "volume"},     {INVALIDATED_BY_TRANSFER_FUNCTION, "tf"},
+            {INVALIDATED_BY_LIGHT, "light"},       {INVALIDATED_BY_CAMERA, "camera"},
+            {INVALIDATED_BY_VIEWPORT, "viewport"}, {INVALIDATED_BY_PARAMETERS, "parameters"},
             {INVALIDATED_BY_STEP, "step"}};
         for (const auto& [bit, label] : flags)
             if (s.invalidatedBy & bit) by.push_back(label);

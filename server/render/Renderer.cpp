@@ -46,8 +46,10 @@ Result<ParameterValues> Renderer::validate(const Scene& scene) const {
     const RenderMethod* method = findMethod(scene.method);
     if (method == nullptr) {
         std::string names;
-        for (const auto& m : mMethods) names += (names.empty() ? "" : ", ") + std::string(m->name());
-        return makeError("Renderer::render(): unknown method '" + scene.method + "' (" + names + ")");
+        for (const auto& m : mMethods)
+            names += (names.empty() ? "" : ", ") + std::string(m->name());
+        return makeError("Renderer::render(): unknown method '" + scene.method + "' (" + names +
+                         ")");
     }
     ParameterValues values = ParameterValues::defaults(method->parameters());
     for (const auto& [name, value] : scene.parameters.all()) {
@@ -77,9 +79,9 @@ Result<Frame> Renderer::render(const Scene& input) {
     // The readback below waits for the frame anyway, so finishing here costs
     // nothing and gives the CPU-side span of the GL work.
     glFinish();
-    const double finishedMs = std::chrono::duration<double, std::milli>(
-                                  std::chrono::steady_clock::now() - renderStart)
-                                  .count();
+    const double finishedMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - renderStart)
+            .count();
     if (!status) return status.error();
 
     mReadback->start(mTarget->color(), scene.viewport.x, scene.viewport.y);
@@ -102,9 +104,9 @@ Result<Frame> Renderer::render(const Scene& input) {
         std::memcpy(frame.rgba.data() + static_cast<std::size_t>(y) * rowBytes,
                     bottomUp.data() + static_cast<std::size_t>(frame.height - 1 - y) * rowBytes,
                     rowBytes);
-    frame.wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                             wallStart)
-                       .count();
+    frame.wallMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wallStart)
+            .count();
     return frame;
 }
 

@@ -29,11 +29,13 @@ glm::vec3 Scene::boxSize() const {
 glm::mat3 Scene::volumeToWorld() const {
     if (!volume || volume->modality == "synthetic") return glm::mat3(1.0f);
     // Columns: where the LPS axes go in world space.
-    const glm::dmat3 worldFromPatient(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0));
+    const glm::dmat3 worldFromPatient(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, -1),
+                                      glm::dvec3(0, 1, 0));
     // Gram-Schmidt so a slightly sheared header still gives a rotation.
     glm::dmat3 d = volume->direction;
     glm::dvec3 a = d[0], b = d[1], c = d[2];
-    if (glm::length(a) < 1e-9 || glm::length(b) < 1e-9 || glm::length(c) < 1e-9) return glm::mat3(1.0f);
+    if (glm::length(a) < 1e-9 || glm::length(b) < 1e-9 || glm::length(c) < 1e-9)
+        return glm::mat3(1.0f);
     a = glm::normalize(a);
     b = b - glm::dot(b, a) * a;
     if (glm::length(b) < 1e-9) return glm::mat3(1.0f);
@@ -44,7 +46,9 @@ glm::mat3 Scene::volumeToWorld() const {
     return glm::mat3(worldFromPatient * glm::dmat3(a, b, c));
 }
 
-float Scene::boundingRadius() const { return 0.5f * glm::length(boxSize()); }
+float Scene::boundingRadius() const {
+    return 0.5f * glm::length(boxSize());
+}
 
 std::uint64_t volumeFingerprint(const Volume& volume) {
     std::uint64_t h = 1469598103934665603ull;

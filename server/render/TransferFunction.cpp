@@ -22,7 +22,8 @@ Result<TfPoint> parsePoint(const nlohmann::json& entry, std::size_t index) {
         for (const auto& v : entry)
             if (!v.is_number()) return makeError(where + ": non-numeric entry");
         point.value = entry[0].get<double>();
-        for (int i = 1; i < 5; ++i) rgba.push_back(entry[static_cast<std::size_t>(i)].get<double>());
+        for (int i = 1; i < 5; ++i)
+            rgba.push_back(entry[static_cast<std::size_t>(i)].get<double>());
     } else if (entry.is_object()) {
         if (!entry.contains("value") || !entry["value"].is_number())
             return makeError(where + ": missing numeric \"value\"");

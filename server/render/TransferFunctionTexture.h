@@ -14,14 +14,14 @@ namespace obscura {
 inline constexpr int TF_TABLE_SIZE = 4096;
 
 class TransferFunctionTexture : public GpuStructure {
-public:
+  public:
     static std::shared_ptr<TransferFunctionTexture> build(const TransferFunction& tf,
                                                           double stepRatio);
     const GlTexture& texture() const { return mTexture; }
     const std::vector<glm::vec4>& table() const { return mTable; }
     std::size_t memoryBytes() const override { return mTable.size() * sizeof(glm::vec4); }
 
-private:
+  private:
     GlTexture mTexture;
     std::vector<glm::vec4> mTable;
 };

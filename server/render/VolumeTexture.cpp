@@ -38,7 +38,8 @@ Result<std::shared_ptr<VolumeTexture>> VolumeTexture::create(const Volume& volum
         for (int z = 0; z < volume.dims.z; ++z) {
             for (int y = 0; y < volume.dims.y; ++y)
                 for (int x = 0; x < volume.dims.x; ++x, ++i) {
-                    const double f = std::clamp((volume.valueAt(x, y, z) - range.min) / span, 0.0, 1.0);
+                    const double f =
+                        std::clamp((volume.valueAt(x, y, z) - range.min) / span, 0.0, 1.0);
                     normalised[i] = static_cast<std::uint16_t>(std::lround(f * 65535.0));
                 }
         }

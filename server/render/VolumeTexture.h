@@ -12,7 +12,7 @@
 namespace obscura {
 
 class VolumeTexture : public GpuStructure {
-public:
+  public:
     // Uploads 8-bit volumes as stored; other types are converted to 16-bit
     // normalised over their value range.
     static Result<std::shared_ptr<VolumeTexture>> create(const Volume& volume);
@@ -25,7 +25,7 @@ public:
     float valueBias() const { return mBias; }
     std::size_t memoryBytes() const override { return mBytes; }
 
-private:
+  private:
     GlTexture mTexture;
     GLenum mInternalFormat = GL_R8;
     glm::ivec3 mDims{0};

@@ -18,7 +18,9 @@ Renderer& sharedRenderer() {
     return *gRenderer;
 }
 
-void releaseSharedRenderer() { gRenderer.reset(); }
+void releaseSharedRenderer() {
+    gRenderer.reset();
+}
 
 Scene makeScene(std::shared_ptr<const Volume> volume, const std::string& preset,
                 const std::string& method, int size) {
@@ -43,7 +45,8 @@ ImageDifference compareFrames(const Frame& a, const Frame& b, int threshold) {
         d.maxAbs = 255;
         return d;
     }
-    const std::size_t pixels = static_cast<std::size_t>(a.width) * static_cast<std::size_t>(a.height);
+    const std::size_t pixels =
+        static_cast<std::size_t>(a.width) * static_cast<std::size_t>(a.height);
     double sum = 0.0;
     std::size_t over = 0;
     for (std::size_t i = 0; i < pixels; ++i) {
@@ -77,7 +80,8 @@ static bool readPng(const std::string& path, Frame& frame) {
     const OIIO::ImageSpec& spec = in->spec();
     frame.width = spec.width;
     frame.height = spec.height;
-    frame.rgba.assign(static_cast<std::size_t>(spec.width) * static_cast<std::size_t>(spec.height) * 4, 255);
+    frame.rgba.assign(
+        static_cast<std::size_t>(spec.width) * static_cast<std::size_t>(spec.height) * 4, 255);
     // Read whatever channels exist into RGBA (alpha stays 255 for RGB files).
     const bool ok = in->read_image(0, 0, 0, std::min(spec.nchannels, 4), OIIO::TypeDesc::UINT8,
                                    frame.rgba.data(), 4);
@@ -93,7 +97,8 @@ std::string checkGolden(const std::string& name, const Frame& frame) {
     }
     Frame expected;
     if (!readPng(golden, expected))
-        return "missing golden " + golden + " (run the test with OBSCURA_UPDATE_GOLDEN=1 "
+        return "missing golden " + golden +
+               " (run the test with OBSCURA_UPDATE_GOLDEN=1 "
                "after checking the image, or tests/promote-golden.sh)";
     const ImageDifference d = compareFrames(frame, expected);
     if (d.meanAbs <= 1.5 && d.fractionOver <= 0.01) return "";

@@ -117,7 +117,8 @@ TEST(RaycastGLTest, JitterVariesOnlyNoise) {
 
 TEST(RaycastGLTest, EmptyTransferFunctionShowsBackground) {
     Scene scene = makeScene(phantom(), "generic", "phong");
-    auto tf = TransferFunction::fromPoints({{0.0, glm::vec4(1, 1, 1, 0)}, {1.0, glm::vec4(1, 1, 1, 0)}});
+    auto tf =
+        TransferFunction::fromPoints({{0.0, glm::vec4(1, 1, 1, 0)}, {1.0, glm::vec4(1, 1, 1, 0)}});
     ASSERT_TRUE(tf);
     scene.transferFunction = *tf;
     scene.settings.background = glm::vec4(0.2f, 0.3f, 0.4f, 1.0f);
@@ -126,7 +127,8 @@ TEST(RaycastGLTest, EmptyTransferFunctionShowsBackground) {
 
 TEST(RaycastGLTest, OpaqueTransferFunctionFillsTheBoxSilhouette) {
     Scene scene = makeScene(phantom(), "generic", "emission-absorption");
-    auto tf = TransferFunction::fromPoints({{0.0, glm::vec4(1, 0, 0, 1)}, {1.0, glm::vec4(1, 0, 0, 1)}});
+    auto tf =
+        TransferFunction::fromPoints({{0.0, glm::vec4(1, 0, 0, 1)}, {1.0, glm::vec4(1, 0, 0, 1)}});
     ASSERT_TRUE(tf);
     scene.transferFunction = *tf;
     scene.camera = Camera::orbit(0.0f, 0.0f, 2.0f, scene.boundingRadius());
@@ -145,10 +147,12 @@ TEST(RaycastGLTest, AnisotropicSpacingStretchesTheImage) {
     Volume v = makeSheppLoganPhantom(32);
     Volume stretched = v;
     stretched.spacing = glm::dvec3(1.0, 3.0, 1.0);
-    auto tf = TransferFunction::fromPoints({{0.0, glm::vec4(1, 1, 1, 1)}, {1.0, glm::vec4(1, 1, 1, 1)}});
+    auto tf =
+        TransferFunction::fromPoints({{0.0, glm::vec4(1, 1, 1, 1)}, {1.0, glm::vec4(1, 1, 1, 1)}});
     ASSERT_TRUE(tf);
     auto extentY = [&](const Volume& vol) {
-        Scene scene = makeScene(std::make_shared<const Volume>(vol), "generic", "emission-absorption");
+        Scene scene =
+            makeScene(std::make_shared<const Volume>(vol), "generic", "emission-absorption");
         scene.transferFunction = *tf;
         scene.camera = Camera::orbit(0.0f, 0.0f, 3.0f, 40.0f);
         scene.camera.projection = Projection::Orthographic;

@@ -38,7 +38,8 @@ TEST(ShaderGLTest, EveryComputeVariantCompiles) {
 
 TEST(ShaderGLTest, CompileErrorNamesIncludedFileAndLine) {
     const EmbeddedFile files[] = {
-        {"main.frag", "#version 450 core\n#include \"lib.glsl\"\nout vec4 c;\nvoid main() { c = f(); }\n"},
+        {"main.frag",
+         "#version 450 core\n#include \"lib.glsl\"\nout vec4 c;\nvoid main() { c = f(); }\n"},
         {"lib.glsl", "// helper\nvec4 f() {\n  return undefinedThing;\n}\n"},
     };
     auto expanded = expandShader(files, "main.frag");

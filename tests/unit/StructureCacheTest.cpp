@@ -18,7 +18,10 @@ Result<std::shared_ptr<FakeStructure>> make(std::size_t bytes) {
 TEST(StructureCache, BuildsOnceAndShares) {
     StructureCache cache(1000);
     int builds = 0;
-    auto build = [&]() -> Result<std::shared_ptr<FakeStructure>> { ++builds; return make(10); };
+    auto build = [&]() -> Result<std::shared_ptr<FakeStructure>> {
+        ++builds;
+        return make(10);
+    };
     auto a = cache.getOrBuild<FakeStructure>("a", build);
     auto b = cache.getOrBuild<FakeStructure>("a", build);
     ASSERT_TRUE(a && b);

@@ -27,7 +27,8 @@ TEST(TransferFunction, OpacityCorrectionFollowsPowerLaw) {
 }
 
 TEST(TransferFunction, BakeAppliesCorrection) {
-    auto tf = TransferFunction::fromPoints({{0.0, glm::vec4(1, 0, 0, 0.5)}, {1.0, glm::vec4(1, 0, 0, 0.5)}});
+    auto tf = TransferFunction::fromPoints(
+        {{0.0, glm::vec4(1, 0, 0, 0.5)}, {1.0, glm::vec4(1, 0, 0, 0.5)}});
     ASSERT_TRUE(tf);
     const auto table = tf->bake(16, 2.0);
     ASSERT_EQ(table.size(), 16u);

@@ -5,7 +5,7 @@ namespace obscura {
 
 // `emission-absorption`: unshaded DVR, the simplest baseline (METHODS.md 0).
 class EmissionAbsorptionMethod final : public RenderMethod {
-public:
+  public:
     std::string_view name() const override { return "emission-absorption"; }
     std::string_view description() const override {
         return "Unshaded direct volume rendering (emission-absorption).";

@@ -6,7 +6,7 @@ namespace obscura {
 // `phong`: Blinn-Phong with precomputed central-difference gradients and a
 // gradient-magnitude fade (METHODS.md 0).
 class PhongMethod final : public RenderMethod {
-public:
+  public:
     std::string_view name() const override { return "phong"; }
     std::string_view description() const override {
         return "Blinn-Phong shading with central-difference gradients, faded by gradient "

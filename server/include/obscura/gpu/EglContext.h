@@ -18,7 +18,7 @@ struct EglOptions {
 };
 
 class EglContext {
-public:
+  public:
     static Result<EglContext> create(const EglOptions& options = {});
 
     EglContext() = default;
@@ -40,7 +40,7 @@ public:
     bool isSoftware() const { return mSoftware; }
     std::string describe() const;
 
-private:
+  private:
     void destroy() noexcept;
 
     EGLDisplay mDisplay = EGL_NO_DISPLAY;

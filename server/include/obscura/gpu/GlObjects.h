@@ -12,7 +12,7 @@ namespace obscura {
 
 template <typename Traits>
 class GlObject {
-public:
+  public:
     GlObject() = default;
     explicit GlObject(GLuint id) : mId(id) {}
     GlObject(GlObject&& other) noexcept : mId(std::exchange(other.mId, 0)) {}
@@ -34,7 +34,7 @@ public:
         mId = 0;
     }
 
-private:
+  private:
     GLuint mId = 0;
 };
 
@@ -97,7 +97,7 @@ inline GlQuery createQuery(GLenum target) {
 
 // A fence sync object.
 class GlFence {
-public:
+  public:
     GlFence() = default;
     static GlFence insert() {
         GlFence fence;
@@ -128,7 +128,7 @@ public:
         mSync = nullptr;
     }
 
-private:
+  private:
     GLsync mSync = nullptr;
 };
 

@@ -20,7 +20,7 @@ struct ShaderStage {
 };
 
 class GlProgram {
-public:
+  public:
     // Compiles and links; errors carry the file:line annotated compiler log.
     static Result<GlProgram> build(std::initializer_list<ShaderStage> stages,
                                    std::span<const ShaderDefine> defines = {});
@@ -39,7 +39,7 @@ public:
     void set(std::string_view name, const glm::ivec3& value) const;
     void set(std::string_view name, const glm::mat4& value) const;
 
-private:
+  private:
     GlProgramName mProgram;
     mutable std::unordered_map<std::string, GLint> mLocations;
 };

@@ -5,14 +5,14 @@
 namespace obscura {
 
 class GpuTimer {
-public:
+  public:
     GpuTimer();
     void begin();
     void end();
     // Waits for the result; milliseconds of GPU time between begin() and end().
     double elapsedMs() const;
 
-private:
+  private:
     GlQuery mBegin;
     GlQuery mEnd;
     bool mActive = false;

@@ -9,13 +9,13 @@
 namespace obscura {
 
 class PixelReadback {
-public:
+  public:
     // Starts the copy of an RGBA8 texture's level 0 into the PBO.
     void start(const GlTexture& texture, int width, int height);
     // Waits for the copy and returns tightly packed RGBA8 rows, bottom row first (GL order).
     std::vector<std::uint8_t> finish();
 
-private:
+  private:
     GlBuffer mBuffer;
     GlFence mFence;
     std::size_t mCapacity = 0;

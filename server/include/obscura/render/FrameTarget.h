@@ -5,7 +5,7 @@
 namespace obscura {
 
 class FrameTarget {
-public:
+  public:
     // Re-creates the attachments only when the size changes.
     void resize(int width, int height);
     void bind() const;  // binds the FBO and sets the viewport
@@ -15,7 +15,7 @@ public:
     const GlTexture& color() const { return mColor; }
     const GlFramebuffer& framebuffer() const { return mFramebuffer; }
 
-private:
+  private:
     GlTexture mColor;
     GlFramebuffer mFramebuffer;
     int mWidth = 0;

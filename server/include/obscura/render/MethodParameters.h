@@ -19,8 +19,8 @@ struct ParameterSpec {
     ParameterType type = ParameterType::Float;
     double min = 0.0;  // Float/Int/Color components
     double max = 1.0;
-    std::vector<double> defaultValue;   // 1 component, or 3 for Color
-    std::vector<std::string> choices;   // Enum: value is the index
+    std::vector<double> defaultValue;  // 1 component, or 3 for Color
+    std::vector<std::string> choices;  // Enum: value is the index
     std::string help;
 
     nlohmann::json toJson() const;
@@ -28,7 +28,7 @@ struct ParameterSpec {
 
 // Values keyed by parameter name; always complete after resolve().
 class ParameterValues {
-public:
+  public:
     // Defaults for every parameter of the schema.
     static ParameterValues defaults(const std::vector<ParameterSpec>& schema);
 
@@ -50,7 +50,7 @@ public:
     const std::map<std::string, std::vector<double>, std::less<>>& all() const { return mValues; }
     bool operator==(const ParameterValues&) const = default;
 
-private:
+  private:
     std::map<std::string, std::vector<double>, std::less<>> mValues;
 };
 

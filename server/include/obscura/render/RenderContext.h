@@ -27,17 +27,17 @@ struct StructureUse {
 };
 
 class ProgramCache {
-public:
+  public:
     // Compiled once per (stages, defines) and kept for the renderer's life.
     Result<const GlProgram*> get(std::initializer_list<ShaderStage> stages,
                                  std::span<const ShaderDefine> defines = {});
 
-private:
+  private:
     std::map<std::string, GlProgram> mPrograms;
 };
 
 class RenderContext {
-public:
+  public:
     RenderContext(const Scene& scene, StructureCache& cache, ProgramCache& programs);
 
     const Scene& scene() const { return mScene; }
@@ -61,7 +61,7 @@ public:
 
     void drawFullscreenTriangle();
 
-private:
+  private:
     std::string volumeKey() const;
 
     const Scene& mScene;

@@ -35,7 +35,7 @@ struct StructureDeclaration {
 };
 
 class RenderMethod {
-public:
+  public:
     virtual ~RenderMethod() = default;
     virtual std::string_view name() const = 0;
     virtual std::string_view description() const = 0;

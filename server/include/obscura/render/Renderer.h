@@ -31,7 +31,7 @@ class FrameTarget;
 class PixelReadback;
 
 class Renderer {
-public:
+  public:
     explicit Renderer(std::size_t cacheBudgetBytes = std::size_t{2} << 30,
                       RenderLimits limits = {});
     ~Renderer();
@@ -50,7 +50,7 @@ public:
     // defaults on success.
     Result<ParameterValues> validate(const Scene& scene) const;
 
-private:
+  private:
     std::vector<std::unique_ptr<RenderMethod>> mMethods;
     StructureCache mCache;
     ProgramCache mPrograms;

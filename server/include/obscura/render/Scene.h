@@ -15,12 +15,12 @@
 namespace obscura {
 
 struct RenderSettings {
-    float stepVoxels = 0.5f;     // sample spacing in voxels of the smallest spacing
-    bool jitter = true;          // per-pixel random ray start (no wood-grain)
+    float stepVoxels = 0.5f;  // sample spacing in voxels of the smallest spacing
+    bool jitter = true;       // per-pixel random ray start (no wood-grain)
     bool emptySpaceSkipping = true;
     bool earlyTermination = true;
     float terminationOpacity = 0.99f;
-    glm::vec3 clipMin{0.0f};     // axis-aligned clip box in normalised volume coordinates
+    glm::vec3 clipMin{0.0f};  // axis-aligned clip box in normalised volume coordinates
     glm::vec3 clipMax{1.0f};
     // Arbitrary clip plane in normalised volume coordinates: points p with
     // dot(xyz, p) + w < 0 are removed. A zero normal disables it.

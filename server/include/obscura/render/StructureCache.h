@@ -16,7 +16,7 @@
 namespace obscura {
 
 class GpuStructure {
-public:
+  public:
     virtual ~GpuStructure() = default;
     virtual std::size_t memoryBytes() const = 0;  // GPU memory held
 };
@@ -28,15 +28,15 @@ struct CacheEntryInfo {
 };
 
 class StructureCache {
-public:
+  public:
     explicit StructureCache(std::size_t budgetBytes = std::size_t{2} << 30)
         : mBudget(budgetBytes) {}
 
     // Returns the cached structure for `key` or builds it. Entries of another
     // type under the same key are a programming error.
     template <typename T>
-    Result<std::shared_ptr<T>> getOrBuild(const std::string& key,
-                                          const std::function<Result<std::shared_ptr<T>>()>& build) {
+    Result<std::shared_ptr<T>> getOrBuild(
+        const std::string& key, const std::function<Result<std::shared_ptr<T>>()>& build) {
         if (auto found = lookup(key)) {
             auto typed = std::dynamic_pointer_cast<T>(found);
             if (typed) return typed;
@@ -60,7 +60,7 @@ public:
     std::vector<CacheEntryInfo> entries() const;  // most recently used first
     std::uint64_t builds() const { return mBuilds; }
 
-private:
+  private:
     struct Entry {
         std::string key;
         std::shared_ptr<GpuStructure> structure;

@@ -16,12 +16,12 @@
 namespace obscura {
 
 struct TfPoint {
-    double value = 0.0;  // normalised f in [0,1]
+    double value = 0.0;    // normalised f in [0,1]
     glm::vec4 rgba{0.0f};  // colour in [0,1], opacity per voxel-length step
 };
 
 class TransferFunction {
-public:
+  public:
     TransferFunction() = default;
     // Points are sorted by value; at least one point is required.
     static Result<TransferFunction> fromPoints(std::vector<TfPoint> points, std::string name = {});
@@ -54,7 +54,7 @@ public:
     // Stable across runs; keys caches of TF-dependent structures.
     std::uint64_t hash() const;
 
-private:
+  private:
     std::string mName;
     std::vector<TfPoint> mPoints;
 };

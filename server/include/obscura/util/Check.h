@@ -19,17 +19,17 @@ std::string describe(const A& a, const B& b) {
 }
 }  // namespace obscura::detail
 
-#define OBSCURA_CHECK(cond)                                                   \
-    do {                                                                      \
+#define OBSCURA_CHECK(cond)                                                         \
+    do {                                                                            \
         if (!(cond)) ::obscura::detail::checkFailed(__FILE__, __LINE__, #cond, ""); \
     } while (0)
 
-#define OBSCURA_CHECK_OP(a, op, b)                                                  \
-    do {                                                                            \
-        const auto& checkA_ = (a);                                                  \
-        const auto& checkB_ = (b);                                                  \
-        if (!(checkA_ op checkB_))                                                  \
-            ::obscura::detail::checkFailed(__FILE__, __LINE__, #a " " #op " " #b,  \
+#define OBSCURA_CHECK_OP(a, op, b)                                                         \
+    do {                                                                                   \
+        const auto& checkA_ = (a);                                                         \
+        const auto& checkB_ = (b);                                                         \
+        if (!(checkA_ op checkB_))                                                         \
+            ::obscura::detail::checkFailed(__FILE__, __LINE__, #a " " #op " " #b,          \
                                            ::obscura::detail::describe(checkA_, checkB_)); \
     } while (0)
 

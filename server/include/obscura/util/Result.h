@@ -13,12 +13,14 @@ struct Error {
 };
 
 // Builds an Error; messages follow "Class::method(): what went wrong".
-inline Error makeError(std::string message) { return Error{std::move(message)}; }
+inline Error makeError(std::string message) {
+    return Error{std::move(message)};
+}
 
 template <typename T>
 class [[nodiscard]] Result {
-public:
-    Result(T value) : mState(std::move(value)) {}  // NOLINT: implicit by design
+  public:
+    Result(T value) : mState(std::move(value)) {}      // NOLINT: implicit by design
     Result(Error error) : mState(std::move(error)) {}  // NOLINT: implicit by design
 
     bool ok() const { return std::holds_alternative<T>(mState); }
@@ -36,13 +38,13 @@ public:
     const Error& error() const { return std::get<Error>(mState); }
     const std::string& message() const { return error().message; }
 
-private:
+  private:
     std::variant<T, Error> mState;
 };
 
 // Result<void> equivalent.
 class [[nodiscard]] Status {
-public:
+  public:
     Status() = default;
     Status(Error error) : mError(std::move(error)) {}  // NOLINT: implicit by design
     bool ok() const { return !mError.has_value(); }
@@ -50,7 +52,7 @@ public:
     const std::string& message() const { return mError->message; }
     const Error& error() const { return *mError; }
 
-private:
+  private:
     std::optional<Error> mError;
 };
 

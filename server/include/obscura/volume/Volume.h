@@ -21,15 +21,15 @@ struct ValueRange {
 };
 
 class Volume {
-public:
+  public:
     Volume() = default;
     // Allocates zeroed voxels. dims must be positive.
     Volume(glm::ivec3 dims, ScalarType type);
 
-    glm::ivec3 dims{0};             // x varies fastest
-    glm::dvec3 spacing{1.0};        // mm per voxel along each index axis
-    glm::dvec3 origin{0.0};         // patient-space position of voxel (0,0,0), mm
-    glm::dmat3 direction{1.0};      // columns: patient-space directions of the index axes
+    glm::ivec3 dims{0};         // x varies fastest
+    glm::dvec3 spacing{1.0};    // mm per voxel along each index axis
+    glm::dvec3 origin{0.0};     // patient-space position of voxel (0,0,0), mm
+    glm::dmat3 direction{1.0};  // columns: patient-space directions of the index axes
     ScalarType type = ScalarType::UInt8;
     std::string name;               // short name for UIs and logs
     std::string modality;           // "CT", "MR", "US", "synthetic", "" if unknown
@@ -43,9 +43,13 @@ public:
     void setValue(int x, int y, int z, double value);  // clamps to the type's range
 
     template <typename T>
-    T* dataAs() { return reinterpret_cast<T*>(voxels.data()); }
+    T* dataAs() {
+        return reinterpret_cast<T*>(voxels.data());
+    }
     template <typename T>
-    const T* dataAs() const { return reinterpret_cast<const T*>(voxels.data()); }
+    const T* dataAs() const {
+        return reinterpret_cast<const T*>(voxels.data());
+    }
 
     // Min and max stored value after rescale (computed on demand, cached).
     ValueRange valueRange() const;
@@ -57,7 +61,7 @@ public:
     // Invalidate cached range after editing voxels directly.
     void invalidateCache() { mRangeValid = false; }
 
-private:
+  private:
     mutable bool mRangeValid = false;
     mutable ValueRange mRange;
 };
