@@ -97,6 +97,7 @@ Result<Frame> Renderer::render(const Scene& input) {
     frame.gpuMs = mSoftwareRasteriser ? finishedMs : timer.elapsedMs();
     frame.structures = context.used();
     frame.structureBytes = context.usedBytes();
+    frame.stats = context.stats();
     // GL rows start at the bottom; images and the wire start at the top.
     const std::size_t rowBytes = static_cast<std::size_t>(frame.width) * 4;
     frame.rgba.resize(bottomUp.size());

@@ -61,6 +61,11 @@ class RenderContext {
 
     void drawFullscreenTriangle();
 
+    // Method-specific figures for this frame (e.g. a progressive method's
+    // sample count and standard error); copied into Frame::stats.
+    void setStat(const std::string& name, double value) { mStats[name] = value; }
+    const std::map<std::string, double>& stats() const { return mStats; }
+
   private:
     std::string volumeKey() const;
 
@@ -68,6 +73,7 @@ class RenderContext {
     StructureCache& mCache;
     ProgramCache& mPrograms;
     std::vector<StructureUse> mUsed;
+    std::map<std::string, double> mStats;
     GlVertexArray mEmptyVao;
 };
 

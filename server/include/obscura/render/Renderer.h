@@ -2,6 +2,8 @@
 // Renders a Scene with the scene's method into pixels. GL thread only; the
 // context must be current when it is created, used and destroyed.
 #include <cstdint>
+#include <map>
+#include <string>
 #include <memory>
 #include <string_view>
 #include <vector>
@@ -25,6 +27,7 @@ struct Frame {
     double wallMs = 0.0;             // CPU wall time of render + readback
     std::size_t structureBytes = 0;  // GPU memory of the structures this frame used
     std::vector<StructureUse> structures;
+    std::map<std::string, double> stats;  // method-specific, see RenderContext::setStat
 };
 
 class FrameTarget;
