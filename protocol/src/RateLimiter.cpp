@@ -13,14 +13,15 @@ RateLimiter::RateLimiter(double ratePerSecond, double burst)
 
 Expected<void> RateLimiter::accept(std::uint64_t nowUs) {
     if (mStarted && nowUs > mLastUs)
-        mTokens = std::min(mBurst, mTokens + static_cast<double>(nowUs - mLastUs) * 1e-6 * mRate);
+        mTokens = std::min(mBurst, mTokens + static_cast<double>(nowUs - mLastUs) * mRate / 1e6);
     // Time going backwards (clock change) refills nothing rather than failing.
     if (!mStarted || nowUs > mLastUs) mLastUs = nowUs;
     mStarted = true;
-    if (mTokens < 1.0)
+    // The epsilon absorbs rounding of the refill, so exactly-on-time inputs pass.
+    if (mTokens < 1.0 - 1e-9)
         return DecodeError{ErrorCode::RateLimited, "", "more than the allowed inputs per second",
                            std::nullopt};
-    mTokens -= 1.0;
+    mTokens = std::max(0.0, mTokens - 1.0);
     return {};
 }
 

@@ -1,0 +1,107 @@
+#include "ProtocolSamples.h"
+
+namespace obscura::protocol::test {
+
+nlohmann::json sampleMethods() {
+    return nlohmann::json::parse(R"([
+      {"name": "phong", "description": "Phong shading",
+       "parameters": [
+         {"name": "shininess", "type": "float", "min": 1, "max": 128, "default": 32, "help": "exponent"},
+         {"name": "steps", "type": "int", "min": 1, "max": 4096, "default": 512, "help": ""},
+         {"name": "shadows", "type": "bool", "default": false, "help": ""},
+         {"name": "tint", "type": "color", "min": 0, "max": 1, "default": [1, 1, 1], "help": ""},
+         {"name": "mode", "type": "enum", "choices": ["mip", "dvr"], "default": "dvr", "help": ""}
+       ],
+       "structures": [{"name": "gradient", "invalidatedBy": ["volume"], "memory": "4 B/voxel"}]},
+      {"name": "ea", "description": "emission-absorption", "parameters": [], "structures": []}
+    ])");
+}
+
+std::vector<ClientMessage> clientSamples() {
+    std::vector<ClientMessage> s;
+    s.push_back(Hello{1, 3, 1, "obscura-cli 0.1"});
+    s.push_back(Auth{2, "secret-token"});
+    s.push_back(ListDatasets{3});
+    s.push_back(OpenDataset{4, "ct-head"});
+    s.push_back(UploadBegin{5, "My head", "head.nrrd", 123456,
+                            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"});
+    s.push_back(UploadChunk{6, 7, 4096, {0, 1, 2, 254, 255}});
+    s.push_back(UploadEnd{7, 7});
+    s.push_back(SetCamera{8, LookAt{{1.5, -2, 3.25}, {0.1, 0.2, 0.3}, {0, 0, 1}},
+                          Projection::Orthographic, 30.5});
+    s.push_back(SetCamera{9, Orbit{-45, 12.5, 2.75, {0.5, 0.5, 0.5}}, Projection::Perspective, 60});
+    s.push_back(SetLight{10,
+                         LightKind::Directional,
+                         LightSpace::World,
+                         {0.5, -1, -0.25},
+                         SetLight{}.position,
+                         {1, 0.9, 0.8},
+                         2.5});
+    s.push_back(SetLight{11,
+                         LightKind::Point,
+                         LightSpace::Camera,
+                         SetLight{}.direction,
+                         {1, 2, 3},
+                         {0.2, 0.4, 0.6},
+                         10});
+    s.push_back(SetTransferFunction{12,
+                                    TfDomain::Normalized,
+                                    {{0.0, {0, 0, 0, 0}},
+                                     {0.25, {1, 0, 0, 0.1}},
+                                     {0.25, {1, 0.5, 0, 0.2}},
+                                     {1.0, {1, 1, 1, 1}}}});
+    s.push_back(SetTransferFunction{
+        13, TfDomain::Data, {{-1000, {0, 0, 0, 0}}, {3071.5, {1, 1, 1, 0.75}}}});
+    s.push_back(
+        SetMethod{14, "phong", {{"shininess", 20}, {"tint", {1, 0.5, 0}}, {"mode", "mip"}}});
+    s.push_back(SetViewport{15, 1920, 1080});
+    s.push_back(SetQuality{16, 0.25, 2.0, Encoding::Png, 95});
+    s.push_back(RequestStill{17});
+    s.push_back(Screenshot{18});
+    s.push_back(Pick{19, 640, 360});
+    s.push_back(GetStats{20});
+    s.push_back(FrameAck{21, 99});
+    s.push_back(JoinSession{22, "session-42", SessionRole::Viewer});
+    s.push_back(CancelTask{23, 5});
+    s.push_back(ClientBye{24, "user closed window"});
+    return s;
+}
+
+std::vector<ServerMessage> serverSamples() {
+    std::vector<ServerMessage> s;
+    Capabilities caps;
+    caps.methods = sampleMethods();
+    caps.encodings = {Encoding::Jpeg, Encoding::Png};
+    caps.limits.maxViewport = 4096;
+    caps.limits.maxPixels = 4096ull * 4096ull;
+    caps.limits.idleTimeoutSeconds = 60;
+    caps.features = {"upload", "shared_sessions", "pick"};
+    s.push_back(Welcome{1, 1, "obscura-server 0.1", "session-42", true, caps});
+    s.push_back(AuthOk{2, "alice"});
+    DatasetInfo head{"ct-head",
+                     "CT head",
+                     {256, 256, 113},
+                     "uint16",
+                     "CT",
+                     {0.5, 0.5, 2.0},
+                     std::array<double, 2>{-1024, 3071}};
+    DatasetInfo blob{"blob", "Synthetic blob", {64, 64, 64}, "float32",
+                     "",     {1, 1, 1},        std::nullopt};
+    s.push_back(Datasets{3, {head, blob}});
+    s.push_back(Datasets{4, {}});
+    s.push_back(DatasetOpened{5, head});
+    s.push_back(UploadAccepted{6, 7, 1u << 19});
+    s.push_back(UploadComplete{7, 7, blob});
+    s.push_back(Progress{8, 3, 0.5, "computing gradients"});
+    s.push_back(Progress{std::nullopt, 4, 1.0, ""});
+    s.push_back(ErrorMessage{9, ErrorCode::OutOfRange, "must be in [1, 179]", "fov"});
+    s.push_back(ErrorMessage{std::nullopt, ErrorCode::Internal, "GPU lost", ""});
+    s.push_back(PickResult{10, true, {0.1, -0.2, 0.3}, {12, 34, 56}, 1234.5});
+    s.push_back(PickResult{11, false, {}, {}, 0});
+    s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3});
+    s.push_back(SessionJoined{13, "session-42", SessionRole::Viewer, 2});
+    s.push_back(ServerBye{"idle_timeout"});
+    return s;
+}
+
+}  // namespace obscura::protocol::test
