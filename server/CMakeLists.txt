@@ -13,5 +13,6 @@ target_compile_definitions(obscura_server PUBLIC GL_GLEXT_PROTOTYPES)
 include(volume/Sources.cmake)
 include(gpu/Sources.cmake)
 include(render/Sources.cmake)
+include(eval/Sources.cmake)
 
 add_subdirectory(app)

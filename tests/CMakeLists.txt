@@ -21,3 +21,11 @@ include(gl/Tests.cmake)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/protocol/Tests.cmake)
     include(protocol/Tests.cmake)
 endif()
+
+# The evaluation harness end to end on a tiny scene (GL, llvmpipe).
+add_test(NAME EvalHarnessGLTest.TinySceneEndToEnd
+    COMMAND ${CMAKE_COMMAND} -DEVAL=$<TARGET_FILE:obscura-eval>
+            -DSCENE=${CMAKE_SOURCE_DIR}/tests/scenes/tiny.json
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/eval-smoke
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/eval/CheckEvalOutput.cmake)
+set_tests_properties(EvalHarnessGLTest.TinySceneEndToEnd PROPERTIES TIMEOUT 300)

@@ -1,5 +1,7 @@
 #include "obscura/volume/DemoVolumes.h"
 
+#include "obscura/volume/StressVolumes.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -199,7 +201,9 @@ Volume makeCornellBox(int size) {
 }
 
 Result<Volume> makeDemoVolume(std::string_view spec) {
-    const std::string valid = "valid: demo:phantom, demo:cornell, optionally with :SIZE (1.." +
+    const std::string valid =
+        "valid: demo:phantom, demo:cornell, demo:floaters, demo:shells, demo:noisy, "
+        "demo:sheet, demo:voxel, optionally with :SIZE (1.." +
                               std::to_string(MAX_SIZE) + "), e.g. demo:phantom:64";
     std::string_view rest = spec;
     if (rest.substr(0, 5) != "demo:") {
@@ -225,6 +229,12 @@ Result<Volume> makeDemoVolume(std::string_view spec) {
     }
     if (name == "phantom") return makeSheppLoganPhantom(size);
     if (name == "cornell") return makeCornellBox(size);
+    const int stressSize = colon == std::string_view::npos ? 64 : size;
+    if (name == "floaters") return makeFloatersVolume(stressSize);
+    if (name == "shells") return makeShellsVolume(stressSize);
+    if (name == "noisy") return makeNoisyVolume(stressSize);
+    if (name == "sheet") return makeSheetVolume(colon == std::string_view::npos ? 32 : size);
+    if (name == "voxel") return makeSingleVoxelVolume();
     return makeError("makeDemoVolume(): unknown demo volume '" + std::string(spec) + "'; " + valid);
 }
 

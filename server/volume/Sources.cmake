@@ -1,6 +1,7 @@
 target_sources(obscura_server PRIVATE
     volume/Base64.cpp
     volume/DemoVolumes.cpp
+    volume/StressVolumes.cpp
     volume/DicomLoader.cpp
     volume/Inflate.cpp
     volume/LoaderSupport.cpp

@@ -5,4 +5,5 @@ target_sources(obscura_unit_tests PRIVATE
     unit/MethodParametersTest.cpp
     unit/StructureCacheTest.cpp
     unit/BrickGridTest.cpp
+    unit/EvalTest.cpp
 )

@@ -1,0 +1,7 @@
+target_sources(obscura_server PRIVATE
+    eval/EvalReport.cpp
+    eval/EvalRunner.cpp
+    eval/EvalScene.cpp
+    eval/ImageMetrics.cpp
+    eval/SvgChart.cpp
+)
