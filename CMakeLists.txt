@@ -26,6 +26,10 @@ target_compile_options(obscura_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
     -Wimplicit-fallthrough)
 if(OBSCURA_WERROR)
     target_compile_options(obscura_warnings INTERFACE -Werror)
+    # GCC 12 reports std::vector growth after insert() as a buffer overflow
+    # at -O2 (GCC bugs 106199, 107138): keep it a warning, not an error.
+    target_compile_options(obscura_warnings INTERFACE
+        $<$<CXX_COMPILER_ID:GNU>:-Wno-error=stringop-overflow>)
 endif()
 
 if(OBSCURA_SANITIZE)

@@ -132,11 +132,13 @@ std::string scatterChartSvg(const std::string& title, const std::string& xLabel,
         }
     }
     for (std::size_t i = 0; i < points.size(); ++i) {
+        // Labels near the right edge go to the left of their point.
+        const bool flip = a.px(points[i].x) > WIDTH - 160;
         std::snprintf(buf, sizeof buf,
                       "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"%s\"/>\n<text x=\"%.1f\" "
-                      "y=\"%.1f\" font-size=\"10\">",
-                      a.px(points[i].x), a.py(points[i].y), COLOURS[i % 10], a.px(points[i].x) + 6,
-                      a.py(points[i].y) - 6);
+                      "y=\"%.1f\" font-size=\"10\" text-anchor=\"%s\">",
+                      a.px(points[i].x), a.py(points[i].y), COLOURS[i % 10],
+                      a.px(points[i].x) + (flip ? -6 : 6), a.py(points[i].y) - 6, flip ? "end" : "start");
         s += buf;
         s += escape(points[i].label) + "</text>\n";
     }
