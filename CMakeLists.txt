@@ -26,10 +26,12 @@ target_compile_options(obscura_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
     -Wimplicit-fallthrough)
 if(OBSCURA_WERROR)
     target_compile_options(obscura_warnings INTERFACE -Werror)
-    # GCC 12 reports std::vector growth after insert() as a buffer overflow
-    # at -O2 (GCC bugs 106199, 107138): keep it a warning, not an error.
+    # GCC 12 at -O2 reports std::vector growth after insert() as a buffer
+    # overflow and inlined aggregate copies as uninitialised (GCC bugs
+    # 106199, 107138, 105562): keep those warnings, not errors.
     target_compile_options(obscura_warnings INTERFACE
-        $<$<CXX_COMPILER_ID:GNU>:-Wno-error=stringop-overflow>)
+        $<$<CXX_COMPILER_ID:GNU>:-Wno-error=stringop-overflow>
+        $<$<CXX_COMPILER_ID:GNU>:-Wno-error=maybe-uninitialized>)
 endif()
 
 if(OBSCURA_SANITIZE)
