@@ -4,6 +4,8 @@
 
 #include "render/methods/EmissionAbsorptionMethod.h"
 #include "render/methods/PhongMethod.h"
+#include "render/methods/ReferenceAoMethod.h"
+#include "render/methods/ReferenceLightMethod.h"
 
 namespace obscura {
 
@@ -30,6 +32,8 @@ std::vector<std::unique_ptr<RenderMethod>> createBuiltinMethods() {
     std::vector<std::unique_ptr<RenderMethod>> methods;
     methods.push_back(std::make_unique<EmissionAbsorptionMethod>());
     methods.push_back(std::make_unique<PhongMethod>());
+    methods.push_back(std::make_unique<ReferenceAoMethod>());
+    methods.push_back(std::make_unique<ReferenceLightMethod>());
     return methods;
 }
 

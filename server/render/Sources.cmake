@@ -16,6 +16,11 @@ target_sources(obscura_server PRIVATE
     render/VolumeTexture.cpp
     render/methods/EmissionAbsorptionMethod.cpp
     render/methods/PhongMethod.cpp
+    render/methods/ReferenceAoMethod.cpp
+    render/methods/ReferenceLightMethod.cpp
+    render/reference/ExtinctionTable.cpp
+    render/reference/ProgressiveAccumulator.cpp
+    render/reference/ReferencePass.cpp
 )
 target_include_directories(obscura_server PRIVATE ${CMAKE_SOURCE_DIR}/shaders)
 
@@ -26,6 +31,9 @@ set(OBSCURA_SHADER_FILES
     fullscreen.vert
     gradient_build.comp
     raycast.frag
+    reference_ao.frag
+    reference_common.glsl
+    reference_light.frag
 )
 obscura_embed_files(TARGET obscura_server NAME embeddedShaders
     BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})

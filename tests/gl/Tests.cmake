@@ -12,5 +12,6 @@ target_sources(obscura_gl_tests PRIVATE
     gl/GlTestSupport.cpp
     gl/ShaderGLTest.cpp
     gl/RaycastGLTest.cpp
+    gl/ReferenceGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

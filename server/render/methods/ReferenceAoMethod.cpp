@@ -1,0 +1,104 @@
+#include "render/methods/ReferenceAoMethod.h"
+
+#include <algorithm>
+
+#include "obscura/render/RenderContext.h"
+
+namespace obscura {
+
+const std::vector<ParameterSpec>& ReferenceAoMethod::parameters() const {
+    static const std::vector<ParameterSpec> schema = {
+        {"radius",
+         ParameterType::Float,
+         0.0,
+         128.0,
+         {16.0},
+         {},
+         "Obscurance radius R in voxels of the smallest spacing (0: no obscurance)"},
+        {"domain",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"sphere", "hemisphere"},
+         "Directions over the sphere, or the hemisphere about the outward gradient normal (the "
+         "sphere where f is flat)"},
+        {"mode",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"first-hit", "every-sample"},
+         "Shade the first point where the accumulated opacity reaches the threshold, or every "
+         "sample weighted by its compositing weight"},
+        {"threshold", ParameterType::Float, 0.001, 0.99, {0.5}, {}, "First-hit opacity threshold"},
+        {"output",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"shaded", "ao"},
+         "The DVR colour modulated by ambient visibility, or the visibility 1 - obscurance as "
+         "grey (1 where there is no shaded point)"},
+        {"aoStepVoxels",
+         ParameterType::Float,
+         0.1,
+         4.0,
+         {0.5},
+         {},
+         "Quadrature step of the obscurance rays in voxels (jittered: unbiased optical depth)"},
+        {"samplesPerFrame",
+         ParameterType::Int,
+         1.0,
+         64.0,
+         {16.0},
+         {},
+         "Directions per pixel added by each frame (one stratified batch): bounds a frame's cost"},
+        {"samples",
+         ParameterType::Int,
+         1.0,
+         1048576.0,
+         {4096.0},
+         {},
+         "Directions per pixel after which accumulation stops (raising it continues)"},
+    };
+    return schema;
+}
+
+std::vector<StructureDeclaration> ReferenceAoMethod::structures() const {
+    return {
+        {"scalar volume", INVALIDATED_BY_VOLUME, "1 B/voxel (8-bit) or 2 B/voxel"},
+        {"transfer-function table", INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_STEP,
+         "64 KiB"},
+        {"extinction table", INVALIDATED_BY_TRANSFER_FUNCTION, "16 KiB"},
+        {"brick min/max", INVALIDATED_BY_VOLUME, "8 B per 8^3 brick (host)"},
+        {"occupancy grid", INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION,
+         "1 B per 8^3 brick"},
+        {"accumulation (mean, M2)",
+         INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_CAMERA |
+             INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_PARAMETERS | INVALIDATED_BY_STEP,
+         "32 B/pixel (two RGBA32F images); the last 4 accumulations are kept"},
+    };
+}
+
+Status ReferenceAoMethod::render(RenderContext& context, FrameTarget& target) {
+    const Scene& scene = context.scene();
+    const ParameterValues& v = scene.parameters;
+    const glm::dvec3 spacing = scene.volume->spacing;
+    const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
+    ReferencePassSetup setup;
+    setup.method = name();
+    setup.fragmentShader = "reference_ao.frag";
+    setup.samplesPerBatch = static_cast<int>(v.number("samplesPerFrame"));
+    setup.targetSamples = static_cast<std::uint64_t>(v.number("samples"));
+    return mPass.draw(context, target, setup, [&](const GlProgram& p) {
+        p.set("uRadius", static_cast<float>(v.number("radius") * minSpacing));
+        p.set("uAoStep", static_cast<float>(v.number("aoStepVoxels") * minSpacing));
+        p.set("uHemisphere", v.number("domain") == 1.0 ? 1 : 0);
+        p.set("uEverySample", v.number("mode") == 1.0 ? 1 : 0);
+        p.set("uThreshold", static_cast<float>(v.number("threshold")));
+        p.set("uOutputAo", v.number("output") == 1.0 ? 1 : 0);
+    });
+}
+
+}  // namespace obscura

@@ -1,0 +1,87 @@
+#include "render/methods/ReferenceLightMethod.h"
+
+#include <algorithm>
+
+#include "obscura/render/RenderContext.h"
+
+namespace obscura {
+
+const std::vector<ParameterSpec>& ReferenceLightMethod::parameters() const {
+    static const std::vector<ParameterSpec> schema = {
+        {"ambient",
+         ParameterType::Float,
+         0.0,
+         1.0,
+         {0.0},
+         {},
+         "Unshadowed ambient term: adds ambient * the emission-absorption colour"},
+        {"shadowStepVoxels",
+         ParameterType::Float,
+         0.1,
+         4.0,
+         {1.0},
+         {},
+         "Quadrature step of the shadow rays in voxels (jittered: unbiased optical depth)"},
+        {"samplesPerFrame",
+         ParameterType::Int,
+         1.0,
+         64.0,
+         {4.0},
+         {},
+         "Shadow rays per pixel added by each frame (one batch of opacity-stratified points)"},
+        {"samples",
+         ParameterType::Int,
+         1.0,
+         1048576.0,
+         {1024.0},
+         {},
+         "Shadow rays per pixel after which accumulation stops (raising it continues)"},
+    };
+    return schema;
+}
+
+std::vector<StructureDeclaration> ReferenceLightMethod::structures() const {
+    return {
+        {"scalar volume", INVALIDATED_BY_VOLUME, "1 B/voxel (8-bit) or 2 B/voxel"},
+        {"transfer-function table", INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_STEP,
+         "64 KiB"},
+        {"extinction table", INVALIDATED_BY_TRANSFER_FUNCTION, "16 KiB"},
+        {"brick min/max", INVALIDATED_BY_VOLUME, "8 B per 8^3 brick (host)"},
+        {"occupancy grid", INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION,
+         "1 B per 8^3 brick"},
+        {"accumulation (mean, M2)",
+         INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_LIGHT |
+             INVALIDATED_BY_CAMERA | INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_PARAMETERS |
+             INVALIDATED_BY_STEP,
+         "32 B/pixel (two RGBA32F images); the last 4 accumulations are kept"},
+    };
+}
+
+Status ReferenceLightMethod::render(RenderContext& context, FrameTarget& target) {
+    const Scene& scene = context.scene();
+    const ParameterValues& v = scene.parameters;
+    const glm::dvec3 spacing = scene.volume->spacing;
+    const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
+    ReferencePassSetup setup;
+    setup.method = name();
+    setup.fragmentShader = "reference_light.frag";
+    setup.dependsOnLight = true;
+    setup.samplesPerBatch = static_cast<int>(v.number("samplesPerFrame"));
+    setup.targetSamples = static_cast<std::uint64_t>(v.number("samples"));
+    // The shaders work in the volume's local frame (see setRayUniforms).
+    const glm::mat3 toLocal = glm::transpose(scene.volumeToWorld());
+    const Light& light = scene.light;
+    // Headlight: from the camera along the view direction, as in RaycastPass.
+    glm::vec3 toLight = -scene.camera.forward();
+    if (light.type == LightType::Directional) toLight = -glm::normalize(light.direction);
+    return mPass.draw(context, target, setup, [&](const GlProgram& p) {
+        p.set("uPointLight", light.type == LightType::Point ? 1 : 0);
+        p.set("uToLight", toLocal * toLight);
+        p.set("uLightPosition", toLocal * light.position);
+        p.set("uLightColor", light.color * light.intensity);
+        p.set("uShadowStep", static_cast<float>(v.number("shadowStepVoxels") * minSpacing));
+        p.set("uAmbient", static_cast<float>(v.number("ambient")));
+    });
+}
+
+}  // namespace obscura

@@ -1,0 +1,72 @@
+#include "render/reference/ProgressiveAccumulator.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "obscura/util/Check.h"
+
+namespace obscura {
+
+std::shared_ptr<ProgressiveAccumulator> ProgressiveAccumulator::create(int width, int height,
+                                                                       int samplesPerBatch) {
+    OBSCURA_CHECK(width > 0 && height > 0 && samplesPerBatch > 0);
+    auto result = std::make_shared<ProgressiveAccumulator>();
+    result->mWidth = width;
+    result->mHeight = height;
+    result->mSamplesPerBatch = samplesPerBatch;
+    const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    for (GlTexture* texture : {&result->mMean, &result->mM2}) {
+        *texture = createTexture(GL_TEXTURE_2D);
+        glTextureStorage2D(texture->id(), 1, GL_RGBA32F, width, height);
+        glTextureParameteri(texture->id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTextureParameteri(texture->id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glClearTexImage(texture->id(), 0, GL_RGBA, GL_FLOAT, zero);
+    }
+    return result;
+}
+
+std::size_t ProgressiveAccumulator::memoryBytes() const {
+    return 2 * static_cast<std::size_t>(mWidth) * static_cast<std::size_t>(mHeight) *
+           sizeof(glm::vec4);
+}
+
+std::vector<glm::vec4> ProgressiveAccumulator::read(const GlTexture& texture) const {
+    std::vector<glm::vec4> pixels(static_cast<std::size_t>(mWidth) *
+                                  static_cast<std::size_t>(mHeight));
+    // The images were written by shader image stores.
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+    glGetTextureImage(texture.id(), 0, GL_RGBA, GL_FLOAT,
+                      static_cast<GLsizei>(pixels.size() * sizeof(glm::vec4)), pixels.data());
+    return pixels;
+}
+
+std::vector<glm::vec4> ProgressiveAccumulator::readMean() const {
+    return read(mMean);
+}
+
+std::vector<glm::vec4> ProgressiveAccumulator::readM2() const {
+    return read(mM2);
+}
+
+ConvergenceEstimate ProgressiveAccumulator::convergence() {
+    if (mBatches < 2 || mEstimatedAt == mBatches) return mEstimate;
+    const std::vector<glm::vec4> m2 = readM2();
+    const double n = mBatches;
+    // Standard error of a mean of n batches: sqrt(s^2 / n), s^2 = M2 / (n-1).
+    const double scale = 1.0 / ((n - 1.0) * n);
+    double sum = 0.0;
+    double worst = 0.0;
+    for (const glm::vec4& v : m2) {
+        double pixel = 0.0;
+        for (int c = 0; c < 3; ++c) pixel += std::sqrt(std::max(0.0, double(v[c]) * scale));
+        pixel /= 3.0;
+        sum += pixel;
+        worst = std::max(worst, pixel);
+    }
+    mEstimate.meanStandardError = sum / static_cast<double>(m2.size());
+    mEstimate.maxStandardError = worst;
+    mEstimatedAt = mBatches;
+    return mEstimate;
+}
+
+}  // namespace obscura

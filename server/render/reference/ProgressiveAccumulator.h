@@ -1,0 +1,66 @@
+#pragma once
+// Accumulation state of a progressive reference renderer (METHODS.md
+// section 7): per pixel the running mean and the sum of squared deviations
+// (Welford) of independent batch estimates, as two RGBA32F images, and the
+// batch count. Cached under a key naming everything the image depends on,
+// so any change starts a new accumulation and an unchanged scene adds
+// batches.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "obscura/gpu/GlObjects.h"
+#include "obscura/render/StructureCache.h"
+
+namespace obscura {
+
+struct ConvergenceEstimate {
+    double meanStandardError = 0.0;  // mean over pixels and RGB of sqrt(s^2 / n)
+    double maxStandardError = 0.0;   // max over pixels of the RGB mean of sqrt(s^2 / n)
+};
+
+class ProgressiveAccumulator : public GpuStructure {
+  public:
+    // Zeroed images of the viewport's size; `samplesPerBatch` samples make one batch.
+    static std::shared_ptr<ProgressiveAccumulator> create(int width, int height,
+                                                          int samplesPerBatch);
+
+    const GlTexture& mean() const { return mMean; }
+    const GlTexture& m2() const { return mM2; }
+    int width() const { return mWidth; }
+    int height() const { return mHeight; }
+    std::uint32_t batches() const { return mBatches; }
+    int samplesPerBatch() const { return mSamplesPerBatch; }
+    std::uint64_t samples() const {
+        return std::uint64_t{mBatches} * static_cast<std::uint64_t>(mSamplesPerBatch);
+    }
+    void addBatch() { ++mBatches; }
+
+    // Float readback of the images, bottom row first (GL order). GL thread;
+    // waits for the GPU.
+    std::vector<glm::vec4> readMean() const;
+    std::vector<glm::vec4> readM2() const;
+
+    // Standard error of the pixel means from the spread of the batches
+    // (s^2 = M2 / (n - 1)); needs n >= 2 batches. Read back once per batch
+    // count and then remembered.
+    ConvergenceEstimate convergence();
+
+    std::size_t memoryBytes() const override;
+
+  private:
+    std::vector<glm::vec4> read(const GlTexture& texture) const;
+
+    GlTexture mMean;
+    GlTexture mM2;
+    int mWidth = 0;
+    int mHeight = 0;
+    int mSamplesPerBatch = 1;
+    std::uint32_t mBatches = 0;
+    std::uint32_t mEstimatedAt = 0;
+    ConvergenceEstimate mEstimate;
+};
+
+}  // namespace obscura

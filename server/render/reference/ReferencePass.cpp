@@ -1,0 +1,189 @@
+#include "render/reference/ReferencePass.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+
+#include "render/BrickGrid.h"
+#include "render/RaycastPass.h"
+#include "render/ShaderBindings.h"
+#include "render/TransferFunctionTexture.h"
+#include "render/VolumeTexture.h"
+#include "render/reference/ExtinctionTable.h"
+
+namespace obscura {
+namespace {
+
+class KeyHasher {
+  public:
+    template <typename T>
+    void add(const T& value) {
+        unsigned char bytes[sizeof(T)];
+        std::memcpy(bytes, &value, sizeof(T));
+        for (unsigned char b : bytes) {
+            mHash ^= b;
+            mHash *= 1099511628211ull;
+        }
+    }
+    void add(std::string_view text) {
+        for (char c : text) add(c);
+        add('\0');
+    }
+    std::uint64_t value() const { return mHash; }
+
+  private:
+    std::uint64_t mHash = 1469598103934665603ull;  // FNV-1a
+};
+
+std::string hex(std::uint64_t value) {
+    char buffer[17];
+    std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(value));
+    return buffer;
+}
+
+std::shared_ptr<ExtinctionTable> extinctionTable(RenderContext& context) {
+    const TransferFunction& tf = context.scene().transferFunction;
+    const std::string key = "tf/" + hex(tf.hash()) + "/extinction";
+    auto result = context.cache().getOrBuild<ExtinctionTable>(
+        key,
+        [&]() -> Result<std::shared_ptr<ExtinctionTable>> { return ExtinctionTable::build(tf); });
+    context.noteUse(key, (*result)->memoryBytes());
+    return *result;
+}
+
+}  // namespace
+
+std::string referenceAccumulationKey(const Scene& scene, const ReferencePassSetup& setup) {
+    KeyHasher h;
+    h.add(setup.method);
+    h.add(scene.transferFunction.hash());
+    const Camera& c = scene.camera;
+    h.add(c.eye);
+    h.add(c.target);
+    h.add(c.up);
+    h.add(c.fovYDegrees);
+    h.add(c.orthoHeight);
+    h.add(c.projection);
+    h.add(scene.viewport);
+    const RenderSettings& s = scene.settings;
+    h.add(s.stepVoxels);
+    h.add(s.jitter);
+    h.add(s.emptySpaceSkipping);
+    h.add(s.earlyTermination);
+    h.add(s.terminationOpacity);
+    h.add(s.clipMin);
+    h.add(s.clipMax);
+    h.add(s.clipPlane);
+    h.add(s.background);
+    if (setup.dependsOnLight) {
+        const Light& l = scene.light;
+        h.add(l.type);
+        h.add(l.direction);
+        h.add(l.position);
+        h.add(l.color);
+        h.add(l.intensity);
+    }
+    for (const auto& [name, value] : scene.parameters.all()) {
+        if (name == SAMPLE_TARGET_PARAMETER) continue;
+        h.add(std::string_view(name));
+        for (double v : value) h.add(v);
+    }
+    return "volume/" + hex(scene.volumeId) + "/reference/" + std::string(setup.method) + "/" +
+           hex(h.value());
+}
+
+Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
+                           const ReferencePassSetup& setup,
+                           const std::function<void(const GlProgram&)>& setUniforms) {
+    const Scene& scene = context.scene();
+    auto program = context.programs().get(
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, setup.fragmentShader}});
+    if (!program) return program.error();
+    const GlProgram& p = **program;
+
+    // Acquire (and possibly build) every structure before binding anything.
+    auto scalar = context.volumeTexture();
+    if (!scalar) return scalar.error();
+    const auto tf = context.transferFunctionTexture();
+    const auto extinction = extinctionTable(context);
+    std::shared_ptr<OccupancyGrid> occupancy;
+    if (scene.settings.emptySpaceSkipping) occupancy = context.occupancyGrid();
+
+    const std::string key = referenceAccumulationKey(scene, setup);
+    auto accumulator =
+        std::dynamic_pointer_cast<ProgressiveAccumulator>(context.cache().lookup(key));
+    if (!accumulator || accumulator->width() != target.width() ||
+        accumulator->height() != target.height()) {
+        accumulator =
+            ProgressiveAccumulator::create(target.width(), target.height(), setup.samplesPerBatch);
+        context.cache().insert(key, accumulator);
+    }
+    std::erase(mRecentKeys, key);
+    mRecentKeys.push_back(key);
+    while (mRecentKeys.size() > MAX_KEPT) {
+        context.cache().erase(mRecentKeys.front());
+        mRecentKeys.pop_front();
+    }
+    context.noteUse(key, accumulator->memoryBytes());
+    const bool accumulate = accumulator->samples() < setup.targetSamples;
+
+    setRayUniforms(p, context, target);
+    const glm::dvec3 spacing = scene.volume->spacing;
+    const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
+    p.set("uValueScale", (*scalar)->valueScale());
+    p.set("uValueBias", (*scalar)->valueBias());
+    p.set("uTfSize", static_cast<float>(TF_TABLE_SIZE));
+    p.set("uTermination",
+          scene.settings.earlyTermination ? scene.settings.terminationOpacity : 2.0f);
+    p.set("uRefStep", static_cast<float>(minSpacing));
+    p.set("uDims", glm::vec3(scene.volume->dims));
+    p.set("uSpacing", glm::vec3(spacing));
+    p.set("uAccumulate", accumulate ? 1 : 0);
+    p.set("uSamplesPerBatch", setup.samplesPerBatch);
+    glProgramUniform1ui(p.id(), p.uniform("uBatch"), accumulator->batches());
+    KeyHasher stream;  // stable across runs and platforms, unlike std::hash
+    stream.add(setup.method);
+    glProgramUniform1ui(p.id(), p.uniform("uSeed"), static_cast<GLuint>(stream.value()));
+    if (occupancy) {
+        glBindTextureUnit(BINDING_OCCUPANCY, occupancy->texture().id());
+        p.set("uSkipEmpty", 1);
+        p.set("uBrickScale", glm::vec3(scene.volume->dims) / static_cast<float>(BRICK_SIZE));
+        p.set("uBrickGrid", occupancy->gridDims());
+    } else {
+        p.set("uSkipEmpty", 0);
+    }
+    setUniforms(p);
+
+    glBindTextureUnit(BINDING_VOLUME, (*scalar)->texture().id());
+    glBindTextureUnit(BINDING_TRANSFER_FUNCTION, tf->texture().id());
+    glBindTextureUnit(BINDING_EXTINCTION, extinction->texture().id());
+    glBindImageTexture(IMAGE_ACCUM_MEAN, accumulator->mean().id(), 0, GL_FALSE, 0, GL_READ_WRITE,
+                       GL_RGBA32F);
+    glBindImageTexture(IMAGE_ACCUM_M2, accumulator->m2().id(), 0, GL_FALSE, 0, GL_READ_WRITE,
+                       GL_RGBA32F);
+
+    target.bind();
+    p.use();
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    context.drawFullscreenTriangle();
+    glUseProgram(0);
+    // The next batch and the readbacks see this batch's image stores.
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+    glBindImageTexture(IMAGE_ACCUM_MEAN, 0, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+    glBindImageTexture(IMAGE_ACCUM_M2, 0, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+    glBindTextureUnit(BINDING_EXTINCTION, 0);
+
+    if (accumulate) accumulator->addBatch();
+    context.setStat("samples", static_cast<double>(accumulator->samples()));
+    context.setStat("batches", accumulator->batches());
+    context.setStat("converged", accumulator->samples() >= setup.targetSamples ? 1.0 : 0.0);
+    if (accumulator->batches() >= 2) {
+        const ConvergenceEstimate e = accumulator->convergence();
+        context.setStat("standard_error", e.meanStandardError);
+        context.setStat("standard_error_max", e.maxStandardError);
+    }
+    return {};
+}
+
+}  // namespace obscura

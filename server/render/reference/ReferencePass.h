@@ -1,0 +1,50 @@
+#pragma once
+// The progressive pass shared by the reference renderers (METHODS.md
+// section 7): finds or starts the accumulation for the scene, binds the
+// volume, TF, extinction table and accumulation images, adds one batch per
+// frame until the sample target is reached, and reports convergence
+// ("samples", "batches", "standard_error", "standard_error_max").
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "obscura/render/FrameTarget.h"
+#include "obscura/render/RenderContext.h"
+#include "render/reference/ProgressiveAccumulator.h"
+
+namespace obscura {
+
+struct ReferencePassSetup {
+    std::string_view method;          // names the cache key and the random stream
+    std::string_view fragmentShader;  // in shaders/, drawn over a fullscreen triangle
+    bool dependsOnLight = false;      // whether the light keys the accumulation
+    int samplesPerBatch = 1;          // K samples per pixel per frame
+    std::uint64_t targetSamples = 1;  // accumulation stops once this many are in
+};
+
+// "volume/<id>/reference/<method>/<hash>": the hash covers the TF, camera,
+// viewport, render settings (except frameIndex, which seeds the baselines'
+// jitter only), the light when `dependsOnLight`, and every parameter except
+// "samples" (raising the target continues the accumulation).
+std::string referenceAccumulationKey(const Scene& scene, const ReferencePassSetup& setup);
+
+// Parameters that never key the accumulation.
+inline constexpr std::string_view SAMPLE_TARGET_PARAMETER = "samples";
+
+class ReferencePass {
+  public:
+    Status draw(RenderContext& context, FrameTarget& target, const ReferencePassSetup& setup,
+                const std::function<void(const GlProgram&)>& setUniforms);
+
+  private:
+    // Accumulations this method drew, most recently used last; beyond
+    // MAX_KEPT the least recent is dropped from the cache, so a moving
+    // camera does not fill the budget with stale images.
+    static constexpr std::size_t MAX_KEPT = 4;
+    std::deque<std::string> mRecentKeys;
+};
+
+}  // namespace obscura
