@@ -94,7 +94,7 @@ bool onTarget(int j, vec3 p, vec3 rgb, inout uint rng) {
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
-    if (uAccumulate == 0) {
+    if (!accumulating(pixel)) {
         fragColor = imageLoad(uMean, pixel);
         return;
     }

@@ -33,6 +33,12 @@ uniform uint uBatch;          // batches accumulated before this one
 uniform uint uSeed;           // random stream of the method
 uniform int uAccumulate;      // 0: converged, only display the mean
 uniform int uSamplesPerBatch; // K
+uniform vec2 uBandRows;       // rows [begin, end) this frame adds a batch to
+
+// Whether this fragment adds a sample this frame; the others show the mean.
+bool accumulating(ivec2 pixel) {
+    return uAccumulate != 0 && float(pixel.y) >= uBandRows.x && float(pixel.y) < uBandRows.y;
+}
 
 // --- Random numbers: a Weyl sequence through the PCG hash, seeded per
 // pixel, batch and method, so every image is reproducible.

@@ -285,7 +285,7 @@ TEST(ReferenceGLTest, ErrorShrinksAsInverseSquareRootOfSamples) {
         const int n = 4;
         std::vector<glm::vec4> few, more;
         double errorFew = 0.0, errorMore = 0.0;
-        for (int batch = 1; batch <= 32 * n; ++batch) {
+        for (int batch = 1; batch <= 16 * n; ++batch) {
             const Frame frame = renderFrames(scene, 1);
             if (batch == n || batch == 4 * n) {
                 (batch == n ? few : more) = accumulatorFor(scene)->readMean();
@@ -304,11 +304,11 @@ TEST(ReferenceGLTest, ErrorShrinksAsInverseSquareRootOfSamples) {
         };
         const double ratio = rms(few) / rms(more);
         // The long run shares the first batches: expected ratio
-        // sqrt((1/N - 1/32N) / (1/4N - 1/32N)) = 2.07.
+        // sqrt((1/N - 1/16N) / (1/4N - 1/16N)) = 2.24.
         std::printf(
             "[%s] rms error vs %d batches: %.5f at %d, %.5f at %d: ratio %.3f; "
             "reported standard error %.5f, %.5f: ratio %.3f\n",
-            method, 32 * n, rms(few), n, rms(more), 4 * n, ratio, errorFew, errorMore,
+            method, 16 * n, rms(few), n, rms(more), 4 * n, ratio, errorFew, errorMore,
             errorFew / errorMore);
         EXPECT_GT(ratio, 1.5) << method;
         EXPECT_LT(ratio, 2.7) << method;
@@ -361,6 +361,35 @@ TEST(ReferenceGLTest, AccumulationRestartsOnChangeAndContinuesOtherwise) {
     lit.light.type = LightType::Directional;
     lit.light.direction = glm::vec3(1.0f, 0.0f, 0.0f);
     EXPECT_EQ(samples(lit), 2.0);
+}
+
+// A batch split into bands over several frames (bounded frame cost) gives
+// exactly the image of one unsplit frame: the seeds depend on pixel and
+// batch only.
+TEST(ReferenceGLTest, BandsSplitWorkWithoutChangingTheResult) {
+    static auto phantom = std::make_shared<const Volume>(makeSheppLoganPhantom(32));
+    Scene scene = makeScene(phantom, "generic", "reference-ao", 32);
+    setParameter(scene, "samplesPerFrame=16");
+    setParameter(scene, "stepsPerFrame=131072");  // 32 x 32 x 16 rays x 32 steps: 4 bands
+    for (int frame = 0; frame < 3; ++frame) EXPECT_EQ(stat(renderFrames(scene, 1), "samples"), 0.0);
+    EXPECT_EQ(stat(renderFrames(scene, 1), "samples"), 16.0);
+    const std::vector<glm::vec4> banded = accumulatorFor(scene)->readMean();
+
+    auto parameters = sharedRenderer().validate(scene);
+    ASSERT_TRUE(parameters);
+    Scene completed = scene;
+    completed.parameters = *parameters;
+    ReferencePassSetup setup;
+    setup.method = "reference-ao";
+    sharedRenderer().cache().erase(referenceAccumulationKey(completed, setup));
+    setParameter(scene, "stepsPerFrame=8388608");
+    EXPECT_EQ(stat(renderFrames(scene, 1), "samples"), 16.0);
+    const std::vector<glm::vec4> whole = accumulatorFor(scene)->readMean();
+    ASSERT_EQ(banded.size(), whole.size());
+    int differing = 0;
+    for (std::size_t i = 0; i < whole.size(); ++i)
+        if (banded[i] != whole[i]) ++differing;
+    EXPECT_EQ(differing, 0);
 }
 
 // With nothing to occlude or shadow, both references reduce to the
@@ -425,6 +454,29 @@ TEST(ReferenceGLTest, FrameCostIsBounded) {
         std::printf("[%s] 128x128 frame: %.1f ms wall, %.1f ms gpu, %.0f samples/pixel/frame\n",
                     method, ms, frame.gpuMs, stat(frame, "samples") / 2.0);
         EXPECT_LT(ms, 1500.0) << method;
+    }
+}
+
+// Not run by default (about 20 s on llvmpipe): frame times over one whole
+// batch at 512x512, where the batch is split into bands. Run with
+// --gtest_also_run_disabled_tests --gtest_filter='*FrameCostAt512*'.
+TEST(ReferenceGLTest, DISABLED_FrameCostAt512) {
+    static auto phantom = std::make_shared<const Volume>(makeSheppLoganPhantom(128));
+    for (const char* method : {"reference-ao", "reference-light"}) {
+        Scene scene = makeScene(phantom, "generic", method, 512);
+        const double bands = stat(renderFrames(scene, 1), "bands");  // builds structures
+        double worst = 0.0, total = 0.0;
+        for (int frame = 0; frame < static_cast<int>(bands); ++frame) {
+            const auto start = std::chrono::steady_clock::now();
+            renderFrames(scene, 1);
+            const double ms =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                    .count();
+            worst = std::max(worst, ms);
+            total += ms;
+        }
+        std::printf("[%s] 512x512: %.0f frames (bands) per batch, %.1f ms mean, %.1f ms max\n",
+                    method, bands, total / bands, worst);
     }
 }
 

@@ -1,6 +1,7 @@
 #include "render/methods/ReferenceAoMethod.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "obscura/render/RenderContext.h"
 
@@ -54,6 +55,14 @@ const std::vector<ParameterSpec>& ReferenceAoMethod::parameters() const {
          {16.0},
          {},
          "Directions per pixel added by each frame (one stratified batch): bounds a frame's cost"},
+        {"stepsPerFrame",
+         ParameterType::Int,
+         65536.0,
+         268435456.0,
+         {8388608.0},
+         {},
+         "AO-ray steps one frame may take (pixels x samplesPerFrame x steps per ray), bounding its "
+         "cost: a costlier batch is split into bands of rows drawn on successive frames"},
         {"samples",
          ParameterType::Int,
          1.0,
@@ -91,6 +100,9 @@ Status ReferenceAoMethod::render(RenderContext& context, FrameTarget& target) {
     setup.fragmentShader = "reference_ao.frag";
     setup.samplesPerBatch = static_cast<int>(v.number("samplesPerFrame"));
     setup.targetSamples = static_cast<std::uint64_t>(v.number("samples"));
+    setup.stepsPerFrame = static_cast<std::uint64_t>(v.number("stepsPerFrame"));
+    setup.stepsPerRay = static_cast<std::uint64_t>(
+        std::max(1.0, std::ceil(v.number("radius") / v.number("aoStepVoxels"))));
     return mPass.draw(context, target, setup, [&](const GlProgram& p) {
         p.set("uRadius", static_cast<float>(v.number("radius") * minSpacing));
         p.set("uAoStep", static_cast<float>(v.number("aoStepVoxels") * minSpacing));

@@ -1,6 +1,7 @@
 #include "render/methods/ReferenceLightMethod.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "obscura/render/RenderContext.h"
 
@@ -29,6 +30,15 @@ const std::vector<ParameterSpec>& ReferenceLightMethod::parameters() const {
          {4.0},
          {},
          "Shadow rays per pixel added by each frame (one batch of opacity-stratified points)"},
+        {"stepsPerFrame",
+         ParameterType::Int,
+         65536.0,
+         268435456.0,
+         {8388608.0},
+         {},
+         "Shadow-ray steps one frame may take (pixels x samplesPerFrame x steps per ray), bounding "
+         "its "
+         "cost: a costlier batch is split into bands of rows drawn on successive frames"},
         {"samples",
          ParameterType::Int,
          1.0,
@@ -68,6 +78,11 @@ Status ReferenceLightMethod::render(RenderContext& context, FrameTarget& target)
     setup.dependsOnLight = true;
     setup.samplesPerBatch = static_cast<int>(v.number("samplesPerFrame"));
     setup.targetSamples = static_cast<std::uint64_t>(v.number("samples"));
+    setup.stepsPerFrame = static_cast<std::uint64_t>(v.number("stepsPerFrame"));
+    // A shadow ray runs half the box diagonal on average.
+    setup.stepsPerRay = static_cast<std::uint64_t>(
+        std::max(1.0, std::ceil(0.5 * glm::length(glm::dvec3(scene.boxSize())) /
+                                (v.number("shadowStepVoxels") * minSpacing))));
     // The shaders work in the volume's local frame (see setRayUniforms).
     const glm::mat3 toLocal = glm::transpose(scene.volumeToWorld());
     const Light& light = scene.light;

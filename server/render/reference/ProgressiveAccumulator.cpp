@@ -30,6 +30,17 @@ std::size_t ProgressiveAccumulator::memoryBytes() const {
            sizeof(glm::vec4);
 }
 
+ProgressiveAccumulator::Band ProgressiveAccumulator::nextBand(int bandsWanted) {
+    if (mBandCursor == 0) mBands = std::clamp(bandsWanted, 1, mHeight);
+    return {mBandCursor * mHeight / mBands, (mBandCursor + 1) * mHeight / mBands};
+}
+
+void ProgressiveAccumulator::finishBand() {
+    if (++mBandCursor < mBands) return;
+    mBandCursor = 0;
+    ++mBatches;
+}
+
 std::vector<glm::vec4> ProgressiveAccumulator::read(const GlTexture& texture) const {
     std::vector<glm::vec4> pixels(static_cast<std::size_t>(mWidth) *
                                   static_cast<std::size_t>(mHeight));

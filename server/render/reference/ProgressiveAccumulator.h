@@ -36,7 +36,16 @@ class ProgressiveAccumulator : public GpuStructure {
     std::uint64_t samples() const {
         return std::uint64_t{mBatches} * static_cast<std::uint64_t>(mSamplesPerBatch);
     }
-    void addBatch() { ++mBatches; }
+    // A batch may be split into horizontal bands drawn on successive frames
+    // so a frame's cost stays bounded (no GPU watchdog). The band count is
+    // fixed when a batch starts, so every pixel of a batch is drawn once.
+    struct Band {
+        int rowBegin;
+        int rowEnd;
+    };
+    Band nextBand(int bandsWanted);
+    // After drawing nextBand(): the batch is complete once its last band is in.
+    void finishBand();
 
     // Float readback of the images, bottom row first (GL order). GL thread;
     // waits for the GPU.
@@ -59,6 +68,8 @@ class ProgressiveAccumulator : public GpuStructure {
     int mHeight = 0;
     int mSamplesPerBatch = 1;
     std::uint32_t mBatches = 0;
+    int mBands = 1;
+    int mBandCursor = 0;
     std::uint32_t mEstimatedAt = 0;
     ConvergenceEstimate mEstimate;
 };

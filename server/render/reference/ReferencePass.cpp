@@ -84,7 +84,7 @@ std::string referenceAccumulationKey(const Scene& scene, const ReferencePassSetu
         h.add(l.intensity);
     }
     for (const auto& [name, value] : scene.parameters.all()) {
-        if (name == SAMPLE_TARGET_PARAMETER) continue;
+        if (name == SAMPLE_TARGET_PARAMETER || name == STEPS_PER_FRAME_PARAMETER) continue;
         h.add(std::string_view(name));
         for (double v : value) h.add(v);
     }
@@ -139,6 +139,16 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
     p.set("uDims", glm::vec3(scene.volume->dims));
     p.set("uSpacing", glm::vec3(spacing));
     p.set("uAccumulate", accumulate ? 1 : 0);
+    const std::uint64_t steps = static_cast<std::uint64_t>(target.width()) *
+                                static_cast<std::uint64_t>(target.height()) *
+                                static_cast<std::uint64_t>(setup.samplesPerBatch) *
+                                std::max<std::uint64_t>(setup.stepsPerRay, 1);
+    const std::uint64_t budget = std::max<std::uint64_t>(setup.stepsPerFrame, 1);
+    const auto bands = static_cast<int>(std::min<std::uint64_t>(
+        (steps + budget - 1) / budget, static_cast<std::uint64_t>(target.height())));
+    const ProgressiveAccumulator::Band band =
+        accumulate ? accumulator->nextBand(bands) : ProgressiveAccumulator::Band{0, 0};
+    p.set("uBandRows", glm::vec2(band.rowBegin, band.rowEnd));
     p.set("uSamplesPerBatch", setup.samplesPerBatch);
     glProgramUniform1ui(p.id(), p.uniform("uBatch"), accumulator->batches());
     KeyHasher stream;  // stable across runs and platforms, unlike std::hash
@@ -174,9 +184,10 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
     glBindImageTexture(IMAGE_ACCUM_M2, 0, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
     glBindTextureUnit(BINDING_EXTINCTION, 0);
 
-    if (accumulate) accumulator->addBatch();
+    if (accumulate) accumulator->finishBand();
     context.setStat("samples", static_cast<double>(accumulator->samples()));
     context.setStat("batches", accumulator->batches());
+    context.setStat("bands", bands);
     context.setStat("converged", accumulator->samples() >= setup.targetSamples ? 1.0 : 0.0);
     if (accumulator->batches() >= 2) {
         const ConvergenceEstimate e = accumulator->convergence();

@@ -23,16 +23,23 @@ struct ReferencePassSetup {
     bool dependsOnLight = false;      // whether the light keys the accumulation
     int samplesPerBatch = 1;          // K samples per pixel per frame
     std::uint64_t targetSamples = 1;  // accumulation stops once this many are in
+    // Secondary-ray steps one frame may take, pixels x K x stepsPerRay (an
+    // estimate); a costlier batch is split into bands of rows drawn on
+    // successive frames.
+    std::uint64_t stepsPerFrame = 8388608;
+    std::uint64_t stepsPerRay = 1;
 };
 
 // "volume/<id>/reference/<method>/<hash>": the hash covers the TF, camera,
 // viewport, render settings (except frameIndex, which seeds the baselines'
 // jitter only), the light when `dependsOnLight`, and every parameter except
-// "samples" (raising the target continues the accumulation).
+// "samples" (raising the target continues the accumulation) and
+// "stepsPerFrame" (it only splits the work).
 std::string referenceAccumulationKey(const Scene& scene, const ReferencePassSetup& setup);
 
 // Parameters that never key the accumulation.
 inline constexpr std::string_view SAMPLE_TARGET_PARAMETER = "samples";
+inline constexpr std::string_view STEPS_PER_FRAME_PARAMETER = "stepsPerFrame";
 
 class ReferencePass {
   public:
