@@ -15,6 +15,8 @@ PACKAGES=(
     libdcmtk-dev zlib1g-dev libusb-1.0-0-dev libglfw3-dev
     # tests and benchmarks
     libgtest-dev libgmock-dev libbenchmark-dev
+    # libFuzzer runtime for the protocol fuzz smoke test (clang -fsanitize=fuzzer)
+    libclang-rt-14-dev
 )
 
 SUDO=""

@@ -44,7 +44,9 @@ float exitBrickCube(Ray ray, vec3 p, uint radius) {
     vec3 db = ray.direction * uBrickScale;
     vec3 ob = ray.origin * uBrickScale;
     vec3 exitPlane = mix(lo, hi, step(0.0, db));
-    vec3 tAxis = (exitPlane - ob) / db;  // +inf for axes the ray runs parallel to
+    // Axes the ray runs parallel to never bound the exit; selecting them out
+    // also avoids -inf from a direction component of -0.
+    vec3 tAxis = mix((exitPlane - ob) / db, vec3(1e30), lessThan(abs(db), vec3(1e-20)));
     return min(min(tAxis.x, tAxis.y), tAxis.z);
 }
 

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "obscura/eval/SvgChart.h"
+#include "obscura/eval/TextUtil.h"
 
 namespace obscura {
 namespace {
@@ -15,27 +16,6 @@ std::string csvField(const std::string& s) {
     std::string out = "\"";
     for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
     return out + "\"";
-}
-
-std::string html(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        if (c == '<')
-            out += "&lt;";
-        else if (c == '>')
-            out += "&gt;";
-        else if (c == '&')
-            out += "&amp;";
-        else
-            out += c;
-    }
-    return out;
-}
-
-std::string fileTag(std::string s) {
-    for (char& c : s)
-        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-    return s;
 }
 
 Status writeText(const std::filesystem::path& path, const std::string& text) {
@@ -96,8 +76,9 @@ Status writeEvalReport(const std::filesystem::path& outDir,
                                                  "GPU frame time (ms)", "RMSE", points, true));
             !s)
             return s;
-        body += "<h2>" + html(r.scene) + "</h2>\n<p>" + html(r.description) + "</p>\n";
-        body += "<p>Reference: <code>" + html(r.referenceMethod) + "</code> (" +
+        body +=
+            "<h2>" + escapeMarkup(r.scene) + "</h2>\n<p>" + escapeMarkup(r.description) + "</p>\n";
+        body += "<p>Reference: <code>" + escapeMarkup(r.referenceMethod) + "</code> (" +
                 std::to_string(static_cast<int>(r.referenceMs)) + " ms)</p>\n";
         body += "<img src=\"" + pareto + "\" alt=\"error vs time\">\n";
         if (!stability.empty()) {
@@ -122,10 +103,10 @@ Status writeEvalReport(const std::filesystem::path& outDir,
                           row.gpuMs, row.rmse, row.psnr, row.ssim,
                           row.flicker < 0 ? "-" : std::to_string(row.flicker).substr(0, 5).c_str(),
                           static_cast<double>(row.memoryBytes) / 1048576.0, row.preprocessMs);
-            body += "<tr><td>" + html(row.method + "/" + row.setting) +
+            body += "<tr><td>" + escapeMarkup(row.method + "/" + row.setting) +
                     "</td><td><img class=\"t\" src=\"" + row.image +
                     "\"></td><td><img class=\"t\" src=\"" + row.diffImage + "\"></td>" + buf +
-                    "<td>" + html(row.status) + "</td></tr>\n";
+                    "<td>" + escapeMarkup(row.status) + "</td></tr>\n";
         }
         body += "</table>\n";
     }

@@ -6,6 +6,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "obscura/eval/ImageMetrics.h"
+#include "obscura/eval/TextUtil.h"
 
 namespace obscura {
 namespace {
@@ -28,12 +29,6 @@ bool writeRgba(const std::filesystem::path& path, int w, int h, const std::uint8
     if (!out->open(path.string(), spec)) return false;
     const bool ok = out->write_image(OIIO::TypeDesc::UINT8, rgba, 4);
     return out->close() && ok;
-}
-
-std::string sanitize(std::string s) {
-    for (char& c : s)
-        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
-    return s;
 }
 
 Status applyParameters(const Renderer& renderer, Scene& scene, const nlohmann::json& params) {
@@ -73,7 +68,7 @@ Result<EvalSceneResult> EvalRunner::run(const EvalScene& es,
     result.referenceMethod = es.reference.method;
     const std::filesystem::path imageDir = mOptions.outDir / "images";
     std::filesystem::create_directories(imageDir);
-    const std::string sceneTag = sanitize(es.name);
+    const std::string sceneTag = fileTag(es.name);
 
     const auto refStart = std::chrono::steady_clock::now();
     auto reference = renderReference(es, es.scene);
@@ -169,7 +164,7 @@ Result<EvalSceneResult> EvalRunner::run(const EvalScene& es,
                 row.status = (last.rgba[0] + last.rgba[1] + last.rgba[2] == 0) ? "black" : "blank";
 
             const std::string tag =
-                sceneTag + "_" + sanitize(methodName) + "_" + sanitize(setting.name);
+                sceneTag + "_" + fileTag(methodName) + "_" + fileTag(setting.name);
             row.image = "images/" + tag + ".png";
             row.diffImage = "images/" + tag + "_diff.png";
             writeRgba(mOptions.outDir / row.image, last.width, last.height, last.rgba.data());

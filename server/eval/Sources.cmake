@@ -4,4 +4,5 @@ target_sources(obscura_server PRIVATE
     eval/EvalScene.cpp
     eval/ImageMetrics.cpp
     eval/SvgChart.cpp
+    eval/TextUtil.cpp
 )

@@ -1,5 +1,7 @@
 #include "obscura/eval/SvgChart.h"
 
+#include "obscura/eval/TextUtil.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,23 +13,6 @@ namespace {
 constexpr double WIDTH = 640, HEIGHT = 400, LEFT = 70, RIGHT = 20, TOP = 40, BOTTOM = 50;
 const char* const COLOURS[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                                "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
-
-std::string escape(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        if (c == '<')
-            out += "&lt;";
-        else if (c == '>')
-            out += "&gt;";
-        else if (c == '&')
-            out += "&amp;";
-        else if (c == '"')
-            out += "&quot;";
-        else
-            out += c;
-    }
-    return out;
-}
 
 struct Axes {
     double x0, x1, y0, y1;
@@ -67,7 +52,7 @@ std::string frame(const std::string& title, const std::string& xLabel, const std
                   WIDTH, HEIGHT);
     s += buf;
     s += "<text x=\"" + std::to_string(WIDTH / 2) +
-         "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">" + escape(title) + "</text>\n";
+         "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">" + escapeMarkup(title) + "</text>\n";
     std::snprintf(buf, sizeof buf,
                   "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\"/>\n"
                   "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\"/>\n",
@@ -83,9 +68,9 @@ std::string frame(const std::string& title, const std::string& xLabel, const std
         s += buf;
     }
     s += "<text x=\"" + std::to_string(WIDTH / 2) + "\" y=\"" + std::to_string(HEIGHT - 12) +
-         "\" text-anchor=\"middle\">" + escape(xLabel) + "</text>\n";
+         "\" text-anchor=\"middle\">" + escapeMarkup(xLabel) + "</text>\n";
     s += "<text transform=\"translate(16," + std::to_string(HEIGHT / 2) +
-         ") rotate(-90)\" text-anchor=\"middle\">" + escape(yLabel) + "</text>\n";
+         ") rotate(-90)\" text-anchor=\"middle\">" + escapeMarkup(yLabel) + "</text>\n";
     return s;
 }
 
@@ -138,9 +123,10 @@ std::string scatterChartSvg(const std::string& title, const std::string& xLabel,
                       "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"%s\"/>\n<text x=\"%.1f\" "
                       "y=\"%.1f\" font-size=\"10\" text-anchor=\"%s\">",
                       a.px(points[i].x), a.py(points[i].y), COLOURS[i % 10],
-                      a.px(points[i].x) + (flip ? -6 : 6), a.py(points[i].y) - 6, flip ? "end" : "start");
+                      a.px(points[i].x) + (flip ? -6 : 6), a.py(points[i].y) - 6,
+                      flip ? "end" : "start");
         s += buf;
-        s += escape(points[i].label) + "</text>\n";
+        s += escapeMarkup(points[i].label) + "</text>\n";
     }
     if (markPareto)
         s += "<text x=\"" + std::to_string(WIDTH - RIGHT) + "\" y=\"" + std::to_string(TOP) +
@@ -166,7 +152,7 @@ std::string lineChartSvg(const std::string& title, const std::string& xLabel,
         std::snprintf(buf, sizeof buf, "<text x=\"%.1f\" y=\"%.1f\" fill=\"%s\">", LEFT + 10,
                       TOP + 14.0 * static_cast<double>(k + 1), COLOURS[k % 10]);
         s += buf;
-        s += escape(series[k].name) + "</text>\n";
+        s += escapeMarkup(series[k].name) + "</text>\n";
     }
     return s + "</svg>\n";
 }

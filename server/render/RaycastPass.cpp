@@ -36,6 +36,21 @@ void setRayUniforms(const GlProgram& program, const RenderContext& context,
     program.set("uBackground", scene.settings.background);
 }
 
+std::vector<StructureDeclaration> raycastStructures(RaycastShading shading) {
+    std::vector<StructureDeclaration> list = {
+        {"scalar volume", INVALIDATED_BY_VOLUME, "1 B/voxel (8-bit) or 2 B/voxel"},
+        {"transfer-function table", INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_STEP,
+         "64 KiB"},
+        {"brick min/max", INVALIDATED_BY_VOLUME, "8 B per 8^3 brick (host)"},
+        {"occupancy grid", INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION,
+         "1 B per 8^3 brick"},
+    };
+    if (shading == RaycastShading::Phong)
+        list.push_back(
+            {"gradient volume", INVALIDATED_BY_VOLUME, "4 B/voxel (8-bit) or 8 B/voxel"});
+    return list;
+}
+
 Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading shading,
                    const PhongParameters& phong) {
     const Scene& scene = context.scene();

@@ -4,6 +4,7 @@
 // termination, optional Blinn-Phong. Other methods reuse it for primary rays.
 #include "obscura/render/FrameTarget.h"
 #include "obscura/render/RenderContext.h"
+#include "obscura/render/RenderMethod.h"
 
 namespace obscura {
 
@@ -21,6 +22,10 @@ enum class RaycastShading { None, Phong };
 // Sets the camera/clip/step uniforms shared by every ray-casting shader.
 void setRayUniforms(const GlProgram& program, const RenderContext& context,
                     const FrameTarget& target);
+
+// The structures drawRaycast() builds for a shading mode, for methods'
+// structures() declarations.
+std::vector<StructureDeclaration> raycastStructures(RaycastShading shading);
 
 Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading shading,
                    const PhongParameters& phong = {});

@@ -10,14 +10,7 @@ const std::vector<ParameterSpec>& EmissionAbsorptionMethod::parameters() const {
 }
 
 std::vector<StructureDeclaration> EmissionAbsorptionMethod::structures() const {
-    return {
-        {"scalar volume", INVALIDATED_BY_VOLUME, "1 B/voxel (8-bit) or 2 B/voxel"},
-        {"transfer-function table", INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_STEP,
-         "64 KiB"},
-        {"brick min/max", INVALIDATED_BY_VOLUME, "8 B per 8^3 brick (host)"},
-        {"occupancy grid", INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION,
-         "1 B per 8^3 brick"},
-    };
+    return raycastStructures(RaycastShading::None);
 }
 
 Status EmissionAbsorptionMethod::render(RenderContext& context, FrameTarget& target) {

@@ -30,15 +30,7 @@ const std::vector<ParameterSpec>& PhongMethod::parameters() const {
 }
 
 std::vector<StructureDeclaration> PhongMethod::structures() const {
-    return {
-        {"scalar volume", INVALIDATED_BY_VOLUME, "1 B/voxel (8-bit) or 2 B/voxel"},
-        {"gradient volume", INVALIDATED_BY_VOLUME, "4 B/voxel (8-bit) or 8 B/voxel"},
-        {"transfer-function table", INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_STEP,
-         "64 KiB"},
-        {"brick min/max", INVALIDATED_BY_VOLUME, "8 B per 8^3 brick (host)"},
-        {"occupancy grid", INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION,
-         "1 B per 8^3 brick"},
-    };
+    return raycastStructures(RaycastShading::Phong);
 }
 
 Status PhongMethod::render(RenderContext& context, FrameTarget& target) {
