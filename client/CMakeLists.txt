@@ -1,2 +1,9 @@
-# Client library, native client and CLI live here (they depend on protocol/
-# only, never on server/). Filled in by the thin-client work.
+# Client library (depends on protocol/ and Boost.Beast only, never on
+# server/). Native client and CLI will join it here.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+pkg_check_modules(CLIENT_TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+add_library(obscura_client STATIC lib/Client.cpp)
+target_include_directories(obscura_client PUBLIC lib/include)
+target_link_libraries(obscura_client PUBLIC obscura_protocol Boost::headers Threads::Threads
+    PRIVATE obscura_warnings PkgConfig::CLIENT_TURBOJPEG)

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# Installs dependencies, builds, and renders the built-in demo volumes.
-# (Starts obscura-server once the server exists; see README "Status".)
+# Installs dependencies, builds, and starts obscura-server on the built-in
+# demo volumes (demo:phantom, demo:cornell). OBSCURA_PORT picks the port
+# (8080); OBSCURA_HOST the address (127.0.0.1). Ctrl-C stops it gracefully.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/deploy/install-deps.sh"
 "$root/deploy/build.sh"
 build="${OBSCURA_BUILD_DIR:-$root/build}"
-"$build/bin/obscura-render" --volume demo:phantom --tf generic --method phong \
-    --camera orbit:30,20,2.6 --size 512x512 --out "$build/demo-phantom.png"
-"$build/bin/obscura-render" --volume demo:cornell --tf cornell --method phong \
-    --camera orbit:180,10,2.4 --light dir:0.4,-0.6,1 --size 512x512 --out "$build/demo-cornell.png"
-echo "Rendered $build/demo-phantom.png and $build/demo-cornell.png"
+port="${OBSCURA_PORT:-8080}"
+host="${OBSCURA_HOST:-127.0.0.1}"
+echo "Open http://localhost:$port/ in a browser"
+exec "$build/bin/obscura-server" --host "$host" --port "$port" --web-root "$root/client/web"

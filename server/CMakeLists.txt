@@ -15,4 +15,8 @@ include(gpu/Sources.cmake)
 include(render/Sources.cmake)
 include(eval/Sources.cmake)
 
+include(net/Sources.cmake)
+include(session/Sources.cmake)
+include(encode/Sources.cmake)
+
 add_subdirectory(app)

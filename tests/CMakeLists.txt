@@ -29,3 +29,4 @@ add_test(NAME EvalHarnessGLTest.TinySceneEndToEnd
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/eval-smoke
             -P ${CMAKE_CURRENT_SOURCE_DIR}/eval/CheckEvalOutput.cmake)
 set_tests_properties(EvalHarnessGLTest.TinySceneEndToEnd PROPERTIES TIMEOUT 300)
+include(server/Tests.cmake)

@@ -1,0 +1,112 @@
+// obscura-server: the render server (HTTP + WebSocket on one port).
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "obscura/net/Server.h"
+
+namespace {
+
+// --config FILE: JSON with any of host, port, data, web_root, idle_ms,
+// io_threads, device and a "limits" object (max_sessions,
+// max_frames_in_flight, max_message_bytes, max_viewport); flags override it.
+bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
+    std::ifstream in(path);
+    if (!in) {
+        std::fprintf(stderr, "obscura-server: cannot read --config %s\n", path.c_str());
+        return false;
+    }
+    const auto json = nlohmann::json::parse(in, nullptr, false);
+    if (json.is_discarded() || !json.is_object()) {
+        std::fprintf(stderr, "obscura-server: --config %s is not a JSON object\n", path.c_str());
+        return false;
+    }
+    try {
+        options.host = json.value("host", options.host);
+        options.port = json.value("port", options.port);
+        if (json.contains("data")) options.dataDir = json.at("data").get<std::string>();
+        if (json.contains("web_root")) options.webRoot = json.at("web_root").get<std::string>();
+        options.render.idleMs = json.value("idle_ms", options.render.idleMs);
+        options.ioThreads = json.value("io_threads", options.ioThreads);
+        options.render.egl.device = json.value("device", options.render.egl.device);
+        if (json.contains("limits")) {
+            const auto& l = json.at("limits");
+            auto& limits = options.limits;
+            limits.maxSessions = l.value("max_sessions", limits.maxSessions);
+            limits.maxFramesInFlight = l.value("max_frames_in_flight", limits.maxFramesInFlight);
+            limits.maxMessageBytes = l.value("max_message_bytes", limits.maxMessageBytes);
+            limits.maxViewport = l.value("max_viewport", limits.maxViewport);
+        }
+    } catch (const nlohmann::json::exception& e) {
+        std::fprintf(stderr, "obscura-server: --config %s: %s\n", path.c_str(), e.what());
+        return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Obscura render server: WebSocket protocol, /health, /metrics, web client"};
+    std::string config;
+    std::string data;
+    std::string host;
+    int port = -1;
+    std::string webRoot;
+    std::string device;
+    std::string portFile;
+    int idleMs = -1;
+    std::string logLevel = "info";
+    app.add_option("--config", config, "JSON configuration file");
+    app.add_option("--data", data, "Directory of datasets (default: demo volumes only)");
+    app.add_option("--host", host, "Address to bind (127.0.0.1)");
+    app.add_option("--port", port, "TCP port (8080; 0 picks a free one)")
+        ->check(CLI::Range(0, 65535));
+    app.add_option("--web-root", webRoot, "Static files served over HTTP (client/web)");
+    app.add_option("--device", device, "EGL device: auto, surfaceless or N");
+    app.add_option("--port-file", portFile, "Write the bound port to this file (for tests)");
+    app.add_option("--idle-ms", idleMs, "Idle time before the final frame (150)")
+        ->check(CLI::Range(0, 60000));
+    app.add_option("--log-level", logLevel, "trace, debug, info, warn, error");
+    CLI11_PARSE(app, argc, argv);
+
+    spdlog::set_level(spdlog::level::from_str(logLevel));
+    spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ [%t] %v");
+
+    obscura::ServerOptions options;
+    options.webRoot = OBSCURA_DEFAULT_WEB_ROOT;
+    if (!config.empty() && !applyConfig(config, options)) return 2;
+    if (!data.empty()) options.dataDir = data;
+    if (!host.empty()) options.host = host;
+    if (port >= 0) options.port = static_cast<std::uint16_t>(port);
+    if (!webRoot.empty()) options.webRoot = webRoot;
+    if (!device.empty()) options.render.egl.device = device;
+    if (idleMs >= 0) options.render.idleMs = idleMs;
+    if (!options.dataDir.empty() && !std::filesystem::is_directory(options.dataDir)) {
+        std::fprintf(stderr, "obscura-server: --data %s is not a directory\n",
+                     options.dataDir.string().c_str());
+        return 2;
+    }
+
+    obscura::Server server(options);
+    if (obscura::Status st = server.start(); !st) {
+        spdlog::error("{}", st.message());
+        return 1;
+    }
+    if (!portFile.empty()) {
+        // Written to a temporary name and renamed, so a reader never sees half.
+        const std::string tmp = portFile + ".tmp";
+        std::ofstream(tmp) << server.port() << "\n";
+        std::filesystem::rename(tmp, portFile);
+    }
+    std::printf("obscura-server listening on http://%s:%u/\n", options.host.c_str(),
+                static_cast<unsigned>(server.port()));
+    std::fflush(stdout);
+    server.run();
+    spdlog::info("stopped");
+    return 0;
+}

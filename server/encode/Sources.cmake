@@ -1,0 +1,1 @@
+target_sources(obscura_service PRIVATE encode/FrameEncoder.cpp)

@@ -1,0 +1,76 @@
+#pragma once
+// The render server: one TCP port with HTTP (GET /health, /metrics, static
+// files of the web client) and WebSocket upgrades for the protocol. Asio runs
+// on a small thread pool; each connection has its own strand.
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/thread_pool.hpp>
+
+#include "obscura/net/ServerMetrics.h"
+#include "obscura/protocol/Limits.h"
+#include "obscura/session/DatasetCatalog.h"
+#include "obscura/session/RenderService.h"
+#include "obscura/session/SessionContext.h"
+#include "obscura/util/Result.h"
+
+namespace obscura {
+
+class WebSocketSession;
+
+struct ServerOptions {
+    std::string host = "127.0.0.1";
+    std::uint16_t port = 8080;  // 0: an ephemeral port, see Server::port()
+    std::filesystem::path dataDir;
+    std::filesystem::path webRoot;  // static files; index.html if present
+    int ioThreads = 2;
+    protocol::Limits limits;
+    RenderServiceOptions render;
+};
+
+class Server {
+  public:
+    explicit Server(ServerOptions options);
+    ~Server();
+    Server(const Server&) = delete;
+    Server& operator=(const Server&) = delete;
+
+    // Creates the GL context and binds the port.
+    Status start();
+    // Blocks until SIGINT/SIGTERM (or stop()), then shuts down gracefully.
+    void run();
+    void stop();
+    std::uint16_t port() const { return mPort; }
+
+    // Called by connections.
+    void addSession(const std::shared_ptr<WebSocketSession>& session);
+    std::string healthJson() const;
+    std::string metricsText() const;
+    const std::filesystem::path& webRoot() const { return mOptions.webRoot; }
+    SessionContext& sessionContext() { return *mContext; }
+
+  private:
+    class Listener;
+    ServerOptions mOptions;
+    ServerMetrics mMetrics;
+    boost::asio::thread_pool mBlockingPool{2};
+    DatasetCatalog mCatalog;
+    RenderService mRender;
+    std::unique_ptr<SessionContext> mContext;
+    std::shared_ptr<Listener> mListener;
+    std::uint16_t mPort = 0;
+    std::mutex mSessionsMutex;
+    std::vector<std::weak_ptr<WebSocketSession>> mSessions;
+    // Last, so it is destroyed first: its pending handlers own the sessions,
+    // whose destructors still use the render service and the context.
+    boost::asio::io_context mIo;
+};
+
+}  // namespace obscura

@@ -1,0 +1,37 @@
+#pragma once
+// Process-wide counters for /metrics and get_stats. Atomics: sessions, the
+// render thread and the encode worker all update them.
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+namespace obscura {
+
+// Sum and count of a duration, in microseconds: a Prometheus summary without
+// quantiles.
+struct DurationSummary {
+    std::atomic<std::uint64_t> sumUs{0};
+    std::atomic<std::uint64_t> count{0};
+    void add(std::uint64_t us) {
+        sumUs += us;
+        ++count;
+    }
+};
+
+struct ServerMetrics {
+    std::atomic<std::uint64_t> sessions{0};
+    std::atomic<std::uint64_t> sessionsTotal{0};
+    std::atomic<std::uint64_t> framesRendered{0};
+    std::atomic<std::uint64_t> framesSent{0};
+    std::atomic<std::uint64_t> bytesSent{0};
+    std::atomic<std::uint64_t> framesDropped{0};
+    std::atomic<std::uint64_t> inputErrors{0};
+    std::atomic<std::uint64_t> gpuMemoryBytes{0};  // written by the render thread
+    DurationSummary renderTime;
+    DurationSummary encodeTime;
+
+    // Prometheus text exposition format 0.0.4.
+    std::string prometheusText() const;
+};
+
+}  // namespace obscura

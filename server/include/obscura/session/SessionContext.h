@@ -1,0 +1,25 @@
+#pragma once
+// What every WebSocket session shares: the render service, the catalog, the
+// limits, the metrics and a pool for blocking work (dataset loading).
+#include <atomic>
+#include <cstdint>
+
+#include <boost/asio/thread_pool.hpp>
+
+#include "obscura/net/ServerMetrics.h"
+#include "obscura/protocol/Limits.h"
+#include "obscura/session/DatasetCatalog.h"
+#include "obscura/session/RenderService.h"
+
+namespace obscura {
+
+struct SessionContext {
+    RenderService& renderService;
+    DatasetCatalog& catalog;
+    ServerMetrics& metrics;
+    boost::asio::thread_pool& blockingPool;
+    protocol::Limits limits;
+    std::atomic<bool> shuttingDown{false};
+};
+
+}  // namespace obscura

@@ -1,0 +1,32 @@
+#pragma once
+// Everything one session's frames depend on, as the session last set it. The
+// session owns and edits it on its strand; the render thread gets copies.
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <glm/glm.hpp>
+#include <nlohmann/json.hpp>
+
+#include "obscura/protocol/ClientMessages.h"
+#include "obscura/render/Camera.h"
+#include "obscura/render/TransferFunction.h"
+#include "obscura/volume/Volume.h"
+
+namespace obscura {
+
+struct ViewState {
+    std::shared_ptr<const Volume> volume;
+    std::uint64_t volumeId = 0;
+    TransferFunction transferFunction;
+    Camera camera;
+    // Kept in protocol form: camera-space lights follow the camera, so they
+    // become world-space only when a frame is built.
+    protocol::SetLight light;
+    std::string method = "phong";
+    nlohmann::json parameters = nlohmann::json::object();  // validated, defaults filled in
+    glm::ivec2 viewport{512, 512};
+    protocol::SetQuality quality;
+};
+
+}  // namespace obscura

@@ -1,0 +1,86 @@
+#pragma once
+// One WebSocket connection (Beast "chat-multi" style): every handler runs on
+// the connection's strand, one write is outstanding at a time and outgoing
+// messages wait in a queue of shared immutable buffers. Errors end in
+// fail(); exceptions from message handling are caught here and never leave
+// the session.
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <string_view>
+
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "obscura/protocol/ClientMessages.h"
+#include "obscura/protocol/RateLimiter.h"
+#include "obscura/protocol/SequenceChecker.h"
+#include "obscura/protocol/ServerMessages.h"
+#include "obscura/session/FrameSink.h"
+#include "obscura/session/SessionContext.h"
+#include "obscura/session/ViewState.h"
+
+namespace obscura {
+
+class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, public FrameSink {
+  public:
+    WebSocketSession(boost::asio::ip::tcp::socket&& socket, SessionContext& context);
+    ~WebSocketSession() override;
+
+    // Completes the upgrade of an HTTP request already read.
+    void run(boost::beast::http::request<boost::beast::http::string_body> request);
+    // Thread-safe: sends bye {reason} and closes.
+    void shutdown(std::string reason);
+
+    std::uint32_t framesInFlight() const override;
+    std::uint32_t reserveFrame() override;
+    void deliverFrame(std::uint32_t frameId, FrameBytes bytes) override;
+
+  private:
+    struct Outgoing {
+        std::shared_ptr<const std::string> text;  // one of the two
+        FrameBytes binary;
+    };
+
+    void onAccept(boost::beast::error_code ec);
+    void doRead();
+    void onRead(boost::beast::error_code ec, std::size_t bytes);
+    void handleText(std::string_view text);
+    void handleMessage(const protocol::ClientMessage& message);
+    void sendMessage(const protocol::ServerMessage& message);
+    void sendError(std::optional<std::uint32_t> seq, protocol::ErrorCode code, std::string message,
+                   std::string field = {});
+    void enqueue(Outgoing out);
+    void doWrite();
+    void onWrite(boost::beast::error_code ec, std::size_t bytes);
+    void closeWith(boost::beast::websocket::close_code code, std::string reason);
+    void fail(boost::beast::error_code ec, const char* what);
+    void submitState(std::uint32_t seq);
+    void acknowledge(std::uint32_t frameId);
+
+    boost::beast::websocket::stream<boost::beast::tcp_stream> mWs;
+    boost::beast::flat_buffer mBuffer;
+    SessionContext& mContext;
+    std::deque<Outgoing> mQueue;
+    bool mClosing = false;
+    bool mRegistered = false;
+    bool mGreeted = false;
+    std::uint64_t mClientId = 0;
+    std::string mSessionId;
+    std::string mPeer;
+    protocol::SequenceChecker mSeq;
+    protocol::RateLimiter mRate;
+    ViewState mState;
+    bool mHasDataset = false;
+    std::uint32_t mLastSeq = 0;
+
+    mutable std::mutex mWindowMutex;  // render thread, encode worker and strand
+    std::set<std::uint32_t> mOutstanding;
+    std::uint32_t mNextFrameId = 0;
+};
+
+}  // namespace obscura

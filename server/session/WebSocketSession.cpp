@@ -1,0 +1,411 @@
+#include "obscura/session/WebSocketSession.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <type_traits>
+
+#include <spdlog/spdlog.h>
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
+#include <nlohmann/json.hpp>
+
+#include "obscura/protocol/ClientCodec.h"
+#include "obscura/protocol/Handshake.h"
+#include "obscura/protocol/ParameterValidation.h"
+#include "obscura/protocol/ServerCodec.h"
+#include "obscura/render/Scene.h"
+
+namespace obscura {
+
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using protocol::ErrorCode;
+
+namespace {
+
+std::atomic<std::uint64_t> gSessionCounter{0};
+
+glm::vec3 toVec(const protocol::Vec3& v) {
+    return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+}
+
+std::uint64_t nowUs() {
+    return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                          std::chrono::steady_clock::now().time_since_epoch())
+                                          .count());
+}
+
+std::string defaultPresetFor(const Volume& volume) {
+    if (volume.name.find("cornell") != std::string::npos) return "cornell";
+    if (volume.modality == "CT") return "ct-bone";
+    if (volume.modality == "MR") return "mri-brain";
+    return "generic";
+}
+
+float boundingRadius(const Volume& volume) {
+    Scene scene;
+    scene.volume = std::shared_ptr<const Volume>(&volume, [](const Volume*) {});
+    return scene.boundingRadius();
+}
+
+Camera cameraFrom(const protocol::SetCamera& m) {
+    Camera camera;
+    if (const auto* look = std::get_if<protocol::LookAt>(&m.pose)) {
+        camera.eye = toVec(look->eye);
+        camera.target = toVec(look->target);
+        camera.up = toVec(look->up);
+    } else {
+        const auto& orbit = std::get<protocol::Orbit>(m.pose);
+        const double az = orbit.azimuth * M_PI / 180.0;
+        const double el = orbit.elevation * M_PI / 180.0;
+        const glm::vec3 target = toVec(orbit.target);
+        const glm::vec3 dir{static_cast<float>(std::cos(el) * std::sin(az)),
+                            static_cast<float>(std::sin(el)),
+                            static_cast<float>(std::cos(el) * std::cos(az))};
+        camera.target = target;
+        camera.eye = target + dir * static_cast<float>(orbit.distance);
+        // Straight above or below: pick an up that is not parallel.
+        camera.up = std::abs(orbit.elevation) > 89.0 ? glm::vec3(0.0f, 0.0f, -1.0f)
+                                                     : glm::vec3(0.0f, 1.0f, 0.0f);
+    }
+    camera.fovYDegrees = static_cast<float>(m.fov);
+    if (m.projection == protocol::Projection::Orthographic) {
+        camera.projection = Projection::Orthographic;
+        const float distance = glm::length(camera.eye - camera.target);
+        camera.orthoHeight = 2.0f * distance * static_cast<float>(std::tan(m.fov * M_PI / 360.0));
+    }
+    return camera;
+}
+
+}  // namespace
+
+WebSocketSession::WebSocketSession(net::ip::tcp::socket&& socket, SessionContext& context)
+    : mWs(std::move(socket)), mContext(context), mRate(context.limits) {
+    mSessionId = "s" + std::to_string(++gSessionCounter);
+    beast::error_code ec;
+    const auto endpoint = beast::get_lowest_layer(mWs).socket().remote_endpoint(ec);
+    if (!ec) mPeer = endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+}
+
+WebSocketSession::~WebSocketSession() {
+    if (mRegistered) {
+        mContext.renderService.removeClient(mClientId);
+        --mContext.metrics.sessions;
+    }
+    spdlog::info("session {} ({}) ended", mSessionId, mPeer);
+}
+
+void WebSocketSession::run(beast::http::request<beast::http::string_body> request) {
+    beast::get_lowest_layer(mWs).expires_never();
+    mWs.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    mWs.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
+        res.set(beast::http::field::server, "obscura-server");
+    }));
+    mWs.read_message_max(mContext.limits.maxMessageBytes);
+    mWs.async_accept(request,
+                     beast::bind_front_handler(&WebSocketSession::onAccept, shared_from_this()));
+}
+
+void WebSocketSession::onAccept(beast::error_code ec) {
+    if (ec) return fail(ec, "accept");
+    if (mContext.shuttingDown) return closeWith(websocket::close_code::going_away, "shutdown");
+    if (mContext.metrics.sessions >= mContext.limits.maxSessions) {
+        sendError(std::nullopt, ErrorCode::TooLarge, "server full", "");
+        return closeWith(websocket::close_code::try_again_later, "server_full");
+    }
+    ++mContext.metrics.sessions;
+    ++mContext.metrics.sessionsTotal;
+    mClientId = mContext.renderService.addClient(weak_from_this());
+    mRegistered = true;
+    spdlog::info("session {} ({}) connected", mSessionId, mPeer);
+    doRead();
+}
+
+void WebSocketSession::doRead() {
+    mWs.async_read(mBuffer,
+                   beast::bind_front_handler(&WebSocketSession::onRead, shared_from_this()));
+}
+
+void WebSocketSession::onRead(beast::error_code ec, std::size_t) {
+    if (ec == websocket::error::closed) return;
+    if (ec == websocket::error::message_too_big) {
+        sendError(std::nullopt, ErrorCode::TooLarge, "message over max_message_bytes");
+        return closeWith(websocket::close_code::too_big, "message too large");
+    }
+    if (ec) return fail(ec, "read");
+    if (mClosing) return;
+    if (!mWs.got_text()) {
+        // No binary input is offered (uploads are not supported yet).
+        mBuffer.consume(mBuffer.size());
+        ++mContext.metrics.inputErrors;
+        return closeWith(websocket::close_code::policy_error, "binary messages not accepted");
+    }
+    const std::string text = beast::buffers_to_string(mBuffer.data());
+    mBuffer.consume(mBuffer.size());
+    try {
+        handleText(text);
+    } catch (const std::exception& e) {
+        spdlog::error("session {}: {}", mSessionId, e.what());
+        sendError(std::nullopt, ErrorCode::Internal, "internal error");
+    }
+    if (!mClosing) doRead();
+}
+
+void WebSocketSession::handleText(std::string_view text) {
+    auto decoded = protocol::decodeClientMessage(text, mContext.limits);
+    if (!decoded) {
+        ++mContext.metrics.inputErrors;
+        const protocol::ErrorMessage error = protocol::toErrorMessage(decoded.error());
+        sendMessage(error);
+        if (!mGreeted) closeWith(websocket::close_code::policy_error, "expected hello");
+        return;
+    }
+    const protocol::ClientMessage& message = decoded->message;
+    const std::uint32_t seq = protocol::seqOf(message);
+    if (auto ok = mRate.accept(nowUs()); !ok) {
+        ++mContext.metrics.inputErrors;
+        return sendError(seq, ErrorCode::RateLimited, ok.error().message);
+    }
+    if (auto ok = mSeq.accept(seq); !ok) {
+        ++mContext.metrics.inputErrors;
+        return sendError(seq, ok.error().code, ok.error().message, ok.error().field);
+    }
+    if (!mGreeted && !std::holds_alternative<protocol::Hello>(message)) {
+        sendError(seq, ErrorCode::BadState, "the first message must be hello");
+        return closeWith(websocket::close_code::policy_error, "expected hello");
+    }
+    mLastSeq = seq;
+    handleMessage(message);
+}
+
+void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
+    const std::uint32_t seq = protocol::seqOf(message);
+    std::visit(
+        [&](const auto& m) {
+            using M = std::decay_t<decltype(m)>;
+            if constexpr (std::is_same_v<M, protocol::Hello>) {
+                if (mGreeted) return sendError(seq, ErrorCode::BadState, "hello sent twice");
+                protocol::Capabilities caps;
+                caps.methods = mContext.renderService.methods();
+                caps.limits = mContext.limits;
+                auto welcome = protocol::makeWelcome(m, caps, mSessionId, "obscura-server");
+                if (!welcome) {
+                    sendError(seq, welcome.error().code, welcome.error().message,
+                              welcome.error().field);
+                    return closeWith(websocket::close_code::policy_error, "unsupported version");
+                }
+                mGreeted = true;
+                spdlog::info("session {}: hello from '{}'", mSessionId, m.client);
+                sendMessage(*welcome);
+            } else if constexpr (std::is_same_v<M, protocol::ListDatasets>) {
+                sendMessage(protocol::Datasets{seq, mContext.catalog.list()});
+            } else if constexpr (std::is_same_v<M, protocol::OpenDataset>) {
+                // Loading blocks: do it on the pool, then come back to the strand.
+                auto self = shared_from_this();
+                net::post(mContext.blockingPool, [self, seq, id = m.datasetId] {
+                    auto loaded = self->mContext.catalog.open(id);
+                    net::post(self->mWs.get_executor(), [self, seq, loaded = std::move(loaded)] {
+                        if (self->mClosing) return;
+                        if (!loaded) {
+                            return self->sendError(seq, ErrorCode::NotFound, loaded.message(),
+                                                   "dataset_id");
+                        }
+                        auto& s = self->mState;
+                        s.volume = loaded->volume;
+                        s.volumeId = loaded->volumeId;
+                        auto tf = TransferFunction::load(defaultPresetFor(*s.volume),
+                                                         s.volume->valueRange());
+                        if (tf) s.transferFunction = std::move(*tf);
+                        s.camera = Camera::orbit(30.0f, 20.0f, 2.6f, boundingRadius(*s.volume));
+                        self->mHasDataset = true;
+                        self->sendMessage(protocol::DatasetOpened{seq, loaded->info});
+                        self->submitState(std::max(seq, self->mLastSeq));
+                    });
+                });
+            } else if constexpr (std::is_same_v<M, protocol::SetCamera>) {
+                Camera camera = cameraFrom(m);
+                if (Status st = camera.validate(); !st)
+                    return sendError(seq, ErrorCode::BadValue, st.message(), "eye");
+                mState.camera = camera;
+                submitState(seq);
+            } else if constexpr (std::is_same_v<M, protocol::SetLight>) {
+                mState.light = m;
+                submitState(seq);
+            } else if constexpr (std::is_same_v<M, protocol::SetTransferFunction>) {
+                nlohmann::json points = nlohmann::json::array();
+                for (const auto& p : m.points)
+                    points.push_back({{"value", p.value}, {"rgba", p.rgba}});
+                const bool data = m.domain == protocol::TfDomain::Data;
+                if (data && !mHasDataset)
+                    return sendError(seq, ErrorCode::BadState, "domain data needs an open dataset",
+                                     "domain");
+                nlohmann::json json{{"name", "client"},
+                                    {"domain", data ? "data" : "normalized"},
+                                    {"points", points}};
+                const ValueRange range =
+                    mHasDataset ? mState.volume->valueRange() : ValueRange{0.0, 1.0};
+                auto tf = TransferFunction::fromJson(json, range);
+                if (!tf) return sendError(seq, ErrorCode::BadValue, tf.message(), "points");
+                mState.transferFunction = std::move(*tf);
+                submitState(seq);
+            } else if constexpr (std::is_same_v<M, protocol::SetMethod>) {
+                auto valid = protocol::validateSetMethod(mContext.renderService.methods(), m);
+                if (!valid)
+                    return sendError(seq, valid.error().code, valid.error().message,
+                                     valid.error().field);
+                mState.method = m.name;
+                // Completed with defaults; the render thread turns it into
+                // the method's ParameterValues.
+                mState.parameters = *valid;
+                submitState(seq);
+            } else if constexpr (std::is_same_v<M, protocol::SetViewport>) {
+                mState.viewport = {static_cast<int>(m.width), static_cast<int>(m.height)};
+                submitState(seq);
+            } else if constexpr (std::is_same_v<M, protocol::SetQuality>) {
+                mState.quality = m;
+                submitState(seq);
+            } else if constexpr (std::is_same_v<M, protocol::RequestStill> ||
+                                 std::is_same_v<M, protocol::Screenshot>) {
+                if (!mHasDataset) return sendError(seq, ErrorCode::BadState, "no dataset open");
+                mContext.renderService.requestStill(mClientId, seq,
+                                                    std::is_same_v<M, protocol::Screenshot>);
+            } else if constexpr (std::is_same_v<M, protocol::FrameAck>) {
+                acknowledge(m.frameId);
+            } else if constexpr (std::is_same_v<M, protocol::GetStats>) {
+                const ServerMetrics& x = mContext.metrics;
+                protocol::Stats stats;
+                stats.seq = seq;
+                stats.framesRendered = x.framesRendered;
+                stats.framesSent = x.framesSent;
+                stats.framesDropped = x.framesDropped;
+                stats.bytesSent = x.bytesSent;
+                const auto rc = x.renderTime.count.load();
+                const auto ec = x.encodeTime.count.load();
+                stats.renderUs =
+                    rc ? static_cast<std::uint32_t>(x.renderTime.sumUs.load() / rc) : 0u;
+                stats.encodeUs =
+                    ec ? static_cast<std::uint32_t>(x.encodeTime.sumUs.load() / ec) : 0u;
+                stats.gpuMemoryBytes = x.gpuMemoryBytes;
+                stats.sessions = static_cast<std::uint32_t>(x.sessions.load());
+                sendMessage(stats);
+            } else if constexpr (std::is_same_v<M, protocol::ClientBye>) {
+                closeWith(websocket::close_code::normal, "client_bye");
+            } else {
+                sendError(seq, ErrorCode::Unsupported,
+                          std::string(M::TYPE) + " is not supported by this server");
+            }
+        },
+        message);
+}
+
+void WebSocketSession::submitState(std::uint32_t seq) {
+    if (!mHasDataset) return;
+    mContext.renderService.update(mClientId, mState, seq);
+}
+
+void WebSocketSession::acknowledge(std::uint32_t frameId) {
+    {
+        std::lock_guard lock(mWindowMutex);
+        mOutstanding.erase(mOutstanding.begin(), mOutstanding.upper_bound(frameId));
+    }
+    mContext.renderService.wake();
+}
+
+std::uint32_t WebSocketSession::framesInFlight() const {
+    std::lock_guard lock(mWindowMutex);
+    return static_cast<std::uint32_t>(mOutstanding.size());
+}
+
+std::uint32_t WebSocketSession::reserveFrame() {
+    std::lock_guard lock(mWindowMutex);
+    const std::uint32_t id = ++mNextFrameId;
+    mOutstanding.insert(id);
+    return id;
+}
+
+void WebSocketSession::deliverFrame(std::uint32_t frameId, FrameBytes bytes) {
+    net::post(mWs.get_executor(), [self = shared_from_this(), frameId, bytes = std::move(bytes)] {
+        if (!bytes || self->mClosing) {
+            self->acknowledge(frameId);
+            return;
+        }
+        self->enqueue(Outgoing{nullptr, bytes});
+    });
+}
+
+void WebSocketSession::sendMessage(const protocol::ServerMessage& message) {
+    enqueue(Outgoing{std::make_shared<const std::string>(protocol::encodeServerMessage(message)),
+                     nullptr});
+}
+
+void WebSocketSession::sendError(std::optional<std::uint32_t> seq, ErrorCode code,
+                                 std::string message, std::string field) {
+    protocol::ErrorMessage error;
+    error.seq = seq;
+    error.code = code;
+    error.message = std::move(message);
+    error.field = std::move(field);
+    sendMessage(error);
+}
+
+void WebSocketSession::enqueue(Outgoing out) {
+    if (mClosing) return;
+    mQueue.push_back(std::move(out));
+    if (mQueue.size() == 1) doWrite();
+}
+
+void WebSocketSession::doWrite() {
+    Outgoing& out = mQueue.front();
+    mWs.binary(out.binary != nullptr);
+    auto handler = beast::bind_front_handler(&WebSocketSession::onWrite, shared_from_this());
+    if (out.binary)
+        mWs.async_write(net::buffer(*out.binary), std::move(handler));
+    else
+        mWs.async_write(net::buffer(*out.text), std::move(handler));
+}
+
+void WebSocketSession::onWrite(beast::error_code ec, std::size_t bytes) {
+    if (ec) return fail(ec, "write");
+    mContext.metrics.bytesSent += bytes;
+    if (mQueue.front().binary) ++mContext.metrics.framesSent;
+    mQueue.pop_front();
+    if (!mQueue.empty()) return doWrite();
+    if (mClosing) {
+        mWs.async_close(websocket::close_reason(websocket::close_code::normal),
+                        [self = shared_from_this()](beast::error_code) {});
+    }
+}
+
+void WebSocketSession::closeWith(websocket::close_code code, std::string reason) {
+    if (mClosing) return;
+    if (code == websocket::close_code::normal || code == websocket::close_code::going_away) {
+        // Let queued replies (and the bye) go out first; onWrite closes.
+        protocol::ServerBye bye;
+        bye.reason = reason;
+        sendMessage(bye);
+        mClosing = true;
+        return;
+    }
+    mClosing = true;
+    spdlog::warn("session {} ({}): closing: {}", mSessionId, mPeer, reason);
+    websocket::close_reason why(code);
+    why.reason = reason.substr(0, 120);
+    // Replies not yet started are dropped: the peer broke the protocol.
+    if (mQueue.size() > 1) mQueue.erase(mQueue.begin() + 1, mQueue.end());
+    mWs.async_close(why, [self = shared_from_this()](beast::error_code) {});
+}
+
+void WebSocketSession::shutdown(std::string reason) {
+    net::dispatch(mWs.get_executor(), [self = shared_from_this(), reason = std::move(reason)] {
+        self->closeWith(websocket::close_code::going_away, reason);
+    });
+}
+
+void WebSocketSession::fail(beast::error_code ec, const char* what) {
+    if (ec == net::error::operation_aborted || ec == websocket::error::closed) return;
+    spdlog::info("session {} ({}): {}: {}", mSessionId, mPeer, what, ec.message());
+}
+
+}  // namespace obscura

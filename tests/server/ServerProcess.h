@@ -1,0 +1,39 @@
+#pragma once
+// Starts obscura-server as a child process on an ephemeral loopback port and
+// stops it (SIGTERM) when destroyed.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <sys/types.h>
+
+namespace obscura::test {
+
+class ServerProcess {
+  public:
+    explicit ServerProcess(std::vector<std::string> extraArgs = {});
+    ~ServerProcess();
+    ServerProcess(const ServerProcess&) = delete;
+    ServerProcess& operator=(const ServerProcess&) = delete;
+
+    bool ok() const { return mPort != 0; }
+    std::uint16_t port() const { return mPort; }
+    // SIGTERM and wait; returns the exit status (or -1).
+    int stop();
+    bool running();
+
+  private:
+    pid_t mPid = -1;
+    std::uint16_t mPort = 0;
+    std::string mPortFile;
+};
+
+// A blocking HTTP GET on 127.0.0.1; returns status and body.
+struct HttpReply {
+    int status = 0;
+    std::string body;
+    std::string contentType;
+};
+HttpReply httpGet(std::uint16_t port, const std::string& target);
+
+}  // namespace obscura::test
