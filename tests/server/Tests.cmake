@@ -8,7 +8,8 @@ target_link_libraries(obscura_server_tests PRIVATE obscura_client obscura_warnin
 target_compile_definitions(obscura_server_tests PRIVATE
     OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
 add_dependencies(obscura_server_tests obscura-server)
-foreach(test HandshakeWelcomesWithCapabilities FrameReflectsCameraSeqAndDecodes)
+foreach(test HandshakeWelcomesWithCapabilities FrameReflectsCameraSeqAndDecodes
+        VersionMismatchIsRefused MessageBeforeHelloIsBadState HealthMetricsAndStaticFiles)
     add_test(NAME ServerGLTest.${test}
         COMMAND obscura_server_tests --gtest_filter=ServerGLTest.${test})
     set_tests_properties(ServerGLTest.${test} PROPERTIES TIMEOUT 120)
