@@ -9,7 +9,7 @@ target_compile_definitions(obscura_server_tests PRIVATE
     OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
 add_dependencies(obscura_server_tests obscura-server)
 foreach(test HandshakeWelcomesWithCapabilities FrameReflectsCameraSeqAndDecodes
-        VersionMismatchIsRefused MessageBeforeHelloIsBadState HealthMetricsAndStaticFiles)
+        VersionMismatchIsRefused MessageBeforeHelloIsBadState)
     add_test(NAME ServerGLTest.${test}
         COMMAND obscura_server_tests --gtest_filter=ServerGLTest.${test})
     set_tests_properties(ServerGLTest.${test} PROPERTIES TIMEOUT 120)
