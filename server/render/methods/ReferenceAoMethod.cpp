@@ -75,19 +75,7 @@ const std::vector<ParameterSpec>& ReferenceAoMethod::parameters() const {
 }
 
 std::vector<StructureDeclaration> ReferenceAoMethod::structures() const {
-    return {
-        {"scalar volume", INVALIDATED_BY_VOLUME, "1 B/voxel (8-bit) or 2 B/voxel"},
-        {"transfer-function table", INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_STEP,
-         "64 KiB"},
-        {"extinction table", INVALIDATED_BY_TRANSFER_FUNCTION, "16 KiB"},
-        {"brick min/max", INVALIDATED_BY_VOLUME, "8 B per 8^3 brick (host)"},
-        {"occupancy grid", INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION,
-         "1 B per 8^3 brick"},
-        {"accumulation (mean, M2)",
-         INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_CAMERA |
-             INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_PARAMETERS | INVALIDATED_BY_STEP,
-         "32 B/pixel (two RGBA32F images); the last 4 accumulations are kept"},
-    };
+    return referenceStructures(/*dependsOnLight=*/false);
 }
 
 Status ReferenceAoMethod::render(RenderContext& context, FrameTarget& target) {

@@ -53,6 +53,17 @@ std::shared_ptr<ExtinctionTable> extinctionTable(RenderContext& context) {
 
 }  // namespace
 
+std::vector<StructureDeclaration> referenceStructures(bool dependsOnLight) {
+    std::vector<StructureDeclaration> list = raycastStructures(RaycastShading::None);
+    list.push_back({"extinction table", INVALIDATED_BY_TRANSFER_FUNCTION, "16 KiB"});
+    list.push_back({"accumulation (mean, M2)",
+                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
+                        (dependsOnLight ? INVALIDATED_BY_LIGHT : 0u) | INVALIDATED_BY_CAMERA |
+                        INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_PARAMETERS | INVALIDATED_BY_STEP,
+                    "32 B/pixel (two RGBA32F images); the last 4 accumulations are kept"});
+    return list;
+}
+
 std::string referenceAccumulationKey(const Scene& scene, const ReferencePassSetup& setup) {
     KeyHasher h;
     h.add(setup.method);

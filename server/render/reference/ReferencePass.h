@@ -10,9 +10,11 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "obscura/render/FrameTarget.h"
 #include "obscura/render/RenderContext.h"
+#include "obscura/render/RenderMethod.h"
 #include "render/reference/ProgressiveAccumulator.h"
 
 namespace obscura {
@@ -36,6 +38,11 @@ struct ReferencePassSetup {
 // "samples" (raising the target continues the accumulation) and
 // "stepsPerFrame" (it only splits the work).
 std::string referenceAccumulationKey(const Scene& scene, const ReferencePassSetup& setup);
+
+// What a reference method builds: the ray caster's structures, the
+// extinction table and the accumulation (keyed by the light when
+// `dependsOnLight`), for the methods' structures() declarations.
+std::vector<StructureDeclaration> referenceStructures(bool dependsOnLight);
 
 // Parameters that never key the accumulation.
 inline constexpr std::string_view SAMPLE_TARGET_PARAMETER = "samples";
