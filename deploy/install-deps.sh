@@ -12,15 +12,22 @@ PACKAGES=(
     # libraries
     libglm-dev libopenimageio-dev openimageio-tools libturbojpeg0-dev libjpeg-turbo-progs
     libboost-dev libboost-system-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libcli11-dev
-    libdcmtk-dev zlib1g-dev libusb-1.0-0-dev libglfw3-dev
+    libdcmtk-dev zlib1g-dev libusb-1.0-0-dev libglfw3-dev libimgui-dev
     # tests and benchmarks
     libgtest-dev libgmock-dev libbenchmark-dev
+    # browser tests (Playwright drives Debian's chromium; no browser download)
+    # and the native client's window tests under a virtual X server
+    chromium xvfb xauth
     # libFuzzer runtime for the protocol fuzz smoke test (clang -fsanitize=fuzzer)
     libclang-rt-14-dev
 )
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+# Node.js and npm for the web client's tests: Debian's, unless the machine
+# already has a Node.js with npm (a NodeSource nodejs conflicts with Debian's npm).
+if ! command -v npm >/dev/null 2>&1; then PACKAGES+=(nodejs npm); fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
