@@ -7,3 +7,4 @@ add_library(obscura_client STATIC lib/Client.cpp)
 target_include_directories(obscura_client PUBLIC lib/include)
 target_link_libraries(obscura_client PUBLIC obscura_protocol Boost::headers Threads::Threads
     PRIVATE obscura_warnings PkgConfig::CLIENT_TURBOJPEG)
+add_subdirectory(native)

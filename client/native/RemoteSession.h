@@ -1,0 +1,101 @@
+#pragma once
+// The window's connection to the server, on its own thread: connects,
+// handshakes, sends what the UI queues, receives and decodes frames, and
+// publishes the latest decoded frame and the session state. The UI thread
+// only ever takes a mutex for a copy or a queue push, so it never waits on
+// the socket (PROTOCOL.md flow control: the UI acks a frame once shown).
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "FrameImage.h"
+#include "obscura/protocol/ClientMessages.h"
+#include "obscura/protocol/ServerMessages.h"
+
+namespace obscura::native {
+
+struct DisplayFrame {
+    protocol::FrameHeader header;
+    RgbaImage image;
+    std::size_t payloadBytes = 0;
+    // When the input this frame first reflects was sent; empty when the
+    // frame reflects no new input (a refinement, a re-send).
+    std::optional<std::chrono::steady_clock::time_point> inputSentAt;
+    // Whether the frame reflects every rendering input sent so far.
+    bool current = false;
+};
+
+enum class ConnectionState { Connecting, Connected, Failed, Closed };
+
+// What the UI shows about the session; copied out under the lock.
+struct SessionView {
+    ConnectionState state = ConnectionState::Connecting;
+    std::string status;  // human-readable: "connected to ...", the failure
+    std::optional<protocol::Welcome> welcome;
+    std::vector<protocol::DatasetInfo> datasets;
+    std::optional<protocol::DatasetInfo> dataset;  // the open one
+    std::uint32_t datasetGeneration = 0;           // +1 per dataset_opened
+    std::optional<protocol::Stats> serverStats;
+    std::optional<protocol::Progress> progress;
+    std::vector<std::string> errors;  // newest last, at most 8
+    std::uint64_t framesReceived = 0;
+    std::uint64_t framesDropped = 0;  // decoded but replaced before shown
+    std::uint64_t bytesReceived = 0;
+};
+
+class RemoteSession {
+  public:
+    // onUpdate runs on the network thread whenever something new arrived
+    // (used to wake the UI's event loop); it must not block.
+    RemoteSession(std::string host, std::uint16_t port, std::function<void()> onUpdate);
+    ~RemoteSession();
+    RemoteSession(const RemoteSession&) = delete;
+    RemoteSession& operator=(const RemoteSession&) = delete;
+
+    // Queues a message, sent in order. Rendering inputs are timed for the
+    // latency statistic.
+    void send(protocol::ClientMessage message);
+    // Latest wins: camera moves faster than frames arrive are coalesced.
+    void setCamera(protocol::SetCamera camera);
+    // The newest decoded frame not yet taken, if any.
+    std::optional<DisplayFrame> takeFrame();
+    // Flow control: the UI has shown this frame.
+    void frameShown(std::uint32_t frameId);
+    SessionView view() const;
+
+  private:
+    void run();
+    bool connectAndHandshake();
+    void flushOutgoing();
+    void handle(client::Incoming item);
+    void recordError(std::string text);
+
+    const std::string mHost;
+    const std::uint16_t mPort;
+    const std::function<void()> mOnUpdate;
+    std::atomic<bool> mStop{false};
+
+    mutable std::mutex mMutex;
+    std::deque<protocol::ClientMessage> mOutgoing;
+    std::optional<protocol::SetCamera> mPendingCamera;
+    std::optional<std::uint32_t> mAckPending;
+    std::optional<DisplayFrame> mLatest;
+    SessionView mView;
+
+    // Network thread only.
+    std::unique_ptr<client::Client> mClient;
+    std::map<std::uint32_t, std::chrono::steady_clock::time_point> mInputSentAt;
+    std::uint32_t mLastInputSeq = 0;
+    std::uint32_t mLastTimedSeq = 0;
+    std::thread mThread;
+};
+
+}  // namespace obscura::native

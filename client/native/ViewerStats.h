@@ -1,0 +1,54 @@
+#pragma once
+// On-screen statistics of the window: display rate, input-to-frame latency,
+// the server's render/encode times and frame sizes, smoothed so they can be
+// read while they change.
+#include <chrono>
+#include <cstdint>
+#include <deque>
+
+#include "obscura/protocol/FrameHeader.h"
+
+namespace obscura::native {
+
+class ViewerStats {
+  public:
+    using Clock = std::chrono::steady_clock;
+
+    void frameShown(const protocol::FrameHeader& header, std::size_t payloadBytes,
+                    Clock::time_point now) {
+        mShown.push_back(now);
+        while (!mShown.empty() && now - mShown.front() > std::chrono::seconds(1))
+            mShown.pop_front();
+        renderMs = smooth(renderMs, header.renderUs / 1000.0);
+        encodeMs = smooth(encodeMs, header.encodeUs / 1000.0);
+        bytesPerFrame = smooth(bytesPerFrame, static_cast<double>(payloadBytes));
+        width = header.width;
+        height = header.height;
+        flags = header.flags;
+        ++framesShown;
+    }
+    void latencyMeasured(double milliseconds) {
+        latencyMs = smooth(latencyMs, milliseconds);
+        lastLatencyMs = milliseconds;
+    }
+    double fps() const { return static_cast<double>(mShown.size()); }
+
+    double latencyMs = 0.0;
+    double lastLatencyMs = 0.0;
+    double renderMs = 0.0;
+    double encodeMs = 0.0;
+    double bytesPerFrame = 0.0;
+    std::uint32_t width = 0;
+    std::uint32_t height = 0;
+    std::uint8_t flags = 0;
+    std::uint64_t framesShown = 0;
+
+  private:
+    // Exponential moving average; the first sample is taken as is.
+    double smooth(double average, double sample) const {
+        return framesShown == 0 && average == 0.0 ? sample : 0.8 * average + 0.2 * sample;
+    }
+    std::deque<Clock::time_point> mShown;
+};
+
+}  // namespace obscura::native

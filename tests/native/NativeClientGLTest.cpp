@@ -1,0 +1,352 @@
+// obscura-client end to end against a real obscura-server on loopback:
+// the window under Xvfb shows the server's frame (its readback matches a
+// lossless screenshot of the same state taken over the protocol), and the
+// headless script mode writes decodable frames. GL on llvmpipe: the server
+// via EGL, the window via GLX on Xvfb.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "FrameImage.h"
+#include "OrbitCamera.h"
+#include "ServerProcess.h"
+#include "obscura/client/Client.h"
+
+namespace obscura::native {
+namespace {
+
+namespace fs = std::filesystem;
+namespace p = protocol;
+using namespace std::chrono_literals;
+
+constexpr int SKIPPED = 77;  // SKIP_RETURN_CODE in Tests.cmake
+constexpr const char* DATASET = "demo:phantom:32";
+constexpr int SIZE = 128;
+
+bool onPath(const std::string& program) {
+    const char* path = std::getenv("PATH");
+    std::stringstream dirs(path ? path : "");
+    for (std::string dir; std::getline(dirs, dir, ':');)
+        if (::access((fs::path(dir) / program).c_str(), X_OK) == 0) return true;
+    return false;
+}
+
+// A child process with its output in a log file; killed if still running
+// when destroyed.
+class Child {
+  public:
+    Child(std::vector<std::string> args, const std::string& log,
+          std::vector<std::string> env = {}) {
+        mPid = ::fork();
+        if (mPid == 0) {
+            for (auto& e : env) ::putenv(e.data());
+            const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+            if (out >= 0) {
+                ::dup2(out, 1);
+                ::dup2(out, 2);
+            }
+            std::vector<char*> argv;
+            for (auto& a : args) argv.push_back(a.data());
+            argv.push_back(nullptr);
+            ::execvp(argv[0], argv.data());
+            ::_exit(127);
+        }
+    }
+    ~Child() {
+        if (mPid > 0) {
+            ::kill(mPid, SIGTERM);
+            wait(5s);
+        }
+        if (mPid > 0) {
+            ::kill(mPid, SIGKILL);
+            ::waitpid(mPid, nullptr, 0);
+        }
+    }
+    Child(const Child&) = delete;
+    Child& operator=(const Child&) = delete;
+
+    // The exit status, or -1 if it did not end in time.
+    int wait(std::chrono::milliseconds timeout) {
+        const auto deadline = std::chrono::steady_clock::now() + timeout;
+        while (mPid > 0) {
+            int status = 0;
+            if (::waitpid(mPid, &status, WNOHANG) == mPid) {
+                mPid = -1;
+                return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+            }
+            if (std::chrono::steady_clock::now() > deadline) return -1;
+            std::this_thread::sleep_for(20ms);
+        }
+        return -1;
+    }
+
+  private:
+    pid_t mPid = -1;
+};
+
+// Xvfb on a display it picks itself (-displayfd), so parallel tests and a
+// desktop session never collide.
+class Xvfb {
+  public:
+    explicit Xvfb(const std::string& log) {
+        int fds[2];
+        if (::pipe(fds) != 0) return;
+        mPid = ::fork();
+        if (mPid == 0) {
+            ::close(fds[0]);
+            const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+            if (out >= 0) {
+                ::dup2(out, 1);
+                ::dup2(out, 2);
+            }
+            const std::string fd = std::to_string(fds[1]);
+            ::execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "640x480x24",
+                     "-nolisten", "tcp", "-noreset", static_cast<char*>(nullptr));
+            ::_exit(127);
+        }
+        ::close(fds[1]);
+        pollfd pfd{fds[0], POLLIN, 0};
+        std::string number;
+        while (::poll(&pfd, 1, 15000) > 0) {
+            char c = 0;
+            if (::read(fds[0], &c, 1) != 1 || c == '\n') break;
+            number += c;
+        }
+        ::close(fds[0]);
+        if (!number.empty()) mDisplay = ":" + number;
+    }
+    ~Xvfb() {
+        if (mPid > 0) {
+            ::kill(mPid, SIGTERM);
+            ::waitpid(mPid, nullptr, 0);
+        }
+    }
+    const std::string& display() const { return mDisplay; }
+
+  private:
+    pid_t mPid = -1;
+    std::string mDisplay;
+};
+
+fs::path workDir(const std::string& name) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("obscura-native-" + name + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+std::string readFile(const fs::path& path) {
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+p::Expected<RgbaImage, std::string> readPng(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return std::string("cannot open ") + path.string();
+    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                    std::istreambuf_iterator<char>());
+    return decodePng(bytes);
+}
+
+// Pixels clearly brighter than the dark background.
+int litPixels(const RgbaImage& image) {
+    int lit = 0;
+    for (std::size_t i = 0; i + 3 < image.rgba.size(); i += 4)
+        if (image.rgba[i] + image.rgba[i + 1] + image.rgba[i + 2] > 60) ++lit;
+    return lit;
+}
+
+struct Difference {
+    int maxChannel = 0;
+    double meanAbs = 0.0;
+};
+
+// Over RGB only: the window has no alpha channel to read back.
+Difference compareRgb(const RgbaImage& a, const RgbaImage& b) {
+    Difference d;
+    long long sum = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+        if (i % 4 == 3) continue;
+        const int diff = std::abs(int(a.rgba[i]) - int(b.rgba[i]));
+        d.maxChannel = std::max(d.maxChannel, diff);
+        sum += diff;
+    }
+    d.meanAbs = static_cast<double>(sum) / (static_cast<double>(a.rgba.size()) * 0.75);
+    return d;
+}
+
+// The server's own lossless picture of the state the window sets up: same
+// dataset, viewport and home camera, taken as a PNG screenshot whose pixel
+// checksum decodeFrameImage verifies.
+p::Expected<RgbaImage, std::string> referenceScreenshot(std::uint16_t port) {
+    client::Client c;
+    if (auto connected = c.connect("127.0.0.1", port, "/ws"); !connected) return connected.error();
+    if (auto welcome = c.handshake(); !welcome) return welcome.error().message;
+    p::SetQuality quality;
+    quality.encoding = p::Encoding::Png;
+    c.send(p::SetViewport{0, SIZE, SIZE});
+    c.send(quality);
+    c.send(p::OpenDataset{0, DATASET});
+    auto opened = c.waitMessage("dataset_opened", 60s);
+    if (!opened) return std::string("no dataset_opened");
+    c.send(OrbitCamera::home(std::get<p::DatasetOpened>(*opened).dataset).toMessage());
+    const std::uint32_t seq = c.send(p::Screenshot{});
+    const auto deadline = std::chrono::steady_clock::now() + 60s;
+    while (std::chrono::steady_clock::now() < deadline) {
+        auto frame = c.waitFrame(60s);
+        if (!frame) break;
+        c.send(p::FrameAck{0, frame->header.frameId});
+        if ((frame->header.flags & p::FRAME_SCREENSHOT) && frame->header.inputSeq >= seq) {
+            if (!(frame->header.flags & p::FRAME_CHECKSUM)) return std::string("no checksum");
+            return decodeFrameImage(frame->header, frame->payload);
+        }
+    }
+    return std::string("no screenshot frame");
+}
+
+class NativeClientGLTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        server = std::make_unique<test::ServerProcess>();
+        ASSERT_TRUE(server->ok()) << "obscura-server did not start";
+    }
+    std::unique_ptr<test::ServerProcess> server;
+};
+
+// Runs the window on Xvfb until it has saved its image area; returns it.
+RgbaImage windowScreenshot(std::uint16_t port, const std::string& encoding, const fs::path& dir) {
+    if (!onPath("Xvfb")) {
+        std::fprintf(stderr, "Xvfb not installed: window test skipped\n");
+        std::exit(SKIPPED);
+    }
+    Xvfb xvfb((dir / "xvfb.log").string());
+    EXPECT_FALSE(xvfb.display().empty()) << readFile(dir / "xvfb.log");
+    if (xvfb.display().empty()) return {};
+    const fs::path shot = dir / ("window-" + encoding + ".png");
+    const fs::path log = dir / ("client-" + encoding + ".log");
+    Child client(
+        {OBSCURA_CLIENT_BINARY, "--port", std::to_string(port), "--dataset", DATASET, "--size",
+         std::to_string(SIZE) + "x" + std::to_string(SIZE), "--encoding", encoding, "--no-usb",
+         "--screenshot-final", shot.string(), "--quit-after-screenshot", "--timeout", "120"},
+        log.string(), {"DISPLAY=" + xvfb.display()});
+    const int status = client.wait(150s);
+    EXPECT_EQ(status, 0) << readFile(log);
+    auto image = readPng(shot);
+    EXPECT_TRUE(image.ok()) << (image.ok() ? "" : image.error()) << "\n" << readFile(log);
+    return image.ok() ? *image : RgbaImage{};
+}
+
+TEST_F(NativeClientGLTest, WindowShowsTheServersFrameExactlyWithPng) {
+    const fs::path dir = workDir("window-png");
+    const RgbaImage window = windowScreenshot(server->port(), "png", dir);
+    ASSERT_EQ(window.width, SIZE);
+    ASSERT_EQ(window.height, SIZE);
+    auto reference = referenceScreenshot(server->port());
+    ASSERT_TRUE(reference.ok()) << reference.error();
+    ASSERT_EQ(reference->width, SIZE);
+    // Not a blank window compared with a blank frame.
+    EXPECT_GT(litPixels(*reference), SIZE * SIZE / 20);
+    const Difference d = compareRgb(window, *reference);
+    // Lossless frame, 1:1 nearest blit: only GL rounding could differ.
+    EXPECT_LE(d.maxChannel, 2) << "mean " << d.meanAbs;
+    EXPECT_LE(d.meanAbs, 0.1);
+    fs::remove_all(dir);
+}
+
+TEST_F(NativeClientGLTest, WindowShowsTheServersFrameWithinJpegError) {
+    const fs::path dir = workDir("window-jpeg");
+    const RgbaImage window = windowScreenshot(server->port(), "jpeg", dir);
+    ASSERT_EQ(window.width, SIZE);
+    auto reference = referenceScreenshot(server->port());
+    ASSERT_TRUE(reference.ok()) << reference.error();
+    EXPECT_GT(litPixels(window), SIZE * SIZE / 20);
+    const Difference d = compareRgb(window, *reference);
+    // JPEG quality 85 on a smooth rendering: a few levels on average.
+    EXPECT_LE(d.meanAbs, 3.0) << "max " << d.maxChannel;
+    EXPECT_GT(d.meanAbs, 0.0) << "a lossy frame cannot match exactly";
+    fs::remove_all(dir);
+}
+
+int runHeadless(const fs::path& dir, const std::string& script, std::uint16_t port) {
+    const fs::path file = dir / "session.script";
+    std::ofstream(file) << script;
+    Child client({OBSCURA_CLIENT_BINARY, "--headless", "--script", file.string(), "--port",
+                  std::to_string(port), "--script-timeout", "90"},
+                 (dir / "client.log").string());
+    return client.wait(200s);
+}
+
+TEST_F(NativeClientGLTest, HeadlessScriptSavesDecodableFrames) {
+    const fs::path dir = workDir("headless");
+    const std::string script = "open " + std::string(DATASET) +
+                               "\n"
+                               "viewport 96 80\n"
+                               "quality encoding=jpeg jpeg_quality=90\n"
+                               "wait_final\n"
+                               "save " +
+                               (dir / "home.png").string() +
+                               "\n"
+                               "orbit 60 0\n"
+                               "zoom 1.5\n"
+                               "wait_final\n"
+                               "save " +
+                               (dir / "turned.png").string() +
+                               "\n"
+                               "screenshot " +
+                               (dir / "lossless.png").string() +
+                               "\n"
+                               "stats\n";
+    ASSERT_EQ(runHeadless(dir, script, server->port()), 0) << readFile(dir / "client.log");
+    for (const char* name : {"home.png", "turned.png", "lossless.png"}) {
+        auto image = readPng(dir / name);
+        ASSERT_TRUE(image.ok()) << name << ": " << image.error();
+        EXPECT_EQ(image->width, 96) << name;
+        EXPECT_EQ(image->height, 80) << name;
+        EXPECT_GT(litPixels(*image), 96 * 80 / 20) << name;
+    }
+    // The camera commands reached the server: the turned view differs.
+    const Difference moved = compareRgb(*readPng(dir / "home.png"), *readPng(dir / "turned.png"));
+    EXPECT_GT(moved.meanAbs, 2.0);
+    const std::string log = readFile(dir / "client.log");
+    EXPECT_NE(log.find("checksum verified"), std::string::npos) << log;
+    EXPECT_NE(log.find("stats: fps"), std::string::npos) << log;
+    fs::remove_all(dir);
+}
+
+TEST_F(NativeClientGLTest, HeadlessScriptFailsOnAServerError) {
+    const fs::path dir = workDir("headless-error");
+    const int status = runHeadless(dir, "open demo:no-such-volume\nwait_final\n", server->port());
+    EXPECT_EQ(status, 1);
+    const std::string log = readFile(dir / "client.log");
+    EXPECT_NE(log.find("script line 1"), std::string::npos) << log;
+    EXPECT_NE(log.find("not_found"), std::string::npos) << log;
+    fs::remove_all(dir);
+}
+
+TEST_F(NativeClientGLTest, HeadlessScriptRefusesABadScriptBeforeConnecting) {
+    const fs::path dir = workDir("headless-bad");
+    const int status = runHeadless(dir, "open demo:phantom\nrotate 10\n", server->port());
+    EXPECT_EQ(status, 1);
+    EXPECT_NE(readFile(dir / "client.log").find("line 2: unknown command 'rotate'"),
+              std::string::npos)
+        << readFile(dir / "client.log");
+    fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace obscura::native
