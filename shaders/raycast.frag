@@ -34,6 +34,14 @@ vec4 transfer(float f) {
     return texture(uTransferFunction, u);
 }
 
+// First-hit hooks of dsat3d and vom: empty unless SHADING_DSAT3D / VOM_DEPTH.
+#include "dsat3d_occlusion.glsl"
+#include "vom_depth.glsl"
+#if defined(SHADING_DSAT3D) || defined(VOM_DEPTH)
+#define RAYCAST_FIRST_HIT 1
+uniform float uFirstHitThreshold;  // accumulated opacity that marks the first hit
+#endif
+
 // World t where the ray leaves the cube of bricks around p with Chebyshev
 // radius radius-1 (radius 1: p's own brick). An occupancy value d > 0 says
 // every brick within radius d-1 is empty.
@@ -53,6 +61,11 @@ float exitBrickCube(Ray ray, vec3 p, uint radius) {
 void main() {
     Ray ray = makeRay(gl_FragCoord.xy);
     vec4 acc = vec4(0.0);
+#ifdef RAYCAST_FIRST_HIT
+    bool firstHit = false;
+    vec3 firstHitP = vec3(0.0);
+    float firstHitT = 0.0;
+#endif
     if (ray.tFar > ray.tNear) {
         float offset = uJitter != 0 ? jitter01(uvec2(gl_FragCoord.xy), uFrameIndex) : 0.5;
         float t0 = ray.tNear + offset * uStep;
@@ -90,10 +103,23 @@ void main() {
 #endif
             acc.rgb += (1.0 - acc.a) * c.a * c.rgb;
             acc.a += (1.0 - acc.a) * c.a;
+#ifdef RAYCAST_FIRST_HIT
+            if (!firstHit && acc.a >= uFirstHitThreshold) {
+                firstHit = true;
+                firstHitP = p;
+                firstHitT = t;
+            }
+#endif
             if (acc.a >= uTermination) break;
             t += uStep;
         }
     }
+#ifdef SHADING_DSAT3D
+    if (firstHit) acc.rgb = dsat3dShade(acc.rgb, firstHitP);
+#endif
+#ifdef VOM_DEPTH
+    vomWriteDepth(firstHit, firstHitP, firstHitT);
+#endif
     fragColor = vec4(acc.rgb + (1.0 - acc.a) * uBackground.rgb,
                      1.0 - (1.0 - acc.a) * (1.0 - uBackground.a));
 }

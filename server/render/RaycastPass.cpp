@@ -52,11 +52,13 @@ std::vector<StructureDeclaration> raycastStructures(RaycastShading shading) {
 }
 
 Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading shading,
-                   const PhongParameters& phong) {
+                   const PhongParameters& phong, const RaycastExtension* extension) {
     const Scene& scene = context.scene();
     const bool lit = shading == RaycastShading::Phong;
     std::vector<ShaderDefine> defines;
     if (lit) defines.push_back({"SHADING_PHONG", "1"});
+    if (extension)
+        defines.insert(defines.end(), extension->defines.begin(), extension->defines.end());
     auto program = context.programs().get(
         {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "raycast.frag"}}, defines);
     if (!program) return program.error();
@@ -114,6 +116,8 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     } else {
         p.set("uSkipEmpty", 0);
     }
+
+    if (extension && extension->bind) extension->bind(p);
 
     target.bind();
     p.use();  // structure builds above may have bound their own programs

@@ -2,6 +2,9 @@
 // The shared front-to-back ray-casting pass of the baseline methods:
 // camera rays, clip box and plane, jitter, empty-space skipping, early
 // termination, optional Blinn-Phong. Other methods reuse it for primary rays.
+#include <functional>
+#include <vector>
+
 #include "obscura/render/FrameTarget.h"
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/RenderMethod.h"
@@ -27,7 +30,15 @@ void setRayUniforms(const GlProgram& program, const RenderContext& context,
 // structures() declarations.
 std::vector<StructureDeclaration> raycastStructures(RaycastShading shading);
 
+// What a method adds to the shared ray cast (the first-hit hooks of dsat3d
+// and vom in raycast.frag): extra defines, and a callback that sets its
+// uniforms, textures and images after the pass has bound its own.
+struct RaycastExtension {
+    std::vector<ShaderDefine> defines;
+    std::function<void(const GlProgram&)> bind;
+};
+
 Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading shading,
-                   const PhongParameters& phong = {});
+                   const PhongParameters& phong = {}, const RaycastExtension* extension = nullptr);
 
 }  // namespace obscura

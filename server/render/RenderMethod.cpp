@@ -2,10 +2,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "render/methods/Dsat3dMethod.h"
 #include "render/methods/EmissionAbsorptionMethod.h"
 #include "render/methods/PhongMethod.h"
 #include "render/methods/ReferenceAoMethod.h"
 #include "render/methods/ReferenceLightMethod.h"
+#include "render/methods/VomMethod.h"
 
 namespace obscura {
 
@@ -34,6 +36,8 @@ std::vector<std::unique_ptr<RenderMethod>> createBuiltinMethods() {
     methods.push_back(std::make_unique<PhongMethod>());
     methods.push_back(std::make_unique<ReferenceAoMethod>());
     methods.push_back(std::make_unique<ReferenceLightMethod>());
+    methods.push_back(std::make_unique<VomMethod>());
+    methods.push_back(std::make_unique<Dsat3dMethod>());
     return methods;
 }
 

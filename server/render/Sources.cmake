@@ -18,6 +18,10 @@ target_sources(obscura_server PRIVATE
     render/methods/PhongMethod.cpp
     render/methods/ReferenceAoMethod.cpp
     render/methods/ReferenceLightMethod.cpp
+    render/methods/Dsat3dMethod.cpp
+    render/methods/VomMethod.cpp
+    render/sat/DensitySat.cpp
+    render/sat/ScreenSat.cpp
     render/reference/ExtinctionTable.cpp
     render/reference/ProgressiveAccumulator.cpp
     render/reference/ReferencePass.cpp
@@ -34,6 +38,13 @@ set(OBSCURA_SHADER_FILES
     reference_ao.frag
     reference_common.glsl
     reference_light.frag
+    dsat3d_occlusion.glsl
+    sat_box_query.comp
+    sat_lookup.glsl
+    sat_scan_columns.comp
+    sat_scan_rows.comp
+    vom_depth.glsl
+    vom_shade.frag
 )
 obscura_embed_files(TARGET obscura_server NAME embeddedShaders
     BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})

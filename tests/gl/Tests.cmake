@@ -13,5 +13,8 @@ target_sources(obscura_gl_tests PRIVATE
     gl/ShaderGLTest.cpp
     gl/RaycastGLTest.cpp
     gl/ReferenceGLTest.cpp
+    gl/SatGLTest.cpp
+    gl/Dsat3dGLTest.cpp
+    gl/VomGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

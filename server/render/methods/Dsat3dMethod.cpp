@@ -1,0 +1,149 @@
+#include "render/methods/Dsat3dMethod.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "obscura/render/RenderContext.h"
+#include "render/RaycastPass.h"
+#include "render/ShaderBindings.h"
+#include "render/TransferFunctionTexture.h"
+#include "render/VolumeTexture.h"
+#include "render/sat/DensitySat.h"
+
+namespace obscura {
+namespace {
+
+// Same key prefix as RenderContext's volume structures, so closing the
+// volume (eraseWithPrefix) drops the table too.
+std::string volumeKey(const Scene& scene) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "volume/%016llx",
+                  static_cast<unsigned long long>(scene.volumeId));
+    return buffer;
+}
+
+}  // namespace
+
+const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
+    static const std::vector<ParameterSpec> schema = {
+        {"radius",
+         ParameterType::Int,
+         1.0,
+         static_cast<double>(DensitySat::MAX_EXACT_EDGE),
+         {12.0},
+         {},
+         "Octant edge r in voxels (the cube of 8 octants spans 2r); at most 40 keeps 16-bit box "
+         "sums exact in 32 bits"},
+        {"strength", ParameterType::Float, 0.0, 1.0, {1.0}, {}, "k: darkening at full occlusion"},
+        {"minDark",
+         ParameterType::Float,
+         0.0,
+         0.95,
+         {0.0},
+         {},
+         "Eq. 13 minimum dark: occlusion below it does not darken"},
+        {"octants",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {1.0},
+         {"all", "normal-facing"},
+         "Average Opacity(D_i) over all 8 octants (Eq. 12), or weight each by the cosine "
+         "between its diagonal and the outward normal of the octant averages (octants behind "
+         "the surface do not count)"},
+        {"combine",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"multiply", "subtract"},
+         "F = RC (1 - dark colour) (visibility modulates the composited colour, as the "
+         "reference), or Eq. 14 F = RC - dark colour"},
+        {"color",
+         ParameterType::Color,
+         0.0,
+         1.0,
+         {1.0, 1.0, 1.0},
+         {},
+         "Vicinity colour: white darkens, a non-grey colour tints"},
+        {"threshold",
+         ParameterType::Float,
+         0.01,
+         0.99,
+         {0.5},
+         {},
+         "Accumulated opacity that marks the first hit, where occlusion is evaluated"},
+        {"lighting",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"emission", "phong"},
+         "Composite unshaded TF colour (the reference's optical model) or Blinn-Phong with the "
+         "phong method's defaults"},
+    };
+    return schema;
+}
+
+std::vector<StructureDeclaration> Dsat3dMethod::structures() const {
+    auto list = raycastStructures(RaycastShading::Phong);
+    list.push_back(
+        {"density summed-area table", INVALIDATED_BY_VOLUME, "4 B/voxel (R32UI, sums mod 2^32)"});
+    list.push_back(
+        {"transfer-function table (reference step)", INVALIDATED_BY_TRANSFER_FUNCTION, "64 KiB"});
+    return list;
+}
+
+Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
+    const Scene& scene = context.scene();
+    const ParameterValues& v = scene.parameters;
+
+    auto scalar = context.volumeTexture();
+    if (!scalar) return scalar.error();
+    const std::string satKey = volumeKey(scene) + "/density-sat";
+    auto sat =
+        context.cache().getOrBuild<DensitySat>(satKey, [&] { return DensitySat::build(**scalar); });
+    if (!sat) return sat.error();
+    context.noteUse(satKey, (*sat)->memoryBytes());
+    context.setStat("satBuildMs", (*sat)->buildMs());
+
+    // Eq. 12's Opacity is the TF's per-voxel opacity, whatever the ray step.
+    char tfKey[64];
+    std::snprintf(tfKey, sizeof tfKey, "tf/%016llx/step/1",
+                  static_cast<unsigned long long>(scene.transferFunction.hash()));
+    auto aoTf = context.cache().getOrBuild<TransferFunctionTexture>(
+        tfKey, [&]() -> Result<std::shared_ptr<TransferFunctionTexture>> {
+            return TransferFunctionTexture::build(scene.transferFunction, 1.0);
+        });
+    if (!aoTf) return aoTf.error();
+    context.noteUse(tfKey, (*aoTf)->memoryBytes());
+
+    const int radius = static_cast<int>(v.number("radius"));
+    const double boxVoxels = static_cast<double>(radius) * radius * radius;
+    const std::vector<double> colour = v.components("color");
+    RaycastExtension extension;
+    extension.defines = {{"SHADING_DSAT3D", "1"}};
+    extension.bind = [&](const GlProgram& p) {
+        glBindTextureUnit(BINDING_DENSITY_SAT, (*sat)->texture().id());
+        glBindTextureUnit(BINDING_AO_TRANSFER_FUNCTION, (*aoTf)->texture().id());
+        // The Phong variant samples the gradient volume and never sets the
+        // scalar mapping; the octant means need it either way.
+        p.set("uValueScale", (*scalar)->valueScale());
+        p.set("uValueBias", (*scalar)->valueBias());
+        p.set("uSatDims", (*sat)->dims());
+        p.set("uAoRadius", radius);
+        p.set("uSatToTexel", static_cast<float>(1.0 / (boxVoxels * (*sat)->quantMax())));
+        p.set("uAoMinDark", static_cast<float>(std::min(v.number("minDark"), 0.95)));
+        p.set("uAoStrength", static_cast<float>(v.number("strength")));
+        p.set("uAoColor", glm::vec3(static_cast<float>(colour[0]), static_cast<float>(colour[1]),
+                                    static_cast<float>(colour[2])));
+        p.set("uAoNormalWeighted", v.number("octants") == 1.0 ? 1 : 0);
+        p.set("uAoSubtract", v.number("combine") == 1.0 ? 1 : 0);
+        p.set("uFirstHitThreshold", static_cast<float>(v.number("threshold")));
+    };
+    const RaycastShading shading =
+        v.number("lighting") == 1.0 ? RaycastShading::Phong : RaycastShading::None;
+    return drawRaycast(context, target, shading, PhongParameters{}, &extension);
+}
+
+}  // namespace obscura

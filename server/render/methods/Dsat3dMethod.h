@@ -1,0 +1,22 @@
+#pragma once
+#include "obscura/render/RenderMethod.h"
+
+namespace obscura {
+
+// `dsat3d`: ambient occlusion at the first hit from a 3D summed-area table of
+// the TF-independent density, 8 octant averages per point (diaz2010 section
+// 5, METHODS.md section 2, docs/methods/dsat3d.md).
+class Dsat3dMethod final : public RenderMethod {
+  public:
+    std::string_view name() const override { return "dsat3d"; }
+    std::string_view description() const override {
+        return "Density summed-area table AO: 3D SAT of the scalar built once per volume on the "
+               "GPU; occlusion from the TF applied to 8 octant averages at the first hit (TF "
+               "changes cost no rebuild).";
+    }
+    const std::vector<ParameterSpec>& parameters() const override;
+    std::vector<StructureDeclaration> structures() const override;
+    Status render(RenderContext& context, FrameTarget& target) override;
+};
+
+}  // namespace obscura

@@ -1,0 +1,189 @@
+#include "render/methods/VomMethod.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "obscura/render/RenderContext.h"
+#include "render/RaycastPass.h"
+#include "render/ShaderBindings.h"
+#include "render/sat/ScreenSat.h"
+
+namespace obscura {
+namespace {
+
+glm::vec3 colourOf(const ParameterValues& v, std::string_view name) {
+    const std::vector<double> c = v.components(name);
+    return {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])};
+}
+
+}  // namespace
+
+const std::vector<ParameterSpec>& VomMethod::parameters() const {
+    static const std::vector<ParameterSpec> schema = {
+        {"threshold",
+         ParameterType::Float,
+         0.01,
+         0.99,
+         {0.5},
+         {},
+         "Accumulated opacity at which the ray writes the depth map (paper: 1.0)"},
+        {"region",
+         ParameterType::Int,
+         1.0,
+         64.0,
+         {12.0},
+         {},
+         "Vicinity region half-size s in pixels: (2s+1)^2 pixels (paper: 5-12)"},
+        {"vicinityFactor",
+         ParameterType::Float,
+         0.0,
+         64.0,
+         {6.0},
+         {},
+         "Eq. 7 factor on (avg - depth), depth in units of the volume's bounding diameter (0: "
+         "no vicinity shading)"},
+        {"contrast",
+         ParameterType::Float,
+         0.25,
+         4.0,
+         {1.0},
+         {},
+         "Power of the depth difference before the factor (1: Eq. 7 as written)"},
+        {"vicinityColor",
+         ParameterType::Color,
+         0.0,
+         1.0,
+         {1.0, 1.0, 1.0},
+         {},
+         "Vicinity colour: white darkens, a non-grey colour tints"},
+        {"combine",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"multiply", "subtract"},
+         "F = RC (1 - dark colour), or Eq. 6 F = RC - dark colour"},
+        {"haloSize", ParameterType::Int, 1.0, 64.0, {8.0}, {}, "Halo region half-size in pixels"},
+        {"haloWeight",
+         ParameterType::Float,
+         0.0,
+         16.0,
+         {0.0},
+         {},
+         "Eq. 11 halo weight (0: no halos); the halo decays with N / area away from the object"},
+        {"haloColor", ParameterType::Color, 0.0, 1.0, {0.0, 0.0, 0.0}, {}, "Halo colour"},
+        {"halo3d",
+         ParameterType::Bool,
+         0.0,
+         1.0,
+         {0.0},
+         {},
+         "Also paint the halo inside the object where its depth map drops behind its "
+         "neighbourhood (3D halos at depth discontinuities)"},
+        {"halo3dJump",
+         ParameterType::Float,
+         0.001,
+         0.5,
+         {0.03},
+         {},
+         "Closeness drop (bounding-diameter units) that counts as a discontinuity"},
+        {"selectMin",
+         ParameterType::Float,
+         0.0,
+         1.0,
+         {0.0},
+         {},
+         "Structure selection: lowest scalar f of a first hit kept in the depth map"},
+        {"selectMax",
+         ParameterType::Float,
+         0.0,
+         1.0,
+         {1.0},
+         {},
+         "Structure selection: highest scalar f of a first hit kept in the depth map"},
+        {"lighting",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"emission", "phong"},
+         "Ray-cast colour: unshaded TF colour (the reference's optical model) or Blinn-Phong"},
+    };
+    return schema;
+}
+
+std::vector<StructureDeclaration> VomMethod::structures() const {
+    auto list = raycastStructures(RaycastShading::Phong);
+    list.push_back({"vicinity occlusion map (colour, 2D SAT of depth and count, ray depth)",
+                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
+                        INVALIDATED_BY_CAMERA | INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_LIGHT |
+                        INVALIDATED_BY_PARAMETERS | INVALIDATED_BY_STEP,
+                    "16 B/pixel, rebuilt every frame"});
+    return list;
+}
+
+Status VomMethod::render(RenderContext& context, FrameTarget& target) {
+    const Scene& scene = context.scene();
+    const ParameterValues& v = scene.parameters;
+
+    // Scratch of this viewport size: rewritten every frame, kept in the
+    // cache so its memory is reported and budgeted.
+    char key[64];
+    std::snprintf(key, sizeof key, "scratch/vom/%dx%d", target.width(), target.height());
+    auto maps =
+        context.cache().getOrBuild<ScreenSat>(key, [&]() -> Result<std::shared_ptr<ScreenSat>> {
+            return ScreenSat::create(target.width(), target.height());
+        });
+    if (!maps) return maps.error();
+    ScreenSat& sat = **maps;
+    context.noteUse(key, sat.memoryBytes());
+
+    // Closeness 1 at the nearest point of the bounding sphere, 0 at its far side.
+    const float radius = scene.boundingRadius();
+    const float centreDistance = glm::dot(-scene.camera.eye, scene.camera.forward());
+    RaycastExtension extension;
+    extension.defines = {{"VOM_DEPTH", "1"}};
+    extension.bind = [&](const GlProgram& p) {
+        glBindImageTexture(IMAGE_VOM_SAT, sat.sat().id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RG32UI);
+        glBindImageTexture(IMAGE_VOM_RAY_DEPTH, sat.rayDepth().id(), 0, GL_FALSE, 0, GL_WRITE_ONLY,
+                           GL_R32UI);
+        p.set("uFirstHitThreshold", static_cast<float>(v.number("threshold")));
+        p.set("uVomNear", std::max(centreDistance - radius, 0.0f));
+        p.set("uVomSpan", 2.0f * radius);
+        p.set("uVomSelect", glm::vec2(static_cast<float>(v.number("selectMin")),
+                                      static_cast<float>(v.number("selectMax"))));
+    };
+    const RaycastShading shading =
+        v.number("lighting") == 1.0 ? RaycastShading::Phong : RaycastShading::None;
+    if (Status s = drawRaycast(context, sat.color(), shading, PhongParameters{}, &extension); !s)
+        return s;
+    glBindImageTexture(IMAGE_VOM_RAY_DEPTH, 0, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32UI);
+    if (Status s = sat.build(context.programs()); !s) return s;
+
+    auto program = context.programs().get(
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "vom_shade.frag"}});
+    if (!program) return program.error();
+    const GlProgram& p = **program;
+    p.set("uVicinityRegion", static_cast<int>(v.number("region")));
+    p.set("uVicinityFactor", static_cast<float>(v.number("vicinityFactor")));
+    p.set("uContrastPower", static_cast<float>(v.number("contrast")));
+    p.set("uVicinityColor", colourOf(v, "vicinityColor"));
+    p.set("uSubtract", v.number("combine") == 1.0 ? 1 : 0);
+    p.set("uHaloRegion", static_cast<int>(v.number("haloSize")));
+    p.set("uHaloWeight", static_cast<float>(v.number("haloWeight")));
+    p.set("uHaloColor", colourOf(v, "haloColor"));
+    p.set("uHalo3d", v.flag("halo3d") ? 1 : 0);
+    p.set("uHalo3dJump", static_cast<float>(v.number("halo3dJump")));
+    glBindTextureUnit(BINDING_VOM_COLOR, sat.color().color().id());
+    glBindTextureUnit(BINDING_VOM_SAT, sat.sat().id());
+    glBindTextureUnit(BINDING_VOM_RAY_DEPTH, sat.rayDepth().id());
+    target.bind();
+    p.use();
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    context.drawFullscreenTriangle();
+    glUseProgram(0);
+    return {};
+}
+
+}  // namespace obscura

@@ -1,0 +1,55 @@
+#include "render/sat/ScreenSat.h"
+
+#include "render/ShaderBindings.h"
+
+namespace obscura {
+namespace {
+
+constexpr GLuint COLUMN_GROUP = 64;  // local_size_x of sat_scan_columns.comp
+
+GlTexture integerTexture(GLenum format, int width, int height) {
+    GlTexture texture = createTexture(GL_TEXTURE_2D);
+    glTextureStorage2D(texture.id(), 1, format, width, height);
+    glTextureParameteri(texture.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(texture.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    return texture;
+}
+
+}  // namespace
+
+std::shared_ptr<ScreenSat> ScreenSat::create(int width, int height) {
+    auto result = std::make_shared<ScreenSat>();
+    result->mWidth = width;
+    result->mHeight = height;
+    result->mColor.resize(width, height);
+    result->mSat = integerTexture(GL_RG32UI, width, height);
+    result->mRayDepth = integerTexture(GL_R32UI, width, height);
+    result->mBytes =
+        static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * (4 + 8 + 4);
+    return result;
+}
+
+Status ScreenSat::build(ProgramCache& programs) {
+    auto rows = programs.get({{GL_COMPUTE_SHADER, "sat_scan_rows.comp"}});
+    if (!rows) return rows.error();
+    auto columns = programs.get({{GL_COMPUTE_SHADER, "sat_scan_columns.comp"}});
+    if (!columns) return columns.error();
+
+    // The ray cast wrote the image in a fragment shader.
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    glBindImageTexture(IMAGE_VOM_SAT, mSat.id(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RG32UI);
+    (*rows)->use();
+    (*rows)->set("uLength", mWidth);
+    glDispatchCompute(static_cast<GLuint>(mHeight), 1, 1);
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    (*columns)->use();
+    (*columns)->set("uDims", glm::ivec3(mWidth, mHeight, 1));
+    (*columns)->set("uAxis", 1);
+    glDispatchCompute((static_cast<GLuint>(mWidth) + COLUMN_GROUP - 1) / COLUMN_GROUP, 1, 1);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    glBindImageTexture(IMAGE_VOM_SAT, 0, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RG32UI);
+    glUseProgram(0);
+    return {};
+}
+
+}  // namespace obscura

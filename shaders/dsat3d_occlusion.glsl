@@ -1,0 +1,74 @@
+// DSAT3D ambient occlusion at the first hit (diaz2010 section 5.3, METHODS.md
+// section 2), included by raycast.frag; empty unless SHADING_DSAT3D.
+// The table holds sums of the TF-independent quantised scalar, so a TF
+// change costs no rebuild: the TF is applied to the octant AVERAGES D_i
+// (Eq. 12), which is the method's approximation (exact only where the
+// density is homogeneous inside each octant).
+#ifdef SHADING_DSAT3D
+#include "sat_lookup.glsl"
+
+layout(binding = BINDING_DENSITY_SAT) uniform usampler3D uDensitySat;
+// TF opacity per reference step (1 voxel), the "Opacity" of Eq. 12.
+layout(binding = BINDING_AO_TRANSFER_FUNCTION) uniform sampler1D uAoTransfer;
+uniform ivec3 uSatDims;
+uniform int uAoRadius;          // octant edge r, voxels
+uniform float uSatToTexel;      // 1 / (r^3 * qmax): box sum -> mean stored texel
+uniform float uAoMinDark;       // Eq. 13 "minimum dark"
+uniform float uAoStrength;      // k
+uniform vec3 uAoColor;          // vicinity colour of Eq. 14
+uniform int uAoNormalWeighted;  // 1: weight octants facing the outward normal
+uniform int uAoSubtract;        // 1: Eq. 14 F = RC - dark * colour; 0: F = RC (1 - dark * colour)
+
+float aoOpacity(float f) {
+    float u = (clamp(f, 0.0, 1.0) * (uTfSize - 1.0) + 0.5) / uTfSize;
+    return texture(uAoTransfer, u).a;
+}
+
+// Outward normal at p (dense -> less dense) from the local gradient: the
+// precomputed one under Phong, central differences of the scalar otherwise.
+vec3 dsat3dNormal(vec3 p) {
+#ifdef SHADING_PHONG
+    vec3 g = texture(uVolume, p).rgb - 0.5;
+#else
+    vec3 e = 1.0 / vec3(uSatDims);
+    vec3 g = vec3(texture(uVolume, p + vec3(e.x, 0, 0)).r - texture(uVolume, p - vec3(e.x, 0, 0)).r,
+                  texture(uVolume, p + vec3(0, e.y, 0)).r - texture(uVolume, p - vec3(0, e.y, 0)).r,
+                  texture(uVolume, p + vec3(0, 0, e.z)).r - texture(uVolume, p - vec3(0, 0, e.z)).r);
+#endif
+    return dot(g, g) > 1e-12 ? -normalize(g) : vec3(0.0);
+}
+
+// Occlusion in [0,1] at p (texture space) from the 8 octant cubes of edge r
+// that meet at p: Occlusion = sqrt(sum_i w_i Opacity(D_i) / sum_i w_i),
+// w_i = 1 (Eq. 12), or (an extension) the cosine between octant i's
+// diagonal and the outward normal, so octants behind the surface do not
+// count, as in the reference's hemisphere.
+float dsat3dOcclusion(vec3 p) {
+    ivec3 c = ivec3(floor(p * vec3(uSatDims) - 0.5));
+    int r = uAoRadius;
+    vec3 n = uAoNormalWeighted != 0 ? dsat3dNormal(p) : vec3(0.0);
+    bool oriented = dot(n, n) > 0.0;
+    float sum = 0.0;
+    float weights = 0.0;
+    for (int i = 0; i < 8; ++i) {
+        bvec3 positive = bvec3((i & 1) != 0, (i & 2) != 0, (i & 4) != 0);
+        ivec3 lo = mix(c - r + 1, c + 1, positive);
+        ivec3 hi = mix(c, c + r, positive);
+        float mean = float(satBoxSum3(uDensitySat, lo, hi, uSatDims)) * uSatToTexel;
+        float density = mean * uValueScale + uValueBias;
+        vec3 s = mix(vec3(-1.0), vec3(1.0), positive);
+        float w = oriented ? max(dot(n, s) * 0.57735027, 0.0) : 1.0;
+        sum += w * aoOpacity(density);
+        weights += w;
+    }
+    return sqrt(sum / max(weights, 1e-6));
+}
+
+// Eq. 13 and 14 on the composited colour (premultiplied, before the
+// background is added, as the reference's C V(x)).
+vec3 dsat3dShade(vec3 rgb, vec3 p) {
+    float dark = uAoStrength * smoothstep(uAoMinDark, 0.99, dsat3dOcclusion(p));
+    return uAoSubtract != 0 ? max(rgb - dark * uAoColor, vec3(0.0))
+                            : rgb * clamp(1.0 - dark * uAoColor, 0.0, 1.0);
+}
+#endif

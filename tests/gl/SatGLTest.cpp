@@ -1,0 +1,184 @@
+// Summed-area tables (diaz2010 Eq. 9, METHODS.md sections 1.2 and 2.3): box
+// sums read through shaders/sat_lookup.glsl, the code the renderers use,
+// equal CPU box sums exactly, also after the table entries wrapped around
+// 2^32 many times (a 512^3 16-bit volume of mostly 65535 sums to ~2^43).
+#include <cstdint>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "obscura/gpu/GlProgram.h"
+#include "obscura/render/RenderContext.h"
+#include "obscura/volume/Volume.h"
+#include "render/ShaderBindings.h"
+#include "render/VolumeTexture.h"
+#include "render/sat/DensitySat.h"
+#include "render/sat/ScreenSat.h"
+
+namespace obscura {
+namespace {
+
+// Box sums of `boxes` (lo, hi inclusive pairs) from the bound table, on the GPU.
+std::vector<glm::uvec2> gpuBoxSums(const std::vector<glm::ivec4>& boxes, bool threeD) {
+    std::vector<ShaderDefine> defines;
+    if (threeD) defines.push_back({"SAT_3D", "1"});
+    auto program = GlProgram::build({{GL_COMPUTE_SHADER, "sat_box_query.comp"}}, defines);
+    EXPECT_TRUE(program) << program.message();
+    if (!program) return {};
+    const int count = static_cast<int>(boxes.size() / 2);
+    GlBuffer in = createBuffer();
+    glNamedBufferData(in.id(), static_cast<GLsizeiptr>(boxes.size() * sizeof(glm::ivec4)),
+                      boxes.data(), GL_STATIC_DRAW);
+    GlBuffer out = createBuffer();
+    glNamedBufferData(out.id(), static_cast<GLsizeiptr>(count * sizeof(glm::uvec2)), nullptr,
+                      GL_DYNAMIC_READ);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, in.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, out.id());
+    program->use();
+    program->set("uCount", count);
+    glDispatchCompute(static_cast<GLuint>((count + 63) / 64), 1, 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    std::vector<glm::uvec2> sums(static_cast<std::size_t>(count));
+    glGetNamedBufferSubData(out.id(), 0, static_cast<GLsizeiptr>(sums.size() * sizeof(glm::uvec2)),
+                            sums.data());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, 0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, 0);
+    glUseProgram(0);
+    return sums;
+}
+
+// Mostly 65535 (the worst case for bit growth) with a sprinkling of
+// arbitrary values and zeros, so box sums are not multiples of one value.
+std::uint16_t extremeValue(std::uint32_t i) {
+    std::uint32_t h = i * 2654435761u;
+    h ^= h >> 15;
+    h *= 2246822519u;
+    h ^= h >> 13;
+    if (h % 5 == 0) return static_cast<std::uint16_t>(h >> 16);
+    if (h % 11 == 0) return 0;
+    return 65535;
+}
+
+TEST(SatGLTest, DensitySat512Cubed16BitBoxSumsAreExact) {
+    const glm::ivec3 d(512, 512, 512);
+    Volume volume(d, ScalarType::UInt16);
+    volume.name = "extreme";
+    auto* voxels = volume.dataAs<std::uint16_t>();
+    const std::size_t n = volume.voxelCount();
+    std::uint64_t total = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        voxels[i] = extremeValue(static_cast<std::uint32_t>(i));
+        total += voxels[i];
+    }
+    voxels[0] = 0;  // value range exactly [0, 65535]: the texture keeps the raw values
+    voxels[1] = 65535;
+    volume.invalidateCache();
+    ASSERT_GT(total, std::uint64_t{1} << 40);  // the table's entries wrap ~2^11 times
+
+    auto texture = VolumeTexture::create(volume);
+    ASSERT_TRUE(texture) << texture.message();
+    auto sat = DensitySat::build(**texture);
+    ASSERT_TRUE(sat) << sat.message();
+    EXPECT_EQ((*sat)->memoryBytes(), n * 4);
+    EXPECT_EQ((*sat)->quantMax(), 65535.0f);
+    std::printf("512^3 16-bit DSAT3D build: %.0f ms\n", (*sat)->buildMs());
+
+    // Boxes of edge up to 40 (the largest octant dsat3d allows) anywhere,
+    // including the far corner where the prefix sums are largest, boxes
+    // crossing the borders (clipped, outside counts 0), and one 48^3 box
+    // whose true sum exceeds 2^32: exact modulo 2^32 only.
+    std::mt19937 rng(6);
+    std::vector<glm::ivec4> boxes;
+    auto addBox = [&](glm::ivec3 lo, glm::ivec3 hi) {
+        boxes.emplace_back(lo, 0);
+        boxes.emplace_back(hi, 0);
+    };
+    addBox({472, 472, 472}, {511, 511, 511});
+    addBox({0, 0, 0}, {39, 39, 39});
+    addBox({-10, 500, 300}, {20, 530, 339});
+    addBox({464, 464, 464}, {511, 511, 511});  // 48^3
+    for (int k = 0; k < 60; ++k) {
+        glm::ivec3 edge(1 + static_cast<int>(rng() % 40), 1 + static_cast<int>(rng() % 40),
+                        1 + static_cast<int>(rng() % 40));
+        glm::ivec3 lo(static_cast<int>(rng() % 540) - 20, static_cast<int>(rng() % 540) - 20,
+                      static_cast<int>(rng() % 540) - 20);
+        addBox(lo, lo + edge - 1);
+    }
+    glBindTextureUnit(BINDING_DENSITY_SAT, (*sat)->texture().id());
+    const auto sums = gpuBoxSums(boxes, true);
+    ASSERT_EQ(sums.size(), boxes.size() / 2);
+    for (std::size_t k = 0; k < sums.size(); ++k) {
+        const glm::ivec3 lo = glm::max(glm::ivec3(boxes[2 * k]), glm::ivec3(0));
+        const glm::ivec3 hi = glm::min(glm::ivec3(boxes[2 * k + 1]), d - 1);
+        std::uint64_t expected = 0;
+        for (int z = lo.z; z <= hi.z; ++z)
+            for (int y = lo.y; y <= hi.y; ++y)
+                for (int x = lo.x; x <= hi.x; ++x)
+                    expected += voxels[(static_cast<std::size_t>(z) * d.y + y) * d.x + x];
+        if (k == 3) {
+            ASSERT_GT(expected, std::uint64_t{0xFFFFFFFF});              // too big for 32 bits ...
+            EXPECT_EQ(sums[k].x, static_cast<std::uint32_t>(expected));  // ... exact mod 2^32
+        } else {
+            ASSERT_LE(expected, std::uint64_t{0xFFFFFFFF});
+            EXPECT_EQ(sums[k].x, expected) << "box " << k;
+        }
+    }
+    glBindTextureUnit(BINDING_DENSITY_SAT, 0);
+}
+
+TEST(SatGLTest, ScreenSatBoxSumsAreExactAfterWrapAround) {
+    // Odd sizes: lines split unevenly over the scan's 64 threads.
+    const int w = 517;
+    const int h = 389;
+    auto sat = ScreenSat::create(w, h);
+    std::vector<glm::uvec2> input(static_cast<std::size_t>(w) * h);
+    for (std::size_t i = 0; i < input.size(); ++i) {
+        const std::uint16_t v = extremeValue(static_cast<std::uint32_t>(i) + 17u);
+        input[i] = glm::uvec2(v, v != 0 ? 1u : 0u);  // closeness and count, as vom writes
+    }
+    glTextureSubImage2D(sat->sat().id(), 0, 0, 0, w, h, GL_RG_INTEGER, GL_UNSIGNED_INT,
+                        input.data());
+    ProgramCache programs;
+    ASSERT_TRUE(sat->build(programs));
+
+    std::uint64_t total = 0;
+    for (const glm::uvec2& v : input) total += v.x;
+    ASSERT_GT(total, std::uint64_t{1} << 33);  // the last entries wrapped
+
+    std::mt19937 rng(7);
+    std::vector<glm::ivec4> boxes;
+    auto addBox = [&](glm::ivec2 lo, glm::ivec2 hi) {
+        boxes.emplace_back(lo, 0, 0);
+        boxes.emplace_back(hi, 0, 0);
+    };
+    addBox({w - 255, h - 255}, {w - 1, h - 1});  // the largest region vom allows
+    addBox({0, 0}, {0, 0});                      // one pixel: vom reads its own depth so
+    addBox({-30, -30}, {30, 30});                // clipped at the corner
+    for (int k = 0; k < 200; ++k) {
+        const int s = static_cast<int>(rng() % 65);
+        glm::ivec2 c(static_cast<int>(rng() % w), static_cast<int>(rng() % h));
+        addBox(c - s, c + s);
+    }
+    glBindTextureUnit(BINDING_VOM_SAT, sat->sat().id());
+    const auto sums = gpuBoxSums(boxes, false);
+    ASSERT_EQ(sums.size(), boxes.size() / 2);
+    for (std::size_t k = 0; k < sums.size(); ++k) {
+        const glm::ivec2 lo = glm::max(glm::ivec2(boxes[2 * k]), glm::ivec2(0));
+        const glm::ivec2 hi = glm::min(glm::ivec2(boxes[2 * k + 1]), glm::ivec2(w, h) - 1);
+        std::uint64_t depth = 0;
+        std::uint64_t count = 0;
+        for (int y = lo.y; y <= hi.y; ++y)
+            for (int x = lo.x; x <= hi.x; ++x) {
+                depth += input[static_cast<std::size_t>(y) * w + x].x;
+                count += input[static_cast<std::size_t>(y) * w + x].y;
+            }
+        EXPECT_EQ(sums[k].x, depth) << "box " << k;
+        EXPECT_EQ(sums[k].y, count) << "box " << k;
+    }
+    glBindTextureUnit(BINDING_VOM_SAT, 0);
+}
+
+}  // namespace
+}  // namespace obscura
