@@ -18,10 +18,15 @@ uniform float uAoStrength;      // k
 uniform vec3 uAoColor;          // vicinity colour of Eq. 14
 uniform int uAoNormalWeighted;  // 1: weight octants facing the outward normal
 uniform int uAoSubtract;        // 1: Eq. 14 F = RC - dark * colour; 0: F = RC (1 - dark * colour)
+uniform float uAoPath;          // voxels of path an octant's opacity is taken over (1: Eq. 12)
 
+// Opacity(D) of Eq. 12: the TF's opacity per voxel, optionally over a path
+// of uAoPath voxels through the octant's mean density, 1 - (1 - a)^L (an
+// extension: a per-voxel opacity alone ignores that an octant is r voxels deep).
 float aoOpacity(float f) {
     float u = (clamp(f, 0.0, 1.0) * (uTfSize - 1.0) + 0.5) / uTfSize;
-    return texture(uAoTransfer, u).a;
+    float a = texture(uAoTransfer, u).a;
+    return 1.0 - pow(max(1.0 - a, 0.0), uAoPath);
 }
 
 // Outward normal at p (dense -> less dense) from the local gradient: the

@@ -109,6 +109,7 @@ TEST(Dsat3dGLTest, FloorDarkensTowardsAWall) {
     auto volume = shapeVolume({64, 64, 64}, [](int x, int, int z) { return z < 24 || x >= 40; });
     Scene scene = topScene(volume, "dsat3d", 64.0f);
     scene.viewport = {64, 64};
+    setParameter(scene, "octants=normal-facing");
     const Frame frame = renderOk(scene);
     // Columns: image x grows with world x; the wall face is at x = 40 mm (px 40).
     auto at = [&](int x, int y) { return frame.rgba[(static_cast<std::size_t>(y) * 64 + x) * 4]; };

@@ -42,11 +42,19 @@ const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
          {0.0},
          {},
          "Eq. 13 minimum dark: occlusion below it does not darken"},
-        {"octants",
+        {"opacityOver",
          ParameterType::Enum,
          0.0,
          0.0,
          {1.0},
+         {"voxel", "octant"},
+         "Opacity(D_i) of Eq. 12: the TF opacity per voxel (the paper), or over a path of one "
+         "octant edge r through the mean density, 1 - (1 - a)^r"},
+        {"octants",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
          {"all", "normal-facing"},
          "Average Opacity(D_i) over all 8 octants (Eq. 12), or weight each by the cosine "
          "between its diagonal and the outward normal of the octant averages (octants behind "
@@ -139,6 +147,7 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
                                     static_cast<float>(colour[2])));
         p.set("uAoNormalWeighted", v.number("octants") == 1.0 ? 1 : 0);
         p.set("uAoSubtract", v.number("combine") == 1.0 ? 1 : 0);
+        p.set("uAoPath", v.number("opacityOver") == 1.0 ? static_cast<float>(radius) : 1.0f);
         p.set("uFirstHitThreshold", static_cast<float>(v.number("threshold")));
     };
     const RaycastShading shading =
