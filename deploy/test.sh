@@ -5,6 +5,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/deploy/install-deps.sh"
+(cd "$root/tests/web" && npm ci --no-audit --no-fund)  # playwright-core for the browser tests
 "$root/deploy/build.sh" "$@"
 build="${OBSCURA_BUILD_DIR:-$root/build}"
 cd "$build"

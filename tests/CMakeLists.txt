@@ -31,3 +31,4 @@ add_test(NAME EvalHarnessGLTest.TinySceneEndToEnd
 set_tests_properties(EvalHarnessGLTest.TinySceneEndToEnd PROPERTIES TIMEOUT 300)
 include(server/Tests.cmake)
 include(native/Tests.cmake)
+include(web/Tests.cmake)

@@ -45,6 +45,7 @@ test('page loads and connects', async () => {
   assert.equal(await page.title(), 'Obscura');
   const methods = await page.$$eval('select[name=method] option', (o) => o.map((x) => x.value));
   assert.ok(methods.length >= 1, 'method selector filled from welcome');
+  await page.waitForFunction(() => document.querySelectorAll('select[name=dataset] option[value]').length > 0, null, { timeout: 30000 });
   const datasets = await page.$$eval('select[name=dataset] option', (o) => o.map((x) => x.value));
   assert.ok(datasets.includes('demo:phantom'), `dataset list: ${datasets}`);
 });
@@ -116,6 +117,8 @@ test('a server error is displayed to the user', async () => {
   assert.match(text, /out_of_range/);
   assert.match(text, /jpeg_quality/);
   assert.equal(await page.getAttribute('input[name=jpeg_quality]', 'aria-invalid'), 'true');
+  await notice.locator('button.close').click();
+  assert.equal(await page.locator('.notice.error').count(), 0, 'dismissed');
   // The session goes on: a valid value renders again.
   const seq = await lastSeq(page);
   await page.fill('input[name=jpeg_quality]', '90');
@@ -153,6 +156,7 @@ test('after a dropped connection the session resumes with the same state', async
   // Same state, same renderer: the image matches within JPEG-free noise.
   const diff = meanAbsDiff(before, after);
   assert.ok(diff < 0.5, `resumed frame differs by ${diff}`);
+  assert.deepEqual(await page.$$eval('.notice.error', (n) => n.map((x) => x.textContent)), [], 'resume sends nothing the server refuses');
 });
 
 test('upload (when the server offers it)', async (t) => {
@@ -170,9 +174,16 @@ test('upload (when the server offers it)', async (t) => {
   writeFileSync(file, Buffer.concat([Buffer.from(header, 'latin1'), voxels]));
   await page.setInputFiles('input[name=upload-file]', file);
   await page.fill('input[name=upload-name]', 'web-test-ramp');
+  const before = await page.evaluate(() => window.obscura.dataset.id);
   await page.click('.upload button');
-  await page.waitForFunction(() => [...document.querySelectorAll('select[name=dataset] option')].some((o) => o.textContent.startsWith('web-test-ramp')), null, { timeout: 30000 });
-  await page.waitForFunction(() => window.obscura.dataset?.name === 'web-test-ramp', null, { timeout: 30000 });
+  // The client opens the new catalog entry once upload_complete arrives.
+  await page.waitForFunction((old) => window.obscura.dataset && window.obscura.dataset.id !== old, before, { timeout: 30000 });
+  const opened = await page.evaluate(() => window.obscura.dataset);
+  assert.deepEqual(opened.dims, [8, 8, 8]);
+  await page.waitForFunction((id) => [...document.querySelectorAll('select[name=dataset] option')].some((o) => o.value === id), opened.id, { timeout: 10000 });
+  await page.waitForFunction(() => window.obscura.settled(), null, { timeout: 60000 });
+  assert.ok(contentStats(await canvasPixels(page)).differing > 0.01, 'the uploaded volume renders');
+  assert.deepEqual(await page.$$eval('.notice.error', (n) => n.map((x) => x.textContent)), [], 'no error');
 });
 
 test('no uncaught page errors', () => {

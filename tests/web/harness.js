@@ -28,14 +28,15 @@ export function serverBinary() {
 export async function startServer(extraArgs = []) {
   const dir = mkdtempSync(path.join(tmpdir(), 'obscura-web-'));
   const portFile = path.join(dir, 'port');
-  const child = spawn(serverBinary(), ['--port', '0', '--port-file', portFile, '--web-root', WEB_ROOT, '--log-level', 'warn', ...extraArgs], { stdio: ['ignore', 'pipe', 'pipe'] });
+  const child = spawn(serverBinary(), ['--port', '0', '--port-file', portFile, '--web-root', WEB_ROOT, ...(extraArgs.includes('--log-level') ? [] : ['--log-level', 'warn']), ...extraArgs], { stdio: ['ignore', 'pipe', 'pipe'] });
   let output = '';
   child.stdout.on('data', (d) => (output += d));
   child.stderr.on('data', (d) => (output += d));
   let exited = null;
   child.on('exit', (code, signal) => (exited = { code, signal }));
   const deadline = Date.now() + 60000;
-  while (!existsSync(portFile)) {
+  const readPort = () => (existsSync(portFile) ? Number(readFileSync(portFile, 'utf8').trim()) : 0);
+  while (!(readPort() > 0)) {
     if (exited) throw new Error(`obscura-server exited (${JSON.stringify(exited)}): ${output}`);
     if (Date.now() > deadline) {
       child.kill('SIGKILL');
@@ -43,7 +44,7 @@ export async function startServer(extraArgs = []) {
     }
     await sleep(50);
   }
-  const port = Number(readFileSync(portFile, 'utf8').trim());
+  const port = readPort();
   return {
     port,
     url: `http://127.0.0.1:${port}`,

@@ -177,9 +177,11 @@ class App {
       if (e.detail.resumed) this.notices.note('Reconnected: session resumed');
       this.notices.clearErrors();
       c.send(messages.listDatasets());
+      // Resume: re-open the dataset first; dataset_opened sends the state
+      // (a data-domain transfer function needs the dataset open).
+      if (this.dataset) return this.open(this.dataset.id);
       this.sendAll();
-      if (this.dataset) this.open(this.dataset.id);
-      else this.viewer.setStatus('Loading the dataset list…');
+      this.viewer.setStatus('Loading the dataset list…');
     });
     c.addEventListener('datasets', (e) => {
       const list = e.detail.message.datasets || [];

@@ -29,7 +29,10 @@ export class QualityPanel {
 
   set(partial) {
     Object.assign(this.state, partial);
-    for (const c of Object.values(this.controls)) c.classList.remove('refused');
+    for (const c of Object.values(this.controls)) {
+      c.classList.remove('refused');
+      c.removeAttribute('aria-invalid');
+    }
     this.onChange();
   }
 
