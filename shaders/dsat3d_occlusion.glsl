@@ -12,7 +12,8 @@ layout(binding = BINDING_DENSITY_SAT) uniform usampler3D uDensitySat;
 layout(binding = BINDING_AO_TRANSFER_FUNCTION) uniform sampler1D uAoTransfer;
 uniform ivec3 uSatDims;
 uniform int uAoRadius;          // octant edge r, voxels
-uniform float uSatToTexel;      // 1 / (r^3 * qmax): box sum -> mean stored texel
+uniform float uSatQuantMax;     // 255 or 65535: quantised value of texel 1.0
+uniform float uInvOctantVoxels; // 1 / r^3
 uniform float uAoMinDark;       // Eq. 13 "minimum dark"
 uniform float uAoStrength;      // k
 uniform vec3 uAoColor;          // vicinity colour of Eq. 14
@@ -59,11 +60,18 @@ float dsat3dOcclusion(vec3 p) {
         bvec3 positive = bvec3((i & 1) != 0, (i & 2) != 0, (i & 4) != 0);
         ivec3 lo = mix(c - r + 1, c + 1, positive);
         ivec3 hi = mix(c, c + r, positive);
-        float mean = float(satBoxSum3(uDensitySat, lo, hi, uSatDims)) * uSatToTexel;
+        // Outside the volume is empty space, not density 0 (which a TF may
+        // make opaque): average over the part inside, weighted by its share.
+        ivec3 extent = max(min(hi, uSatDims - 1) - max(lo, ivec3(0)) + 1, ivec3(0));
+        float inside = float(extent.x * extent.y * extent.z);
+        float share = inside * uInvOctantVoxels;
+        float mean = inside > 0.0 ? float(satBoxSum3(uDensitySat, lo, hi, uSatDims)) /
+                                        (inside * uSatQuantMax)
+                                  : 0.0;
         float density = mean * uValueScale + uValueBias;
         vec3 s = mix(vec3(-1.0), vec3(1.0), positive);
         float w = oriented ? max(dot(n, s) * 0.57735027, 0.0) : 1.0;
-        sum += w * aoOpacity(density);
+        sum += w * share * aoOpacity(density);
         weights += w;
     }
     return sqrt(sum / max(weights, 1e-6));

@@ -140,7 +140,8 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
         p.set("uValueBias", (*scalar)->valueBias());
         p.set("uSatDims", (*sat)->dims());
         p.set("uAoRadius", radius);
-        p.set("uSatToTexel", static_cast<float>(1.0 / (boxVoxels * (*sat)->quantMax())));
+        p.set("uSatQuantMax", (*sat)->quantMax());
+        p.set("uInvOctantVoxels", static_cast<float>(1.0 / boxVoxels));
         p.set("uAoMinDark", static_cast<float>(std::min(v.number("minDark"), 0.95)));
         p.set("uAoStrength", static_cast<float>(v.number("strength")));
         p.set("uAoColor", glm::vec3(static_cast<float>(colour[0]), static_cast<float>(colour[1]),
