@@ -9,6 +9,9 @@ nlohmann::json encodeDatasetInfo(const DatasetInfo& info) {
         {"id", info.id},          {"name", info.name},         {"dims", info.dims},
         {"type", info.voxelType}, {"modality", info.modality}, {"spacing", info.spacing}};
     if (info.valueRange) j["value_range"] = *info.valueRange;
+    if (info.histogram)
+        j["histogram"] = {{"bins", info.histogram->bins},
+                          {"value_range", info.histogram->valueRange}};
     return j;
 }
 
@@ -33,6 +36,23 @@ DatasetInfo decodeDatasetInfo(ObjectReader& r) {
         if (v[0] > v[1])
             fail(ErrorCode::BadValue, r.path("value_range"), "min must not exceed max");
         info.valueRange = v;
+    }
+    if (const json* histogram = r.find("histogram")) {
+        ObjectReader h = r.nested(*histogram, r.path("histogram"));
+        DatasetHistogram out;
+        const std::string binsPath = h.path("bins");
+        const json& bins = readArray(h.require("bins"), binsPath, 1, MAX_HISTOGRAM_BINS);
+        out.bins.reserve(bins.size());
+        for (std::size_t i = 0; i < bins.size(); ++i)
+            out.bins.push_back(readUnsigned(bins[i], indexPath(binsPath, i), 0,
+                                            std::numeric_limits<std::uint64_t>::max()));
+        out.valueRange =
+            readNumbers<2>(h.require("value_range"), h.path("value_range"),
+                           -std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
+        if (out.valueRange[0] > out.valueRange[1])
+            fail(ErrorCode::BadValue, h.path("value_range"), "min must not exceed max");
+        h.finish();
+        info.histogram = std::move(out);
     }
     r.finish();
     return info;
@@ -75,7 +95,7 @@ Limits decodeLimits(ObjectReader& r) {
     l.maxSessions = r.u32("max_sessions", 1, U32, d.maxSessions);
     l.maxViewersPerSession = r.u32("max_viewers_per_session", 0, U32, d.maxViewersPerSession);
     l.maxFramesInFlight = r.u32("max_frames_in_flight", 1, U32, d.maxFramesInFlight);
-    l.idleTimeoutSeconds = r.u32("idle_timeout_s", 1, U32, d.idleTimeoutSeconds);
+    l.idleTimeoutSeconds = r.u32("idle_timeout_s", 0, U32, d.idleTimeoutSeconds);
     r.finish();
     return l;
 }

@@ -8,6 +8,9 @@
 
 namespace obscura::protocol::detail {
 
+// Most bins a dataset histogram may have.
+inline constexpr std::size_t MAX_HISTOGRAM_BINS = 4096;
+
 nlohmann::json encodeDatasetInfo(const DatasetInfo& info);
 DatasetInfo decodeDatasetInfo(ObjectReader& reader);
 

@@ -1,5 +1,6 @@
 // obscura-server: the render server (HTTP + WebSocket on one port).
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -12,8 +13,11 @@
 namespace {
 
 // --config FILE: JSON with any of host, port, data, web_root, idle_ms,
-// io_threads, device and a "limits" object (max_sessions,
-// max_frames_in_flight, max_message_bytes, max_viewport); flags override it.
+// io_threads, device, auth_token, upload_dir, idle_timeout_s,
+// max_upload_bytes and a "limits" object (max_sessions, max_frames_in_flight,
+// max_message_bytes, max_viewport, max_upload_bytes, max_upload_chunk_bytes,
+// idle_timeout_s, max_input_rate, max_input_burst); flags override it.
+// docs/server.md lists them all.
 bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
     std::ifstream in(path);
     if (!in) {
@@ -33,13 +37,24 @@ bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
         options.render.idleMs = json.value("idle_ms", options.render.idleMs);
         options.ioThreads = json.value("io_threads", options.ioThreads);
         options.render.egl.device = json.value("device", options.render.egl.device);
+        options.authToken = json.value("auth_token", options.authToken);
+        if (json.contains("upload_dir"))
+            options.uploadDir = json.at("upload_dir").get<std::string>();
+        auto& limits = options.limits;
+        limits.idleTimeoutSeconds = json.value("idle_timeout_s", limits.idleTimeoutSeconds);
+        limits.maxUploadBytes = json.value("max_upload_bytes", limits.maxUploadBytes);
         if (json.contains("limits")) {
             const auto& l = json.at("limits");
-            auto& limits = options.limits;
             limits.maxSessions = l.value("max_sessions", limits.maxSessions);
             limits.maxFramesInFlight = l.value("max_frames_in_flight", limits.maxFramesInFlight);
             limits.maxMessageBytes = l.value("max_message_bytes", limits.maxMessageBytes);
             limits.maxViewport = l.value("max_viewport", limits.maxViewport);
+            limits.maxUploadBytes = l.value("max_upload_bytes", limits.maxUploadBytes);
+            limits.maxUploadChunkBytes =
+                l.value("max_upload_chunk_bytes", limits.maxUploadChunkBytes);
+            limits.idleTimeoutSeconds = l.value("idle_timeout_s", limits.idleTimeoutSeconds);
+            limits.maxInputRate = l.value("max_input_rate", limits.maxInputRate);
+            limits.maxInputBurst = l.value("max_input_burst", limits.maxInputBurst);
         }
     } catch (const nlohmann::json::exception& e) {
         std::fprintf(stderr, "obscura-server: --config %s: %s\n", path.c_str(), e.what());
@@ -61,6 +76,9 @@ int main(int argc, char** argv) {
     std::string portFile;
     int idleMs = -1;
     std::string logLevel = "info";
+    std::string authToken;
+    std::string uploadDir;
+    long long idleTimeout = -1;
     app.add_option("--config", config, "JSON configuration file");
     app.add_option("--data", data, "Directory of datasets (default: demo volumes only)");
     app.add_option("--host", host, "Address to bind (127.0.0.1)");
@@ -72,6 +90,13 @@ int main(int argc, char** argv) {
     app.add_option("--idle-ms", idleMs, "Idle time before the final frame (150)")
         ->check(CLI::Range(0, 60000));
     app.add_option("--log-level", logLevel, "trace, debug, info, warn, error");
+    app.add_option("--auth-token", authToken,
+                   "Require clients to authenticate with this token (or env OBSCURA_AUTH_TOKEN)");
+    app.add_option("--upload-dir", uploadDir,
+                   "Directory for uploaded datasets (default: a temporary one per run)");
+    app.add_option("--idle-timeout", idleTimeout,
+                   "Close sessions without input for this many seconds (300; 0: never)")
+        ->check(CLI::Range(0LL, 4294967295LL));
     CLI11_PARSE(app, argc, argv);
 
     spdlog::set_level(spdlog::level::from_str(logLevel));
@@ -86,6 +111,17 @@ int main(int argc, char** argv) {
     if (!webRoot.empty()) options.webRoot = webRoot;
     if (!device.empty()) options.render.egl.device = device;
     if (idleMs >= 0) options.render.idleMs = idleMs;
+    if (const char* env = std::getenv("OBSCURA_AUTH_TOKEN"); env != nullptr && *env != '\0')
+        options.authToken = env;
+    if (!authToken.empty()) options.authToken = authToken;
+    if (!uploadDir.empty()) options.uploadDir = uploadDir;
+    if (idleTimeout >= 0)
+        options.limits.idleTimeoutSeconds = static_cast<std::uint32_t>(idleTimeout);
+    if (options.limits.maxSessions == 0 || options.limits.maxFramesInFlight == 0) {
+        std::fprintf(stderr,
+                     "obscura-server: max_sessions and max_frames_in_flight must be >= 1\n");
+        return 2;
+    }
     if (!options.dataDir.empty() && !std::filesystem::is_directory(options.dataDir)) {
         std::fprintf(stderr, "obscura-server: --data %s is not a directory\n",
                      options.dataDir.string().c_str());

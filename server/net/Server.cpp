@@ -1,8 +1,12 @@
 #include "obscura/net/Server.h"
 
+#include <unistd.h>
+
 #include <spdlog/spdlog.h>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
 #include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <nlohmann/json.hpp>
@@ -62,44 +66,69 @@ class Server::Listener : public std::enable_shared_from_this<Listener> {
     Server& mServer;
 };
 
+RenderServiceOptions Server::renderOptions(const ServerOptions& options) {
+    RenderServiceOptions render = options.render;
+    // The window the render thread enforces is the one welcome announces.
+    render.maxFramesInFlight = options.limits.maxFramesInFlight;
+    return render;
+}
+
+namespace {
+
+std::filesystem::path makeUploadDir(const std::filesystem::path& configured) {
+    if (!configured.empty()) return configured;
+    return std::filesystem::temp_directory_path() /
+           ("obscura-uploads-" + std::to_string(::getpid()));
+}
+
+}  // namespace
+
 Server::Server(ServerOptions options)
     : mOptions(std::move(options)),
-      mCatalog(mOptions.dataDir),
-      mRender(mOptions.render, mMetrics),
+      mCatalog(mOptions.dataDir, makeUploadDir(mOptions.uploadDir)),
+      mRender(renderOptions(mOptions), mMetrics),
       mIo(mOptions.ioThreads) {
-    mOptions.render.maxFramesInFlight = mOptions.limits.maxFramesInFlight;
-    mContext = std::unique_ptr<SessionContext>(
-        new SessionContext{mRender, mCatalog, mMetrics, mBlockingPool, mOptions.limits, {}});
+    mOwnsUploadDir = mOptions.uploadDir.empty();
+    mContext = std::unique_ptr<SessionContext>(new SessionContext{
+        mRender, mCatalog, mMetrics, mBlockingPool, mOptions.limits, {}, mOptions.authToken});
 }
 
 Server::~Server() {
-    stop();
+    // run() has returned (or never ran): nothing runs on mIo any more.
     mListener.reset();
-    mBlockingPool.join();
     mRender.stop();
+    // Loads in progress finish; what they post to mIo is dropped with it.
+    mBlockingPool.join();
+    if (mOwnsUploadDir) {
+        std::error_code ec;
+        std::filesystem::remove_all(mCatalog.uploadDir(), ec);
+    }
 }
 
 Status Server::start() {
     if (Status st = mRender.start(); !st) return st;
     spdlog::info("GPU: {}", mRender.gpuDescription());
+    if (Status st = mCatalog.prepareUploadDir(); !st) return st;
     beast::error_code ec;
     const auto address = net::ip::make_address(mOptions.host, ec);
     if (ec) return makeError("bad --host '" + mOptions.host + "'");
     mListener = std::make_shared<Listener>(mIo, *this);
     if (Status st = mListener->open({address, mOptions.port}); !st) return st;
     mPort = mListener->port();
+    // Installed before anyone can learn the port, so a SIGTERM right after
+    // start() is queued for run() instead of killing the process.
+    mSignals = std::make_unique<net::signal_set>(mIo, SIGINT, SIGTERM);
+    mSignals->async_wait([this](beast::error_code error, int signal) {
+        if (error) return;
+        spdlog::info("signal {}: shutting down", signal);
+        beginShutdown();
+    });
     mListener->run();
     spdlog::info("listening on {}:{}", mOptions.host, mPort);
     return {};
 }
 
 void Server::run() {
-    net::signal_set signals(mIo, SIGINT, SIGTERM);
-    signals.async_wait([this](beast::error_code ec, int signal) {
-        if (ec) return;
-        spdlog::info("signal {}: shutting down", signal);
-        stop();
-    });
     std::vector<std::thread> threads;
     for (int i = 1; i < mOptions.ioThreads; ++i) threads.emplace_back([this] { mIo.run(); });
     mIo.run();
@@ -107,20 +136,49 @@ void Server::run() {
 }
 
 void Server::stop() {
-    if (mContext->shuttingDown.exchange(true)) return;
+    net::post(mIo, [this] { beginShutdown(); });
+}
+
+void Server::beginShutdown() {
+    if (mStopRequested.exchange(true)) return;
+    mContext->shuttingDown = true;
+    if (mSignals) {
+        beast::error_code ec;
+        mSignals->cancel(ec);
+    }
     if (mListener) mListener->close();
+    // Frames being rendered or encoded are finished and handed to their
+    // sessions first (they queue ahead of the bye below).
+    mRender.stop();
     std::vector<std::shared_ptr<WebSocketSession>> open;
     {
         std::lock_guard lock(mSessionsMutex);
         for (auto& weak : mSessions)
             if (auto s = weak.lock()) open.push_back(std::move(s));
-        mSessions.clear();
     }
+    spdlog::info("closing {} session(s)", open.size());
     for (auto& s : open) s->shutdown("shutdown");
-    // Sessions finish their close handshakes; the io_context stops when the
-    // last one is gone (or after a grace period).
-    auto timer = std::make_shared<net::steady_timer>(mIo, std::chrono::seconds(2));
-    timer->async_wait([this, timer](beast::error_code) { mIo.stop(); });
+    open.clear();
+    awaitSessionsGone(std::chrono::steady_clock::now() + mOptions.shutdownGrace);
+}
+
+void Server::awaitSessionsGone(std::chrono::steady_clock::time_point deadline) {
+    bool alive = false;
+    {
+        std::lock_guard lock(mSessionsMutex);
+        std::erase_if(mSessions, [](const auto& weak) { return weak.expired(); });
+        alive = !mSessions.empty();
+    }
+    if (!alive || std::chrono::steady_clock::now() >= deadline) {
+        if (alive) spdlog::warn("shutdown: sessions still open after the grace period");
+        // HTTP keep-alive connections would hold run() up: stop outright.
+        mIo.stop();
+        return;
+    }
+    if (!mShutdownTimer) mShutdownTimer = std::make_unique<net::steady_timer>(mIo);
+    mShutdownTimer->expires_after(std::chrono::milliseconds(20));
+    mShutdownTimer->async_wait(
+        [this, deadline](beast::error_code) { awaitSessionsGone(deadline); });
 }
 
 void Server::addSession(const std::shared_ptr<WebSocketSession>& session) {

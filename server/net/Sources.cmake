@@ -6,10 +6,11 @@ pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 add_library(obscura_service STATIC)
 target_include_directories(obscura_service PUBLIC include PRIVATE .)
 target_link_libraries(obscura_service PUBLIC obscura_server Boost::headers Threads::Threads
-    PRIVATE obscura_warnings PkgConfig::TURBOJPEG obscura::oiio)
+    PRIVATE obscura_warnings PkgConfig::TURBOJPEG obscura::oiio OpenSSL::Crypto)
 target_compile_definitions(obscura_service PUBLIC BOOST_ASIO_NO_DEPRECATED)
 target_sources(obscura_service PRIVATE
     net/HttpSession.cpp
     net/Server.cpp
     net/ServerMetrics.cpp
+    net/UploadReceiver.cpp
 )

@@ -1,6 +1,9 @@
 #include "obscura/session/DatasetCatalog.h"
 
 #include <array>
+#include <cstring>
+
+#include <spdlog/spdlog.h>
 
 #include "obscura/render/Scene.h"
 #include "obscura/volume/DemoVolumes.h"
@@ -10,6 +13,9 @@ namespace obscura {
 
 namespace {
 
+constexpr int HISTOGRAM_BINS = 256;
+constexpr const char* UPLOAD_PREFIX = "upload:";
+
 bool loadableName(const std::string& name) {
     static constexpr std::array SUFFIXES{".raw", ".raw.gz", ".nrrd", ".nhdr", ".nii", ".nii.gz",
                                          ".mhd", ".mha",    ".tif",  ".tiff", ".vtk", ".vti"};
@@ -18,9 +24,21 @@ bool loadableName(const std::string& name) {
     return false;
 }
 
+// Upload names become part of a catalog id and of a file name.
+bool plainName(const std::string& name) {
+    if (name.empty() || name.size() > 128) return false;
+    for (char c : name) {
+        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                        (c >= '0' && c <= '9') || c == '-' || c == '_' || c == '.';
+        if (!ok) return false;
+    }
+    return name.front() != '.';
+}
+
 }  // namespace
 
-protocol::DatasetInfo describeVolume(const std::string& id, const Volume& volume) {
+protocol::DatasetInfo describeVolume(const std::string& id, const Volume& volume,
+                                     int histogramBins) {
     protocol::DatasetInfo info;
     info.id = id;
     info.name = volume.name.empty() ? id : volume.name;
@@ -32,10 +50,15 @@ protocol::DatasetInfo describeVolume(const std::string& id, const Volume& volume
     info.spacing = {volume.spacing.x, volume.spacing.y, volume.spacing.z};
     const ValueRange range = volume.valueRange();
     info.valueRange = std::array<double, 2>{range.min, range.max};
+    if (histogramBins > 0)
+        info.histogram =
+            protocol::DatasetHistogram{volume.histogram(histogramBins), {range.min, range.max}};
     return info;
 }
 
-DatasetCatalog::DatasetCatalog(const std::filesystem::path& dataDir) {
+DatasetCatalog::DatasetCatalog(const std::filesystem::path& dataDir,
+                               std::filesystem::path uploadDir)
+    : mUploadDir(std::move(uploadDir)) {
     mEntries["demo:phantom"] = "demo:phantom";
     mEntries["demo:cornell"] = "demo:cornell";
     if (dataDir.empty()) return;
@@ -45,33 +68,87 @@ DatasetCatalog::DatasetCatalog(const std::filesystem::path& dataDir) {
         if (entry.is_directory(ec) || (entry.is_regular_file(ec) && loadableName(name)))
             mEntries[name] = entry.path().string();
     }
+    // "x.raw" next to "x.mhd" or "x.nhdr" is that header's voxel file, not
+    // a dataset of its own (it has no dimensions in its name).
+    std::erase_if(mEntries, [&](const auto& entry) {
+        const std::string& name = entry.first;
+        for (const char* suffix : {".raw", ".raw.gz"}) {
+            if (!name.ends_with(suffix)) continue;
+            const std::string stem = name.substr(0, name.size() - std::strlen(suffix));
+            if (mEntries.count(stem + ".mhd") != 0 || mEntries.count(stem + ".nhdr") != 0)
+                return true;
+        }
+        return false;
+    });
 }
 
-std::vector<protocol::DatasetInfo> DatasetCatalog::list() const {
-    std::lock_guard lock(mMutex);
+Status DatasetCatalog::prepareUploadDir() const {
+    if (mUploadDir.empty()) return {};
+    std::error_code ec;
+    std::filesystem::create_directories(mUploadDir, ec);
+    if (ec)
+        return makeError("cannot create upload directory " + mUploadDir.string() + ": " +
+                         ec.message());
+    return {};
+}
+
+std::vector<protocol::DatasetInfo> DatasetCatalog::list() {
+    std::map<std::string, std::string> entries;
+    {
+        std::lock_guard lock(mMutex);
+        entries = mEntries;
+    }
     std::vector<protocol::DatasetInfo> out;
-    for (const auto& [id, source] : mEntries) {
-        if (auto it = mLoaded.find(id); it != mLoaded.end()) {
-            out.push_back(it->second.info);
-            continue;
+    for (const auto& [id, source] : entries) {
+        {
+            std::lock_guard lock(mMutex);
+            if (auto it = mLoaded.find(id); it != mLoaded.end()) {
+                out.push_back(it->second.info);
+                out.back().histogram.reset();
+                continue;
+            }
+            if (auto it = mDescribed.find(id); it != mDescribed.end()) {
+                out.push_back(it->second);
+                continue;
+            }
         }
-        // Not loaded yet: dimensions are unknown until open_dataset.
+        // Never opened: none of the loaders can read dimensions without the
+        // voxels for every format (gzip, DICOM series), so load once, keep
+        // the description and drop the voxels.
         protocol::DatasetInfo info;
-        info.id = id;
-        info.name = id;
-        info.voxelType = "unknown";
-        info.modality = id.starts_with("demo:") ? "synthetic" : "";
-        out.push_back(info);
+        if (auto loaded = load(id, source)) {
+            info = loaded->info;
+            info.histogram.reset();
+        } else {
+            spdlog::warn("dataset {}: {}", id, loaded.message());
+            info.id = id;
+            info.name = id;
+            info.voxelType = "unreadable";
+        }
+        std::lock_guard lock(mMutex);
+        mDescribed[id] = info;
+        out.push_back(std::move(info));
     }
     return out;
 }
 
 std::optional<std::string> DatasetCatalog::sourceOf(const std::string& id) const {
+    std::lock_guard lock(mMutex);
     if (auto it = mEntries.find(id); it != mEntries.end()) return it->second;
     // Sized and stress demos ("demo:phantom:32", "demo:shells") are
     // generated; makeDemoVolume refuses unknown names and sizes.
     if (id.starts_with("demo:")) return id;
     return std::nullopt;
+}
+
+Result<LoadedDataset> DatasetCatalog::load(const std::string& id, const std::string& source) const {
+    auto volume = source.starts_with("demo:") ? makeDemoVolume(source) : loadVolume(source);
+    if (!volume) return volume.error();
+    LoadedDataset loaded;
+    loaded.volumeId = volumeFingerprint(*volume);
+    loaded.info = describeVolume(id, *volume, HISTOGRAM_BINS);
+    loaded.volume = std::make_shared<const Volume>(std::move(*volume));
+    return loaded;
 }
 
 Result<LoadedDataset> DatasetCatalog::open(const std::string& id) {
@@ -82,17 +159,39 @@ Result<LoadedDataset> DatasetCatalog::open(const std::string& id) {
         if (auto it = mLoaded.find(id); it != mLoaded.end()) return it->second;
     }
     // Load outside the lock: other sessions keep listing and opening.
-    auto volume = source->starts_with("demo:") ? makeDemoVolume(*source) : loadVolume(*source);
-    if (!volume) return volume.error();
-    LoadedDataset loaded;
-    loaded.volumeId = volumeFingerprint(*volume);
-    loaded.info = describeVolume(id, *volume);
-    loaded.volume = std::make_shared<const Volume>(std::move(*volume));
+    auto loaded = load(id, *source);
+    if (!loaded) return loaded.error();
     std::lock_guard lock(mMutex);
     // Sized demos are client-chosen ids: cache only a few so a client cannot
     // grow the cache without bound.
     if (mEntries.count(id) == 0 && mLoaded.size() >= 16) return loaded;
-    auto [it, inserted] = mLoaded.emplace(id, std::move(loaded));
+    auto [it, inserted] = mLoaded.emplace(id, std::move(*loaded));
+    return it->second;
+}
+
+bool DatasetCatalog::acceptsUploadFileName(const std::string& fileName) {
+    return plainName(fileName) && loadableName(fileName);
+}
+
+Result<std::string> DatasetCatalog::uploadId(const std::string& name) const {
+    if (!plainName(name))
+        return makeError(
+            "upload name must be 1-128 characters of A-Z a-z 0-9 - _ . "
+            "(not starting with '.')");
+    std::string id = UPLOAD_PREFIX + name;
+    std::lock_guard lock(mMutex);
+    if (mEntries.count(id) != 0) return makeError("a dataset '" + id + "' exists already");
+    return id;
+}
+
+Result<LoadedDataset> DatasetCatalog::addUpload(const std::string& id,
+                                                const std::filesystem::path& file) {
+    auto loaded = load(id, file.string());
+    if (!loaded) return loaded.error();
+    std::lock_guard lock(mMutex);
+    if (mEntries.count(id) != 0) return makeError("a dataset '" + id + "' exists already");
+    mEntries[id] = file.string();
+    auto [it, inserted] = mLoaded.emplace(id, std::move(*loaded));
     return it->second;
 }
 

@@ -1,11 +1,14 @@
 #include "obscura/session/WebSocketSession.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <type_traits>
 
+#include <openssl/crypto.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
 #include <nlohmann/json.hpp>
@@ -14,6 +17,7 @@
 #include "obscura/protocol/Handshake.h"
 #include "obscura/protocol/ParameterValidation.h"
 #include "obscura/protocol/ServerCodec.h"
+#include "obscura/protocol/UploadChunkFrame.h"
 #include "obscura/render/Scene.h"
 
 namespace obscura {
@@ -82,7 +86,11 @@ Camera cameraFrom(const protocol::SetCamera& m) {
 }  // namespace
 
 WebSocketSession::WebSocketSession(net::ip::tcp::socket&& socket, SessionContext& context)
-    : mWs(std::move(socket)), mContext(context), mRate(context.limits) {
+    : mWs(std::move(socket)),
+      mIdleTimer(mWs.get_executor()),
+      mContext(context),
+      mRate(context.limits),
+      mAuthorized(context.authToken.empty()) {
     mSessionId = "s" + std::to_string(++gSessionCounter);
     beast::error_code ec;
     const auto endpoint = beast::get_lowest_layer(mWs).socket().remote_endpoint(ec);
@@ -111,16 +119,24 @@ void WebSocketSession::run(beast::http::request<beast::http::string_body> reques
 void WebSocketSession::onAccept(beast::error_code ec) {
     if (ec) return fail(ec, "accept");
     if (mContext.shuttingDown) return closeWith(websocket::close_code::going_away, "shutdown");
-    if (mContext.metrics.sessions >= mContext.limits.maxSessions) {
-        sendError(std::nullopt, ErrorCode::TooLarge, "server full", "");
-        return closeWith(websocket::close_code::try_again_later, "server_full");
-    }
-    ++mContext.metrics.sessions;
+    // Take a slot atomically: two connections racing for the last one must
+    // not both get it.
+    auto& sessions = mContext.metrics.sessions;
+    auto current = sessions.load();
+    do {
+        if (current >= static_cast<decltype(current)>(mContext.limits.maxSessions)) {
+            sendError(std::nullopt, ErrorCode::TooLarge,
+                      "server full: max_sessions (" +
+                          std::to_string(mContext.limits.maxSessions) + ") sessions are open");
+            return closeWith(websocket::close_code::try_again_later, "server_full");
+        }
+    } while (!sessions.compare_exchange_weak(current, current + 1));
     ++mContext.metrics.sessionsTotal;
     mClientId = mContext.renderService.addClient(weak_from_this());
     mRegistered = true;
     spdlog::info("session {} ({}) connected", mSessionId, mPeer);
     doRead();
+    armIdleTimer();
 }
 
 void WebSocketSession::doRead() {
@@ -137,10 +153,12 @@ void WebSocketSession::onRead(beast::error_code ec, std::size_t) {
     if (ec) return fail(ec, "read");
     if (mClosing) return;
     if (!mWs.got_text()) {
-        // No binary input is offered (uploads are not supported yet).
+    armIdleTimer();
+        const std::string bytes = beast::buffers_to_string(mBuffer.data());
         mBuffer.consume(mBuffer.size());
-        ++mContext.metrics.inputErrors;
-        return closeWith(websocket::close_code::policy_error, "binary messages not accepted");
+        onBinary({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
+        if (!mClosing) doRead();
+        return;
     }
     const std::string text = beast::buffers_to_string(mBuffer.data());
     mBuffer.consume(mBuffer.size());
@@ -162,7 +180,11 @@ void WebSocketSession::handleText(std::string_view text) {
         if (!mGreeted) closeWith(websocket::close_code::policy_error, "expected hello");
         return;
     }
-    const protocol::ClientMessage& message = decoded->message;
+    acceptInput(decoded->message);
+}
+
+// Checks every input (JSON or binary) goes through before its handler.
+void WebSocketSession::acceptInput(const protocol::ClientMessage& message) {
     const std::uint32_t seq = protocol::seqOf(message);
     if (auto ok = mRate.accept(nowUs()); !ok) {
         ++mContext.metrics.inputErrors;
@@ -177,6 +199,7 @@ void WebSocketSession::handleText(std::string_view text) {
         return closeWith(websocket::close_code::policy_error, "expected hello");
     }
     mLastSeq = seq;
+    if (refuseUnauthorized(message)) return;
     handleMessage(message);
 }
 
@@ -192,7 +215,9 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
                 caps.limits = mContext.limits;
                 auto welcome = protocol::makeWelcome(m, caps, mSessionId, "obscura-server");
                 if (!welcome) {
+                caps.features.push_back("upload");
                     sendError(seq, welcome.error().code, welcome.error().message,
+                if (welcome) welcome->authRequired = !mContext.authToken.empty();
                               welcome.error().field);
                     return closeWith(websocket::close_code::policy_error, "unsupported version");
                 }
@@ -200,7 +225,15 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
                 spdlog::info("session {}: hello from '{}'", mSessionId, m.client);
                 sendMessage(*welcome);
             } else if constexpr (std::is_same_v<M, protocol::ListDatasets>) {
-                sendMessage(protocol::Datasets{seq, mContext.catalog.list()});
+                listDatasets(seq);
+            } else if constexpr (std::is_same_v<M, protocol::UploadBegin>) {
+                uploadBegin(m);
+            } else if constexpr (std::is_same_v<M, protocol::UploadChunk>) {
+                uploadChunk(m);
+            } else if constexpr (std::is_same_v<M, protocol::UploadEnd>) {
+                uploadEnd(m);
+            } else if constexpr (std::is_same_v<M, protocol::Auth>) {
+                authenticate(m);
             } else if constexpr (std::is_same_v<M, protocol::OpenDataset>) {
                 // Loading blocks: do it on the pool, then come back to the strand.
                 auto self = shared_from_this();
@@ -372,29 +405,34 @@ void WebSocketSession::onWrite(beast::error_code ec, std::size_t bytes) {
     if (mQueue.front().binary) ++mContext.metrics.framesSent;
     mQueue.pop_front();
     if (!mQueue.empty()) return doWrite();
-    if (mClosing) {
-        mWs.async_close(websocket::close_reason(websocket::close_code::normal),
-                        [self = shared_from_this()](beast::error_code) {});
-    }
+    if (mClosing) startClose();
 }
 
 void WebSocketSession::closeWith(websocket::close_code code, std::string reason) {
     if (mClosing) return;
     if (code == websocket::close_code::normal || code == websocket::close_code::going_away) {
-        // Let queued replies (and the bye) go out first; onWrite closes.
+        // Let queued replies and frames (and the bye) go out first.
         protocol::ServerBye bye;
         bye.reason = reason;
         sendMessage(bye);
-        mClosing = true;
-        return;
+    } else {
+        spdlog::warn("session {} ({}): closing: {}", mSessionId, mPeer, reason);
+        // Frames not yet started are dropped: the peer broke the protocol.
+        // Queued text (the error saying why) still goes out.
+        if (mQueue.size() > 1)
+            mQueue.erase(std::remove_if(mQueue.begin() + 1, mQueue.end(),
+                                        [](const Outgoing& o) { return o.binary != nullptr; }),
+                         mQueue.end());
     }
     mClosing = true;
-    spdlog::warn("session {} ({}): closing: {}", mSessionId, mPeer, reason);
-    websocket::close_reason why(code);
-    why.reason = reason.substr(0, 120);
-    // Replies not yet started are dropped: the peer broke the protocol.
-    if (mQueue.size() > 1) mQueue.erase(mQueue.begin() + 1, mQueue.end());
-    mWs.async_close(why, [self = shared_from_this()](beast::error_code) {});
+    if (mQueue.empty()) startClose();
+}
+
+void WebSocketSession::startClose() {
+    if (mCloseStarted) return;
+    mCloseStarted = true;
+    mUpload.reset();
+    mWs.async_close(mCloseReason, [self = shared_from_this()](beast::error_code) {});
 }
 
 void WebSocketSession::shutdown(std::string reason) {
@@ -409,3 +447,180 @@ void WebSocketSession::fail(beast::error_code ec, const char* what) {
 }
 
 }  // namespace obscura
+    mIdleTimer.cancel();
+    // The close frame carries the same reason as the bye.
+    mCloseReason = websocket::close_reason(code);
+    mCloseReason.reason = reason.substr(0, 120);
+// --- Connection policy: binary input, authentication, idle timeout ---------
+
+void WebSocketSession::onBinary(std::span<const std::uint8_t> bytes) {
+    const bool upload = bytes.size() >= protocol::UPLOAD_CHUNK_MAGIC.size() &&
+                        std::equal(protocol::UPLOAD_CHUNK_MAGIC.begin(),
+                                   protocol::UPLOAD_CHUNK_MAGIC.end(), bytes.begin());
+    if (!upload) {
+        // The only binary input is an OBSU upload chunk.
+        ++mContext.metrics.inputErrors;
+        return closeWith(websocket::close_code::policy_error, "binary message is not OBSU");
+    }
+    auto chunk = protocol::decodeUploadChunkFrame(bytes, mContext.limits);
+    if (!chunk) {
+        ++mContext.metrics.inputErrors;
+        return sendMessage(protocol::toErrorMessage(chunk.error()));
+    }
+    try {
+        acceptInput(std::move(*chunk));
+    } catch (const std::exception& e) {
+        spdlog::error("session {}: {}", mSessionId, e.what());
+        sendError(std::nullopt, ErrorCode::Internal, "internal error");
+    }
+}
+
+bool WebSocketSession::refuseUnauthorized(const protocol::ClientMessage& message) {
+    if (mAuthorized) return false;
+    const bool allowed = std::holds_alternative<protocol::Hello>(message) ||
+                         std::holds_alternative<protocol::Auth>(message) ||
+                         std::holds_alternative<protocol::ClientBye>(message);
+    if (allowed) return false;
+    ++mContext.metrics.inputErrors;
+    sendError(protocol::seqOf(message), ErrorCode::Unauthorized,
+              "authentication required: send auth {token} first");
+    return true;
+}
+
+void WebSocketSession::authenticate(const protocol::Auth& m) {
+    if (mAuthorized) {
+        // No token configured, or already authenticated: nothing to check.
+        protocol::AuthOk ok;
+        ok.seq = m.seq;
+        return sendMessage(ok);
+    }
+    const std::string& expected = mContext.authToken;
+    // Constant time, so the comparison does not leak how much matched.
+    const bool match = m.token.size() == expected.size() &&
+                       CRYPTO_memcmp(m.token.data(), expected.data(), expected.size()) == 0;
+    if (!match) {
+        ++mAuthFailures;
+        spdlog::warn("session {} ({}): refused token", mSessionId, mPeer);
+        sendError(m.seq, ErrorCode::Unauthorized, "token refused", "token");
+        if (mAuthFailures >= 3)
+            closeWith(websocket::close_code::policy_error, "unauthorized");
+        return;
+    }
+    mAuthorized = true;
+    protocol::AuthOk ok;
+    ok.seq = m.seq;
+    sendMessage(ok);
+}
+
+void WebSocketSession::listDatasets(std::uint32_t seq) {
+    // Describing a dataset never listed loads it once: off the strand.
+    auto self = shared_from_this();
+    net::post(mContext.blockingPool, [self, seq] {
+        auto datasets = self->mContext.catalog.list();
+        net::post(self->mWs.get_executor(), [self, seq, datasets = std::move(datasets)]() mutable {
+            self->sendMessage(protocol::Datasets{seq, std::move(datasets)});
+        });
+    });
+}
+
+void WebSocketSession::armIdleTimer() {
+    const std::uint32_t seconds = mContext.limits.idleTimeoutSeconds;
+    if (seconds == 0 || mClosing) return;
+    mIdleTimer.expires_after(std::chrono::seconds(seconds));
+    // A weak reference: the timer must not keep a finished session alive.
+    mIdleTimer.async_wait([weak = weak_from_this()](beast::error_code ec) {
+        if (ec) return;  // re-armed or cancelled
+        if (auto self = weak.lock()) {
+            spdlog::info("session {} ({}): idle timeout", self->mSessionId, self->mPeer);
+            self->closeWith(websocket::close_code::normal, "idle_timeout");
+        }
+    });
+}
+
+// --- Uploads (PROTOCOL.md "Upload") -----------------------------------------
+
+void WebSocketSession::uploadBegin(const protocol::UploadBegin& m) {
+    if (mUpload)
+        return sendError(m.seq, ErrorCode::BadState, "an upload is in progress (one at a time)");
+    if (!DatasetCatalog::acceptsUploadFileName(m.fileName))
+        return sendError(m.seq, ErrorCode::BadValue,
+                         "file_name must be a plain file name with a known volume suffix "
+                         "(.nrrd, .nii, .nii.gz, .mhd, .mha, .vtk, .vti, .raw, .tif, ...)",
+                         "file_name");
+    auto id = mContext.catalog.uploadId(m.name);
+    if (!id) return sendError(m.seq, ErrorCode::BadValue, id.message(), "name");
+    static std::atomic<std::uint32_t> nextUploadId{0};
+    const std::uint32_t uploadId = ++nextUploadId;
+    const auto directory =
+        mContext.catalog.uploadDir() / (std::to_string(::getpid()) + "-" + std::to_string(uploadId));
+    auto upload = UploadReceiver::begin(m, uploadId, *id, directory);
+    if (!upload) return sendMessage(protocol::toErrorMessage(upload.error()));
+    mUpload = std::move(*upload);
+    mUploadProgressStep = 0;
+    protocol::UploadAccepted accepted;
+    accepted.seq = m.seq;
+    accepted.uploadId = uploadId;
+    accepted.maxChunkBytes = mContext.limits.maxUploadChunkBytes;
+    sendMessage(accepted);
+}
+
+void WebSocketSession::uploadChunk(const protocol::UploadChunk& m) {
+    if (!mUpload || mUpload->id() != m.uploadId)
+        return sendError(m.seq, ErrorCode::NotFound, "no such upload in progress", "upload_id");
+    if (auto ok = mUpload->append(m); !ok) {
+        // A broken sequence cannot be resumed: the upload is abandoned.
+        mUpload.reset();
+        return sendMessage(protocol::toErrorMessage(ok.error()));
+    }
+    // Progress at every tenth of the file, not per chunk.
+    const std::uint64_t step = mUpload->received() * 10 / std::max<std::uint64_t>(1, mUpload->total());
+    if (step > mUploadProgressStep) {
+        mUploadProgressStep = step;
+        protocol::Progress progress;
+        progress.seq = m.seq;
+        progress.taskId = mUpload->id();
+        progress.fraction = static_cast<double>(mUpload->received()) /
+                            static_cast<double>(std::max<std::uint64_t>(1, mUpload->total()));
+        progress.message = "receiving";
+        sendMessage(progress);
+    }
+}
+
+void WebSocketSession::uploadEnd(const protocol::UploadEnd& m) {
+    if (!mUpload || mUpload->id() != m.uploadId)
+        return sendError(m.seq, ErrorCode::NotFound, "no such upload in progress", "upload_id");
+    std::shared_ptr<UploadReceiver> upload(std::move(mUpload));
+    protocol::Progress verifying;
+    verifying.seq = m.seq;
+    verifying.taskId = upload->id();
+    verifying.fraction = 1.0;
+    verifying.message = "verifying";
+    sendMessage(verifying);
+    auto file = upload->finish();
+    if (!file) {
+        protocol::DecodeError error = file.error();
+        error.seq = m.seq;
+        return sendMessage(protocol::toErrorMessage(error));
+    }
+    // Loading checks that the file is a volume: on the pool, like open_dataset.
+    auto self = shared_from_this();
+    net::post(mContext.blockingPool, [self, upload, seq = m.seq, path = *file] {
+        auto added = self->mContext.catalog.addUpload(upload->datasetId(), path);
+        if (!added) upload->discard();
+        net::post(self->mWs.get_executor(), [self, upload, seq, added = std::move(added)] {
+            if (!added)
+                return self->sendError(seq, ErrorCode::BadValue,
+                                       "the uploaded file is not a readable volume: " +
+                                           added.message(),
+                                       "file_name");
+            spdlog::info("session {}: uploaded {} ({} bytes)", self->mSessionId,
+                         upload->datasetId(), upload->total());
+            protocol::UploadComplete complete;
+            complete.seq = seq;
+            complete.uploadId = upload->id();
+            complete.dataset = added->info;
+            self->sendMessage(complete);
+        });
+    });
+}
+

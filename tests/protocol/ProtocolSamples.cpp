@@ -84,12 +84,15 @@ std::vector<ServerMessage> serverSamples() {
                      "uint16",
                      "CT",
                      {0.5, 0.5, 2.0},
-                     std::array<double, 2>{-1024, 3071}};
-    DatasetInfo blob{"blob", "Synthetic blob", {64, 64, 64}, "float32",
-                     "",     {1, 1, 1},        std::nullopt};
+                     std::array<double, 2>{-1024, 3071},
+                     std::nullopt};
+    DatasetInfo blob{"blob", "Synthetic blob", {64, 64, 64}, "float32", "", {1, 1, 1},
+                     std::nullopt,    std::nullopt};
     s.push_back(Datasets{3, {head, blob}});
     s.push_back(Datasets{4, {}});
-    s.push_back(DatasetOpened{5, head});
+    DatasetInfo headOpened = head;
+    headOpened.histogram = DatasetHistogram{{0, 5, 17, 2}, {-1024, 3071}};
+    s.push_back(DatasetOpened{5, headOpened});
     s.push_back(UploadAccepted{6, 7, 1u << 19});
     s.push_back(UploadComplete{7, 7, blob});
     s.push_back(Progress{8, 3, 0.5, "computing gradients"});

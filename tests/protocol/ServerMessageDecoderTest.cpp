@@ -129,6 +129,29 @@ TEST(ServerMessageDecoder, RejectsBadDatasetEntries) {
     EXPECT_SERVER_REFUSED(R"({"type":"datasets","seq":2})", E::MissingField, "datasets");
 }
 
+TEST(ServerMessageDecoder, DatasetHistogram) {
+    const auto m = std::get<Datasets>(serverOk(datasets(
+        R"({"id":"a","dims":[1,2,3],"type":"uint8","histogram":{"bins":[3,0,4],"value_range":[0,255]}})")));
+    ASSERT_TRUE(m.datasets[0].histogram.has_value());
+    EXPECT_EQ(m.datasets[0].histogram->bins, (std::vector<std::uint64_t>{3, 0, 4}));
+    EXPECT_EQ(m.datasets[0].histogram->valueRange, (std::array<double, 2>{0, 255}));
+    EXPECT_SERVER_REFUSED(
+        datasets(
+            R"({"id":"a","dims":[1,2,3],"type":"uint8","histogram":{"bins":[],"value_range":[0,1]}})"),
+        E::BadValue, "datasets[0].histogram.bins");
+    EXPECT_SERVER_REFUSED(
+        datasets(
+            R"({"id":"a","dims":[1,2,3],"type":"uint8","histogram":{"bins":[1,-2],"value_range":[0,1]}})"),
+        E::OutOfRange, "datasets[0].histogram.bins[1]");
+    EXPECT_SERVER_REFUSED(
+        datasets(
+            R"({"id":"a","dims":[1,2,3],"type":"uint8","histogram":{"bins":[1],"value_range":[2,1]}})"),
+        E::BadValue, "datasets[0].histogram.value_range");
+    EXPECT_SERVER_REFUSED(
+        datasets(R"({"id":"a","dims":[1,2,3],"type":"uint8","histogram":{"bins":[1]}})"),
+        E::MissingField, "datasets[0].histogram.value_range");
+}
+
 TEST(ServerMessageDecoder, RejectsBadProgress) {
     EXPECT_SERVER_REFUSED(R"({"type":"progress","task_id":1,"fraction":1.5})", E::OutOfRange,
                           "fraction");

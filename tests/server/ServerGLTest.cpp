@@ -1,18 +1,24 @@
 // Conformance tests against a real obscura-server on loopback, through the
 // client library (PROTOCOL.md sections 3-5).
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <thread>
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <openssl/evp.h>
 #include <unistd.h>
 
 #include "ServerProcess.h"
 #include "obscura/client/Client.h"
 #include "obscura/protocol/Crc32.h"
+#include "obscura/protocol/UploadChunkFrame.h"
 
 namespace obscura {
 namespace {
@@ -344,6 +350,464 @@ TEST_F(ServerGLTest, HealthMetricsAndStaticFiles) {
     EXPECT_NE(index.contentType.find("text/html"), std::string::npos);
     EXPECT_EQ(test::httpGet(server->port(), "/../../etc/passwd").status, 404);
     EXPECT_EQ(test::httpGet(server->port(), "/%2e%2e/etc/passwd").status, 404);
+}
+
+// --- Servers started with their own configuration ------------------------
+
+// A JSON config file that lives as long as the object.
+class TempConfig {
+  public:
+    explicit TempConfig(const nlohmann::json& config) {
+        static int counter = 0;
+        mPath = std::filesystem::temp_directory_path() /
+                ("obscura-test-config-" + std::to_string(::getpid()) + "-" +
+                 std::to_string(++counter) + ".json");
+        std::ofstream(mPath) << config.dump(2);
+    }
+    ~TempConfig() {
+        std::error_code ec;
+        std::filesystem::remove(mPath, ec);
+    }
+    std::string path() const { return mPath.string(); }
+
+  private:
+    std::filesystem::path mPath;
+};
+
+// Reads until the server closes the connection (or the timeout).
+bool waitClosed(Client& c, std::chrono::milliseconds timeout = TIMEOUT) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (!c.closed() && std::chrono::steady_clock::now() < deadline) (void)c.receive(50ms);
+    return c.closed();
+}
+
+// Reads messages until a `bye` (skipping frames); returns its reason.
+std::optional<std::string> waitBye(Client& c, std::chrono::milliseconds timeout = TIMEOUT) {
+    auto m = c.waitMessage("bye", timeout);
+    if (!m) return std::nullopt;
+    return std::get<p::ServerBye>(*m).reason;
+}
+
+TEST(ServerConfigGLTest, GracefulShutdownClosesSessionsWithReason) {
+    test::ServerProcess server;
+    ASSERT_TRUE(server.ok());
+    auto a = openPhantom(server);
+    auto b = openPhantom(server);
+    ASSERT_TRUE(frameFor(*a, a->send(orbitCamera(10.0))));
+    // b has frames in flight and never acks them.
+    for (int i = 0; i < 3; ++i) b->send(orbitCamera(i * 20.0));
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_EQ(server.stop(), 0) << "exit status after SIGTERM";
+    EXPECT_LT(std::chrono::steady_clock::now() - start, 5s) << "shutdown must be prompt";
+    for (Client* c : {a.get(), b.get()}) {
+        EXPECT_EQ(waitBye(*c, 5s), "shutdown");
+        ASSERT_TRUE(waitClosed(*c, 5s));
+        EXPECT_EQ(c->closeCode(), 1001);  // going away
+        EXPECT_EQ(c->closeReason(), "shutdown");
+    }
+}
+
+TEST(ServerConfigGLTest, ShutdownRightAfterStartExitsCleanly) {
+    // SIGTERM as soon as the port is known: the handler is already installed.
+    test::ServerProcess server;
+    ASSERT_TRUE(server.ok());
+    EXPECT_EQ(server.stop(), 0);
+}
+
+TEST(ServerConfigGLTest, MaxFramesInFlightFromConfigReachesRenderThread) {
+    TempConfig config(nlohmann::json{{"limits", {{"max_frames_in_flight", 1}}}});
+    test::ServerProcess server({"--config", config.path()});
+    ASSERT_TRUE(server.ok());
+    auto c = connectClient(server);
+    auto welcome = c->handshake();
+    ASSERT_TRUE(welcome.ok());
+    EXPECT_EQ(welcome->capabilities.limits.maxFramesInFlight, 1u);
+    c->send(p::OpenDataset{0, "demo:phantom:32"});
+    ASSERT_TRUE(c->waitMessage("dataset_opened", TIMEOUT));
+    c->send(p::SetViewport{0, 64, 64});
+    std::uint32_t last = 0;
+    for (int i = 0; i < 10; ++i) {
+        last = c->send(orbitCamera(i * 5.0));
+        std::this_thread::sleep_for(20ms);
+    }
+    std::this_thread::sleep_for(1500ms);
+    std::vector<ReceivedFrame> frames;
+    while (auto f = c->waitFrame(300ms)) frames.push_back(std::move(*f));
+    ASSERT_EQ(frames.size(), 1u) << "a window of 1 frame";
+    c->send(p::FrameAck{0, frames.back().header.frameId});
+    auto latest = frameFor(*c, last);
+    ASSERT_TRUE(latest);
+    EXPECT_EQ(latest->header.inputSeq, last);
+    EXPECT_EQ(server.stop(), 0);
+}
+
+TEST(ServerConfigGLTest, ListDatasetsGivesRealDimsOfUnopenedFiles) {
+    // A few of the shared volumes, linked into a directory of their own so
+    // the test loads only small files.
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("obscura-test-data-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const std::filesystem::path data = OBSCURA_DATA_DIR;
+    for (const char* name : {"bucky_32x32x32_uint8.raw", "headsq_64x64x93_int16.raw.gz",
+                             "HeadMRVolume.mhd", "HeadMRVolume.raw"})
+        std::filesystem::create_symlink(data / name, dir / name);
+    test::ServerProcess server({"--data", dir.string()});
+    ASSERT_TRUE(server.ok());
+    auto c = connectClient(server);
+    ASSERT_TRUE(c->handshake().ok());
+    c->send(p::ListDatasets{});
+    auto list = c->waitMessage("datasets", TIMEOUT);
+    ASSERT_TRUE(list);
+    std::map<std::string, p::DatasetInfo> byId;
+    for (const auto& d : std::get<p::Datasets>(*list).datasets) byId[d.id] = d;
+    ASSERT_EQ(byId.count("bucky_32x32x32_uint8.raw"), 1u);
+    EXPECT_EQ(byId["bucky_32x32x32_uint8.raw"].dims, (std::array<std::uint32_t, 3>{32, 32, 32}));
+    EXPECT_EQ(byId["bucky_32x32x32_uint8.raw"].voxelType, "uint8");
+    ASSERT_EQ(byId.count("headsq_64x64x93_int16.raw.gz"), 1u);
+    EXPECT_EQ(byId["headsq_64x64x93_int16.raw.gz"].dims,
+              (std::array<std::uint32_t, 3>{64, 64, 93}));
+    EXPECT_EQ(byId["headsq_64x64x93_int16.raw.gz"].voxelType, "int16");
+    ASSERT_EQ(byId.count("HeadMRVolume.mhd"), 1u);
+    EXPECT_EQ(byId["HeadMRVolume.mhd"].dims, (std::array<std::uint32_t, 3>{48, 62, 42}));
+    EXPECT_EQ(byId["HeadMRVolume.mhd"].spacing, (p::Vec3{4.0, 4.0, 4.0}));
+    // The header's voxel file is not a dataset of its own.
+    EXPECT_EQ(byId.count("HeadMRVolume.raw"), 0u);
+    ASSERT_EQ(byId.count("demo:phantom"), 1u);
+    EXPECT_GT(byId["demo:phantom"].dims[0], 1u);
+    for (const auto& [id, d] : byId) {
+        EXPECT_NE(d.voxelType, "unreadable") << id;
+        EXPECT_FALSE(d.histogram.has_value()) << id << ": lists leave histograms out";
+    }
+    c.reset();
+    EXPECT_EQ(server.stop(), 0);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(ServerConfigGLTest, DatasetOpenedCarriesHistogram) {
+    test::ServerProcess server;
+    ASSERT_TRUE(server.ok());
+    auto c = connectClient(server);
+    ASSERT_TRUE(c->handshake().ok());
+    c->send(p::OpenDataset{0, "demo:phantom:32"});
+    auto opened = c->waitMessage("dataset_opened", TIMEOUT);
+    ASSERT_TRUE(opened);
+    const p::DatasetInfo& d = std::get<p::DatasetOpened>(*opened).dataset;
+    ASSERT_TRUE(d.histogram.has_value());
+    EXPECT_EQ(d.histogram->bins.size(), 256u);
+    std::uint64_t total = 0;
+    for (auto n : d.histogram->bins) total += n;
+    EXPECT_EQ(total, std::uint64_t{d.dims[0]} * d.dims[1] * d.dims[2]);
+    ASSERT_TRUE(d.valueRange.has_value());
+    EXPECT_EQ(d.histogram->valueRange, *d.valueRange);
+    // A phantom has structure: more than one bin is populated.
+    int populated = 0;
+    for (auto n : d.histogram->bins) populated += n > 0;
+    EXPECT_GT(populated, 1);
+    c.reset();
+    EXPECT_EQ(server.stop(), 0);
+}
+
+TEST(ServerConfigGLTest, AuthTokenRequiredAndChecked) {
+    test::ServerProcess server({"--auth-token", "s3cret-token"});
+    ASSERT_TRUE(server.ok());
+    auto c = connectClient(server);
+    auto welcome = c->handshake();
+    ASSERT_TRUE(welcome.ok());
+    EXPECT_TRUE(welcome->authRequired);
+    // Anything but auth is refused until auth_ok.
+    c->send(p::ListDatasets{});
+    auto refused = waitError(*c);
+    ASSERT_TRUE(refused);
+    EXPECT_EQ(refused->code, p::ErrorCode::Unauthorized);
+    c->send(p::Auth{0, "wrong-token"});
+    auto bad = waitError(*c);
+    ASSERT_TRUE(bad);
+    EXPECT_EQ(bad->code, p::ErrorCode::Unauthorized);
+    EXPECT_FALSE(c->closed());
+    const std::uint32_t seq = c->send(p::Auth{0, "s3cret-token"});
+    auto ok = c->waitMessage("auth_ok", TIMEOUT);
+    ASSERT_TRUE(ok);
+    EXPECT_EQ(std::get<p::AuthOk>(*ok).seq, seq);
+    c->send(p::ListDatasets{});
+    EXPECT_TRUE(c->waitMessage("datasets", TIMEOUT));
+    // Three refused tokens end the connection.
+    auto d = connectClient(server);
+    ASSERT_TRUE(d->handshake().ok());
+    for (int i = 0; i < 3; ++i) d->send(p::Auth{0, "guess-" + std::to_string(i)});
+    ASSERT_TRUE(waitClosed(*d));
+    EXPECT_EQ(d->closeCode(), 1008);
+    c.reset();
+    d.reset();
+    EXPECT_EQ(server.stop(), 0);
+}
+
+TEST(ServerConfigGLTest, AuthTokenFromEnvironmentAndNoTokenMeansNoAuth) {
+    ::setenv("OBSCURA_AUTH_TOKEN", "env-token", 1);
+    test::ServerProcess server;
+    ::unsetenv("OBSCURA_AUTH_TOKEN");
+    ASSERT_TRUE(server.ok());
+    auto c = connectClient(server);
+    auto welcome = c->handshake();
+    ASSERT_TRUE(welcome.ok());
+    EXPECT_TRUE(welcome->authRequired);
+    c->send(p::Auth{0, "env-token"});
+    EXPECT_TRUE(c->waitMessage("auth_ok", TIMEOUT));
+    c.reset();
+    EXPECT_EQ(server.stop(), 0);
+    test::ServerProcess open;
+    ASSERT_TRUE(open.ok());
+    auto o = connectClient(open);
+    auto plain = o->handshake();
+    ASSERT_TRUE(plain.ok());
+    EXPECT_FALSE(plain->authRequired);
+    o->send(p::ListDatasets{});
+    EXPECT_TRUE(o->waitMessage("datasets", TIMEOUT));
+    o.reset();
+    EXPECT_EQ(open.stop(), 0);
+}
+
+TEST(ServerConfigGLTest, IdleSessionIsClosedWithIdleTimeout) {
+    test::ServerProcess server({"--idle-timeout", "1"});
+    ASSERT_TRUE(server.ok());
+    auto idle = connectClient(server);
+    auto welcome = idle->handshake();
+    ASSERT_TRUE(welcome.ok());
+    EXPECT_EQ(welcome->capabilities.limits.idleTimeoutSeconds, 1u);
+    auto busy = connectClient(server);
+    ASSERT_TRUE(busy->handshake().ok());
+    const auto start = std::chrono::steady_clock::now();
+    // busy keeps sending input twice a second: it stays.
+    std::optional<std::string> reason;
+    while (!reason && std::chrono::steady_clock::now() - start < 10s) {
+        busy->send(p::GetStats{});
+        reason = waitBye(*idle, 400ms);
+    }
+    EXPECT_EQ(reason, "idle_timeout");
+    EXPECT_GE(std::chrono::steady_clock::now() - start, 900ms);
+    ASSERT_TRUE(waitClosed(*idle, 5s));
+    EXPECT_EQ(idle->closeCode(), 1000);
+    EXPECT_EQ(idle->closeReason(), "idle_timeout");
+    EXPECT_FALSE(busy->closed());
+    busy->send(p::GetStats{});
+    EXPECT_TRUE(busy->waitMessage("stats", TIMEOUT));
+    idle.reset();
+    busy.reset();
+    EXPECT_EQ(server.stop(), 0);
+}
+
+TEST(ServerConfigGLTest, ConnectionBeyondMaxSessionsIsRefused) {
+    TempConfig config(nlohmann::json{{"limits", {{"max_sessions", 2}}}});
+    test::ServerProcess server({"--config", config.path()});
+    ASSERT_TRUE(server.ok());
+    auto a = connectClient(server);
+    ASSERT_TRUE(a->handshake().ok());
+    auto b = connectClient(server);
+    ASSERT_TRUE(b->handshake().ok());
+    auto c = connectClient(server);
+    auto refused = c->handshake();
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.error().code, p::ErrorCode::TooLarge);
+    EXPECT_NE(refused.error().message.find("max_sessions"), std::string::npos);
+    ASSERT_TRUE(waitClosed(*c));
+    EXPECT_EQ(c->closeCode(), 1013);  // try again later
+    // A slot frees when a session ends.
+    a.reset();
+    c.reset();
+    std::this_thread::sleep_for(300ms);
+    auto d = connectClient(server);
+    EXPECT_TRUE(d->handshake().ok());
+    b.reset();
+    d.reset();
+    EXPECT_EQ(server.stop(), 0);
+}
+
+// A 16^3 uint8 NRRD with attached raw data: a bright ball in a dim box.
+std::vector<std::uint8_t> tinyNrrd() {
+    const std::string header =
+        "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 16 16 16\nspacings: 1 1 1\n"
+        "encoding: raw\nendian: little\n\n";
+    std::vector<std::uint8_t> file(header.begin(), header.end());
+    for (int z = 0; z < 16; ++z)
+        for (int y = 0; y < 16; ++y)
+            for (int x = 0; x < 16; ++x) {
+                const int dx = x - 8, dy = y - 8, dz = z - 8;
+                file.push_back(dx * dx + dy * dy + dz * dz < 36 ? 220 : 10);
+            }
+    return file;
+}
+
+// Lowercase hex SHA-256, computed independently of the server (libcrypto).
+std::string sha256Of(const std::vector<std::uint8_t>& bytes) {
+    unsigned char digest[EVP_MAX_MD_SIZE];
+    unsigned length = 0;
+    EXPECT_EQ(EVP_Digest(bytes.data(), bytes.size(), digest, &length, EVP_sha256(), nullptr), 1);
+    std::string hex;
+    char byte[3];
+    for (unsigned i = 0; i < length; ++i) {
+        std::snprintf(byte, sizeof byte, "%02x", digest[i]);
+        hex += byte;
+    }
+    return hex;
+}
+
+// Sends a whole file: the first chunk as JSON (base64), the rest as OBSU
+// binary chunks. Seqs are explicit because binary chunks bypass
+// Client::send's numbering.
+struct Uploader {
+    Client& client;
+    std::uint32_t seq;
+    explicit Uploader(Client& c) : client(c), seq(c.nextSeq()) {}
+    std::uint32_t sendJson(p::ClientMessage m) {
+        std::visit([&](auto& x) { x.seq = seq++; }, m);
+        return client.send(std::move(m));
+    }
+    void sendFile(std::uint32_t uploadId, const std::vector<std::uint8_t>& file,
+                  std::size_t chunkBytes) {
+        for (std::size_t offset = 0; offset < file.size(); offset += chunkBytes) {
+            p::UploadChunk chunk;
+            chunk.uploadId = uploadId;
+            chunk.offset = offset;
+            const std::size_t end = std::min(file.size(), offset + chunkBytes);
+            chunk.data.assign(file.begin() + static_cast<std::ptrdiff_t>(offset),
+                              file.begin() + static_cast<std::ptrdiff_t>(end));
+            if (offset == 0) {
+                sendJson(chunk);
+            } else {
+                chunk.seq = seq++;
+                client.sendBinary(p::encodeUploadChunkFrame(chunk));
+            }
+        }
+    }
+};
+
+TEST(ServerConfigGLTest, UploadedVolumeIsListedOpenedAndRendered) {
+    test::ServerProcess server;
+    ASSERT_TRUE(server.ok());
+    auto c = connectClient(server);
+    auto welcome = c->handshake();
+    ASSERT_TRUE(welcome.ok());
+    EXPECT_NE(std::find(welcome->capabilities.features.begin(),
+                        welcome->capabilities.features.end(), "upload"),
+              welcome->capabilities.features.end());
+    const auto file = tinyNrrd();
+    Uploader up(*c);
+    const std::uint32_t beginSeq =
+        up.sendJson(p::UploadBegin{0, "tiny-ball", "tiny.nrrd", file.size(), sha256Of(file)});
+    auto accepted = c->waitMessage("upload_accepted", TIMEOUT);
+    ASSERT_TRUE(accepted);
+    const auto& a = std::get<p::UploadAccepted>(*accepted);
+    EXPECT_EQ(a.seq, beginSeq);
+    EXPECT_GE(a.maxChunkBytes, 1000u);
+    up.sendFile(a.uploadId, file, 1000);
+    const std::uint32_t endSeq = up.sendJson(p::UploadEnd{0, a.uploadId});
+    bool verifying = false;
+    std::optional<p::UploadComplete> complete;
+    const auto deadline = std::chrono::steady_clock::now() + TIMEOUT;
+    while (!complete && std::chrono::steady_clock::now() < deadline) {
+        auto in = c->receive(200ms);
+        if (!in) continue;
+        auto* m = std::get_if<p::ServerMessage>(&*in);
+        ASSERT_TRUE(m);
+        if (auto* e = std::get_if<p::ErrorMessage>(m)) FAIL() << e->message;
+        if (auto* pr = std::get_if<p::Progress>(m)) verifying |= pr->message == "verifying";
+        if (auto* done = std::get_if<p::UploadComplete>(m)) complete = *done;
+    }
+    ASSERT_TRUE(complete);
+    EXPECT_TRUE(verifying);
+    EXPECT_EQ(complete->seq, endSeq);
+    EXPECT_EQ(complete->dataset.id, "upload:tiny-ball");
+    EXPECT_EQ(complete->dataset.dims, (std::array<std::uint32_t, 3>{16, 16, 16}));
+    ASSERT_TRUE(complete->dataset.histogram.has_value());
+    c->send(p::ListDatasets{up.seq++});
+    auto list = c->waitMessage("datasets", TIMEOUT);
+    ASSERT_TRUE(list);
+    bool listed = false;
+    for (const auto& d : std::get<p::Datasets>(*list).datasets)
+        listed |= d.id == "upload:tiny-ball";
+    EXPECT_TRUE(listed);
+    // Another session opens it and gets a frame.
+    auto viewer = connectClient(server);
+    ASSERT_TRUE(viewer->handshake().ok());
+    viewer->send(p::OpenDataset{0, "upload:tiny-ball"});
+    ASSERT_TRUE(viewer->waitMessage("dataset_opened", TIMEOUT));
+    viewer->send(p::SetViewport{0, 64, 64});
+    p::SetCamera camera;
+    camera.pose = p::Orbit{30.0, 20.0, 40.0, {0.0, 0.0, 0.0}};
+    const std::uint32_t seq = viewer->send(camera);
+    auto frame = frameFor(*viewer, seq);
+    ASSERT_TRUE(frame);
+    auto image = client::decodeJpeg(frame->payload);
+    ASSERT_TRUE(image.ok());
+    EXPECT_TRUE(nonBlank(image->rgba));
+    // The same name again is refused.
+    c->send(p::UploadBegin{up.seq++, "tiny-ball", "tiny.nrrd", file.size(), sha256Of(file)});
+    auto dup = waitError(*c);
+    ASSERT_TRUE(dup);
+    EXPECT_EQ(dup->code, p::ErrorCode::BadValue);
+    EXPECT_EQ(dup->field, "name");
+    c.reset();
+    viewer.reset();
+    EXPECT_EQ(server.stop(), 0);
+}
+
+TEST(ServerConfigGLTest, UploadWithWrongSha256IsRefused) {
+    test::ServerProcess server;
+    ASSERT_TRUE(server.ok());
+    auto c = connectClient(server);
+    ASSERT_TRUE(c->handshake().ok());
+    const auto file = tinyNrrd();
+    std::vector<std::uint8_t> other = file;
+    other.back() ^= 1;
+    Uploader up(*c);
+    up.sendJson(p::UploadBegin{0, "bad-sum", "bad.nrrd", file.size(), sha256Of(other)});
+    auto accepted = c->waitMessage("upload_accepted", TIMEOUT);
+    ASSERT_TRUE(accepted);
+    const auto id = std::get<p::UploadAccepted>(*accepted).uploadId;
+    up.sendFile(id, file, 2000);
+    const std::uint32_t endSeq = up.sendJson(p::UploadEnd{0, id});
+    auto error = waitError(*c);
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, p::ErrorCode::BadValue);
+    EXPECT_EQ(error->field, "sha256");
+    EXPECT_EQ(error->seq, endSeq);
+    // Not in the catalog, and a chunk out of order is refused too.
+    c->send(p::ListDatasets{up.seq++});
+    auto list = c->waitMessage("datasets", TIMEOUT);
+    ASSERT_TRUE(list);
+    for (const auto& d : std::get<p::Datasets>(*list).datasets) EXPECT_NE(d.id, "upload:bad-sum");
+    up.sendJson(p::UploadBegin{0, "gap", "gap.nrrd", file.size(), sha256Of(file)});
+    accepted = c->waitMessage("upload_accepted", TIMEOUT);
+    ASSERT_TRUE(accepted);
+    p::UploadChunk gap;
+    gap.uploadId = std::get<p::UploadAccepted>(*accepted).uploadId;
+    gap.offset = 100;
+    gap.data = {1, 2, 3};
+    up.sendJson(gap);
+    auto gapError = waitError(*c);
+    ASSERT_TRUE(gapError);
+    EXPECT_EQ(gapError->code, p::ErrorCode::BadValue);
+    EXPECT_EQ(gapError->field, "offset");
+    c.reset();
+    EXPECT_EQ(server.stop(), 0);
+}
+
+TEST(ServerConfigGLTest, OversizedUploadIsTooLarge) {
+    TempConfig config(nlohmann::json{{"max_upload_bytes", 1000}});
+    test::ServerProcess server({"--config", config.path()});
+    ASSERT_TRUE(server.ok());
+    auto c = connectClient(server);
+    auto welcome = c->handshake();
+    ASSERT_TRUE(welcome.ok());
+    EXPECT_EQ(welcome->capabilities.limits.maxUploadBytes, 1000u);
+    const auto file = tinyNrrd();  // 4 KiB and more
+    c->send(p::UploadBegin{0, "big", "big.nrrd", file.size(), sha256Of(file)});
+    auto error = waitError(*c);
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, p::ErrorCode::TooLarge);
+    EXPECT_EQ(error->field, "total_size");
+    c.reset();
+    EXPECT_EQ(server.stop(), 0);
 }
 
 }  // namespace

@@ -53,6 +53,7 @@ ServerProcess::ServerProcess(std::vector<std::string> extraArgs) {
         }
         int status = 0;
         if (::waitpid(mPid, &status, WNOHANG) == mPid) {
+            mExitStatus = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
             mPid = -1;
             break;
         }
@@ -70,6 +71,8 @@ bool ServerProcess::running() {
     if (mPid <= 0) return false;
     int status = 0;
     if (::waitpid(mPid, &status, WNOHANG) == mPid) {
+        // Reaped here: remember how it ended for stop().
+        mExitStatus = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
         mPid = -1;
         return false;
     }
@@ -77,7 +80,7 @@ bool ServerProcess::running() {
 }
 
 int ServerProcess::stop() {
-    if (mPid <= 0) return -1;
+    if (mPid <= 0) return mExitStatus;
     ::kill(mPid, SIGTERM);
     int status = 0;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
@@ -86,12 +89,14 @@ int ServerProcess::stop() {
             ::kill(mPid, SIGKILL);
             ::waitpid(mPid, &status, 0);
             mPid = -1;
-            return -1;
+            mExitStatus = -2;  // hung: killed
+            return mExitStatus;
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     mPid = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    mExitStatus = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return mExitStatus;
 }
 
 HttpReply httpGet(std::uint16_t port, const std::string& target) {

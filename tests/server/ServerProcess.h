@@ -18,12 +18,15 @@ class ServerProcess {
 
     bool ok() const { return mPort != 0; }
     std::uint16_t port() const { return mPort; }
-    // SIGTERM and wait; returns the exit status (or -1).
+    // SIGTERM and wait; returns the exit status: -1 when it died of a
+    // signal, -2 when it hung and was killed. Once stopped (or reaped by
+    // running()), returns the status it ended with.
     int stop();
     bool running();
 
   private:
     pid_t mPid = -1;
+    int mExitStatus = -1;
     std::uint16_t mPort = 0;
     std::string mPortFile;
 };

@@ -1,16 +1,58 @@
 # Server tier: conformance tests against a real obscura-server child process
-# on loopback (GL on llvmpipe, hence *GLTest). Registered one by one: only the
-# tests verified green are listed; the rest of ServerGLTest.cpp runs by hand
-# (build/bin/obscura_server_tests) until each is confirmed.
+# on loopback (GL on llvmpipe, hence *GLTest). Each test is registered by
+# name so ctest runs them one process (and one server) at a time.
 add_executable(obscura_server_tests server/ServerGLTest.cpp server/ServerProcess.cpp)
 target_link_libraries(obscura_server_tests PRIVATE obscura_client obscura_warnings GTest::gtest_main
-    obscura::oiio)
+    obscura::oiio OpenSSL::Crypto)
 target_compile_definitions(obscura_server_tests PRIVATE
-    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
+    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>"
+    OBSCURA_DATA_DIR="${OBSCURA_DATA_DIR}")
 add_dependencies(obscura_server_tests obscura-server)
 foreach(test HandshakeWelcomesWithCapabilities FrameReflectsCameraSeqAndDecodes
-        VersionMismatchIsRefused MessageBeforeHelloIsBadState)
+        VersionMismatchIsRefused MessageBeforeHelloIsBadState
+        MalformedJsonGivesErrorAndSessionWorks UnknownTypeGivesError
+        BadNumbersGiveErrorsAndSessionWorks BadMethodParameterIsRefused
+        BinaryGarbageClosesWithPolicyViolation EightConcurrentClientsEachGetFrames
+        ClientVanishingMidFrameDoesNotHurtOthers SlowReaderGetsAtMostWindowFrames
+        ScreenshotPngChecksumMatchesPixels StillInRawEncodingCarriesChecksum
+        HealthMetricsAndStaticFiles)
     add_test(NAME ServerGLTest.${test}
         COMMAND obscura_server_tests --gtest_filter=ServerGLTest.${test})
     set_tests_properties(ServerGLTest.${test} PROPERTIES TIMEOUT 120)
+endforeach()
+# Servers started with their own flags or config file.
+foreach(test GracefulShutdownClosesSessionsWithReason ShutdownRightAfterStartExitsCleanly
+        MaxFramesInFlightFromConfigReachesRenderThread ListDatasetsGivesRealDimsOfUnopenedFiles
+        DatasetOpenedCarriesHistogram AuthTokenRequiredAndChecked
+        AuthTokenFromEnvironmentAndNoTokenMeansNoAuth IdleSessionIsClosedWithIdleTimeout
+        ConnectionBeyondMaxSessionsIsRefused UploadedVolumeIsListedOpenedAndRendered
+        UploadWithWrongSha256IsRefused OversizedUploadIsTooLarge)
+    add_test(NAME ServerGLTest.Config.${test}
+        COMMAND obscura_server_tests --gtest_filter=ServerConfigGLTest.${test})
+    set_tests_properties(ServerGLTest.Config.${test} PROPERTIES TIMEOUT 120)
+endforeach()
+
+# Session features (progressive streaming, pick, shared sessions) and
+# obscura-cli against a real server; PickGLTest reads the demo phantom from
+# obscura_server to check pick values.
+add_executable(obscura_session_tests server/ProgressiveGLTest.cpp server/PickGLTest.cpp
+    server/SharedSessionGLTest.cpp server/CliGLTest.cpp server/ServerProcess.cpp)
+target_link_libraries(obscura_session_tests PRIVATE obscura_client obscura_server obscura_warnings
+    GTest::gtest_main obscura::oiio)
+target_compile_definitions(obscura_session_tests PRIVATE
+    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>"
+    OBSCURA_CLI_BINARY="$<TARGET_FILE:obscura-cli>")
+add_dependencies(obscura_session_tests obscura-server obscura-cli)
+foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
+        ProgressiveGLTest.RefinementRespectsTheFlowControlWindow
+        ProgressiveGLTest.LongRefinementDoesNotStarveAnotherSession
+        PickGLTest.CentrePixelHitsTheSkullFrontAndCornerMisses
+        PickGLTest.OutsideViewportOrWithoutDatasetIsRefused
+        SharedSessionGLTest.ViewersWatchTheOwnerAndEndWithIt
+        SharedSessionGLTest.UnknownSessionIsNotFound
+        CliGLTest.ScriptSavesDecodableFramesAndScreenshot
+        CliGLTest.FailingCommandStopsTheScriptWithItsError
+        CliGLTest.BenchPrintsLatencyFigures)
+    add_test(NAME ${test} COMMAND obscura_session_tests --gtest_filter=${test})
+    set_tests_properties(${test} PROPERTIES TIMEOUT 120)
 endforeach()

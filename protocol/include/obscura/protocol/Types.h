@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 namespace obscura::protocol {
 
@@ -65,6 +66,14 @@ constexpr std::optional<E> enumFromString(std::string_view name) {
     return std::nullopt;
 }
 
+// Voxel-value histogram of a dataset: `bins` equal-width bins over
+// `valueRange` (first bin starts at min, last ends at max), counts of voxels.
+struct DatasetHistogram {
+    std::vector<std::uint64_t> bins;
+    std::array<double, 2> valueRange{0.0, 0.0};
+    bool operator==(const DatasetHistogram&) const = default;
+};
+
 // One entry of the dataset catalog (`datasets`, `dataset_opened`,
 // `upload_complete`).
 struct DatasetInfo {
@@ -77,6 +86,9 @@ struct DatasetInfo {
     std::string modality;                             // "CT", "MR", "synthetic", ... or empty
     Vec3 spacing{1.0, 1.0, 1.0};                      // voxel size in millimetres
     std::optional<std::array<double, 2>> valueRange;  // [min, max] scalar, when known
+    // Sent with dataset_opened and upload_complete (the transfer-function
+    // editor draws it); absent in `datasets` lists.
+    std::optional<DatasetHistogram> histogram;
 
     bool operator==(const DatasetInfo&) const = default;
 };

@@ -3,6 +3,7 @@
 // files of the web client) and WebSocket upgrades for the protocol. Asio runs
 // on a small thread pool; each connection has its own strand.
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -12,6 +13,8 @@
 #include <vector>
 
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/thread_pool.hpp>
 
 #include "obscura/net/ServerMetrics.h"
@@ -32,7 +35,15 @@ struct ServerOptions {
     std::filesystem::path webRoot;  // static files; index.html if present
     int ioThreads = 2;
     protocol::Limits limits;
+    // limits.maxFramesInFlight overrides render.maxFramesInFlight.
     RenderServiceOptions render;
+    // Non-empty: clients must send `auth {token}` with this value first.
+    std::string authToken;
+    // Where finished uploads are stored; empty: a fresh temporary directory
+    // per server run, removed at exit.
+    std::filesystem::path uploadDir;
+    // How long a shutdown waits for sessions to finish their close handshakes.
+    std::chrono::milliseconds shutdownGrace{2000};
 };
 
 class Server {
@@ -44,8 +55,12 @@ class Server {
 
     // Creates the GL context and binds the port.
     Status start();
-    // Blocks until SIGINT/SIGTERM (or stop()), then shuts down gracefully.
+    // Blocks until SIGINT/SIGTERM (or stop()), then shuts down gracefully:
+    // no new connections, frames already encoded are sent, every session
+    // gets `bye {reason: "shutdown"}` and a close frame, and run() returns
+    // once all sessions are gone (or after shutdownGrace).
     void run();
+    // Thread-safe; starts the graceful shutdown.
     void stop();
     std::uint16_t port() const { return mPort; }
 
@@ -58,6 +73,10 @@ class Server {
 
   private:
     class Listener;
+    void beginShutdown();
+    void awaitSessionsGone(std::chrono::steady_clock::time_point deadline);
+    static RenderServiceOptions renderOptions(const ServerOptions& options);
+
     ServerOptions mOptions;
     ServerMetrics mMetrics;
     boost::asio::thread_pool mBlockingPool{2};
@@ -68,9 +87,14 @@ class Server {
     std::uint16_t mPort = 0;
     std::mutex mSessionsMutex;
     std::vector<std::weak_ptr<WebSocketSession>> mSessions;
-    // Last, so it is destroyed first: its pending handlers own the sessions,
+    // Destroyed before everything above (only its own I/O objects below go
+    // first): its pending handlers own the sessions,
     // whose destructors still use the render service and the context.
     boost::asio::io_context mIo;
+    std::unique_ptr<boost::asio::signal_set> mSignals;
+    std::unique_ptr<boost::asio::steady_timer> mShutdownTimer;
+    std::atomic<bool> mStopRequested{false};
+    bool mOwnsUploadDir = false;  // a temporary directory to remove at exit
 };
 
 }  // namespace obscura

@@ -3,6 +3,7 @@
 // limits, the metrics and a pool for blocking work (dataset loading).
 #include <atomic>
 #include <cstdint>
+#include <string>
 
 #include <boost/asio/thread_pool.hpp>
 
@@ -20,6 +21,8 @@ struct SessionContext {
     boost::asio::thread_pool& blockingPool;
     protocol::Limits limits;
     std::atomic<bool> shuttingDown{false};
+    // Non-empty: sessions must authenticate with this token (PROTOCOL.md 3).
+    std::string authToken;
 };
 
 }  // namespace obscura

@@ -9,13 +9,16 @@
 #include <memory>
 #include <mutex>
 #include <set>
+#include <span>
 #include <string>
 #include <string_view>
 
+#include <boost/asio/steady_timer.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "obscura/net/UploadReceiver.h"
 #include "obscura/protocol/ClientMessages.h"
 #include "obscura/protocol/RateLimiter.h"
 #include "obscura/protocol/SequenceChecker.h"
@@ -59,10 +62,23 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     void onWrite(boost::beast::error_code ec, std::size_t bytes);
     void closeWith(boost::beast::websocket::close_code code, std::string reason);
     void fail(boost::beast::error_code ec, const char* what);
+    // Connection-level policy: auth, idle timeout, close with a reason.
+    void acceptInput(const protocol::ClientMessage& message);
+    void onBinary(std::span<const std::uint8_t> bytes);
+    bool refuseUnauthorized(const protocol::ClientMessage& message);
+    void authenticate(const protocol::Auth& m);
+    void listDatasets(std::uint32_t seq);
+    void armIdleTimer();
+    void startClose();
+    // Uploads (UploadReceiver).
+    void uploadBegin(const protocol::UploadBegin& m);
+    void uploadChunk(const protocol::UploadChunk& m);
+    void uploadEnd(const protocol::UploadEnd& m);
     void submitState(std::uint32_t seq);
     void acknowledge(std::uint32_t frameId);
 
     boost::beast::websocket::stream<boost::beast::tcp_stream> mWs;
+    boost::asio::steady_timer mIdleTimer;
     boost::beast::flat_buffer mBuffer;
     SessionContext& mContext;
     std::deque<Outgoing> mQueue;
@@ -77,6 +93,12 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     ViewState mState;
     bool mHasDataset = false;
     std::uint32_t mLastSeq = 0;
+    bool mAuthorized = false;  // no token configured, or auth_ok sent
+    int mAuthFailures = 0;
+    bool mCloseStarted = false;
+    boost::beast::websocket::close_reason mCloseReason;
+    std::unique_ptr<UploadReceiver> mUpload;
+    std::uint64_t mUploadProgressStep = 0;  // last progress tenth sent
 
     mutable std::mutex mWindowMutex;  // render thread, encode worker and strand
     std::set<std::uint32_t> mOutstanding;
