@@ -23,7 +23,7 @@ const pageErrors = [];
 before(async () => {
   server = await startServer();
   browser = await launchBrowser();
-  const context = await browser.newContext({ viewport: { width: 900, height: 640 }, acceptDownloads: true });
+  const context = await browser.newContext({ viewport: { width: 900, height: 640 }, acceptDownloads: true, hasTouch: true });
   page = await context.newPage();
   page.on('pageerror', (e) => pageErrors.push(e.message));
   page.on('console', (m) => m.type() === 'error' && pageErrors.push(m.text()));
@@ -145,18 +145,61 @@ test('screenshot downloads a lossless PNG of the viewport size', async () => {
 });
 
 test('after a dropped connection the session resumes with the same state', async () => {
-  const seq = await lastSeq(page);
-  await waitForNewFinal(page, seq - 1);
-  const before = await canvasPixels(page);
+  // Two finals of one state differ a little (the server jitters its rays per
+  // frame): measure that noise here, as the tolerance.
+  let seq = await lastSeq(page);
+  await page.evaluate(() => window.obscura.markDirty('camera'));
+  const first = await settledImage(seq);
+  seq = await lastSeq(page);
+  await page.evaluate(() => window.obscura.markDirty('camera'));
+  const before = await settledImage(seq);
+  const noise = meanAbsDiff(first, before);
+  const framesBefore = await page.evaluate(() => window.obscura.stats.framesShown);
   await page.evaluate(() => window.obscura.connection.dropForTest());
   await page.waitForFunction(() => document.getElementById('conn').textContent !== 'connected', null, { timeout: 10000 });
   await page.waitForFunction(() => document.getElementById('conn').textContent === 'connected', null, { timeout: 30000 });
   await page.waitForFunction(() => window.obscura.dataset && window.obscura.settled(), null, { timeout: 60000, polling: 50 });
+  assert.ok((await page.evaluate(() => window.obscura.stats.framesShown)) > framesBefore, 'frames of the new session are shown');
   const after = await canvasPixels(page);
-  // Same state, same renderer: the image matches within JPEG-free noise.
+  // Same state re-sent: the image matches within the frame-to-frame noise
+  // (a default camera or transfer function would differ by far more).
   const diff = meanAbsDiff(before, after);
-  assert.ok(diff < 0.5, `resumed frame differs by ${diff}`);
+  assert.ok(diff <= Math.max(1.0, 3 * noise), `resumed frame differs by ${diff} (noise ${noise})`);
   assert.deepEqual(await page.$$eval('.notice.error', (n) => n.map((x) => x.textContent)), [], 'resume sends nothing the server refuses');
+});
+
+test('keyboard shortcuts orbit and reset the view; the light widget relights', async () => {
+  await page.focus('#view');
+  let seq = await lastSeq(page);
+  const start = await page.evaluate(() => window.obscura.camera.azimuth);
+  await page.keyboard.press('ArrowLeft');
+  assert.equal(await page.evaluate(() => window.obscura.camera.azimuth), start + 5);
+  await page.keyboard.press('r');
+  assert.deepEqual(await page.evaluate(() => [window.obscura.camera.azimuth, window.obscura.camera.elevation]), [30, 20]);
+  const reset = await settledImage(seq);
+  seq = await lastSeq(page);
+  // Light from the upper left instead of the headlight.
+  await page.locator('.light-sphere').click({ position: { x: 18, y: 24 } }); // of 120x120
+  const direction = await page.evaluate(() => window.obscura.light.toMessage().direction);
+  assert.ok(direction[0] > 0.4 && direction[1] < -0.4, `direction ${direction}`);
+  const relit = await settledImage(seq);
+  const method = await page.inputValue('select[name=method]');
+  assert.ok(meanAbsDiff(reset, relit) > CHANGE_THRESHOLD, `relit image (${method}) differs by ${meanAbsDiff(reset, relit)}`);
+});
+
+test('touch: a pinch zooms', async () => {
+  const cdp = await page.context().newCDPSession(page);
+  const box = await page.locator('#view').boundingBox();
+  const cx = box.x + box.width / 2;
+  const cy = box.y + box.height / 2;
+  const before = await page.evaluate(() => window.obscura.camera.distance);
+  const touch = (type, spread) =>
+    cdp.send('Input.dispatchTouchEvent', { type, touchPoints: type === 'touchEnd' ? [] : [{ x: cx - spread, y: cy, id: 1 }, { x: cx + spread, y: cy, id: 2 }] });
+  await touch('touchStart', 10);
+  for (const spread of [15, 20, 25, 30, 40]) await touch('touchMove', spread);
+  await touch('touchEnd', 0);
+  const after = await page.evaluate(() => window.obscura.camera.distance);
+  assert.ok(after < before * 0.5, `pinch out zooms in: ${before} -> ${after}`);
 });
 
 test('upload (when the server offers it)', async (t) => {

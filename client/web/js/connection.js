@@ -25,6 +25,7 @@ export class Connection extends EventTarget {
     this.retryTimer = null;
     this.closedByUser = false;
     this.attempts = 0;
+    this.epoch = 0; // counts sockets: frame ids and seqs restart with each
   }
 
   connect() {
@@ -40,6 +41,7 @@ export class Connection extends EventTarget {
     }
     ws.binaryType = 'arraybuffer';
     this.ws = ws;
+    ++this.epoch;
     ws.onopen = () => {
       this.setState('handshake');
       this.seq = 0;
@@ -127,7 +129,7 @@ export class Connection extends EventTarget {
   }
 
   onMessage(data) {
-    if (data instanceof ArrayBuffer) return this.emit('frame', { buffer: data });
+    if (data instanceof ArrayBuffer) return this.emit('frame', { buffer: data, epoch: this.epoch });
     let message;
     try {
       message = JSON.parse(data);

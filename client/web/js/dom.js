@@ -30,7 +30,8 @@ export function field(text, control, ...extra) {
 // A range slider with a number box bound to it; onInput(value) on any edit.
 export function slider({ label, min, max, step, value, onInput, title, name }) {
   const range = el('input', { type: 'range', min, max, step, value, title, 'aria-label': label });
-  const number = el('input', { type: 'number', min, max, step, value, title, name, class: 'num' });
+  // step="any" on the box: typed values are not snapped (the server judges them).
+  const number = el('input', { type: 'number', min, max, step: 'any', value, title, name, class: 'num' });
   range.addEventListener('input', () => {
     number.value = range.value;
     onInput(Number(range.value));

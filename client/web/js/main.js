@@ -173,6 +173,7 @@ class App {
       $('server-name').textContent = e.detail.welcome.server || '';
       this.sizeViewport();
     });
+    c.addEventListener('welcome', () => this.viewer.newSession(c.epoch));
     c.addEventListener('ready', (e) => {
       if (e.detail.resumed) this.notices.note('Reconnected: session resumed');
       this.notices.clearErrors();
@@ -222,7 +223,11 @@ class App {
         this.notices.error('The server ended the session after a long idle time.');
       } else if (reason !== 'client_bye') this.notices.error(`The server ended the session: ${reason}`);
     });
-    c.addEventListener('frame', (e) => this.viewer.handleFrame(e.detail.buffer, (id) => c.send(messages.frameAck(id))));
+    c.addEventListener('frame', (e) => {
+      const { buffer, epoch } = e.detail;
+      // An ack belongs to the socket the frame came on.
+      this.viewer.handleFrame(buffer, (id) => c.epoch === epoch && c.send(messages.frameAck(id)), epoch);
+    });
   }
 
   onServerError(m) {

@@ -8,7 +8,7 @@
 
 import { el, field, slider, section } from './dom.js';
 import { clamp01, hexToSrgb, mixSrgb, round4, srgbToHex, srgbToLinear } from './color.js';
-import { presetsFor, TF_PRESETS } from './tfPresets.js';
+import { TF_PRESETS } from './tfPresets.js';
 
 const HIT_RADIUS = 8;
 const PAD = 6;
@@ -20,6 +20,7 @@ export class TfEditor {
     this.window = { lo: 0, hi: 1 };
     this.histogram = null; // {bins, value_range}
     this.isCt = false;
+    this.isHu = false;
     this.points = [];
     this.selected = -1;
     this.drag = null;
@@ -60,7 +61,7 @@ export class TfEditor {
   }
 
   fillPresets() {
-    this.presetSelect.replaceChildren(el('option', { value: '', text: 'Custom' }), ...presetsFor(this.isCt).map((p) => el('option', { value: p.id, text: p.label })));
+    this.presetSelect.replaceChildren(el('option', { value: '', text: 'Custom' }), ...TF_PRESETS.map((p) => el('option', { value: p.id, text: p.label })));
   }
 
   // dataset: catalog entry; histogram: {bins, value_range} or null.
@@ -71,12 +72,13 @@ export class TfEditor {
     this.histogram = histogram && Array.isArray(histogram.bins) && histogram.bins.length > 0 ? { bins: histogram.bins.map(Number), range: Array.isArray(hr) && hr[1] > hr[0] ? hr : this.range } : null;
     if (!this.range && this.histogram?.range) this.range = [this.histogram.range[0], this.histogram.range[1]];
     this.isCt = (dataset?.modality || '').toUpperCase() === 'CT';
-    this.unit.textContent = this.range ? (this.isCt ? '(HU)' : '(data units)') : '(normalized)';
+    // Hounsfield units only when the range reaches air (-1000 HU); CT volumes
+    // rescaled to 0..255 get the CT presets over their own range.
+    this.isHu = this.isCt && !!this.range && this.range[0] <= -500;
+    this.unit.textContent = this.range ? (this.isHu ? '(HU)' : '(data units)') : '(normalized)';
     const [lo, hi] = this.range || [0, 1];
     const span = hi - lo;
-    for (const s of [this.level, this.width]) {
-      s.range.step = s.number.step = span > 50 ? 1 : span / 1000;
-    }
+    for (const s of [this.level, this.width]) s.range.step = span > 50 ? 1 : span / 1000;
     this.level.range.min = this.level.number.min = lo;
     this.level.range.max = this.level.number.max = hi;
     this.width.range.min = this.width.number.min = span / 1000;
@@ -114,7 +116,7 @@ export class TfEditor {
     this.presetSelect.value = id;
     this.points = preset.points.map(([x, hex, alpha]) => ({ x, color: hexToSrgb(hex), alpha }));
     this.selected = -1;
-    if (preset.window && this.range && this.isCt) this.setWindow(preset.window.level - preset.window.width / 2, preset.window.level + preset.window.width / 2, false);
+    if (preset.window && this.isHu) this.setWindow(preset.window.level - preset.window.width / 2, preset.window.level + preset.window.width / 2, false);
     else this.fitWindow(false);
     this.syncPointPanel();
     if (notify) this.changed();
@@ -366,7 +368,7 @@ export class TfEditor {
 }
 
 function fmt(v) {
-  return Math.abs(v) >= 100 ? v.toFixed(0) : v.toPrecision(3);
+  return Math.abs(v) >= 100 ? v.toFixed(0) : String(Number(v.toPrecision(3)));
 }
 
 function round6(v) {

@@ -1,6 +1,7 @@
 // Transfer-function presets. Points are [x, sRGB hex, opacity] with x in
 // [0, 1] across the preset's window. CT presets carry their window in
-// Hounsfield units (level = centre, width); the others span the whole range.
+// Hounsfield units (level = centre, width), used when the dataset's range is
+// in HU; otherwise, and for the other presets, points span the whole range.
 
 export const TF_PRESETS = [
   {
@@ -53,7 +54,3 @@ export const TF_PRESETS = [
     points: [[0, '#000000', 0], [0.5, '#000000', 0], [0.5, '#e8d8c0', 1], [1, '#ffffff', 1]],
   },
 ];
-
-export function presetsFor(isCt) {
-  return TF_PRESETS.filter((p) => isCt || !p.ct);
-}

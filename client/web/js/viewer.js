@@ -12,6 +12,7 @@ export class Viewer extends EventTarget {
     this.canvas = canvas;
     this.status = statusElement;
     this.ctx = canvas.getContext('2d', { alpha: false, willReadFrequently: true });
+    this.epoch = 0; // connection the frame ids belong to
     this.lastShownId = 0; // frame_id of the picture on the canvas
     this.last = null; // header of the picture on the canvas
     this.hasPicture = false;
@@ -36,8 +37,17 @@ export class Viewer extends EventTarget {
     this.status.hidden = !text;
   }
 
-  // A frame message from the connection. ack(frameId) is called exactly once.
-  async handleFrame(buffer, ack) {
+  // A new connection numbers its frames from 1 again: forget the old ids
+  // (the old picture stays on the canvas until a new one replaces it).
+  newSession(epoch) {
+    this.epoch = epoch;
+    this.lastShownId = 0;
+    this.last = null;
+  }
+
+  // A frame message from the connection of `epoch`. ack(frameId) is called
+  // exactly once, unless the connection changed meanwhile.
+  async handleFrame(buffer, ack, epoch = this.epoch) {
     const receivedAt = performance.now();
     let frame;
     try {
@@ -58,6 +68,10 @@ export class Viewer extends EventTarget {
       ack(header.frameId);
       this.dispatchEvent(new CustomEvent('frameerror', { detail: { message: `cannot decode ${header.encoding} frame ${header.frameId}: ${e.message}`, header } }));
       return;
+    }
+    if (epoch !== this.epoch) {
+      image.close?.();
+      return; // decoded after a reconnect: its session is gone
     }
     // A newer frame may have been decoded faster (decodes run in parallel).
     if (header.frameId <= this.lastShownId) {
