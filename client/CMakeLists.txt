@@ -7,4 +7,8 @@ add_library(obscura_client STATIC lib/Client.cpp)
 target_include_directories(obscura_client PUBLIC lib/include)
 target_link_libraries(obscura_client PUBLIC obscura_protocol Boost::headers Threads::Threads
     PRIVATE obscura_warnings PkgConfig::CLIENT_TURBOJPEG)
+
+# obscura-cli: scripted sessions and the latency benchmark (docs/cli.md).
+add_executable(obscura-cli cli/CliMain.cpp cli/ScriptRunner.cpp cli/LatencyBench.cpp)
+target_link_libraries(obscura-cli PRIVATE obscura_client obscura_warnings)
 add_subdirectory(native)

@@ -112,6 +112,11 @@ void decodeBody(ObjectReader& r, Progress& m) {
     m.taskId = r.u32("task_id");
     m.fraction = r.number("fraction", 0.0, 1.0);
     m.message = r.string("message", true, "");
+    if (r.has("frame_id")) m.frameId = r.u32("frame_id");
+    if (r.has("samples"))
+        m.samples = r.unsignedInt("samples", 0, std::numeric_limits<std::uint64_t>::max());
+    if (r.has("standard_error"))
+        m.standardError = r.number("standard_error", 0.0, std::numeric_limits<double>::max());
 }
 
 void decodeBody(ObjectReader& r, ErrorMessage& m) {

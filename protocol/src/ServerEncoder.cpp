@@ -57,6 +57,9 @@ void encodeBody(const Progress& m, json& j) {
     j["task_id"] = m.taskId;
     j["fraction"] = m.fraction;
     j["message"] = m.message;
+    if (m.frameId) j["frame_id"] = *m.frameId;
+    if (m.samples) j["samples"] = *m.samples;
+    if (m.standardError) j["standard_error"] = *m.standardError;
 }
 
 void encodeBody(const ErrorMessage& m, json& j) {

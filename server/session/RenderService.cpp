@@ -48,7 +48,22 @@ Light worldLight(const protocol::SetLight& in, const Camera& camera) {
 
 }  // namespace
 
+// An encoded frame kept for the session's viewers: they get copies with
+// their own frame ids.
+struct RenderService::EncodedFrame {
+    std::uint64_t serial = 0;  // per session, increasing
+    protocol::FrameHeader header;
+    std::vector<std::uint8_t> payload;
+    std::optional<protocol::Progress> progress;
+};
+
 struct RenderService::Client {
+    struct Viewer {
+        std::uint64_t clientId = 0;
+        std::weak_ptr<FrameSink> sink;
+        std::uint64_t sentSerial = 0;  // the last EncodedFrame it was sent
+    };
+
     std::weak_ptr<FrameSink> sink;
     std::optional<ViewState> state;
     std::uint32_t seq = 0;
@@ -59,14 +74,39 @@ struct RenderService::Client {
     Clock::time_point lastUpdate{};
     std::optional<std::pair<std::uint32_t, bool>> still;  // seq, screenshot
     std::uint32_t frameIndex = 0;
+    // Progressive refinement of `version`: more passes wanted, and the next
+    // pass number (both reset by every update).
+    bool refining = false;
+    std::uint16_t pass = 0;
+    // Shared sessions: who watches this one, or whom this one watches.
+    std::vector<Viewer> viewers;
+    std::uint64_t watching = 0;
+    std::shared_ptr<const EncodedFrame> lastFrame;
+    std::uint64_t nextSerial = 1;
+};
+
+// What the loop asks renderOne for, decided under the lock.
+struct RenderService::Request {
+    bool interactive = false;
+    bool still = false;  // request_still or screenshot: one frame, no refinement
+    bool screenshot = false;
+    std::uint32_t seq = 0;
+    std::uint16_t pass = 0;
+};
+
+struct RenderService::Outcome {
+    bool rendered = false;
+    bool progressive = false;  // the method reported a sample count
+    bool converged = false;
 };
 
 struct RenderService::Job {
-    std::weak_ptr<FrameSink> sink;
+    std::shared_ptr<Client> client;
     std::uint32_t frameId = 0;
     protocol::FrameHeader header;
     Frame frame;
     int jpegQuality = 85;
+    std::optional<protocol::Progress> progress;
 };
 
 class RenderService::RendererHolder {
@@ -117,8 +157,75 @@ std::uint64_t RenderService::addClient(std::weak_ptr<FrameSink> sink) {
 }
 
 void RenderService::removeClient(std::uint64_t client) {
+    SinkRefs keep;  // released after the lock (see SinkRefs)
     std::lock_guard lock(mMutex);
-    mClients.erase(client);
+    auto it = mClients.find(client);
+    if (it == mClients.end()) return;
+    // The owner left: its viewers' sessions end too.
+    for (const auto& viewer : it->second->viewers) {
+        auto v = mClients.find(viewer.clientId);
+        if (v != mClients.end()) v->second->watching = 0;
+        if (auto sink = viewer.sink.lock()) {
+            sink->watchedSessionEnded("owner_left");
+            keep.push_back(std::move(sink));
+        }
+    }
+    if (const std::uint64_t owner = it->second->watching) {
+        if (auto o = mClients.find(owner); o != mClients.end())
+            std::erase_if(o->second->viewers,
+                          [&](const Client::Viewer& v) { return v.clientId == client; });
+    }
+    mClients.erase(it);
+}
+
+protocol::Expected<std::uint32_t, protocol::ErrorCode> RenderService::addViewer(
+    const std::string& sessionId, std::uint64_t viewer, std::uint32_t maxViewers) {
+    SinkRefs keep;
+    std::lock_guard lock(mMutex);
+    auto self = mClients.find(viewer);
+    if (self == mClients.end()) return protocol::ErrorCode::Internal;
+    std::shared_ptr<Client> owner;
+    std::uint64_t ownerId = 0;
+    for (const auto& [id, c] : mClients) {
+        if (id == viewer) continue;
+        auto sink = c->sink.lock();
+        if (sink && sink->sessionId() == sessionId) {
+            owner = c;
+            ownerId = id;
+        }
+        if (sink) keep.push_back(std::move(sink));
+    }
+    if (!owner || owner->watching != 0) return protocol::ErrorCode::NotFound;
+    if (owner->viewers.size() >= maxViewers) return protocol::ErrorCode::TooLarge;
+    owner->viewers.push_back({viewer, self->second->sink, 0});
+    self->second->watching = ownerId;
+    feedViewers(*owner, keep);
+    return static_cast<std::uint32_t>(owner->viewers.size());
+}
+
+void RenderService::feedViewers(Client& client, SinkRefs& keep) {
+    if (!client.lastFrame) return;
+    const EncodedFrame& frame = *client.lastFrame;
+    for (auto& viewer : client.viewers) {
+        if (viewer.sentSerial >= frame.serial) continue;
+        auto sink = viewer.sink.lock();
+        if (!sink) continue;
+        keep.push_back(sink);
+        if (sink->framesInFlight() >= mOptions.maxFramesInFlight) continue;
+        // A viewer behind gets only the newest frame once its window opens.
+        protocol::FrameHeader header = frame.header;
+        header.frameId = sink->reserveFrame();
+        auto bytes = std::make_shared<const std::vector<std::uint8_t>>(
+            protocol::encodeFrame(header, frame.payload));
+        viewer.sentSerial = frame.serial;
+        if (frame.progress) {
+            protocol::Progress progress = *frame.progress;
+            progress.frameId = header.frameId;
+            sink->deliverProgressiveFrame(header.frameId, std::move(bytes), std::move(progress));
+        } else {
+            sink->deliverFrame(header.frameId, std::move(bytes));
+        }
+    }
 }
 
 void RenderService::update(std::uint64_t client, ViewState state, std::uint32_t seq) {
@@ -132,6 +239,9 @@ void RenderService::update(std::uint64_t client, ViewState state, std::uint32_t 
         ++c.version;
         c.dropCounted = false;
         c.lastUpdate = Clock::now();
+        c.refining = false;
+        c.pass = 0;
+        ++mWakeCount;
     }
     mWake.notify_all();
 }
@@ -142,11 +252,16 @@ void RenderService::requestStill(std::uint64_t client, std::uint32_t seq, bool s
         auto it = mClients.find(client);
         if (it == mClients.end()) return;
         it->second->still = std::make_pair(seq, screenshot);
+        ++mWakeCount;
     }
     mWake.notify_all();
 }
 
 void RenderService::wake() {
+    {
+        std::lock_guard lock(mMutex);
+        ++mWakeCount;
+    }
     mWake.notify_all();
 }
 
@@ -171,31 +286,39 @@ void RenderService::renderLoop(std::promise<Status>* started) {
     }
     const auto idle = std::chrono::milliseconds(mOptions.idleMs);
     std::unique_lock lock(mMutex);
+    SinkRefs keep;  // emptied only while unlocked
     while (!mStopping) {
         // One pass over the sessions, one frame at most each, so a busy
-        // session cannot starve the others.
+        // session (or a long refinement) cannot starve the others.
+        const std::uint64_t wakesSeen = mWakeCount;
         bool rendered = false;
         std::optional<Clock::time_point> nextDeadline;
         std::vector<std::pair<std::uint64_t, std::shared_ptr<Client>>> clients(mClients.begin(),
                                                                                mClients.end());
         for (auto& [id, client] : clients) {
             Client& c = *client;
+            // Viewers whose window reopened catch up with the latest frame.
+            feedViewers(c, keep);
             if (!c.state || !c.state->volume) continue;
             auto sink = c.sink.lock();
             if (!sink) continue;
+            keep.push_back(sink);
             const auto now = Clock::now();
             const bool idleNow = now - c.lastUpdate >= idle;
             const bool wantsStill = c.still.has_value();
             const bool wantsInteractive = c.version != c.shownVersion;
             const bool wantsFinal = !wantsInteractive && c.finalVersion != c.version;
+            const bool wantsRefinement = !wantsInteractive && !wantsFinal && c.refining;
             if (wantsFinal && !idleNow) {
                 const auto due = c.lastUpdate + idle;
                 if (!nextDeadline || due < *nextDeadline) nextDeadline = due;
             }
-            if (!wantsStill && !wantsInteractive && !(wantsFinal && idleNow)) continue;
+            if (!wantsStill && !wantsInteractive && !(wantsFinal && idleNow) && !wantsRefinement)
+                continue;
             if (sink->framesInFlight() >= mOptions.maxFramesInFlight) {
                 // A slow client: the state waits (and is replaced by newer
                 // ones) until a slot opens; count it once per version.
+                // Refinement just pauses: fewer passes reach a slow client.
                 if (wantsInteractive && !c.dropCounted) {
                     c.dropCounted = true;
                     ++mMetrics.framesDropped;
@@ -203,44 +326,67 @@ void RenderService::renderLoop(std::promise<Status>* started) {
                 continue;
             }
             ViewState state = *c.state;
-            bool screenshot = false;
-            std::uint32_t seq = c.seq;
-            bool interactive = false;
+            Request request;
+            request.seq = c.seq;
             if (wantsStill) {
-                std::tie(seq, screenshot) = *c.still;
-                seq = std::max(seq, c.seq);
+                std::tie(request.seq, request.screenshot) = *c.still;
+                request.seq = std::max(request.seq, c.seq);
+                request.still = true;
                 c.still.reset();
             } else {
-                interactive = wantsInteractive;
-                if (!interactive) c.finalVersion = c.version;
+                request.interactive = wantsInteractive;
+                if (!request.interactive) {
+                    c.finalVersion = c.version;
+                    request.pass = c.pass;
+                }
             }
             c.shownVersion = c.version;
+            const std::uint64_t version = c.version;
             lock.unlock();
+            sink.reset();
+            keep.clear();
+            Outcome outcome;
             try {
-                renderOne(c, interactive, screenshot, seq, state);
+                outcome = renderOne(client, request, state);
             } catch (const std::exception& e) {
                 spdlog::error("render: {}", e.what());
             }
             rendered = true;
             lock.lock();
             if (mStopping) break;
+            // Unless an input arrived meanwhile (which restarts it), a
+            // progressive full-quality pass asks for the next one.
+            if (!request.interactive && !request.still && c.version == version) {
+                c.refining = outcome.rendered && outcome.progressive && !outcome.converged;
+                if (c.refining) c.pass = static_cast<std::uint16_t>(request.pass + 1);
+            }
         }
         if (mStopping) break;
         if (rendered) continue;
+        if (!keep.empty()) {
+            lock.unlock();
+            keep.clear();
+            lock.lock();
+        }
+        // Anything that arrived since this pass began (counted in
+        // mWakeCount) means another pass at once.
+        const auto woken = [&] { return mStopping || mWakeCount != wakesSeen; };
         if (nextDeadline)
-            mWake.wait_until(lock, *nextDeadline);
+            mWake.wait_until(lock, *nextDeadline, woken);
         else
-            mWake.wait_for(lock, std::chrono::milliseconds(500));
+            mWake.wait_for(lock, std::chrono::milliseconds(500), woken);
     }
     lock.unlock();
+    keep.clear();
     mRenderer->renderer.reset();
     mRenderer->context.releaseCurrent();
 }
 
-void RenderService::renderOne(Client& client, bool interactive, bool screenshot, std::uint32_t seq,
-                              const ViewState& state) {
-    auto sink = client.sink.lock();
-    if (!sink) return;
+RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& client,
+                                                const Request& request, const ViewState& state) {
+    Outcome outcome;
+    auto sink = client->sink.lock();
+    if (!sink) return outcome;
     Scene scene;
     scene.volume = state.volume;
     scene.volumeId = state.volumeId;
@@ -253,12 +399,13 @@ void RenderService::renderOne(Client& client, bool interactive, bool screenshot,
             if (Status st = scene.parameters.setFromJson(method->parameters(), name, value); !st)
                 spdlog::warn("parameter {}: {}", name, st.message());
     }
-    scene.settings.frameIndex = client.frameIndex++;
+    // Render thread only (the loop runs one renderOne at a time).
+    scene.settings.frameIndex = client->frameIndex++;
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);
     glm::ivec2 size = state.viewport;
-    if (interactive) {
+    if (request.interactive) {
         const double scale = state.quality.interactiveScale;
         size.x = std::max(1, static_cast<int>(std::lround(size.x * scale)));
         size.y = std::max(1, static_cast<int>(std::lround(size.y * scale)));
@@ -271,22 +418,53 @@ void RenderService::renderOne(Client& client, bool interactive, bool screenshot,
     mMetrics.gpuMemoryBytes = mRenderer->renderer->cache().totalBytes();
     if (!frame) {
         spdlog::warn("render failed: {}", frame.message());
-        return;
+        return outcome;
     }
+    outcome.rendered = true;
     ++mMetrics.framesRendered;
     mMetrics.renderTime.add(static_cast<std::uint64_t>(frame->wallMs * 1000.0));
 
     auto job = std::make_unique<Job>();
-    job->sink = client.sink;
+    job->client = client;
     job->frameId = sink->reserveFrame();
     protocol::FrameHeader& h = job->header;
     h.frameId = job->frameId;
-    h.inputSeq = seq;
+    h.inputSeq = request.seq;
     h.width = static_cast<std::uint32_t>(frame->width);
     h.height = static_cast<std::uint32_t>(frame->height);
-    h.encoding = screenshot ? protocol::Encoding::Png : state.quality.encoding;
-    h.flags = interactive ? protocol::FRAME_INTERACTIVE : protocol::FRAME_FINAL;
-    if (screenshot) h.flags |= protocol::FRAME_SCREENSHOT;
+    h.encoding = request.screenshot ? protocol::Encoding::Png : state.quality.encoding;
+    h.flags = request.interactive ? protocol::FRAME_INTERACTIVE : protocol::FRAME_FINAL;
+    if (request.screenshot) h.flags |= protocol::FRAME_SCREENSHOT;
+
+    // A progressive method reports how far its accumulation got.
+    const auto& stats = frame->stats;
+    const auto samples = stats.find("samples");
+    if (!request.interactive && !request.still && samples != stats.end()) {
+        outcome.progressive = true;
+        // The worst pixel decides: a mean over the image is dominated by
+        // empty background that never varies.
+        const auto error = stats.find("standard_error_max");
+        const auto methodDone = stats.find("converged");
+        const auto count = static_cast<std::uint64_t>(samples->second);
+        outcome.converged =
+            (methodDone != stats.end() && methodDone->second >= 1.0) ||
+            count >= mOptions.progressiveMaxSamples ||
+            (error != stats.end() && error->second <= mOptions.progressiveTargetError);
+        h.flags = protocol::FRAME_PROGRESSIVE;
+        if (outcome.converged) h.flags |= protocol::FRAME_FINAL;
+        h.pass = request.pass;
+        h.passCount = outcome.converged ? static_cast<std::uint16_t>(request.pass + 1) : 0;
+        protocol::Progress progress;
+        progress.taskId = 0;
+        progress.message = outcome.converged ? "converged" : "refining";
+        progress.samples = count;
+        if (error != stats.end()) progress.standardError = error->second;
+        const double cap =
+            static_cast<double>(std::max<std::uint64_t>(mOptions.progressiveMaxSamples, 1));
+        progress.fraction =
+            outcome.converged ? 1.0 : std::min(1.0, static_cast<double>(count) / cap);
+        job->progress = progress;
+    }
     h.renderUs = static_cast<std::uint32_t>(std::max(frame->gpuMs, frame->wallMs) * 1000.0);
     job->jpegQuality = static_cast<int>(state.quality.jpegQuality);
     job->frame = std::move(*frame);
@@ -295,6 +473,7 @@ void RenderService::renderOne(Client& client, bool interactive, bool screenshot,
         mEncodeQueue.push_back(std::move(job));
     }
     mEncodeWake.notify_one();
+    return outcome;
 }
 
 void RenderService::encodeLoop() {
@@ -306,9 +485,10 @@ void RenderService::encodeLoop() {
         std::unique_ptr<Job> job = std::move(mEncodeQueue.front());
         mEncodeQueue.pop_front();
         lock.unlock();
-        auto sink = job->sink.lock();
+        auto sink = job->client->sink.lock();
         if (sink) {
             FrameBytes bytes;
+            std::shared_ptr<EncodedFrame> kept;
             try {
                 const auto start = Clock::now();
                 const auto& f = job->frame;
@@ -326,13 +506,31 @@ void RenderService::encodeLoop() {
                     }
                     bytes = std::make_shared<const std::vector<std::uint8_t>>(
                         protocol::encodeFrame(job->header, *payload));
+                    kept = std::make_shared<EncodedFrame>();
+                    kept->header = job->header;
+                    kept->payload = std::move(*payload);
+                    kept->progress = job->progress;
                 } else {
                     spdlog::warn("encode failed: {}", payload.message());
                 }
             } catch (const std::exception& e) {
                 spdlog::error("encode: {}", e.what());
             }
-            sink->deliverFrame(job->frameId, std::move(bytes));
+            if (bytes && job->progress) {
+                protocol::Progress progress = *job->progress;
+                progress.frameId = job->frameId;
+                sink->deliverProgressiveFrame(job->frameId, std::move(bytes), std::move(progress));
+            } else {
+                sink->deliverFrame(job->frameId, std::move(bytes));
+            }
+            if (kept) {
+                SinkRefs keep;
+                std::lock_guard clientsLock(mMutex);
+                Client& c = *job->client;
+                kept->serial = c.nextSerial++;
+                c.lastFrame = std::move(kept);
+                feedViewers(c, keep);
+            }
         }
         lock.lock();
     }

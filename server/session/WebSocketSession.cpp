@@ -19,6 +19,7 @@
 #include "obscura/protocol/ServerCodec.h"
 #include "obscura/protocol/UploadChunkFrame.h"
 #include "obscura/render/Scene.h"
+#include "obscura/session/PickRay.h"
 
 namespace obscura {
 
@@ -126,8 +127,8 @@ void WebSocketSession::onAccept(beast::error_code ec) {
     do {
         if (current >= static_cast<decltype(current)>(mContext.limits.maxSessions)) {
             sendError(std::nullopt, ErrorCode::TooLarge,
-                      "server full: max_sessions (" +
-                          std::to_string(mContext.limits.maxSessions) + ") sessions are open");
+                      "server full: max_sessions (" + std::to_string(mContext.limits.maxSessions) +
+                          ") sessions are open");
             return closeWith(websocket::close_code::try_again_later, "server_full");
         }
     } while (!sessions.compare_exchange_weak(current, current + 1));
@@ -135,8 +136,8 @@ void WebSocketSession::onAccept(beast::error_code ec) {
     mClientId = mContext.renderService.addClient(weak_from_this());
     mRegistered = true;
     spdlog::info("session {} ({}) connected", mSessionId, mPeer);
-    doRead();
     armIdleTimer();
+    doRead();
 }
 
 void WebSocketSession::doRead() {
@@ -152,8 +153,8 @@ void WebSocketSession::onRead(beast::error_code ec, std::size_t) {
     }
     if (ec) return fail(ec, "read");
     if (mClosing) return;
-    if (!mWs.got_text()) {
     armIdleTimer();
+    if (!mWs.got_text()) {
         const std::string bytes = beast::buffers_to_string(mBuffer.data());
         mBuffer.consume(mBuffer.size());
         onBinary({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
@@ -198,13 +199,14 @@ void WebSocketSession::acceptInput(const protocol::ClientMessage& message) {
         sendError(seq, ErrorCode::BadState, "the first message must be hello");
         return closeWith(websocket::close_code::policy_error, "expected hello");
     }
-    mLastSeq = seq;
     if (refuseUnauthorized(message)) return;
+    mLastSeq = seq;
     handleMessage(message);
 }
 
 void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
     const std::uint32_t seq = protocol::seqOf(message);
+    if (refuseIfViewer(message)) return;
     std::visit(
         [&](const auto& m) {
             using M = std::decay_t<decltype(m)>;
@@ -213,17 +215,19 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
                 protocol::Capabilities caps;
                 caps.methods = mContext.renderService.methods();
                 caps.limits = mContext.limits;
-                auto welcome = protocol::makeWelcome(m, caps, mSessionId, "obscura-server");
-                if (!welcome) {
                 caps.features.push_back("upload");
-                    sendError(seq, welcome.error().code, welcome.error().message,
+                auto welcome = protocol::makeWelcome(m, caps, mSessionId, "obscura-server");
                 if (welcome) welcome->authRequired = !mContext.authToken.empty();
+                if (!welcome) {
+                    sendError(seq, welcome.error().code, welcome.error().message,
                               welcome.error().field);
                     return closeWith(websocket::close_code::policy_error, "unsupported version");
                 }
                 mGreeted = true;
                 spdlog::info("session {}: hello from '{}'", mSessionId, m.client);
                 sendMessage(*welcome);
+            } else if constexpr (std::is_same_v<M, protocol::Auth>) {
+                authenticate(m);
             } else if constexpr (std::is_same_v<M, protocol::ListDatasets>) {
                 listDatasets(seq);
             } else if constexpr (std::is_same_v<M, protocol::UploadBegin>) {
@@ -232,8 +236,6 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
                 uploadChunk(m);
             } else if constexpr (std::is_same_v<M, protocol::UploadEnd>) {
                 uploadEnd(m);
-            } else if constexpr (std::is_same_v<M, protocol::Auth>) {
-                authenticate(m);
             } else if constexpr (std::is_same_v<M, protocol::OpenDataset>) {
                 // Loading blocks: do it on the pool, then come back to the strand.
                 auto self = shared_from_this();
@@ -323,6 +325,10 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
                 stats.gpuMemoryBytes = x.gpuMemoryBytes;
                 stats.sessions = static_cast<std::uint32_t>(x.sessions.load());
                 sendMessage(stats);
+            } else if constexpr (std::is_same_v<M, protocol::Pick>) {
+                pick(m);
+            } else if constexpr (std::is_same_v<M, protocol::JoinSession>) {
+                joinSession(m);
             } else if constexpr (std::is_same_v<M, protocol::ClientBye>) {
                 closeWith(websocket::close_code::normal, "client_bye");
             } else {
@@ -368,6 +374,79 @@ void WebSocketSession::deliverFrame(std::uint32_t frameId, FrameBytes bytes) {
     });
 }
 
+void WebSocketSession::deliverProgressiveFrame(std::uint32_t frameId, FrameBytes bytes,
+                                               protocol::Progress progress) {
+    net::post(mWs.get_executor(), [self = shared_from_this(), frameId, bytes = std::move(bytes),
+                                   progress = std::move(progress)] {
+        if (!bytes || self->mClosing) {
+            self->acknowledge(frameId);
+            return;
+        }
+        // The frame's sample count and error go out just before it.
+        self->sendMessage(progress);
+        self->enqueue(Outgoing{nullptr, bytes});
+    });
+}
+
+void WebSocketSession::watchedSessionEnded(std::string reason) {
+    shutdown(std::move(reason));
+}
+
+bool WebSocketSession::refuseIfViewer(const protocol::ClientMessage& message) {
+    if (!mViewer) return false;
+    const bool allowed = std::holds_alternative<protocol::FrameAck>(message) ||
+                         std::holds_alternative<protocol::GetStats>(message) ||
+                         std::holds_alternative<protocol::ClientBye>(message);
+    if (allowed) return false;
+    sendError(protocol::seqOf(message), ErrorCode::BadState,
+              "a viewer may only send frame_ack, get_stats and bye");
+    return true;
+}
+
+void WebSocketSession::joinSession(const protocol::JoinSession& m) {
+    if (mHasDataset)
+        return sendError(m.seq, ErrorCode::BadState,
+                         "a session with a dataset cannot join another");
+    if (m.sessionId == mSessionId)
+        return sendError(m.seq, ErrorCode::NotFound, "cannot join itself", "session_id");
+    auto joined = mContext.renderService.addViewer(m.sessionId, mClientId,
+                                                   mContext.limits.maxViewersPerSession);
+    if (!joined) {
+        const bool full = joined.error() == ErrorCode::TooLarge;
+        return sendError(m.seq, joined.error(),
+                         full ? "session has max_viewers_per_session viewers" : "no such session",
+                         "session_id");
+    }
+    mViewer = true;
+    spdlog::info("session {} watches {}", mSessionId, m.sessionId);
+    protocol::SessionJoined reply;
+    reply.seq = m.seq;
+    reply.sessionId = m.sessionId;
+    reply.role = protocol::SessionRole::Viewer;
+    reply.viewers = *joined;
+    sendMessage(reply);
+}
+
+void WebSocketSession::pick(const protocol::Pick& m) {
+    if (!mHasDataset) return sendError(m.seq, ErrorCode::BadState, "no dataset open");
+    if (m.x >= static_cast<std::uint32_t>(mState.viewport.x))
+        return sendError(m.seq, ErrorCode::OutOfRange, "x must be below the viewport width", "x");
+    if (m.y >= static_cast<std::uint32_t>(mState.viewport.y))
+        return sendError(m.seq, ErrorCode::OutOfRange, "y must be below the viewport height", "y");
+    // One ray on the CPU: microseconds even for large volumes, so it runs
+    // right here on the strand.
+    const auto hit = pickRay(mState, {static_cast<int>(m.x), static_cast<int>(m.y)});
+    protocol::PickResult result;
+    result.seq = m.seq;
+    result.hit = hit.has_value();
+    if (hit) {
+        result.position = {hit->world.x, hit->world.y, hit->world.z};
+        result.voxel = hit->voxel;
+        result.value = hit->value;
+    }
+    sendMessage(result);
+}
+
 void WebSocketSession::sendMessage(const protocol::ServerMessage& message) {
     enqueue(Outgoing{std::make_shared<const std::string>(protocol::encodeServerMessage(message)),
                      nullptr});
@@ -410,6 +489,10 @@ void WebSocketSession::onWrite(beast::error_code ec, std::size_t bytes) {
 
 void WebSocketSession::closeWith(websocket::close_code code, std::string reason) {
     if (mClosing) return;
+    mIdleTimer.cancel();
+    // The close frame carries the same reason as the bye.
+    mCloseReason = websocket::close_reason(code);
+    mCloseReason.reason = reason.substr(0, 120);
     if (code == websocket::close_code::normal || code == websocket::close_code::going_away) {
         // Let queued replies and frames (and the bye) go out first.
         protocol::ServerBye bye;
@@ -446,11 +529,6 @@ void WebSocketSession::fail(beast::error_code ec, const char* what) {
     spdlog::info("session {} ({}): {}: {}", mSessionId, mPeer, what, ec.message());
 }
 
-}  // namespace obscura
-    mIdleTimer.cancel();
-    // The close frame carries the same reason as the bye.
-    mCloseReason = websocket::close_reason(code);
-    mCloseReason.reason = reason.substr(0, 120);
 // --- Connection policy: binary input, authentication, idle timeout ---------
 
 void WebSocketSession::onBinary(std::span<const std::uint8_t> bytes) {
@@ -502,8 +580,7 @@ void WebSocketSession::authenticate(const protocol::Auth& m) {
         ++mAuthFailures;
         spdlog::warn("session {} ({}): refused token", mSessionId, mPeer);
         sendError(m.seq, ErrorCode::Unauthorized, "token refused", "token");
-        if (mAuthFailures >= 3)
-            closeWith(websocket::close_code::policy_error, "unauthorized");
+        if (mAuthFailures >= 3) closeWith(websocket::close_code::policy_error, "unauthorized");
         return;
     }
     mAuthorized = true;
@@ -551,8 +628,8 @@ void WebSocketSession::uploadBegin(const protocol::UploadBegin& m) {
     if (!id) return sendError(m.seq, ErrorCode::BadValue, id.message(), "name");
     static std::atomic<std::uint32_t> nextUploadId{0};
     const std::uint32_t uploadId = ++nextUploadId;
-    const auto directory =
-        mContext.catalog.uploadDir() / (std::to_string(::getpid()) + "-" + std::to_string(uploadId));
+    const auto directory = mContext.catalog.uploadDir() /
+                           (std::to_string(::getpid()) + "-" + std::to_string(uploadId));
     auto upload = UploadReceiver::begin(m, uploadId, *id, directory);
     if (!upload) return sendMessage(protocol::toErrorMessage(upload.error()));
     mUpload = std::move(*upload);
@@ -573,7 +650,8 @@ void WebSocketSession::uploadChunk(const protocol::UploadChunk& m) {
         return sendMessage(protocol::toErrorMessage(ok.error()));
     }
     // Progress at every tenth of the file, not per chunk.
-    const std::uint64_t step = mUpload->received() * 10 / std::max<std::uint64_t>(1, mUpload->total());
+    const std::uint64_t step =
+        mUpload->received() * 10 / std::max<std::uint64_t>(1, mUpload->total());
     if (step > mUploadProgressStep) {
         mUploadProgressStep = step;
         protocol::Progress progress;
@@ -609,10 +687,9 @@ void WebSocketSession::uploadEnd(const protocol::UploadEnd& m) {
         if (!added) upload->discard();
         net::post(self->mWs.get_executor(), [self, upload, seq, added = std::move(added)] {
             if (!added)
-                return self->sendError(seq, ErrorCode::BadValue,
-                                       "the uploaded file is not a readable volume: " +
-                                           added.message(),
-                                       "file_name");
+                return self->sendError(
+                    seq, ErrorCode::BadValue,
+                    "the uploaded file is not a readable volume: " + added.message(), "file_name");
             spdlog::info("session {}: uploaded {} ({} bytes)", self->mSessionId,
                          upload->datasetId(), upload->total());
             protocol::UploadComplete complete;
@@ -624,3 +701,4 @@ void WebSocketSession::uploadEnd(const protocol::UploadEnd& m) {
     });
 }
 
+}  // namespace obscura

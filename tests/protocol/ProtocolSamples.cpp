@@ -86,8 +86,8 @@ std::vector<ServerMessage> serverSamples() {
                      {0.5, 0.5, 2.0},
                      std::array<double, 2>{-1024, 3071},
                      std::nullopt};
-    DatasetInfo blob{"blob", "Synthetic blob", {64, 64, 64}, "float32", "", {1, 1, 1},
-                     std::nullopt,    std::nullopt};
+    DatasetInfo blob{"blob", "Synthetic blob", {64, 64, 64}, "float32",
+                     "",     {1, 1, 1},        std::nullopt, std::nullopt};
     s.push_back(Datasets{3, {head, blob}});
     s.push_back(Datasets{4, {}});
     DatasetInfo headOpened = head;
@@ -95,8 +95,10 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(DatasetOpened{5, headOpened});
     s.push_back(UploadAccepted{6, 7, 1u << 19});
     s.push_back(UploadComplete{7, 7, blob});
-    s.push_back(Progress{8, 3, 0.5, "computing gradients"});
-    s.push_back(Progress{std::nullopt, 4, 1.0, ""});
+    s.push_back(
+        Progress{8, 3, 0.5, "computing gradients", std::nullopt, std::nullopt, std::nullopt});
+    s.push_back(Progress{std::nullopt, 4, 1.0, "", std::nullopt, std::nullopt, std::nullopt});
+    s.push_back(Progress{std::nullopt, 0, 0.25, "refining", 17, 64, 0.0125});
     s.push_back(ErrorMessage{9, ErrorCode::OutOfRange, "must be in [1, 179]", "fov"});
     s.push_back(ErrorMessage{std::nullopt, ErrorCode::Internal, "GPU lost", ""});
     s.push_back(PickResult{10, true, {0.1, -0.2, 0.3}, {12, 34, 56}, 1234.5});

@@ -85,6 +85,12 @@ struct Progress {
     std::uint32_t taskId = 0;
     double fraction = 0.0;  // [0, 1]; 1 means done
     std::string message;
+    // Progressive refinement (task_id 0, PROTOCOL.md "Progressive frames"):
+    // the frame this describes, the samples per pixel accumulated in it and
+    // the estimated standard error of its pixel means. Absent otherwise.
+    std::optional<std::uint32_t> frameId;
+    std::optional<std::uint64_t> samples;
+    std::optional<double> standardError;
     bool operator==(const Progress&) const = default;
 };
 

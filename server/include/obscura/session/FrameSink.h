@@ -3,7 +3,10 @@
 // to hand over encoded frames. Implemented by WebSocketSession.
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
+
+#include "obscura/protocol/ServerMessages.h"
 
 namespace obscura {
 
@@ -20,6 +23,17 @@ class FrameSink {
     // Encode worker: the finished frame message; thread-safe (posts to the
     // session's strand). Null bytes mean encoding failed and free the slot.
     virtual void deliverFrame(std::uint32_t frameId, FrameBytes bytes) = 0;
+    // Encode worker: a progressive frame and the `progress` describing it
+    // (samples, standard error), which must reach the client first.
+    virtual void deliverProgressiveFrame(std::uint32_t frameId, FrameBytes bytes,
+                                         protocol::Progress progress) {
+        (void)progress;
+        deliverFrame(frameId, std::move(bytes));
+    }
+    // The id a viewer names in join_session; constant for the sink's life.
+    virtual std::string sessionId() const { return {}; }
+    // Any thread: the session this sink was watching ended; close with `reason`.
+    virtual void watchedSessionEnded(std::string reason) { (void)reason; }
 };
 
 }  // namespace obscura

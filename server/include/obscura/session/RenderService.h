@@ -5,6 +5,11 @@
 // frame while inputs arrive and a full-quality final frame once a session
 // has been idle for `idleMs`, and respects each session's flow-control
 // window. Encoding happens on a separate worker thread.
+//
+// Progressive methods (those whose frames report "samples") keep refining
+// an idle session, one bounded pass per turn, until converged
+// (PROTOCOL.md "Progressive frames"). Viewers of a session (join_session)
+// get copies of its frames, each within its own window.
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -16,11 +21,14 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "obscura/gpu/EglContext.h"
 #include "obscura/net/ServerMetrics.h"
+#include "obscura/protocol/ErrorCode.h"
+#include "obscura/protocol/Expected.h"
 #include "obscura/session/FrameSink.h"
 #include "obscura/session/ViewState.h"
 #include "obscura/util/Result.h"
@@ -32,6 +40,11 @@ struct RenderServiceOptions {
     int idleMs = 150;
     std::uint32_t maxFramesInFlight = 2;
     std::size_t cacheBudgetBytes = std::size_t{1} << 30;
+    // Progressive refinement stops once the largest per-pixel standard
+    // error (RGB in [0,1]; 0.01 is 2.5 8-bit levels) is below this, or at
+    // this many samples.
+    double progressiveTargetError = 0.01;
+    std::uint64_t progressiveMaxSamples = 1024;
 };
 
 class RenderService {
@@ -59,13 +72,31 @@ class RenderService {
     // A window slot opened (frame_ack).
     void wake();
 
+    // Makes `viewer` watch the session named `sessionId`: it gets copies of
+    // that session's frames from now on (the latest one at once). Returns
+    // the number of viewers; fails with not_found (no such session, or it is
+    // itself a viewer) or too_large (already `maxViewers`).
+    protocol::Expected<std::uint32_t, protocol::ErrorCode> addViewer(const std::string& sessionId,
+                                                                     std::uint64_t viewer,
+                                                                     std::uint32_t maxViewers);
+
   private:
     struct Client;
     struct Job;
     void renderLoop(std::promise<Status>* started);
     void encodeLoop();
-    void renderOne(Client& client, bool interactive, bool screenshot, std::uint32_t seq,
-                   const ViewState& state);
+    struct Request;
+    struct Outcome;
+    struct EncodedFrame;
+    Outcome renderOne(const std::shared_ptr<Client>& client, const Request& request,
+                      const ViewState& state);
+    // Sinks locked while mMutex is held are kept here and released only
+    // after it is unlocked: dropping the last reference destroys the
+    // session, whose destructor calls removeClient() (and takes mMutex).
+    using SinkRefs = std::vector<std::shared_ptr<FrameSink>>;
+    // mMutex held: sends the latest frame to the viewers that lack it and
+    // have room in their window.
+    void feedViewers(Client& client, SinkRefs& keep);
 
     RenderServiceOptions mOptions;
     ServerMetrics& mMetrics;
@@ -75,6 +106,7 @@ class RenderService {
     std::mutex mMutex;
     std::condition_variable mWake;
     bool mStopping = false;
+    std::uint64_t mWakeCount = 0;  // bumped by every reason to run a pass
     std::uint64_t mNextClient = 1;
     std::map<std::uint64_t, std::shared_ptr<Client>> mClients;
 

@@ -42,6 +42,10 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     std::uint32_t framesInFlight() const override;
     std::uint32_t reserveFrame() override;
     void deliverFrame(std::uint32_t frameId, FrameBytes bytes) override;
+    void deliverProgressiveFrame(std::uint32_t frameId, FrameBytes bytes,
+                                 protocol::Progress progress) override;
+    std::string sessionId() const override { return mSessionId; }
+    void watchedSessionEnded(std::string reason) override;
 
   private:
     struct Outgoing {
@@ -76,6 +80,10 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     void uploadEnd(const protocol::UploadEnd& m);
     void submitState(std::uint32_t seq);
     void acknowledge(std::uint32_t frameId);
+    // Shared sessions (join_session, viewers) and pick.
+    bool refuseIfViewer(const protocol::ClientMessage& message);
+    void joinSession(const protocol::JoinSession& m);
+    void pick(const protocol::Pick& m);
 
     boost::beast::websocket::stream<boost::beast::tcp_stream> mWs;
     boost::asio::steady_timer mIdleTimer;
@@ -99,6 +107,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     boost::beast::websocket::close_reason mCloseReason;
     std::unique_ptr<UploadReceiver> mUpload;
     std::uint64_t mUploadProgressStep = 0;  // last progress tenth sent
+    bool mViewer = false;                   // joined another session: only watches it
 
     mutable std::mutex mWindowMutex;  // render thread, encode worker and strand
     std::set<std::uint32_t> mOutstanding;

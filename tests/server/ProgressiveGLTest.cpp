@@ -1,0 +1,176 @@
+// Progressive streaming against a real obscura-server (PROTOCOL.md
+// "Progressive frames"): an idle session with reference-ao keeps receiving
+// refinement frames with more samples and less error until a final one;
+// input restarts the accumulation; flow control and other sessions hold.
+#include <chrono>
+#include <map>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "SessionTestSupport.h"
+
+namespace obscura {
+namespace {
+
+using namespace std::chrono_literals;
+using client::Client;
+using client::ReceivedFrame;
+namespace p = protocol;
+using test::SESSION_TIMEOUT;
+
+struct Pass {
+    p::FrameHeader header;
+    p::Progress progress;
+    std::vector<std::uint8_t> payload;
+};
+
+p::SetMethod referenceAo(int samplesPerFrame, int samples) {
+    p::SetMethod m;
+    m.name = "reference-ao";
+    m.parameters = {{"samplesPerFrame", samplesPerFrame}, {"samples", samples}};
+    return m;
+}
+
+// Frames reflecting input `seq` up to and including the first final one,
+// each acknowledged; progressive ones paired with the progress sent before.
+std::vector<Pass> passesUntilFinal(Client& c, std::uint32_t seq, int maxFrames = 200) {
+    std::vector<Pass> passes;
+    std::map<std::uint32_t, p::Progress> progress;
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    int frames = 0;
+    while (std::chrono::steady_clock::now() < deadline && frames < maxFrames) {
+        auto item = c.receive(SESSION_TIMEOUT);
+        if (!item) break;
+        if (auto* m = std::get_if<p::ServerMessage>(&*item)) {
+            if (auto* pr = std::get_if<p::Progress>(m); pr && pr->frameId)
+                progress[*pr->frameId] = *pr;
+            continue;
+        }
+        auto* frame = std::get_if<ReceivedFrame>(&*item);
+        if (!frame) continue;
+        ++frames;
+        c.send(p::FrameAck{0, frame->header.frameId});
+        if (frame->header.inputSeq < seq) continue;
+        if (frame->header.flags & p::FRAME_PROGRESSIVE) {
+            auto it = progress.find(frame->header.frameId);
+            EXPECT_NE(it, progress.end()) << "no progress before frame " << frame->header.frameId;
+            if (it == progress.end()) break;
+            passes.push_back({frame->header, it->second, frame->payload});
+        }
+        if (frame->header.flags & p::FRAME_FINAL) break;
+    }
+    return passes;
+}
+
+class ProgressiveGLTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        server = std::make_unique<test::ServerProcess>();
+        ASSERT_TRUE(server->ok()) << "obscura-server did not start";
+    }
+    void TearDown() override {
+        if (server) {
+            EXPECT_EQ(server->stop(), 0) << "server did not shut down cleanly";
+        }
+    }
+    std::unique_ptr<test::ServerProcess> server;
+};
+
+TEST_F(ProgressiveGLTest, RefinesUntilConvergedThenRestartsOnCameraChange) {
+    auto c = test::openSmallPhantom(*server);
+    c->send(referenceAo(4, 24));
+    const std::uint32_t seq = c->send(test::orbit(30.0));
+    const auto passes = passesUntilFinal(*c, seq);
+    // 4 samples per pass up to the method's target of 24: six passes.
+    std::string seen;
+    for (const Pass& pass : passes)
+        seen += " " + std::to_string(pass.progress.samples.value_or(0)) + "/" +
+                std::to_string(pass.progress.standardError.value_or(-1.0));
+    ASSERT_EQ(passes.size(), 6u) << "samples/standard_error:" << seen;
+    for (std::size_t i = 0; i < passes.size(); ++i) {
+        const Pass& pass = passes[i];
+        EXPECT_EQ(pass.header.pass, i);
+        EXPECT_EQ(pass.header.width, 64u) << "refinement is at full resolution";
+        EXPECT_EQ(pass.progress.taskId, 0u);
+        ASSERT_TRUE(pass.progress.samples);
+        EXPECT_EQ(*pass.progress.samples, 4u * (i + 1));
+        const bool last = i + 1 == passes.size();
+        EXPECT_EQ((pass.header.flags & p::FRAME_FINAL) != 0, last) << "pass " << i;
+        EXPECT_EQ(pass.header.passCount, last ? passes.size() : 0u);
+        // The error needs two batches to be estimated.
+        EXPECT_EQ(pass.progress.standardError.has_value(), i >= 1) << "pass " << i;
+    }
+    const double firstError = *passes[1].progress.standardError;
+    const double lastError = *passes.back().progress.standardError;
+    EXPECT_GT(firstError, 0.0);
+    // 2 -> 6 batches: the standard error of a mean falls like 1/sqrt(n)
+    // (sqrt(3) here); demand clearly less, not the exact ratio.
+    EXPECT_LT(lastError, 0.8 * firstError);
+    EXPECT_DOUBLE_EQ(passes.back().progress.fraction, 1.0);
+    auto image = client::decodeJpeg(passes.back().payload);
+    ASSERT_TRUE(image.ok()) << image.error();
+    EXPECT_EQ(image->width, 64);
+
+    // Converged: no more frames for an idle session.
+    EXPECT_FALSE(c->waitFrame(600ms).has_value());
+
+    // A camera change restarts the accumulation at one pass of samples.
+    const std::uint32_t moved = c->send(test::orbit(60.0));
+    const auto restarted = passesUntilFinal(*c, moved, 3);
+    ASSERT_FALSE(restarted.empty());
+    EXPECT_EQ(restarted.front().header.pass, 0u);
+    EXPECT_EQ(*restarted.front().progress.samples, 4u);
+    EXPECT_EQ(restarted.front().header.inputSeq, moved);
+}
+
+TEST_F(ProgressiveGLTest, RefinementRespectsTheFlowControlWindow) {
+    auto c = test::openSmallPhantom(*server);
+    c->send(referenceAo(1, 4096));
+    c->send(test::orbit(30.0));
+    // Never acknowledged: at most max_frames_in_flight (2) frames arrive,
+    // although the session would refine for thousands of passes.
+    int frames = 0;
+    while (c->waitFrame(1500ms)) ++frames;
+    EXPECT_GE(frames, 1);
+    EXPECT_LE(frames, 2);
+    // Acknowledging reopens the window and refinement goes on.
+    c->send(p::FrameAck{0, 1000000});
+    std::optional<ReceivedFrame> refined;
+    for (int i = 0; i < 6 && !refined; ++i) {
+        auto frame = test::nextAckedFrame(*c);
+        ASSERT_TRUE(frame);
+        if ((frame->header.flags & p::FRAME_PROGRESSIVE) && frame->header.pass > 0) refined = frame;
+    }
+    EXPECT_TRUE(refined) << "refinement did not resume after the ack";
+}
+
+TEST_F(ProgressiveGLTest, LongRefinementDoesNotStarveAnotherSession) {
+    auto refining = test::openSmallPhantom(*server);
+    refining->send(referenceAo(1, 4096));
+    const std::uint32_t refineSeq = refining->send(test::orbit(30.0));
+    // Let refinement get going (pass 1 or later has arrived).
+    ASSERT_FALSE(passesUntilFinal(*refining, refineSeq, 4).empty());
+    auto other = test::openSmallPhantom(*server);
+    const std::uint32_t seq = other->send(test::orbit(90.0));
+    std::optional<ReceivedFrame> otherFinal;
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    bool refiningFinished = false;
+    while (!otherFinal && std::chrono::steady_clock::now() < deadline) {
+        // Keep the refining client's window open so it competes all along.
+        while (auto item = refining->receive(0ms)) {
+            if (auto* f = std::get_if<ReceivedFrame>(&*item)) {
+                refining->send(p::FrameAck{0, f->header.frameId});
+                refiningFinished |= (f->header.flags & p::FRAME_FINAL) != 0;
+            }
+        }
+        auto frame = test::nextAckedFrame(*other, 100ms);
+        if (frame && frame->header.inputSeq >= seq && (frame->header.flags & p::FRAME_FINAL))
+            otherFinal = frame;
+    }
+    ASSERT_TRUE(otherFinal) << "the second session never got its final frame";
+    EXPECT_FALSE(refiningFinished) << "4096 passes cannot be done already";
+}
+
+}  // namespace
+}  // namespace obscura
