@@ -161,7 +161,10 @@ class App {
       if (state === 'waiting') this.viewer.setStatus(`Connection lost. Reconnecting in ${Math.ceil(retryInMs / 1000)} s…`, 'warn');
       if (state === 'closed') this.viewer.setStatus('Disconnected. Press Reconnect to start a new session.', 'warn');
     });
-    c.addEventListener('failure', (e) => this.notices.error(e.detail.message));
+    c.addEventListener('failure', (e) => {
+      this.notices.error(e.detail.message);
+      if (e.detail.fatal) this.viewer.setStatus(e.detail.message, 'error');
+    });
     c.addEventListener('welcome', (e) => {
       const caps = e.detail.welcome.capabilities || {};
       this.limits = { ...DEFAULT_LIMITS, ...(caps.limits || {}) };
@@ -238,7 +241,11 @@ class App {
       this.viewer.setStatus(`Could not open ${this.opening}: ${m.message || m.code}`, 'error');
       this.opening = '';
     }
-    if (m.code === 'unauthorized') sessionStorage.removeItem('obscura-token');
+    if (m.code === 'unauthorized') {
+      sessionStorage.removeItem('obscura-token');
+      this.settings.token = '';
+      if (!this.viewer.hasPicture) this.viewer.setStatus(`Access refused: ${m.message || 'unauthorized'}. Reload the page to enter another token.`, 'error');
+    }
   }
 
   wireViewer() {
