@@ -3,13 +3,15 @@
 // size) so llvmpipe renders quickly. Tests run in order on one page; each
 // asserts on pixels or on what the user sees.
 
-import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync, mkdtempSync, writeFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import {mkdtempSync, readFileSync, writeFileSync} from 'node:fs';
+import {tmpdir} from 'node:os';
 import path from 'node:path';
-import { crc32 } from '../../client/web/js/protocol.js';
-import { startServer, launchBrowser, canvasPixels, contentStats, meanAbsDiff, waitForNewFinal, lastSeq, decodePng } from './harness.js';
+import {after, before, test} from 'node:test';
+
+import {crc32} from '../../client/web/js/protocol.js';
+
+import {canvasPixels, contentStats, decodePng, lastSeq, launchBrowser, meanAbsDiff, startServer, waitForNewFinal} from './harness.js';
 
 const SIZE = 128;
 // Frames differ "visibly" above this mean absolute difference (0..255).
@@ -21,214 +23,255 @@ let page;
 const pageErrors = [];
 
 before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-  const context = await browser.newContext({ viewport: { width: 900, height: 640 }, acceptDownloads: true, hasTouch: true });
-  page = await context.newPage();
-  page.on('pageerror', (e) => pageErrors.push(e.message));
-  page.on('console', (m) => m.type() === 'error' && pageErrors.push(m.text()));
-  await page.goto(`${server.url}/?size=${SIZE}x${SIZE}&dataset=demo:phantom&encoding=png`);
+    server = await startServer();
+    browser = await launchBrowser();
+    const context = await browser.newContext(
+        {viewport: {width: 900, height: 640}, acceptDownloads: true, hasTouch: true});
+    page = await context.newPage();
+    page.on('pageerror', (e) => pageErrors.push(e.message));
+    page.on('console', (m) => m.type() === 'error' && pageErrors.push(m.text()));
+    await page.goto(`${server.url}/?size=${SIZE}x${SIZE}&dataset=demo:phantom&encoding=png`);
 });
 
 after(async () => {
-  await browser?.close();
-  await server?.stop();
+    await browser?.close();
+    await server?.stop();
 });
 
 async function settledImage(afterSeq) {
-  await waitForNewFinal(page, afterSeq);
-  return canvasPixels(page);
+    await waitForNewFinal(page, afterSeq);
+    return canvasPixels(page);
 }
 
 test('page loads and connects', async () => {
-  await page.waitForFunction(() => document.getElementById('conn').textContent === 'connected', null, { timeout: 30000 });
-  assert.equal(await page.title(), 'Obscura');
-  const methods = await page.$$eval('select[name=method] option', (o) => o.map((x) => x.value));
-  assert.ok(methods.length >= 1, 'method selector filled from welcome');
-  await page.waitForFunction(() => document.querySelectorAll('select[name=dataset] option[value]').length > 0, null, { timeout: 30000 });
-  const datasets = await page.$$eval('select[name=dataset] option', (o) => o.map((x) => x.value));
-  assert.ok(datasets.includes('demo:phantom'), `dataset list: ${datasets}`);
+    await page.waitForFunction(
+        () => document.getElementById('conn').textContent === 'connected', null, {timeout: 30000});
+    assert.equal(await page.title(), 'Obscura');
+    const methods = await page.$$eval('select[name=method] option', (o) => o.map((x) => x.value));
+    assert.ok(methods.length >= 1, 'method selector filled from welcome');
+    await page.waitForFunction(
+        () => document.querySelectorAll('select[name=dataset] option[value]').length > 0, null,
+        {timeout: 30000});
+    const datasets = await page.$$eval('select[name=dataset] option', (o) => o.map((x) => x.value));
+    assert.ok(datasets.includes('demo:phantom'), `dataset list: ${datasets}`);
 });
 
 test('a non-blank frame appears', async () => {
-  const image = await settledImage(0);
-  assert.equal(image.width, SIZE);
-  assert.equal(image.height, SIZE);
-  const stats = contentStats(image);
-  assert.ok(stats.differing > 0.05, `only ${(stats.differing * 100).toFixed(1)}% of pixels differ from the background`);
-  assert.ok(stats.stddev > 5, `luminance stddev ${stats.stddev}`);
-  assert.equal(await page.isVisible('#view-status'), false, 'no status text over a picture');
+    const image = await settledImage(0);
+    assert.equal(image.width, SIZE);
+    assert.equal(image.height, SIZE);
+    const stats = contentStats(image);
+    assert.ok(
+        stats.differing > 0.05,
+        `only ${(stats.differing * 100).toFixed(1)}% of pixels differ from the background`);
+    assert.ok(stats.stddev > 5, `luminance stddev ${stats.stddev}`);
+    assert.equal(await page.isVisible('#view-status'), false, 'no status text over a picture');
 });
 
 test('a drag changes the frame', async () => {
-  const before = await canvasPixels(page);
-  const seq = await lastSeq(page);
-  const box = await page.locator('#view').boundingBox();
-  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
-  await page.mouse.down();
-  for (let i = 1; i <= 5; ++i) await page.mouse.move(box.x + box.width / 2 + i * 15, box.y + box.height / 2 + i * 4);
-  await page.mouse.up();
-  const afterImage = await settledImage(seq);
-  const diff = meanAbsDiff(before, afterImage);
-  assert.ok(diff > CHANGE_THRESHOLD, `mean abs diff ${diff}`);
-  const azimuth = await page.evaluate(() => window.obscura.camera.azimuth);
-  assert.notEqual(azimuth, 30, 'the camera moved');
+    const before = await canvasPixels(page);
+    const seq = await lastSeq(page);
+    const box = await page.locator('#view').boundingBox();
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.down();
+    for (let i = 1; i <= 5; ++i)
+        await page.mouse.move(box.x + box.width / 2 + i * 15, box.y + box.height / 2 + i * 4);
+    await page.mouse.up();
+    const afterImage = await settledImage(seq);
+    const diff = meanAbsDiff(before, afterImage);
+    assert.ok(diff > CHANGE_THRESHOLD, `mean abs diff ${diff}`);
+    const azimuth = await page.evaluate(() => window.obscura.camera.azimuth);
+    assert.notEqual(azimuth, 30, 'the camera moved');
 });
 
 test('a transfer-function edit changes the image', async () => {
-  const before = await canvasPixels(page);
-  let seq = await lastSeq(page);
-  await page.selectOption('select[name=tf-preset]', 'fire');
-  const fire = await settledImage(seq);
-  assert.ok(meanAbsDiff(before, fire) > CHANGE_THRESHOLD, 'preset change');
-  // Click in the editor's plot: adds an opaque point.
-  seq = await lastSeq(page);
-  const points = await page.evaluate(() => window.obscura.tf.points.length);
-  const box = await page.locator('.tf-canvas').boundingBox();
-  await page.mouse.click(box.x + box.width * 0.45, box.y + 10);
-  assert.equal(await page.evaluate(() => window.obscura.tf.points.length), points + 1);
-  const edited = await settledImage(seq);
-  assert.ok(meanAbsDiff(fire, edited) > CHANGE_THRESHOLD, `added point: diff ${meanAbsDiff(fire, edited)}`);
-  assert.equal(await page.inputValue('select[name=tf-preset]'), '', 'preset shows Custom after an edit');
+    const before = await canvasPixels(page);
+    let seq = await lastSeq(page);
+    await page.selectOption('select[name=tf-preset]', 'fire');
+    const fire = await settledImage(seq);
+    assert.ok(meanAbsDiff(before, fire) > CHANGE_THRESHOLD, 'preset change');
+    // Click in the editor's plot: adds an opaque point.
+    seq = await lastSeq(page);
+    const points = await page.evaluate(() => window.obscura.tf.points.length);
+    const box = await page.locator('.tf-canvas').boundingBox();
+    await page.mouse.click(box.x + box.width * 0.45, box.y + 10);
+    assert.equal(await page.evaluate(() => window.obscura.tf.points.length), points + 1);
+    const edited = await settledImage(seq);
+    assert.ok(
+        meanAbsDiff(fire, edited) > CHANGE_THRESHOLD,
+        `added point: diff ${meanAbsDiff(fire, edited)}`);
+    assert.equal(
+        await page.inputValue('select[name=tf-preset]'), '', 'preset shows Custom after an edit');
 });
 
 test('a method change works and its parameter controls are generated', async () => {
-  const methods = await page.evaluate(() => window.obscura.methods.methods.map((m) => ({ name: m.name, params: (m.parameters || []).map((p) => p.name) })));
-  const current = await page.inputValue('select[name=method]');
-  const other = methods.find((m) => m.name !== current && m.params.length > 0) || methods.find((m) => m.name !== current);
-  assert.ok(other, `a second method to switch to: ${JSON.stringify(methods)}`);
-  const before = await canvasPixels(page);
-  const seq = await lastSeq(page);
-  await page.selectOption('select[name=method]', other.name);
-  const controls = await page.$$eval('.params [data-param]', (e) => e.map((x) => x.dataset.param));
-  assert.deepEqual(controls, other.params, 'one control per schema parameter');
-  const image = await settledImage(seq);
-  assert.ok(contentStats(image).differing > 0.05, 'the new method renders a picture');
-  assert.ok(meanAbsDiff(before, image) > 0.2, `method ${other.name} renders differently from ${current}`);
-  assert.equal(await page.locator('.notice.error').count(), 0, 'no error');
+    const methods = await page.evaluate(
+        () => window.obscura.methods.methods.map(
+            (m) => ({name: m.name, params: (m.parameters || []).map((p) => p.name)})));
+    const current = await page.inputValue('select[name=method]');
+    const other = methods.find((m) => m.name !== current && m.params.length > 0) ||
+        methods.find((m) => m.name !== current);
+    assert.ok(other, `a second method to switch to: ${JSON.stringify(methods)}`);
+    const before = await canvasPixels(page);
+    const seq = await lastSeq(page);
+    await page.selectOption('select[name=method]', other.name);
+    const controls =
+        await page.$$eval('.params [data-param]', (e) => e.map((x) => x.dataset.param));
+    assert.deepEqual(controls, other.params, 'one control per schema parameter');
+    const image = await settledImage(seq);
+    assert.ok(contentStats(image).differing > 0.05, 'the new method renders a picture');
+    assert.ok(
+        meanAbsDiff(before, image) > 0.2,
+        `method ${other.name} renders differently from ${current}`);
+    assert.equal(await page.locator('.notice.error').count(), 0, 'no error');
 });
 
 test('a server error is displayed to the user', async () => {
-  await page.fill('input[name=jpeg_quality]', '150');
-  await page.press('input[name=jpeg_quality]', 'Tab'); // commits the edit (change)
-  const notice = page.locator('.notice.error[data-field=jpeg_quality]');
-  await notice.waitFor({ timeout: 10000 });
-  const text = await notice.textContent();
-  assert.match(text, /out_of_range/);
-  assert.match(text, /jpeg_quality/);
-  assert.equal(await page.getAttribute('input[name=jpeg_quality]', 'aria-invalid'), 'true');
-  await notice.locator('button.close').click();
-  assert.equal(await page.locator('.notice.error').count(), 0, 'dismissed');
-  // The session goes on: a valid value renders again.
-  const seq = await lastSeq(page);
-  await page.fill('input[name=jpeg_quality]', '90');
-  await page.press('input[name=jpeg_quality]', 'Tab');
-  await waitForNewFinal(page, seq);
+    await page.fill('input[name=jpeg_quality]', '150');
+    await page.press('input[name=jpeg_quality]', 'Tab');  // commits the edit (change)
+    const notice = page.locator('.notice.error[data-field=jpeg_quality]');
+    await notice.waitFor({timeout: 10000});
+    const text = await notice.textContent();
+    assert.match(text, /out_of_range/);
+    assert.match(text, /jpeg_quality/);
+    assert.equal(await page.getAttribute('input[name=jpeg_quality]', 'aria-invalid'), 'true');
+    await notice.locator('button.close').click();
+    assert.equal(await page.locator('.notice.error').count(), 0, 'dismissed');
+    // The session goes on: a valid value renders again.
+    const seq = await lastSeq(page);
+    await page.fill('input[name=jpeg_quality]', '90');
+    await page.press('input[name=jpeg_quality]', 'Tab');
+    await waitForNewFinal(page, seq);
 });
 
 test('screenshot downloads a lossless PNG of the viewport size', async () => {
-  const download = page.waitForEvent('download', { timeout: 30000 });
-  await page.click('#shot');
-  const file = await download;
-  const dir = mkdtempSync(path.join(tmpdir(), 'obscura-shot-'));
-  const target = path.join(dir, file.suggestedFilename());
-  await file.saveAs(target);
-  assert.match(file.suggestedFilename(), /\.png$/);
-  const png = decodePng(readFileSync(target));
-  assert.equal(png.width, SIZE);
-  assert.equal(png.height, SIZE);
-  const info = await page.evaluate(() => window.obscura.screenshot.last);
-  assert.ok(info.hasChecksum, 'screenshot frames carry a checksum');
-  assert.equal(crc32(png.rgba), info.checksum, 'decoded pixels match the server checksum');
-  const stats = contentStats({ data: png.rgba });
-  assert.ok(stats.differing > 0.05, 'screenshot is not blank');
+    const download = page.waitForEvent('download', {timeout: 30000});
+    await page.click('#shot');
+    const file = await download;
+    const dir = mkdtempSync(path.join(tmpdir(), 'obscura-shot-'));
+    const target = path.join(dir, file.suggestedFilename());
+    await file.saveAs(target);
+    assert.match(file.suggestedFilename(), /\.png$/);
+    const png = decodePng(readFileSync(target));
+    assert.equal(png.width, SIZE);
+    assert.equal(png.height, SIZE);
+    const info = await page.evaluate(() => window.obscura.screenshot.last);
+    assert.ok(info.hasChecksum, 'screenshot frames carry a checksum');
+    assert.equal(crc32(png.rgba), info.checksum, 'decoded pixels match the server checksum');
+    const stats = contentStats({data: png.rgba});
+    assert.ok(stats.differing > 0.05, 'screenshot is not blank');
 });
 
 test('after a dropped connection the session resumes with the same state', async () => {
-  // Two finals of one state differ a little (the server jitters its rays per
-  // frame): measure that noise here, as the tolerance.
-  let seq = await lastSeq(page);
-  await page.evaluate(() => window.obscura.markDirty('camera'));
-  const first = await settledImage(seq);
-  seq = await lastSeq(page);
-  await page.evaluate(() => window.obscura.markDirty('camera'));
-  const before = await settledImage(seq);
-  const noise = meanAbsDiff(first, before);
-  const framesBefore = await page.evaluate(() => window.obscura.stats.framesShown);
-  await page.evaluate(() => window.obscura.connection.dropForTest());
-  await page.waitForFunction(() => document.getElementById('conn').textContent !== 'connected', null, { timeout: 10000 });
-  await page.waitForFunction(() => document.getElementById('conn').textContent === 'connected', null, { timeout: 30000 });
-  await page.waitForFunction(() => window.obscura.dataset && window.obscura.settled(), null, { timeout: 60000, polling: 50 });
-  assert.ok((await page.evaluate(() => window.obscura.stats.framesShown)) > framesBefore, 'frames of the new session are shown');
-  const after = await canvasPixels(page);
-  // Same state re-sent: the image matches within the frame-to-frame noise
-  // (a default camera or transfer function would differ by far more).
-  const diff = meanAbsDiff(before, after);
-  assert.ok(diff <= Math.max(1.0, 3 * noise), `resumed frame differs by ${diff} (noise ${noise})`);
-  assert.deepEqual(await page.$$eval('.notice.error', (n) => n.map((x) => x.textContent)), [], 'resume sends nothing the server refuses');
+    // Two finals of one state differ a little (the server jitters its rays per
+    // frame): measure that noise here, as the tolerance.
+    let seq = await lastSeq(page);
+    await page.evaluate(() => window.obscura.markDirty('camera'));
+    const first = await settledImage(seq);
+    seq = await lastSeq(page);
+    await page.evaluate(() => window.obscura.markDirty('camera'));
+    const before = await settledImage(seq);
+    const noise = meanAbsDiff(first, before);
+    const framesBefore = await page.evaluate(() => window.obscura.stats.framesShown);
+    await page.evaluate(() => window.obscura.connection.dropForTest());
+    await page.waitForFunction(
+        () => document.getElementById('conn').textContent !== 'connected', null, {timeout: 10000});
+    await page.waitForFunction(
+        () => document.getElementById('conn').textContent === 'connected', null, {timeout: 30000});
+    await page.waitForFunction(
+        () => window.obscura.dataset && window.obscura.settled(), null,
+        {timeout: 60000, polling: 50});
+    assert.ok(
+        (await page.evaluate(() => window.obscura.stats.framesShown)) > framesBefore,
+        'frames of the new session are shown');
+    const after = await canvasPixels(page);
+    // Same state re-sent: the image matches within the frame-to-frame noise
+    // (a default camera or transfer function would differ by far more).
+    const diff = meanAbsDiff(before, after);
+    assert.ok(
+        diff <= Math.max(1.0, 3 * noise), `resumed frame differs by ${diff} (noise ${noise})`);
+    assert.deepEqual(
+        await page.$$eval('.notice.error', (n) => n.map((x) => x.textContent)), [],
+        'resume sends nothing the server refuses');
 });
 
 test('keyboard shortcuts orbit and reset the view; the light widget relights', async () => {
-  await page.focus('#view');
-  let seq = await lastSeq(page);
-  const start = await page.evaluate(() => window.obscura.camera.azimuth);
-  await page.keyboard.press('ArrowLeft');
-  assert.equal(await page.evaluate(() => window.obscura.camera.azimuth), start + 5);
-  await page.keyboard.press('r');
-  assert.deepEqual(await page.evaluate(() => [window.obscura.camera.azimuth, window.obscura.camera.elevation]), [30, 20]);
-  const reset = await settledImage(seq);
-  seq = await lastSeq(page);
-  // Light from the upper left instead of the headlight.
-  await page.locator('.light-sphere').click({ position: { x: 18, y: 24 } }); // of 120x120
-  const direction = await page.evaluate(() => window.obscura.light.toMessage().direction);
-  assert.ok(direction[0] > 0.4 && direction[1] < -0.4, `direction ${direction}`);
-  const relit = await settledImage(seq);
-  const method = await page.inputValue('select[name=method]');
-  assert.ok(meanAbsDiff(reset, relit) > CHANGE_THRESHOLD, `relit image (${method}) differs by ${meanAbsDiff(reset, relit)}`);
+    await page.focus('#view');
+    let seq = await lastSeq(page);
+    const start = await page.evaluate(() => window.obscura.camera.azimuth);
+    await page.keyboard.press('ArrowLeft');
+    assert.equal(await page.evaluate(() => window.obscura.camera.azimuth), start + 5);
+    await page.keyboard.press('r');
+    assert.deepEqual(
+        await page.evaluate(() => [window.obscura.camera.azimuth, window.obscura.camera.elevation]),
+        [30, 20]);
+    const reset = await settledImage(seq);
+    seq = await lastSeq(page);
+    // Light from the upper left instead of the headlight.
+    await page.locator('.light-sphere').click({position: {x: 18, y: 24}});  // of 120x120
+    const direction = await page.evaluate(() => window.obscura.light.toMessage().direction);
+    assert.ok(direction[0] > 0.4 && direction[1] < -0.4, `direction ${direction}`);
+    const relit = await settledImage(seq);
+    const method = await page.inputValue('select[name=method]');
+    assert.ok(
+        meanAbsDiff(reset, relit) > CHANGE_THRESHOLD,
+        `relit image (${method}) differs by ${meanAbsDiff(reset, relit)}`);
 });
 
 test('touch: a pinch zooms', async () => {
-  const cdp = await page.context().newCDPSession(page);
-  const box = await page.locator('#view').boundingBox();
-  const cx = box.x + box.width / 2;
-  const cy = box.y + box.height / 2;
-  const before = await page.evaluate(() => window.obscura.camera.distance);
-  const touch = (type, spread) =>
-    cdp.send('Input.dispatchTouchEvent', { type, touchPoints: type === 'touchEnd' ? [] : [{ x: cx - spread, y: cy, id: 1 }, { x: cx + spread, y: cy, id: 2 }] });
-  await touch('touchStart', 10);
-  for (const spread of [15, 20, 25, 30, 40]) await touch('touchMove', spread);
-  await touch('touchEnd', 0);
-  const after = await page.evaluate(() => window.obscura.camera.distance);
-  assert.ok(after < before * 0.5, `pinch out zooms in: ${before} -> ${after}`);
+    const cdp = await page.context().newCDPSession(page);
+    const box = await page.locator('#view').boundingBox();
+    const cx = box.x + box.width / 2;
+    const cy = box.y + box.height / 2;
+    const before = await page.evaluate(() => window.obscura.camera.distance);
+    const touch = (type, spread) => cdp.send('Input.dispatchTouchEvent', {
+        type,
+        touchPoints: type === 'touchEnd' ?
+            [] :
+            [{x: cx - spread, y: cy, id: 1}, {x: cx + spread, y: cy, id: 2}]
+    });
+    await touch('touchStart', 10);
+    for (const spread of [15, 20, 25, 30, 40]) await touch('touchMove', spread);
+    await touch('touchEnd', 0);
+    const after = await page.evaluate(() => window.obscura.camera.distance);
+    assert.ok(after < before * 0.5, `pinch out zooms in: ${before} -> ${after}`);
 });
 
 test('upload (when the server offers it)', async (t) => {
-  const features = await page.evaluate(() => window.obscura.connection.welcome.capabilities.features || []);
-  if (!features.includes('upload')) {
-    t.skip('server does not list the upload feature');
-    return;
-  }
-  // A tiny NRRD volume: 8^3 uint8 ramp.
-  const dir = mkdtempSync(path.join(tmpdir(), 'obscura-up-'));
-  const voxels = Buffer.alloc(512);
-  for (let i = 0; i < 512; ++i) voxels[i] = (i * 7) & 255;
-  const header = 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n\n';
-  const file = path.join(dir, 'ramp.nrrd');
-  writeFileSync(file, Buffer.concat([Buffer.from(header, 'latin1'), voxels]));
-  await page.setInputFiles('input[name=upload-file]', file);
-  await page.fill('input[name=upload-name]', 'web-test-ramp');
-  const before = await page.evaluate(() => window.obscura.dataset.id);
-  await page.click('.upload button');
-  // The client opens the new catalog entry once upload_complete arrives.
-  await page.waitForFunction((old) => window.obscura.dataset && window.obscura.dataset.id !== old, before, { timeout: 30000 });
-  const opened = await page.evaluate(() => window.obscura.dataset);
-  assert.deepEqual(opened.dims, [8, 8, 8]);
-  await page.waitForFunction((id) => [...document.querySelectorAll('select[name=dataset] option')].some((o) => o.value === id), opened.id, { timeout: 10000 });
-  await page.waitForFunction(() => window.obscura.settled(), null, { timeout: 60000 });
-  assert.ok(contentStats(await canvasPixels(page)).differing > 0.01, 'the uploaded volume renders');
-  assert.deepEqual(await page.$$eval('.notice.error', (n) => n.map((x) => x.textContent)), [], 'no error');
+    const features =
+        await page.evaluate(() => window.obscura.connection.welcome.capabilities.features || []);
+    if (!features.includes('upload')) {
+        t.skip('server does not list the upload feature');
+        return;
+    }
+    // A tiny NRRD volume: 8^3 uint8 ramp.
+    const dir = mkdtempSync(path.join(tmpdir(), 'obscura-up-'));
+    const voxels = Buffer.alloc(512);
+    for (let i = 0; i < 512; ++i) voxels[i] = (i * 7) & 255;
+    const header = 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n\n';
+    const file = path.join(dir, 'ramp.nrrd');
+    writeFileSync(file, Buffer.concat([Buffer.from(header, 'latin1'), voxels]));
+    await page.setInputFiles('input[name=upload-file]', file);
+    await page.fill('input[name=upload-name]', 'web-test-ramp');
+    const before = await page.evaluate(() => window.obscura.dataset.id);
+    await page.click('.upload button');
+    // The client opens the new catalog entry once upload_complete arrives.
+    await page.waitForFunction(
+        (old) => window.obscura.dataset && window.obscura.dataset.id !== old, before,
+        {timeout: 30000});
+    const opened = await page.evaluate(() => window.obscura.dataset);
+    assert.deepEqual(opened.dims, [8, 8, 8]);
+    await page.waitForFunction(
+        (id) => [...document.querySelectorAll('select[name=dataset] option')].some(
+            (o) => o.value === id),
+        opened.id, {timeout: 10000});
+    await page.waitForFunction(() => window.obscura.settled(), null, {timeout: 60000});
+    assert.ok(
+        contentStats(await canvasPixels(page)).differing > 0.01, 'the uploaded volume renders');
+    assert.deepEqual(
+        await page.$$eval('.notice.error', (n) => n.map((x) => x.textContent)), [], 'no error');
 });
 
 test('no uncaught page errors', () => {
-  assert.deepEqual(pageErrors, []);
+    assert.deepEqual(pageErrors, []);
 });

@@ -9,168 +9,185 @@ export const FRAME_HEADER_SIZE = 48;
 export const UPLOAD_HEADER_SIZE = 32;
 
 export const FrameFlags = Object.freeze({
-  INTERACTIVE: 1 << 0,
-  FINAL: 1 << 1,
-  PROGRESSIVE: 1 << 2,
-  CHECKSUM: 1 << 3,
-  SCREENSHOT: 1 << 4,
+    INTERACTIVE: 1 << 0,
+    FINAL: 1 << 1,
+    PROGRESSIVE: 1 << 2,
+    CHECKSUM: 1 << 3,
+    SCREENSHOT: 1 << 4,
 });
 
 export const ENCODINGS = Object.freeze(['raw', 'jpeg', 'png']);
-const MIME_OF_ENCODING = { jpeg: 'image/jpeg', png: 'image/png' };
+const MIME_OF_ENCODING = {
+    jpeg: 'image/jpeg',
+    png: 'image/png'
+};
 
 // Defaults of obscura::protocol::Limits, used where welcome announces none.
 export const DEFAULT_LIMITS = Object.freeze({
-  max_message_bytes: 1048576,
-  max_string_bytes: 4096,
-  max_viewport: 8192,
-  max_pixels: 67108864,
-  max_upload_bytes: 1073741824,
-  max_upload_chunk_bytes: 524288,
-  max_tf_points: 256,
-  max_input_rate: 240,
-  max_input_burst: 480,
-  max_frames_in_flight: 2,
-  idle_timeout_s: 300,
+    max_message_bytes: 1048576,
+    max_string_bytes: 4096,
+    max_viewport: 8192,
+    max_pixels: 67108864,
+    max_upload_bytes: 1073741824,
+    max_upload_chunk_bytes: 524288,
+    max_tf_points: 256,
+    max_input_rate: 240,
+    max_input_burst: 480,
+    max_frames_in_flight: 2,
+    idle_timeout_s: 300,
 });
 
 export class ProtocolError extends Error {
-  constructor(code, message, field = '') {
-    super(message);
-    this.code = code;
-    this.field = field;
-  }
+    constructor(code, message, field = '') {
+        super(message);
+        this.code = code;
+        this.field = field;
+    }
 }
 
 function magicIs(view, text) {
-  for (let i = 0; i < 4; ++i) if (view.getUint8(i) !== text.charCodeAt(i)) return false;
-  return true;
+    for (let i = 0; i < 4; ++i)
+        if (view.getUint8(i) !== text.charCodeAt(i)) return false;
+    return true;
 }
 
 // Decodes an OBSF frame message; throws ProtocolError on anything the spec
 // tells a decoder to refuse (section 5).
 export function parseFrame(buffer, limits = DEFAULT_LIMITS) {
-  if (!(buffer instanceof ArrayBuffer)) throw new ProtocolError('bad_value', 'frame is not binary');
-  if (buffer.byteLength < FRAME_HEADER_SIZE)
-    throw new ProtocolError('bad_value', `frame of ${buffer.byteLength} bytes is shorter than its header`);
-  const v = new DataView(buffer);
-  if (!magicIs(v, 'OBSF')) throw new ProtocolError('bad_value', 'not an OBSF frame', 'magic');
-  const version = v.getUint16(4, true);
-  if (version < MIN_PROTOCOL_VERSION || version > PROTOCOL_VERSION)
-    throw new ProtocolError('unsupported_version', `frame version ${version}`, 'version');
-  const headerSize = v.getUint16(6, true);
-  if (headerSize < FRAME_HEADER_SIZE || headerSize > buffer.byteLength)
-    throw new ProtocolError('bad_value', `header_size ${headerSize}`, 'header_size');
-  const header = {
-    version,
-    headerSize,
-    frameId: v.getUint32(8, true),
-    inputSeq: v.getUint32(12, true),
-    width: v.getUint32(16, true),
-    height: v.getUint32(20, true),
-    encoding: ENCODINGS[v.getUint8(24)],
-    flags: v.getUint8(25),
-    pass: v.getUint16(26, true),
-    renderUs: v.getUint32(28, true),
-    encodeUs: v.getUint32(32, true),
-    checksum: v.getUint32(36, true),
-    payloadSize: v.getUint32(40, true),
-    passCount: v.getUint16(44, true),
-  };
-  const maxViewport = limits.max_viewport ?? DEFAULT_LIMITS.max_viewport;
-  const maxPixels = limits.max_pixels ?? DEFAULT_LIMITS.max_pixels;
-  if (header.width < 1 || header.height < 1 || header.width > maxViewport || header.height > maxViewport)
-    throw new ProtocolError('out_of_range', `frame size ${header.width}x${header.height}`, 'width');
-  if (header.width * header.height > maxPixels)
-    throw new ProtocolError('too_large', 'frame over max_pixels', 'width');
-  if (header.encoding === undefined)
-    throw new ProtocolError('bad_value', `unknown encoding ${v.getUint8(24)}`, 'encoding');
-  if (header.payloadSize > maxPixels * 4 + (1 << 20))
-    throw new ProtocolError('too_large', 'payload over the limit', 'payload_size');
-  if (buffer.byteLength !== headerSize + header.payloadSize)
-    throw new ProtocolError('bad_value', 'message length differs from header_size + payload_size', 'payload_size');
-  if (header.encoding === 'raw' && header.payloadSize !== header.width * header.height * 4)
-    throw new ProtocolError('bad_value', 'raw payload is not width*height*4 bytes', 'payload_size');
-  if (header.encoding === 'jpeg' && header.flags & FrameFlags.CHECKSUM)
-    throw new ProtocolError('bad_value', 'checksum flag on a jpeg frame', 'flags');
-  return { header, payload: new Uint8Array(buffer, headerSize, header.payloadSize) };
+    if (!(buffer instanceof ArrayBuffer))
+        throw new ProtocolError('bad_value', 'frame is not binary');
+    if (buffer.byteLength < FRAME_HEADER_SIZE)
+        throw new ProtocolError(
+            'bad_value', `frame of ${buffer.byteLength} bytes is shorter than its header`);
+    const v = new DataView(buffer);
+    if (!magicIs(v, 'OBSF')) throw new ProtocolError('bad_value', 'not an OBSF frame', 'magic');
+    const version = v.getUint16(4, true);
+    if (version < MIN_PROTOCOL_VERSION || version > PROTOCOL_VERSION)
+        throw new ProtocolError('unsupported_version', `frame version ${version}`, 'version');
+    const headerSize = v.getUint16(6, true);
+    if (headerSize < FRAME_HEADER_SIZE || headerSize > buffer.byteLength)
+        throw new ProtocolError('bad_value', `header_size ${headerSize}`, 'header_size');
+    const header = {
+        version,
+        headerSize,
+        frameId: v.getUint32(8, true),
+        inputSeq: v.getUint32(12, true),
+        width: v.getUint32(16, true),
+        height: v.getUint32(20, true),
+        encoding: ENCODINGS[v.getUint8(24)],
+        flags: v.getUint8(25),
+        pass: v.getUint16(26, true),
+        renderUs: v.getUint32(28, true),
+        encodeUs: v.getUint32(32, true),
+        checksum: v.getUint32(36, true),
+        payloadSize: v.getUint32(40, true),
+        passCount: v.getUint16(44, true),
+    };
+    const maxViewport = limits.max_viewport ?? DEFAULT_LIMITS.max_viewport;
+    const maxPixels = limits.max_pixels ?? DEFAULT_LIMITS.max_pixels;
+    if (header.width < 1 || header.height < 1 || header.width > maxViewport ||
+        header.height > maxViewport)
+        throw new ProtocolError(
+            'out_of_range', `frame size ${header.width}x${header.height}`, 'width');
+    if (header.width * header.height > maxPixels)
+        throw new ProtocolError('too_large', 'frame over max_pixels', 'width');
+    if (header.encoding === undefined)
+        throw new ProtocolError('bad_value', `unknown encoding ${v.getUint8(24)}`, 'encoding');
+    if (header.payloadSize > maxPixels * 4 + (1 << 20))
+        throw new ProtocolError('too_large', 'payload over the limit', 'payload_size');
+    if (buffer.byteLength !== headerSize + header.payloadSize)
+        throw new ProtocolError(
+            'bad_value', 'message length differs from header_size + payload_size', 'payload_size');
+    if (header.encoding === 'raw' && header.payloadSize !== header.width * header.height * 4)
+        throw new ProtocolError(
+            'bad_value', 'raw payload is not width*height*4 bytes', 'payload_size');
+    if (header.encoding === 'jpeg' && header.flags & FrameFlags.CHECKSUM)
+        throw new ProtocolError('bad_value', 'checksum flag on a jpeg frame', 'flags');
+    return {header, payload: new Uint8Array(buffer, headerSize, header.payloadSize)};
 }
 
-export function mimeOfEncoding(encoding) {
-  return MIME_OF_ENCODING[encoding];
-}
+export function mimeOfEncoding(encoding) { return MIME_OF_ENCODING[encoding]; }
 
 // OBSU upload chunk (section 6): header followed by the data bytes.
 export function buildUploadChunk(seq, uploadId, offset, data) {
-  const out = new Uint8Array(UPLOAD_HEADER_SIZE + data.byteLength);
-  const v = new DataView(out.buffer);
-  'OBSU'.split('').forEach((c, i) => v.setUint8(i, c.charCodeAt(0)));
-  v.setUint16(4, PROTOCOL_VERSION, true);
-  v.setUint16(6, UPLOAD_HEADER_SIZE, true);
-  v.setUint32(8, seq >>> 0, true);
-  v.setUint32(12, uploadId >>> 0, true);
-  v.setBigUint64(16, BigInt(offset), true);
-  v.setUint32(24, data.byteLength, true);
-  v.setUint32(28, 0, true);
-  out.set(data, UPLOAD_HEADER_SIZE);
-  return out.buffer;
+    const out = new Uint8Array(UPLOAD_HEADER_SIZE + data.byteLength);
+    const v = new DataView(out.buffer);
+    'OBSU'.split('').forEach((c, i) => v.setUint8(i, c.charCodeAt(0)));
+    v.setUint16(4, PROTOCOL_VERSION, true);
+    v.setUint16(6, UPLOAD_HEADER_SIZE, true);
+    v.setUint32(8, seq >>> 0, true);
+    v.setUint32(12, uploadId >>> 0, true);
+    v.setBigUint64(16, BigInt(offset), true);
+    v.setUint32(24, data.byteLength, true);
+    v.setUint32(28, 0, true);
+    out.set(data, UPLOAD_HEADER_SIZE);
+    return out.buffer;
 }
 
 // CRC-32 (ISO-HDLC, as zlib's crc32()), for frame checksums.
 const CRC_TABLE = (() => {
-  const table = new Uint32Array(256);
-  for (let n = 0; n < 256; ++n) {
-    let c = n;
-    for (let k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
-    table[n] = c >>> 0;
-  }
-  return table;
+    const table = new Uint32Array(256);
+    for (let n = 0; n < 256; ++n) {
+        let c = n;
+        for (let k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
+        table[n] = c >>> 0;
+    }
+    return table;
 })();
 
 export function crc32(bytes) {
-  let c = 0xffffffff;
-  for (let i = 0; i < bytes.length; ++i) c = CRC_TABLE[(c ^ bytes[i]) & 0xff] ^ (c >>> 8);
-  return (c ^ 0xffffffff) >>> 0;
+    let c = 0xffffffff;
+    for (let i = 0; i < bytes.length; ++i) c = CRC_TABLE[(c ^ bytes[i]) & 0xff] ^ (c >>> 8);
+    return (c ^ 0xffffffff) >>> 0;
 }
 
 // Standard padded base64 (RFC 4648 section 4) for upload_chunk's JSON form.
 export function toBase64(bytes) {
-  let binary = '';
-  const step = 0x8000;
-  for (let i = 0; i < bytes.length; i += step)
-    binary += String.fromCharCode.apply(null, bytes.subarray(i, i + step));
-  return btoa(binary);
+    let binary = '';
+    const step = 0x8000;
+    for (let i = 0; i < bytes.length; i += step)
+        binary += String.fromCharCode.apply(null, bytes.subarray(i, i + step));
+    return btoa(binary);
 }
 
 // Control-message builders. seq is filled in by the connection when sending.
 export const messages = {
-  hello: (client) => ({ type: 'hello', protocol_version: PROTOCOL_VERSION, min_protocol_version: MIN_PROTOCOL_VERSION, client }),
-  auth: (token) => ({ type: 'auth', token }),
-  listDatasets: () => ({ type: 'list_datasets' }),
-  openDataset: (datasetId) => ({ type: 'open_dataset', dataset_id: datasetId }),
-  setViewport: (width, height) => ({ type: 'set_viewport', width, height }),
-  setCamera: (orbit, projection, fov) => ({ type: 'set_camera', orbit, projection, fov }),
-  setLight: (light) => ({ type: 'set_light', ...light }),
-  setTf: (domain, points) => ({ type: 'set_tf', domain, points }),
-  setMethod: (name, parameters) => ({ type: 'set_method', name, parameters }),
-  setQuality: (quality) => ({ type: 'set_quality', ...quality }),
-  requestStill: () => ({ type: 'request_still' }),
-  screenshot: () => ({ type: 'screenshot' }),
-  getStats: () => ({ type: 'get_stats' }),
-  frameAck: (frameId) => ({ type: 'frame_ack', frame_id: frameId }),
-  cancelTask: (taskId) => ({ type: 'cancel_task', task_id: taskId }),
-  uploadBegin: (name, fileName, totalSize, sha256) => ({ type: 'upload_begin', name, file_name: fileName, total_size: totalSize, sha256 }),
-  uploadChunk: (uploadId, offset, data) => ({ type: 'upload_chunk', upload_id: uploadId, offset, data }),
-  uploadEnd: (uploadId) => ({ type: 'upload_end', upload_id: uploadId }),
-  bye: (reason) => ({ type: 'bye', reason }),
+    hello: (client) => ({
+        type: 'hello',
+        protocol_version: PROTOCOL_VERSION,
+        min_protocol_version: MIN_PROTOCOL_VERSION,
+        client
+    }),
+    auth: (token) => ({type: 'auth', token}),
+    listDatasets: () => ({type: 'list_datasets'}),
+    openDataset: (datasetId) => ({type: 'open_dataset', dataset_id: datasetId}),
+    setViewport: (width, height) => ({type: 'set_viewport', width, height}),
+    setCamera: (orbit, projection, fov) => ({type: 'set_camera', orbit, projection, fov}),
+    setLight: (light) => ({type: 'set_light', ...light}),
+    setTf: (domain, points) => ({type: 'set_tf', domain, points}),
+    setMethod: (name, parameters) => ({type: 'set_method', name, parameters}),
+    setQuality: (quality) => ({type: 'set_quality', ...quality}),
+    requestStill: () => ({type: 'request_still'}),
+    screenshot: () => ({type: 'screenshot'}),
+    getStats: () => ({type: 'get_stats'}),
+    frameAck: (frameId) => ({type: 'frame_ack', frame_id: frameId}),
+    cancelTask: (taskId) => ({type: 'cancel_task', task_id: taskId}),
+    uploadBegin: (name, fileName, totalSize, sha256) =>
+        ({type: 'upload_begin', name, file_name: fileName, total_size: totalSize, sha256}),
+    uploadChunk: (uploadId, offset, data) =>
+        ({type: 'upload_chunk', upload_id: uploadId, offset, data}),
+    uploadEnd: (uploadId) => ({type: 'upload_end', upload_id: uploadId}),
+    bye: (reason) => ({type: 'bye', reason}),
 };
 
 // Messages that change what is rendered: their seq is what frames reflect.
-export const RENDER_INPUTS = new Set(['set_viewport', 'set_camera', 'set_light', 'set_tf', 'set_method', 'set_quality', 'open_dataset']);
+export const RENDER_INPUTS = new Set([
+    'set_viewport', 'set_camera', 'set_light', 'set_tf', 'set_method', 'set_quality', 'open_dataset'
+]);
 
 // Human-readable text of an error message.
 export function describeError(error) {
-  const code = error.code || 'internal';
-  const field = error.field ? ` (field ${error.field})` : '';
-  return `${code}: ${error.message || 'no message'}${field}`;
+    const code = error.code || 'internal';
+    const field = error.field ? ` (field ${error.field})` : '';
+    return `${code}: ${error.message || 'no message'}${field}`;
 }

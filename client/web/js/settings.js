@@ -8,16 +8,16 @@
 //   stats=0         hide the stats overlay at start
 
 export function readSettings(search = location.search) {
-  const q = new URLSearchParams(search);
-  const size = /^(\d{1,5})x(\d{1,5})$/.exec(q.get('size') || '');
-  const wsScheme = location.protocol === 'https:' ? 'wss:' : 'ws:';
-  return {
-    size: size ? { width: Number(size[1]), height: Number(size[2]) } : null,
-    dataset: q.get('dataset') || '',
-    method: q.get('method') || '',
-    encoding: q.get('encoding') || '',
-    server: q.get('server') || `${wsScheme}//${location.host}/ws`,
-    token: q.get('token') || '',
-    stats: q.get('stats') !== '0',
-  };
+    const q = new URLSearchParams(search);
+    const size = /^(\d{1,5})x(\d{1,5})$/.exec(q.get('size') || '');
+    const wsScheme = location.protocol === 'https:' ? 'wss:' : 'ws:';
+    return {
+        size: size ? {width: Number(size[1]), height: Number(size[2])} : null,
+        dataset: q.get('dataset') || '',
+        method: q.get('method') || '',
+        encoding: q.get('encoding') || '',
+        server: q.get('server') || `${wsScheme}//${location.host}/ws`,
+        token: q.get('token') || '',
+        stats: q.get('stats') !== '0',
+    };
 }

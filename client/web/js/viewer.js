@@ -4,111 +4,121 @@
 // dropped (flow control), and shows a status text whenever there is no
 // picture to show, so the canvas is never silently blank.
 
-import { FrameFlags, mimeOfEncoding, parseFrame } from './protocol.js';
+import {FrameFlags, mimeOfEncoding, parseFrame} from './protocol.js';
 
 export class Viewer extends EventTarget {
-  constructor(canvas, statusElement) {
-    super();
-    this.canvas = canvas;
-    this.status = statusElement;
-    this.ctx = canvas.getContext('2d', { alpha: false, willReadFrequently: true });
-    this.epoch = 0; // connection the frame ids belong to
-    this.lastShownId = 0; // frame_id of the picture on the canvas
-    this.last = null; // header of the picture on the canvas
-    this.hasPicture = false;
-    this.limits = undefined;
-    this.setStatus('Connecting…');
-  }
-
-  setViewportSize(width, height) {
-    if (this.canvas.width === width && this.canvas.height === height) return;
-    this.canvas.width = width;
-    this.canvas.height = height;
-    this.hasPicture = false;
-    this.lastShownId = 0;
-    this.ctx.fillStyle = '#000';
-    this.ctx.fillRect(0, 0, width, height);
-  }
-
-  // Status over the canvas; '' hides it (only once a picture is shown).
-  setStatus(text, kind = 'info') {
-    this.status.textContent = text;
-    this.status.dataset.kind = kind;
-    this.status.hidden = !text;
-  }
-
-  // A new connection numbers its frames from 1 again: forget the old ids
-  // (the old picture stays on the canvas until a new one replaces it).
-  newSession(epoch) {
-    this.epoch = epoch;
-    this.lastShownId = 0;
-    this.last = null;
-  }
-
-  // A frame message from the connection of `epoch`. ack(frameId) is called
-  // exactly once, unless the connection changed meanwhile.
-  async handleFrame(buffer, ack, epoch = this.epoch) {
-    const receivedAt = performance.now();
-    let frame;
-    try {
-      frame = parseFrame(buffer, this.limits);
-    } catch (e) {
-      this.dispatchEvent(new CustomEvent('frameerror', { detail: { message: `bad frame: ${e.message}` } }));
-      // The frame id is unknown when the header is bad: acknowledging the
-      // newest known one keeps the window open.
-      if (buffer.byteLength >= 12) ack(new DataView(buffer).getUint32(8, true));
-      return;
+    constructor(canvas, statusElement) {
+        super();
+        this.canvas = canvas;
+        this.status = statusElement;
+        this.ctx = canvas.getContext('2d', {alpha: false, willReadFrequently: true});
+        this.epoch = 0;        // connection the frame ids belong to
+        this.lastShownId = 0;  // frame_id of the picture on the canvas
+        this.last = null;      // header of the picture on the canvas
+        this.hasPicture = false;
+        this.limits = undefined;
+        this.setStatus('Connecting…');
     }
-    const { header, payload } = frame;
-    this.dispatchEvent(new CustomEvent('frameheader', { detail: { header, payload, receivedAt } }));
-    let image;
-    try {
-      image = await this.decode(header, payload);
-    } catch (e) {
-      ack(header.frameId);
-      this.dispatchEvent(new CustomEvent('frameerror', { detail: { message: `cannot decode ${header.encoding} frame ${header.frameId}: ${e.message}`, header } }));
-      return;
-    }
-    if (epoch !== this.epoch) {
-      image.close?.();
-      return; // decoded after a reconnect: its session is gone
-    }
-    // A newer frame may have been decoded faster (decodes run in parallel).
-    if (header.frameId <= this.lastShownId) {
-      image.close?.();
-      ack(header.frameId);
-      this.dispatchEvent(new CustomEvent('framedropped', { detail: { header } }));
-      return;
-    }
-    this.draw(image);
-    image.close?.();
-    this.lastShownId = header.frameId;
-    this.last = header;
-    this.hasPicture = true;
-    this.setStatus('');
-    ack(header.frameId);
-    this.dispatchEvent(new CustomEvent('frameshown', { detail: { header, payload, receivedAt, shownAt: performance.now() } }));
-  }
 
-  async decode(header, payload) {
-    if (header.encoding === 'raw') {
-      const pixels = new Uint8ClampedArray(payload.buffer, payload.byteOffset, payload.byteLength);
-      return createImageBitmap(new ImageData(pixels, header.width, header.height));
+    setViewportSize(width, height) {
+        if (this.canvas.width === width && this.canvas.height === height) return;
+        this.canvas.width = width;
+        this.canvas.height = height;
+        this.hasPicture = false;
+        this.lastShownId = 0;
+        this.ctx.fillStyle = '#000';
+        this.ctx.fillRect(0, 0, width, height);
     }
-    const blob = new Blob([payload], { type: mimeOfEncoding(header.encoding) });
-    return createImageBitmap(blob);
-  }
 
-  draw(image) {
-    const { width, height } = this.canvas;
-    // Interactive frames come at interactive_scale: smooth the upscale.
-    this.ctx.imageSmoothingEnabled = image.width !== width || image.height !== height;
-    this.ctx.imageSmoothingQuality = 'high';
-    this.ctx.drawImage(image, 0, 0, width, height);
-  }
+    // Status over the canvas; '' hides it (only once a picture is shown).
+    setStatus(text, kind = 'info') {
+        this.status.textContent = text;
+        this.status.dataset.kind = kind;
+        this.status.hidden = !text;
+    }
 
-  // Whether the picture on the canvas is a final frame reflecting input seq.
-  isSettled(seq) {
-    return !!this.last && this.last.inputSeq >= seq && (this.last.flags & FrameFlags.FINAL) !== 0;
-  }
+    // A new connection numbers its frames from 1 again: forget the old ids
+    // (the old picture stays on the canvas until a new one replaces it).
+    newSession(epoch) {
+        this.epoch = epoch;
+        this.lastShownId = 0;
+        this.last = null;
+    }
+
+    // A frame message from the connection of `epoch`. ack(frameId) is called
+    // exactly once, unless the connection changed meanwhile.
+    async handleFrame(buffer, ack, epoch = this.epoch) {
+        const receivedAt = performance.now();
+        let frame;
+        try {
+            frame = parseFrame(buffer, this.limits);
+        } catch (e) {
+            this.dispatchEvent(
+                new CustomEvent('frameerror', {detail: {message: `bad frame: ${e.message}`}}));
+            // The frame id is unknown when the header is bad: acknowledging the
+            // newest known one keeps the window open.
+            if (buffer.byteLength >= 12) ack(new DataView(buffer).getUint32(8, true));
+            return;
+        }
+        const {header, payload} = frame;
+        this.dispatchEvent(new CustomEvent('frameheader', {detail: {header, payload, receivedAt}}));
+        let image;
+        try {
+            image = await this.decode(header, payload);
+        } catch (e) {
+            ack(header.frameId);
+            this.dispatchEvent(new CustomEvent('frameerror', {
+                detail: {
+                    message:
+                        `cannot decode ${header.encoding} frame ${header.frameId}: ${e.message}`,
+                    header
+                }
+            }));
+            return;
+        }
+        if (epoch !== this.epoch) {
+            image.close?.();
+            return;  // decoded after a reconnect: its session is gone
+        }
+        // A newer frame may have been decoded faster (decodes run in parallel).
+        if (header.frameId <= this.lastShownId) {
+            image.close?.();
+            ack(header.frameId);
+            this.dispatchEvent(new CustomEvent('framedropped', {detail: {header}}));
+            return;
+        }
+        this.draw(image);
+        image.close?.();
+        this.lastShownId = header.frameId;
+        this.last = header;
+        this.hasPicture = true;
+        this.setStatus('');
+        ack(header.frameId);
+        this.dispatchEvent(new CustomEvent(
+            'frameshown', {detail: {header, payload, receivedAt, shownAt: performance.now()}}));
+    }
+
+    async decode(header, payload) {
+        if (header.encoding === 'raw') {
+            const pixels =
+                new Uint8ClampedArray(payload.buffer, payload.byteOffset, payload.byteLength);
+            return createImageBitmap(new ImageData(pixels, header.width, header.height));
+        }
+        const blob = new Blob([payload], {type: mimeOfEncoding(header.encoding)});
+        return createImageBitmap(blob);
+    }
+
+    draw(image) {
+        const {width, height} = this.canvas;
+        // Interactive frames come at interactive_scale: smooth the upscale.
+        this.ctx.imageSmoothingEnabled = image.width !== width || image.height !== height;
+        this.ctx.imageSmoothingQuality = 'high';
+        this.ctx.drawImage(image, 0, 0, width, height);
+    }
+
+    // Whether the picture on the canvas is a final frame reflecting input seq.
+    isSettled(seq) {
+        return !!this.last && this.last.inputSeq >= seq &&
+            (this.last.flags & FrameFlags.FINAL) !== 0;
+    }
 }
