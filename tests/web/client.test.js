@@ -126,6 +126,58 @@ test('a method change works and its parameter controls are generated', async () 
     assert.equal(await page.locator('.notice.error').count(), 0, 'no error');
 });
 
+test('a generated parameter control changes the image', async () => {
+    const param = await page.evaluate(() => {
+        const m = window.obscura.methods.method;
+        const p =
+            (m.parameters || [])
+                .find(
+                    (q) => q.type === 'float' && Number.isFinite(q.min) && Number.isFinite(q.max));
+        return p && {name: p.name, value: p.default === p.max ? p.min : p.max};
+    });
+    assert.ok(param, 'the method has a float parameter with a range');
+    const before = await canvasPixels(page);
+    const seq = await lastSeq(page);
+    await page.fill(`input.num[name="param-${param.name}"]`, String(param.value));
+    await page.press(`input.num[name="param-${param.name}"]`, 'Tab');
+    const image = await settledImage(seq);
+    assert.equal(
+        await page.evaluate((n) => window.obscura.methods.toMessage().parameters[n], param.name),
+        param.value);
+    assert.ok(
+        meanAbsDiff(before, image) > CHANGE_THRESHOLD,
+        `${param.name}=${param.value}: diff ${meanAbsDiff(before, image)}`);
+});
+
+test('window/level narrows the transfer function', async () => {
+    const before = await canvasPixels(page);
+    const seq = await lastSeq(page);
+    const width = Number(await page.inputValue('input.num[name=tf-width]'));
+    await page.fill('input.num[name=tf-width]', String(width / 3));
+    await page.press('input.num[name=tf-width]', 'Tab');
+    const image = await settledImage(seq);
+    const window = await page.evaluate(() => window.obscura.tf.window);
+    assert.ok(Math.abs(window.hi - window.lo - width / 3) < 1e-6, JSON.stringify(window));
+    assert.ok(meanAbsDiff(before, image) > CHANGE_THRESHOLD, 'narrower window, other image');
+});
+
+test('every offered encoding decodes (raw via ImageData, jpeg, png)', async () => {
+    const encodings =
+        await page.$$eval('select[name=encoding] option', (o) => o.map((x) => x.value));
+    assert.deepEqual([...encodings].sort(), ['jpeg', 'png', 'raw']);
+    for (const encoding of ['raw', 'jpeg', 'png']) {
+        const seq = await lastSeq(page);
+        await page.selectOption('select[name=encoding]', encoding);
+        const image = await settledImage(seq);
+        assert.equal(await page.evaluate(() => window.obscura.viewer.last.encoding), encoding);
+        assert.ok(contentStats(image).differing > 0.05, `${encoding} frame is not blank`);
+    }
+    const stats = await page.textContent('.stats');
+    assert.match(stats, /latency\s+\d+(\.\d)? ms/, stats);
+    assert.match(stats, /render\s+\d+(\.\d)? ms/, stats);
+    assert.match(stats, /frame\s+128×128 png final/, stats);
+});
+
 test('a server error is displayed to the user', async () => {
     await page.fill('input[name=jpeg_quality]', '150');
     await page.press('input[name=jpeg_quality]', 'Tab');  // commits the edit (change)

@@ -38,6 +38,7 @@ export class StatsOverlay {
         this.frameSize = `${header.width}×${header.height}`;
         this.encoding = header.encoding;
         this.kind = header.flags & 2 ? 'final' : 'interactive';
+        this.render();
     }
 
     frameDropped() { ++this.droppedLocal; }
