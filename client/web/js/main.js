@@ -177,6 +177,7 @@ class App {
             $('reconnect').hidden = state !== 'waiting' && state !== 'closed';
             if (state === 'connecting')
                 this.viewer.setStatus(this.viewer.hasPicture ? '' : 'Connecting to the server…');
+            if (state === 'waiting' || state === 'closed') this.progress.hide();
             if (state === 'waiting')
                 this.viewer.setStatus(
                     `Connection lost. Reconnecting in ${Math.ceil(retryInMs / 1000)} s…`, 'warn');

@@ -29,17 +29,25 @@ export class ProgressBar {
             return;
         }
         this.taskId = message.task_id;
-        this.show(fraction, `${message.message || 'working'} ${Math.round(fraction * 100)}%`, true);
+        // Progressive refinement reports samples; it is not a cancellable task.
+        const refinement = message.samples !== undefined;
+        const detail = refinement ? ` (${message.samples} samples)` : '';
+        this.show(
+            fraction, `${message.message || 'working'} ${Math.round(fraction * 100)}%${detail}`,
+            !refinement);
     }
 
-    // Frames: progressive passes fill the bar; a final frame hides it.
+    // Frames: progressive passes fill the bar (indeterminate when the
+    // server does not know the pass count); a final frame hides it.
     frame(header, isProgressive, isFinal) {
         if (this.taskId !== undefined) return;  // a task is showing
-        if (isProgressive && header.passCount > 0 && header.pass + 1 < header.passCount) {
-            this.show(
-                (header.pass + 1) / header.passCount,
-                `refining ${header.pass + 1}/${header.passCount}`, false);
-        } else if (isFinal || isProgressive) {
+        if (isProgressive && !isFinal) {
+            const known = header.passCount > 0;
+            if (known && header.pass + 1 >= header.passCount) return this.hide();
+            const text = known ? `refining ${header.pass + 1}/${header.passCount}` :
+                                 `refining, pass ${header.pass + 1}`;
+            this.show(known ? (header.pass + 1) / header.passCount : null, text, false);
+        } else if (isFinal) {
             this.hide();
         }
     }
@@ -47,7 +55,10 @@ export class ProgressBar {
     local(fraction, text) { this.show(fraction, text, false); }
 
     show(fraction, text, cancellable) {
-        this.bar.value = fraction;
+        if (fraction === null)
+            this.bar.removeAttribute('value');  // indeterminate
+        else
+            this.bar.value = fraction;
         this.label.textContent = text;
         this.cancel.hidden = !cancellable;
         this.element.hidden = false;
