@@ -6,4 +6,4 @@ if ! command -v node >/dev/null 2>&1 || [ ! -d node_modules/playwright-core ]; t
     echo "tests/web: node or node_modules missing (run npm ci in tests/web); skipping"
     exit 77
 fi
-exec node --test --test-concurrency=1 "$@"
+exec node --test "$@"
