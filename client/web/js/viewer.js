@@ -20,14 +20,22 @@ export class Viewer extends EventTarget {
         this.setStatus('Connecting…');
     }
 
+    // Resizing clears a canvas: the old picture is kept, stretched, until
+    // the server's frame of the new size arrives.
     setViewportSize(width, height) {
         if (this.canvas.width === width && this.canvas.height === height) return;
+        let old = null;
+        if (this.hasPicture) {
+            old = document.createElement('canvas');
+            old.width = this.canvas.width;
+            old.height = this.canvas.height;
+            old.getContext('2d').drawImage(this.canvas, 0, 0);
+        }
         this.canvas.width = width;
         this.canvas.height = height;
-        this.hasPicture = false;
-        this.lastShownId = 0;
         this.ctx.fillStyle = '#000';
         this.ctx.fillRect(0, 0, width, height);
+        if (old) this.ctx.drawImage(old, 0, 0, width, height);
     }
 
     // Status over the canvas; '' hides it (only once a picture is shown).
