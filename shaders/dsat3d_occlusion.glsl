@@ -49,27 +49,40 @@ vec3 dsat3dNormal(vec3 p) {
 // w_i = 1 (Eq. 12), or (an extension) the cosine between octant i's
 // diagonal and the outward normal, so octants behind the surface do not
 // count, as in the reference's hemisphere.
+// The 8 boxes' corners lie on a 3x3x3 lattice (c - r, c, c + r per axis,
+// clipped to the table), so 27 fetches serve all 8 box sums instead of 64.
+// Inclusion-exclusion over the clipped lattice gives 0 for a box that
+// lies outside the volume, and sums modulo 2^32 like satBoxSum3.
 float dsat3dOcclusion(vec3 p) {
-    ivec3 c = ivec3(floor(p * vec3(uSatDims) - 0.5));
-    int r = uAoRadius;
+    ivec3 c = clamp(ivec3(floor(p * vec3(uSatDims) - 0.5)), ivec3(-1), uSatDims - 1);
+    ivec3 lattice[3] = ivec3[3](max(c - uAoRadius, ivec3(-1)), c,
+                                min(c + uAoRadius, uSatDims - 1));
+    uint S[27];
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 3; ++i)
+                S[(k * 3 + j) * 3 + i] =
+                    satAt3(uDensitySat, ivec3(lattice[i].x, lattice[j].y, lattice[k].z));
     vec3 n = uAoNormalWeighted != 0 ? dsat3dNormal(p) : vec3(0.0);
     bool oriented = dot(n, n) > 0.0;
     float sum = 0.0;
     float weights = 0.0;
-    for (int i = 0; i < 8; ++i) {
-        bvec3 positive = bvec3((i & 1) != 0, (i & 2) != 0, (i & 4) != 0);
-        ivec3 lo = mix(c - r + 1, c + 1, positive);
-        ivec3 hi = mix(c, c + r, positive);
+    for (int o = 0; o < 8; ++o) {
+        // Octant o spans lattice cells (x, x+1) etc.: x = 0 below c, 1 above.
+        int x = o & 1, y = (o >> 1) & 1, z = (o >> 2) & 1;
+        int i0 = (z * 3 + y) * 3 + x;  // corner (x, y, z) of the lattice
+        uint boxSum = S[i0 + 13] - S[i0 + 12] - S[i0 + 10] - S[i0 + 4] + S[i0 + 9] + S[i0 + 3] +
+                      S[i0 + 1] - S[i0];
+        ivec3 extent = max(ivec3(lattice[x + 1].x - lattice[x].x, lattice[y + 1].y - lattice[y].y,
+                                 lattice[z + 1].z - lattice[z].z),
+                           ivec3(0));
         // Outside the volume is empty space, not density 0 (which a TF may
         // make opaque): average over the part inside, weighted by its share.
-        ivec3 extent = max(min(hi, uSatDims - 1) - max(lo, ivec3(0)) + 1, ivec3(0));
         float inside = float(extent.x * extent.y * extent.z);
         float share = inside * uInvOctantVoxels;
-        float mean = inside > 0.0 ? float(satBoxSum3(uDensitySat, lo, hi, uSatDims)) /
-                                        (inside * uSatQuantMax)
-                                  : 0.0;
+        float mean = inside > 0.0 ? float(boxSum) / (inside * uSatQuantMax) : 0.0;
         float density = mean * uValueScale + uValueBias;
-        vec3 s = mix(vec3(-1.0), vec3(1.0), positive);
+        vec3 s = vec3(x * 2 - 1, y * 2 - 1, z * 2 - 1);
         float w = oriented ? max(dot(n, s) * 0.57735027, 0.0) : 1.0;
         sum += w * share * aoOpacity(density);
         weights += w;

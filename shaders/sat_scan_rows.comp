@@ -7,6 +7,8 @@
 // one write per element) and the whole line stays in one workgroup's cache.
 // Arithmetic is modulo 2^32: a box sum from the table is exact whenever the
 // true box sum fits in 32 bits (Eq. 9 bit growth, docs/methods/dsat3d.md).
+// SAT_SEQUENTIAL_ROWS: one thread per line instead (for CPU rasterisers,
+// see server/render/sat/ScanSchedule.h).
 // SAT_3D: reads the quantised scalar volume, writes r32ui (DSAT3D).
 // else:   scans in place an rg32ui 2D image (VOM: depth sum, count).
 #include "common_bindings.glsl"
@@ -20,7 +22,12 @@ uniform int uLength;  // elements per line
 layout(binding = IMAGE_SAT, r32ui) uniform restrict uimage3D uSat;
 layout(binding = BINDING_VOLUME) uniform sampler3D uSource;
 uniform float uQuantMax;  // 255 (8-bit texture) or 65535 (16-bit)
+#ifdef SAT_SEQUENTIAL_ROWS
+uniform int uRows;  // lines per z slice
+ivec3 lineCoord(int x) { return ivec3(x, gl_GlobalInvocationID.x, gl_WorkGroupID.y); }
+#else
 ivec3 lineCoord(int x) { return ivec3(x, gl_WorkGroupID.x, gl_WorkGroupID.y); }
+#endif
 uvec2 loadSource(int x) {
     // Unorm texels are exact multiples of 1/qmax: round() recovers the integer.
     float t = texelFetch(uSource, lineCoord(x), 0).r;
@@ -29,13 +36,31 @@ uvec2 loadSource(int x) {
 void storeSum(int x, uvec2 v) { imageStore(uSat, lineCoord(x), uvec4(v.x, 0u, 0u, 0u)); }
 #else
 layout(binding = IMAGE_VOM_SAT, rg32ui) uniform restrict uimage2D uSat;
+#ifdef SAT_SEQUENTIAL_ROWS
+uniform int uRows;
+ivec2 lineCoord(int x) { return ivec2(x, gl_GlobalInvocationID.x); }
+#else
 ivec2 lineCoord(int x) { return ivec2(x, gl_WorkGroupID.x); }
+#endif
 uvec2 loadSource(int x) { return imageLoad(uSat, lineCoord(x)).xy; }
 void storeSum(int x, uvec2 v) { imageStore(uSat, lineCoord(x), uvec4(v, 0u, 0u)); }
 #endif
 
 shared uvec2 sScan[LOCAL];
 
+#ifdef SAT_SEQUENTIAL_ROWS
+// One thread per line, scanning it alone: the cheapest schedule for a CPU
+// rasteriser (llvmpipe), where a workgroup's barriers cost more than the
+// strided accesses that make it a poor choice on a GPU.
+void main() {
+    if (int(gl_GlobalInvocationID.x) >= uRows) return;
+    uvec2 running = uvec2(0u);
+    for (int x = 0; x < uLength; ++x) {
+        running += loadSource(x);
+        storeSum(x, running);
+    }
+}
+#else
 void main() {
     const uint lane = gl_LocalInvocationID.x;
     const int segment = (uLength + LOCAL - 1) / LOCAL;
@@ -61,3 +86,4 @@ void main() {
         storeSum(x, running);
     }
 }
+#endif

@@ -2,9 +2,12 @@
 // sums read through shaders/sat_lookup.glsl, the code the renderers use,
 // equal CPU box sums exactly, also after the table entries wrapped around
 // 2^32 many times (a 512^3 16-bit volume of mostly 65535 sums to ~2^43).
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -12,6 +15,7 @@
 #include "obscura/gpu/GlProgram.h"
 #include "obscura/render/RenderContext.h"
 #include "obscura/volume/Volume.h"
+#include "obscura/volume/VolumeLoader.h"
 #include "render/ShaderBindings.h"
 #include "render/VolumeTexture.h"
 #include "render/sat/DensitySat.h"
@@ -128,7 +132,9 @@ TEST(SatGLTest, DensitySat512Cubed16BitBoxSumsAreExact) {
     glBindTextureUnit(BINDING_DENSITY_SAT, 0);
 }
 
-TEST(SatGLTest, ScreenSatBoxSumsAreExactAfterWrapAround) {
+class SatScheduleGLTest : public ::testing::TestWithParam<ScanSchedule> {};
+
+TEST_P(SatScheduleGLTest, ScreenSatBoxSumsAreExactAfterWrapAround) {
     // Odd sizes: lines split unevenly over the scan's 64 threads.
     const int w = 517;
     const int h = 389;
@@ -141,7 +147,7 @@ TEST(SatGLTest, ScreenSatBoxSumsAreExactAfterWrapAround) {
     glTextureSubImage2D(sat->sat().id(), 0, 0, 0, w, h, GL_RG_INTEGER, GL_UNSIGNED_INT,
                         input.data());
     ProgramCache programs;
-    ASSERT_TRUE(sat->build(programs));
+    ASSERT_TRUE(sat->build(programs, GetParam()));
 
     std::uint64_t total = 0;
     for (const glm::uvec2& v : input) total += v.x;
@@ -178,6 +184,106 @@ TEST(SatGLTest, ScreenSatBoxSumsAreExactAfterWrapAround) {
         EXPECT_EQ(sums[k].y, count) << "box " << k;
     }
     glBindTextureUnit(BINDING_VOM_SAT, 0);
+}
+
+// Both x-pass schedules on a volume whose table wraps (~2^35 in total),
+// with odd sizes; the 512^3 test above runs the renderer's choice.
+TEST_P(SatScheduleGLTest, DensitySatBoxSumsAreExactAfterWrapAround) {
+    const glm::ivec3 d(131, 77, 61);
+    Volume volume(d, ScalarType::UInt16);
+    auto* voxels = volume.dataAs<std::uint16_t>();
+    for (std::size_t i = 0; i < volume.voxelCount(); ++i)
+        voxels[i] = extremeValue(static_cast<std::uint32_t>(i) + 5u);
+    voxels[0] = 0;
+    voxels[1] = 65535;
+    volume.invalidateCache();
+    auto texture = VolumeTexture::create(volume);
+    ASSERT_TRUE(texture) << texture.message();
+    auto sat = DensitySat::build(**texture, GetParam());
+    ASSERT_TRUE(sat) << sat.message();
+    std::vector<glm::ivec4> boxes;
+    std::mt19937 rng(9);
+    boxes.emplace_back(glm::ivec3(91, 37, 21), 0);  // the far corner, 40^3
+    boxes.emplace_back(d - 1, 0);
+    for (int k = 0; k < 100; ++k) {
+        glm::ivec3 edge(1 + static_cast<int>(rng() % 40), 1 + static_cast<int>(rng() % 40),
+                        1 + static_cast<int>(rng() % 40));
+        glm::ivec3 lo(static_cast<int>(rng() % 150) - 10, static_cast<int>(rng() % 90) - 10,
+                      static_cast<int>(rng() % 75) - 10);
+        boxes.emplace_back(lo, 0);
+        boxes.emplace_back(lo + edge - 1, 0);
+    }
+    glBindTextureUnit(BINDING_DENSITY_SAT, (*sat)->texture().id());
+    const auto sums = gpuBoxSums(boxes, true);
+    glBindTextureUnit(BINDING_DENSITY_SAT, 0);
+    ASSERT_EQ(sums.size(), boxes.size() / 2);
+    for (std::size_t k = 0; k < sums.size(); ++k) {
+        const glm::ivec3 lo = glm::max(glm::ivec3(boxes[2 * k]), glm::ivec3(0));
+        const glm::ivec3 hi = glm::min(glm::ivec3(boxes[2 * k + 1]), d - 1);
+        std::uint64_t expected = 0;
+        for (int z = lo.z; z <= hi.z; ++z)
+            for (int y = lo.y; y <= hi.y; ++y)
+                for (int x = lo.x; x <= hi.x; ++x)
+                    expected += voxels[(static_cast<std::size_t>(z) * d.y + y) * d.x + x];
+        EXPECT_EQ(sums[k].x, expected) << "box " << k;
+    }
+}
+
+std::string scheduleName(const ::testing::TestParamInfo<ScanSchedule>& schedule) {
+    return schedule.param == ScanSchedule::Workgroup ? "Workgroup" : "Sequential";
+}
+
+INSTANTIATE_TEST_SUITE_P(Schedules, SatScheduleGLTest,
+                         ::testing::Values(ScanSchedule::Workgroup, ScanSchedule::Sequential),
+                         scheduleName);
+
+// Real data: the 256^3 bonsai's table gives the CPU's box sums. Prints the
+// load and build times (diaz2010 claims build < load; see
+// docs/methods/dsat3d.md), asserting only correctness.
+TEST(SatGLTest, DensitySatOfBonsaiMatchesCpuBoxSums) {
+    const std::filesystem::path path = std::filesystem::path(OBSCURA_DATA_DIR) / "bonsai.nii.gz";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+    const auto loadStart = std::chrono::steady_clock::now();
+    auto volume = loadVolume(path);
+    ASSERT_TRUE(volume) << volume.message();
+    const double loadMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - loadStart)
+            .count();
+    ASSERT_EQ(volume->type, ScalarType::UInt8);
+    auto texture = VolumeTexture::create(*volume);
+    ASSERT_TRUE(texture) << texture.message();
+    auto sat = DensitySat::build(**texture);
+    ASSERT_TRUE(sat) << sat.message();
+    std::printf("bonsai %dx%dx%d: load %.0f ms, DSAT3D build %.0f ms (GPU, glFinish to glFinish)\n",
+                volume->dims.x, volume->dims.y, volume->dims.z, loadMs, (*sat)->buildMs());
+
+    // An 8-bit texture holds the raw bytes (its rescale is in valueScale).
+    const glm::ivec3 d = volume->dims;
+    std::mt19937 rng(8);
+    std::vector<glm::ivec4> boxes;
+    for (int k = 0; k < 40; ++k) {
+        glm::ivec3 edge(1 + static_cast<int>(rng() % 40), 1 + static_cast<int>(rng() % 40),
+                        1 + static_cast<int>(rng() % 40));
+        glm::ivec3 lo(static_cast<int>(rng() % static_cast<unsigned>(d.x)),
+                      static_cast<int>(rng() % static_cast<unsigned>(d.y)),
+                      static_cast<int>(rng() % static_cast<unsigned>(d.z)));
+        boxes.emplace_back(lo, 0);
+        boxes.emplace_back(lo + edge - 1, 0);
+    }
+    glBindTextureUnit(BINDING_DENSITY_SAT, (*sat)->texture().id());
+    const auto sums = gpuBoxSums(boxes, true);
+    glBindTextureUnit(BINDING_DENSITY_SAT, 0);
+    ASSERT_EQ(sums.size(), boxes.size() / 2);
+    for (std::size_t k = 0; k < sums.size(); ++k) {
+        const glm::ivec3 lo = glm::ivec3(boxes[2 * k]);
+        const glm::ivec3 hi = glm::min(glm::ivec3(boxes[2 * k + 1]), d - 1);
+        std::uint64_t expected = 0;
+        for (int z = lo.z; z <= hi.z; ++z)
+            for (int y = lo.y; y <= hi.y; ++y)
+                for (int x = lo.x; x <= hi.x; ++x)
+                    expected += static_cast<std::uint64_t>(volume->valueAt(x, y, z));
+        EXPECT_EQ(sums[k].x, expected) << "box " << k;
+    }
 }
 
 }  // namespace

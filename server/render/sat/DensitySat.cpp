@@ -1,6 +1,8 @@
 #include "render/sat/DensitySat.h"
 
 #include <chrono>
+#include <cstdio>
+#include <vector>
 
 #include "obscura/gpu/GlProgram.h"
 #include "render/ShaderBindings.h"
@@ -12,9 +14,13 @@ constexpr GLuint COLUMN_GROUP = 64;  // local_size_x of sat_scan_columns.comp
 
 }  // namespace
 
-Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volume) {
+Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volume,
+                                                      ScanSchedule schedule) {
     const ShaderDefine define3d[] = {{"SAT_3D", "1"}};
-    auto rows = GlProgram::build({{GL_COMPUTE_SHADER, "sat_scan_rows.comp"}}, define3d);
+    const bool sequential = resolveSchedule(schedule) == ScanSchedule::Sequential;
+    std::vector<ShaderDefine> rowDefines = {{"SAT_3D", "1"}};
+    if (sequential) rowDefines.push_back({"SAT_SEQUENTIAL_ROWS", "1"});
+    auto rows = GlProgram::build({{GL_COMPUTE_SHADER, "sat_scan_rows.comp"}}, rowDefines);
     if (!rows) return rows.error();
     auto columns = GlProgram::build({{GL_COMPUTE_SHADER, "sat_scan_columns.comp"}}, define3d);
     if (!columns) return columns.error();
@@ -41,7 +47,13 @@ Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volum
     rows->set("uLength", d.x);
     rows->set("uQuantMax", result->mQuantMax);
     glBindTextureUnit(BINDING_VOLUME, volume.texture().id());
-    glDispatchCompute(static_cast<GLuint>(d.y), static_cast<GLuint>(d.z), 1);
+    if (sequential) {
+        rows->set("uRows", d.y);
+        glDispatchCompute((static_cast<GLuint>(d.y) + COLUMN_GROUP - 1) / COLUMN_GROUP,
+                          static_cast<GLuint>(d.z), 1);
+    } else {
+        glDispatchCompute(static_cast<GLuint>(d.y), static_cast<GLuint>(d.z), 1);
+    }
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     // y then z, in place, one thread per column.
     columns->use();

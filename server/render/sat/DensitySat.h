@@ -10,6 +10,7 @@
 #include "obscura/gpu/GlObjects.h"
 #include "obscura/render/StructureCache.h"
 #include "render/VolumeTexture.h"
+#include "render/sat/ScanSchedule.h"
 
 namespace obscura {
 
@@ -20,7 +21,8 @@ class DensitySat : public GpuStructure {
     // exact sums (docs/methods/dsat3d.md "Precision").
     static constexpr int MAX_EXACT_EDGE = 40;
 
-    static Result<std::shared_ptr<DensitySat>> build(const VolumeTexture& volume);
+    static Result<std::shared_ptr<DensitySat>> build(const VolumeTexture& volume,
+                                                     ScanSchedule schedule = ScanSchedule::Auto);
 
     const GlTexture& texture() const { return mTexture; }  // R32UI, S(i) mod 2^32
     glm::ivec3 dims() const { return mDims; }

@@ -1,5 +1,7 @@
 #include "render/sat/ScreenSat.h"
 
+#include <vector>
+
 #include "render/ShaderBindings.h"
 
 namespace obscura {
@@ -29,8 +31,11 @@ std::shared_ptr<ScreenSat> ScreenSat::create(int width, int height) {
     return result;
 }
 
-Status ScreenSat::build(ProgramCache& programs) {
-    auto rows = programs.get({{GL_COMPUTE_SHADER, "sat_scan_rows.comp"}});
+Status ScreenSat::build(ProgramCache& programs, ScanSchedule schedule) {
+    const bool sequential = resolveSchedule(schedule) == ScanSchedule::Sequential;
+    std::vector<ShaderDefine> rowDefines;
+    if (sequential) rowDefines.push_back({"SAT_SEQUENTIAL_ROWS", "1"});
+    auto rows = programs.get({{GL_COMPUTE_SHADER, "sat_scan_rows.comp"}}, rowDefines);
     if (!rows) return rows.error();
     auto columns = programs.get({{GL_COMPUTE_SHADER, "sat_scan_columns.comp"}});
     if (!columns) return columns.error();
@@ -40,7 +45,12 @@ Status ScreenSat::build(ProgramCache& programs) {
     glBindImageTexture(IMAGE_VOM_SAT, mSat.id(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RG32UI);
     (*rows)->use();
     (*rows)->set("uLength", mWidth);
-    glDispatchCompute(static_cast<GLuint>(mHeight), 1, 1);
+    if (sequential) {
+        (*rows)->set("uRows", mHeight);
+        glDispatchCompute((static_cast<GLuint>(mHeight) + COLUMN_GROUP - 1) / COLUMN_GROUP, 1, 1);
+    } else {
+        glDispatchCompute(static_cast<GLuint>(mHeight), 1, 1);
+    }
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     (*columns)->use();
     (*columns)->set("uDims", glm::ivec3(mWidth, mHeight, 1));

@@ -10,6 +10,7 @@
 #include "obscura/render/FrameTarget.h"
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/StructureCache.h"
+#include "render/sat/ScanSchedule.h"
 
 namespace obscura {
 
@@ -18,7 +19,7 @@ class ScreenSat : public GpuStructure {
     static std::shared_ptr<ScreenSat> create(int width, int height);
 
     // Scans the depth/count image written by the ray cast into its SAT.
-    Status build(ProgramCache& programs);
+    Status build(ProgramCache& programs, ScanSchedule schedule = ScanSchedule::Auto);
 
     FrameTarget& color() { return mColor; }
     const GlTexture& sat() const { return mSat; }            // RG32UI
