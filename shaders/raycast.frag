@@ -37,7 +37,8 @@ vec4 transfer(float f) {
 // First-hit hooks of dsat3d and vom: empty unless SHADING_DSAT3D / VOM_DEPTH.
 #include "dsat3d_occlusion.glsl"
 #include "vom_depth.glsl"
-#if defined(SHADING_DSAT3D) || defined(VOM_DEPTH)
+#include "vao_ao.glsl"
+#if defined(SHADING_DSAT3D) || defined(VOM_DEPTH) || defined(VAO_FIRST_HIT)
 #define RAYCAST_FIRST_HIT 1
 uniform float uFirstHitThreshold;  // accumulated opacity that marks the first hit
 #endif
@@ -119,6 +120,9 @@ void main() {
 #endif
 #ifdef VOM_DEPTH
     vomWriteDepth(firstHit, firstHitP, firstHitT);
+#endif
+#ifdef VAO_FIRST_HIT
+    vaoWrite(firstHit, firstHitP, firstHitT, acc.a);
 #endif
     fragColor = vec4(acc.rgb + (1.0 - acc.a) * uBackground.rgb,
                      1.0 - (1.0 - acc.a) * (1.0 - uBackground.a));

@@ -7,6 +7,8 @@
 #include "render/methods/PhongMethod.h"
 #include "render/methods/ReferenceAoMethod.h"
 #include "render/methods/ReferenceLightMethod.h"
+#include "render/methods/VaoMethod.h"
+#include "render/methods/VctMethod.h"
 #include "render/methods/VomMethod.h"
 
 namespace obscura {
@@ -38,6 +40,8 @@ std::vector<std::unique_ptr<RenderMethod>> createBuiltinMethods() {
     methods.push_back(std::make_unique<ReferenceLightMethod>());
     methods.push_back(std::make_unique<VomMethod>());
     methods.push_back(std::make_unique<Dsat3dMethod>());
+    methods.push_back(std::make_unique<VaoMethod>());
+    methods.push_back(std::make_unique<VctMethod>());
     return methods;
 }
 

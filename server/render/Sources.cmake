@@ -20,6 +20,12 @@ target_sources(obscura_server PRIVATE
     render/methods/ReferenceLightMethod.cpp
     render/methods/Dsat3dMethod.cpp
     render/methods/VomMethod.cpp
+    render/methods/VaoMethod.cpp
+    render/methods/VctMethod.cpp
+    render/ao/AoScreenBuffers.cpp
+    render/ao/BilateralBlur.cpp
+    render/ao/OpacityVolume.cpp
+    render/ao/VolumeAoPass.cpp
     render/sat/DensitySat.cpp
     render/sat/ScreenSat.cpp
     render/reference/ExtinctionTable.cpp
@@ -45,6 +51,10 @@ set(OBSCURA_SHADER_FILES
     sat_scan_rows.comp
     vom_depth.glsl
     vom_shade.frag
+    vao_ao.glsl
+    opacity_volume.comp
+    bilateral_blur.comp
+    vao_composite.comp
 )
 obscura_embed_files(TARGET obscura_server NAME embeddedShaders
     BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})

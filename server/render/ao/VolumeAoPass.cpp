@@ -1,0 +1,250 @@
+#include "render/ao/VolumeAoPass.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "render/BrickGrid.h"
+#include "render/RaycastPass.h"
+#include "render/ShaderBindings.h"
+#include "render/TransferFunctionTexture.h"
+#include "render/VolumeTexture.h"
+#include "render/ao/AoScreenBuffers.h"
+#include "render/ao/BilateralBlur.h"
+#include "render/ao/OpacityVolume.h"
+
+namespace obscura {
+namespace {
+
+constexpr int RESOLUTION_FACTORS[] = {1, 2, 4};
+
+std::string volumeKey(const Scene& scene) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "volume/%016llx",
+                  static_cast<unsigned long long>(scene.volumeId));
+    return buffer;
+}
+
+Status composite(ProgramCache& programs, AoScreenBuffers& buffers, const GlTexture& ao,
+                 FrameTarget& target, const Scene& scene, const VolumeAoSettings& s) {
+    auto program = programs.get({{GL_COMPUTE_SHADER, "vao_composite.comp"}});
+    if (!program) return program.error();
+    const GlProgram& p = **program;
+    p.use();
+    glProgramUniform2i(p.id(), p.uniform("uSize"), target.width(), target.height());
+    p.set("uBackground", scene.settings.background);
+    p.set("uStrength", static_cast<float>(s.strength));
+    p.set("uOutputAo", s.outputAo ? 1 : 0);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
+                    GL_FRAMEBUFFER_BARRIER_BIT);
+    glBindTextureUnit(BINDING_VAO_COLOR, buffers.color().color().id());
+    glBindTextureUnit(BINDING_VAO_AO, ao.id());
+    glBindImageTexture(IMAGE_VAO_OUT, target.color().id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+    glDispatchCompute((static_cast<GLuint>(target.width()) + 7) / 8,
+                      (static_cast<GLuint>(target.height()) + 7) / 8, 1);
+    // The frame is read back (or encoded) from the target next.
+    glMemoryBarrier(GL_ALL_BARRIER_BITS);
+    glBindImageTexture(IMAGE_VAO_OUT, 0, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+    glUseProgram(0);
+    return {};
+}
+
+}  // namespace
+
+std::vector<ParameterSpec> commonAoParameters(int defaultBlurRadius) {
+    return {
+        {"distance",
+         ParameterType::Float,
+         1.0,
+         64.0,
+         {12.0},
+         {},
+         "Maximum AO distance R in voxels of the smallest spacing (reference-ao's radius)"},
+        {"offset",
+         ParameterType::Float,
+         0.0,
+         4.0,
+         {1.0},
+         {},
+         "Offset in voxels of the AO rays' origin along the normal, so they leave the own voxel "
+         "(birger2012); 0 starts at the shaded point as reference-ao does"},
+        {"resolution",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"full", "half", "quarter"},
+         "Opacity-volume resolution per axis (box-averaged opacity): memory / 1, 8, 64"},
+        {"weighting",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"uniform", "cosine"},
+         "Mean over directions uniform in solid angle (reference-ao's obscurance) or cosine "
+         "weighted (Eq. 3 of birger2012)"},
+        {"blurRadius",
+         ParameterType::Int,
+         0.0,
+         8.0,
+         {static_cast<double>(defaultBlurRadius)},
+         {},
+         "Bilateral blur radius in pixels (0: off)"},
+        {"blurDepth",
+         ParameterType::Float,
+         0.1,
+         16.0,
+         {2.0},
+         {},
+         "Depth sigma of the bilateral blur in voxels: neighbours this much nearer or farther "
+         "count e^-0.5 as much"},
+        {"threshold",
+         ParameterType::Float,
+         0.01,
+         0.99,
+         {0.5},
+         {},
+         "Accumulated opacity that marks the first hit, where AO is evaluated"},
+        {"strength", ParameterType::Float, 0.0, 1.0, {1.0}, {}, "Blend from no AO (0) to full (1)"},
+        {"output",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"shaded", "ao"},
+         "Colour modulated by the visibility V, or V as grey (1 where nothing is hit)"},
+        {"lighting",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"emission", "phong"},
+         "Composite unshaded TF colour (reference-ao's optical model) or Blinn-Phong"},
+    };
+}
+
+VolumeAoSettings readCommonAoSettings(const ParameterValues& v) {
+    VolumeAoSettings s;
+    s.distanceVoxels = v.number("distance");
+    s.offsetVoxels = v.number("offset");
+    s.factor = RESOLUTION_FACTORS[std::clamp(static_cast<int>(v.number("resolution")), 0, 2)];
+    s.cosine = v.number("weighting") == 1.0;
+    s.blurRadius = static_cast<int>(v.number("blurRadius"));
+    s.blurDepthVoxels = v.number("blurDepth");
+    s.threshold = v.number("threshold");
+    s.strength = v.number("strength");
+    s.outputAo = v.number("output") == 1.0;
+    s.phong = v.number("lighting") == 1.0;
+    return s;
+}
+
+std::vector<StructureDeclaration> volumeAoStructures(bool mipmapped) {
+    auto list = raycastStructures(RaycastShading::Phong);
+    list.push_back(
+        {"transfer-function table (reference step)", INVALIDATED_BY_TRANSFER_FUNCTION, "64 KiB"});
+    list.push_back(
+        {mipmapped ? "opacity volume with mip pyramid" : "opacity volume",
+         INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION,
+         mipmapped ? "2.29 B/voxel / factor^3 (R16F + mips)" : "2 B/voxel / factor^3 (R16F)"});
+    list.push_back({"AO buffers (colour, raw and blurred AO)",
+                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
+                        INVALIDATED_BY_CAMERA | INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_LIGHT |
+                        INVALIDATED_BY_PARAMETERS | INVALIDATED_BY_STEP,
+                    "36 B/pixel, rebuilt every frame"});
+    return list;
+}
+
+Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoSettings& s) {
+    const Scene& scene = context.scene();
+    const bool cones = s.kind == VolumeAoKind::Cones;
+
+    auto scalar = context.volumeTexture();
+    if (!scalar) return scalar.error();
+    // The opacity of one reference step (one voxel), whatever the ray step.
+    char tfKey[64];
+    std::snprintf(tfKey, sizeof tfKey, "tf/%016llx/step/1",
+                  static_cast<unsigned long long>(scene.transferFunction.hash()));
+    auto opacityTable = context.cache().getOrBuild<TransferFunctionTexture>(
+        tfKey, [&]() -> Result<std::shared_ptr<TransferFunctionTexture>> {
+            return TransferFunctionTexture::build(scene.transferFunction, 1.0);
+        });
+    if (!opacityTable) return opacityTable.error();
+    context.noteUse(tfKey, (*opacityTable)->memoryBytes());
+
+    char opacityKey[96];
+    std::snprintf(opacityKey, sizeof opacityKey, "/opacity/tf/%016llx/factor/%d%s",
+                  static_cast<unsigned long long>(scene.transferFunction.hash()), s.factor,
+                  cones ? "/mips" : "");
+    const std::string key = volumeKey(scene) + opacityKey;
+    auto opacity = context.cache().getOrBuild<OpacityVolume>(key, [&] {
+        return OpacityVolume::build(context.programs(), **scalar, **opacityTable, s.factor, cones);
+    });
+    if (!opacity) return opacity.error();
+    context.noteUse(key, (*opacity)->memoryBytes());
+    context.setStat("opacityVolumeBuildMs", (*opacity)->buildMs());
+    context.setStat("opacityVolumeBytes", static_cast<double>((*opacity)->memoryBytes()));
+
+    char scratchKey[64];
+    std::snprintf(scratchKey, sizeof scratchKey, "scratch/vao/%dx%d", target.width(),
+                  target.height());
+    auto buffers = context.cache().getOrBuild<AoScreenBuffers>(
+        scratchKey, [&]() -> Result<std::shared_ptr<AoScreenBuffers>> {
+            return AoScreenBuffers::create(target.width(), target.height());
+        });
+    if (!buffers) return buffers.error();
+    context.noteUse(scratchKey, (*buffers)->memoryBytes());
+
+    const glm::dvec3 spacing = scene.volume->spacing;
+    const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
+    const OpacityVolume& ov = **opacity;
+    RaycastExtension extension;
+    extension.defines = {{"VAO_FIRST_HIT", "1"}, {cones ? "VCT_CONES" : "VAO_RAYS", "1"}};
+    extension.bind = [&](const GlProgram& p) {
+        glBindTextureUnit(BINDING_VAO_OPACITY, ov.texture().id());
+        glBindImageTexture(IMAGE_VAO_OUT, (*buffers)->raw().id(), 0, GL_FALSE, 0, GL_WRITE_ONLY,
+                           GL_RGBA32F);
+        // The Phong variant never sets the scalar mapping; the normal needs it.
+        p.set("uValueScale", (*scalar)->valueScale());
+        p.set("uValueBias", (*scalar)->valueBias());
+        p.set("uFirstHitThreshold", static_cast<float>(s.threshold));
+        p.set("uAoTexScale", ov.texScale());
+        p.set("uAoDims", glm::vec3(scene.volume->dims));
+        p.set("uAoSpacing", glm::vec3(spacing));
+        p.set("uAoRefStep", static_cast<float>(minSpacing));
+        p.set("uAoRadius", static_cast<float>(s.distanceVoxels * minSpacing));
+        p.set("uAoOffset", static_cast<float>(s.offsetVoxels * minSpacing));
+        p.set("uAoDirections", s.directions);
+        p.set("uAoCosine", s.cosine ? 1 : 0);
+        p.set("uAoSteps", std::max(s.steps, 1));
+        p.set("uAoSkip", s.skipEmpty ? 1 : 0);
+        // A coarse texel's trilinear footprint reaches past the one-voxel
+        // apron of the occupancy bricks: keep one brick of margin.
+        p.set("uAoSkipMargin", s.factor > 1 ? 1 : 0);
+        const double halfAngle = 0.5 * s.apertureDegrees * 3.14159265358979 / 180.0;
+        p.set("uAoTanHalf", static_cast<float>(std::tan(halfAngle)));
+        p.set("uAoMinCos", cones ? static_cast<float>(std::sin(halfAngle)) : 0.0f);
+        const double maxSpacing = std::max({spacing.x, spacing.y, spacing.z});
+        p.set("uAoTexel", static_cast<float>(maxSpacing * s.factor));
+        p.set("uAoMaxLevel", static_cast<float>(ov.levels() - 1));
+        p.set("uAoConeStep", static_cast<float>(s.coneStep));
+    };
+    const RaycastShading shading = s.phong ? RaycastShading::Phong : RaycastShading::None;
+    if (Status st =
+            drawRaycast(context, (*buffers)->color(), shading, PhongParameters{}, &extension);
+        !st)
+        return st;
+    glBindImageTexture(IMAGE_VAO_OUT, 0, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+
+    const GlTexture* ao = &(*buffers)->raw();
+    if (s.blurRadius > 0) {
+        if (Status st = bilateralBlur(context.programs(), (*buffers)->raw(), (*buffers)->blurred(),
+                                      target.width(), target.height(), s.blurRadius,
+                                      static_cast<float>(s.blurDepthVoxels * minSpacing));
+            !st)
+            return st;
+        ao = &(*buffers)->blurred();
+    }
+    return composite(context.programs(), **buffers, *ao, target, scene, s);
+}
+
+}  // namespace obscura

@@ -1,0 +1,43 @@
+#pragma once
+// The frame of vao and vct (birger2012, METHODS.md section 4): the shared
+// ray cast with a first-hit hook (shaders/vao_ao.glsl) that marches AO rays
+// or cones through the opacity volume and writes an AO buffer, the
+// bilateral blur of that buffer, and the composite C V + (1 - A) bg.
+#include <string>
+
+#include "obscura/render/FrameTarget.h"
+#include "obscura/render/RenderContext.h"
+#include "obscura/render/RenderMethod.h"
+
+namespace obscura {
+
+enum class VolumeAoKind { Rays, Cones };
+
+struct VolumeAoSettings {
+    VolumeAoKind kind = VolumeAoKind::Rays;
+    int directions = 16;          // rays or cones
+    int steps = 12;               // per ray (Rays)
+    double distanceVoxels = 12;   // R
+    double offsetVoxels = 1;      // first sample distance
+    double apertureDegrees = 60;  // full cone angle (Cones)
+    double coneStep = 0.5;        // step / cone diameter (Cones)
+    int factor = 1;               // opacity-volume voxels per texel
+    bool cosine = false;
+    bool skipEmpty = true;       // AO rays leap over empty bricks (Rays)
+    int blurRadius = 2;          // pixels
+    double blurDepthVoxels = 2;  // depth sigma
+    double threshold = 0.5;
+    double strength = 1.0;
+    bool outputAo = false;
+    bool phong = false;
+};
+
+// Reads the settings shared by vao and vct from the method's parameters.
+VolumeAoSettings readCommonAoSettings(const ParameterValues& v);
+// Parameter specs shared by vao and vct (distance ... lighting).
+std::vector<ParameterSpec> commonAoParameters(int defaultBlurRadius);
+std::vector<StructureDeclaration> volumeAoStructures(bool mipmapped);
+
+Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoSettings& s);
+
+}  // namespace obscura

@@ -1,0 +1,22 @@
+#pragma once
+#include "obscura/render/RenderMethod.h"
+
+namespace obscura {
+
+// `vct`: cone-traced ambient occlusion at the first hit (birger2012 future
+// work, METHODS.md section 4 step 4, docs/methods/vao.md): a few wide cones
+// over the mip pyramid of the opacity volume, the level from the cone's
+// diameter.
+class VctMethod final : public RenderMethod {
+  public:
+    std::string_view name() const override { return "vct"; }
+    std::string_view description() const override {
+        return "Cone-traced AO: a few wide cones over the mip pyramid of the opacity volume, mip "
+               "level from the cone diameter (mips average opacity: an approximation).";
+    }
+    const std::vector<ParameterSpec>& parameters() const override;
+    std::vector<StructureDeclaration> structures() const override;
+    Status render(RenderContext& context, FrameTarget& target) override;
+};
+
+}  // namespace obscura
