@@ -41,12 +41,19 @@ RemoteSession::~RemoteSession() {
 
 void RemoteSession::send(p::ClientMessage message) {
     std::lock_guard lock(mMutex);
+    if (isRenderInput(message)) ++mQueuedInputs;
     mOutgoing.push_back(std::move(message));
 }
 
 void RemoteSession::setCamera(p::SetCamera camera) {
     std::lock_guard lock(mMutex);
+    ++mQueuedInputs;
     mPendingCamera = std::move(camera);
+}
+
+std::uint64_t RemoteSession::queuedInputs() const {
+    std::lock_guard lock(mMutex);
+    return mQueuedInputs;
 }
 
 std::optional<DisplayFrame> RemoteSession::takeFrame() {
@@ -118,6 +125,7 @@ void RemoteSession::flushOutgoing() {
         mPendingCamera.reset();
         ack = mAckPending;
         mAckPending.reset();
+        mFlushedInputs = mQueuedInputs;
     }
     // The camera goes after the queued messages: it was set most recently.
     if (camera) outgoing.push_back(std::move(*camera));
@@ -147,7 +155,6 @@ void RemoteSession::handle(client::Incoming item) {
         frame.header = received->header;
         frame.image = std::move(*image);
         frame.payloadBytes = received->payload.size();
-        frame.current = received->header.inputSeq >= mLastInputSeq;
         // Latency: from the newest input this frame reflects, counted once.
         const std::uint32_t inputSeq = received->header.inputSeq;
         if (inputSeq > mLastTimedSeq) {
@@ -161,6 +168,9 @@ void RemoteSession::handle(client::Incoming item) {
             }
         }
         std::lock_guard lock(mMutex);
+        frame.queuedInputs = mQueuedInputs;
+        frame.current =
+            received->header.inputSeq >= mLastInputSeq && mFlushedInputs == mQueuedInputs;
         ++mView.framesReceived;
         mView.bytesReceived += frame.payloadBytes;
         if (mLatest) {

@@ -29,8 +29,11 @@ struct DisplayFrame {
     // When the input this frame first reflects was sent; empty when the
     // frame reflects no new input (a refinement, a re-send).
     std::optional<std::chrono::steady_clock::time_point> inputSentAt;
-    // Whether the frame reflects every rendering input sent so far.
+    // Whether the frame reflects every rendering input queued before it
+    // arrived; compare queuedInputs with RemoteSession::queuedInputs() to
+    // know whether newer input has been queued since.
     bool current = false;
+    std::uint64_t queuedInputs = 0;
 };
 
 enum class ConnectionState { Connecting, Connected, Failed, Closed };
@@ -70,6 +73,8 @@ class RemoteSession {
     // Flow control: the UI has shown this frame.
     void frameShown(std::uint32_t frameId);
     SessionView view() const;
+    // Rendering inputs queued so far (send() and setCamera()).
+    std::uint64_t queuedInputs() const;
 
   private:
     void run();
@@ -89,6 +94,8 @@ class RemoteSession {
     std::optional<std::uint32_t> mAckPending;
     std::optional<DisplayFrame> mLatest;
     SessionView mView;
+    std::uint64_t mQueuedInputs = 0;
+    std::uint64_t mFlushedInputs = 0;  // of mQueuedInputs, those already sent
 
     // Network thread only.
     std::unique_ptr<client::Client> mClient;

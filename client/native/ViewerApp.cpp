@@ -246,10 +246,12 @@ class Viewer {
             mCamera = OrbitCamera::home(*view.dataset);
             mCamera.projection = projection;
             mCameraDirty = true;
+            mCameraSent = false;
         }
         if (mCameraDirty && mDatasetGeneration != 0) {
             mSession->setCamera(mCamera.toMessage());
             mCameraDirty = false;
+            mCameraSent = true;
         }
     }
 
@@ -287,9 +289,24 @@ class Viewer {
                          written ? ("lossless screenshot saved to " + path).c_str()
                                  : written.error().c_str());
         }
-        mShownFinalOfLatest =
-            frame.current && (frame.header.flags & p::FRAME_FINAL) != 0 && !mCameraDirty;
-        mShownSize = {static_cast<int>(frame.header.width), static_cast<int>(frame.header.height)};
+        // Final, and nothing queued since it arrived: it shows the latest state.
+        mShownFinalOfLatest = frame.current && (frame.header.flags & p::FRAME_FINAL) != 0 &&
+                              frame.queuedInputs == mSession->queuedInputs() && mCameraSent;
+        mShownFrameId = frame.header.frameId;
+        mShownChecksum = (frame.header.flags & p::FRAME_CHECKSUM)
+                             ? std::optional<std::uint32_t>(frame.header.checksum)
+                             : std::nullopt;
+        mShownWidth = static_cast<int>(frame.header.width);
+        mShownHeight = static_cast<int>(frame.header.height);
+        if (mOptions.verbose)
+            std::fprintf(stderr,
+                         "obscura-client: frame %u input_seq %u %ux%u flags 0x%x current %d "
+                         "queued %llu/%llu, image area %dx%d\n",
+                         frame.header.frameId, frame.header.inputSeq, frame.header.width,
+                         frame.header.height, frame.header.flags, frame.current ? 1 : 0,
+                         static_cast<unsigned long long>(frame.queuedInputs),
+                         static_cast<unsigned long long>(mSession->queuedInputs()),
+                         imageArea().width, imageArea().height);
     }
 
     void step(Clock::time_point now, double dt) {
@@ -332,14 +349,19 @@ class Viewer {
     // so it holds exactly the image area as the window shows it.
     void maybeSaveWindowScreenshot(const PixelRect& area, int fbHeight) {
         if (mOptions.screenshotFile.empty() || mScreenshotTaken || !mShownFinalOfLatest) return;
-        if (mShownSize.width != area.width || mShownSize.height != area.height) return;
+        if (mShownWidth != area.width || mShownHeight != area.height) return;
         const RgbaImage pixels = readWindowPixels(area, fbHeight);
         auto written = writePng(mOptions.screenshotFile, pixels);
         if (!written) {
             std::fprintf(stderr, "obscura-client: %s\n", written.error().c_str());
             mExitCode = 1;
         } else {
-            std::printf("window screenshot (%dx%d) saved to %s\n", area.width, area.height,
+            // The frame's pixel checksum lets a test prove the window shows
+            // exactly the server's pixels.
+            char checksum[32] = "none";
+            if (mShownChecksum) std::snprintf(checksum, sizeof checksum, "0x%08x", *mShownChecksum);
+            std::printf("window screenshot (%dx%d) of frame %u (checksum %s) saved to %s\n",
+                        area.width, area.height, mShownFrameId, checksum,
                         mOptions.screenshotFile.c_str());
             std::fflush(stdout);
         }
@@ -357,6 +379,7 @@ class Viewer {
     ViewerStats mStats;
     OrbitCamera mCamera;
     bool mCameraDirty = false;
+    bool mCameraSent = false;  // since the dataset opened
     bool mPanelVisible = true;
     bool mStarted = false;
     std::uint32_t mDatasetGeneration = 0;
@@ -369,7 +392,10 @@ class Viewer {
     bool mSpaceMouseMoving = false;
     std::uint32_t mSpaceMouseButtons = 0;
     bool mShownFinalOfLatest = false;
-    PixelRect mShownSize;
+    std::uint32_t mShownFrameId = 0;
+    std::optional<std::uint32_t> mShownChecksum;
+    int mShownWidth = 0;
+    int mShownHeight = 0;
     bool mScreenshotTaken = false;
     int mScreenshotCount = 0;
     int mExitCode = 0;

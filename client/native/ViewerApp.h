@@ -27,7 +27,9 @@ struct ViewerOptions {
     // on screen (the automated test's readback), then optionally quits.
     std::string screenshotFile;
     bool quitAfterScreenshot = false;
-    int timeoutSeconds = 0;  // > 0: give up (exit 2) after this long without a screenshot
+    int timeoutSeconds = 0;
+    bool verbose = false;  // log every frame shown  // > 0: give up (exit 2) after this long
+                           // without a screenshot
 };
 
 // Returns the process exit status.

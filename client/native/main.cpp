@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
                  "Exit after --screenshot-final");
     app.add_option("--timeout", viewer.timeoutSeconds,
                    "With --screenshot-final: fail (exit 2) after this many seconds");
+    app.add_flag("--verbose", viewer.verbose, "Log every frame shown");
     app.add_flag("--headless", headless, "No window: run --script and exit");
     app.add_option("--script", script, "Command script for --headless (docs/native-client.md)");
     app.add_option("--script-timeout", scriptTimeout,

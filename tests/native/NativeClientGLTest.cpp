@@ -23,6 +23,7 @@
 #include "OrbitCamera.h"
 #include "ServerProcess.h"
 #include "obscura/client/Client.h"
+#include "obscura/protocol/Crc32.h"
 
 namespace obscura::native {
 namespace {
@@ -174,19 +175,24 @@ int litPixels(const RgbaImage& image) {
 struct Difference {
     int maxChannel = 0;
     double meanAbs = 0.0;
+    double psnr = 0.0;  // dB, infinite for identical images
 };
 
 // Over RGB only: the window has no alpha channel to read back.
 Difference compareRgb(const RgbaImage& a, const RgbaImage& b) {
     Difference d;
     long long sum = 0;
+    double squares = 0.0;
     for (std::size_t i = 0; i < a.rgba.size(); ++i) {
         if (i % 4 == 3) continue;
         const int diff = std::abs(int(a.rgba[i]) - int(b.rgba[i]));
         d.maxChannel = std::max(d.maxChannel, diff);
         sum += diff;
+        squares += double(diff) * diff;
     }
-    d.meanAbs = static_cast<double>(sum) / (static_cast<double>(a.rgba.size()) * 0.75);
+    const double samples = static_cast<double>(a.rgba.size()) * 0.75;
+    d.meanAbs = static_cast<double>(sum) / samples;
+    d.psnr = squares == 0.0 ? INFINITY : 10.0 * std::log10(255.0 * 255.0 / (squares / samples));
     return d;
 }
 
@@ -228,8 +234,13 @@ class NativeClientGLTest : public ::testing::Test {
     std::unique_ptr<test::ServerProcess> server;
 };
 
+struct WindowShot {
+    RgbaImage image;
+    std::string log;  // the client's output
+};
+
 // Runs the window on Xvfb until it has saved its image area; returns it.
-RgbaImage windowScreenshot(std::uint16_t port, const std::string& encoding, const fs::path& dir) {
+WindowShot windowScreenshot(std::uint16_t port, const std::string& encoding, const fs::path& dir) {
     if (!onPath("Xvfb")) {
         std::fprintf(stderr, "Xvfb not installed: window test skipped\n");
         std::exit(SKIPPED);
@@ -239,46 +250,67 @@ RgbaImage windowScreenshot(std::uint16_t port, const std::string& encoding, cons
     if (xvfb.display().empty()) return {};
     const fs::path shot = dir / ("window-" + encoding + ".png");
     const fs::path log = dir / ("client-" + encoding + ".log");
-    Child client(
-        {OBSCURA_CLIENT_BINARY, "--port", std::to_string(port), "--dataset", DATASET, "--size",
-         std::to_string(SIZE) + "x" + std::to_string(SIZE), "--encoding", encoding, "--no-usb",
-         "--screenshot-final", shot.string(), "--quit-after-screenshot", "--timeout", "120"},
-        log.string(), {"DISPLAY=" + xvfb.display()});
-    const int status = client.wait(150s);
+    Child client({OBSCURA_CLIENT_BINARY, "--port", std::to_string(port), "--dataset", DATASET,
+                  "--size", std::to_string(SIZE) + "x" + std::to_string(SIZE), "--encoding",
+                  encoding, "--no-usb", "--verbose", "--screenshot-final", shot.string(),
+                  "--quit-after-screenshot", "--timeout", "60"},
+                 log.string(), {"DISPLAY=" + xvfb.display()});
+    const int status = client.wait(90s);
     EXPECT_EQ(status, 0) << readFile(log);
     auto image = readPng(shot);
     EXPECT_TRUE(image.ok()) << (image.ok() ? "" : image.error()) << "\n" << readFile(log);
-    return image.ok() ? *image : RgbaImage{};
+    return {image.ok() ? *image : RgbaImage{}, readFile(log)};
 }
 
+// The checksum the client reports for the frame on screen at the readback.
+std::optional<std::uint32_t> shownChecksum(const std::string& log) {
+    const std::string key = "(checksum 0x";
+    const auto at = log.find(key);
+    if (at == std::string::npos) return std::nullopt;
+    return static_cast<std::uint32_t>(std::stoul(log.substr(at + key.size(), 8), nullptr, 16));
+}
+
+// Two renders of one state differ slightly: the server jitters ray offsets per
+// frame (shaders/raycast.frag). Hence two checks: the window against the very
+// frame it shows, exactly (the server's pixel checksum over the readback), and
+// against an independent lossless render of the same state, within the
+// jitter (measured here: PSNR about 41 dB, mean under 1 level).
 TEST_F(NativeClientGLTest, WindowShowsTheServersFrameExactlyWithPng) {
     const fs::path dir = workDir("window-png");
-    const RgbaImage window = windowScreenshot(server->port(), "png", dir);
-    ASSERT_EQ(window.width, SIZE);
-    ASSERT_EQ(window.height, SIZE);
+    const WindowShot window = windowScreenshot(server->port(), "png", dir);
+    ASSERT_EQ(window.image.width, SIZE);
+    ASSERT_EQ(window.image.height, SIZE);
+    const auto checksum = shownChecksum(window.log);
+    ASSERT_TRUE(checksum.has_value()) << window.log;
+    // The readback's alpha is 255 (the window has none), as are the
+    // server's frames, so the CRC covers exactly what is on screen.
+    EXPECT_EQ(p::crc32(window.image.rgba), *checksum)
+        << "the window does not show the server's pixels exactly";
+
     auto reference = referenceScreenshot(server->port());
     ASSERT_TRUE(reference.ok()) << reference.error();
     ASSERT_EQ(reference->width, SIZE);
     // Not a blank window compared with a blank frame.
     EXPECT_GT(litPixels(*reference), SIZE * SIZE / 20);
-    const Difference d = compareRgb(window, *reference);
-    // Lossless frame, 1:1 nearest blit: only GL rounding could differ.
-    EXPECT_LE(d.maxChannel, 2) << "mean " << d.meanAbs;
-    EXPECT_LE(d.meanAbs, 0.1);
+    const Difference d = compareRgb(window.image, *reference);
+    EXPECT_GE(d.psnr, 35.0) << "mean " << d.meanAbs << " max " << d.maxChannel;
+    EXPECT_LE(d.meanAbs, 1.5);
     fs::remove_all(dir);
 }
 
 TEST_F(NativeClientGLTest, WindowShowsTheServersFrameWithinJpegError) {
     const fs::path dir = workDir("window-jpeg");
-    const RgbaImage window = windowScreenshot(server->port(), "jpeg", dir);
-    ASSERT_EQ(window.width, SIZE);
+    const WindowShot window = windowScreenshot(server->port(), "jpeg", dir);
+    ASSERT_EQ(window.image.width, SIZE);
+    // JPEG frames carry no checksum.
+    EXPECT_FALSE(shownChecksum(window.log).has_value()) << window.log;
     auto reference = referenceScreenshot(server->port());
     ASSERT_TRUE(reference.ok()) << reference.error();
-    EXPECT_GT(litPixels(window), SIZE * SIZE / 20);
-    const Difference d = compareRgb(window, *reference);
-    // JPEG quality 85 on a smooth rendering: a few levels on average.
-    EXPECT_LE(d.meanAbs, 3.0) << "max " << d.maxChannel;
-    EXPECT_GT(d.meanAbs, 0.0) << "a lossy frame cannot match exactly";
+    EXPECT_GT(litPixels(window.image), SIZE * SIZE / 20);
+    const Difference d = compareRgb(window.image, *reference);
+    // JPEG quality 85 plus the render jitter.
+    EXPECT_GE(d.psnr, 30.0) << "mean " << d.meanAbs << " max " << d.maxChannel;
+    EXPECT_LE(d.meanAbs, 3.0);
     fs::remove_all(dir);
 }
 

@@ -3,9 +3,11 @@
 # against a real obscura-server child process; the window tests run on an
 # Xvfb they start themselves and are skipped (exit 77) only without Xvfb.
 add_executable(obscura_native_unit_tests native/SpaceMouseReportTest.cpp
-    native/SixDofMappingTest.cpp native/ScriptTest.cpp)
+    native/SixDofMappingTest.cpp native/ScriptTest.cpp native/UdevRulesTest.cpp)
 target_link_libraries(obscura_native_unit_tests PRIVATE obscura_native_core obscura_warnings
     GTest::gtest_main)
+target_compile_definitions(obscura_native_unit_tests PRIVATE
+    OBSCURA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(obscura_native_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 
 add_executable(obscura_native_client_tests native/NativeClientGLTest.cpp
