@@ -50,43 +50,72 @@ vec3 dsat3dNormal(vec3 p) {
 // diagonal and the outward normal, so octants behind the surface do not
 // count, as in the reference's hemisphere.
 // The 8 boxes' corners lie on a 3x3x3 lattice (c - r, c, c + r per axis,
-// clipped to the table), so 27 fetches serve all 8 box sums instead of 64.
-// Inclusion-exclusion over the clipped lattice gives 0 for a box that
-// lies outside the volume, and sums modulo 2^32 like satBoxSum3.
+// clipped to the table), so 27 fetches serve all 8 box sums instead of 64;
+// the sums come out of separable differences along x, y, z. Written
+// without loops or arrays: dynamic indexing spills to memory on llvmpipe.
+// Sums are modulo 2^32 like satBoxSum3; a box outside the volume sums to 0.
+ivec3 gLatticeLo;
+ivec3 gLatticeMid;
+ivec3 gLatticeHi;
+
+// x-octant sums (below, above c) of the column at lattice (y, z).
+uvec2 dsat3dRow(int y, int z) {
+    uvec3 s = uvec3(satAt3(uDensitySat, ivec3(gLatticeLo.x, y, z)),
+                    satAt3(uDensitySat, ivec3(gLatticeMid.x, y, z)),
+                    satAt3(uDensitySat, ivec3(gLatticeHi.x, y, z)));
+    return s.yz - s.xy;
+}
+
+// xy-octant sums of the slab below lattice z: (x-,y-), (x+,y-), (x-,y+), (x+,y+).
+uvec4 dsat3dSlab(int z) {
+    uvec2 a0 = dsat3dRow(gLatticeLo.y, z);
+    uvec2 a1 = dsat3dRow(gLatticeMid.y, z);
+    uvec2 a2 = dsat3dRow(gLatticeHi.y, z);
+    return uvec4(a1 - a0, a2 - a1);
+}
+
+vec4 aoOpacity4(vec4 f) {
+    return vec4(aoOpacity(f.x), aoOpacity(f.y), aoOpacity(f.z), aoOpacity(f.w));
+}
+
 float dsat3dOcclusion(vec3 p) {
     ivec3 c = clamp(ivec3(floor(p * vec3(uSatDims) - 0.5)), ivec3(-1), uSatDims - 1);
-    ivec3 lattice[3] = ivec3[3](max(c - uAoRadius, ivec3(-1)), c,
-                                min(c + uAoRadius, uSatDims - 1));
-    uint S[27];
-    for (int k = 0; k < 3; ++k)
-        for (int j = 0; j < 3; ++j)
-            for (int i = 0; i < 3; ++i)
-                S[(k * 3 + j) * 3 + i] =
-                    satAt3(uDensitySat, ivec3(lattice[i].x, lattice[j].y, lattice[k].z));
-    vec3 n = uAoNormalWeighted != 0 ? dsat3dNormal(p) : vec3(0.0);
-    bool oriented = dot(n, n) > 0.0;
-    float sum = 0.0;
-    float weights = 0.0;
-    for (int o = 0; o < 8; ++o) {
-        // Octant o spans lattice cells (x, x+1) etc.: x = 0 below c, 1 above.
-        int x = o & 1, y = (o >> 1) & 1, z = (o >> 2) & 1;
-        int i0 = (z * 3 + y) * 3 + x;  // corner (x, y, z) of the lattice
-        uint boxSum = S[i0 + 13] - S[i0 + 12] - S[i0 + 10] - S[i0 + 4] + S[i0 + 9] + S[i0 + 3] +
-                      S[i0 + 1] - S[i0];
-        ivec3 extent = max(ivec3(lattice[x + 1].x - lattice[x].x, lattice[y + 1].y - lattice[y].y,
-                                 lattice[z + 1].z - lattice[z].z),
-                           ivec3(0));
-        // Outside the volume is empty space, not density 0 (which a TF may
-        // make opaque): average over the part inside, weighted by its share.
-        float inside = float(extent.x * extent.y * extent.z);
-        float share = inside * uInvOctantVoxels;
-        float mean = inside > 0.0 ? float(boxSum) / (inside * uSatQuantMax) : 0.0;
-        float density = mean * uValueScale + uValueBias;
-        vec3 s = vec3(x * 2 - 1, y * 2 - 1, z * 2 - 1);
-        float w = oriented ? max(dot(n, s) * 0.57735027, 0.0) : 1.0;
-        sum += w * share * aoOpacity(density);
-        weights += w;
+    gLatticeLo = max(c - uAoRadius, ivec3(-1));
+    gLatticeMid = c;
+    gLatticeHi = min(c + uAoRadius, uSatDims - 1);
+    uvec4 mid = dsat3dSlab(c.z);
+    uvec4 sumBelow = mid - dsat3dSlab(gLatticeLo.z);  // octants with z below c
+    uvec4 sumAbove = dsat3dSlab(gLatticeHi.z) - mid;
+
+    // Voxels of each octant inside the volume: outside is empty space, not
+    // density 0 (which a TF may make opaque), so each octant's mean is over
+    // its inside part and its opacity is weighted by that share.
+    vec3 below = vec3(c - gLatticeLo);
+    vec3 above = vec3(gLatticeHi - c);
+    vec4 xy = vec4(below.x * below.y, above.x * below.y, below.x * above.y, above.x * above.y);
+    vec4 insideBelow = xy * below.z;
+    vec4 insideAbove = xy * above.z;
+    vec4 meanBelow = vec4(sumBelow) / max(insideBelow * uSatQuantMax, vec4(1.0));
+    vec4 meanAbove = vec4(sumAbove) / max(insideAbove * uSatQuantMax, vec4(1.0));
+    vec4 occBelow = insideBelow * uInvOctantVoxels *
+                    aoOpacity4(meanBelow * uValueScale + uValueBias);
+    vec4 occAbove = insideAbove * uInvOctantVoxels *
+                    aoOpacity4(meanAbove * uValueScale + uValueBias);
+
+    vec4 wBelow = vec4(1.0);
+    vec4 wAbove = vec4(1.0);
+    if (uAoNormalWeighted != 0) {
+        vec3 n = dsat3dNormal(p);
+        if (dot(n, n) > 0.0) {
+            vec4 sx = vec4(-1.0, 1.0, -1.0, 1.0);
+            vec4 sy = vec4(-1.0, -1.0, 1.0, 1.0);
+            vec4 xyDot = n.x * sx + n.y * sy;
+            wBelow = max((xyDot - n.z) * 0.57735027, vec4(0.0));
+            wAbove = max((xyDot + n.z) * 0.57735027, vec4(0.0));
+        }
     }
+    float sum = dot(wBelow, occBelow) + dot(wAbove, occAbove);
+    float weights = dot(wBelow, vec4(1.0)) + dot(wAbove, vec4(1.0));
     return sqrt(sum / max(weights, 1e-6));
 }
 

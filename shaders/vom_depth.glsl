@@ -28,6 +28,9 @@ void vomWriteDepth(bool hit, vec3 p, float t) {
 #else
     float f = texture(uVolume, p).r * uValueScale + uValueBias;
 #endif
+    // Clamped as transfer() does: f = 1 can come out as 1 + 1e-7, which must
+    // not drop the hit from a map that selects [0, 1].
+    f = clamp(f, 0.0, 1.0);
     bool selected = f >= uVomSelect.x && f <= uVomSelect.y;
     uint q = hit ? vomQuantise(t) : 0u;
     bool inMap = hit && selected;

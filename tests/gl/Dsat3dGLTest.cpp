@@ -89,6 +89,11 @@ TEST(Dsat3dGLTest, HalfSpaceOcclusionMatchesEq12ClosedForm) {
     for (std::size_t i = 0; i < all.rgba.size(); i += 4)
         ASSERT_NEAR(all.rgba[i], expected, 1.0) << "pixel " << i / 4;
 
+    // Eq. 14's subtraction equals the product for a white surface and colour.
+    setParameter(scene, "combine=subtract");
+    EXPECT_NEAR(meanRed(renderOk(scene)), expected, 1.0);
+    setParameter(scene, "combine=multiply");
+
     setParameter(scene, "octants=normal-facing");
     const Frame facing = renderOk(scene);
     EXPECT_NEAR(meanRed(facing), 255.0, 0.5);
