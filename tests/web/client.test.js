@@ -289,6 +289,55 @@ test('touch: a pinch zooms', async () => {
     assert.ok(after < before * 0.5, `pinch out zooms in: ${before} -> ${after}`);
 });
 
+test('Alt+click picks the voxel under the cursor', async () => {
+    const box = await page.locator('#view').boundingBox();
+    await page.keyboard.down('Alt');
+    await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
+    await page.keyboard.up('Alt');
+    const note = page.locator('.notice.note', {hasText: 'Pick:'});
+    const error = page.locator('.notice.error');
+    await Promise.race(
+        [note.first().waitFor({timeout: 10000}), error.first().waitFor({timeout: 10000})]);
+    assert.deepEqual(await page.$$eval('.notice.error', (n) => n.map((x) => x.textContent)), []);
+    assert.match(await note.first().textContent(), /Pick: value \S+ at voxel \[\d+, \d+, \d+\]/);
+});
+
+test('a second page watches the session through the share link', async () => {
+    await page.click('#share');
+    const link = await page.locator('.notice.note', {hasText: 'Viewer link'}).first().textContent();
+    const url = /(http:\/\/\S+\?join=[^\s×]+)/.exec(link)?.[1];
+    assert.ok(url, link);
+    const watcher = await page.context().newPage();
+    watcher.on('pageerror', (e) => pageErrors.push(`watcher: ${e.message}`));
+    await watcher.goto(`${url}&size=${SIZE}x${SIZE}`);
+    await watcher.waitForFunction(
+        () => window.obscura?.watching && document.getElementById('panel').inert, null,
+        {timeout: 30000});
+    // Frames reach the watcher when the owner renders.
+    const owner = await page.evaluate(() => window.obscura.stats.framesShown);
+    const seq = await lastSeq(page);
+    const box = await page.locator('#view').boundingBox();
+    await page.mouse.move(box.x + 40, box.y + 64);
+    await page.mouse.down();
+    await page.mouse.move(box.x + 90, box.y + 60, {steps: 4});
+    await page.mouse.up();
+    const ownerImage = await settledImage(seq);
+    assert.ok((await page.evaluate(() => window.obscura.stats.framesShown)) > owner);
+    await watcher.waitForFunction(
+        () => window.obscura.viewer.last && (window.obscura.viewer.last.flags & 2), null,
+        {timeout: 30000, polling: 50});
+    await watcher.waitForTimeout(300);  // the owner's final frame is the last one sent
+    const watched = await canvasPixels(watcher);
+    assert.ok(contentStats(watched).differing > 0.05, 'the watcher shows a picture');
+    assert.ok(
+        meanAbsDiff(ownerImage, watched) < 1.0,
+        `watcher sees the owner's frame (diff ${meanAbsDiff(ownerImage, watched)})`);
+    assert.deepEqual(
+        await watcher.$$eval('.notice.error', (n) => n.map((x) => x.textContent)), [],
+        'the watcher sends nothing refused');
+    await watcher.close();
+});
+
 test('upload (when the server offers it)', async (t) => {
     const features =
         await page.evaluate(() => window.obscura.connection.welcome.capabilities.features || []);

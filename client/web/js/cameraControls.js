@@ -2,6 +2,7 @@
 //   left drag: orbit   right/middle drag or shift+drag: pan   wheel: zoom
 //   one finger: orbit   two fingers: pinch zoom and pan
 //   arrows: orbit (shift: pan)   + / -: zoom   R: reset   O: projection
+//   Alt+click: pick (onPick with the pixel in viewport coordinates)
 // onChange() is called after every change; the app coalesces the sends.
 
 const ORBIT_DEG_PER_PIXEL = 0.4;
@@ -9,7 +10,8 @@ const KEY_ORBIT_DEG = 5;
 const KEY_PAN_PIXELS = 10;
 
 export class CameraControls {
-    constructor(element, camera, {onChange, onKey}) {
+    constructor(element, camera, {onChange, onKey, onPick}) {
+        this.onPick = onPick;
         this.element = element;
         this.camera = camera;
         this.onChange = onChange;
@@ -30,6 +32,14 @@ export class CameraControls {
 
     down(e) {
         this.element.focus({preventScroll: true});
+        if (e.altKey && e.button === 0 && this.onPick) {
+            const rect = this.element.getBoundingClientRect();
+            const x = Math.floor(((e.clientX - rect.left) / rect.width) * this.element.width);
+            const y = Math.floor(((e.clientY - rect.top) / rect.height) * this.element.height);
+            this.onPick(x, y);
+            e.preventDefault();
+            return;
+        }
         this.element.setPointerCapture?.(e.pointerId);
         this.pointers.set(
             e.pointerId, {x: e.clientX, y: e.clientY, button: e.button, shift: e.shiftKey});

@@ -34,6 +34,7 @@ class App {
         this.flushScheduled = false;
         this.viewport = {width: 0, height: 0};
         this.limits = DEFAULT_LIMITS;
+        this.watching = !!this.settings.join;  // a viewer of another session
 
         this.notices = new Notices($('notices'));
         this.viewer = new Viewer($('view'), $('view-status'));
@@ -68,6 +69,7 @@ class App {
         this.controls = new CameraControls($('view'), this.camera, {
             onChange: () => this.markDirty('camera'),
             onKey: (key, e) => this.shortcut(key, e),
+            onPick: (x, y) => this.pick(x, y),
         });
 
         this.wireConnection();
@@ -91,7 +93,8 @@ class App {
 
     flush() {
         this.flushScheduled = false;
-        if (!this.connection.isReady) return;  // re-sent in full on 'ready'
+        if (!this.connection.isReady) return;          // re-sent in full on 'ready'
+        if (this.watching) return this.dirty.clear();  // a viewer sends no render input
         for (const what of SEND_ORDER) {
             if (!this.dirty.has(what)) continue;
             this.dirty.delete(what);
@@ -193,6 +196,7 @@ class App {
             const caps = e.detail.welcome.capabilities || {};
             this.limits = {...DEFAULT_LIMITS, ...(caps.limits || {})};
             this.viewer.limits = this.limits;
+            this.tf.maxPoints = this.limits.max_tf_points || DEFAULT_LIMITS.max_tf_points;
             this.methods.setMethods(caps.methods);
             if (this.settings.method &&
                 this.methods.methods.some((m) => m.name === this.settings.method))
@@ -207,6 +211,11 @@ class App {
         c.addEventListener('ready', (e) => {
             if (e.detail.resumed) this.notices.note('Reconnected: session resumed');
             this.notices.clearErrors();
+            if (this.settings.join) {
+                this.viewer.setStatus(`Joining session ${this.settings.join}…`);
+                c.send(messages.joinSession(this.settings.join));
+                return;
+            }
             c.send(messages.listDatasets());
             // Resume: re-open the dataset first; dataset_opened sends the state
             // (a data-domain transfer function needs the dataset open).
@@ -248,6 +257,24 @@ class App {
             this.sendAll();
             $('shot').disabled = false;
             if (!this.viewer.hasPicture) this.viewer.setStatus('Rendering…');
+        });
+        c.addEventListener('session_joined', (e) => {
+            const m = e.detail.message;
+            this.watching = true;
+            $('panel').inert = true;
+            $('panel').classList.add('watching');
+            $('shot').disabled = true;
+            this.viewer.setStatus(
+                this.viewer.hasPicture ? '' : 'Waiting for the owner\'s next frame…');
+            this.notices.note(`Watching session ${m.session_id} (${
+                m.viewers ?? '?'} viewer(s)); the owner controls the view`);
+        });
+        c.addEventListener('pick_result', (e) => {
+            const m = e.detail.message;
+            if (!m.hit) return this.notices.note('Pick: no surface under the cursor');
+            const p = (m.position || []).map((v) => Number(v).toFixed(1)).join(', ');
+            this.notices.note(
+                `Pick: value ${m.value} at voxel [${(m.voxel || []).join(', ')}], position [${p}]`);
         });
         c.addEventListener('progress', (e) => this.progress.task(e.detail.message));
         c.addEventListener('stats', (e) => this.stats.serverStats(e.detail.message));
@@ -310,6 +337,7 @@ class App {
     // ---- page
     wirePage() {
         $('shot').addEventListener('click', () => this.screenshot.take());
+        $('share').addEventListener('click', () => this.share());
         $('reset').addEventListener('click', () => this.controls.reset());
         $('toggle-stats').addEventListener('click', () => this.stats.toggle());
         $('reconnect')
@@ -371,6 +399,20 @@ class App {
         this.viewport = {width, height};
         this.viewer.setViewportSize(width, height);
         this.markDirty('viewport');
+    }
+
+    pick(x, y) {
+        if (!this.dataset || this.watching || !this.connection.isReady) return;
+        this.connection.send(messages.pick(x, y));
+    }
+
+    // A link that lets someone else watch this session (join_session).
+    share() {
+        const id = this.connection.welcome?.session_id;
+        if (!id) return this.notices.error('not connected: no session to share');
+        const url = `${location.origin}${location.pathname}?join=${encodeURIComponent(id)}`;
+        navigator.clipboard?.writeText(url).catch(() => {});
+        this.notices.note(`Viewer link (copied if the browser allows): ${url}`);
     }
 
     // Test hook: whether the canvas shows a final frame of the newest input.

@@ -178,6 +178,8 @@ export const messages = {
         ({type: 'upload_chunk', upload_id: uploadId, offset, data}),
     uploadEnd: (uploadId) => ({type: 'upload_end', upload_id: uploadId}),
     bye: (reason) => ({type: 'bye', reason}),
+    joinSession: (sessionId) => ({type: 'join_session', session_id: sessionId, role: 'viewer'}),
+    pick: (x, y) => ({type: 'pick', x, y}),
 };
 
 // Messages that change what is rendered: their seq is what frames reflect.

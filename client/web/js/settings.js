@@ -6,6 +6,7 @@
 //   server=URL      WebSocket URL (default: /ws on this page's host)
 //   token=T         auth token (else asked for when the server needs one)
 //   stats=0         hide the stats overlay at start
+//   join=SESSION    watch another client's session (read-only viewer)
 
 export function readSettings(search = location.search) {
     const q = new URLSearchParams(search);
@@ -19,5 +20,6 @@ export function readSettings(search = location.search) {
         server: q.get('server') || `${wsScheme}//${location.host}/ws`,
         token: q.get('token') || '',
         stats: q.get('stats') !== '0',
+        join: q.get('join') || '',
     };
 }

@@ -21,6 +21,7 @@ export class TfEditor {
         this.histogram = null;  // {bins, value_range}
         this.isCt = false;
         this.isHu = false;
+        this.maxPoints = 256;  // capabilities.limits.max_tf_points
         this.points = [];
         this.selected = -1;
         this.drag = null;
@@ -256,7 +257,10 @@ export class TfEditor {
         this.canvas.focus({preventScroll: true});
         const pos = this.fromEvent(e);
         let i = this.hit(pos.cx, pos.cy);
-        if (i < 0) i = this.insert(pos.x, pos.alpha);
+        if (i < 0) {
+            if (this.points.length >= this.maxPoints) return;  // max_tf_points
+            i = this.insert(pos.x, pos.alpha);
+        }
         this.selected = i;
         this.drag = {index: i};
         this.canvas.setPointerCapture?.(e.pointerId);
@@ -416,7 +420,7 @@ export class TfEditor {
         const {bins, range} = this.histogram;
         const [hmin, hmax] = range;
         const {lo, hi} = this.window;
-        const logMax = Math.log1p(Math.max(...bins));
+        const logMax = Math.log1p(bins.reduce((a, b) => Math.max(a, b), 0));
         if (!(logMax > 0)) return;
         ctx.fillStyle = 'rgba(120,140,170,0.45)';
         for (let x = 0; x < r.w; ++x) {
