@@ -37,6 +37,8 @@ vec4 transfer(float f) {
 // First-hit hooks of dsat3d and vom: empty unless SHADING_DSAT3D / VOM_DEPTH.
 #include "dsat3d_occlusion.glsl"
 #include "vom_depth.glsl"
+// Per-sample hook of lightvol: empty unless SHADING_LIGHTVOL.
+#include "lightvol_shade.glsl"
 #include "vao_ao.glsl"
 #if defined(SHADING_DSAT3D) || defined(VOM_DEPTH) || defined(VAO_FIRST_HIT)
 #define RAYCAST_FIRST_HIT 1
@@ -99,7 +101,9 @@ void main() {
             float f = s.r * uValueScale + uValueBias;
 #endif
             vec4 c = transfer(f);
-#ifdef SHADING_PHONG
+#if defined(SHADING_LIGHTVOL)
+            c.rgb = lightvolShade(c.rgb, s.rgb - 0.5, p, viewDir);
+#elif defined(SHADING_PHONG)
             c.rgb = shadePhong(c.rgb, s.rgb - 0.5, viewDir);
 #endif
             acc.rgb += (1.0 - acc.a) * c.a * c.rgb;

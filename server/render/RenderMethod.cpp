@@ -4,6 +4,7 @@
 
 #include "render/methods/Dsat3dMethod.h"
 #include "render/methods/EmissionAbsorptionMethod.h"
+#include "render/methods/LightVolumeMethod.h"
 #include "render/methods/PhongMethod.h"
 #include "render/methods/ReferenceAoMethod.h"
 #include "render/methods/ReferenceLightMethod.h"
@@ -40,6 +41,7 @@ std::vector<std::unique_ptr<RenderMethod>> createBuiltinMethods() {
     methods.push_back(std::make_unique<ReferenceLightMethod>());
     methods.push_back(std::make_unique<VomMethod>());
     methods.push_back(std::make_unique<Dsat3dMethod>());
+    methods.push_back(std::make_unique<LightVolumeMethod>());
     methods.push_back(std::make_unique<VaoMethod>());
     methods.push_back(std::make_unique<VctMethod>());
     return methods;

@@ -20,6 +20,8 @@ target_sources(obscura_server PRIVATE
     render/methods/ReferenceLightMethod.cpp
     render/methods/Dsat3dMethod.cpp
     render/methods/VomMethod.cpp
+    render/methods/LightVolumeMethod.cpp
+    render/lighting/IlluminationVolume.cpp
     render/methods/VaoMethod.cpp
     render/methods/VctMethod.cpp
     render/ao/AoScreenBuffers.cpp
@@ -51,6 +53,9 @@ set(OBSCURA_SHADER_FILES
     sat_scan_rows.comp
     vom_depth.glsl
     vom_shade.frag
+    lightvol_propagate.comp
+    lightvol_blend.comp
+    lightvol_shade.glsl
     vao_ao.glsl
     opacity_volume.comp
     bilateral_blur.comp

@@ -16,6 +16,7 @@ target_sources(obscura_gl_tests PRIVATE
     gl/SatGLTest.cpp
     gl/Dsat3dGLTest.cpp
     gl/VomGLTest.cpp
+    gl/LightVolumeGLTest.cpp
     gl/VaoGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

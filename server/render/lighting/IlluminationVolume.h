@@ -1,0 +1,86 @@
+#pragma once
+// lightvol's structure: the RGBA illumination volume of ropinski2010 (rgb the
+// propagated chromaticity, a the transmittance to the light), built on the
+// GPU by slice-by-slice propagation along the principal axis away from the
+// light (shaders/lightvol_propagate.comp), optionally along the second
+// largest face too and blended (lightvol_blend.comp). docs/methods/lightvol.md.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "obscura/gpu/GlObjects.h"
+#include "obscura/render/StructureCache.h"
+#include "render/TransferFunctionTexture.h"
+#include "render/VolumeTexture.h"
+
+namespace obscura {
+
+class ProgramCache;
+
+// Everything the illumination depends on besides the volume and the TF, in
+// the volume's local frame (index axes, mm, centred on the box).
+struct LightVolumeInputs {
+    bool pointLight = false;
+    glm::vec3 travel{0.0f, 0.0f, -1.0f};  // directional: unit direction the light travels
+    glm::vec3 position{0.0f};             // point light
+    float resolution = 0.5f;              // illumination voxels per volume voxel, per axis
+    bool blendFaces = true;
+    float coneAngle = 0.5f;  // radians, at most pi/4
+    float coneExponent = 8.0f;
+    bool scattering = true;
+    glm::vec3 clipMin{0.0f};
+    glm::vec3 clipMax{1.0f};
+    glm::vec4 clipPlane{0.0f};
+};
+
+// One propagation: along `axis`, slices in the order of `sign` (+1: index
+// increasing), from a light at `lightPosition` (point lights, projected onto
+// the entry face F0) and weighted by `weight` in the blend.
+struct PropagationAxis {
+    int axis = 2;
+    int sign = -1;
+    float weight = 1.0f;
+    glm::vec3 lightPosition{0.0f};
+};
+
+// The principal axis (largest face seen from the light) and, when blending
+// and the light is off the face centre, the second one, with the weights
+// a_k = 1 - 2 acos(|cos angle(light, axis k)|) / pi normalised to sum 1.
+// Pure CPU, unit-tested.
+std::vector<PropagationAxis> choosePropagationAxes(const LightVolumeInputs& inputs,
+                                                   glm::vec3 boxSize);
+
+class IlluminationVolume : public GpuStructure {
+  public:
+    // tfReference: the TF table at the reference step (1 voxel), whose
+    // opacities the propagation corrects to each segment's length.
+    static Result<std::shared_ptr<IlluminationVolume>> build(
+        ProgramCache& programs, const VolumeTexture& volume,
+        const TransferFunctionTexture& tfReference, glm::vec3 boxSize, float referenceStepMm,
+        const LightVolumeInputs& inputs, std::uint64_t inputsKey);
+
+    const GlTexture& texture() const { return mTexture; }  // RGBA16F, linear, clamped
+    glm::ivec3 dims() const { return mDims; }
+    std::uint64_t inputsKey() const { return mInputsKey; }
+    const std::vector<PropagationAxis>& propagations() const { return mPropagations; }
+    double buildMs() const { return mBuildMs; }  // glFinish to glFinish
+    std::size_t memoryBytes() const override { return mBytes; }
+
+    // The texels as RGBA floats, x fastest (tests).
+    std::vector<glm::vec4> readBack() const;
+
+  private:
+    GlTexture mTexture;
+    glm::ivec3 mDims{0};
+    std::uint64_t mInputsKey = 0;
+    std::vector<PropagationAxis> mPropagations;
+    double mBuildMs = 0.0;
+    std::size_t mBytes = 0;
+};
+
+// Illumination-volume size for a volume size and resolution factor.
+glm::ivec3 illuminationDims(glm::ivec3 volumeDims, float resolution);
+
+}  // namespace obscura

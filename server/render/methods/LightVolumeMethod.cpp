@@ -1,0 +1,241 @@
+#include "render/methods/LightVolumeMethod.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <numbers>
+
+#include "obscura/render/RenderContext.h"
+#include "render/RaycastPass.h"
+#include "render/ShaderBindings.h"
+#include "render/TransferFunctionTexture.h"
+#include "render/VolumeTexture.h"
+#include "render/lighting/IlluminationVolume.h"
+
+namespace obscura {
+namespace {
+
+// FNV-1a over the bytes of the build inputs.
+class InputsHash {
+  public:
+    template <typename T>
+    void add(const T& value) {
+        unsigned char bytes[sizeof(T)];
+        std::memcpy(bytes, &value, sizeof(T));
+        for (unsigned char b : bytes) mHash = (mHash ^ b) * 1099511628211ull;
+    }
+    std::uint64_t value() const { return mHash; }
+
+  private:
+    std::uint64_t mHash = 1469598103934665603ull;
+};
+
+// Under the volume's key prefix, so closing the volume drops it; one entry
+// per volume, replaced when its inputs change (a light sweep does not fill
+// the cache with stale volumes).
+std::string structureKey(const Scene& scene) {
+    char buffer[48];
+    std::snprintf(buffer, sizeof buffer, "volume/%016llx/lightvol",
+                  static_cast<unsigned long long>(scene.volumeId));
+    return buffer;
+}
+
+LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v) {
+    const glm::mat3 toLocal = glm::transpose(scene.volumeToWorld());
+    LightVolumeInputs in;
+    in.pointLight = scene.light.type == LightType::Point;
+    // Headlight: from the camera along the view direction, as RaycastPass.
+    glm::vec3 travel = scene.camera.forward();
+    if (scene.light.type == LightType::Directional) travel = glm::normalize(scene.light.direction);
+    in.travel = glm::normalize(toLocal * travel);
+    in.position = toLocal * scene.light.position;
+    in.resolution = static_cast<float>(v.number("resolution"));
+    in.blendFaces = v.flag("blendFaces");
+    in.coneAngle = static_cast<float>(v.number("coneAngle"));
+    in.coneExponent = static_cast<float>(v.number("coneExponent"));
+    in.scattering = v.flag("scattering");
+    in.clipMin = scene.settings.clipMin;
+    in.clipMax = scene.settings.clipMax;
+    in.clipPlane = scene.settings.clipPlane;
+    return in;
+}
+
+std::uint64_t inputsKey(const Scene& scene, const LightVolumeInputs& in) {
+    InputsHash h;
+    h.add(scene.volumeId);
+    h.add(scene.transferFunction.hash());
+    h.add(in.pointLight);
+    h.add(in.travel);
+    h.add(in.position);
+    h.add(in.resolution);
+    h.add(in.blendFaces);
+    h.add(in.coneAngle);
+    h.add(in.coneExponent);
+    h.add(in.scattering);
+    h.add(in.clipMin);
+    h.add(in.clipMax);
+    h.add(in.clipPlane);
+    return h.value();
+}
+
+}  // namespace
+
+const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
+    static const std::vector<ParameterSpec> schema = {
+        {"resolution",
+         ParameterType::Float,
+         0.125,
+         1.0,
+         {0.5},
+         {},
+         "Illumination voxels per volume voxel along each axis (memory and build time scale "
+         "with its cube)"},
+        {"blendFaces",
+         ParameterType::Bool,
+         0.0,
+         1.0,
+         {1.0},
+         {},
+         "Also propagate from the second largest face and blend (no popping when the "
+         "principal axis flips; up to twice the build time)"},
+        {"scattering",
+         ParameterType::Bool,
+         0.0,
+         1.0,
+         {1.0},
+         {},
+         "Propagate chromaticity (colour bleeding through tinted media); off: shadows only"},
+        {"coneAngle",
+         ParameterType::Float,
+         0.0,
+         std::numbers::pi / 4.0,
+         {0.4},
+         {},
+         "Largest half-angle (radians, <= pi/4) of the cone the chromaticity is blurred in; "
+         "scaled by 1 - opacity per voxel"},
+        {"coneExponent",
+         ParameterType::Float,
+         0.0,
+         64.0,
+         {8.0},
+         {},
+         "Phong-lobe exponent beta weighting the cone's neighbours by cos^beta"},
+        {"shadowBias",
+         ParameterType::Float,
+         0.0,
+         2.0,
+         {0.5},
+         {},
+         "Illumination lookups move this many illumination cells towards the light (against "
+         "self-shadowing of surfaces by coarse cells; shifts shadows by as much)"},
+        {"ambient",
+         ParameterType::Float,
+         0.0,
+         1.0,
+         {0.0},
+         {},
+         "Unshadowed ambient term, ambient * TF colour (reference-light's ambient)"},
+        {"specular",
+         ParameterType::Float,
+         0.0,
+         2.0,
+         {0.25},
+         {},
+         "Blinn-Phong specular, times the transmittance and the gradient-magnitude fade"},
+        {"shininess", ParameterType::Float, 1.0, 256.0, {32.0}, {}, "Blinn-Phong exponent"},
+        {"fadeLow",
+         ParameterType::Float,
+         0.0,
+         0.5,
+         {0.004},
+         {},
+         "Gradient magnitude (per voxel, f in [0,1]) below which the specular term is off"},
+        {"fadeHigh",
+         ParameterType::Float,
+         0.0,
+         0.5,
+         {0.04},
+         {},
+         "Gradient magnitude above which the specular term is fully on"},
+    };
+    return schema;
+}
+
+std::vector<StructureDeclaration> LightVolumeMethod::structures() const {
+    auto list = raycastStructures(RaycastShading::Phong);
+    list.push_back({"illumination volume",
+                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
+                        INVALIDATED_BY_LIGHT | INVALIDATED_BY_PARAMETERS,
+                    "8 B per illumination voxel (RGBA16F, resolution^3 x volume voxels); twice "
+                    "that while building with blendFaces"});
+    list.push_back(
+        {"transfer-function table (reference step)", INVALIDATED_BY_TRANSFER_FUNCTION, "64 KiB"});
+    return list;
+}
+
+Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
+    const Scene& scene = context.scene();
+    const ParameterValues& v = scene.parameters;
+
+    auto scalar = context.volumeTexture();
+    if (!scalar) return scalar.error();
+    // The propagation corrects opacity to each segment's length from the
+    // TF's reference step (1 voxel), whatever the ray step.
+    char tfKey[64];
+    std::snprintf(tfKey, sizeof tfKey, "tf/%016llx/step/1",
+                  static_cast<unsigned long long>(scene.transferFunction.hash()));
+    auto tfReference = context.cache().getOrBuild<TransferFunctionTexture>(
+        tfKey, [&]() -> Result<std::shared_ptr<TransferFunctionTexture>> {
+            return TransferFunctionTexture::build(scene.transferFunction, 1.0);
+        });
+    if (!tfReference) return tfReference.error();
+    context.noteUse(tfKey, (*tfReference)->memoryBytes());
+
+    const LightVolumeInputs inputs = inputsFor(scene, v);
+    const std::uint64_t key = inputsKey(scene, inputs);
+    const std::string cacheKey = structureKey(scene);
+    auto illumination =
+        std::dynamic_pointer_cast<IlluminationVolume>(context.cache().lookup(cacheKey));
+    const bool rebuild = !illumination || illumination->inputsKey() != key;
+    if (rebuild) {
+        const glm::dvec3 spacing = scene.volume->spacing;
+        const float minSpacing = static_cast<float>(std::min({spacing.x, spacing.y, spacing.z}));
+        auto built = IlluminationVolume::build(context.programs(), **scalar, **tfReference,
+                                               scene.boxSize(), minSpacing, inputs, key);
+        if (!built) return built.error();
+        illumination = *built;
+        context.cache().insert(cacheKey, illumination);
+    }
+    context.noteUse(cacheKey, illumination->memoryBytes());
+    context.setStat("lightvolRebuilt", rebuild ? 1.0 : 0.0);
+    context.setStat("lightvolBuildMs", illumination->buildMs());
+    context.setStat("lightvolPropagations",
+                    static_cast<double>(illumination->propagations().size()));
+    context.setStat("lightvolPrincipalAxis", illumination->propagations()[0].axis);
+    context.setStat("lightvolPrincipalWeight", illumination->propagations()[0].weight);
+
+    PhongParameters shading;
+    shading.ambient = static_cast<float>(v.number("ambient"));
+    shading.specular = static_cast<float>(v.number("specular"));
+    shading.shininess = static_cast<float>(v.number("shininess"));
+    shading.fadeLow = static_cast<float>(v.number("fadeLow"));
+    shading.fadeHigh = static_cast<float>(v.number("fadeHigh"));
+    // Towards the light from the volume centre (local frame).
+    glm::vec3 toLight = -inputs.travel;
+    if (inputs.pointLight && glm::dot(inputs.position, inputs.position) > 1e-12f)
+        toLight = glm::normalize(inputs.position);
+    const glm::vec3 box = scene.boxSize();
+    const glm::vec3 cellMm = box / glm::vec3(illumination->dims());
+    const float biasMm =
+        static_cast<float>(v.number("shadowBias")) * std::max({cellMm.x, cellMm.y, cellMm.z});
+    const glm::vec3 offset = toLight * biasMm / box;
+    RaycastExtension extension;
+    extension.defines = {{"SHADING_LIGHTVOL", "1"}};
+    extension.bind = [&](const GlProgram& p) {
+        glBindTextureUnit(BINDING_LIGHTVOL, illumination->texture().id());
+        p.set("uLightvolOffset", offset);
+    };
+    return drawRaycast(context, target, RaycastShading::Phong, shading, &extension);
+}
+
+}  // namespace obscura

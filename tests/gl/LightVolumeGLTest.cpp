@@ -1,0 +1,299 @@
+// lightvol (ropinski2010, docs/methods/lightvol.md): face choice and blend
+// weights, Beer-Lambert transmittance in the illumination volume, a blocker's
+// hard shadow, no rebuild on camera moves, smooth axis flips with face
+// blending, and golden images.
+#include <cmath>
+#include <functional>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "GlTestSupport.h"
+#include "obscura/volume/DemoVolumes.h"
+#include "render/lighting/IlluminationVolume.h"
+
+namespace obscura {
+namespace {
+
+using test::checkGolden;
+using test::compareFrames;
+using test::makeScene;
+using test::sharedRenderer;
+
+// 255 where inside(x, y, z), 0 elsewhere; index axes = world axes, 1 mm voxels.
+std::shared_ptr<const Volume> shapeVolume(glm::ivec3 dims,
+                                          const std::function<bool(int, int, int)>& inside) {
+    Volume v(dims, ScalarType::UInt8);
+    v.modality = "synthetic";
+    v.name = "lightvol-shape";
+    for (int z = 0; z < dims.z; ++z)
+        for (int y = 0; y < dims.y; ++y)
+            for (int x = 0; x < dims.x; ++x) v.setValue(x, y, z, inside(x, y, z) ? 255.0 : 0.0);
+    v.invalidateCache();
+    return std::make_shared<const Volume>(std::move(v));
+}
+
+// White with opacity tau per voxel above f = 0.5.
+TransferFunction stepTf(float tau) {
+    return *TransferFunction::fromPoints({{0.0, glm::vec4(1.0f, 1.0f, 1.0f, 0.0f)},
+                                          {0.4999, glm::vec4(1.0f, 1.0f, 1.0f, 0.0f)},
+                                          {0.5001, glm::vec4(1.0f, 1.0f, 1.0f, tau)},
+                                          {1.0, glm::vec4(1.0f, 1.0f, 1.0f, tau)}});
+}
+
+Scene topScene(std::shared_ptr<const Volume> volume, float tau, glm::vec3 lightTravel) {
+    Scene scene = makeScene(std::move(volume), "generic", "lightvol", 48);
+    scene.transferFunction = stepTf(tau);
+    scene.camera.eye = glm::vec3(0.0f, 0.0f, 100.0f);
+    scene.camera.target = glm::vec3(0.0f);
+    scene.camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
+    scene.camera.projection = Projection::Orthographic;
+    scene.camera.orthoHeight = 32.0f;
+    scene.light.type = LightType::Directional;
+    scene.light.direction = lightTravel;
+    return scene;
+}
+
+void setParameter(Scene& scene, const std::string& assignment) {
+    const RenderMethod* method = sharedRenderer().findMethod(scene.method);
+    ASSERT_NE(method, nullptr);
+    ASSERT_TRUE(scene.parameters.setFromString(method->parameters(), assignment)) << assignment;
+}
+
+Frame renderOk(const Scene& scene) {
+    auto frame = sharedRenderer().render(scene);
+    EXPECT_TRUE(frame) << frame.message();
+    return frame ? std::move(*frame) : Frame{};
+}
+
+std::shared_ptr<IlluminationVolume> illuminationOf(const Scene& scene) {
+    char key[48];
+    std::snprintf(key, sizeof key, "volume/%016llx/lightvol",
+                  static_cast<unsigned long long>(scene.volumeId));
+    return std::dynamic_pointer_cast<IlluminationVolume>(sharedRenderer().cache().lookup(key));
+}
+
+double statOf(const Frame& frame, const std::string& name) {
+    auto it = frame.stats.find(name);
+    return it == frame.stats.end() ? -1.0 : it->second;
+}
+
+TEST(LightVolumeAxes, HeadOnLightUsesOneFace) {
+    LightVolumeInputs in;
+    in.travel = glm::vec3(0.0f, 0.0f, -1.0f);
+    const auto axes = choosePropagationAxes(in, glm::vec3(32.0f));
+    ASSERT_EQ(axes.size(), 1u);  // a1 = 0 at the face centre
+    EXPECT_EQ(axes[0].axis, 2);
+    EXPECT_EQ(axes[0].sign, -1);
+    EXPECT_FLOAT_EQ(axes[0].weight, 1.0f);
+}
+
+TEST(LightVolumeAxes, BlendWeightsFollowTheAngles) {
+    LightVolumeInputs in;
+    in.travel = glm::normalize(glm::vec3(0.5f, 0.0f, -1.0f));
+    const auto axes = choosePropagationAxes(in, glm::vec3(32.0f));
+    ASSERT_EQ(axes.size(), 2u);
+    EXPECT_EQ(axes[0].axis, 2);
+    EXPECT_EQ(axes[1].axis, 0);
+    EXPECT_EQ(axes[1].sign, 1);
+    // In the xz plane the two angles add to pi/2, so the raw weights
+    // 1 - 2 acos(.)/pi already sum to 1: a0 = 1 - 2 atan(0.5)/pi.
+    const float a0 = 1.0f - 2.0f * std::atan(0.5f) / std::numbers::pi_v<float>;
+    EXPECT_NEAR(axes[0].weight, a0, 1e-5f);
+    EXPECT_NEAR(axes[0].weight + axes[1].weight, 1.0f, 1e-6f);
+    // At 45 degrees both faces count equally: no jump when the axis flips.
+    in.travel = glm::normalize(glm::vec3(1.0f, 0.0f, -1.0f));
+    const auto flip = choosePropagationAxes(in, glm::vec3(32.0f));
+    ASSERT_EQ(flip.size(), 2u);
+    EXPECT_NEAR(flip[0].weight, 0.5f, 1e-5f);
+    in.blendFaces = false;
+    EXPECT_EQ(choosePropagationAxes(in, glm::vec3(32.0f)).size(), 1u);
+}
+
+TEST(LightVolumeAxes, PointLightInsideIsProjectedOntoF0) {
+    LightVolumeInputs in;
+    in.pointLight = true;
+    in.blendFaces = false;
+    in.position = glm::vec3(2.0f, 3.0f, 10.0f);  // inside a 32 mm cube, nearest the +z face
+    const auto axes = choosePropagationAxes(in, glm::vec3(32.0f));
+    ASSERT_EQ(axes.size(), 1u);
+    EXPECT_EQ(axes[0].axis, 2);
+    EXPECT_EQ(axes[0].sign, -1);  // travels away from +z
+    EXPECT_FLOAT_EQ(axes[0].lightPosition.z, 16.0f);
+    EXPECT_FLOAT_EQ(axes[0].lightPosition.x, 2.0f);
+    // Outside the volume the position is kept.
+    in.position = glm::vec3(0.0f, 0.0f, 80.0f);
+    EXPECT_FLOAT_EQ(choosePropagationAxes(in, glm::vec3(32.0f))[0].lightPosition.z, 80.0f);
+}
+
+// A homogeneous slab (the 32^3 volume above an empty bottom layer, which
+// keeps the value range non-degenerate; opacity tau per voxel) lit
+// along its normal: T at depth d below the entry face is (1 - tau)^d, and
+// for an oblique light (1 - tau)^(d / cos). Tolerance: 3% relative + 0.002
+// (RGBA16F stores each slice; the error compounds over 32 slices).
+TEST(LightVolumeGL, HomogeneousSlabFollowsBeerLambert) {
+    const glm::ivec3 dims(32);
+    auto volume = shapeVolume(dims, [](int, int, int z) { return z >= 1; });
+    const float tau = 0.08f;
+    for (const glm::vec3 travel : {glm::vec3(0.0f, 0.0f, -1.0f), glm::vec3(0.5f, 0.0f, -1.0f)}) {
+        Scene scene = topScene(volume, tau, travel);
+        setParameter(scene, "resolution=1");
+        setParameter(scene, "scattering=false");
+        renderOk(scene);
+        auto illumination = illuminationOf(scene);
+        ASSERT_NE(illumination, nullptr);
+        ASSERT_EQ(illumination->dims(), dims);
+        const auto texels = illumination->readBack();
+        const glm::vec3 w = glm::normalize(travel);
+        const double cosine = -w.z;
+        int checked = 0;
+        for (int z = 2; z < 32; z += 3) {
+            const double depth = 32.0 - (z + 0.5);  // voxel centre to the z = 32 face
+            // Only voxels whose ray back to the light leaves through the top.
+            const int x0 = static_cast<int>(std::ceil(depth * (w.x / -w.z))) + 2;
+            for (int x = x0; x < 30; x += 5) {
+                const double expected = std::pow(1.0 - tau, depth / cosine);
+                const float actual = texels[static_cast<std::size_t>((z * 32 + 16) * 32 + x)].a;
+                EXPECT_NEAR(actual, expected, 0.03 * expected + 0.002)
+                    << "travel x " << travel.x << " voxel " << x << ",16," << z;
+                ++checked;
+            }
+        }
+        EXPECT_GT(checked, 20);
+    }
+}
+
+// A wall (x 8..15, all y, z 10..15) over a floor (z 2..5), light travelling
+// down and towards +x: the floor right of the wall (x 17..21) lies in its
+// shadow, the floor further right (x 25..30) is lit. Phong shows no
+// difference there (both floor patches face up).
+TEST(LightVolumeGL, BlockerCastsHardShadow) {
+    auto volume = shapeVolume(glm::ivec3(32), [](int x, int, int z) {
+        return (z >= 2 && z <= 5) || (x >= 8 && x <= 15 && z >= 10 && z <= 15);
+    });
+    const glm::vec3 travel(0.6f, 0.0f, -0.8f);
+    Scene scene = topScene(volume, 0.9f, travel);
+    setParameter(scene, "specular=0");
+    const Frame lit = renderOk(scene);
+
+    // Mean red of pixel columns covering voxel columns [x0, x1] (1.5 px/mm).
+    auto columnMean = [](const Frame& f, int x0, int x1) {
+        double sum = 0.0;
+        int count = 0;
+        for (int py = 8; py < f.height - 8; ++py)
+            for (int px = 0; px < f.width; ++px) {
+                const double xmm = (px + 0.5) / f.width * 32.0;
+                if (xmm < x0 || xmm > x1 + 1) continue;
+                sum += f.rgba[static_cast<std::size_t>((py * f.width + px) * 4)];
+                ++count;
+            }
+        return sum / count;
+    };
+    const double shadowed = columnMean(lit, 17, 21);
+    const double open = columnMean(lit, 25, 30);
+    EXPECT_GT(open, 100.0);
+    EXPECT_LT(shadowed, 0.25 * open) << "shadow " << shadowed << " lit " << open;
+
+    // Behind the wall inside the illumination volume too.
+    auto illumination = illuminationOf(scene);
+    ASSERT_NE(illumination, nullptr);
+    const auto texels = illumination->readBack();
+    const glm::ivec3 d = illumination->dims();  // resolution 0.5: 16^3
+    auto at = [&](int x, int y, int z) {
+        return texels[static_cast<std::size_t>((z * d.y + y) * d.x + x)].a;
+    };
+    EXPECT_LT(at(9, 8, 3), 0.1f);   // floor at x ~19 mm
+    EXPECT_GT(at(13, 8, 3), 0.6f);  // floor at x ~27 mm, above its own top layer
+
+    Scene phong = scene;
+    phong.method = "phong";
+    phong.parameters = {};
+    const Frame flat = renderOk(phong);
+    EXPECT_GT(columnMean(flat, 17, 21), 0.8 * columnMean(flat, 25, 30));
+}
+
+// Camera moves reuse the illumination volume (the same object, no rebuild
+// reported); light and TF changes rebuild it.
+TEST(LightVolumeGL, CameraMoveDoesNotRebuild) {
+    auto volume = shapeVolume(glm::ivec3(24), [](int x, int y, int z) {
+        return std::abs(x - 12) + std::abs(y - 12) + std::abs(z - 12) < 9;
+    });
+    Scene scene = topScene(volume, 0.3f, glm::vec3(-0.3f, -0.2f, -1.0f));
+    const Frame first = renderOk(scene);
+    const auto built = illuminationOf(scene);
+    ASSERT_NE(built, nullptr);
+    EXPECT_EQ(statOf(first, "lightvolRebuilt"), 1.0);
+    EXPECT_GT(statOf(first, "lightvolBuildMs"), 0.0);
+
+    scene.camera = Camera::orbit(70.0f, -25.0f, 2.0f, scene.boundingRadius());
+    const Frame moved = renderOk(scene);
+    EXPECT_EQ(statOf(moved, "lightvolRebuilt"), 0.0);
+    EXPECT_EQ(illuminationOf(scene), built);
+    EXPECT_GT(compareFrames(first, moved).meanAbs, 1.0);  // the camera did move
+
+    scene.light.direction = glm::vec3(0.4f, -0.2f, -1.0f);
+    EXPECT_EQ(statOf(renderOk(scene), "lightvolRebuilt"), 1.0);
+    const auto relit = illuminationOf(scene);
+    EXPECT_NE(relit, built);
+
+    scene.transferFunction = stepTf(0.5f);
+    EXPECT_EQ(statOf(renderOk(scene), "lightvolRebuilt"), 1.0);
+    EXPECT_NE(illuminationOf(scene), relit);
+}
+
+std::shared_ptr<const Volume> phantom() {
+    static auto volume = std::make_shared<const Volume>(makeSheppLoganPhantom(64));
+    return volume;
+}
+
+// The principal axis flips from z to x at 45 degrees. Over a sweep in 2
+// degree steps, the frame-to-frame change across the flip (44 -> 46) minus
+// the mean change of the other steps measures popping: with face blending
+// it is smaller than without (where the whole illumination volume switches
+// from one propagation to the other at once).
+TEST(LightVolumeGL, FaceBlendingSmoothsTheAxisFlip) {
+    auto popping = [&](bool blend) {
+        std::vector<double> steps;
+        Frame previous;
+        for (int degrees = 40; degrees <= 50; degrees += 2) {
+            const float a = glm::radians(static_cast<float>(degrees));
+            Scene scene = makeScene(phantom(), "generic", "lightvol", 48);
+            scene.light.type = LightType::Directional;
+            scene.light.direction = glm::vec3(std::sin(a), 0.0f, -std::cos(a));
+            setParameter(scene, blend ? "blendFaces=true" : "blendFaces=false");
+            Frame frame = renderOk(scene);
+            if (degrees > 40) steps.push_back(compareFrames(previous, frame).meanAbs);
+            previous = std::move(frame);
+        }
+        const double others = (steps[0] + steps[1] + steps[3] + steps[4]) / 4.0;
+        std::printf("blend %d steps %.3f %.3f [%.3f] %.3f %.3f\n", blend ? 1 : 0, steps[0],
+                    steps[1], steps[2], steps[3], steps[4]);
+        return steps[2] - others;
+    };
+    const double blended = popping(true);
+    const double unblended = popping(false);
+    // Measured on llvmpipe: about 0.047 unblended, under 0.01 blended (mean
+    // |diff| in 0..255 units over a 48 px frame).
+    EXPECT_GT(unblended, 0.02);  // the flip is visible without blending
+    EXPECT_LT(blended, 0.5 * unblended);
+}
+
+// Top-left directional light on the phantom, default parameters.
+TEST(LightVolumeGL, PhantomGolden) {
+    Scene scene = makeScene(phantom(), "generic", "lightvol", 64);
+    scene.light.type = LightType::Directional;
+    scene.light.direction = glm::normalize(glm::vec3(0.6f, -0.6f, -0.5f));
+    EXPECT_EQ(checkGolden("phantom_lightvol", renderOk(scene)), "");
+}
+
+// Point light inside the volume (projected onto F0), full resolution.
+TEST(LightVolumeGL, PointLightInsideGolden) {
+    Scene scene = makeScene(phantom(), "generic", "lightvol", 64);
+    scene.light.type = LightType::Point;
+    scene.light.position = glm::vec3(5.0f, 20.0f, 10.0f);
+    setParameter(scene, "resolution=1");
+    EXPECT_EQ(checkGolden("phantom_lightvol_point", renderOk(scene)), "");
+}
+
+}  // namespace
+}  // namespace obscura
