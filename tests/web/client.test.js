@@ -196,6 +196,20 @@ test('a server error is displayed to the user', async () => {
     await waitForNewFinal(page, seq);
 });
 
+test('an undecodable frame is reported, not silently dropped', async () => {
+    // Injected where the socket's binary messages enter the client.
+    await page.evaluate(() => {
+        const c = window.obscura.connection;
+        const bytes = new Uint8Array(64);
+        bytes.set([79, 66, 83, 88]);  // "OBSX": wrong magic
+        c.dispatchEvent(new CustomEvent('frame', {detail: {buffer: bytes.buffer, epoch: c.epoch}}));
+    });
+    const notice = page.locator('.notice.error', {hasText: 'bad frame'});
+    await notice.first().waitFor({timeout: 5000});
+    assert.match(await notice.first().textContent(), /not an OBSF frame/);
+    await notice.first().locator('button.close').click();
+});
+
 test('screenshot downloads a lossless PNG of the viewport size', async () => {
     const download = page.waitForEvent('download', {timeout: 30000});
     await page.click('#shot');
