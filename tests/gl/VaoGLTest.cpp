@@ -98,6 +98,7 @@ Scene aoScene(const std::string& method) {
     setParameter(scene, "output=ao");
     setParameter(scene, "blurRadius=0");
     setParameter(scene, "distance=12");
+    setParameter(scene, "offset=1");  // leave the own voxel of the opaque floor
     return scene;
 }
 

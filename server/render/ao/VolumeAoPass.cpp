@@ -64,10 +64,11 @@ std::vector<ParameterSpec> commonAoParameters(int defaultBlurRadius) {
          ParameterType::Float,
          0.0,
          4.0,
-         {1.0},
+         {0.0},
          {},
-         "Offset in voxels of the AO rays' origin along the normal, so they leave the own voxel "
-         "(birger2012); 0 starts at the shaded point as reference-ao does"},
+         "Offset in voxels of the AO rays' origin along the normal so that they leave the own "
+         "voxel (birger2012: 1, right for opaque surfaces); 0 integrates from the shaded point "
+         "as reference-ao does, which counts the semi-transparent medium around it"},
         {"resolution",
          ParameterType::Enum,
          0.0,

@@ -18,7 +18,7 @@ struct VolumeAoSettings {
     int directions = 16;          // rays or cones
     int steps = 12;               // per ray (Rays)
     double distanceVoxels = 12;   // R
-    double offsetVoxels = 1;      // first sample distance
+    double offsetVoxels = 0;      // origin offset along the normal, voxels
     double apertureDegrees = 60;  // full cone angle (Cones)
     double coneStep = 0.5;        // step / cone diameter (Cones)
     int factor = 1;               // opacity-volume voxels per texel
