@@ -8,8 +8,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(DCMTK REQUIRED)
 find_package(CLI11 REQUIRED)
-# libcrypto: SHA-256 of uploads (libssl-dev).
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# libcrypto: SHA-256 of uploads; libssl: the server's optional TLS (libssl-dev).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto SSL)
 # Debian's OpenImageIOConfig.cmake names a non-existent OpenCV include path;
 # its pkg-config file is clean.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)

@@ -13,7 +13,7 @@
 namespace {
 
 // --config FILE: JSON with any of host, port, data, web_root, idle_ms,
-// io_threads, device, auth_token, upload_dir, idle_timeout_s,
+// io_threads, device, auth_token, upload_dir, idle_timeout_s, tls_cert, tls_key,
 // max_upload_bytes and a "limits" object (max_sessions, max_frames_in_flight,
 // max_message_bytes, max_viewport, max_upload_bytes, max_upload_chunk_bytes,
 // idle_timeout_s, max_input_rate, max_input_burst); flags override it.
@@ -38,6 +38,8 @@ bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
         options.ioThreads = json.value("io_threads", options.ioThreads);
         options.render.egl.device = json.value("device", options.render.egl.device);
         options.authToken = json.value("auth_token", options.authToken);
+        if (json.contains("tls_cert")) options.tlsCert = json.at("tls_cert").get<std::string>();
+        if (json.contains("tls_key")) options.tlsKey = json.at("tls_key").get<std::string>();
         if (json.contains("upload_dir"))
             options.uploadDir = json.at("upload_dir").get<std::string>();
         auto& limits = options.limits;
@@ -79,6 +81,8 @@ int main(int argc, char** argv) {
     std::string authToken;
     std::string uploadDir;
     long long idleTimeout = -1;
+    std::string tlsCert;
+    std::string tlsKey;
     app.add_option("--config", config, "JSON configuration file");
     app.add_option("--data", data, "Directory of datasets (default: demo volumes only)");
     app.add_option("--host", host, "Address to bind (127.0.0.1)");
@@ -92,6 +96,8 @@ int main(int argc, char** argv) {
     app.add_option("--log-level", logLevel, "trace, debug, info, warn, error");
     app.add_option("--auth-token", authToken,
                    "Require clients to authenticate with this token (or env OBSCURA_AUTH_TOKEN)");
+    app.add_option("--tls-cert", tlsCert, "PEM certificate chain: serve HTTPS and WSS");
+    app.add_option("--tls-key", tlsKey, "PEM private key of --tls-cert");
     app.add_option("--upload-dir", uploadDir,
                    "Directory for uploaded datasets (default: a temporary one per run)");
     app.add_option("--idle-timeout", idleTimeout,
@@ -115,6 +121,8 @@ int main(int argc, char** argv) {
         options.authToken = env;
     if (!authToken.empty()) options.authToken = authToken;
     if (!uploadDir.empty()) options.uploadDir = uploadDir;
+    if (!tlsCert.empty()) options.tlsCert = tlsCert;
+    if (!tlsKey.empty()) options.tlsKey = tlsKey;
     if (idleTimeout >= 0)
         options.limits.idleTimeoutSeconds = static_cast<std::uint32_t>(idleTimeout);
     if (options.limits.maxSessions == 0 || options.limits.maxFramesInFlight == 0) {
@@ -139,8 +147,8 @@ int main(int argc, char** argv) {
         std::ofstream(tmp) << server.port() << "\n";
         std::filesystem::rename(tmp, portFile);
     }
-    std::printf("obscura-server listening on http://%s:%u/\n", options.host.c_str(),
-                static_cast<unsigned>(server.port()));
+    std::printf("obscura-server listening on %s://%s:%u/\n", server.tls() ? "https" : "http",
+                options.host.c_str(), static_cast<unsigned>(server.port()));
     std::fflush(stdout);
     server.run();
     spdlog::info("stopped");

@@ -69,32 +69,44 @@ std::string_view mimeType(std::string_view path) {
     return "application/octet-stream";
 }
 
-HttpSession::HttpSession(net::ip::tcp::socket&& socket, Server& server)
-    : mStream(std::move(socket)), mServer(server) {}
+HttpSession::HttpSession(AnyStream&& stream, Server& server)
+    : mStream(std::move(stream)), mServer(server) {}
 
 void HttpSession::run() {
-    net::dispatch(mStream.get_executor(),
-                  beast::bind_front_handler(&HttpSession::doRead, shared_from_this()));
+    net::dispatch(mStream.get_executor(), [self = shared_from_this()] {
+        auto* tls = self->mStream.tls();
+        if (tls == nullptr) return self->doRead();
+        beast::get_lowest_layer(self->mStream).expires_after(std::chrono::seconds(30));
+        tls->async_handshake(net::ssl::stream_base::server,
+                             beast::bind_front_handler(&HttpSession::onHandshake, self));
+    });
+}
+
+void HttpSession::onHandshake(beast::error_code ec) {
+    // A plain-HTTP client on the TLS port, a bad certificate on the other
+    // side: nothing to answer, the connection just ends.
+    if (ec) return spdlog::debug("TLS handshake: {}", ec.message());
+    doRead();
 }
 
 void HttpSession::doRead() {
     mParser.emplace();
     mParser->body_limit(64 * 1024);  // GET only; upgrades carry no body
-    mStream.expires_after(std::chrono::seconds(30));
+    beast::get_lowest_layer(mStream).expires_after(std::chrono::seconds(30));
     http::async_read(mStream, mBuffer, *mParser,
                      beast::bind_front_handler(&HttpSession::onRead, shared_from_this()));
 }
 
 void HttpSession::onRead(beast::error_code ec, std::size_t) {
     if (ec == http::error::end_of_stream) {
-        mStream.socket().shutdown(net::ip::tcp::socket::shutdown_send, ec);
+        beast::get_lowest_layer(mStream).socket().shutdown(net::ip::tcp::socket::shutdown_send, ec);
         return;
     }
     if (ec) return;
     auto request = mParser->release();
     if (beast::websocket::is_upgrade(request)) {
         auto session =
-            std::make_shared<WebSocketSession>(mStream.release_socket(), mServer.sessionContext());
+            std::make_shared<WebSocketSession>(std::move(mStream), mServer.sessionContext());
         mServer.addSession(session);
         session->run(std::move(request));
         return;
@@ -150,7 +162,7 @@ void HttpSession::onWrite(bool close, beast::error_code ec, std::size_t) {
     mResponse.reset();
     if (ec) return;
     if (close) {
-        mStream.socket().shutdown(net::ip::tcp::socket::shutdown_send, ec);
+        beast::get_lowest_layer(mStream).socket().shutdown(net::ip::tcp::socket::shutdown_send, ec);
         return;
     }
     doRead();

@@ -54,7 +54,10 @@ class Server::Listener : public std::enable_shared_from_this<Listener> {
         if (ec == net::error::operation_aborted || !mAcceptor.is_open()) return;
         if (!ec) {
             socket.set_option(tcp::no_delay(true), ec);
-            std::make_shared<HttpSession>(std::move(socket), mServer)->run();
+            beast::tcp_stream plain(std::move(socket));
+            auto stream = mServer.mTls ? AnyStream(std::move(plain), *mServer.mTls)
+                                       : AnyStream(std::move(plain));
+            std::make_shared<HttpSession>(std::move(stream), mServer)->run();
         } else {
             spdlog::warn("accept: {}", ec.message());
         }
@@ -109,6 +112,7 @@ Status Server::start() {
     if (Status st = mRender.start(); !st) return st;
     spdlog::info("GPU: {}", mRender.gpuDescription());
     if (Status st = mCatalog.prepareUploadDir(); !st) return st;
+    if (Status st = loadTls(); !st) return st;
     beast::error_code ec;
     const auto address = net::ip::make_address(mOptions.host, ec);
     if (ec) return makeError("bad --host '" + mOptions.host + "'");
@@ -125,6 +129,25 @@ Status Server::start() {
     });
     mListener->run();
     spdlog::info("listening on {}:{}", mOptions.host, mPort);
+    return {};
+}
+
+Status Server::loadTls() {
+    if (mOptions.tlsCert.empty() && mOptions.tlsKey.empty()) return {};
+    if (mOptions.tlsCert.empty() || mOptions.tlsKey.empty())
+        return makeError("TLS needs both a certificate (tls_cert) and a key (tls_key)");
+    auto context = std::make_unique<net::ssl::context>(net::ssl::context::tls_server);
+    // TLS 1.2 or later only.
+    context->set_options(net::ssl::context::default_workarounds | net::ssl::context::no_sslv2 |
+                         net::ssl::context::no_sslv3 | net::ssl::context::no_tlsv1 |
+                         net::ssl::context::no_tlsv1_1);
+    beast::error_code ec;
+    context->use_certificate_chain_file(mOptions.tlsCert.string(), ec);
+    if (ec) return makeError("TLS certificate " + mOptions.tlsCert.string() + ": " + ec.message());
+    context->use_private_key_file(mOptions.tlsKey.string(), net::ssl::context::pem, ec);
+    if (ec) return makeError("TLS key " + mOptions.tlsKey.string() + ": " + ec.message());
+    mTls = std::move(context);
+    spdlog::info("TLS on: https:// and wss://");
     return {};
 }
 

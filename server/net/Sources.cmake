@@ -6,7 +6,8 @@ pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 add_library(obscura_service STATIC)
 target_include_directories(obscura_service PUBLIC include PRIVATE .)
 target_link_libraries(obscura_service PUBLIC obscura_server Boost::headers Threads::Threads
-    PRIVATE obscura_warnings PkgConfig::TURBOJPEG obscura::oiio OpenSSL::Crypto)
+    OpenSSL::SSL OpenSSL::Crypto
+    PRIVATE obscura_warnings PkgConfig::TURBOJPEG obscura::oiio)
 target_compile_definitions(obscura_service PUBLIC BOOST_ASIO_NO_DEPRECATED)
 target_sources(obscura_service PRIVATE
     net/HttpSession.cpp

@@ -86,8 +86,8 @@ Camera cameraFrom(const protocol::SetCamera& m) {
 
 }  // namespace
 
-WebSocketSession::WebSocketSession(net::ip::tcp::socket&& socket, SessionContext& context)
-    : mWs(std::move(socket)),
+WebSocketSession::WebSocketSession(AnyStream&& stream, SessionContext& context)
+    : mWs(std::move(stream)),
       mIdleTimer(mWs.get_executor()),
       mContext(context),
       mRate(context.limits),

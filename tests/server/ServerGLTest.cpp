@@ -14,10 +14,18 @@
 #include <gtest/gtest.h>
 #include <openssl/evp.h>
 #include <unistd.h>
+#include <boost/asio/ssl.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
+#include <boost/beast/websocket.hpp>
+#include <boost/beast/websocket/ssl.hpp>
 
 #include "ServerProcess.h"
 #include "obscura/client/Client.h"
+#include "obscura/protocol/ClientCodec.h"
 #include "obscura/protocol/Crc32.h"
+#include "obscura/protocol/ServerCodec.h"
 #include "obscura/protocol/UploadChunkFrame.h"
 
 namespace obscura {
@@ -807,6 +815,130 @@ TEST(ServerConfigGLTest, OversizedUploadIsTooLarge) {
     EXPECT_EQ(error->code, p::ErrorCode::TooLarge);
     EXPECT_EQ(error->field, "total_size");
     c.reset();
+    EXPECT_EQ(server.stop(), 0);
+}
+
+// --- TLS (https / wss) ----------------------------------------------------
+
+// A self-signed certificate for 127.0.0.1, made by the openssl CLI.
+struct SelfSignedCert {
+    std::filesystem::path dir;
+    std::filesystem::path cert;
+    std::filesystem::path key;
+    bool ok = false;
+    SelfSignedCert() {
+        dir = std::filesystem::temp_directory_path() /
+              ("obscura-test-tls-" + std::to_string(::getpid()));
+        std::filesystem::create_directories(dir);
+        cert = dir / "cert.pem";
+        key = dir / "key.pem";
+        const std::string command =
+            "openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes -days 1 "
+            "-subj /CN=127.0.0.1 -addext subjectAltName=IP:127.0.0.1 -keyout " +
+            key.string() + " -out " + cert.string() + " >/dev/null 2>&1";
+        ok = std::system(command.c_str()) == 0;
+    }
+    ~SelfSignedCert() {
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
+    }
+};
+
+namespace tls {
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+using Stream = beast::ssl_stream<beast::tcp_stream>;
+
+// A client context that trusts exactly `cert`.
+asio::ssl::context clientContext(const std::filesystem::path& cert) {
+    asio::ssl::context context(asio::ssl::context::tls_client);
+    context.load_verify_file(cert.string());
+    context.set_verify_mode(asio::ssl::verify_peer);
+    return context;
+}
+
+void connect(Stream& stream, asio::io_context& io, std::uint16_t port) {
+    asio::ip::tcp::resolver resolver(io);
+    beast::get_lowest_layer(stream).expires_after(10s);
+    beast::get_lowest_layer(stream).connect(resolver.resolve("127.0.0.1", std::to_string(port)));
+    stream.handshake(asio::ssl::stream_base::client);
+}
+
+}  // namespace tls
+
+TEST(ServerConfigGLTest, TlsServesHttpsAndWssWithFrames) {
+    SelfSignedCert cert;
+    ASSERT_TRUE(cert.ok) << "openssl req failed";
+    test::ServerProcess server({"--tls-cert", cert.cert.string(), "--tls-key", cert.key.string()});
+    ASSERT_TRUE(server.ok());
+    namespace beast = boost::beast;
+    namespace http = beast::http;
+    namespace websocket = beast::websocket;
+    boost::asio::io_context io;
+    auto context = tls::clientContext(cert.cert);
+    {
+        // https GET /health, the certificate verified against the one made above.
+        tls::Stream stream(io, context);
+        tls::connect(stream, io, server.port());
+        http::request<http::empty_body> req{http::verb::get, "/health", 11};
+        req.set(http::field::host, "127.0.0.1");
+        http::write(stream, req);
+        beast::flat_buffer buffer;
+        http::response<http::string_body> res;
+        http::read(stream, buffer, res);
+        EXPECT_EQ(res.result_int(), 200u);
+        EXPECT_EQ(nlohmann::json::parse(res.body()).at("ok"), true);
+    }
+    // Plain WebSocket on the TLS port gets no session; the server stays up.
+    {
+        Client plain;
+        auto connected = plain.connect("127.0.0.1", server.port());
+        EXPECT_FALSE(connected.ok() && plain.handshake({}, 2s).ok());
+    }
+    EXPECT_TRUE(server.running());
+    // wss: handshake, open a dataset and receive a frame.
+    websocket::stream<tls::Stream> ws(io, context);
+    tls::connect(ws.next_layer(), io, server.port());
+    beast::get_lowest_layer(ws).expires_never();
+    ws.handshake("127.0.0.1", "/");
+    auto sendJson = [&](const p::ClientMessage& m) {
+        ws.text(true);
+        ws.write(boost::asio::buffer(p::encodeClientMessage(m)));
+    };
+    p::Hello hello;
+    hello.seq = 1;
+    sendJson(hello);
+    beast::flat_buffer buffer;
+    ws.read(buffer);
+    ASSERT_TRUE(ws.got_text());
+    auto welcome = p::decodeServerMessage(beast::buffers_to_string(buffer.data()));
+    ASSERT_TRUE(welcome.ok());
+    EXPECT_TRUE(std::holds_alternative<p::Welcome>(welcome->message));
+    buffer.consume(buffer.size());
+    sendJson(p::OpenDataset{2, "demo:phantom:32"});
+    sendJson(p::SetViewport{3, 64, 64});
+    p::SetCamera camera = orbitCamera(15.0);
+    camera.seq = 4;
+    sendJson(camera);
+    // Frames of earlier inputs may come first: ack them and wait for seq 4.
+    std::optional<p::FrameHeader> header;
+    std::uint32_t seq = 5;
+    for (int i = 0; i < 40 && !(header && header->inputSeq >= 4); ++i) {
+        ws.read(buffer);
+        if (!ws.got_text()) {
+            const auto data = buffer.data();
+            auto frame =
+                p::decodeFrame({static_cast<const std::uint8_t*>(data.data()), data.size()});
+            ASSERT_TRUE(frame.ok());
+            header = frame->header;
+            sendJson(p::FrameAck{seq++, header->frameId});
+        }
+        buffer.consume(buffer.size());
+    }
+    ASSERT_TRUE(header);
+    EXPECT_EQ(header->inputSeq, 4u);
+    EXPECT_GT(header->width, 0u);
+    ws.close(websocket::close_code::normal);
     EXPECT_EQ(server.stop(), 0);
 }
 

@@ -3,7 +3,7 @@
 # name so ctest runs them one process (and one server) at a time.
 add_executable(obscura_server_tests server/ServerGLTest.cpp server/ServerProcess.cpp)
 target_link_libraries(obscura_server_tests PRIVATE obscura_client obscura_warnings GTest::gtest_main
-    obscura::oiio OpenSSL::Crypto)
+    obscura::oiio OpenSSL::SSL OpenSSL::Crypto)
 target_compile_definitions(obscura_server_tests PRIVATE
     OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>"
     OBSCURA_DATA_DIR="${OBSCURA_DATA_DIR}")
@@ -26,7 +26,7 @@ foreach(test GracefulShutdownClosesSessionsWithReason ShutdownRightAfterStartExi
         DatasetOpenedCarriesHistogram AuthTokenRequiredAndChecked
         AuthTokenFromEnvironmentAndNoTokenMeansNoAuth IdleSessionIsClosedWithIdleTimeout
         ConnectionBeyondMaxSessionsIsRefused UploadedVolumeIsListedOpenedAndRendered
-        UploadWithWrongSha256IsRefused OversizedUploadIsTooLarge)
+        UploadWithWrongSha256IsRefused OversizedUploadIsTooLarge TlsServesHttpsAndWssWithFrames)
     add_test(NAME ServerGLTest.Config.${test}
         COMMAND obscura_server_tests --gtest_filter=ServerConfigGLTest.${test})
     set_tests_properties(ServerGLTest.Config.${test} PROPERTIES TIMEOUT 120)

@@ -1,11 +1,13 @@
 #pragma once
-// One HTTP connection: answers GET requests and hands WebSocket upgrades to
-// a WebSocketSession.
+// One HTTP(S) connection: answers GET requests and hands WebSocket upgrades
+// to a WebSocketSession. With TLS the handshake comes first.
 #include <memory>
 #include <optional>
 
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+
+#include "obscura/net/AnyStream.h"
 
 namespace obscura {
 
@@ -13,15 +15,16 @@ class Server;
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
   public:
-    HttpSession(boost::asio::ip::tcp::socket&& socket, Server& server);
+    HttpSession(AnyStream&& stream, Server& server);
     void run();
 
   private:
+    void onHandshake(boost::beast::error_code ec);
     void doRead();
     void onRead(boost::beast::error_code ec, std::size_t bytes);
     void onWrite(bool close, boost::beast::error_code ec, std::size_t bytes);
 
-    boost::beast::tcp_stream mStream;
+    AnyStream mStream;
     boost::beast::flat_buffer mBuffer;
     Server& mServer;
     std::optional<boost::beast::http::request_parser<boost::beast::http::string_body>> mParser;

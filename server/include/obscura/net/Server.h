@@ -14,6 +14,7 @@
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
+#include <boost/asio/ssl/context.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/thread_pool.hpp>
 
@@ -42,6 +43,10 @@ struct ServerOptions {
     // Where finished uploads are stored; empty: a fresh temporary directory
     // per server run, removed at exit.
     std::filesystem::path uploadDir;
+    // PEM certificate chain and private key: serve HTTPS/WSS instead of
+    // plain HTTP/WS (both or neither).
+    std::filesystem::path tlsCert;
+    std::filesystem::path tlsKey;
     // How long a shutdown waits for sessions to finish their close handshakes.
     std::chrono::milliseconds shutdownGrace{2000};
 };
@@ -63,6 +68,7 @@ class Server {
     // Thread-safe; starts the graceful shutdown.
     void stop();
     std::uint16_t port() const { return mPort; }
+    bool tls() const { return mTls != nullptr; }
 
     // Called by connections.
     void addSession(const std::shared_ptr<WebSocketSession>& session);
@@ -74,6 +80,7 @@ class Server {
   private:
     class Listener;
     void beginShutdown();
+    Status loadTls();
     void awaitSessionsGone(std::chrono::steady_clock::time_point deadline);
     static RenderServiceOptions renderOptions(const ServerOptions& options);
 
@@ -91,6 +98,7 @@ class Server {
     // first): its pending handlers own the sessions,
     // whose destructors still use the render service and the context.
     boost::asio::io_context mIo;
+    std::unique_ptr<boost::asio::ssl::context> mTls;  // null: plain TCP
     std::unique_ptr<boost::asio::signal_set> mSignals;
     std::unique_ptr<boost::asio::steady_timer> mShutdownTimer;
     std::atomic<bool> mStopRequested{false};

@@ -18,6 +18,7 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "obscura/net/AnyStream.h"
 #include "obscura/net/UploadReceiver.h"
 #include "obscura/protocol/ClientMessages.h"
 #include "obscura/protocol/RateLimiter.h"
@@ -31,7 +32,7 @@ namespace obscura {
 
 class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, public FrameSink {
   public:
-    WebSocketSession(boost::asio::ip::tcp::socket&& socket, SessionContext& context);
+    WebSocketSession(AnyStream&& stream, SessionContext& context);
     ~WebSocketSession() override;
 
     // Completes the upgrade of an HTTP request already read.
@@ -85,7 +86,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     void joinSession(const protocol::JoinSession& m);
     void pick(const protocol::Pick& m);
 
-    boost::beast::websocket::stream<boost::beast::tcp_stream> mWs;
+    boost::beast::websocket::stream<AnyStream> mWs;  // TCP or TLS
     boost::asio::steady_timer mIdleTimer;
     boost::beast::flat_buffer mBuffer;
     SessionContext& mContext;
