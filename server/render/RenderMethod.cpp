@@ -8,6 +8,7 @@
 #include "render/methods/PhongMethod.h"
 #include "render/methods/ReferenceAoMethod.h"
 #include "render/methods/ReferenceLightMethod.h"
+#include "render/methods/SliceMethod.h"
 #include "render/methods/VaoMethod.h"
 #include "render/methods/VctMethod.h"
 #include "render/methods/VomMethod.h"
@@ -42,6 +43,9 @@ std::vector<std::unique_ptr<RenderMethod>> createBuiltinMethods() {
     methods.push_back(std::make_unique<VomMethod>());
     methods.push_back(std::make_unique<Dsat3dMethod>());
     methods.push_back(std::make_unique<LightVolumeMethod>());
+    methods.push_back(std::make_unique<SliceMethod>(SliceShading::Plain));
+    methods.push_back(std::make_unique<SliceMethod>(SliceShading::HeadlightOcclusion));
+    methods.push_back(std::make_unique<SliceMethod>(SliceShading::DirectionalOcclusion));
     methods.push_back(std::make_unique<VaoMethod>());
     methods.push_back(std::make_unique<VctMethod>());
     return methods;

@@ -22,6 +22,8 @@ target_sources(obscura_server PRIVATE
     render/methods/VomMethod.cpp
     render/methods/LightVolumeMethod.cpp
     render/lighting/IlluminationVolume.cpp
+    render/lighting/MdosKernel.cpp
+    render/methods/SliceMethod.cpp
     render/methods/VaoMethod.cpp
     render/methods/VctMethod.cpp
     render/ao/AoScreenBuffers.cpp
@@ -56,6 +58,8 @@ set(OBSCURA_SHADER_FILES
     lightvol_propagate.comp
     lightvol_blend.comp
     lightvol_shade.glsl
+    slice_step.frag
+    slice_final.frag
     vao_ao.glsl
     opacity_volume.comp
     bilateral_blur.comp

@@ -17,6 +17,7 @@ target_sources(obscura_gl_tests PRIVATE
     gl/Dsat3dGLTest.cpp
     gl/VomGLTest.cpp
     gl/LightVolumeGLTest.cpp
+    gl/MdosGLTest.cpp
     gl/VaoGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

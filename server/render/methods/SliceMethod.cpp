@@ -1,0 +1,286 @@
+#include "render/methods/SliceMethod.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "obscura/render/RenderContext.h"
+#include "render/RaycastPass.h"
+#include "render/ShaderBindings.h"
+#include "render/TransferFunctionTexture.h"
+#include "render/VolumeTexture.h"
+
+namespace obscura {
+namespace {
+
+constexpr int MAX_KERNEL_TAPS = 81;  // slice_step.frag
+constexpr int MAX_SLICES = 8192;
+
+// Ping-pong colour (RGBA32F) and occlusion (R16F) targets at the viewport size.
+class SliceBuffers : public GpuStructure {
+  public:
+    static std::shared_ptr<SliceBuffers> create(int width, int height) {
+        auto b = std::make_shared<SliceBuffers>();
+        for (int i = 0; i < 2; ++i) {
+            b->color[i] = createTexture(GL_TEXTURE_2D);
+            glTextureStorage2D(b->color[i].id(), 1, GL_RGBA32F, width, height);
+            b->occlusion[i] = createTexture(GL_TEXTURE_2D);
+            glTextureStorage2D(b->occlusion[i].id(), 1, GL_R16F, width, height);
+            for (GLuint id : {b->color[i].id(), b->occlusion[i].id()}) {
+                glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+                glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+                glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+                glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+            }
+            b->framebuffer[i] = createFramebuffer();
+            const GLuint fb = b->framebuffer[i].id();
+            glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT0, b->color[i].id(), 0);
+            glNamedFramebufferTexture(fb, GL_COLOR_ATTACHMENT1, b->occlusion[i].id(), 0);
+            const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+            glNamedFramebufferDrawBuffers(fb, 2, buffers);
+        }
+        b->bytes = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 2 * 18;
+        return b;
+    }
+    std::size_t memoryBytes() const override { return bytes; }
+
+    GlTexture color[2];
+    GlTexture occlusion[2];
+    GlFramebuffer framebuffer[2];
+    std::size_t bytes = 0;
+};
+
+const std::vector<ParameterSpec>& occlusionSchema() {
+    static const std::vector<ParameterSpec> schema = {
+        {"aperture",
+         ParameterType::Float,
+         1.0,
+         80.0,
+         {40.0},
+         {},
+         "Cone aperture theta in degrees: the half-angle of the light cone blurred into the "
+         "occlusion buffer per slice (larger: softer, wider shadows); the tilt is limited to "
+         "90 - theta - 1 degrees"},
+        {"falloff",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {1.0},
+         {"linear", "gaussian"},
+         "Kernel weight over the cone section: W = 1 - k (Eq. 10), or smoothed with a Gaussian "
+         "exp(-k^2 / 0.32)"},
+        {"kernelTaps",
+         ParameterType::Int,
+         1.0,
+         9.0,
+         {5.0},
+         {},
+         "Kernel samples per axis over the ellipse's bounding box (taps^2 occlusion-buffer "
+         "fetches per pixel and slice)"},
+        {"ambient",
+         ParameterType::Float,
+         0.0,
+         1.0,
+         {0.0},
+         {},
+         "Unoccluded ambient term, ambient * TF colour (reference-light's ambient)"},
+    };
+    return schema;
+}
+
+}  // namespace
+
+std::string_view SliceMethod::name() const {
+    switch (mShading) {
+        case SliceShading::Plain:
+            return "slices";
+        case SliceShading::HeadlightOcclusion:
+            return "dos";
+        case SliceShading::DirectionalOcclusion:
+            return "mdos";
+    }
+    return "slices";
+}
+
+std::string_view SliceMethod::description() const {
+    switch (mShading) {
+        case SliceShading::Plain:
+            return "View-aligned slices composited front to back, unshaded (the slice renderer of "
+                   "dos/mdos without occlusion).";
+        case SliceShading::HeadlightOcclusion:
+            return "Directional occlusion shading (Schott 2009): view-aligned slices with an "
+                   "occlusion buffer blurred per slice by a circular kernel; light from the "
+                   "viewer.";
+        case SliceShading::DirectionalOcclusion:
+            return "Multidirectional occlusion shading (solteszova2010): the occlusion buffer is "
+                   "blurred per slice by an elliptical cone-section kernel tilted towards the "
+                   "light, anywhere in the view hemisphere; no precomputation.";
+    }
+    return "";
+}
+
+const std::vector<ParameterSpec>& SliceMethod::parameters() const {
+    static const std::vector<ParameterSpec> none;
+    return mShading == SliceShading::Plain ? none : occlusionSchema();
+}
+
+std::vector<StructureDeclaration> SliceMethod::structures() const {
+    return {
+        {"scalar volume", INVALIDATED_BY_VOLUME, "1 B/voxel (8-bit) or 2 B/voxel"},
+        {"transfer-function table", INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_STEP,
+         "64 KiB"},
+        {"slice buffers", INVALIDATED_BY_VIEWPORT,
+         "36 B/pixel (2 x RGBA32F colour + 2 x R16F occlusion)"},
+    };
+}
+
+Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
+    const Scene& scene = context.scene();
+    const ParameterValues& v = scene.parameters;
+    auto program = context.programs().get(
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "slice_step.frag"}});
+    if (!program) return program.error();
+    auto finalProgram = context.programs().get(
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "slice_final.frag"}});
+    if (!finalProgram) return finalProgram.error();
+
+    auto scalar = context.volumeTexture();
+    if (!scalar) return scalar.error();
+    const auto tf = context.transferFunctionTexture();
+    const int width = target.width();
+    const int height = target.height();
+    char key[64];
+    std::snprintf(key, sizeof key, "viewport/%dx%d/slice-buffers", width, height);
+    auto buffers = context.cache().getOrBuild<SliceBuffers>(
+        key, [&]() -> Result<std::shared_ptr<SliceBuffers>> {
+            return SliceBuffers::create(width, height);
+        });
+    if (!buffers) return buffers.error();
+    context.noteUse(key, (*buffers)->memoryBytes());
+    SliceBuffers& b = **buffers;
+
+    // The volume's local frame, as the ray caster (setRayUniforms).
+    const Camera& camera = scene.camera;
+    const glm::mat3 toLocal = glm::transpose(scene.volumeToWorld());
+    const glm::vec3 eye = toLocal * camera.eye;
+    const glm::vec3 forward = toLocal * camera.forward();
+    const glm::vec3 right = toLocal * camera.right();
+    const glm::vec3 up = toLocal * camera.trueUp();
+    const glm::vec3 box = scene.boxSize();
+    float nearest = 1e30f;
+    float farthest = -1e30f;
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::vec3 c =
+            (glm::vec3(corner & 1, (corner >> 1) & 1, (corner >> 2) & 1) - 0.5f) * box;
+        const float depth = glm::dot(c - eye, forward);
+        nearest = std::min(nearest, depth);
+        farthest = std::max(farthest, depth);
+    }
+    const float spacing = context.stepWorld();
+    nearest = std::max(nearest, 1e-3f);
+    const int slices =
+        farthest > nearest
+            ? std::min(MAX_SLICES, static_cast<int>(std::ceil((farthest - nearest) / spacing)))
+            : 0;
+    context.setStat("slices", slices);
+
+    // Light and kernel.
+    const bool occlusion = mShading != SliceShading::Plain;
+    glm::vec3 toLight = -forward;
+    if (mShading == SliceShading::DirectionalOcclusion) {
+        if (scene.light.type == LightType::Directional)
+            toLight = -glm::normalize(toLocal * scene.light.direction);
+        if (scene.light.type == LightType::Point)
+            toLight = glm::normalize(toLocal * (scene.light.position - camera.target));
+    }
+    if (occlusion) {
+        const float aperture = glm::radians(static_cast<float>(v.number("aperture")));
+        const float requested = std::acos(std::clamp(glm::dot(toLight, -forward), -1.0f, 1.0f));
+        const float limit = maxTilt(aperture);
+        const bool clamped = requested > limit;
+        const float tilt = std::min(requested, limit);
+        // Light at the tilt limit or behind the view hemisphere: the cone
+        // section would be a parabola or hyperbola; the kernel stays at the
+        // limit and the frame says so.
+        context.setStat("mdosTiltDegrees", glm::degrees(tilt));
+        context.setStat("mdosRequestedTiltDegrees", glm::degrees(requested));
+        context.setStat("mdosTiltClamped", clamped ? 1.0 : 0.0);
+        const glm::vec2 projected(glm::dot(toLight, right), glm::dot(toLight, up));
+        const KernelFalloff falloff =
+            v.number("falloff") == 0.0 ? KernelFalloff::Linear : KernelFalloff::Gaussian;
+        const int taps = static_cast<int>(v.number("kernelTaps"));
+        const std::array<float, 7> kernelKey{tilt,
+                                             aperture,
+                                             projected.x,
+                                             projected.y,
+                                             spacing,
+                                             static_cast<float>(falloff),
+                                             static_cast<float>(taps)};
+        const bool rebuild = mKernel.empty() || kernelKey != mKernelKey;
+        if (rebuild) {
+            mKernel = buildKernel(coneSection(spacing, aperture, tilt), projected, taps, falloff);
+            mKernelKey = kernelKey;
+        }
+        context.setStat("mdosKernelRebuilt", rebuild ? 1.0 : 0.0);
+        context.setStat("mdosKernelTaps", static_cast<double>(mKernel.size()));
+    }
+
+    const GlProgram& p = **program;
+    setRayUniforms(p, context, target);
+    p.set("uValueScale", (*scalar)->valueScale());
+    p.set("uValueBias", (*scalar)->valueBias());
+    p.set("uTfSize", static_cast<float>(TF_TABLE_SIZE));
+    p.set("uOcclusion", occlusion ? 1 : 0);
+    p.set("uAmbient", occlusion ? static_cast<float>(v.number("ambient")) : 0.0f);
+    p.set("uLightColor", scene.light.color * scene.light.intensity);
+    if (occlusion) {
+        std::vector<glm::vec3> taps;
+        for (const KernelTap& t : mKernel) taps.push_back({t.offset.x, t.offset.y, t.weight});
+        taps.resize(std::min<std::size_t>(taps.size(), MAX_KERNEL_TAPS));
+        p.set("uTapCount", static_cast<int>(taps.size()));
+        glProgramUniform3fv(p.id(), p.uniform("uTaps[0]"), static_cast<GLsizei>(taps.size()),
+                            &taps[0].x);
+    } else {
+        p.set("uTapCount", 0);
+    }
+    glBindTextureUnit(BINDING_VOLUME, (*scalar)->texture().id());
+    glBindTextureUnit(BINDING_TRANSFER_FUNCTION, tf->texture().id());
+
+    const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 0, zero);
+    glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 1, zero);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    glViewport(0, 0, width, height);
+    p.use();
+    const bool orthographic = camera.projection == Projection::Orthographic;
+    const float tanHalfFov = std::tan(glm::radians(camera.fovYDegrees) * 0.5f);
+    int current = 0;
+    for (int k = 0; k < slices; ++k) {
+        const float depth = nearest + (static_cast<float>(k) + 0.5f) * spacing;
+        const float pixelsPerMm = orthographic
+                                      ? static_cast<float>(height) / camera.orthoHeight
+                                      : static_cast<float>(height) / (2.0f * depth * tanHalfFov);
+        p.set("uSliceDepth", depth);
+        p.set("uPixelsPerMm", pixelsPerMm);
+        glBindFramebuffer(GL_FRAMEBUFFER, b.framebuffer[1 - current].id());
+        glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
+        glBindTextureUnit(BINDING_SLICE_OCCLUSION, b.occlusion[current].id());
+        context.drawFullscreenTriangle();
+        current = 1 - current;
+    }
+
+    const GlProgram& f = **finalProgram;
+    target.bind();
+    f.use();
+    f.set("uBackground", scene.settings.background);
+    glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
+    context.drawFullscreenTriangle();
+    glBindTextureUnit(BINDING_SLICE_COLOR, 0);
+    glBindTextureUnit(BINDING_SLICE_OCCLUSION, 0);
+    glUseProgram(0);
+    return {};
+}
+
+}  // namespace obscura

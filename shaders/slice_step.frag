@@ -1,0 +1,65 @@
+#version 450 core
+// One view-aligned slice of the slice-based renderer of `slices`, `dos` and
+// `mdos` (solteszova2010 after Schott 2009, METHODS.md section 6,
+// docs/methods/mdos.md), drawn front to back with ping-pong targets:
+//   occ   = sum_j w_j O_{i-1}(x + offset_j)      the elliptical (or circular) kernel
+//   C_i   = C_{i-1} + (1 - A_{i-1}) a c (ambient + E (1 - occ))
+//   A_i   = A_{i-1} + (1 - A_{i-1}) a
+//   O_i   = occ + (1 - occ) a                    occlusion buffer for the next slice
+// Without occlusion (plain slicing) 1 - occ is 1.
+#include "common_bindings.glsl"
+#include "common_ray.glsl"
+
+#define MAX_KERNEL_TAPS 81
+
+layout(binding = BINDING_VOLUME) uniform sampler3D uVolume;
+layout(binding = BINDING_TRANSFER_FUNCTION) uniform sampler1D uTransferFunction;
+layout(binding = BINDING_SLICE_COLOR) uniform sampler2D uPreviousColor;
+layout(binding = BINDING_SLICE_OCCLUSION) uniform sampler2D uPreviousOcclusion;
+
+uniform float uSliceDepth;   // slice plane: this far from the eye along uForward, mm
+uniform int uOcclusion;      // 0: plain slicing
+uniform int uTapCount;
+uniform vec3 uTaps[MAX_KERNEL_TAPS];  // xy: offset in mm (right, up), z: weight
+uniform float uPixelsPerMm;  // at this slice's depth
+uniform float uValueScale;
+uniform float uValueBias;
+uniform float uTfSize;
+uniform float uAmbient;
+uniform vec3 uLightColor;
+
+layout(location = 0) out vec4 outColor;
+layout(location = 1) out vec4 outOcclusion;
+
+vec4 transfer(float f) {
+    float u = (clamp(f, 0.0, 1.0) * (uTfSize - 1.0) + 0.5) / uTfSize;
+    return texture(uTransferFunction, u);
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    vec4 acc = texelFetch(uPreviousColor, pixel, 0);
+    float occlusion = 0.0;
+    if (uOcclusion != 0) {
+        for (int j = 0; j < uTapCount; ++j) {
+            vec2 at = (gl_FragCoord.xy + uTaps[j].xy * uPixelsPerMm) / uViewport;
+            occlusion += uTaps[j].z * texture(uPreviousOcclusion, at).r;
+        }
+    }
+    Ray ray = makeRay(gl_FragCoord.xy);
+    // The slice plane along this pixel's ray; off-axis rays cross a longer
+    // path between two planes, so their opacity is corrected by 1/cos.
+    float cosine = max(dot(ray.worldDir, uForward), 1e-3);
+    float t = uSliceDepth / cosine;
+    vec4 c = vec4(0.0);
+    if (t >= ray.tNear && t <= ray.tFar) {
+        vec3 p = ray.origin + t * ray.direction;
+        c = transfer(texture(uVolume, p).r * uValueScale + uValueBias);
+        c.a = 1.0 - pow(max(1.0 - c.a, 0.0), 1.0 / cosine);
+    }
+    float light = 1.0 - clamp(occlusion, 0.0, 1.0);
+    acc.rgb += (1.0 - acc.a) * c.a * c.rgb * (uAmbient + uLightColor * light);
+    acc.a += (1.0 - acc.a) * c.a;
+    outColor = acc;
+    outOcclusion = vec4(occlusion + (1.0 - occlusion) * c.a);
+}
