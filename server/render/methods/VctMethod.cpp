@@ -23,7 +23,7 @@ const std::vector<ParameterSpec>& VctMethod::parameters() const {
              {},
              "Step along a cone as a fraction of its diameter"},
         };
-        for (ParameterSpec& spec : commonAoParameters(/*defaultBlurRadius=*/0))
+        for (ParameterSpec& spec : commonAoParameters(/*defaultBlurRadius=*/2))
             list.push_back(std::move(spec));
         return list;
     }();
