@@ -37,6 +37,23 @@ uniform float uAoMinCos;    // lowest cos(axis, n) of a direction (0 for rays)
 
 const float AO_GOLDEN_FRACTION = 0.6180339887498949;
 
+// Work counters (VAO_COUNT_SAMPLES): opacity fetches and occupancy lookups
+// of this pixel's AO rays, summed over the frame with one atomic per pixel.
+#ifdef VAO_COUNT_SAMPLES
+layout(std430, binding = SSBO_VAO_COUNTERS) buffer VaoCounters {
+    uint gAoFetches;
+    uint gAoLookups;
+    uint gAoHits;
+};
+uint gPixelFetches = 0u;
+uint gPixelLookups = 0u;
+#define AO_COUNT_FETCH() (++gPixelFetches)
+#define AO_COUNT_LOOKUP() (++gPixelLookups)
+#else
+#define AO_COUNT_FETCH()
+#define AO_COUNT_LOOKUP()
+#endif
+
 float aoScalar(vec3 p) {
 #ifdef SHADING_PHONG
     return texture(uVolume, p).a;
@@ -114,6 +131,7 @@ float aoTransmittance(vec3 p, vec3 w, float u) {
         if (skip && s >= sRecheck) {
             ivec3 brick = clamp(ivec3(q * uBrickScale), ivec3(0), uBrickGrid - 1);
             int dist = int(texelFetch(uOccupancy, brick, 0).r) - uAoSkipMargin;
+            AO_COUNT_LOOKUP();
             float sExit = s + aoBrickCubeExit(q, dir, max(dist, 1));
             if (dist > 0) {
                 // Stay on the sample lattice s0 + k h: skipping drops only
@@ -125,6 +143,7 @@ float aoTransmittance(vec3 p, vec3 w, float u) {
         }
         if (aoInsideMedium(q)) {
             float a = texture(uAoOpacity, q * uAoTexScale).r;
+            AO_COUNT_FETCH();
             depth -= log(max(1.0 - a, 1e-6));
             if (depth * h > 24.0 * uAoRefStep) break;  // T < 4e-11
         }
@@ -149,6 +168,7 @@ float aoTransmittance(vec3 p, vec3 w, float u) {
         if (!aoInsideBox(q)) break;
         if (aoInsideMedium(q)) {
             float a = textureLod(uAoOpacity, q * uAoTexScale, level).r;
+            AO_COUNT_FETCH();
             float corrected = 1.0 - pow(max(1.0 - a, 0.0), stepLength / uAoRefStep);
             occlusion += (1.0 - occlusion) * corrected;
         }
@@ -186,6 +206,13 @@ float aoVisibility(vec3 p) {
 
 void vaoWrite(bool hit, vec3 p, float t, float alpha) {
     float visibility = hit ? aoVisibility(p) : 1.0;
+#ifdef VAO_COUNT_SAMPLES
+    if (hit) {
+        atomicAdd(gAoFetches, gPixelFetches);
+        atomicAdd(gAoLookups, gPixelLookups);
+        atomicAdd(gAoHits, 1u);
+    }
+#endif
     imageStore(uAoOut, ivec2(gl_FragCoord.xy), vec4(visibility, hit ? t : -1.0, alpha, hit ? 1.0 : 0.0));
 }
 #endif

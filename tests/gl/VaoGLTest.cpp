@@ -208,10 +208,17 @@ TEST(VaoGLTest, TransferFunctionChangeRebuildsTheOpacityVolumeAndACameraMoveDoes
     EXPECT_LT(mips->memoryBytes(), std::size_t{48} * 48 * 48 * 2 * 8 / 7 + 64);
 }
 
-TEST(VaoGLTest, EmptySpaceSkippingOfAoRaysChangesNothing) {
-    Scene scene =
-        makeScene(std::make_shared<const Volume>(makeSheppLoganPhantom(64)), "generic", "vao");
+// Same image, fewer samples: the AO rays' empty-brick leaps drop only
+// samples of zero opacity (counted with countSamples).
+TEST(VaoGLTest, EmptySpaceSkippingOfAoRaysChangesNothingButTheWork) {
+    auto floaters = makeDemoVolume("demo:floaters:64");
+    ASSERT_TRUE(floaters) << floaters.message();
+    Scene scene = makeScene(std::make_shared<const Volume>(std::move(*floaters)), "generic", "vao");
+    scene.camera = *Camera::parse("orbit:180,0,2.2", scene.boundingRadius());
     setParameter(scene, "blurRadius=0");
+    setParameter(scene, "countSamples=true");
+    setParameter(scene, "distance=32");
+    setParameter(scene, "steps=32");
     setParameter(scene, "skipEmpty=true");
     const Frame skipping = renderOk(scene);
     setParameter(scene, "skipEmpty=false");
@@ -219,6 +226,19 @@ TEST(VaoGLTest, EmptySpaceSkippingOfAoRaysChangesNothing) {
     const test::ImageDifference d = compareFrames(skipping, dense, 2);
     EXPECT_LT(d.meanAbs, 0.05);
     EXPECT_EQ(d.fractionOver, 0.0);
+
+    const double hits = skipping.stats.at("aoHitPixels");
+    EXPECT_EQ(hits, dense.stats.at("aoHitPixels"));
+    EXPECT_GT(hits, 500.0);
+    EXPECT_EQ(dense.stats.at("aoLookups"), 0.0);
+    const double denseWork = dense.stats.at("aoFetches");
+    const double skipWork = skipping.stats.at("aoFetches") + skipping.stats.at("aoLookups");
+    std::printf(
+        "AO work per shaded pixel: dense %.1f fetches, skipping %.1f fetches + %.1f "
+        "lookups (%.2fx fewer)\n",
+        denseWork / hits, skipping.stats.at("aoFetches") / hits,
+        skipping.stats.at("aoLookups") / hits, denseWork / skipWork);
+    EXPECT_LT(skipWork, 0.9 * denseWork);
 }
 
 // Unit level: a depth step with different AO either side keeps both sides

@@ -17,6 +17,9 @@ std::shared_ptr<AoScreenBuffers> AoScreenBuffers::create(int width, int height) 
     result->mColor.resize(width, height);
     result->mRaw = createAoBufferTexture(width, height);
     result->mBlurred = createAoBufferTexture(width, height);
+    result->mCounters = createBuffer();
+    glNamedBufferStorage(result->mCounters.id(), 3 * sizeof(GLuint), nullptr,
+                         GL_DYNAMIC_STORAGE_BIT | GL_MAP_READ_BIT);
     result->mBytes =
         static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * (4 + 16 + 16);
     return result;

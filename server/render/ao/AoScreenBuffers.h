@@ -18,6 +18,8 @@ class AoScreenBuffers : public GpuStructure {
     FrameTarget& color() { return mColor; }
     const GlTexture& raw() const { return mRaw; }
     const GlTexture& blurred() const { return mBlurred; }
+    // Three uints: AO opacity fetches, occupancy lookups, shaded pixels.
+    const GlBuffer& counters() const { return mCounters; }
     int width() const { return mWidth; }
     int height() const { return mHeight; }
     std::size_t memoryBytes() const override { return mBytes; }
@@ -26,6 +28,7 @@ class AoScreenBuffers : public GpuStructure {
     FrameTarget mColor;
     GlTexture mRaw;
     GlTexture mBlurred;
+    GlBuffer mCounters;
     int mWidth = 0;
     int mHeight = 0;
     std::size_t mBytes = 0;

@@ -114,6 +114,14 @@ std::vector<ParameterSpec> commonAoParameters(int defaultBlurRadius) {
          {0.0},
          {"shaded", "ao"},
          "Colour modulated by the visibility V, or V as grey (1 where nothing is hit)"},
+        {"countSamples",
+         ParameterType::Bool,
+         0.0,
+         1.0,
+         {0.0},
+         {},
+         "Count the AO rays' opacity fetches and occupancy lookups into the frame stats "
+         "aoFetches, aoLookups, aoHitPixels (costs a readback per frame)"},
         {"lighting",
          ParameterType::Enum,
          0.0,
@@ -136,6 +144,7 @@ VolumeAoSettings readCommonAoSettings(const ParameterValues& v) {
     s.strength = v.number("strength");
     s.outputAo = v.number("output") == 1.0;
     s.phong = v.number("lighting") == 1.0;
+    s.countSamples = v.flag("countSamples");
     return s;
 }
 
@@ -200,10 +209,18 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
     const OpacityVolume& ov = **opacity;
     RaycastExtension extension;
     extension.defines = {{"VAO_FIRST_HIT", "1"}, {cones ? "VCT_CONES" : "VAO_RAYS", "1"}};
+    if (s.countSamples) {
+        extension.defines.push_back({"VAO_COUNT_SAMPLES", "1"});
+        const GLuint zero[3] = {0, 0, 0};
+        glNamedBufferSubData((*buffers)->counters().id(), 0, sizeof zero, zero);
+    }
     extension.bind = [&](const GlProgram& p) {
         glBindTextureUnit(BINDING_VAO_OPACITY, ov.texture().id());
         glBindImageTexture(IMAGE_VAO_OUT, (*buffers)->raw().id(), 0, GL_FALSE, 0, GL_WRITE_ONLY,
                            GL_RGBA32F);
+        if (s.countSamples)
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_VAO_COUNTERS,
+                             (*buffers)->counters().id());
         // The Phong variant never sets the scalar mapping; the normal needs it.
         p.set("uValueScale", (*scalar)->valueScale());
         p.set("uValueBias", (*scalar)->valueBias());
@@ -235,6 +252,15 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
         !st)
         return st;
     glBindImageTexture(IMAGE_VAO_OUT, 0, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    if (s.countSamples) {
+        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+        GLuint counts[3] = {0, 0, 0};
+        glGetNamedBufferSubData((*buffers)->counters().id(), 0, sizeof counts, counts);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_VAO_COUNTERS, 0);
+        context.setStat("aoFetches", counts[0]);
+        context.setStat("aoLookups", counts[1]);
+        context.setStat("aoHitPixels", counts[2]);
+    }
 
     const GlTexture* ao = &(*buffers)->raw();
     if (s.blurRadius > 0) {
