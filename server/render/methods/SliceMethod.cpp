@@ -74,7 +74,7 @@ const std::vector<ParameterSpec>& occlusionSchema() {
          ParameterType::Int,
          1.0,
          9.0,
-         {5.0},
+         {3.0},
          {},
          "Kernel samples per axis over the ellipse's bounding box (taps^2 occlusion-buffer "
          "fetches per pixel and slice)"},
