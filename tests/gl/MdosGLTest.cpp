@@ -240,6 +240,9 @@ TEST(MdosGL, ShadowFallsAwayFromTheLight) {
 // the kernel is rebuilt only when the light moves.
 TEST(MdosGL, TiltIsClampedAtTheApertureLimit) {
     Scene scene = makeScene(phantom(), "generic", "mdos", 32);
+    const RenderMethod* method = sharedRenderer().findMethod("mdos");
+    ASSERT_NE(method, nullptr);
+    ASSERT_TRUE(scene.parameters.setFromString(method->parameters(), "aperture=40"));
     scene.light.type = LightType::Directional;
     // 80 degrees off the view direction; aperture 40 allows 49.
     const glm::vec3 back = -scene.camera.forward();
