@@ -72,6 +72,10 @@ struct RenderService::Client {
     std::uint64_t finalVersion = 0;  // last version rendered at full quality
     bool dropCounted = false;        // the window blocked this version already
     Clock::time_point lastUpdate{};
+    // When the last interactive frame finished: the idle period runs from
+    // whichever is later, so a render slower than idleMs is not followed by
+    // a final frame before the client could react to it.
+    Clock::time_point lastInteractive{};
     std::optional<std::pair<std::uint32_t, bool>> still;  // seq, screenshot
     std::uint32_t frameIndex = 0;
     // Progressive refinement of `version`: more passes wanted, and the next
@@ -304,13 +308,14 @@ void RenderService::renderLoop(std::promise<Status>* started) {
             if (!sink) continue;
             keep.push_back(sink);
             const auto now = Clock::now();
-            const bool idleNow = now - c.lastUpdate >= idle;
+            const auto quietSince = std::max(c.lastUpdate, c.lastInteractive);
+            const bool idleNow = now - quietSince >= idle;
             const bool wantsStill = c.still.has_value();
             const bool wantsInteractive = c.version != c.shownVersion;
             const bool wantsFinal = !wantsInteractive && c.finalVersion != c.version;
             const bool wantsRefinement = !wantsInteractive && !wantsFinal && c.refining;
             if (wantsFinal && !idleNow) {
-                const auto due = c.lastUpdate + idle;
+                const auto due = quietSince + idle;
                 if (!nextDeadline || due < *nextDeadline) nextDeadline = due;
             }
             if (!wantsStill && !wantsInteractive && !(wantsFinal && idleNow) && !wantsRefinement)
@@ -356,6 +361,7 @@ void RenderService::renderLoop(std::promise<Status>* started) {
             if (mStopping) break;
             // Unless an input arrived meanwhile (which restarts it), a
             // progressive full-quality pass asks for the next one.
+            if (request.interactive) c.lastInteractive = Clock::now();
             if (!request.interactive && !request.still && c.version == version) {
                 c.refining = outcome.rendered && outcome.progressive && !outcome.converged;
                 if (c.refining) c.pass = static_cast<std::uint16_t>(request.pass + 1);
