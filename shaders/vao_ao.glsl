@@ -1,7 +1,8 @@
 // vao / vct ambient visibility at the first hit (birger2012, METHODS.md
 // section 4), included by raycast.frag; empty unless VAO_FIRST_HIT.
 // V(x) = mean over directions w_j of the transmittance through the opacity
-// volume from x' to x' + R w_j, x' = x + offset n (out of the own voxel), directions over the hemisphere
+// volume from x' to x' + R w_j, x' = x + offset n (out of the own voxel),
+// directions over the hemisphere
 // about the outward gradient normal (the sphere where f is flat), uniform
 // in solid angle as reference-ao (or cosine-weighted, Eq. 3 of the paper).
 //   VAO_RAYS:  N rays, M equal steps h = R / M, jittered start,
@@ -99,10 +100,13 @@ vec3 aoDirection(int j, vec2 shift, bool hemisphere, vec3 n) {
 // What the primary rays see is also what occludes (as reference-ao).
 bool aoInsideMedium(vec3 q) {
     if (any(lessThan(q, uClipMin)) || any(greaterThan(q, uClipMax))) return false;
-    return dot(uClipPlane.xyz, uClipPlane.xyz) == 0.0 || dot(uClipPlane.xyz, q) + uClipPlane.w >= 0.0;
+    return dot(uClipPlane.xyz, uClipPlane.xyz) == 0.0 ||
+           dot(uClipPlane.xyz, q) + uClipPlane.w >= 0.0;
 }
 
-bool aoInsideBox(vec3 q) { return all(greaterThanEqual(q, vec3(0.0))) && all(lessThanEqual(q, vec3(1.0))); }
+bool aoInsideBox(vec3 q) {
+    return all(greaterThanEqual(q, vec3(0.0))) && all(lessThanEqual(q, vec3(1.0)));
+}
 
 // Distance (mm) from q along dir (texture space per mm) to the exit of the
 // cube of bricks of Chebyshev radius radius-1 around q's brick.
@@ -164,6 +168,7 @@ float aoTransmittance(vec3 p, vec3 w, float u) {
         // there spans about the cone's diameter.
         float level = clamp(log2(0.5 * diameter / uAoTexel), 0.0, uAoMaxLevel);
         float stepLength = min(max(uAoConeStep * diameter, 0.5 * uAoRefStep), uAoRadius - s);
+        if (stepLength < 1e-4 * uAoRefStep) break;  // the last step rounded away
         vec3 q = p + (s + 0.5 * stepLength) * dir;
         if (!aoInsideBox(q)) break;
         if (aoInsideMedium(q)) {
@@ -213,6 +218,7 @@ void vaoWrite(bool hit, vec3 p, float t, float alpha) {
         atomicAdd(gAoHits, 1u);
     }
 #endif
-    imageStore(uAoOut, ivec2(gl_FragCoord.xy), vec4(visibility, hit ? t : -1.0, alpha, hit ? 1.0 : 0.0));
+    imageStore(uAoOut, ivec2(gl_FragCoord.xy),
+               vec4(visibility, hit ? t : -1.0, alpha, hit ? 1.0 : 0.0));
 }
 #endif
