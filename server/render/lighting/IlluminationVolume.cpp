@@ -22,9 +22,15 @@ GlTexture createIlluminationTexture(glm::ivec3 dims) {
     glTextureStorage3D(id, 1, GL_RGBA16F, dims.x, dims.y, dims.z);
     glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    // Outside the grid the light is white and unattenuated (nothing outside
+    // the volume absorbs): lookups at the volume's faces blend towards it
+    // instead of repeating the first cell, which inside an opaque medium has
+    // T = 0 already half a cell below the face.
+    glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+    glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+    glTextureParameteri(id, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_BORDER);
+    const float white[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+    glTextureParameterfv(id, GL_TEXTURE_BORDER_COLOR, white);
     return texture;
 }
 

@@ -61,7 +61,7 @@ class IlluminationVolume : public GpuStructure {
         const TransferFunctionTexture& tfReference, glm::vec3 boxSize, float referenceStepMm,
         const LightVolumeInputs& inputs, std::uint64_t inputsKey);
 
-    const GlTexture& texture() const { return mTexture; }  // RGBA16F, linear, clamped
+    const GlTexture& texture() const { return mTexture; }  // RGBA16F, linear, white border
     glm::ivec3 dims() const { return mDims; }
     std::uint64_t inputsKey() const { return mInputsKey; }
     const std::vector<PropagationAxis>& propagations() const { return mPropagations; }
