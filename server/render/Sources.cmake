@@ -30,6 +30,8 @@ target_sources(obscura_server PRIVATE
     render/ao/BilateralBlur.cpp
     render/ao/OpacityVolume.cpp
     render/ao/VolumeAoPass.cpp
+    render/ao/MeshVoxeliser.cpp
+    render/ao/TriangleMesh.cpp
     render/sat/DensitySat.cpp
     render/sat/ScreenSat.cpp
     render/reference/ExtinctionTable.cpp
@@ -64,6 +66,7 @@ set(OBSCURA_SHADER_FILES
     opacity_volume.comp
     bilateral_blur.comp
     vao_composite.comp
+    mesh_voxelise.comp
 )
 obscura_embed_files(TARGET obscura_server NAME embeddedShaders
     BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})

@@ -19,5 +19,6 @@ target_sources(obscura_gl_tests PRIVATE
     gl/LightVolumeGLTest.cpp
     gl/MdosGLTest.cpp
     gl/VaoGLTest.cpp
+    gl/VaoMeshGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
