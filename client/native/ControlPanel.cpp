@@ -53,12 +53,14 @@ PanelActions ControlPanel::draw(const SessionView& view, const ViewerStats& stat
     ImGui::Begin("Obscura", nullptr,
                  ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                      ImGuiWindowFlags_NoTitleBar);
+    // Leave room for the labels right of the widgets.
+    ImGui::PushItemWidth(-110.0f);
     drawStats(view, stats);
-    if (ImGui::Button("Reset view (R)")) actions.resetView = true;
+    if (ImGui::Button("Reset (R)")) actions.resetView = true;
     ImGui::SameLine();
     if (ImGui::Button("Screenshot (S)")) actions.screenshot = true;
     ImGui::SameLine();
-    if (ImGui::Button("Persp/Ortho (P)")) actions.toggleProjection = true;
+    if (ImGui::Button("Ortho (P)")) actions.toggleProjection = true;
     if (view.state == ConnectionState::Connected) {
         drawDatasets(view, send);
         drawMethod(view, send);
@@ -69,6 +71,7 @@ PanelActions ControlPanel::draw(const SessionView& view, const ViewerStats& stat
     drawSixDof(sixDofStatus, sixDof);
     if (!view.errors.empty() && ImGui::CollapsingHeader("Errors", ImGuiTreeNodeFlags_DefaultOpen))
         for (const std::string& error : view.errors) ImGui::TextWrapped("%s", error.c_str());
+    ImGui::PopItemWidth();
     ImGui::End();
     return actions;
 }

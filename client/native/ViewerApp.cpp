@@ -123,9 +123,9 @@ class Viewer {
     void onMouseButton(int button, int action, int mods) {
         if (ImGui::GetIO().WantCaptureMouse && action == GLFW_PRESS) return;
         if (action == GLFW_PRESS) {
+            // The drag starts where the last motion event left the cursor.
             mDragButton = button;
             mDragPan = button != GLFW_MOUSE_BUTTON_LEFT || (mods & GLFW_MOD_SHIFT);
-            glfwGetCursorPos(mWindow, &mCursorX, &mCursorY);
         } else if (button == mDragButton) {
             mDragButton = -1;
         }
@@ -300,11 +300,12 @@ class Viewer {
         mShownHeight = static_cast<int>(frame.header.height);
         if (mOptions.verbose)
             std::fprintf(stderr,
-                         "obscura-client: frame %u input_seq %u %ux%u flags 0x%x current %d "
+                         "obscura-client: frame %u input_seq %u %ux%u flags 0x%x checksum "
+                         "0x%08x current %d "
                          "queued %llu/%llu, image area %dx%d\n",
                          frame.header.frameId, frame.header.inputSeq, frame.header.width,
-                         frame.header.height, frame.header.flags, frame.current ? 1 : 0,
-                         static_cast<unsigned long long>(frame.queuedInputs),
+                         frame.header.height, frame.header.flags, frame.header.checksum,
+                         frame.current ? 1 : 0, static_cast<unsigned long long>(frame.queuedInputs),
                          static_cast<unsigned long long>(mSession->queuedInputs()),
                          imageArea().width, imageArea().height);
     }
@@ -342,6 +343,12 @@ class Viewer {
         }
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        if (mSaveWholeWindow) {
+            mSaveWholeWindow = false;
+            auto written = writePng(mOptions.windowScreenshotFile,
+                                    readWindowPixels({0, 0, fbWidth, fbHeight}, fbHeight));
+            if (!written) std::fprintf(stderr, "obscura-client: %s\n", written.error().c_str());
+        }
         glfwSwapBuffers(mWindow);
     }
 
@@ -366,6 +373,7 @@ class Viewer {
             std::fflush(stdout);
         }
         mScreenshotTaken = true;
+        mSaveWholeWindow = !mOptions.windowScreenshotFile.empty();
         if (mOptions.quitAfterScreenshot) glfwSetWindowShouldClose(mWindow, GLFW_TRUE);
     }
 
@@ -397,6 +405,7 @@ class Viewer {
     int mShownWidth = 0;
     int mShownHeight = 0;
     bool mScreenshotTaken = false;
+    bool mSaveWholeWindow = false;
     int mScreenshotCount = 0;
     int mExitCode = 0;
 };

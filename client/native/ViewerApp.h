@@ -26,6 +26,7 @@ struct ViewerOptions {
     // Saves the window's image area once a final frame of the latest input is
     // on screen (the automated test's readback), then optionally quits.
     std::string screenshotFile;
+    std::string windowScreenshotFile;  // the whole window, panel included, at the same moment
     bool quitAfterScreenshot = false;
     int timeoutSeconds = 0;
     bool verbose = false;  // log every frame shown  // > 0: give up (exit 2) after this long

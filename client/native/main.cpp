@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
                    "3D mouse axes, e.g. azimuth=-rz,elevation=rx,pan_right=tx,pan_up=-tz,zoom=-ty");
     app.add_option("--screenshot-final", viewer.screenshotFile,
                    "Save the window's image area to this PNG once a final frame is shown");
+    app.add_option("--screenshot-window", viewer.windowScreenshotFile,
+                   "With --screenshot-final: also save the whole window, panel included");
     app.add_flag("--quit-after-screenshot", viewer.quitAfterScreenshot,
                  "Exit after --screenshot-final");
     app.add_option("--timeout", viewer.timeoutSeconds,

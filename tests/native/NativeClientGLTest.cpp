@@ -25,6 +25,11 @@
 #include "obscura/client/Client.h"
 #include "obscura/protocol/Crc32.h"
 
+// Last: Xlib defines macros (ClientMessage, Status, ...) that clash with
+// the protocol's names.
+#include <X11/Xlib.h>
+#include <X11/keysym.h>
+
 namespace obscura::native {
 namespace {
 
@@ -311,6 +316,162 @@ TEST_F(NativeClientGLTest, WindowShowsTheServersFrameWithinJpegError) {
     // JPEG quality 85 plus the render jitter.
     EXPECT_GE(d.psnr, 30.0) << "mean " << d.meanAbs << " max " << d.maxChannel;
     EXPECT_LE(d.meanAbs, 3.0);
+    fs::remove_all(dir);
+}
+
+// One "frame ..." line of the client's --verbose log.
+struct ShownFrame {
+    unsigned id = 0;
+    unsigned inputSeq = 0;
+    unsigned flags = 0;
+    unsigned checksum = 0;
+    int current = 0;
+};
+
+std::vector<ShownFrame> shownFrames(const std::string& log) {
+    std::vector<ShownFrame> frames;
+    std::stringstream lines(log);
+    for (std::string line; std::getline(lines, line);) {
+        ShownFrame f;
+        unsigned width = 0;
+        unsigned height = 0;
+        if (std::sscanf(line.c_str(),
+                        "obscura-client: frame %u input_seq %u %ux%u flags 0x%x checksum 0x%x "
+                        "current %d",
+                        &f.id, &f.inputSeq, &width, &height, &f.flags, &f.checksum,
+                        &f.current) == 7)
+            frames.push_back(f);
+    }
+    return frames;
+}
+
+template <typename Predicate>
+bool waitFor(Predicate predicate, std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+        if (predicate()) return true;
+        std::this_thread::sleep_for(50ms);
+    }
+    return predicate();
+}
+
+// The top-level window with this title (no window manager runs on Xvfb).
+Window findWindow(Display* display, Window parent, const std::string& title) {
+    Window root = 0;
+    Window ignored = 0;
+    Window* children = nullptr;
+    unsigned count = 0;
+    if (XQueryTree(display, parent, &root, &ignored, &children, &count) == 0) return 0;
+    Window found = 0;
+    for (unsigned i = 0; i < count && found == 0; ++i) {
+        char* name = nullptr;
+        if (XFetchName(display, children[i], &name) != 0 && name != nullptr) {
+            if (title == name) found = children[i];
+            XFree(name);
+        }
+        if (found == 0) found = findWindow(display, children[i], title);
+    }
+    if (children != nullptr) XFree(children);
+    return found;
+}
+
+// Input events as the X server would deliver them to the client's window.
+class XInput {
+  public:
+    XInput(Display* display, Window window) : mDisplay(display), mWindow(window) {}
+    void motion(int x, int y, unsigned state) {
+        XEvent e{};
+        e.xmotion.type = MotionNotify;
+        fill(e.xmotion, x, y, state);
+        send(e, PointerMotionMask);
+    }
+    void button(bool press, int x, int y) {
+        XEvent e{};
+        e.xbutton.type = press ? ButtonPress : ButtonRelease;
+        fill(e.xbutton, x, y, press ? 0u : unsigned(Button1Mask));
+        e.xbutton.button = Button1;
+        send(e, press ? ButtonPressMask : ButtonReleaseMask);
+    }
+    // A press only: the client may act on it (quit) before a release arrives.
+    void keyPress(KeySym symbol) {
+        XEvent e{};
+        e.xkey.type = KeyPress;
+        fill(e.xkey, 10, 10, 0);
+        e.xkey.keycode = XKeysymToKeycode(mDisplay, symbol);
+        send(e, KeyPressMask);
+    }
+
+  private:
+    template <typename Event>
+    void fill(Event& e, int x, int y, unsigned state) {
+        e.display = mDisplay;
+        e.window = mWindow;
+        e.root = DefaultRootWindow(mDisplay);
+        e.time = CurrentTime;
+        e.x = e.x_root = x;
+        e.y = e.y_root = y;
+        e.state = state;
+        e.same_screen = True;
+    }
+    void send(XEvent& e, long mask) {
+        XSendEvent(mDisplay, mWindow, True, mask, &e);
+        XFlush(mDisplay);
+        std::this_thread::sleep_for(20ms);
+    }
+    Display* mDisplay;
+    Window mWindow;
+};
+
+TEST_F(NativeClientGLTest, WindowMouseDragAndKeysDriveTheCamera) {
+    if (!onPath("Xvfb")) std::exit(SKIPPED);
+    const fs::path dir = workDir("window-input");
+    Xvfb xvfb((dir / "xvfb.log").string());
+    ASSERT_FALSE(xvfb.display().empty()) << readFile(dir / "xvfb.log");
+    const fs::path log = dir / "client.log";
+    Child client({OBSCURA_CLIENT_BINARY, "--port", std::to_string(server->port()), "--dataset",
+                  DATASET, "--size", "128x128", "--encoding", "png", "--no-usb", "--verbose",
+                  "--screenshot-final", (dir / "first.png").string()},
+                 log.string(), {"DISPLAY=" + xvfb.display()});
+    // The first final frame of the home view is on screen.
+    ASSERT_TRUE(
+        waitFor([&] { return readFile(log).find("window screenshot") != std::string::npos; }, 60s))
+        << readFile(log);
+    const auto before = shownFrames(readFile(log));
+    ASSERT_FALSE(before.empty());
+    const ShownFrame home = before.back();
+
+    // Xlib's default handler exits the process on any error; report instead.
+    XSetErrorHandler([](Display*, XErrorEvent* error) {
+        ADD_FAILURE() << "X error " << int(error->error_code);
+        return 0;
+    });
+    Display* display = XOpenDisplay(xvfb.display().c_str());
+    ASSERT_NE(display, nullptr);
+    const Window window = findWindow(display, DefaultRootWindow(display), "Obscura");
+    ASSERT_NE(window, 0u);
+    XInput input(display, window);
+    // A left drag across the image: orbit.
+    input.motion(40, 64, 0);
+    input.button(true, 40, 64);
+    for (int x = 50; x <= 100; x += 10) input.motion(x, 64, Button1Mask);
+    input.button(false, 100, 64);
+    // Interactive frames (rendered only for new input) and then a final
+    // frame of the latest input with other pixels: the camera moved.
+    const auto moved = [&] {
+        bool interactive = false;
+        for (const ShownFrame& f : shownFrames(readFile(log))) {
+            if (f.inputSeq <= home.inputSeq) continue;
+            interactive |= (f.flags & 1u) != 0;
+            if (interactive && (f.flags & 2u) && f.current && f.checksum != home.checksum)
+                return true;
+        }
+        return false;
+    };
+    EXPECT_TRUE(waitFor(moved, 60s)) << readFile(log);
+    // Q quits cleanly.
+    input.keyPress(XK_q);
+    EXPECT_EQ(client.wait(30s), 0) << readFile(log);
+    XCloseDisplay(display);
     fs::remove_all(dir);
 }
 

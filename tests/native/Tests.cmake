@@ -13,13 +13,15 @@ gtest_discover_tests(obscura_native_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES T
 add_executable(obscura_native_client_tests native/NativeClientGLTest.cpp
     server/ServerProcess.cpp)
 target_include_directories(obscura_native_client_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
+find_package(X11 REQUIRED)
 target_link_libraries(obscura_native_client_tests PRIVATE obscura_native_core obscura_client
-    obscura_warnings GTest::gtest_main)
+    obscura_warnings GTest::gtest_main X11::X11)
 target_compile_definitions(obscura_native_client_tests PRIVATE
     OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>"
     OBSCURA_CLIENT_BINARY="$<TARGET_FILE:obscura-client>")
 add_dependencies(obscura_native_client_tests obscura-server obscura-client)
 foreach(test WindowShowsTheServersFrameExactlyWithPng WindowShowsTheServersFrameWithinJpegError
+        WindowMouseDragAndKeysDriveTheCamera
         HeadlessScriptSavesDecodableFrames HeadlessScriptFailsOnAServerError
         HeadlessScriptRefusesABadScriptBeforeConnecting)
     add_test(NAME NativeClientGLTest.${test}
