@@ -236,6 +236,14 @@ class NativeClientGLTest : public ::testing::Test {
         server = std::make_unique<test::ServerProcess>();
         ASSERT_TRUE(server->ok()) << "obscura-server did not start";
     }
+    // Window tests need Xvfb; without it they are skipped (CTest
+    // SKIP_RETURN_CODE), after stopping the server std::exit would orphan.
+    void skipWithoutXvfb() {
+        if (onPath("Xvfb")) return;
+        server.reset();
+        std::fprintf(stderr, "Xvfb not installed: window test skipped\n");
+        std::exit(SKIPPED);
+    }
     std::unique_ptr<test::ServerProcess> server;
 };
 
@@ -246,10 +254,6 @@ struct WindowShot {
 
 // Runs the window on Xvfb until it has saved its image area; returns it.
 WindowShot windowScreenshot(std::uint16_t port, const std::string& encoding, const fs::path& dir) {
-    if (!onPath("Xvfb")) {
-        std::fprintf(stderr, "Xvfb not installed: window test skipped\n");
-        std::exit(SKIPPED);
-    }
     Xvfb xvfb((dir / "xvfb.log").string());
     EXPECT_FALSE(xvfb.display().empty()) << readFile(dir / "xvfb.log");
     if (xvfb.display().empty()) return {};
@@ -281,6 +285,7 @@ std::optional<std::uint32_t> shownChecksum(const std::string& log) {
 // against an independent lossless render of the same state, within the
 // jitter (measured here: PSNR about 41 dB, mean under 1 level).
 TEST_F(NativeClientGLTest, WindowShowsTheServersFrameExactlyWithPng) {
+    skipWithoutXvfb();
     const fs::path dir = workDir("window-png");
     const WindowShot window = windowScreenshot(server->port(), "png", dir);
     ASSERT_EQ(window.image.width, SIZE);
@@ -304,6 +309,7 @@ TEST_F(NativeClientGLTest, WindowShowsTheServersFrameExactlyWithPng) {
 }
 
 TEST_F(NativeClientGLTest, WindowShowsTheServersFrameWithinJpegError) {
+    skipWithoutXvfb();
     const fs::path dir = workDir("window-jpeg");
     const WindowShot window = windowScreenshot(server->port(), "jpeg", dir);
     ASSERT_EQ(window.image.width, SIZE);
@@ -423,7 +429,7 @@ class XInput {
 };
 
 TEST_F(NativeClientGLTest, WindowMouseDragAndKeysDriveTheCamera) {
-    if (!onPath("Xvfb")) std::exit(SKIPPED);
+    skipWithoutXvfb();
     const fs::path dir = workDir("window-input");
     Xvfb xvfb((dir / "xvfb.log").string());
     ASSERT_FALSE(xvfb.display().empty()) << readFile(dir / "xvfb.log");
