@@ -216,6 +216,8 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
                 caps.methods = mContext.renderService.methods();
                 caps.limits = mContext.limits;
                 caps.features.push_back("upload");
+                caps.features.push_back("pick");
+                caps.features.push_back("shared_sessions");
                 auto welcome = protocol::makeWelcome(m, caps, mSessionId, "obscura-server");
                 if (welcome) welcome->authRequired = !mContext.authToken.empty();
                 if (!welcome) {

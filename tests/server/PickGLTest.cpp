@@ -2,6 +2,7 @@
 // that only shows the skull, so the centre pixel's ray must stop at the
 // skull's front surface (Shepp-Logan outer ellipsoid, semi-axis c = 0.9 of
 // the half-extent along z).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -90,7 +91,10 @@ TEST_F(PickGLTest, CentrePixelHitsTheSkullFrontAndCornerMisses) {
 
 TEST_F(PickGLTest, OutsideViewportOrWithoutDatasetIsRefused) {
     auto fresh = test::connectTo(*server);
-    ASSERT_TRUE(fresh->handshake().ok());
+    auto welcome = fresh->handshake();
+    ASSERT_TRUE(welcome.ok());
+    const auto& features = welcome->capabilities.features;
+    EXPECT_NE(std::find(features.begin(), features.end(), "pick"), features.end());
     auto early = pickAt(*fresh, 1, 1);
     ASSERT_TRUE(early && std::holds_alternative<p::ErrorMessage>(*early));
     EXPECT_EQ(std::get<p::ErrorMessage>(*early).code, p::ErrorCode::BadState);

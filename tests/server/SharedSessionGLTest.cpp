@@ -2,6 +2,7 @@
 // sessions"): two viewers join an owner's session, receive its frames
 // within their own flow-control windows, have their rendering inputs
 // refused, and are ended when the owner leaves.
+#include <algorithm>
 #include <chrono>
 
 #include <gtest/gtest.h>
@@ -113,7 +114,10 @@ TEST_F(SharedSessionGLTest, ViewersWatchTheOwnerAndEndWithIt) {
 
 TEST_F(SharedSessionGLTest, UnknownSessionIsNotFound) {
     auto v = test::connectTo(*server);
-    ASSERT_TRUE(v->handshake().ok());
+    auto welcome = v->handshake();
+    ASSERT_TRUE(welcome.ok());
+    const auto& features = welcome->capabilities.features;
+    EXPECT_NE(std::find(features.begin(), features.end(), "shared_sessions"), features.end());
     v->send(p::JoinSession{0, "no-such-session", p::SessionRole::Viewer});
     auto error = v->waitMessage("error", SESSION_TIMEOUT);
     ASSERT_TRUE(error);
