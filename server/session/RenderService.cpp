@@ -405,8 +405,12 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
             if (Status st = scene.parameters.setFromJson(method->parameters(), name, value); !st)
                 spdlog::warn("parameter {}: {}", name, st.message());
     }
-    // Render thread only (the loop runs one renderOne at a time).
-    scene.settings.frameIndex = client->frameIndex++;
+    // Render thread only (the loop runs one renderOne at a time). Interactive
+    // frames change their jitter every frame, so the sampling pattern does not
+    // freeze into visible banding while the user moves; final frames use one
+    // fixed pattern, so the same state always gives the same pixels (stills
+    // and screenshots are reproducible, checksums comparable).
+    scene.settings.frameIndex = request.interactive ? ++client->frameIndex : 0;
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);

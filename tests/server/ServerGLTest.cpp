@@ -321,6 +321,31 @@ TEST_F(ServerGLTest, ScreenshotPngChecksumMatchesPixels) {
     EXPECT_TRUE(nonBlank(rgba));
 }
 
+// Two screenshots of one state must be the same pixels: final frames use a
+// fixed jitter pattern (interactive ones vary), so a client can compare them.
+TEST_F(ServerGLTest, ScreenshotsOfOneStateAreBitIdentical) {
+    auto c = openPhantom(*server);
+    c->send(orbitCamera(35.0));
+    std::vector<std::uint32_t> checksums;
+    const auto deadline = std::chrono::steady_clock::now() + TIMEOUT;
+    for (int shot = 0; shot < 2; ++shot) {
+        c->send(p::Screenshot{});
+        bool got = false;
+        while (!got && std::chrono::steady_clock::now() < deadline) {
+            auto f = c->waitFrame(TIMEOUT);
+            ASSERT_TRUE(f);
+            c->send(p::FrameAck{0, f->header.frameId});
+            if (f->header.flags & p::FRAME_SCREENSHOT) {
+                ASSERT_TRUE(f->header.flags & p::FRAME_CHECKSUM);
+                checksums.push_back(f->header.checksum);
+                got = true;
+            }
+        }
+        ASSERT_TRUE(got);
+    }
+    EXPECT_EQ(checksums[0], checksums[1]);
+}
+
 TEST_F(ServerGLTest, StillInRawEncodingCarriesChecksum) {
     auto c = openPhantom(*server);
     p::SetQuality quality;

@@ -14,7 +14,8 @@ foreach(test HandshakeWelcomesWithCapabilities FrameReflectsCameraSeqAndDecodes
         BadNumbersGiveErrorsAndSessionWorks BadMethodParameterIsRefused
         BinaryGarbageClosesWithPolicyViolation EightConcurrentClientsEachGetFrames
         ClientVanishingMidFrameDoesNotHurtOthers SlowReaderGetsAtMostWindowFrames
-        ScreenshotPngChecksumMatchesPixels StillInRawEncodingCarriesChecksum
+        ScreenshotPngChecksumMatchesPixels ScreenshotsOfOneStateAreBitIdentical
+        StillInRawEncodingCarriesChecksum
         HealthMetricsAndStaticFiles)
     add_test(NAME ServerGLTest.${test}
         COMMAND obscura_server_tests --gtest_filter=ServerGLTest.${test})
