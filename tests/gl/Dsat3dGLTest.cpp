@@ -17,28 +17,11 @@ namespace {
 using test::checkGolden;
 using test::compareFrames;
 using test::makeScene;
+using test::renderOk;
+using test::setParameter;
+using test::shapeVolume;
 using test::sharedRenderer;
-
-// 255 where inside(x, y, z), 0 elsewhere; index axes = world axes, 1 mm voxels.
-std::shared_ptr<const Volume> shapeVolume(glm::ivec3 dims,
-                                          const std::function<bool(int, int, int)>& inside) {
-    Volume v(dims, ScalarType::UInt8);
-    v.modality = "synthetic";
-    v.name = "shape";
-    for (int z = 0; z < dims.z; ++z)
-        for (int y = 0; y < dims.y; ++y)
-            for (int x = 0; x < dims.x; ++x) v.setValue(x, y, z, inside(x, y, z) ? 255.0 : 0.0);
-    v.invalidateCache();
-    return std::make_shared<const Volume>(std::move(v));
-}
-
-// Opaque white above f = 0.5 (the voxel faces under trilinear filtering).
-TransferFunction stepTf(float tau) {
-    return *TransferFunction::fromPoints({{0.0, glm::vec4(1.0f, 1.0f, 1.0f, 0.0f)},
-                                          {0.4999, glm::vec4(1.0f, 1.0f, 1.0f, 0.0f)},
-                                          {0.5001, glm::vec4(1.0f, 1.0f, 1.0f, tau)},
-                                          {1.0, glm::vec4(1.0f, 1.0f, 1.0f, tau)}});
-}
+using test::stepTf;
 
 Scene topScene(std::shared_ptr<const Volume> volume, const std::string& method, float height) {
     Scene scene = makeScene(std::move(volume), "generic", method, 32);
@@ -50,18 +33,6 @@ Scene topScene(std::shared_ptr<const Volume> volume, const std::string& method, 
     scene.camera.orthoHeight = height;
     scene.settings.background = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
     return scene;
-}
-
-void setParameter(Scene& scene, const std::string& assignment) {
-    const RenderMethod* method = sharedRenderer().findMethod(scene.method);
-    ASSERT_NE(method, nullptr);
-    ASSERT_TRUE(scene.parameters.setFromString(method->parameters(), assignment)) << assignment;
-}
-
-Frame renderOk(const Scene& scene) {
-    auto frame = sharedRenderer().render(scene);
-    EXPECT_TRUE(frame) << frame.message();
-    return frame ? std::move(*frame) : Frame{};
 }
 
 double meanRed(const Frame& frame) {

@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <gtest/gtest.h>
+
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
 
@@ -123,6 +125,45 @@ int countForeground(const Frame& frame, glm::vec3 background) {
             std::abs(frame.rgba[i + 2] - bg.b) > 2)
             ++count;
     return count;
+}
+
+std::shared_ptr<const Volume> volumeFrom(glm::ivec3 dims,
+                                         const std::function<double(int, int, int)>& value,
+                                         const std::string& name) {
+    Volume v(dims, ScalarType::UInt8);
+    v.modality = "synthetic";
+    v.name = name;
+    for (int z = 0; z < dims.z; ++z)
+        for (int y = 0; y < dims.y; ++y)
+            for (int x = 0; x < dims.x; ++x) v.setValue(x, y, z, value(x, y, z));
+    v.invalidateCache();
+    return std::make_shared<const Volume>(std::move(v));
+}
+
+std::shared_ptr<const Volume> shapeVolume(glm::ivec3 dims,
+                                          const std::function<bool(int, int, int)>& inside,
+                                          const std::string& name) {
+    return volumeFrom(
+        dims, [&](int x, int y, int z) { return inside(x, y, z) ? 255.0 : 0.0; }, name);
+}
+
+TransferFunction stepTf(float tau, glm::vec3 colour) {
+    return *TransferFunction::fromPoints({{0.0, glm::vec4(colour, 0.0f)},
+                                          {0.4999, glm::vec4(colour, 0.0f)},
+                                          {0.5001, glm::vec4(colour, tau)},
+                                          {1.0, glm::vec4(colour, tau)}});
+}
+
+void setParameter(Scene& scene, const std::string& assignment) {
+    const RenderMethod* method = sharedRenderer().findMethod(scene.method);
+    ASSERT_NE(method, nullptr);
+    ASSERT_TRUE(scene.parameters.setFromString(method->parameters(), assignment)) << assignment;
+}
+
+Frame renderOk(const Scene& scene) {
+    auto frame = sharedRenderer().render(scene);
+    EXPECT_TRUE(frame) << frame.message();
+    return frame ? std::move(*frame) : Frame{};
 }
 
 }  // namespace obscura::test

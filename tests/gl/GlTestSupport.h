@@ -1,7 +1,11 @@
 #pragma once
 // Shared fixtures for *GLTest: one EGL context for the whole binary, and
 // golden-image comparison with stated tolerances (STYLE.md 14).
+#include <functional>
+#include <memory>
 #include <string>
+
+#include <glm/vec3.hpp>
 
 #include "obscura/render/Renderer.h"
 #include "obscura/render/Scene.h"
@@ -29,6 +33,28 @@ std::string checkGolden(const std::string& name, const Frame& frame);
 bool writePng(const std::string& path, const Frame& frame);
 // Counts pixels whose RGB differs from the background.
 int countForeground(const Frame& frame, glm::vec3 background = glm::vec3(0.0f));
+
+// A uint8 volume of `dims` with 1 mm voxels and index axes = world axes,
+// valued value(x, y, z); shapeVolume is 255 inside the shape and 0 outside.
+std::shared_ptr<const Volume> volumeFrom(glm::ivec3 dims,
+                                         const std::function<double(int, int, int)>& value,
+                                         const std::string& name = "shape");
+std::shared_ptr<const Volume> shapeVolume(glm::ivec3 dims,
+                                          const std::function<bool(int, int, int)>& inside,
+                                          const std::string& name = "shape");
+
+// `colour` with opacity tau per voxel above f = 0.5, transparent below: with
+// trilinear filtering between 0 and 255 voxels f = 0.5 falls exactly on the
+// voxel faces, so a shape becomes a sharp homogeneous medium.
+TransferFunction stepTf(float tau, glm::vec3 colour = glm::vec3(1.0f));
+
+// Sets one "name=value" parameter of the scene's method (fails the test on a
+// bad assignment or an unknown method).
+void setParameter(Scene& scene, const std::string& assignment);
+
+// Renders with the shared renderer; a failure fails the test and gives an
+// empty frame.
+Frame renderOk(const Scene& scene);
 
 Renderer& sharedRenderer();
 // Frees the renderer's GL objects while the context is still current.

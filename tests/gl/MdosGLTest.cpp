@@ -18,6 +18,7 @@ namespace {
 using test::checkGolden;
 using test::compareFrames;
 using test::makeScene;
+using test::renderOk;
 using test::sharedRenderer;
 
 constexpr float PI = std::numbers::pi_v<float>;
@@ -142,12 +143,6 @@ std::shared_ptr<const Volume> wallVolume() {
         return std::make_shared<const Volume>(std::move(v));
     }();
     return volume;
-}
-
-Frame renderOk(const Scene& scene) {
-    auto frame = sharedRenderer().render(scene);
-    EXPECT_TRUE(frame) << frame.message();
-    return frame ? std::move(*frame) : Frame{};
 }
 
 double statOf(const Frame& frame, const std::string& name) {

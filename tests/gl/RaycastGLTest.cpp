@@ -16,6 +16,7 @@ using test::checkGolden;
 using test::compareFrames;
 using test::countForeground;
 using test::makeScene;
+using test::renderOk;
 using test::sharedRenderer;
 
 std::shared_ptr<const Volume> phantom() {
@@ -26,12 +27,6 @@ std::shared_ptr<const Volume> phantom() {
 std::shared_ptr<const Volume> cornell() {
     static auto volume = std::make_shared<const Volume>(makeCornellBox(64));
     return volume;
-}
-
-Frame renderOk(const Scene& scene) {
-    auto frame = sharedRenderer().render(scene);
-    EXPECT_TRUE(frame) << frame.message();
-    return frame ? std::move(*frame) : Frame{};
 }
 
 TEST(RaycastGLTest, PhantomPhongMatchesGolden) {

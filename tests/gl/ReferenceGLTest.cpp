@@ -24,7 +24,9 @@ namespace {
 using test::compareFrames;
 using test::countForeground;
 using test::makeScene;
+using test::setParameter;
 using test::sharedRenderer;
+using test::stepTf;
 
 // A synthetic volume (index axes = world axes, 1 mm voxels) that is 255
 // where `inside(z)` holds, 0 elsewhere.
@@ -38,16 +40,6 @@ std::shared_ptr<const Volume> layeredVolume(glm::ivec3 dims,
             for (int x = 0; x < dims.x; ++x) v.setValue(x, y, z, inside(z) ? 255.0 : 0.0);
     v.invalidateCache();
     return std::make_shared<const Volume>(std::move(v));
-}
-
-// Opacity tau (per voxel) and colour for f > 0.5, transparent below: with
-// trilinear filtering between 0 and 255 voxels f = 0.5 falls exactly on the
-// voxel faces, so the medium is a sharp homogeneous layer.
-TransferFunction stepTf(float tau, glm::vec3 colour = glm::vec3(1.0f)) {
-    return *TransferFunction::fromPoints({{0.0, glm::vec4(colour, 0.0f)},
-                                          {0.4999, glm::vec4(colour, 0.0f)},
-                                          {0.5001, glm::vec4(colour, tau)},
-                                          {1.0, glm::vec4(colour, tau)}});
 }
 
 // Orthographic camera on +z looking down -z, showing `height` mm.
@@ -68,12 +60,6 @@ Scene analyticScene(std::shared_ptr<const Volume> volume, const std::string& met
     scene.camera = topCamera(16.0f);
     scene.settings.background = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
     return scene;
-}
-
-void setParameter(Scene& scene, const std::string& assignment) {
-    const RenderMethod* method = sharedRenderer().findMethod(scene.method);
-    ASSERT_NE(method, nullptr);
-    ASSERT_TRUE(scene.parameters.setFromString(method->parameters(), assignment)) << assignment;
 }
 
 Frame renderFrames(const Scene& scene, int frames) {

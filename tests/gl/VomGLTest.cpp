@@ -14,19 +14,10 @@ namespace {
 
 using test::checkGolden;
 using test::makeScene;
+using test::renderOk;
+using test::setParameter;
 using test::sharedRenderer;
-
-std::shared_ptr<const Volume> shapeVolume(glm::ivec3 dims,
-                                          const std::function<double(int, int, int)>& value) {
-    Volume v(dims, ScalarType::UInt8);
-    v.modality = "synthetic";
-    v.name = "shape";
-    for (int z = 0; z < dims.z; ++z)
-        for (int y = 0; y < dims.y; ++y)
-            for (int x = 0; x < dims.x; ++x) v.setValue(x, y, z, value(x, y, z));
-    v.invalidateCache();
-    return std::make_shared<const Volume>(std::move(v));
-}
+using test::volumeFrom;
 
 TransferFunction opaqueAboveHalf() {
     return *TransferFunction::fromPoints({{0.0, glm::vec4(0.8f, 0.8f, 0.8f, 0.0f)},
@@ -48,18 +39,6 @@ Scene topScene(std::shared_ptr<const Volume> volume, const std::string& method) 
     return scene;
 }
 
-void setParameter(Scene& scene, const std::string& assignment) {
-    const RenderMethod* method = sharedRenderer().findMethod(scene.method);
-    ASSERT_NE(method, nullptr);
-    ASSERT_TRUE(scene.parameters.setFromString(method->parameters(), assignment)) << assignment;
-}
-
-Frame renderOk(const Scene& scene) {
-    auto frame = sharedRenderer().render(scene);
-    EXPECT_TRUE(frame) << frame.message();
-    return frame ? std::move(*frame) : Frame{};
-}
-
 int channel(const Frame& f, int x, int y, int c) {
     return f.rgba[(static_cast<std::size_t>(y) * f.width + x) * 4 + c];
 }
@@ -76,7 +55,7 @@ double distanceTo(const std::vector<bool>& mask, int w, int h, int x, int y) {
 }
 
 std::shared_ptr<const Volume> ball() {
-    static auto volume = shapeVolume({64, 64, 64}, [](int x, int y, int z) {
+    static auto volume = volumeFrom({64, 64, 64}, [](int x, int y, int z) {
         return std::hypot(x - 31.5, y - 31.5, z - 31.5) < 14.0 ? 255.0 : 0.0;
     });
     return volume;
@@ -127,7 +106,7 @@ TEST(VomGLTest, HaloAppearsOutsideTheObjectAndDecays) {
 
 TEST(VomGLTest, WallDarkensAroundAFloaterOnly) {
     // A wall 8..15 mm high with a ball floating above it, seen from above.
-    auto volume = shapeVolume({64, 64, 64}, [](int x, int y, int z) {
+    auto volume = volumeFrom({64, 64, 64}, [](int x, int y, int z) {
         const bool wall = z >= 8 && z < 16;
         const bool floater = std::hypot(x - 31.5, y - 31.5, z - 44.5) < 6.0;
         return wall || floater ? 255.0 : 0.0;
