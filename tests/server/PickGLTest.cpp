@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ServerFixture.h"
 #include "SessionTestSupport.h"
 #include "obscura/volume/DemoVolumes.h"
 
@@ -18,19 +19,7 @@ using client::Client;
 namespace p = protocol;
 using test::SESSION_TIMEOUT;
 
-class PickGLTest : public ::testing::Test {
-  protected:
-    void SetUp() override {
-        server = std::make_unique<test::ServerProcess>();
-        ASSERT_TRUE(server->ok()) << "obscura-server did not start";
-    }
-    void TearDown() override {
-        if (server) {
-            EXPECT_EQ(server->stop(), 0) << "server did not shut down cleanly";
-        }
-    }
-    std::unique_ptr<test::ServerProcess> server;
-};
+class PickGLTest : public test::ServerFixture {};
 
 std::optional<p::ServerMessage> pickAt(Client& c, std::uint32_t x, std::uint32_t y) {
     const std::uint32_t seq = c.send(p::Pick{0, x, y});

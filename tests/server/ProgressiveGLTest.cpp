@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ServerFixture.h"
 #include "SessionTestSupport.h"
 
 namespace obscura {
@@ -63,19 +64,7 @@ std::vector<Pass> passesUntilFinal(Client& c, std::uint32_t seq, int maxFrames =
     return passes;
 }
 
-class ProgressiveGLTest : public ::testing::Test {
-  protected:
-    void SetUp() override {
-        server = std::make_unique<test::ServerProcess>();
-        ASSERT_TRUE(server->ok()) << "obscura-server did not start";
-    }
-    void TearDown() override {
-        if (server) {
-            EXPECT_EQ(server->stop(), 0) << "server did not shut down cleanly";
-        }
-    }
-    std::unique_ptr<test::ServerProcess> server;
-};
+class ProgressiveGLTest : public test::ServerFixture {};
 
 TEST_F(ProgressiveGLTest, RefinesUntilConvergedThenRestartsOnCameraChange) {
     auto c = test::openSmallPhantom(*server);

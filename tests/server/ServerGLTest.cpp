@@ -21,6 +21,7 @@
 #include <boost/beast/websocket.hpp>
 #include <boost/beast/websocket/ssl.hpp>
 
+#include "ServerFixture.h"
 #include "ServerProcess.h"
 #include "obscura/client/Client.h"
 #include "obscura/protocol/ClientCodec.h"
@@ -87,19 +88,7 @@ std::optional<ReceivedFrame> frameFor(Client& c, std::uint32_t seq) {
     return std::nullopt;
 }
 
-class ServerGLTest : public ::testing::Test {
-  protected:
-    void SetUp() override {
-        server = std::make_unique<test::ServerProcess>();
-        ASSERT_TRUE(server->ok()) << "obscura-server did not start";
-    }
-    void TearDown() override {
-        if (server) {
-            EXPECT_EQ(server->stop(), 0) << "server did not shut down cleanly";
-        }
-    }
-    std::unique_ptr<test::ServerProcess> server;
-};
+class ServerGLTest : public test::ServerFixture {};
 
 TEST_F(ServerGLTest, HandshakeWelcomesWithCapabilities) {
     auto c = connectClient(*server);

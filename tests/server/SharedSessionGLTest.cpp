@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ServerFixture.h"
 #include "SessionTestSupport.h"
 
 namespace obscura {
@@ -18,19 +19,7 @@ using client::ReceivedFrame;
 namespace p = protocol;
 using test::SESSION_TIMEOUT;
 
-class SharedSessionGLTest : public ::testing::Test {
-  protected:
-    void SetUp() override {
-        server = std::make_unique<test::ServerProcess>();
-        ASSERT_TRUE(server->ok()) << "obscura-server did not start";
-    }
-    void TearDown() override {
-        if (server) {
-            EXPECT_EQ(server->stop(), 0) << "server did not shut down cleanly";
-        }
-    }
-    std::unique_ptr<test::ServerProcess> server;
-};
+class SharedSessionGLTest : public test::ServerFixture {};
 
 std::unique_ptr<Client> joinAsViewer(const test::ServerProcess& server, const std::string& id,
                                      std::uint32_t expectedViewers) {
