@@ -8,6 +8,7 @@
 #include "CommonCodec.h"
 #include "JsonReader.h"
 #include "JsonText.h"
+#include "MessageEnvelope.h"
 #include "obscura/protocol/Base64.h"
 
 namespace obscura::protocol {
@@ -204,52 +205,18 @@ void decodeBody(ObjectReader& r, ClientBye& m) {
     m.reason = r.string("reason", true, "");
 }
 
-// Finds the alternative whose TYPE matches; seq is read first so a message
-// with a bad body still names its seq.
-template <std::size_t I = 0>
-ClientMessage decodeByType(std::string_view type, ObjectReader& r) {
-    if constexpr (I == std::variant_size_v<ClientMessage>) {
-        fail(ErrorCode::UnknownType, "type", "unknown message type '" + std::string(type) + "'");
-    } else {
-        using T = std::variant_alternative_t<I, ClientMessage>;
-        if (type != T::TYPE) return decodeByType<I + 1>(type, r);
-        T message;
-        message.seq = r.u32("seq");
-        decodeBody(r, message);
-        return message;
-    }
-}
-
-template <std::size_t... I>
-std::vector<std::string_view> typeNames(std::index_sequence<I...>) {
-    return {std::variant_alternative_t<I, ClientMessage>::TYPE...};
-}
-
 }  // namespace
 
 Expected<Decoded<ClientMessage>> decodeClientMessage(std::string_view text, const Limits& limits) {
-    std::optional<std::uint32_t> seq;
-    try {
-        const json document = detail::parseJsonText(text, limits);
-        seq = detail::peekSeq(document);
-        Decoded<ClientMessage> decoded;
-        ObjectReader reader(document, "", decoded.unknownFields, limits);
-        const json& type = reader.require("type");
-        if (!type.is_string()) fail(ErrorCode::BadValue, "type", "must be a string");
-        decoded.message = decodeByType(type.get_ref<const std::string&>(), reader);
-        reader.finish();
-        return decoded;
-    } catch (detail::DecodeFailure& failure) {
-        failure.error.seq = seq;
-        return std::move(failure.error);
-    } catch (const std::exception& e) {
-        // Only resource exhaustion gets here (bad_alloc); report, never throw.
-        return DecodeError{ErrorCode::Internal, "", e.what(), seq};
-    }
+    // seq is read before the body, so a message with a bad body still names its seq.
+    return detail::decodeEnvelope<ClientMessage>(text, limits, [](ObjectReader& r, auto& message) {
+        message.seq = r.u32("seq");
+        decodeBody(r, message);
+    });
 }
 
 std::vector<std::string_view> clientMessageTypes() {
-    return typeNames(std::make_index_sequence<std::variant_size_v<ClientMessage>>{});
+    return detail::messageTypeNames<ClientMessage>();
 }
 
 }  // namespace obscura::protocol

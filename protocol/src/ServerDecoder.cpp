@@ -10,6 +10,7 @@
 #include "CommonCodec.h"
 #include "JsonReader.h"
 #include "JsonText.h"
+#include "MessageEnvelope.h"
 
 namespace obscura::protocol {
 namespace {
@@ -180,49 +181,17 @@ void decodeSeq(ObjectReader& r, T& message) {
     }
 }
 
-template <std::size_t I = 0>
-ServerMessage decodeByType(std::string_view type, ObjectReader& r) {
-    if constexpr (I == std::variant_size_v<ServerMessage>) {
-        fail(ErrorCode::UnknownType, "type", "unknown message type '" + std::string(type) + "'");
-    } else {
-        using T = std::variant_alternative_t<I, ServerMessage>;
-        if (type != T::TYPE) return decodeByType<I + 1>(type, r);
-        T message;
-        decodeSeq(r, message);
-        decodeBody(r, message);
-        return message;
-    }
-}
-
-template <std::size_t... I>
-std::vector<std::string_view> typeNames(std::index_sequence<I...>) {
-    return {std::variant_alternative_t<I, ServerMessage>::TYPE...};
-}
-
 }  // namespace
 
 Expected<Decoded<ServerMessage>> decodeServerMessage(std::string_view text, const Limits& limits) {
-    std::optional<std::uint32_t> seq;
-    try {
-        const json document = detail::parseJsonText(text, limits);
-        seq = detail::peekSeq(document);
-        Decoded<ServerMessage> decoded;
-        ObjectReader reader(document, "", decoded.unknownFields, limits);
-        const json& type = reader.require("type");
-        if (!type.is_string()) fail(ErrorCode::BadValue, "type", "must be a string");
-        decoded.message = decodeByType(type.get_ref<const std::string&>(), reader);
-        reader.finish();
-        return decoded;
-    } catch (detail::DecodeFailure& failure) {
-        failure.error.seq = seq;
-        return std::move(failure.error);
-    } catch (const std::exception& e) {
-        return DecodeError{ErrorCode::Internal, "", e.what(), seq};
-    }
+    return detail::decodeEnvelope<ServerMessage>(text, limits, [](ObjectReader& r, auto& message) {
+        decodeSeq(r, message);
+        decodeBody(r, message);
+    });
 }
 
 std::vector<std::string_view> serverMessageTypes() {
-    return typeNames(std::make_index_sequence<std::variant_size_v<ServerMessage>>{});
+    return detail::messageTypeNames<ServerMessage>();
 }
 
 ErrorMessage toErrorMessage(const DecodeError& error) {
