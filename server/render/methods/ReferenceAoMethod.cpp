@@ -83,12 +83,7 @@ Status ReferenceAoMethod::render(RenderContext& context, FrameTarget& target) {
     const ParameterValues& v = scene.parameters;
     const glm::dvec3 spacing = scene.volume->spacing;
     const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
-    ReferencePassSetup setup;
-    setup.method = name();
-    setup.fragmentShader = "reference_ao.frag";
-    setup.samplesPerBatch = static_cast<int>(v.number("samplesPerFrame"));
-    setup.targetSamples = static_cast<std::uint64_t>(v.number("samples"));
-    setup.stepsPerFrame = static_cast<std::uint64_t>(v.number("stepsPerFrame"));
+    ReferencePassSetup setup = referencePassSetup(name(), "reference_ao.frag", v);
     setup.stepsPerRay = static_cast<std::uint64_t>(
         std::max(1.0, std::ceil(v.number("radius") / v.number("aoStepVoxels"))));
     return mPass.draw(context, target, setup, [&](const GlProgram& p) {

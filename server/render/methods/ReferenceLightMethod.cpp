@@ -59,13 +59,8 @@ Status ReferenceLightMethod::render(RenderContext& context, FrameTarget& target)
     const ParameterValues& v = scene.parameters;
     const glm::dvec3 spacing = scene.volume->spacing;
     const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
-    ReferencePassSetup setup;
-    setup.method = name();
-    setup.fragmentShader = "reference_light.frag";
+    ReferencePassSetup setup = referencePassSetup(name(), "reference_light.frag", v);
     setup.dependsOnLight = true;
-    setup.samplesPerBatch = static_cast<int>(v.number("samplesPerFrame"));
-    setup.targetSamples = static_cast<std::uint64_t>(v.number("samples"));
-    setup.stepsPerFrame = static_cast<std::uint64_t>(v.number("stepsPerFrame"));
     // A shadow ray runs half the box diagonal on average.
     setup.stepsPerRay = static_cast<std::uint64_t>(
         std::max(1.0, std::ceil(0.5 * glm::length(glm::dvec3(scene.boxSize())) /

@@ -53,6 +53,17 @@ std::shared_ptr<ExtinctionTable> extinctionTable(RenderContext& context) {
 
 }  // namespace
 
+ReferencePassSetup referencePassSetup(std::string_view method, std::string_view fragmentShader,
+                                      const ParameterValues& parameters) {
+    ReferencePassSetup setup;
+    setup.method = method;
+    setup.fragmentShader = fragmentShader;
+    setup.samplesPerBatch = static_cast<int>(parameters.number("samplesPerFrame"));
+    setup.targetSamples = static_cast<std::uint64_t>(parameters.number(SAMPLE_TARGET_PARAMETER));
+    setup.stepsPerFrame = static_cast<std::uint64_t>(parameters.number(STEPS_PER_FRAME_PARAMETER));
+    return setup;
+}
+
 std::vector<StructureDeclaration> referenceStructures(bool dependsOnLight) {
     std::vector<StructureDeclaration> list = raycastStructures(RaycastShading::None);
     list.push_back({"extinction table", INVALIDATED_BY_TRANSFER_FUNCTION, "16 KiB"});

@@ -44,6 +44,11 @@ std::string referenceAccumulationKey(const Scene& scene, const ReferencePassSetu
 // `dependsOnLight`), for the methods' structures() declarations.
 std::vector<StructureDeclaration> referenceStructures(bool dependsOnLight);
 
+// A setup with the batching every reference method shares filled in from its
+// parameters: samplesPerFrame, samples and stepsPerFrame.
+ReferencePassSetup referencePassSetup(std::string_view method, std::string_view fragmentShader,
+                                      const ParameterValues& parameters);
+
 // Parameters that never key the accumulation.
 inline constexpr std::string_view SAMPLE_TARGET_PARAMETER = "samples";
 inline constexpr std::string_view STEPS_PER_FRAME_PARAMETER = "stepsPerFrame";
