@@ -160,6 +160,19 @@ void setParameter(Scene& scene, const std::string& assignment) {
     ASSERT_TRUE(scene.parameters.setFromString(method->parameters(), assignment)) << assignment;
 }
 
+double meanRedOverColumns(const Frame& frame, int x0, int x1, double widthMm, int marginRows) {
+    double sum = 0.0;
+    int count = 0;
+    for (int py = marginRows; py < frame.height - marginRows; ++py)
+        for (int px = 0; px < frame.width; ++px) {
+            const double xmm = (px + 0.5) / frame.width * widthMm;
+            if (xmm < x0 || xmm > x1 + 1) continue;
+            sum += frame.rgba[static_cast<std::size_t>((py * frame.width + px) * 4)];
+            ++count;
+        }
+    return sum / count;
+}
+
 Frame renderOk(const Scene& scene) {
     auto frame = sharedRenderer().render(scene);
     EXPECT_TRUE(frame) << frame.message();

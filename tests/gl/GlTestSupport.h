@@ -56,6 +56,11 @@ void setParameter(Scene& scene, const std::string& assignment);
 // empty frame.
 Frame renderOk(const Scene& scene);
 
+// Mean red (0..255) of the pixels whose centres fall on voxel columns
+// [x0, x1] of a view `widthMm` wide, leaving out `marginRows` rows at the
+// top and the bottom.
+double meanRedOverColumns(const Frame& frame, int x0, int x1, double widthMm, int marginRows);
+
 Renderer& sharedRenderer();
 // Frees the renderer's GL objects while the context is still current.
 void releaseSharedRenderer();

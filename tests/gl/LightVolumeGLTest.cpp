@@ -149,16 +149,7 @@ TEST(LightVolumeGL, BlockerCastsHardShadow) {
 
     // Mean red of pixel columns covering voxel columns [x0, x1] (1.5 px/mm).
     auto columnMean = [](const Frame& f, int x0, int x1) {
-        double sum = 0.0;
-        int count = 0;
-        for (int py = 8; py < f.height - 8; ++py)
-            for (int px = 0; px < f.width; ++px) {
-                const double xmm = (px + 0.5) / f.width * 32.0;
-                if (xmm < x0 || xmm > x1 + 1) continue;
-                sum += f.rgba[static_cast<std::size_t>((py * f.width + px) * 4)];
-                ++count;
-            }
-        return sum / count;
+        return test::meanRedOverColumns(f, x0, x1, 32.0, 8);
     };
     const double shadowed = columnMean(lit, 17, 21);
     const double open = columnMean(lit, 25, 30);

@@ -208,16 +208,7 @@ TEST(MdosGL, ShadowFallsAwayFromTheLight) {
     };
     // Mean red over pixel columns covering voxel columns [x0, x1].
     auto columns = [](const Frame& f, int x0, int x1) {
-        double sum = 0.0;
-        int count = 0;
-        for (int py = 4; py < f.height - 4; ++py)
-            for (int px = 0; px < f.width; ++px) {
-                const double xmm = (px + 0.5) / f.width * 32.0;
-                if (xmm < x0 || xmm > x1 + 1) continue;
-                sum += f.rgba[static_cast<std::size_t>((py * f.width + px) * 4)];
-                ++count;
-            }
-        return sum / count;
+        return test::meanRedOverColumns(f, x0, x1, 32.0, 4);
     };
     const Frame fromLeft = frameWith(0.6f);    // light travels +x: shadow right of the wall
     const Frame fromRight = frameWith(-0.6f);  // shadow left of the wall
