@@ -24,6 +24,19 @@
 namespace obscura {
 namespace {
 
+// The exact sum of the voxels in the inclusive box [lo, hi], clamped to the
+// volume (what the SAT lookup must reproduce).
+std::uint64_t cpuBoxSum(const std::uint16_t* voxels, glm::ivec3 d, glm::ivec4 lo4, glm::ivec4 hi4) {
+    const glm::ivec3 lo = glm::max(glm::ivec3(lo4), glm::ivec3(0));
+    const glm::ivec3 hi = glm::min(glm::ivec3(hi4), d - 1);
+    std::uint64_t sum = 0;
+    for (int z = lo.z; z <= hi.z; ++z)
+        for (int y = lo.y; y <= hi.y; ++y)
+            for (int x = lo.x; x <= hi.x; ++x)
+                sum += voxels[(static_cast<std::size_t>(z) * d.y + y) * d.x + x];
+    return sum;
+}
+
 // Box sums of `boxes` (lo, hi inclusive pairs) from the bound table, on the GPU.
 std::vector<glm::uvec2> gpuBoxSums(const std::vector<glm::ivec4>& boxes, bool threeD) {
     std::vector<ShaderDefine> defines;
@@ -114,13 +127,7 @@ TEST(SatGLTest, DensitySat512Cubed16BitBoxSumsAreExact) {
     const auto sums = gpuBoxSums(boxes, true);
     ASSERT_EQ(sums.size(), boxes.size() / 2);
     for (std::size_t k = 0; k < sums.size(); ++k) {
-        const glm::ivec3 lo = glm::max(glm::ivec3(boxes[2 * k]), glm::ivec3(0));
-        const glm::ivec3 hi = glm::min(glm::ivec3(boxes[2 * k + 1]), d - 1);
-        std::uint64_t expected = 0;
-        for (int z = lo.z; z <= hi.z; ++z)
-            for (int y = lo.y; y <= hi.y; ++y)
-                for (int x = lo.x; x <= hi.x; ++x)
-                    expected += voxels[(static_cast<std::size_t>(z) * d.y + y) * d.x + x];
+        const std::uint64_t expected = cpuBoxSum(voxels, d, boxes[2 * k], boxes[2 * k + 1]);
         if (k == 3) {
             ASSERT_GT(expected, std::uint64_t{0xFFFFFFFF});              // too big for 32 bits ...
             EXPECT_EQ(sums[k].x, static_cast<std::uint32_t>(expected));  // ... exact mod 2^32
@@ -218,13 +225,7 @@ TEST_P(SatScheduleGLTest, DensitySatBoxSumsAreExactAfterWrapAround) {
     glBindTextureUnit(BINDING_DENSITY_SAT, 0);
     ASSERT_EQ(sums.size(), boxes.size() / 2);
     for (std::size_t k = 0; k < sums.size(); ++k) {
-        const glm::ivec3 lo = glm::max(glm::ivec3(boxes[2 * k]), glm::ivec3(0));
-        const glm::ivec3 hi = glm::min(glm::ivec3(boxes[2 * k + 1]), d - 1);
-        std::uint64_t expected = 0;
-        for (int z = lo.z; z <= hi.z; ++z)
-            for (int y = lo.y; y <= hi.y; ++y)
-                for (int x = lo.x; x <= hi.x; ++x)
-                    expected += voxels[(static_cast<std::size_t>(z) * d.y + y) * d.x + x];
+        const std::uint64_t expected = cpuBoxSum(voxels, d, boxes[2 * k], boxes[2 * k + 1]);
         EXPECT_EQ(sums[k].x, expected) << "box " << k;
     }
 }
