@@ -82,13 +82,22 @@ std::shared_ptr<BrickGrid> RenderContext::brickGrid() {
 }
 
 std::shared_ptr<TransferFunctionTexture> RenderContext::transferFunctionTexture() {
+    return transferFunctionTextureFor(stepRatio());
+}
+
+std::shared_ptr<TransferFunctionTexture> RenderContext::voxelStepTransferFunctionTexture() {
+    return transferFunctionTextureFor(1.0);
+}
+
+std::shared_ptr<TransferFunctionTexture> RenderContext::transferFunctionTextureFor(
+    double stepRatio) {
     char buffer[96];
     std::snprintf(buffer, sizeof buffer, "tf/%016llx/step/%.6g",
-                  static_cast<unsigned long long>(mScene.transferFunction.hash()), stepRatio());
+                  static_cast<unsigned long long>(mScene.transferFunction.hash()), stepRatio);
     const std::string key = buffer;
     auto result = mCache.getOrBuild<TransferFunctionTexture>(
         key, [&]() -> Result<std::shared_ptr<TransferFunctionTexture>> {
-            return TransferFunctionTexture::build(mScene.transferFunction, stepRatio());
+            return TransferFunctionTexture::build(mScene.transferFunction, stepRatio);
         });
     noteUse(key, (*result)->memoryBytes());
     return *result;

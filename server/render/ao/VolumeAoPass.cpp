@@ -171,15 +171,7 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
     auto scalar = context.volumeTexture();
     if (!scalar) return scalar.error();
     // The opacity of one reference step (one voxel), whatever the ray step.
-    char tfKey[64];
-    std::snprintf(tfKey, sizeof tfKey, "tf/%016llx/step/1",
-                  static_cast<unsigned long long>(scene.transferFunction.hash()));
-    auto opacityTable = context.cache().getOrBuild<TransferFunctionTexture>(
-        tfKey, [&]() -> Result<std::shared_ptr<TransferFunctionTexture>> {
-            return TransferFunctionTexture::build(scene.transferFunction, 1.0);
-        });
-    if (!opacityTable) return opacityTable.error();
-    context.noteUse(tfKey, (*opacityTable)->memoryBytes());
+    const auto opacityTable = context.voxelStepTransferFunctionTexture();
 
     char opacityKey[96];
     std::snprintf(opacityKey, sizeof opacityKey, "/opacity/tf/%016llx/factor/%d%s",
@@ -187,7 +179,7 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
                   cones ? "/mips" : "");
     const std::string key = volumeKey(scene) + opacityKey;
     auto opacity = context.cache().getOrBuild<OpacityVolume>(key, [&] {
-        return OpacityVolume::build(context.programs(), **scalar, **opacityTable, s.factor, cones);
+        return OpacityVolume::build(context.programs(), **scalar, *opacityTable, s.factor, cones);
     });
     if (!opacity) return opacity.error();
     context.noteUse(key, (*opacity)->memoryBytes());

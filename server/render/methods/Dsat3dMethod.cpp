@@ -116,15 +116,7 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     context.setStat("satBuildMs", (*sat)->buildMs());
 
     // Eq. 12's Opacity is the TF's per-voxel opacity, whatever the ray step.
-    char tfKey[64];
-    std::snprintf(tfKey, sizeof tfKey, "tf/%016llx/step/1",
-                  static_cast<unsigned long long>(scene.transferFunction.hash()));
-    auto aoTf = context.cache().getOrBuild<TransferFunctionTexture>(
-        tfKey, [&]() -> Result<std::shared_ptr<TransferFunctionTexture>> {
-            return TransferFunctionTexture::build(scene.transferFunction, 1.0);
-        });
-    if (!aoTf) return aoTf.error();
-    context.noteUse(tfKey, (*aoTf)->memoryBytes());
+    const auto aoTf = context.voxelStepTransferFunctionTexture();
 
     const int radius = static_cast<int>(v.number("radius"));
     const double boxVoxels = static_cast<double>(radius) * radius * radius;
@@ -133,7 +125,7 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     extension.defines = {{"SHADING_DSAT3D", "1"}};
     extension.bind = [&](const GlProgram& p) {
         glBindTextureUnit(BINDING_DENSITY_SAT, (*sat)->texture().id());
-        glBindTextureUnit(BINDING_AO_TRANSFER_FUNCTION, (*aoTf)->texture().id());
+        glBindTextureUnit(BINDING_AO_TRANSFER_FUNCTION, aoTf->texture().id());
         // The Phong variant samples the gradient volume and never sets the
         // scalar mapping; the octant means need it either way.
         p.set("uValueScale", (*scalar)->valueScale());

@@ -181,15 +181,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     if (!scalar) return scalar.error();
     // The propagation corrects opacity to each segment's length from the
     // TF's reference step (1 voxel), whatever the ray step.
-    char tfKey[64];
-    std::snprintf(tfKey, sizeof tfKey, "tf/%016llx/step/1",
-                  static_cast<unsigned long long>(scene.transferFunction.hash()));
-    auto tfReference = context.cache().getOrBuild<TransferFunctionTexture>(
-        tfKey, [&]() -> Result<std::shared_ptr<TransferFunctionTexture>> {
-            return TransferFunctionTexture::build(scene.transferFunction, 1.0);
-        });
-    if (!tfReference) return tfReference.error();
-    context.noteUse(tfKey, (*tfReference)->memoryBytes());
+    const auto tfReference = context.voxelStepTransferFunctionTexture();
 
     const LightVolumeInputs inputs = inputsFor(scene, v);
     const std::uint64_t key = inputsKey(scene, inputs);
@@ -200,7 +192,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     if (rebuild) {
         const glm::dvec3 spacing = scene.volume->spacing;
         const float minSpacing = static_cast<float>(std::min({spacing.x, spacing.y, spacing.z}));
-        auto built = IlluminationVolume::build(context.programs(), **scalar, **tfReference,
+        auto built = IlluminationVolume::build(context.programs(), **scalar, *tfReference,
                                                scene.boxSize(), minSpacing, inputs, key);
         if (!built) return built.error();
         illumination = *built;

@@ -51,7 +51,12 @@ class RenderContext {
     Result<std::shared_ptr<VolumeTexture>> volumeTexture();
     Result<std::shared_ptr<GradientVolume>> gradientVolume();
     std::shared_ptr<BrickGrid> brickGrid();
+    // The TF table with opacity corrected to the ray step.
     std::shared_ptr<TransferFunctionTexture> transferFunctionTexture();
+    // The TF table at its reference step (one voxel), for passes that correct
+    // opacity to their own segment lengths (AO rays, light propagation, SAT
+    // occlusion).
+    std::shared_ptr<TransferFunctionTexture> voxelStepTransferFunctionTexture();
     std::shared_ptr<OccupancyGrid> occupancyGrid();
 
     // Records a structure as used by this frame (the accessors above do it).
@@ -67,6 +72,7 @@ class RenderContext {
     const std::map<std::string, double>& stats() const { return mStats; }
 
   private:
+    std::shared_ptr<TransferFunctionTexture> transferFunctionTextureFor(double stepRatio);
     std::string volumeKey() const;
 
     const Scene& mScene;
