@@ -7,6 +7,7 @@
 #include "render/GradientVolume.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
+#include "render/lhist/LhistStore.h"
 
 namespace obscura {
 
@@ -116,6 +117,23 @@ std::shared_ptr<OccupancyGrid> RenderContext::occupancyGrid() {
         });
     noteUse(key, (*result)->memoryBytes());
     return *result;
+}
+
+Result<LhistAvailability> RenderContext::clusteredHistograms(const LhistParameters& parameters) {
+    LhistStore* store = mLhistStore;
+    if (store == nullptr) {
+        // One synchronous, memory-only store for every renderer without one.
+        static LhistStore fallback([] {
+            LhistStoreOptions options;
+            options.logProgress = true;
+            return options;
+        }());
+        store = &fallback;
+    }
+    auto answer = store->request(mScene.volume, parameters);
+    if (!answer) return answer.error();
+    if (!answer->ready) mPendingLhist = *answer;
+    return answer;
 }
 
 void RenderContext::drawFullscreenTriangle() {

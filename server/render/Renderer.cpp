@@ -6,6 +6,7 @@
 #include "obscura/gpu/GpuTimer.h"
 #include "obscura/gpu/PixelReadback.h"
 #include "obscura/render/FrameTarget.h"
+#include "render/lhist/LhistStore.h"
 
 namespace obscura {
 
@@ -71,6 +72,7 @@ Result<Frame> Renderer::render(const Scene& input) {
 
     mTarget->resize(scene.viewport.x, scene.viewport.y);
     RenderContext context(scene, mCache, mPrograms);
+    context.setLhistStore(mLhistStore.get());
     GpuTimer timer;
     const auto renderStart = std::chrono::steady_clock::now();
     timer.begin();
@@ -98,6 +100,7 @@ Result<Frame> Renderer::render(const Scene& input) {
     frame.structures = context.used();
     frame.structureBytes = context.usedBytes();
     frame.stats = context.stats();
+    frame.pendingTask = context.pendingTask();
     // GL rows start at the bottom; images and the wire start at the top.
     const std::size_t rowBytes = static_cast<std::size_t>(frame.width) * 4;
     frame.rgba.resize(bottomUp.size());

@@ -37,6 +37,13 @@ target_sources(obscura_server PRIVATE
     render/reference/ExtinctionTable.cpp
     render/reference/ProgressiveAccumulator.cpp
     render/reference/ReferencePass.cpp
+    render/lhist/ClusteredHistograms.cpp
+    render/lhist/HistogramPacking.cpp
+    render/lhist/LhistCache.cpp
+    render/lhist/LhistPreprocess.cpp
+    render/lhist/LhistStore.cpp
+    render/lhist/LocalHistograms.cpp
+    render/lhist/VectorQuantiser.cpp
 )
 target_include_directories(obscura_server PRIVATE ${CMAKE_SOURCE_DIR}/shaders)
 

@@ -6,4 +6,5 @@ target_sources(obscura_unit_tests PRIVATE
     unit/StructureCacheTest.cpp
     unit/BrickGridTest.cpp
     unit/EvalTest.cpp
+    unit/LhistPreprocessTest.cpp
 )

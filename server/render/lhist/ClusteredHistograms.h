@@ -10,21 +10,26 @@
 
 #include <glm/glm.hpp>
 
+#include "obscura/util/Result.h"
+
 namespace obscura {
 
 // Everything that changes the preprocessing result (part of the cache key,
 // together with volumeFingerprint()).
 struct LhistParameters {
-    int radius = 4;          // sphere radius r in voxels (d_min = smallest spacing)
-    int bins = 256;          // histogram bins over the normalised value f(x) in [0, 1]
-    int clusters = 2048;     // nc, 256..2048 (the paper recommends 2048)
-    int packedBins = 32;     // bins after packing, used for clustering only
+    int radius = 4;               // sphere radius r in voxels (d_min = smallest spacing)
+    int bins = 256;               // histogram bins over the normalised value f(x) in [0, 1]
+    int clusters = 2048;          // nc, 256..2048 (the paper recommends 2048)
+    int packedBins = 32;          // bins after packing, used for clustering only
     int trainingSamples = 65536;  // histograms the LBG codebook is trained on
-    int lbgIterations = 12;  // refinement passes per codebook split
-    std::uint64_t seed = 1;  // training-subset choice; same seed, same result
+    int lbgIterations = 12;       // refinement passes per codebook split
+    std::uint64_t seed = 1;       // training-subset choice; same seed, same result
 
     bool operator==(const LhistParameters&) const = default;
     std::string cacheKey() const;  // stable text of every field
+    // Ranges: radius 1..32, bins 2..4096, clusters 1..65535, packedBins
+    // 1..bins, trainingSamples >= 1, lbgIterations 1..1000.
+    Status validate() const;
 };
 
 struct ClusteredHistograms {

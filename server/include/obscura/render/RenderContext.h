@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -20,6 +21,21 @@ class GradientVolume;
 class BrickGrid;
 class OccupancyGrid;
 class TransferFunctionTexture;
+class LhistStore;
+struct ClusteredHistograms;
+struct LhistParameters;
+
+// The lhist preprocessing as a frame sees it (render/lhist/LhistStore.h):
+// ready, or the background task computing it (the method then draws its
+// fallback), or a task that was cancelled or failed (`failed`, with the
+// reason in `message`).
+struct LhistAvailability {
+    std::shared_ptr<const ClusteredHistograms> ready;  // null while pending
+    std::uint32_t taskId = 0;
+    double fraction = 0.0;
+    std::string message;
+    bool failed = false;
+};
 
 struct StructureUse {
     std::string key;
@@ -59,6 +75,16 @@ class RenderContext {
     std::shared_ptr<TransferFunctionTexture> voxelStepTransferFunctionTexture();
     std::shared_ptr<OccupancyGrid> occupancyGrid();
 
+    // The TF-independent lhist preprocessing of the scene's volume. In the
+    // server it runs in the background: until it is done, `ready` is null
+    // and the task's progress is filled in, and the frame records it as
+    // pendingTask() for the render service. Without a store set (CLI tools,
+    // GL tests) it is computed here, synchronously, progress on stderr.
+    // Fails only for invalid parameters.
+    Result<LhistAvailability> clusteredHistograms(const LhistParameters& parameters);
+    const std::optional<LhistAvailability>& pendingTask() const { return mPendingLhist; }
+    void setLhistStore(LhistStore* store) { mLhistStore = store; }
+
     // Records a structure as used by this frame (the accessors above do it).
     void noteUse(const std::string& key, std::size_t bytes);
     const std::vector<StructureUse>& used() const { return mUsed; }
@@ -81,6 +107,8 @@ class RenderContext {
     std::vector<StructureUse> mUsed;
     std::map<std::string, double> mStats;
     GlVertexArray mEmptyVao;
+    LhistStore* mLhistStore = nullptr;
+    std::optional<LhistAvailability> mPendingLhist;
 };
 
 }  // namespace obscura

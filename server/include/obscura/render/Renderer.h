@@ -5,6 +5,7 @@
 #include <map>
 #include <string>
 #include <memory>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -28,6 +29,9 @@ struct Frame {
     std::size_t structureBytes = 0;  // GPU memory of the structures this frame used
     std::vector<StructureUse> structures;
     std::map<std::string, double> stats;  // method-specific, see RenderContext::setStat
+    // Set when the method waited on background lhist preprocessing (and drew
+    // its fallback): the task to report and to re-render once it is done.
+    std::optional<LhistAvailability> pendingTask;
 };
 
 class FrameTarget;
@@ -48,6 +52,9 @@ class Renderer {
     const RenderMethod* findMethod(std::string_view name) const;
     const std::vector<std::unique_ptr<RenderMethod>>& methods() const { return mMethods; }
     StructureCache& cache() { return mCache; }
+    // Where the lhist method gets its preprocessing (shared, thread-safe);
+    // without one it is computed synchronously in memory.
+    void setLhistStore(std::shared_ptr<LhistStore> store) { mLhistStore = std::move(store); }
 
     // Checks a scene without rendering; returns the parameters completed with
     // defaults on success.
@@ -61,6 +68,7 @@ class Renderer {
     bool mSoftwareRasteriser = false;
     std::unique_ptr<FrameTarget> mTarget;
     std::unique_ptr<PixelReadback> mReadback;
+    std::shared_ptr<LhistStore> mLhistStore;
 };
 
 }  // namespace obscura

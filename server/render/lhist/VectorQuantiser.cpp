@@ -1,0 +1,184 @@
+#include "render/lhist/VectorQuantiser.h"
+
+#include <algorithm>
+#include <numeric>
+#include <thread>
+
+namespace obscura {
+
+Codebook::Codebook(int dimension, std::vector<float> words)
+    : mDimension(dimension), mWords(std::move(words)) {}
+
+int Codebook::nearest(const float* v, int guess, float* squaredDistance) const {
+    const int count = size();
+    if (guess < 0 || guess >= count) guess = 0;
+    auto full = [&](int c) {
+        const float* w = word(c);
+        float d = 0.0f;
+        for (int i = 0; i < mDimension; ++i) d += (v[i] - w[i]) * (v[i] - w[i]);
+        return d;
+    };
+    int best = guess;
+    float bestDistance = full(guess);
+    for (int c = 0; c < count; ++c) {
+        if (c == guess) continue;
+        const float* w = word(c);
+        float d = 0.0f;
+        int i = 0;
+        // Partial distance: give up on c as soon as it is farther than the best.
+        for (; i + 4 <= mDimension && d <= bestDistance; i += 4)
+            d += (v[i] - w[i]) * (v[i] - w[i]) + (v[i + 1] - w[i + 1]) * (v[i + 1] - w[i + 1]) +
+                 (v[i + 2] - w[i + 2]) * (v[i + 2] - w[i + 2]) +
+                 (v[i + 3] - w[i + 3]) * (v[i + 3] - w[i + 3]);
+        if (d > bestDistance) continue;
+        for (; i < mDimension; ++i) d += (v[i] - w[i]) * (v[i] - w[i]);
+        if (d < bestDistance || (d == bestDistance && c < best)) {
+            best = c;
+            bestDistance = d;
+        }
+    }
+    if (squaredDistance != nullptr) *squaredDistance = bestDistance;
+    return best;
+}
+
+namespace {
+
+template <typename Fn>
+void parallelFor(std::size_t count, int threads, Fn fn) {
+    threads = std::max(1, std::min<int>(threads, static_cast<int>(count / 256) + 1));
+    if (threads == 1) {
+        fn(std::size_t{0}, count, 0);
+        return;
+    }
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) {
+        const std::size_t begin = count * t / threads;
+        const std::size_t end = count * (t + 1) / threads;
+        pool.emplace_back([=] { fn(begin, end, t); });
+    }
+    for (auto& th : pool) th.join();
+}
+
+}  // namespace
+
+LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgOptions& options) {
+    LbgResult result;
+    const std::size_t count =
+        dimension > 0 ? training.size() / static_cast<std::size_t>(dimension) : 0;
+    const int target = std::max(1, options.codewords);
+    const std::size_t dim = static_cast<std::size_t>(dimension);
+    std::vector<float> words(dim, 0.0f);
+    {
+        std::vector<double> mean(dim, 0.0);
+        for (std::size_t i = 0; i < count; ++i)
+            for (std::size_t d = 0; d < dim; ++d) mean[d] += training[i * dim + d];
+        for (std::size_t d = 0; d < dim; ++d)
+            words[d] = count > 0 ? static_cast<float>(mean[d] / static_cast<double>(count)) : 0.0f;
+    }
+    std::vector<int> assignment(count, 0);
+    std::vector<float> distance(count, 0.0f);
+    int size = 1;
+    // Rough total of passes, for progress.
+    int levels = 0;
+    for (int s = 1; s < target; s *= 2) ++levels;
+    const double totalPasses = std::max(1, (levels + 1) * options.iterations);
+    int passesDone = 0;
+
+    auto clusterDistortion = [&](int k) {
+        std::vector<double> sum(static_cast<std::size_t>(k), 0.0);
+        for (std::size_t i = 0; i < count; ++i)
+            sum[static_cast<std::size_t>(assignment[i])] += distance[i];
+        return sum;
+    };
+
+    bool first = true;
+    while (true) {
+        if (!first) {
+            // Split the codewords with the largest distortion (all of them
+            // while doubling still fits under the target).
+            const int splits = std::min(size, target - size);
+            const std::vector<double> perCluster = clusterDistortion(size);
+            std::vector<int> order(static_cast<std::size_t>(size));
+            std::iota(order.begin(), order.end(), 0);
+            std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+                return perCluster[static_cast<std::size_t>(a)] >
+                       perCluster[static_cast<std::size_t>(b)];
+            });
+            words.resize(static_cast<std::size_t>(size + splits) * dim);
+            for (int j = 0; j < splits; ++j) {
+                const std::size_t c = static_cast<std::size_t>(order[static_cast<std::size_t>(j)]);
+                float* a = words.data() + c * dim;
+                float* b = words.data() + static_cast<std::size_t>(size + j) * dim;
+                for (std::size_t d = 0; d < dim; ++d) {
+                    // Relative perturbation, plus a tiny absolute one so
+                    // that empty bins can separate too.
+                    const float delta =
+                        0.01f * a[d] + 1e-6f * static_cast<float>((d % 2) * 2) - 1e-6f;
+                    b[d] = a[d] - delta;
+                    a[d] = a[d] + delta;
+                }
+            }
+            size += splits;
+        }
+        first = false;
+        double previous = -1.0;
+        for (int pass = 0; pass < options.iterations; ++pass) {
+            if (options.cancelled != nullptr && options.cancelled->load()) {
+                result.cancelled = true;
+                result.codebook = Codebook(dimension, words);
+                return result;
+            }
+            const Codebook book(dimension, words);
+            parallelFor(count, options.threads, [&](std::size_t begin, std::size_t end, int) {
+                for (std::size_t i = begin; i < end; ++i)
+                    assignment[i] = book.nearest(&training[i * dim], assignment[i], &distance[i]);
+            });
+            const double total = std::accumulate(distance.begin(), distance.end(), 0.0);
+            const double distortion = count > 0 ? total / static_cast<double>(count) : 0.0;
+            result.distortion.push_back(distortion);
+            result.codebookSizeAtPass.push_back(size);
+            ++passesDone;
+            if (options.progress) options.progress(std::min(1.0, passesDone / totalPasses));
+            // Converged: the codewords would barely move.
+            if (previous >= 0.0 && previous - distortion <= 1e-4 * previous) break;
+            previous = distortion;
+            // Move every codeword to its members' mean (double sums).
+            std::vector<double> sums(static_cast<std::size_t>(size) * dim, 0.0);
+            std::vector<std::size_t> members(static_cast<std::size_t>(size), 0);
+            for (std::size_t i = 0; i < count; ++i) {
+                const std::size_t c = static_cast<std::size_t>(assignment[i]);
+                ++members[c];
+                for (std::size_t d = 0; d < dim; ++d) sums[c * dim + d] += training[i * dim + d];
+            }
+            std::vector<std::size_t> byDistance;
+            std::size_t nextFar = 0;
+            for (int c = 0; c < size; ++c) {
+                const std::size_t cc = static_cast<std::size_t>(c);
+                float* w = words.data() + cc * dim;
+                if (members[cc] > 0) {
+                    for (std::size_t d = 0; d < dim; ++d)
+                        w[d] = static_cast<float>(sums[cc * dim + d] /
+                                                  static_cast<double>(members[cc]));
+                    continue;
+                }
+                // Empty: take the worst-served training vector left.
+                if (byDistance.empty()) {
+                    byDistance.resize(count);
+                    std::iota(byDistance.begin(), byDistance.end(), std::size_t{0});
+                    std::stable_sort(
+                        byDistance.begin(), byDistance.end(),
+                        [&](std::size_t a, std::size_t b) { return distance[a] > distance[b]; });
+                }
+                if (nextFar < byDistance.size() && distance[byDistance[nextFar]] > 0.0f) {
+                    const std::size_t i = byDistance[nextFar++];
+                    std::copy_n(&training[i * dim], dim, w);
+                }
+            }
+        }
+        if (size >= target) break;
+    }
+    result.codebook = Codebook(dimension, std::move(words));
+    return result;
+}
+
+}  // namespace obscura
