@@ -11,6 +11,17 @@
 // unit square, mapped area-preservingly onto Omega: stratified and
 // unbiased.
 // first-hit: x = first sample where A >= threshold; pixel = C V(x) + (1-A) bg.
+//   origin "first-hit" (default): the rays start at x, so V counts the
+//   medium around x, the layer the primary ray crossed included: the
+//   volumetric obscurance dsat3d, vao and vct estimate.
+//   origin "surface": the rays start at x_s, the last primary
+//   sample with zero opacity before x (just outside the medium x lies in),
+//   about the normal of the medium's boundary there (the gradient of its
+//   opacity, clip faces included): V is the obscurance of the visible surface by the
+//   medium within R, not by the layer of it the primary ray crossed to reach
+//   A >= threshold. (From x itself a flat wall at threshold 0.5 has
+//   V = E2(ln 2) ~ 0.28 whatever its density: the layer's self-occlusion.)
+//   This is the obscurance of a depth-map surface that vom estimates.
 // every-sample: pixel = sum_i w_i c_i V(x_i) + (1-A) bg, AO output
 //   sum_i w_i V(x_i) / A (compositing-weighted mean visibility).
 #include "common_bindings.glsl"
@@ -23,6 +34,7 @@ uniform int uHemisphere;    // 1: H(n), 0: S^2
 uniform int uEverySample;   // 1: every sample, 0: first hit
 uniform float uThreshold;   // first-hit opacity threshold
 uniform int uOutputAo;      // 1: write V as grey
+uniform int uSurfaceOrigin; // 1: first-hit rays start at gMediumEntry
 uniform vec3 uDims;         // voxels
 uniform vec3 uSpacing;      // mm per voxel
 
@@ -45,6 +57,24 @@ bool surfaceNormal(vec3 p, out vec3 n) {
     vec3 g = vec3(scalarAt(p + vec3(e.x, 0, 0)) - scalarAt(p - vec3(e.x, 0, 0)),
                   scalarAt(p + vec3(0, e.y, 0)) - scalarAt(p - vec3(0, e.y, 0)),
                   scalarAt(p + vec3(0, 0, e.z)) - scalarAt(p - vec3(0, 0, e.z))) /
+             (2.0 * uSpacing);
+    float magnitude = length(g);
+    n = -g / max(magnitude, 1e-20);
+    return magnitude * uRefStep > FLAT_GRADIENT;
+}
+
+// Opacity of the TF-applied medium, 0 outside it (clip box and plane).
+float mediumOpacity(vec3 p) { return insideMedium(p) ? transfer(scalarAt(p)).a : 0.0; }
+
+// Outward normal of the visible surface for origin "surface": minus the
+// gradient of the medium's opacity, one voxel apart, so that clip faces and
+// the volume's faces, where f itself may be flat or point along the cut,
+// face out of the cut; false where the opacity is flat.
+bool mediumNormal(vec3 p, out vec3 n) {
+    vec3 e = 1.0 / uDims;
+    vec3 g = vec3(mediumOpacity(p + vec3(e.x, 0, 0)) - mediumOpacity(p - vec3(e.x, 0, 0)),
+                  mediumOpacity(p + vec3(0, e.y, 0)) - mediumOpacity(p - vec3(0, e.y, 0)),
+                  mediumOpacity(p + vec3(0, 0, e.z)) - mediumOpacity(p - vec3(0, 0, e.z))) /
              (2.0 * uSpacing);
     float magnitude = length(g);
     n = -g / max(magnitude, 1e-20);
@@ -79,7 +109,10 @@ float visibilitySample(int j, vec3 p, bool hemisphere, vec3 n, inout uint rng) {
 
 bool onTarget(int j, vec3 p, vec3 rgb, inout uint rng) {
     vec3 n = vec3(0.0, 0.0, 1.0);
-    bool hemisphere = uHemisphere != 0 && surfaceNormal(p, n);
+    bool fromSurface = uSurfaceOrigin != 0 && uEverySample == 0;
+    vec3 origin = fromSurface ? gMediumEntry : p;
+    bool hemisphere =
+        uHemisphere != 0 && (fromSurface ? mediumNormal(origin, n) : surfaceNormal(p, n));
     if (uEverySample != 0) {
         float visibility = visibilitySample(j, p, hemisphere, n, rng);
         gVisibilitySum += visibility;
@@ -87,7 +120,7 @@ bool onTarget(int j, vec3 p, vec3 rgb, inout uint rng) {
         return false;
     }
     for (int k = 0; k < uSamplesPerBatch; ++k)
-        gVisibilitySum += visibilitySample(k, p, hemisphere, n, rng);
+        gVisibilitySum += visibilitySample(k, origin, hemisphere, n, rng);
     gHit = true;
     return uOutputAo != 0;  // the AO term needs nothing behind the hit
 }

@@ -115,6 +115,11 @@ float exitBrickCube(Ray ray, vec3 p, uint radius) {
 // end the march.
 bool onTarget(int j, vec3 p, vec3 rgb, inout uint rng);
 
+// Texture-space point of the last primary sample with zero TF opacity
+// before the current one (or of the last leapt empty brick): the point just
+// outside the medium the march is in when onTarget is called.
+vec3 gMediumEntry = vec3(0.0);
+
 struct Composite {
     vec3 rgb;     // premultiplied C = sum_i (1 - A_i) a_i c_i
     float alpha;  // A
@@ -139,6 +144,7 @@ Composite marchPrimary(Ray ray, int targets, bool stratified, float fixedLevel,
     float level = stratified ? rand01(rng) / float(targets) : fixedLevel;
     float tRecheck = -1.0;
     bool stop = false;
+    gMediumEntry = ray.origin + (t0 - uStep) * ray.direction;
     while (t < ray.tFar) {
         if (uSkipEmpty != 0 && t >= tRecheck) {
             vec3 p = ray.origin + t * ray.direction;
@@ -147,12 +153,14 @@ Composite marchPrimary(Ray ray, int targets, bool stratified, float fixedLevel,
             float tExit = exitBrickCube(ray, p, max(dist, 1u));
             if (dist > 0u) {
                 t = max(t + uStep, t0 + ceil((tExit - t0) / uStep) * uStep);
+                gMediumEntry = ray.origin + (t - uStep) * ray.direction;  // still in the leap
                 continue;
             }
             tRecheck = tExit;
         }
         vec3 p = ray.origin + t * ray.direction;
         vec4 c = transfer(scalarAt(p));
+        if (c.a == 0.0) gMediumEntry = p;
         float after = acc.alpha + (1.0 - acc.alpha) * c.a;
         while (j < targets && c.a > 0.0 && after >= level) {
             if (onTarget(j, p, c.rgb, rng)) stop = true;

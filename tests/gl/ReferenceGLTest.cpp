@@ -120,6 +120,19 @@ double sphereVisibility(double sigma, double radius, double h) {
     return 0.5 * std::exp(-sigma * radius) + 0.5 * upperHemisphereTransmittance(sigma, radius, h);
 }
 
+// Ambient visibility over the sphere from a point g above the surface of
+// the half-space (origin "surface"): the upper half sees empty space, a
+// lower ray crosses g / mu of it before the medium.
+double sphereVisibilityAbove(double sigma, double radius, double g) {
+    const int n = 4000;
+    double lower = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const double mu = (i + 0.5) / n;
+        lower += std::exp(-sigma * std::max(0.0, radius - g / mu));
+    }
+    return 0.5 + 0.5 * lower / n;
+}
+
 // E over the primary jitter u of V((k + u) dt): the shaded point is the
 // (k+1)-th sample inside the medium, whose first sample lies u dt deep.
 double expectedOverJitter(const std::function<double(double)>& visibility, int k, double dt) {
@@ -214,7 +227,11 @@ TEST(ReferenceGLTest, LightSlabMatchesBeerLambert) {
 // seen from above: the shaded point lies h = (k + u) dt deep, and
 //   sphere:      V(h) = exp(-sigma R) / 2 + (1/2) int_0^1 exp(-sigma min(R, h/mu)) dmu,
 //   hemisphere:  V(h) = int_0^1 exp(-sigma min(R, h/mu)) dmu (normal +z),
-// averaged over the jitter u. The volume is 64x64x32 voxels (1 mm), the
+// averaged over the jitter u. With origin "surface" the rays start at the
+// last empty sample, g = (1 - u) dt above the surface: V = 1 over the
+// hemisphere, and over the sphere
+//   V(g) = 1/2 + (1/2) int_0^1 exp(-sigma max(0, R - g/mu)) dmu. The volume is 64x64x32 voxels (1
+//   mm), the
 // medium 16 deep and the pixels within 8 mm of the axis, so every AO ray of
 // R = 8 sees the half-space only.
 TEST(ReferenceGLTest, AoHalfSpaceMatchesClosedForm) {
@@ -228,21 +245,32 @@ TEST(ReferenceGLTest, AoHalfSpaceMatchesClosedForm) {
         const char* domain;
         double threshold;
         bool hemisphere;
+        bool fromSurface;
     };
     const Case cases[] = {
-        {"surface, sphere", "sphere", 0.01, false},
-        {"surface, hemisphere", "hemisphere", 0.01, true},
-        {"inside, sphere", "sphere", 0.5, false},
+        {"surface, sphere", "sphere", 0.01, false, false},
+        {"surface, hemisphere", "hemisphere", 0.01, true, false},
+        {"inside, sphere", "sphere", 0.5, false, false},
+        {"inside, origin surface, sphere", "sphere", 0.5, false, true},
+        {"inside, origin surface, hemisphere", "hemisphere", 0.5, true, true},
     };
     for (const Case& c : cases) {
         const int k = samplesBeforeHit(tau, dt, c.threshold);
-        const double expected = expectedOverJitter(
-            [&](double h) {
-                return c.hemisphere ? upperHemisphereTransmittance(sigma, radius, h)
-                                    : sphereVisibility(sigma, radius, h);
-            },
-            k, dt);
+        const double expected =
+            c.fromSurface
+                ? (c.hemisphere
+                       ? 1.0
+                       : expectedOverJitter(
+                             [&](double g) { return sphereVisibilityAbove(sigma, radius, dt - g); },
+                             0, dt))
+                : expectedOverJitter(
+                      [&](double h) {
+                          return c.hemisphere ? upperHemisphereTransmittance(sigma, radius, h)
+                                              : sphereVisibility(sigma, radius, h);
+                      },
+                      k, dt);
         Scene scene = analyticScene(halfSpace, "reference-ao", tau, 32);
+        setParameter(scene, std::string("origin=") + (c.fromSurface ? "surface" : "first-hit"));
         setParameter(scene, "output=ao");
         setParameter(scene, "radius=8");
         setParameter(scene, std::string("domain=") + c.domain);

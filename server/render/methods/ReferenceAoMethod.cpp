@@ -33,6 +33,16 @@ const std::vector<ParameterSpec>& ReferenceAoMethod::parameters() const {
          "Shade the first point where the accumulated opacity reaches the threshold, or every "
          "sample weighted by its compositing weight"},
         {"threshold", ParameterType::Float, 0.001, 0.99, {0.5}, {}, "First-hit opacity threshold"},
+        {"origin",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"first-hit", "surface"},
+         "first-hit mode: the obscurance rays start at the first hit (the volumetric obscurance "
+         "of that point, the layer the primary ray crossed included), or just outside the "
+         "medium it lies in (the last zero-opacity primary sample before it, hemisphere about "
+         "the medium boundary's normal: the visible surface's obscurance)"},
         {"output",
          ParameterType::Enum,
          0.0,
@@ -93,6 +103,7 @@ Status ReferenceAoMethod::render(RenderContext& context, FrameTarget& target) {
         p.set("uEverySample", v.number("mode") == 1.0 ? 1 : 0);
         p.set("uThreshold", static_cast<float>(v.number("threshold")));
         p.set("uOutputAo", v.number("output") == 1.0 ? 1 : 0);
+        p.set("uSurfaceOrigin", v.number("origin") == 1.0 ? 1 : 0);
     });
 }
 
