@@ -5,12 +5,17 @@
 //   occ   = sum_j w_j O_{i-1}(x + offset_j)      the elliptical (or circular) kernel
 //   C_i   = C_{i-1} + (1 - A_{i-1}) a c (ambient + E (1 - occ))
 //   A_i   = A_{i-1} + (1 - A_{i-1}) a
-//   O_i   = occ + (1 - occ) a                    occlusion buffer for the next slice
-// Without occlusion (plain slicing) 1 - occ is 1.
+//   O_i   = occ + (1 - occ) a_L                  occlusion buffer for the next slice
+// a_L is the sample's opacity for the light's path between two slices,
+// d / cos(tilt) long (the view ray's is d / cos of its own angle): without
+// this a light 60 degrees off the view axis sees half the optical depth.
+// Without occlusion (plain slicing) 1 - occ is 1. Slices whose kernel is
+// far below a texel get one tap at its centroid (uTapBegin/uTapCount pick
+// the centroid entry; bilinear filtering is linear within a texel).
 #include "common_bindings.glsl"
 #include "common_ray.glsl"
 
-#define MAX_KERNEL_TAPS 81
+#define MAX_KERNEL_TAPS 82  // 9 x 9 taps and their centroid
 
 layout(binding = BINDING_VOLUME) uniform sampler3D uVolume;
 layout(binding = BINDING_TRANSFER_FUNCTION) uniform sampler1D uTransferFunction;
@@ -19,7 +24,9 @@ layout(binding = BINDING_SLICE_OCCLUSION) uniform sampler2D uPreviousOcclusion;
 
 uniform float uSliceDepth;   // slice plane: this far from the eye along uForward, mm
 uniform int uOcclusion;      // 0: plain slicing
+uniform int uTapBegin;
 uniform int uTapCount;
+uniform float uLightPathScale;  // 1 / cos(tilt): light path between slices over d
 uniform vec3 uTaps[MAX_KERNEL_TAPS];  // xy: offset in mm (right, up), z: weight
 uniform float uPixelsPerMm;  // at this slice's depth
 uniform float uValueScale;
@@ -41,7 +48,7 @@ void main() {
     vec4 acc = texelFetch(uPreviousColor, pixel, 0);
     float occlusion = 0.0;
     if (uOcclusion != 0) {
-        for (int j = 0; j < uTapCount; ++j) {
+        for (int j = uTapBegin; j < uTapBegin + uTapCount; ++j) {
             vec2 at = (gl_FragCoord.xy + uTaps[j].xy * uPixelsPerMm) / uViewport;
             occlusion += uTaps[j].z * texture(uPreviousOcclusion, at).r;
         }
@@ -52,14 +59,17 @@ void main() {
     float cosine = max(dot(ray.worldDir, uForward), 1e-3);
     float t = uSliceDepth / cosine;
     vec4 c = vec4(0.0);
+    float lightAlpha = 0.0;
     if (t >= ray.tNear && t <= ray.tFar) {
         vec3 p = ray.origin + t * ray.direction;
         c = transfer(texture(uVolume, p).r * uValueScale + uValueBias);
-        c.a = 1.0 - pow(max(1.0 - c.a, 0.0), 1.0 / cosine);
+        float transparency = max(1.0 - c.a, 0.0);
+        c.a = 1.0 - pow(transparency, 1.0 / cosine);
+        lightAlpha = 1.0 - pow(transparency, uLightPathScale);
     }
     float light = 1.0 - clamp(occlusion, 0.0, 1.0);
     acc.rgb += (1.0 - acc.a) * c.a * c.rgb * (uAmbient + uLightColor * light);
     acc.a += (1.0 - acc.a) * c.a;
     outColor = acc;
-    outOcclusion = vec4(occlusion + (1.0 - occlusion) * c.a);
+    outOcclusion = vec4(occlusion + (1.0 - occlusion) * lightAlpha);
 }

@@ -222,6 +222,64 @@ TEST(MdosGL, ShadowFallsAwayFromTheLight) {
         << leftOfWallLitFromRight << " vs " << leftOfWallLitFromLeft;
 }
 
+// The light crosses d / cos(tilt) of medium between two slices. A slab
+// (z 7..10) over a floor (z 1..3), opacity tau per voxel, seen from above:
+// with extinction s = -ln(1 - tau), the single-scattering radiance along a
+// vertical ray is sum over the two layers of (1 - e^(-s h k)) / k, the
+// lower one times the slab's e^(-s h_slab k), with k = 1 + 1 / cos(tilt).
+// The ratio tilt 60 / tilt 0 is 0.69; without the correction it was 1.
+TEST(MdosGL, OcclusionFollowsTheTiltedLightPath) {
+    auto volume = test::shapeVolume(glm::ivec3(48, 48, 16), [](int, int, int z) {
+        return (z >= 1 && z <= 3) || (z >= 7 && z <= 10);
+    });
+    const float tau = 0.2f;
+    auto frameWith = [&](float tiltDegrees) {
+        Scene scene = makeScene(volume, "generic", "mdos", 48);
+        scene.transferFunction = test::stepTf(tau);
+        scene.camera.eye = glm::vec3(0.0f, 0.0f, 100.0f);
+        scene.camera.target = glm::vec3(0.0f);
+        scene.camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
+        scene.camera.projection = Projection::Orthographic;
+        scene.camera.orthoHeight = 48.0f;
+        scene.settings.jitter = false;
+        scene.light.type = LightType::Directional;
+        const float a = glm::radians(tiltDegrees);
+        scene.light.direction = glm::vec3(std::sin(a), 0.0f, -std::cos(a));  // travels +x
+        const Frame frame = renderOk(scene);
+        EXPECT_NEAR(statOf(frame, "mdosTiltDegrees"), tiltDegrees, 0.1);
+        return frame;
+    };
+    const double s = -std::log(1.0 - tau);
+    auto radiance = [&](double tiltDegrees) {
+        const double k = 1.0 + 1.0 / std::cos(glm::radians(tiltDegrees));
+        const double slab = std::exp(-s * 4.0 * k);
+        return (1.0 - slab) / k + slab * (1.0 - std::exp(-s * 3.0 * k)) / k;
+    };
+    // Columns whose light path back to the slab top stays inside the volume.
+    const double head = test::meanRedOverColumns(frameWith(0.0f), 20, 40, 48.0, 4);
+    const double tilted = test::meanRedOverColumns(frameWith(60.0f), 20, 40, 48.0, 4);
+    ASSERT_GT(head, 20.0);
+    const double expected = radiance(60.0) / radiance(0.0);
+    EXPECT_NEAR(tilted / head, expected, 0.06) << tilted << " / " << head;
+}
+
+// Slices whose kernel is far below a pixel blur with one tap at its
+// centroid (here 2 voxels per pixel, spread ~0.2 px): the image stays
+// within 1/255 mean of the full kernel.
+TEST(MdosGL, SingleTapSlicesMatchTheFullKernel) {
+    Scene scene = makeScene(phantom(), "generic", "mdos", 32);
+    scene.light.type = LightType::Directional;
+    const float a = glm::radians(40.0f);  // from the view axis
+    scene.light.direction =
+        -(std::cos(a) * -scene.camera.forward() + std::sin(a) * scene.camera.up);
+    const Frame collapsed = renderOk(scene);
+    EXPECT_GT(statOf(collapsed, "mdosSingleTapSlices"), 0.0);
+    test::setParameter(scene, "singleTapBelow=0");
+    const Frame full = renderOk(scene);
+    EXPECT_EQ(statOf(full, "mdosSingleTapSlices"), 0.0);
+    EXPECT_LT(compareFrames(collapsed, full).meanAbs, 1.0);
+}
+
 // A light beyond the aperture limit is clamped to it and the frame says so;
 // the kernel is rebuilt only when the light moves.
 TEST(MdosGL, TiltIsClampedAtTheApertureLimit) {

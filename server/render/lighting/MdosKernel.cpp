@@ -76,4 +76,20 @@ std::vector<KernelTap> buildKernel(const ConeSection& s, glm::vec2 lightDirectio
     return kernel;
 }
 
+KernelTap kernelCentroid(const std::vector<KernelTap>& kernel) {
+    glm::vec2 centre(0.0f);
+    float total = 0.0f;
+    for (const KernelTap& t : kernel) {
+        centre += t.weight * t.offset;
+        total += t.weight;
+    }
+    return {total > 0.0f ? centre / total : glm::vec2(0.0f), 1.0f};
+}
+
+float kernelSpread(const std::vector<KernelTap>& kernel, glm::vec2 centroid) {
+    float spread = 0.0f;
+    for (const KernelTap& t : kernel) spread = std::max(spread, glm::length(t.offset - centroid));
+    return spread;
+}
+
 }  // namespace obscura

@@ -47,4 +47,11 @@ struct KernelTap {
 std::vector<KernelTap> buildKernel(const ConeSection& section, glm::vec2 lightDirection, int taps,
                                    KernelFalloff falloff);
 
+// The weighted centre of the taps (weight 1) and the largest distance of a
+// tap from it (mm). Bilinear filtering is linear inside one texel, so while
+// the spread is well below a texel the whole kernel equals one fetch at the
+// centroid (SliceMethod collapses such slices to one tap).
+KernelTap kernelCentroid(const std::vector<KernelTap>& kernel);
+float kernelSpread(const std::vector<KernelTap>& kernel, glm::vec2 centroid);
+
 }  // namespace obscura

@@ -14,7 +14,7 @@
 namespace obscura {
 namespace {
 
-constexpr int MAX_KERNEL_TAPS = 81;  // slice_step.frag
+constexpr int MAX_KERNEL_TAPS = 81;  // slice_step.frag holds these and the centroid
 constexpr int MAX_SLICES = 8192;
 
 // Ping-pong colour (RGBA32F) and occlusion (R16F) targets at the viewport size.
@@ -85,6 +85,14 @@ const std::vector<ParameterSpec>& occlusionSchema() {
          {0.0},
          {},
          "Unoccluded ambient term, ambient * TF colour (reference-light's ambient)"},
+        {"singleTapBelow",
+         ParameterType::Float,
+         0.0,
+         4.0,
+         {0.25},
+         {},
+         "Slices whose kernel spreads less than this many pixels from its centroid blur with "
+         "one bilinear fetch at the centroid instead of all taps (0: always all taps)"},
     };
     return schema;
 }
@@ -187,6 +195,7 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
 
     // Light and kernel.
     const bool occlusion = mShading != SliceShading::Plain;
+    float tilt = 0.0f;
     glm::vec3 toLight = -forward;
     if (mShading == SliceShading::DirectionalOcclusion) {
         if (scene.light.type == LightType::Directional)
@@ -199,7 +208,7 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
         const float requested = std::acos(std::clamp(glm::dot(toLight, -forward), -1.0f, 1.0f));
         const float limit = maxTilt(aperture);
         const bool clamped = requested > limit;
-        const float tilt = std::min(requested, limit);
+        tilt = std::min(requested, limit);
         // Light at the tilt limit or behind the view hemisphere: the cone
         // section would be a parabola or hyperbola; the kernel stays at the
         // limit and the frame says so.
@@ -234,15 +243,24 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     p.set("uOcclusion", occlusion ? 1 : 0);
     p.set("uAmbient", occlusion ? static_cast<float>(v.number("ambient")) : 0.0f);
     p.set("uLightColor", scene.light.color * scene.light.intensity);
+    // The light crosses d / cos(tilt) of medium between two slices.
+    p.set("uLightPathScale", 1.0f / std::cos(tilt));
+    // The taps, then their centroid for slices where the kernel is far
+    // below a texel.
+    int fullTaps = 0;
+    float spreadMm = 0.0f;
+    const float singleTapBelowPx =
+        occlusion ? static_cast<float>(v.number("singleTapBelow")) : 0.0f;
     if (occlusion) {
         std::vector<glm::vec3> taps;
         for (const KernelTap& t : mKernel) taps.push_back({t.offset.x, t.offset.y, t.weight});
         taps.resize(std::min<std::size_t>(taps.size(), MAX_KERNEL_TAPS));
-        p.set("uTapCount", static_cast<int>(taps.size()));
+        fullTaps = static_cast<int>(taps.size());
+        const KernelTap centroid = kernelCentroid(mKernel);
+        spreadMm = kernelSpread(mKernel, centroid.offset);
+        taps.push_back({centroid.offset.x, centroid.offset.y, 1.0f});
         glProgramUniform3fv(p.id(), p.uniform("uTaps[0]"), static_cast<GLsizei>(taps.size()),
                             &taps[0].x);
-    } else {
-        p.set("uTapCount", 0);
     }
     glBindTextureUnit(BINDING_VOLUME, (*scalar)->texture().id());
     glBindTextureUnit(BINDING_TRANSFER_FUNCTION, tf->texture().id());
@@ -257,6 +275,7 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const bool orthographic = camera.projection == Projection::Orthographic;
     const float tanHalfFov = std::tan(glm::radians(camera.fovYDegrees) * 0.5f);
     int current = 0;
+    int singleTapSlices = 0;
     for (int k = 0; k < slices; ++k) {
         const float depth = nearest + (static_cast<float>(k) + 0.5f) * spacing;
         const float pixelsPerMm = orthographic
@@ -264,12 +283,23 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
                                       : static_cast<float>(height) / (2.0f * depth * tanHalfFov);
         p.set("uSliceDepth", depth);
         p.set("uPixelsPerMm", pixelsPerMm);
+        if (occlusion) {
+            const bool single = spreadMm * pixelsPerMm < singleTapBelowPx;
+            singleTapSlices += single ? 1 : 0;
+            p.set("uTapBegin", single ? fullTaps : 0);
+            p.set("uTapCount", single ? 1 : fullTaps);
+        } else {
+            p.set("uTapBegin", 0);
+            p.set("uTapCount", 0);
+        }
         glBindFramebuffer(GL_FRAMEBUFFER, b.framebuffer[1 - current].id());
         glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
         glBindTextureUnit(BINDING_SLICE_OCCLUSION, b.occlusion[current].id());
         context.drawFullscreenTriangle();
         current = 1 - current;
     }
+
+    if (occlusion) context.setStat("mdosSingleTapSlices", singleTapSlices);
 
     const GlProgram& f = **finalProgram;
     target.bind();
