@@ -5,11 +5,12 @@
 // (Eq. 12), which is the method's approximation (exact only where the
 // density is homogeneous inside each octant).
 #ifdef SHADING_DSAT3D
+#define SAT_LOOKUP_3D 1  // uDensitySat: the table, read-only image at IMAGE_SAT
 #include "sat_lookup.glsl"
 
-layout(binding = BINDING_DENSITY_SAT) uniform usampler3D uDensitySat;
-// TF opacity per reference step (1 voxel), the "Opacity" of Eq. 12.
-layout(binding = BINDING_AO_TRANSFER_FUNCTION) uniform sampler1D uAoTransfer;
+// Opacity(D) of Eq. 12 per table entry of f, one channel, already taken
+// over a path of one voxel or of r (opacityOver; Dsat3dMethod.cpp).
+layout(binding = BINDING_AO_TRANSFER_FUNCTION) uniform sampler1D uAoOpacity;
 uniform ivec3 uSatDims;
 uniform int uAoRadius;          // octant edge r, voxels
 uniform float uSatQuantMax;     // 255 or 65535: quantised value of texel 1.0
@@ -19,15 +20,15 @@ uniform float uAoStrength;      // k
 uniform vec3 uAoColor;          // vicinity colour of Eq. 14
 uniform int uAoNormalWeighted;  // 1: weight octants facing the outward normal
 uniform int uAoSubtract;        // 1: Eq. 14 F = RC - dark * colour; 0: F = RC (1 - dark * colour)
-uniform float uAoPath;          // voxels of path an octant's opacity is taken over (1: Eq. 12)
 
 // Opacity(D) of Eq. 12: the TF's opacity per voxel, optionally over a path
-// of uAoPath voxels through the octant's mean density, 1 - (1 - a)^L (an
-// extension: a per-voxel opacity alone ignores that an octant is r voxels deep).
+// of r voxels through the octant's mean density, 1 - (1 - a)^r (an
+// extension: a per-voxel opacity alone ignores that an octant is r voxels
+// deep). The table has the path baked in, so this is one single-channel
+// lookup (the RGBA table plus pow() per octant cost ~8% of a phong frame).
 float aoOpacity(float f) {
     float u = (clamp(f, 0.0, 1.0) * (uTfSize - 1.0) + 0.5) / uTfSize;
-    float a = texture(uAoTransfer, u).a;
-    return 1.0 - pow(max(1.0 - a, 0.0), uAoPath);
+    return texture(uAoOpacity, u).r;
 }
 
 // Outward normal at p (dense -> less dense) from the local gradient: the
@@ -60,9 +61,9 @@ ivec3 gLatticeHi;
 
 // x-octant sums (below, above c) of the column at lattice (y, z).
 uvec2 dsat3dRow(int y, int z) {
-    uvec3 s = uvec3(satAt3(uDensitySat, ivec3(gLatticeLo.x, y, z)),
-                    satAt3(uDensitySat, ivec3(gLatticeMid.x, y, z)),
-                    satAt3(uDensitySat, ivec3(gLatticeHi.x, y, z)));
+    uvec3 s = uvec3(satAt3(ivec3(gLatticeLo.x, y, z)),
+                    satAt3(ivec3(gLatticeMid.x, y, z)),
+                    satAt3(ivec3(gLatticeHi.x, y, z)));
     return s.yz - s.xy;
 }
 

@@ -123,7 +123,7 @@ TEST(SatGLTest, DensitySat512Cubed16BitBoxSumsAreExact) {
                       static_cast<int>(rng() % 540) - 20);
         addBox(lo, lo + edge - 1);
     }
-    glBindTextureUnit(BINDING_DENSITY_SAT, (*sat)->texture().id());
+    glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
     const auto sums = gpuBoxSums(boxes, true);
     ASSERT_EQ(sums.size(), boxes.size() / 2);
     for (std::size_t k = 0; k < sums.size(); ++k) {
@@ -136,7 +136,7 @@ TEST(SatGLTest, DensitySat512Cubed16BitBoxSumsAreExact) {
             EXPECT_EQ(sums[k].x, expected) << "box " << k;
         }
     }
-    glBindTextureUnit(BINDING_DENSITY_SAT, 0);
+    glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
 }
 
 class SatScheduleGLTest : public ::testing::TestWithParam<ScanSchedule> {};
@@ -220,9 +220,9 @@ TEST_P(SatScheduleGLTest, DensitySatBoxSumsAreExactAfterWrapAround) {
         boxes.emplace_back(lo, 0);
         boxes.emplace_back(lo + edge - 1, 0);
     }
-    glBindTextureUnit(BINDING_DENSITY_SAT, (*sat)->texture().id());
+    glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
     const auto sums = gpuBoxSums(boxes, true);
-    glBindTextureUnit(BINDING_DENSITY_SAT, 0);
+    glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
     ASSERT_EQ(sums.size(), boxes.size() / 2);
     for (std::size_t k = 0; k < sums.size(); ++k) {
         const std::uint64_t expected = cpuBoxSum(voxels, d, boxes[2 * k], boxes[2 * k + 1]);
@@ -271,9 +271,9 @@ TEST(SatGLTest, DensitySatOfBonsaiMatchesCpuBoxSums) {
         boxes.emplace_back(lo, 0);
         boxes.emplace_back(lo + edge - 1, 0);
     }
-    glBindTextureUnit(BINDING_DENSITY_SAT, (*sat)->texture().id());
+    glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
     const auto sums = gpuBoxSums(boxes, true);
-    glBindTextureUnit(BINDING_DENSITY_SAT, 0);
+    glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
     ASSERT_EQ(sums.size(), boxes.size() / 2);
     for (std::size_t k = 0; k < sums.size(); ++k) {
         const glm::ivec3 lo = glm::ivec3(boxes[2 * k]);

@@ -1,6 +1,7 @@
 #include "render/methods/Dsat3dMethod.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "obscura/render/RenderContext.h"
@@ -21,6 +22,35 @@ std::string volumeKey(const Scene& scene) {
                   static_cast<unsigned long long>(scene.volumeId));
     return buffer;
 }
+
+// Opacity(D) of Eq. 12 for every TF table entry, over a path of `path`
+// voxels: 1 - (1 - a)^path with a the TF opacity per voxel. One R32F
+// channel instead of the RGBA table, and the power taken here once per TF
+// instead of per octant per pixel.
+class OctantOpacityTable final : public GpuStructure {
+  public:
+    static std::shared_ptr<OctantOpacityTable> build(const TransferFunction& tf, double path) {
+        const std::vector<glm::vec4> perVoxel = tf.bake(TF_TABLE_SIZE, 1.0);
+        std::vector<float> opacity(perVoxel.size());
+        for (std::size_t i = 0; i < perVoxel.size(); ++i)
+            opacity[i] = static_cast<float>(
+                1.0 - std::pow(std::max(1.0 - static_cast<double>(perVoxel[i].a), 0.0), path));
+        auto result = std::make_shared<OctantOpacityTable>();
+        result->mTexture = createTexture(GL_TEXTURE_1D);
+        const GLuint id = result->mTexture.id();
+        glTextureStorage1D(id, 1, GL_R32F, TF_TABLE_SIZE);
+        glTextureSubImage1D(id, 0, 0, TF_TABLE_SIZE, GL_RED, GL_FLOAT, opacity.data());
+        glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        return result;
+    }
+    const GlTexture& texture() const { return mTexture; }
+    std::size_t memoryBytes() const override { return TF_TABLE_SIZE * sizeof(float); }
+
+  private:
+    GlTexture mTexture;
+};
 
 }  // namespace
 
@@ -97,8 +127,8 @@ std::vector<StructureDeclaration> Dsat3dMethod::structures() const {
     auto list = raycastStructures(RaycastShading::Phong);
     list.push_back(
         {"density summed-area table", INVALIDATED_BY_VOLUME, "4 B/voxel (R32UI, sums mod 2^32)"});
-    list.push_back(
-        {"transfer-function table (reference step)", INVALIDATED_BY_TRANSFER_FUNCTION, "64 KiB"});
+    list.push_back({"octant opacity table (TF over the octant path)",
+                    INVALIDATED_BY_TRANSFER_FUNCTION, "16 KiB (R32F, 4096 entries)"});
     return list;
 }
 
@@ -115,17 +145,27 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     context.noteUse(satKey, (*sat)->memoryBytes());
     context.setStat("satBuildMs", (*sat)->buildMs());
 
-    // Eq. 12's Opacity is the TF's per-voxel opacity, whatever the ray step.
-    const auto aoTf = context.voxelStepTransferFunctionTexture();
-
     const int radius = static_cast<int>(v.number("radius"));
+    // Eq. 12's Opacity is the TF's per-voxel opacity, whatever the ray
+    // step, optionally over the octant edge (opacityOver=octant).
+    const double path = v.number("opacityOver") == 1.0 ? radius : 1.0;
+    char tfKey[96];
+    std::snprintf(tfKey, sizeof tfKey, "tf/%016llx/dsat3d-octant-opacity/%g",
+                  static_cast<unsigned long long>(scene.transferFunction.hash()), path);
+    auto aoOpacity = context.cache().getOrBuild<OctantOpacityTable>(
+        tfKey, [&]() -> Result<std::shared_ptr<OctantOpacityTable>> {
+            return OctantOpacityTable::build(scene.transferFunction, path);
+        });
+    if (!aoOpacity) return aoOpacity.error();
+    context.noteUse(tfKey, (*aoOpacity)->memoryBytes());
     const double boxVoxels = static_cast<double>(radius) * radius * radius;
     const std::vector<double> colour = v.components("color");
     RaycastExtension extension;
     extension.defines = {{"SHADING_DSAT3D", "1"}};
     extension.bind = [&](const GlProgram& p) {
-        glBindTextureUnit(BINDING_DENSITY_SAT, (*sat)->texture().id());
-        glBindTextureUnit(BINDING_AO_TRANSFER_FUNCTION, aoTf->texture().id());
+        glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY,
+                           GL_R32UI);
+        glBindTextureUnit(BINDING_AO_TRANSFER_FUNCTION, (*aoOpacity)->texture().id());
         // The Phong variant samples the gradient volume and never sets the
         // scalar mapping; the octant means need it either way.
         p.set("uValueScale", (*scalar)->valueScale());
@@ -140,12 +180,13 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
                                     static_cast<float>(colour[2])));
         p.set("uAoNormalWeighted", v.number("octants") == 1.0 ? 1 : 0);
         p.set("uAoSubtract", v.number("combine") == 1.0 ? 1 : 0);
-        p.set("uAoPath", v.number("opacityOver") == 1.0 ? static_cast<float>(radius) : 1.0f);
         p.set("uFirstHitThreshold", static_cast<float>(v.number("threshold")));
     };
     const RaycastShading shading =
         v.number("lighting") == 1.0 ? RaycastShading::Phong : RaycastShading::None;
-    return drawRaycast(context, target, shading, PhongParameters{}, &extension);
+    Status status = drawRaycast(context, target, shading, PhongParameters{}, &extension);
+    glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+    return status;
 }
 
 }  // namespace obscura
