@@ -11,6 +11,14 @@
 // slice i-1 within a cone of half-angle theta = coneAngle * (1 - A_seg)
 // (less opaque voxels scatter wider; coneAngle <= pi/4). The paper's
 // l_i = (1-a) l_{i-1} + a is the accumulated opacity, 1 - T here.
+//
+// Eye pass (uEyePass, paper section 4.1 end): the same sweep back to front
+// towards the camera over the finished illumination I, blurring the light
+// that leaves each voxel towards the eye within a cone around the view
+// direction (chromaticity and transmittance both):
+//   O_i = (1 - A_seg) * cone(O_{i-1}, p) + A_seg * I(x),   O = (1,1,1,0) behind the volume
+// lightvol_blend.comp then averages the chromaticities and takes the larger
+// transmittance (the paper's minimum of the accumulated opacity).
 #include "common_bindings.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -19,6 +27,7 @@ layout(binding = BINDING_VOLUME) uniform sampler3D uVolume;
 layout(binding = BINDING_LIGHTVOL_TF) uniform sampler1D uTransferFunction;  // reference step
 layout(binding = BINDING_LIGHTVOL_PREVIOUS) uniform sampler3D uPrevious;    // == uOut's texture
 layout(binding = IMAGE_LIGHTVOL, rgba16f) uniform writeonly image3D uOut;
+layout(binding = BINDING_LIGHTVOL) uniform sampler3D uIncoming;  // eye pass: finished I
 
 uniform ivec3 uDims;        // illumination volume size
 uniform int uAxis;          // principal axis (0 x, 1 y, 2 z)
@@ -32,6 +41,8 @@ uniform vec3 uTravel;       // directional: unit travel direction (local frame)
 uniform vec3 uLightPosition;  // point: local frame mm, already projected onto F0
 uniform vec3 uBoxSize;      // mm
 uniform float uRefStep;     // mm of the TF's reference step (1 voxel)
+uniform float uSubStepMm;   // compositing sub-step along a segment (coarser for subsampled chroma)
+uniform int uEyePass;       // 1: outgoing light towards the eye (uTravel points to the camera)
 uniform float uValueScale;  // stored value -> f
 uniform float uValueBias;
 uniform float uTfSize;
@@ -86,10 +97,11 @@ void main() {
     float segmentMm = length(segment);
     vec3 p = x - segment / uBoxSize;
 
-    // Composite the segment front to back from the light at half-voxel
-    // sub-steps (fewer alias a steep TF edge differently per propagation
-    // axis); opacity corrected from the reference step to the sub-step.
-    int steps = clamp(int(ceil(2.0 * segmentMm / uRefStep)), 1, 32);
+    // Composite the segment front to back from the light at sub-steps of
+    // uSubStepMm (half a voxel; fewer alias a steep TF edge differently per
+    // propagation axis; subsampled chroma: g_cs times longer, the paper's
+    // larger step), opacity corrected from the reference step to the sub-step.
+    int steps = clamp(int(ceil(segmentMm / uSubStepMm)), 1, 32);
     float subStepRatio = segmentMm / (float(steps) * uRefStep);
     vec3 segColour = vec3(0.0);
     float segAlpha = 0.0;
@@ -101,41 +113,49 @@ void main() {
         segAlpha += (1.0 - segAlpha) * a;
     }
 
-    // Incoming light at p on the previous slice; white and unattenuated where
-    // the ray entered through a side face or this is the first slice.
-    float incoming = 1.0;
-    vec3 chroma = vec3(1.0);
+    // Light at p on the previous slice; where the ray entered through a side
+    // face or this is the first slice, the start value: white, unattenuated
+    // (light pass) or nothing yet leaving towards the eye (eye pass).
+    const vec4 start = uEyePass != 0 ? vec4(1.0, 1.0, 1.0, 0.0) : vec4(1.0);
+    vec4 previous = start;
     if (uFirst == 0 && laterallyInside(p)) {
         vec3 q = p;
         q[uAxis] = (float(uSliceIndex - uSign) + 0.5) / float(uDims[uAxis]);
-        vec4 centre = texture(uPrevious, q);
-        incoming = centre.a;  // one bilinear fetch: the shadow border stays hard
+        previous = texture(uPrevious, q);  // one bilinear fetch: the shadow border stays hard
         if (uScattering != 0) {
             float theta = uConeAngle * (1.0 - segAlpha);
             float radiusMm = tan(theta) * segmentMm;
-            vec3 sum = centre.rgb;
+            vec4 sum = previous;
             float weightSum = 1.0;
             for (int j = -1; j <= 1; ++j) {
                 for (int i = -1; i <= 1; ++i) {
                     if (i == 0 && j == 0) continue;
-                    vec2 offsetMm = vec2(float(i), float(j)) * radiusMm * (i != 0 && j != 0 ? 0.70710678 : 1.0);
+                    float diagonal = i != 0 && j != 0 ? 0.70710678 : 1.0;
+                    vec2 offsetMm = vec2(float(i), float(j)) * radiusMm * diagonal;
                     vec3 s = q;
                     s[uAxisU] += offsetMm.x / uBoxSize[uAxisU];
                     s[uAxisV] += offsetMm.y / uBoxSize[uAxisV];
-                    vec3 neighbour = laterallyInside(s) ? texture(uPrevious, s).rgb : vec3(1.0);
+                    vec4 neighbour = laterallyInside(s) ? texture(uPrevious, s) : start;
                     // cos of the angle between the light ray and the ray to the
                     // neighbour, raised to beta (Phong lobe).
-                    float cosAngle = segmentMm / sqrt(segmentMm * segmentMm + dot(offsetMm, offsetMm));
+                    float cosAngle =
+                        segmentMm / sqrt(segmentMm * segmentMm + dot(offsetMm, offsetMm));
                     float weight = pow(cosAngle, uConeExponent);
                     sum += weight * neighbour;
                     weightSum += weight;
                 }
             }
-            chroma = sum / weightSum;
-        } else {
-            chroma = centre.rgb;
+            // The light pass blurs only the chromaticity; the eye pass all of
+            // the outgoing light.
+            vec4 blurred = sum / weightSum;
+            previous = uEyePass != 0 ? blurred : vec4(blurred.rgb, previous.a);
         }
     }
-    vec3 outChroma = uScattering != 0 ? (1.0 - segAlpha) * chroma + segColour : vec3(1.0);
-    imageStore(uOut, voxel, vec4(outChroma, incoming * (1.0 - segAlpha)));
+    if (uEyePass != 0) {
+        vec4 here = texture(uIncoming, x);
+        imageStore(uOut, voxel, (1.0 - segAlpha) * previous + segAlpha * here);
+        return;
+    }
+    vec3 outChroma = uScattering != 0 ? (1.0 - segAlpha) * previous.rgb + segColour : vec3(1.0);
+    imageStore(uOut, voxel, vec4(outChroma, previous.a * (1.0 - segAlpha)));
 }

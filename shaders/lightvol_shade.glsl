@@ -24,4 +24,11 @@ vec3 lightvolShade(vec3 albedo, vec3 gradientIndex, vec3 p, vec3 viewDir) {
     return albedo * (uAmbient + uLightColor * illumination.rgb * transmittance) +
            uSpecular * specular * transmittance * uLightColor;
 }
+
+// specular = 0: the same without the gradient (the ray caster then reads the
+// scalar volume, not the gradient volume: no normal is needed).
+vec3 lightvolShadeDiffuse(vec3 albedo, vec3 p) {
+    vec4 illumination = texture(uLightVolume, p + uLightvolOffset);
+    return albedo * (uAmbient + uLightColor * illumination.rgb * illumination.a);
+}
 #endif

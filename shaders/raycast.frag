@@ -101,8 +101,10 @@ void main() {
             float f = s.r * uValueScale + uValueBias;
 #endif
             vec4 c = transfer(f);
-#if defined(SHADING_LIGHTVOL)
+#if defined(SHADING_LIGHTVOL) && defined(SHADING_PHONG)
             c.rgb = lightvolShade(c.rgb, s.rgb - 0.5, p, viewDir);
+#elif defined(SHADING_LIGHTVOL)
+            c.rgb = lightvolShadeDiffuse(c.rgb, p);
 #elif defined(SHADING_PHONG)
             c.rgb = shadePhong(c.rgb, s.rgb - 0.5, viewDir);
 #endif

@@ -240,6 +240,102 @@ TEST(LightVolumeGL, FaceBlendingSmoothsTheAxisFlip) {
     EXPECT_LT(blended, 0.5 * unblended);
 }
 
+// Chroma subsampling (g_cs = 2) keeps the transmittance at full resolution
+// (Beer-Lambert as without it) and the chromaticity of a tinted slab close
+// to the full-resolution one (opacity corrected for the longer steps).
+TEST(LightVolumeGL, ChromaSubsamplingKeepsLuminanceAndChroma) {
+    const glm::ivec3 dims(32);
+    auto volume = shapeVolume(dims, [](int, int, int z) { return z >= 1; });
+    Scene scene = topScene(volume, 0.08f, glm::vec3(0.0f, 0.0f, -1.0f));
+    scene.transferFunction = stepTf(0.08f, glm::vec3(1.0f, 0.6f, 0.3f));
+    setParameter(scene, "resolution=1");
+    setParameter(scene, "compact=false");
+    renderOk(scene);
+    const auto full = illuminationOf(scene)->readBack();
+    setParameter(scene, "chromaSubsampling=2");
+    const Frame subsampledFrame = renderOk(scene);
+    EXPECT_GT(statOf(subsampledFrame, "lightvolBuildBytes"), 0.0);
+    const auto subsampled = illuminationOf(scene)->readBack();
+    ASSERT_EQ(full.size(), subsampled.size());
+    double chromaError = 0.0;
+    int n = 0;
+    for (int z = 2; z < 30; z += 3) {
+        const double expected = std::pow(1.0 - 0.08, 32.0 - (z + 0.5));
+        for (int x = 4; x < 28; x += 6) {
+            const std::size_t i = static_cast<std::size_t>((z * 32 + 16) * 32 + x);
+            EXPECT_NEAR(subsampled[i].a, expected, 0.03 * expected + 0.002) << z;
+            chromaError +=
+                std::abs(subsampled[i].g - full[i].g) + std::abs(subsampled[i].b - full[i].b);
+            ++n;
+        }
+    }
+    // The tint is strong (blue falls to ~0.3 within a few voxels): the two agree to a
+    // few percent.
+    EXPECT_LT(chromaError / (2.0 * n), 0.03);
+}
+
+// The eye pass: redone on a camera move only (the light volume stays); it
+// keeps the larger transmittance of the light pass and the outgoing light
+// (texel by texel), so a back-lit phantom, whose visible side is in shadow,
+// gets brighter.
+TEST(LightVolumeGL, EyeScatteringFollowsTheCameraOnly) {
+    Scene scene = makeScene(phantom(), "generic", "lightvol", 48);
+    scene.light.type = LightType::Directional;
+    scene.light.direction = -scene.camera.forward();  // from behind the volume
+    setParameter(scene, "specular=0");
+    const Frame without = renderOk(scene);
+    setParameter(scene, "eyeScattering=true");
+    const Frame with = renderOk(scene);
+    EXPECT_EQ(statOf(with, "lightvolRebuilt"), 0.0);  // the light volume does not depend on it
+    EXPECT_EQ(statOf(with, "lightvolEyeRebuilt"), 1.0);
+    EXPECT_EQ(statOf(renderOk(scene), "lightvolEyeRebuilt"), 0.0);
+
+    char key[64];
+    std::snprintf(key, sizeof key, "volume/%016llx/lightvol-eye",
+                  static_cast<unsigned long long>(scene.volumeId));
+    auto eye = std::dynamic_pointer_cast<IlluminationVolume>(sharedRenderer().cache().lookup(key));
+    ASSERT_NE(eye, nullptr);
+    const auto incoming = illuminationOf(scene)->readBack();
+    const auto combined = eye->readBack();
+    ASSERT_EQ(incoming.size(), combined.size());
+    int lower = 0;
+    for (std::size_t i = 0; i < incoming.size(); ++i)
+        lower += combined[i].a < incoming[i].a - 1.5f / 255.0f ? 1 : 0;
+    EXPECT_EQ(lower, 0);
+
+    double sumWith = 0.0;
+    double sumWithout = 0.0;
+    for (std::size_t i = 0; i < with.rgba.size(); ++i) {
+        sumWith += with.rgba[i];
+        sumWithout += without.rgba[i];
+    }
+    EXPECT_GT(sumWith, 1.01 * sumWithout) << sumWith << " vs " << sumWithout;  // ~1.9 % measured
+
+    scene.camera = Camera::orbit(60.0f, 10.0f, 2.0f, scene.boundingRadius());
+    const Frame moved = renderOk(scene);
+    EXPECT_EQ(statOf(moved, "lightvolRebuilt"), 0.0);
+    EXPECT_EQ(statOf(moved, "lightvolEyeRebuilt"), 1.0);
+}
+
+// specular = 0 shades without the gradient (the scalar volume is read):
+// the same image as a vanishing specular term through the gradient path,
+// and the compact RGBA8 illumination matches RGBA16F within 1/255 mean.
+TEST(LightVolumeGL, DiffuseOnlyAndCompactMatchTheFullPath) {
+    Scene scene = makeScene(phantom(), "generic", "lightvol", 48);
+    scene.light.type = LightType::Directional;
+    scene.light.direction = glm::normalize(glm::vec3(0.6f, -0.6f, -0.5f));
+    setParameter(scene, "specular=0");
+    const Frame diffuse = renderOk(scene);
+    EXPECT_EQ(statOf(diffuse, "lightvolGradientFetch"), 0.0);
+    setParameter(scene, "specular=0.00001");
+    const Frame gradientPath = renderOk(scene);
+    EXPECT_EQ(statOf(gradientPath, "lightvolGradientFetch"), 1.0);
+    EXPECT_LT(compareFrames(diffuse, gradientPath).meanAbs, 0.5);
+    setParameter(scene, "specular=0");
+    setParameter(scene, "compact=false");
+    EXPECT_LT(compareFrames(diffuse, renderOk(scene)).meanAbs, 1.0);
+}
+
 // Top-left directional light on the phantom, default parameters.
 TEST(LightVolumeGL, PhantomGolden) {
     Scene scene = makeScene(phantom(), "generic", "lightvol", 64);

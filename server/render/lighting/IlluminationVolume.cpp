@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include "obscura/gpu/GlProgram.h"
@@ -16,10 +17,10 @@ namespace {
 constexpr GLuint SLICE_GROUP = 8;  // local_size_x/y of lightvol_propagate.comp
 constexpr GLuint BLEND_GROUP = 4;  // local_size of lightvol_blend.comp
 
-GlTexture createIlluminationTexture(glm::ivec3 dims) {
+GlTexture createIlluminationTexture(glm::ivec3 dims, GLenum format = GL_RGBA16F) {
     GlTexture texture = createTexture(GL_TEXTURE_3D);
     const GLuint id = texture.id();
-    glTextureStorage3D(id, 1, GL_RGBA16F, dims.x, dims.y, dims.z);
+    glTextureStorage3D(id, 1, format, dims.x, dims.y, dims.z);
     glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     // Outside the grid the light is white and unattenuated (nothing outside
@@ -34,8 +35,94 @@ GlTexture createIlluminationTexture(glm::ivec3 dims) {
     return texture;
 }
 
+std::size_t texelCount(glm::ivec3 d) {
+    return static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y) *
+           static_cast<std::size_t>(d.z);
+}
+
 GLuint groups(int n, GLuint size) {
     return (static_cast<GLuint>(n) + size - 1) / size;
+}
+
+// One sweep of lightvol_propagate.comp along `axis` into `target` (RGBA16F,
+// `dims`): slice i reads slice i-1 through the sampler and writes slice i
+// through the image; the barrier orders the dispatches.
+void propagate(const GlProgram& p, const PropagationAxis& axis, glm::ivec3 dims,
+               const GlTexture& target) {
+    glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, target.id());
+    glBindImageTexture(IMAGE_LIGHTVOL, target.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+    const int axisU = (axis.axis + 1) % 3;
+    const int axisV = (axis.axis + 2) % 3;
+    p.set("uDims", dims);
+    p.set("uAxis", axis.axis);
+    p.set("uAxisU", axisU);
+    p.set("uAxisV", axisV);
+    p.set("uSign", axis.sign);
+    p.set("uLightPosition", axis.lightPosition);
+    const int slices = dims[axis.axis];
+    for (int s = 0; s < slices; ++s) {
+        p.set("uSliceIndex", axis.sign > 0 ? s : slices - 1 - s);
+        p.set("uFirst", s == 0 ? 1 : 0);
+        glDispatchCompute(groups(dims[axisU], SLICE_GROUP), groups(dims[axisV], SLICE_GROUP), 1);
+        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    }
+}
+
+// The propagate program with the uniforms every pass shares.
+Result<const GlProgram*> propagateProgram(ProgramCache& programs, const VolumeTexture& volume,
+                                          const TransferFunctionTexture& tfReference,
+                                          glm::vec3 boxSize, float referenceStepMm,
+                                          const LightVolumeInputs& inputs) {
+    auto program = programs.get({{GL_COMPUTE_SHADER, "lightvol_propagate.comp"}});
+    if (!program) return program.error();
+    const GlProgram& p = **program;
+    p.use();
+    p.set("uPointLight", inputs.pointLight ? 1 : 0);
+    p.set("uTravel", glm::normalize(inputs.travel));
+    p.set("uBoxSize", boxSize);
+    p.set("uRefStep", referenceStepMm);
+    p.set("uValueScale", volume.valueScale());
+    p.set("uValueBias", volume.valueBias());
+    p.set("uTfSize", static_cast<float>(TF_TABLE_SIZE));
+    p.set("uConeAngle", std::clamp(inputs.coneAngle, 0.0f, std::numbers::pi_v<float> / 4.0f));
+    p.set("uConeExponent", inputs.coneExponent);
+    p.set("uEyePass", 0);
+    p.set("uClipMin", inputs.clipMin);
+    p.set("uClipMax", inputs.clipMax);
+    p.set("uClipPlane", inputs.clipPlane);
+    glBindTextureUnit(BINDING_VOLUME, volume.texture().id());
+    glBindTextureUnit(BINDING_LIGHTVOL_TF, tfReference.texture().id());
+    return program;
+}
+
+// lightvol_blend.comp into a new texture of `dims` in the result format.
+Result<GlTexture> finish(ProgramCache& programs, glm::ivec3 dims, bool compact,
+                         const std::function<void(const GlProgram&)>& bind) {
+    std::vector<ShaderDefine> defines;
+    if (compact) defines.push_back({"LIGHTVOL_OUT_RGBA8", "1"});
+    auto program = programs.get({{GL_COMPUTE_SHADER, "lightvol_blend.comp"}}, defines);
+    if (!program) return program.error();
+    const GLenum format = compact ? GL_RGBA8 : GL_RGBA16F;
+    GlTexture result = createIlluminationTexture(dims, format);
+    const GlProgram& b = **program;
+    b.use();
+    b.set("uDims", dims);
+    bind(b);
+    glBindImageTexture(IMAGE_LIGHTVOL, result.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, format);
+    glDispatchCompute(groups(dims.x, BLEND_GROUP), groups(dims.y, BLEND_GROUP),
+                      groups(dims.z, BLEND_GROUP));
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    for (GLuint unit : {BINDING_LIGHTVOL_PREVIOUS, BINDING_LIGHTVOL_SECOND, BINDING_LIGHTVOL_CHROMA,
+                        BINDING_LIGHTVOL_CHROMA_SECOND, BINDING_LIGHTVOL})
+        glBindTextureUnit(unit, 0);
+    glBindImageTexture(IMAGE_LIGHTVOL, 0, 0, GL_TRUE, 0, GL_READ_WRITE, GL_RGBA16F);
+    glUseProgram(0);
+    return result;
+}
+
+double millisecondsSince(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+        .count();
 }
 
 }  // namespace
@@ -91,86 +178,107 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::build(
     ProgramCache& programs, const VolumeTexture& volume, const TransferFunctionTexture& tfReference,
     glm::vec3 boxSize, float referenceStepMm, const LightVolumeInputs& inputs,
     std::uint64_t inputsKey) {
-    auto propagate = programs.get({{GL_COMPUTE_SHADER, "lightvol_propagate.comp"}});
-    if (!propagate) return propagate.error();
-    auto blend = programs.get({{GL_COMPUTE_SHADER, "lightvol_blend.comp"}});
-    if (!blend) return blend.error();
-
     glFinish();
     const auto start = std::chrono::steady_clock::now();
+    auto program =
+        propagateProgram(programs, volume, tfReference, boxSize, referenceStepMm, inputs);
+    if (!program) return program.error();
+    const GlProgram& p = **program;
+
     auto result = std::make_shared<IlluminationVolume>();
     const glm::ivec3 d = illuminationDims(volume.dims(), inputs.resolution);
+    // Chroma subsampling (paper 4.1): the chromaticity at resolution / g_cs,
+    // propagated with g_cs times longer sub-steps (opacity corrected for
+    // them); the transmittance stays at full resolution with hard borders.
+    const int g = inputs.scattering ? std::clamp(inputs.chromaSubsampling, 1, 4) : 1;
+    const glm::ivec3 dChroma = g > 1 ? illuminationDims(volume.dims(), inputs.resolution / g) : d;
     result->mDims = d;
     result->mInputsKey = inputsKey;
     result->mPropagations = choosePropagationAxes(inputs, boxSize);
-    result->mBytes = static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y) *
-                     static_cast<std::size_t>(d.z) * 8;
+    result->mBytes = texelCount(d) * (inputs.compact ? 4 : 8);
 
-    const GlProgram& p = **propagate;
-    p.use();
-    p.set("uDims", d);
-    p.set("uPointLight", inputs.pointLight ? 1 : 0);
-    p.set("uTravel", glm::normalize(inputs.travel));
-    p.set("uBoxSize", boxSize);
-    p.set("uRefStep", referenceStepMm);
-    p.set("uValueScale", volume.valueScale());
-    p.set("uValueBias", volume.valueBias());
-    p.set("uTfSize", static_cast<float>(TF_TABLE_SIZE));
-    p.set("uConeAngle", std::clamp(inputs.coneAngle, 0.0f, std::numbers::pi_v<float> / 4.0f));
-    p.set("uConeExponent", inputs.coneExponent);
-    p.set("uScattering", inputs.scattering ? 1 : 0);
-    p.set("uClipMin", inputs.clipMin);
-    p.set("uClipMax", inputs.clipMax);
-    p.set("uClipPlane", inputs.clipPlane);
-    glBindTextureUnit(BINDING_VOLUME, volume.texture().id());
-    glBindTextureUnit(BINDING_LIGHTVOL_TF, tfReference.texture().id());
-
-    std::vector<GlTexture> propagated;
+    std::vector<GlTexture> luminance;
+    std::vector<GlTexture> chroma;
     for (const PropagationAxis& axis : result->mPropagations) {
-        propagated.push_back(createIlluminationTexture(d));
-        const GLuint id = propagated.back().id();
-        // Slice i reads slice i-1 through the sampler and writes slice i
-        // through the image; the barrier orders the dispatches.
-        glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, id);
-        glBindImageTexture(IMAGE_LIGHTVOL, id, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-        const int axisU = (axis.axis + 1) % 3;
-        const int axisV = (axis.axis + 2) % 3;
-        p.set("uAxis", axis.axis);
-        p.set("uAxisU", axisU);
-        p.set("uAxisV", axisV);
-        p.set("uSign", axis.sign);
-        p.set("uLightPosition", axis.lightPosition);
-        const int slices = d[axis.axis];
-        for (int s = 0; s < slices; ++s) {
-            p.set("uSliceIndex", axis.sign > 0 ? s : slices - 1 - s);
-            p.set("uFirst", s == 0 ? 1 : 0);
-            glDispatchCompute(groups(d[axisU], SLICE_GROUP), groups(d[axisV], SLICE_GROUP), 1);
-            glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        luminance.push_back(createIlluminationTexture(d));
+        p.set("uScattering", g == 1 && inputs.scattering ? 1 : 0);
+        p.set("uSubStepMm", 0.5f * referenceStepMm);
+        propagate(p, axis, d, luminance.back());
+        result->mBuildBytes += texelCount(d) * 8;
+        if (g > 1) {
+            chroma.push_back(createIlluminationTexture(dChroma));
+            p.set("uScattering", 1);
+            p.set("uSubStepMm", 0.5f * referenceStepMm * static_cast<float>(g));
+            propagate(p, axis, dChroma, chroma.back());
+            // Upsampled by the blend pass: repeat the edge, not the white border.
+            for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+                glTextureParameteri(chroma.back().id(), wrap, GL_CLAMP_TO_EDGE);
+            result->mBuildBytes += texelCount(dChroma) * 8;
         }
     }
-
-    if (propagated.size() == 2) {
-        const GlProgram& b = **blend;
-        b.use();
-        b.set("uDims", d);
+    const std::vector<GlTexture>& chromaSource = g > 1 ? chroma : luminance;
+    auto finished = finish(programs, d, inputs.compact, [&](const GlProgram& b) {
+        const bool two = luminance.size() == 2;
+        b.set("uFaces", two ? 2 : 1);
+        b.set("uEyeCombine", 0);
         b.set("uWeightPrincipal", result->mPropagations[0].weight);
-        glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, propagated[0].id());
-        glBindImageTexture(IMAGE_LIGHTVOL, propagated[1].id(), 0, GL_TRUE, 0, GL_READ_WRITE,
-                           GL_RGBA16F);
-        glDispatchCompute(groups(d.x, BLEND_GROUP), groups(d.y, BLEND_GROUP),
-                          groups(d.z, BLEND_GROUP));
-        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-        result->mTexture = std::move(propagated[1]);
-    } else {
-        result->mTexture = std::move(propagated[0]);
-    }
-    glBindImageTexture(IMAGE_LIGHTVOL, 0, 0, GL_TRUE, 0, GL_READ_WRITE, GL_RGBA16F);
-    glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, 0);
-    glUseProgram(0);
-    propagated.clear();
+        glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, luminance[0].id());
+        glBindTextureUnit(BINDING_LIGHTVOL_CHROMA, chromaSource[0].id());
+        glBindTextureUnit(BINDING_LIGHTVOL_SECOND, luminance[two ? 1 : 0].id());
+        glBindTextureUnit(BINDING_LIGHTVOL_CHROMA_SECOND, chromaSource[two ? 1 : 0].id());
+    });
+    if (!finished) return finished.error();
+    result->mTexture = std::move(*finished);
+    luminance.clear();
+    chroma.clear();
     glFinish();
-    result->mBuildMs =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    result->mBuildMs = millisecondsSince(start);
+    return result;
+}
+
+Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::buildEyeScattering(
+    ProgramCache& programs, const VolumeTexture& volume, const TransferFunctionTexture& tfReference,
+    glm::vec3 boxSize, float referenceStepMm, const IlluminationVolume& incoming,
+    const LightVolumeInputs& inputs, glm::vec3 towardsEye, std::uint64_t inputsKey) {
+    glFinish();
+    const auto start = std::chrono::steady_clock::now();
+    // Propagated like a directional light travelling to the eye, along the
+    // face largest as seen from the camera, from back to front.
+    LightVolumeInputs eye = inputs;
+    eye.pointLight = false;
+    eye.travel = glm::normalize(towardsEye);
+    eye.blendFaces = false;
+    auto program = propagateProgram(programs, volume, tfReference, boxSize, referenceStepMm, eye);
+    if (!program) return program.error();
+    const GlProgram& p = **program;
+
+    auto result = std::make_shared<IlluminationVolume>();
+    const glm::ivec3 d = incoming.dims();
+    result->mDims = d;
+    result->mInputsKey = inputsKey;
+    result->mPropagations = choosePropagationAxes(eye, boxSize);
+    result->mBytes = texelCount(d) * (inputs.compact ? 4 : 8);
+    result->mBuildBytes = texelCount(d) * 8;
+
+    GlTexture outgoing = createIlluminationTexture(d);
+    p.set("uEyePass", 1);
+    p.set("uScattering", 1);
+    p.set("uSubStepMm", 0.5f * referenceStepMm);
+    glBindTextureUnit(BINDING_LIGHTVOL, incoming.texture().id());
+    propagate(p, result->mPropagations[0], d, outgoing);
+    auto finished = finish(programs, d, inputs.compact, [&](const GlProgram& b) {
+        b.set("uFaces", 1);
+        b.set("uEyeCombine", 1);
+        b.set("uWeightPrincipal", 1.0f);
+        glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, incoming.texture().id());
+        glBindTextureUnit(BINDING_LIGHTVOL_SECOND, outgoing.id());
+        glBindTextureUnit(BINDING_LIGHTVOL_CHROMA, incoming.texture().id());
+        glBindTextureUnit(BINDING_LIGHTVOL_CHROMA_SECOND, outgoing.id());
+    });
+    if (!finished) return finished.error();
+    result->mTexture = std::move(*finished);
+    glFinish();
+    result->mBuildMs = millisecondsSince(start);
     return result;
 }
 

@@ -3,7 +3,10 @@
 // propagated chromaticity, a the transmittance to the light), built on the
 // GPU by slice-by-slice propagation along the principal axis away from the
 // light (shaders/lightvol_propagate.comp), optionally along the second
-// largest face too and blended (lightvol_blend.comp). docs/methods/lightvol.md.
+// largest face too, with chroma optionally at a coarser resolution, merged
+// into one RGBA8 (or RGBA16F) texture (lightvol_blend.comp). The optional
+// eye pass derives a second volume from it per camera direction.
+// docs/methods/lightvol.md.
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -30,6 +33,8 @@ struct LightVolumeInputs {
     float coneAngle = 0.5f;  // radians, at most pi/4
     float coneExponent = 8.0f;
     bool scattering = true;
+    int chromaSubsampling = 1;  // g_cs: chroma at resolution / g_cs (1: off)
+    bool compact = true;        // RGBA8 result (else RGBA16F); propagation is RGBA16F always
     glm::vec3 clipMin{0.0f};
     glm::vec3 clipMax{1.0f};
     glm::vec4 clipPlane{0.0f};
@@ -61,12 +66,25 @@ class IlluminationVolume : public GpuStructure {
         const TransferFunctionTexture& tfReference, glm::vec3 boxSize, float referenceStepMm,
         const LightVolumeInputs& inputs, std::uint64_t inputsKey);
 
-    const GlTexture& texture() const { return mTexture; }  // RGBA16F, linear, white border
+    // The eye pass over `incoming` (paper 4.1, last paragraphs): outgoing
+    // light propagated back to front towards the camera (`towardsEye`: unit,
+    // local frame, the direction light travels to reach the eye), blurred
+    // in a cone, combined with `incoming` (chroma averaged, the larger
+    // transmittance). Same size and format as `incoming`.
+    static Result<std::shared_ptr<IlluminationVolume>> buildEyeScattering(
+        ProgramCache& programs, const VolumeTexture& volume,
+        const TransferFunctionTexture& tfReference, glm::vec3 boxSize, float referenceStepMm,
+        const IlluminationVolume& incoming, const LightVolumeInputs& inputs, glm::vec3 towardsEye,
+        std::uint64_t inputsKey);
+
+    const GlTexture& texture() const { return mTexture; }  // RGBA8/16F, linear, white border
     glm::ivec3 dims() const { return mDims; }
     std::uint64_t inputsKey() const { return mInputsKey; }
     const std::vector<PropagationAxis>& propagations() const { return mPropagations; }
     double buildMs() const { return mBuildMs; }  // glFinish to glFinish
     std::size_t memoryBytes() const override { return mBytes; }
+    // Largest GPU memory of the build's temporaries (RGBA16F propagations).
+    std::size_t buildBytes() const { return mBuildBytes; }
 
     // The texels as RGBA floats, x fastest (tests).
     std::vector<glm::vec4> readBack() const;
@@ -78,6 +96,7 @@ class IlluminationVolume : public GpuStructure {
     std::vector<PropagationAxis> mPropagations;
     double mBuildMs = 0.0;
     std::size_t mBytes = 0;
+    std::size_t mBuildBytes = 0;
 };
 
 // Illumination-volume size for a volume size and resolution factor.

@@ -33,11 +33,16 @@ class InputsHash {
 // Under the volume's key prefix, so closing the volume drops it; one entry
 // per volume, replaced when its inputs change (a light sweep does not fill
 // the cache with stale volumes).
-std::string structureKey(const Scene& scene) {
-    char buffer[48];
-    std::snprintf(buffer, sizeof buffer, "volume/%016llx/lightvol",
-                  static_cast<unsigned long long>(scene.volumeId));
+std::string structureKey(const Scene& scene, const char* name) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "volume/%016llx/%s",
+                  static_cast<unsigned long long>(scene.volumeId), name);
     return buffer;
+}
+
+// The direction light travels to reach the eye, in the local frame.
+glm::vec3 towardsEye(const Scene& scene) {
+    return glm::normalize(glm::transpose(scene.volumeToWorld()) * -scene.camera.forward());
 }
 
 LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v) {
@@ -54,6 +59,8 @@ LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v) {
     in.coneAngle = static_cast<float>(v.number("coneAngle"));
     in.coneExponent = static_cast<float>(v.number("coneExponent"));
     in.scattering = v.flag("scattering");
+    in.chromaSubsampling = static_cast<int>(v.number("chromaSubsampling"));
+    in.compact = v.flag("compact");
     in.clipMin = scene.settings.clipMin;
     in.clipMax = scene.settings.clipMax;
     in.clipPlane = scene.settings.clipPlane;
@@ -72,6 +79,8 @@ std::uint64_t inputsKey(const Scene& scene, const LightVolumeInputs& in) {
     h.add(in.coneAngle);
     h.add(in.coneExponent);
     h.add(in.scattering);
+    h.add(in.chromaSubsampling);
+    h.add(in.compact);
     h.add(in.clipMin);
     h.add(in.clipMax);
     h.add(in.clipPlane);
@@ -105,6 +114,30 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
          {1.0},
          {},
          "Propagate chromaticity (colour bleeding through tinted media); off: shadows only"},
+        {"chromaSubsampling",
+         ParameterType::Int,
+         1.0,
+         4.0,
+         {1.0},
+         {},
+         "Chroma subsampling factor g_cs: chromaticity propagated at resolution / g_cs with "
+         "g_cs times longer steps (opacity corrected), transmittance at full resolution"},
+        {"eyeScattering",
+         ParameterType::Bool,
+         0.0,
+         1.0,
+         {0.0},
+         {},
+         "Second pass: outgoing light blurred back to front towards the camera and combined "
+         "(chroma averaged, larger transmittance); redone on every camera move"},
+        {"compact",
+         ParameterType::Bool,
+         0.0,
+         1.0,
+         {1.0},
+         {},
+         "Store the illumination the ray caster reads as RGBA8 (4 B per cell) instead of "
+         "RGBA16F; propagation runs in RGBA16F either way"},
         {"coneAngle",
          ParameterType::Float,
          0.0,
@@ -166,8 +199,13 @@ std::vector<StructureDeclaration> LightVolumeMethod::structures() const {
     list.push_back({"illumination volume",
                     INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
                         INVALIDATED_BY_LIGHT | INVALIDATED_BY_PARAMETERS,
-                    "8 B per illumination voxel (RGBA16F, resolution^3 x volume voxels); twice "
-                    "that while building with blendFaces"});
+                    "4 B per illumination voxel (RGBA8; 8 B with compact off; resolution^3 x "
+                    "volume voxels); RGBA16F temporaries while building (one per face, plus "
+                    "1/g_cs^3 of that per face with chroma subsampling)"});
+    list.push_back({"eye scattering volume",
+                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
+                        INVALIDATED_BY_LIGHT | INVALIDATED_BY_PARAMETERS | INVALIDATED_BY_CAMERA,
+                    "eyeScattering only: as the illumination volume"});
     list.push_back(
         {"transfer-function table (reference step)", INVALIDATED_BY_TRANSFER_FUNCTION, "64 KiB"});
     return list;
@@ -185,13 +223,13 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
 
     const LightVolumeInputs inputs = inputsFor(scene, v);
     const std::uint64_t key = inputsKey(scene, inputs);
-    const std::string cacheKey = structureKey(scene);
+    const glm::dvec3 spacing = scene.volume->spacing;
+    const float minSpacing = static_cast<float>(std::min({spacing.x, spacing.y, spacing.z}));
+    const std::string cacheKey = structureKey(scene, "lightvol");
     auto illumination =
         std::dynamic_pointer_cast<IlluminationVolume>(context.cache().lookup(cacheKey));
     const bool rebuild = !illumination || illumination->inputsKey() != key;
     if (rebuild) {
-        const glm::dvec3 spacing = scene.volume->spacing;
-        const float minSpacing = static_cast<float>(std::min({spacing.x, spacing.y, spacing.z}));
         auto built = IlluminationVolume::build(context.programs(), **scalar, *tfReference,
                                                scene.boxSize(), minSpacing, inputs, key);
         if (!built) return built.error();
@@ -201,10 +239,36 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     context.noteUse(cacheKey, illumination->memoryBytes());
     context.setStat("lightvolRebuilt", rebuild ? 1.0 : 0.0);
     context.setStat("lightvolBuildMs", illumination->buildMs());
+    context.setStat("lightvolBuildBytes", static_cast<double>(illumination->buildBytes()));
     context.setStat("lightvolPropagations",
                     static_cast<double>(illumination->propagations().size()));
     context.setStat("lightvolPrincipalAxis", illumination->propagations()[0].axis);
     context.setStat("lightvolPrincipalWeight", illumination->propagations()[0].weight);
+
+    // The eye pass: redone when the camera direction or the illumination
+    // changes, never otherwise.
+    std::shared_ptr<IlluminationVolume> shadingVolume = illumination;
+    if (v.flag("eyeScattering")) {
+        const glm::vec3 eyeTravel = towardsEye(scene);
+        InputsHash h;
+        h.add(key);
+        h.add(eyeTravel);
+        const std::string eyeKey = structureKey(scene, "lightvol-eye");
+        auto eye = std::dynamic_pointer_cast<IlluminationVolume>(context.cache().lookup(eyeKey));
+        const bool eyeRebuild = !eye || eye->inputsKey() != h.value();
+        if (eyeRebuild) {
+            auto built = IlluminationVolume::buildEyeScattering(
+                context.programs(), **scalar, *tfReference, scene.boxSize(), minSpacing,
+                *illumination, inputs, eyeTravel, h.value());
+            if (!built) return built.error();
+            eye = *built;
+            context.cache().insert(eyeKey, eye);
+        }
+        context.noteUse(eyeKey, eye->memoryBytes());
+        context.setStat("lightvolEyeRebuilt", eyeRebuild ? 1.0 : 0.0);
+        context.setStat("lightvolEyeBuildMs", eye->buildMs());
+        shadingVolume = eye;
+    }
 
     PhongParameters shading;
     shading.ambient = static_cast<float>(v.number("ambient"));
@@ -217,17 +281,26 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     if (inputs.pointLight && glm::dot(inputs.position, inputs.position) > 1e-12f)
         toLight = glm::normalize(inputs.position);
     const glm::vec3 box = scene.boxSize();
-    const glm::vec3 cellMm = box / glm::vec3(illumination->dims());
+    const glm::vec3 cellMm = box / glm::vec3(shadingVolume->dims());
     const float biasMm =
         static_cast<float>(v.number("shadowBias")) * std::max({cellMm.x, cellMm.y, cellMm.z});
     const glm::vec3 offset = toLight * biasMm / box;
+    // Without the specular term no normal is needed: the ray caster reads the
+    // scalar volume instead of the gradient volume (fewer bytes per fetch).
+    const bool diffuseOnly = shading.specular <= 0.0f;
     RaycastExtension extension;
     extension.defines = {{"SHADING_LIGHTVOL", "1"}};
     extension.bind = [&](const GlProgram& p) {
-        glBindTextureUnit(BINDING_LIGHTVOL, illumination->texture().id());
+        glBindTextureUnit(BINDING_LIGHTVOL, shadingVolume->texture().id());
         p.set("uLightvolOffset", offset);
+        if (diffuseOnly) {
+            p.set("uLightColor", scene.light.color * scene.light.intensity);
+            p.set("uAmbient", shading.ambient);
+        }
     };
-    return drawRaycast(context, target, RaycastShading::Phong, shading, &extension);
+    context.setStat("lightvolGradientFetch", diffuseOnly ? 0.0 : 1.0);
+    return drawRaycast(context, target, diffuseOnly ? RaycastShading::None : RaycastShading::Phong,
+                       shading, &extension);
 }
 
 }  // namespace obscura
