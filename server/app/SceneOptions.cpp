@@ -5,6 +5,7 @@
 
 #include "obscura/render/RenderMethod.h"
 #include "obscura/volume/DemoVolumes.h"
+#include "obscura/volume/LabelVolume.h"
 #include "obscura/volume/VolumeLoader.h"
 
 namespace obscura {
@@ -52,6 +53,9 @@ Result<Light> parseLight(const std::string& text) {
 void SceneOptions::addTo(CLI::App& app) {
     app.add_option("--volume", volume, "Volume file, DICOM directory, or demo:phantom|demo:cornell")
         ->required();
+    app.add_option("--labels", labels,
+                   "Label volume (uint8/uint16 structure ids, the volume's dims; any volume "
+                   "format, or demo:phantom-labels[:SIZE]) for vom's structure=ID");
     app.add_option("--tf", transferFunction,
                    "Transfer function preset (ct-bone, ct-soft-tissue, mri-brain, generic, "
                    "cornell), a JSON file, or auto")
@@ -113,6 +117,12 @@ Result<Scene> buildScene(const SceneOptions& options) {
     scene.volumeId = volumeFingerprint(*volume);
     auto shared = std::make_shared<const Volume>(std::move(*volume));
     scene.volume = shared;
+    if (!options.labels.empty()) {
+        auto labels = loadLabelVolume(options.labels, *shared);
+        if (!labels) return labels.error();
+        scene.labelsId = volumeFingerprint(**labels);
+        scene.labels = std::move(*labels);
+    }
 
     const std::string preset =
         options.transferFunction == "auto" ? defaultPresetFor(*shared) : options.transferFunction;

@@ -13,6 +13,7 @@ namespace obscura {
 
 struct SceneOptions {
     std::string volume;
+    std::string labels;  // label volume for structure selection (vom structure=ID)
     std::string transferFunction = "auto";
     std::string method = "phong";
     std::vector<std::string> parameters;

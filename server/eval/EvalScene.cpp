@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "obscura/volume/DemoVolumes.h"
+#include "obscura/volume/LabelVolume.h"
 #include "obscura/volume/VolumeLoader.h"
 
 namespace obscura {
@@ -88,6 +89,15 @@ Result<EvalScene> loadEvalScene(const std::filesystem::path& file,
     Scene& scene = es.scene;
     scene.volumeId = volumeFingerprint(*volume) ^ std::hash<std::string>{}(es.name);
     scene.volume = std::make_shared<const Volume>(std::move(*volume));
+    if (j.contains("labels")) {
+        if (!j["labels"].is_string()) return makeError(where + "labels must be a dataset name");
+        auto labels = loadDataset(j["labels"].get<std::string>(), dataDir, file.parent_path());
+        if (!labels) return makeError(where + "labels: " + labels.message());
+        if (Status s = checkLabelVolume(*labels, *scene.volume); !s)
+            return makeError(where + s.error().message);
+        scene.labelsId = volumeFingerprint(*labels);
+        scene.labels = std::make_shared<const Volume>(std::move(*labels));
+    }
 
     const nlohmann::json tfJson = j.value("tf", nlohmann::json("generic"));
     auto tf = tfJson.is_string()

@@ -14,6 +14,7 @@ target_sources(obscura_server PRIVATE
     render/TransferFunction.cpp
     render/TransferFunctionTexture.cpp
     render/VolumeTexture.cpp
+    render/LabelTexture.cpp
     render/methods/EmissionAbsorptionMethod.cpp
     render/methods/PhongMethod.cpp
     render/methods/ReferenceAoMethod.cpp

@@ -154,6 +154,43 @@ Volume makeSheppLoganPhantom(int size) {
     return volume;
 }
 
+Volume makeSheppLoganLabels(int size) {
+    size = std::clamp(size, 1, MAX_SIZE);
+    const auto s = static_cast<std::size_t>(size);
+    Volume volume(glm::ivec3(size), ScalarType::UInt8);
+    auto* out = volume.dataAs<std::uint8_t>();
+    const double half = 0.5 * size;
+    // Later ellipsoids lie inside earlier ones (the brain in the skull), so
+    // the last one containing a voxel centre names it.
+    const auto paint = [&](const Ellipsoid& e, std::uint8_t id) {
+        const double phi = e.phiDeg * std::numbers::pi / 180.0;
+        const double cp = std::cos(phi);
+        const double sp = std::sin(phi);
+        for (int z = 0; z < size; ++z) {
+            const double pz = ((z + 0.5) / half - 1.0 - e.z0) / e.c;
+            for (int y = 0; y < size; ++y) {
+                const double py = (y + 0.5) / half - 1.0 - e.y0;
+                for (int x = 0; x < size; ++x) {
+                    const double px = (x + 0.5) / half - 1.0 - e.x0;
+                    const double u = (px * cp + py * sp) / e.a;
+                    const double v = (-px * sp + py * cp) / e.b;
+                    if (u * u + v * v + pz * pz <= 1.0)
+                        out[(static_cast<std::size_t>(z) * s + static_cast<std::size_t>(y)) * s +
+                            static_cast<std::size_t>(x)] = id;
+                }
+            }
+        }
+    };
+    std::uint8_t id = 1;
+    for (const Ellipsoid& e : PHANTOM) paint(e, id++);
+    for (const Sphere& sp : PHANTOM_SPHERES)
+        paint({sp.value, sp.x0, sp.y0, sp.z0, sp.r, sp.r, sp.r, 0.0}, id++);
+    volume.name = "shepp-logan-phantom-labels";
+    volume.modality = "labels";
+    volume.spacing = glm::dvec3(1.0);
+    return volume;
+}
+
 Volume makeCornellBox(int size) {
     size = std::clamp(size, 1, MAX_SIZE);
     const double n = size;
@@ -202,7 +239,7 @@ Volume makeCornellBox(int size) {
 
 Result<Volume> makeDemoVolume(std::string_view spec) {
     const std::string valid =
-        "valid: demo:phantom, demo:cornell, demo:floaters, demo:shells, demo:noisy, "
+        "valid: demo:phantom, demo:phantom-labels, demo:cornell, demo:floaters, demo:shells, demo:noisy, "
         "demo:sheet, demo:voxel, optionally with :SIZE (1.." +
                               std::to_string(MAX_SIZE) + "), e.g. demo:phantom:64";
     std::string_view rest = spec;
@@ -228,6 +265,7 @@ Result<Volume> makeDemoVolume(std::string_view spec) {
         size = parsed;
     }
     if (name == "phantom") return makeSheppLoganPhantom(size);
+    if (name == "phantom-labels") return makeSheppLoganLabels(size);
     if (name == "cornell") return makeCornellBox(size);
     const int stressSize = colon == std::string_view::npos ? 64 : size;
     if (name == "floaters") return makeFloatersVolume(stressSize);

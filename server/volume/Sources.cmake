@@ -3,6 +3,7 @@ target_sources(obscura_server PRIVATE
     volume/DemoVolumes.cpp
     volume/StressVolumes.cpp
     volume/DicomLoader.cpp
+    volume/LabelVolume.cpp
     volume/Inflate.cpp
     volume/LoaderSupport.cpp
     volume/MetaImageLoader.cpp

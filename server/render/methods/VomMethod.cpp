@@ -4,6 +4,8 @@
 #include <cstdio>
 
 #include "obscura/render/RenderContext.h"
+#include "obscura/volume/LabelVolume.h"
+#include "render/LabelTexture.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
 #include "render/sat/ScreenSat.h"
@@ -101,6 +103,15 @@ const std::vector<ParameterSpec>& VomMethod::parameters() const {
          {1.0},
          {},
          "Structure selection: highest scalar f of a first hit kept in the depth map"},
+        {"structure",
+         ParameterType::Int,
+         0.0,
+         65535.0,
+         {0.0},
+         {},
+         "Structure selection by the scene's label volume (--labels): the id whose first hits "
+         "alone make the depth map, so halos surround it and are hidden where another "
+         "structure is in front (0: off, the scalar range alone selects)"},
         {"lighting",
          ParameterType::Enum,
          0.0,
@@ -138,11 +149,31 @@ Status VomMethod::render(RenderContext& context, FrameTarget& target) {
     ScreenSat& sat = **maps;
     context.noteUse(key, sat.memoryBytes());
 
+    // Structure selection by label: the id texture is built only here, and
+    // kept while the labels stay the same.
+    const int structure = static_cast<int>(v.number("structure"));
+    std::shared_ptr<LabelTexture> labels;
+    if (structure > 0) {
+        if (!scene.labels)
+            return makeError("vom: structure " + std::to_string(structure) +
+                             " needs a label volume (--labels FILE, scene \"labels\")");
+        if (Status s = checkLabelVolume(*scene.labels, *scene.volume); !s) return s;
+        char labelKey[64];
+        std::snprintf(labelKey, sizeof labelKey, "labels/%016llx",
+                      static_cast<unsigned long long>(scene.labelsId));
+        auto built = context.cache().getOrBuild<LabelTexture>(
+            labelKey, [&] { return LabelTexture::create(*scene.labels); });
+        if (!built) return built.error();
+        labels = *built;
+        context.noteUse(labelKey, labels->memoryBytes());
+    }
+
     // Closeness 1 at the nearest point of the bounding sphere, 0 at its far side.
     const float radius = scene.boundingRadius();
     const float centreDistance = glm::dot(-scene.camera.eye, scene.camera.forward());
     RaycastExtension extension;
     extension.defines = {{"VOM_DEPTH", "1"}};
+    if (labels) extension.defines.push_back({"VOM_LABELS", "1"});
     extension.bind = [&](const GlProgram& p) {
         glBindImageTexture(IMAGE_VOM_SAT, sat.sat().id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RG32UI);
         glBindImageTexture(IMAGE_VOM_RAY_DEPTH, sat.rayDepth().id(), 0, GL_FALSE, 0, GL_WRITE_ONLY,
@@ -152,12 +183,17 @@ Status VomMethod::render(RenderContext& context, FrameTarget& target) {
         p.set("uVomSpan", 2.0f * radius);
         p.set("uVomSelect", glm::vec2(static_cast<float>(v.number("selectMin")),
                                       static_cast<float>(v.number("selectMax"))));
+        if (labels) {
+            glBindTextureUnit(BINDING_VOM_LABELS, labels->texture().id());
+            p.set("uVomStructure", structure);
+        }
     };
     const RaycastShading shading =
         v.number("lighting") == 1.0 ? RaycastShading::Phong : RaycastShading::None;
     if (Status s = drawRaycast(context, sat.color(), shading, PhongParameters{}, &extension); !s)
         return s;
     glBindImageTexture(IMAGE_VOM_RAY_DEPTH, 0, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32UI);
+    if (labels) glBindTextureUnit(BINDING_VOM_LABELS, 0);
     if (Status s = sat.build(context.programs()); !s) return s;
 
     auto program = context.programs().get(

@@ -41,6 +41,10 @@ struct Scene {
     std::string method = "phong";
     ParameterValues parameters;  // for `method`; defaults filled in by the renderer
     glm::ivec2 viewport{512, 512};
+    // Structure ids per voxel for vom's structure selection (uint8/uint16,
+    // the volume's dims; obscura/volume/LabelVolume.h); null when none.
+    std::shared_ptr<const Volume> labels;
+    std::uint64_t labelsId = 0;  // identifies the labels' contents for caches
 
     // Rotation from the volume's local frame (index axes, mm, centred) to
     // world space. Scanned volumes are placed in patient orientation so that

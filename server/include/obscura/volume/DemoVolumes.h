@@ -15,6 +15,12 @@ namespace obscura {
 // Edges are anti-aliased over about one voxel.
 Volume makeSheppLoganPhantom(int size = 128);
 
+// Structure ids of makeSheppLoganPhantom(size) (same dims), uint8: 0 air,
+// 1 skull, 2 brain, 3-4 ventricles, 5-10 the small inner structures in
+// Kak & Slaney's order, 11-14 the spheres beside the head; a voxel takes the
+// last listed ellipsoid that contains its centre.
+Volume makeSheppLoganLabels(int size = 128);
+
 // Volumetric Cornell box: coloured walls are encoded as distinct scalar
 // ranges (left wall, right wall, the rest), a sphere and a box inside; uint8.
 // Index x runs left to right, y floor to ceiling, z from the open front
@@ -34,7 +40,7 @@ struct CornellValues {
 };
 Volume makeCornellBox(int size = 128);
 
-// "demo:phantom", "demo:cornell" (optionally "demo:phantom:64" for a size,
+// "demo:phantom", "demo:phantom-labels", "demo:cornell" (optionally "demo:phantom:64" for a size,
 // 1..512; default 128). Sizes outside 1..512 and unknown names are errors.
 Result<Volume> makeDemoVolume(std::string_view spec);
 
