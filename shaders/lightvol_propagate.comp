@@ -26,7 +26,13 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = BINDING_VOLUME) uniform sampler3D uVolume;
 layout(binding = BINDING_LIGHTVOL_TF) uniform sampler1D uTransferFunction;  // reference step
 layout(binding = BINDING_LIGHTVOL_PREVIOUS) uniform sampler3D uPrevious;    // == uOut's texture
+#ifdef LIGHTVOL_LUMINANCE_ONLY
+// Transmittance only (the full-resolution pass of chroma subsampling): an
+// R16F texture whose swizzle reads back as (1, 1, 1, T).
+layout(binding = IMAGE_LIGHTVOL, r16f) uniform writeonly image3D uOut;
+#else
 layout(binding = IMAGE_LIGHTVOL, rgba16f) uniform writeonly image3D uOut;
+#endif
 layout(binding = BINDING_LIGHTVOL) uniform sampler3D uIncoming;  // eye pass: finished I
 
 uniform ivec3 uDims;        // illumination volume size
@@ -157,5 +163,9 @@ void main() {
         return;
     }
     vec3 outChroma = uScattering != 0 ? (1.0 - segAlpha) * previous.rgb + segColour : vec3(1.0);
+#ifdef LIGHTVOL_LUMINANCE_ONLY
+    imageStore(uOut, voxel, vec4(previous.a * (1.0 - segAlpha)));
+#else
     imageStore(uOut, voxel, vec4(outChroma, previous.a * (1.0 - segAlpha)));
+#endif
 }

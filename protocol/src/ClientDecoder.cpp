@@ -52,6 +52,7 @@ void decodeBody(ObjectReader&, ListDatasets&) {}
 
 void decodeBody(ObjectReader& r, OpenDataset& m) {
     m.datasetId = r.string("dataset_id");
+    m.labels = r.string("labels", true, "");
 }
 
 void decodeBody(ObjectReader& r, UploadBegin& m) {

@@ -25,6 +25,7 @@ void encodeBody(const Auth& m, json& j) {
 void encodeBody(const ListDatasets&, json&) {}
 void encodeBody(const OpenDataset& m, json& j) {
     j["dataset_id"] = m.datasetId;
+    if (!m.labels.empty()) j["labels"] = m.labels;
 }
 
 void encodeBody(const UploadBegin& m, json& j) {

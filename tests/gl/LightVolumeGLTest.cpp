@@ -2,6 +2,7 @@
 // weights, Beer-Lambert transmittance in the illumination volume, a blocker's
 // hard shadow, no rebuild on camera moves, smooth axis flips with face
 // blending, and golden images.
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -272,6 +273,42 @@ TEST(LightVolumeGL, ChromaSubsamplingKeepsLuminanceAndChroma) {
     // The tint is strong (blue falls to ~0.3 within a few voxels): the two agree to a
     // few percent.
     EXPECT_LT(chromaError / (2.0 * n), 0.03);
+}
+
+// Chroma subsampling's build: temporaries shrink (R16F transmittance, the
+// chroma at 1/g_cs^3 of the cells) and the cone-blurred passes run on fewer
+// cells. The
+// build times are printed for docs/methods/lightvol.md (median of 3, not
+// asserted: the machine is shared).
+TEST(LightVolumeGL, ChromaSubsamplingShrinksTheBuild) {
+    auto buildOf = [&](int g, double& bytes) {
+        std::vector<double> ms;
+        for (int i = 0; i < 3; ++i) {
+            Scene scene = makeScene(phantom(), "generic", "lightvol", 32);
+            scene.light.type = LightType::Directional;
+            scene.light.direction = glm::vec3(0.6f, -0.6f - 0.01f * static_cast<float>(i), -0.5f);
+            setParameter(scene, "resolution=1");
+            setParameter(scene, "chromaSubsampling=" + std::to_string(g));
+            const Frame frame = renderOk(scene);
+            EXPECT_EQ(statOf(frame, "lightvolRebuilt"), 1.0);
+            ms.push_back(statOf(frame, "lightvolBuildMs"));
+            bytes = statOf(frame, "lightvolBuildBytes");
+        }
+        std::sort(ms.begin(), ms.end());
+        return ms[1];
+    };
+    double bytes1 = 0.0;
+    double bytes2 = 0.0;
+    const double ms1 = buildOf(1, bytes1);
+    const double ms2 = buildOf(2, bytes2);
+    std::printf(
+        "lightvol build 64^3 at resolution 1, two faces: g_cs 1: %.1f ms %.0f KiB, "
+        "g_cs 2: %.1f ms %.0f KiB\n",
+        ms1, bytes1 / 1024.0, ms2, bytes2 / 1024.0);
+    // Two faces of 64^3 RGBA16F; subsampled: two of 64^3 R16F transmittance
+    // and two of 32^3 RGBA16F chroma (3 B per cell instead of 8).
+    EXPECT_EQ(bytes1, 2.0 * 64 * 64 * 64 * 8);
+    EXPECT_EQ(bytes2, 2.0 * (64 * 64 * 64 * 2 + 32 * 32 * 32 * 8));
 }
 
 // The eye pass: redone on a camera move only (the light volume stays); it

@@ -45,12 +45,12 @@ GLuint groups(int n, GLuint size) {
 }
 
 // One sweep of lightvol_propagate.comp along `axis` into `target` (RGBA16F,
-// `dims`): slice i reads slice i-1 through the sampler and writes slice i
-// through the image; the barrier orders the dispatches.
+// or R16F for the transmittance-only program, `dims`): slice i reads slice i-1 through the sampler
+// and writes slice i through the image; the barrier orders the dispatches.
 void propagate(const GlProgram& p, const PropagationAxis& axis, glm::ivec3 dims,
-               const GlTexture& target) {
+               const GlTexture& target, GLenum format = GL_RGBA16F) {
     glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, target.id());
-    glBindImageTexture(IMAGE_LIGHTVOL, target.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+    glBindImageTexture(IMAGE_LIGHTVOL, target.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, format);
     const int axisU = (axis.axis + 1) % 3;
     const int axisV = (axis.axis + 2) % 3;
     p.set("uDims", dims);
@@ -68,12 +68,24 @@ void propagate(const GlProgram& p, const PropagationAxis& axis, glm::ivec3 dims,
     }
 }
 
+// An R16F transmittance texture that samples as (1, 1, 1, T), the layout
+// of the RGBA propagations, for the propagation itself and the blend.
+GlTexture createLuminanceTexture(glm::ivec3 dims) {
+    GlTexture texture = createIlluminationTexture(dims, GL_R16F);
+    const GLint swizzle[4] = {GL_ONE, GL_ONE, GL_ONE, GL_RED};
+    glTextureParameteriv(texture.id(), GL_TEXTURE_SWIZZLE_RGBA, swizzle);
+    return texture;
+}
+
 // The propagate program with the uniforms every pass shares.
 Result<const GlProgram*> propagateProgram(ProgramCache& programs, const VolumeTexture& volume,
                                           const TransferFunctionTexture& tfReference,
                                           glm::vec3 boxSize, float referenceStepMm,
-                                          const LightVolumeInputs& inputs) {
-    auto program = programs.get({{GL_COMPUTE_SHADER, "lightvol_propagate.comp"}});
+                                          const LightVolumeInputs& inputs,
+                                          bool luminanceOnly = false) {
+    std::vector<ShaderDefine> defines;
+    if (luminanceOnly) defines.push_back({"LIGHTVOL_LUMINANCE_ONLY", "1"});
+    auto program = programs.get({{GL_COMPUTE_SHADER, "lightvol_propagate.comp"}}, defines);
     if (!program) return program.error();
     const GlProgram& p = **program;
     p.use();
@@ -199,21 +211,35 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::build(
 
     std::vector<GlTexture> luminance;
     std::vector<GlTexture> chroma;
-    for (const PropagationAxis& axis : result->mPropagations) {
-        luminance.push_back(createIlluminationTexture(d));
-        p.set("uScattering", g == 1 && inputs.scattering ? 1 : 0);
+    if (g == 1) {
+        p.set("uScattering", inputs.scattering ? 1 : 0);
         p.set("uSubStepMm", 0.5f * referenceStepMm);
-        propagate(p, axis, d, luminance.back());
-        result->mBuildBytes += texelCount(d) * 8;
-        if (g > 1) {
+        for (const PropagationAxis& axis : result->mPropagations) {
+            luminance.push_back(createIlluminationTexture(d));
+            propagate(p, axis, d, luminance.back());
+            result->mBuildBytes += texelCount(d) * 8;
+        }
+    } else {
+        p.set("uScattering", 1);
+        p.set("uSubStepMm", 0.5f * referenceStepMm * static_cast<float>(g));
+        for (const PropagationAxis& axis : result->mPropagations) {
             chroma.push_back(createIlluminationTexture(dChroma));
-            p.set("uScattering", 1);
-            p.set("uSubStepMm", 0.5f * referenceStepMm * static_cast<float>(g));
             propagate(p, axis, dChroma, chroma.back());
             // Upsampled by the blend pass: repeat the edge, not the white border.
             for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
                 glTextureParameteri(chroma.back().id(), wrap, GL_CLAMP_TO_EDGE);
             result->mBuildBytes += texelCount(dChroma) * 8;
+        }
+        auto luminanceProgram =
+            propagateProgram(programs, volume, tfReference, boxSize, referenceStepMm, inputs, true);
+        if (!luminanceProgram) return luminanceProgram.error();
+        const GlProgram& l = **luminanceProgram;
+        l.set("uScattering", 0);
+        l.set("uSubStepMm", 0.5f * referenceStepMm);
+        for (const PropagationAxis& axis : result->mPropagations) {
+            luminance.push_back(createLuminanceTexture(d));
+            propagate(l, axis, d, luminance.back(), GL_R16F);
+            result->mBuildBytes += texelCount(d) * 2;
         }
     }
     const std::vector<GlTexture>& chromaSource = g > 1 ? chroma : luminance;

@@ -43,6 +43,9 @@ struct OpenDataset {
     static constexpr std::string_view TYPE = "open_dataset";
     std::uint32_t seq = 0;
     std::string datasetId;
+    // Optional catalog id of a label volume (uint8/uint16 structure ids, the
+    // dataset's dims) for structure selection (vom `structure`); "" = none.
+    std::string labels;
     bool operator==(const OpenDataset&) const = default;
 };
 
