@@ -40,7 +40,10 @@ vec4 transfer(float f) {
 // Per-sample hook of lightvol: empty unless SHADING_LIGHTVOL.
 #include "lightvol_shade.glsl"
 #include "vao_ao.glsl"
-#if defined(SHADING_DSAT3D) || defined(VOM_DEPTH) || defined(VAO_FIRST_HIT)
+// Per-sample (DVR) or first-hit (isosurface) hook of lhist: empty unless SHADING_LHIST.
+#include "lhist_shade.glsl"
+#if defined(SHADING_DSAT3D) || defined(VOM_DEPTH) || defined(VAO_FIRST_HIT) || \
+    defined(LHIST_ISOSURFACE)
 #define RAYCAST_FIRST_HIT 1
 uniform float uFirstHitThreshold;  // accumulated opacity that marks the first hit
 #endif
@@ -105,6 +108,8 @@ void main() {
             c.rgb = lightvolShade(c.rgb, s.rgb - 0.5, p, viewDir);
 #elif defined(SHADING_LIGHTVOL)
             c.rgb = lightvolShadeDiffuse(c.rgb, p);
+#elif defined(SHADING_LHIST)
+            c = lhistSample(c, s.rgb - 0.5, p, viewDir);
 #elif defined(SHADING_PHONG)
             c.rgb = shadePhong(c.rgb, s.rgb - 0.5, viewDir);
 #endif
@@ -126,6 +131,9 @@ void main() {
 #endif
 #ifdef VOM_DEPTH
     vomWriteDepth(firstHit, firstHitP, firstHitT);
+#endif
+#ifdef LHIST_ISOSURFACE
+    if (firstHit) acc.rgb = lhistShadeHit(acc.rgb, acc.a, firstHitP, -ray.worldDir);
 #endif
 #ifdef VAO_FIRST_HIT
     vaoWrite(firstHit, firstHitP, firstHitT, acc.a);

@@ -4,6 +4,7 @@
 
 #include "render/methods/Dsat3dMethod.h"
 #include "render/methods/EmissionAbsorptionMethod.h"
+#include "render/methods/LhistMethod.h"
 #include "render/methods/LightVolumeMethod.h"
 #include "render/methods/PhongMethod.h"
 #include "render/methods/ReferenceAoMethod.h"
@@ -48,6 +49,7 @@ std::vector<std::unique_ptr<RenderMethod>> createBuiltinMethods() {
     methods.push_back(std::make_unique<SliceMethod>(SliceShading::DirectionalOcclusion));
     methods.push_back(std::make_unique<VaoMethod>());
     methods.push_back(std::make_unique<VctMethod>());
+    methods.push_back(std::make_unique<LhistMethod>());
     return methods;
 }
 

@@ -27,6 +27,8 @@ target_sources(obscura_server PRIVATE
     render/methods/SliceMethod.cpp
     render/methods/VaoMethod.cpp
     render/methods/VctMethod.cpp
+    render/methods/LhistMethod.cpp
+    render/lhist/LhistTable.cpp
     render/ao/AoScreenBuffers.cpp
     render/ao/BilateralBlur.cpp
     render/ao/OpacityVolume.cpp
@@ -75,6 +77,7 @@ set(OBSCURA_SHADER_FILES
     bilateral_blur.comp
     vao_composite.comp
     mesh_voxelise.comp
+    lhist_shade.glsl
 )
 obscura_embed_files(TARGET obscura_server NAME embeddedShaders
     BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})

@@ -20,5 +20,6 @@ target_sources(obscura_gl_tests PRIVATE
     gl/MdosGLTest.cpp
     gl/VaoGLTest.cpp
     gl/VaoMeshGLTest.cpp
+    gl/LhistGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

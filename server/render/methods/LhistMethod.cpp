@@ -1,0 +1,245 @@
+#include "render/methods/LhistMethod.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "obscura/render/RenderContext.h"
+#include "render/RaycastPass.h"
+#include "render/ShaderBindings.h"
+#include "render/TransferFunctionTexture.h"
+#include "render/lhist/LhistTable.h"
+
+namespace obscura {
+namespace {
+
+enum class LhistMode { Dvr = 0, Isosurface = 1 };
+enum class LhistInterpolation { Auto = 0, Nearest = 1, Trilinear = 2 };
+
+// Same prefix as RenderContext's volume structures, so closing the volume
+// (eraseWithPrefix) drops the lhist textures too.
+std::string preprocessingKey(const Scene& scene, const LhistParameters& parameters) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "volume/%016llx",
+                  static_cast<unsigned long long>(scene.volumeId));
+    return std::string(buffer) + "/lhist/" + parameters.cacheKey();
+}
+
+std::string tableKey(const std::string& prefix, const Scene& scene, const LhistGlowMap& glow) {
+    char buffer[128];
+    std::snprintf(buffer, sizeof buffer, "/table/tf/%016llx/glow/%.6g,%.6g,%.6g",
+                  static_cast<unsigned long long>(scene.transferFunction.hash()), glow.hMax,
+                  glow.low, glow.high);
+    return prefix + buffer;
+}
+
+PhongParameters phongFrom(const ParameterValues& v) {
+    PhongParameters phong;
+    phong.ambient = static_cast<float>(v.number("ambient"));
+    phong.diffuse = static_cast<float>(v.number("diffuse"));
+    phong.specular = static_cast<float>(v.number("specular"));
+    phong.shininess = static_cast<float>(v.number("shininess"));
+    phong.fadeLow = static_cast<float>(v.number("fadeLow"));
+    phong.fadeHigh = static_cast<float>(v.number("fadeHigh"));
+    return phong;
+}
+
+}  // namespace
+
+const std::vector<ParameterSpec>& LhistMethod::parameters() const {
+    static const std::vector<ParameterSpec> schema = {
+        {"mode",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"dvr", "isosurface"},
+         "DVR: every sample shaded with E_env/O_env (colour bleeding, luminance min(1 - O, "
+         "Lambert)); isosurface: Eq. 6 ambient term 1 - O_env at the first hit"},
+        {"radius",
+         ParameterType::Int,
+         1.0,
+         32.0,
+         {4.0},
+         {},
+         "Sphere radius r in voxels of the local histograms (changing it reruns the "
+         "preprocessing)"},
+        {"clusters",
+         ParameterType::Int,
+         1.0,
+         4096.0,
+         {2048.0},
+         {},
+         "nc: histogram clusters, 256..2048 in the paper (changing it reruns the preprocessing)"},
+        {"occlusion", ParameterType::Float, 0.0, 2.0, {1.0}, {}, "Scale of O_env"},
+        {"bleeding",
+         ParameterType::Float,
+         0.0,
+         2.0,
+         {1.0},
+         {},
+         "Colour bleeding: scale of O_env as the interpolant from the TF colour to the "
+         "environment's colour (0: occlusion only)"},
+        {"ambient", ParameterType::Float, 0.0, 1.0, {0.25}, {}, "Ambient reflection"},
+        {"diffuse", ParameterType::Float, 0.0, 2.0, {0.75}, {}, "Diffuse (Lambert) reflection"},
+        {"specular", ParameterType::Float, 0.0, 2.0, {0.35}, {}, "Specular reflection"},
+        {"shininess", ParameterType::Float, 1.0, 256.0, {32.0}, {}, "Blinn-Phong exponent"},
+        {"phaseG",
+         ParameterType::Float,
+         -0.9,
+         0.9,
+         {0.0},
+         {},
+         "Henyey-Greenstein anisotropy g of light against view in homogeneous regions (> 0: "
+         "brighter looking towards the light)"},
+        {"fadeLow",
+         ParameterType::Float,
+         0.0,
+         0.5,
+         {0.004},
+         {},
+         "Gradient magnitude (per voxel, f in [0,1]) below which a region is homogeneous: "
+         "both hemispheres and the phase function"},
+        {"fadeHigh",
+         ParameterType::Float,
+         0.0,
+         0.5,
+         {0.04},
+         {},
+         "Gradient magnitude above which a sample is a surface: the open hemisphere and Lambert"},
+        {"glow",
+         ParameterType::Float,
+         1.0,
+         32.0,
+         {1.0},
+         {},
+         "h_max of the glow map (1: no glow); values in [glowLow, glowHigh] weigh h_max in "
+         "E_env/O_env and give transparent voxels near them opacity"},
+        {"glowLow", ParameterType::Float, 0.0, 1.0, {0.0}, {}, "Glow map: lowest glowing f"},
+        {"glowHigh", ParameterType::Float, 0.0, 1.0, {0.0}, {}, "Glow map: highest glowing f"},
+        {"interpolation",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"auto", "nearest", "trilinear"},
+         "Table entries at a sample: the nearest voxel's (2 fetches) or the 8 neighbours' "
+         "blended (16); auto: nearest per DVR sample, trilinear at the isosurface hit"},
+        {"threshold",
+         ParameterType::Float,
+         0.01,
+         0.99,
+         {0.5},
+         {},
+         "Isosurface mode: accumulated opacity that marks the first hit"},
+    };
+    return schema;
+}
+
+std::vector<StructureDeclaration> LhistMethod::structures() const {
+    auto list = raycastStructures(RaycastShading::Phong);
+    list.push_back({"local-histogram clusters (host; disk cache)",
+                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_PARAMETERS,
+                    "4 B/voxel + nc x bins x 4 B (2 MiB at nc 2048, 256 bins)"});
+    list.push_back({"cluster-id volume", INVALIDATED_BY_VOLUME | INVALIDATED_BY_PARAMETERS,
+                    "4 B/voxel (RG16UI, both hemispheres)"});
+    list.push_back({"environment table",
+                    INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS,
+                    "32 B/cluster (RGBA32F x 2 rows; 64 KiB at nc 2048)"});
+    list.push_back(
+        {"transfer-function table (reference step)", INVALIDATED_BY_TRANSFER_FUNCTION, "64 KiB"});
+    return list;
+}
+
+LhistParameters LhistMethod::preprocessingParameters(const ParameterValues& values) {
+    LhistParameters parameters;
+    parameters.radius = static_cast<int>(values.number("radius"));
+    parameters.clusters = static_cast<int>(values.number("clusters"));
+    return parameters;
+}
+
+Status LhistMethod::render(RenderContext& context, FrameTarget& target) {
+    const ParameterValues& v = context.scene().parameters;
+    const LhistParameters parameters = preprocessingParameters(v);
+    auto available = context.clusteredHistograms(parameters);
+    if (!available) return available.error();
+    if (available->failed) return makeError("lhist preprocessing: " + available->message);
+    if (!available->ready) {
+        // Still computing in the background: plain Blinn-Phong meanwhile.
+        context.setStat("lhistPending", available->fraction);
+        return drawRaycast(context, target, RaycastShading::Phong, phongFrom(v));
+    }
+    return drawWith(context, target, *available->ready, parameters);
+}
+
+Status LhistMethod::drawWith(RenderContext& context, FrameTarget& target,
+                             const ClusteredHistograms& histograms,
+                             const LhistParameters& parameters) {
+    const Scene& scene = context.scene();
+    const ParameterValues& v = scene.parameters;
+    if (histograms.dims != scene.volume->dims)
+        return makeError("lhist: the preprocessing result is for another volume size");
+    if (histograms.clusters < 1 || histograms.bins < 1)
+        return makeError("lhist: the preprocessing result has no clusters");
+
+    const std::string prefix = preprocessingKey(scene, parameters);
+    const std::string idsKey = prefix + "/ids";
+    auto ids = context.cache().getOrBuild<LhistClusterIdTexture>(
+        idsKey, [&]() -> Result<std::shared_ptr<LhistClusterIdTexture>> {
+            return LhistClusterIdTexture::build(histograms);
+        });
+    if (!ids) return ids.error();
+    context.noteUse(idsKey, (*ids)->memoryBytes());
+
+    const auto mode = static_cast<LhistMode>(static_cast<int>(v.number("mode")));
+    LhistGlowMap glow;
+    if (mode == LhistMode::Dvr) {
+        glow.hMax = static_cast<float>(v.number("glow"));
+        glow.low = static_cast<float>(v.number("glowLow"));
+        glow.high = static_cast<float>(v.number("glowHigh"));
+    }
+    const bool glowing = glow.hMax > 1.0f && glow.high >= glow.low;
+    if (!glowing) glow = {};  // one table for every "no glow" setting
+
+    const std::string envKey = tableKey(prefix, scene, glow);
+    auto table = context.cache().getOrBuild<LhistTableTexture>(
+        envKey, [&]() -> Result<std::shared_ptr<LhistTableTexture>> {
+            const auto tf = context.voxelStepTransferFunctionTexture();
+            return LhistTableTexture::build(
+                histograms, tf->table(),
+                fullHemisphereMass(histograms.radius, scene.volume->spacing), glow);
+        });
+    if (!table) return table.error();
+    context.noteUse(envKey, (*table)->memoryBytes());
+    context.setStat("lhistTableMs", (*table)->computeMs());
+    context.setStat("lhistClusters", histograms.clusters);
+
+    const auto interpolation =
+        static_cast<LhistInterpolation>(static_cast<int>(v.number("interpolation")));
+    const bool trilinear =
+        interpolation == LhistInterpolation::Trilinear ||
+        (interpolation == LhistInterpolation::Auto && mode == LhistMode::Isosurface);
+
+    RaycastExtension extension;
+    extension.defines = {{"SHADING_LHIST", "1"}};
+    if (mode == LhistMode::Isosurface) extension.defines.push_back({"LHIST_ISOSURFACE", "1"});
+    if (glowing) extension.defines.push_back({"LHIST_GLOW", "1"});
+    extension.bind = [&](const GlProgram& p) {
+        glBindTextureUnit(BINDING_LHIST_IDS, (*ids)->texture().id());
+        glBindTextureUnit(BINDING_LHIST_TABLE, (*table)->texture().id());
+        p.set("uLhistDims", (*ids)->dims());
+        p.set("uLhistTrilinear", trilinear ? 1 : 0);
+        p.set("uLhistOcclusion", static_cast<float>(v.number("occlusion")));
+        p.set("uLhistBleeding", static_cast<float>(v.number("bleeding")));
+        p.set("uLhistPhaseG", static_cast<float>(v.number("phaseG")));
+        p.set("uLhistGlowGain", glowing ? 1.0f - 1.0f / glow.hMax : 0.0f);
+        p.set("uLhistStepRatio", static_cast<float>(context.stepRatio()));
+        if (mode == LhistMode::Isosurface)
+            p.set("uFirstHitThreshold", static_cast<float>(v.number("threshold")));
+        // Glow lights up voxels the TF leaves transparent, which empty-space
+        // skipping would leap over.
+        if (glowing) p.set("uSkipEmpty", 0);
+    };
+    return drawRaycast(context, target, RaycastShading::Phong, phongFrom(v), &extension);
+}
+
+}  // namespace obscura
