@@ -9,13 +9,12 @@
 // a_L is the sample's opacity for the light's path between two slices,
 // d / cos(tilt) long (the view ray's is d / cos of its own angle): without
 // this a light 60 degrees off the view axis sees half the optical depth.
-// Without occlusion (plain slicing) 1 - occ is 1. Slices whose kernel is
-// far below a texel get one tap at its centroid (uTapBegin/uTapCount pick
-// the centroid entry; bilinear filtering is linear within a texel).
+// Without occlusion (plain slicing) 1 - occ is 1. Where the kernel spans
+// few pixels SliceMethod uploads it with neighbouring taps merged.
 #include "common_bindings.glsl"
 #include "common_ray.glsl"
 
-#define MAX_KERNEL_TAPS 82  // 9 x 9 taps and their centroid
+#define MAX_KERNEL_TAPS 81
 
 layout(binding = BINDING_VOLUME) uniform sampler3D uVolume;
 layout(binding = BINDING_TRANSFER_FUNCTION) uniform sampler1D uTransferFunction;
@@ -24,7 +23,6 @@ layout(binding = BINDING_SLICE_OCCLUSION) uniform sampler2D uPreviousOcclusion;
 
 uniform float uSliceDepth;   // slice plane: this far from the eye along uForward, mm
 uniform int uOcclusion;      // 0: plain slicing
-uniform int uTapBegin;
 uniform int uTapCount;
 uniform float uLightPathScale;  // 1 / cos(tilt): light path between slices over d
 uniform vec3 uTaps[MAX_KERNEL_TAPS];  // xy: offset in mm (right, up), z: weight
@@ -48,7 +46,7 @@ void main() {
     vec4 acc = texelFetch(uPreviousColor, pixel, 0);
     float occlusion = 0.0;
     if (uOcclusion != 0) {
-        for (int j = uTapBegin; j < uTapBegin + uTapCount; ++j) {
+        for (int j = 0; j < uTapCount; ++j) {
             vec2 at = (gl_FragCoord.xy + uTaps[j].xy * uPixelsPerMm) / uViewport;
             occlusion += uTaps[j].z * texture(uPreviousOcclusion, at).r;
         }

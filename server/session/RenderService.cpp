@@ -396,6 +396,8 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     Scene scene;
     scene.volume = state.volume;
     scene.volumeId = state.volumeId;
+    scene.labels = state.labels;
+    scene.labelsId = state.labelsId;
     scene.transferFunction = state.transferFunction;
     scene.camera = state.camera;
     scene.light = worldLight(state.light, state.camera);

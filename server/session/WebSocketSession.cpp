@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <type_traits>
 
 #include <openssl/crypto.h>
@@ -19,6 +20,7 @@
 #include "obscura/protocol/ServerCodec.h"
 #include "obscura/protocol/UploadChunkFrame.h"
 #include "obscura/render/Scene.h"
+#include "obscura/volume/LabelVolume.h"
 #include "obscura/session/PickRay.h"
 
 namespace obscura {
@@ -40,6 +42,35 @@ std::uint64_t nowUs() {
     return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
                                           std::chrono::steady_clock::now().time_since_epoch())
                                           .count());
+}
+
+// The label volume open_dataset names (`labels`; "" = none), loaded from the
+// catalog and checked against the dataset (obscura/volume/LabelVolume.h).
+struct SessionLabels {
+    std::shared_ptr<const Volume> volume;  // null: none
+    std::uint64_t volumeId = 0;
+    std::optional<ErrorCode> code;  // set when the labels cannot be used
+    std::string error;
+};
+
+SessionLabels loadSessionLabels(DatasetCatalog& catalog, const std::string& id,
+                                const Result<LoadedDataset>& dataset) {
+    SessionLabels labels;
+    if (id.empty() || !dataset) return labels;
+    auto loaded = catalog.open(id);
+    if (!loaded) {
+        labels.code = ErrorCode::NotFound;
+        labels.error = "labels: " + loaded.message();
+        return labels;
+    }
+    if (Status s = checkLabelVolume(*loaded->volume, *dataset->volume); !s) {
+        labels.code = ErrorCode::BadValue;
+        labels.error = s.message();
+        return labels;
+    }
+    labels.volume = loaded->volume;
+    labels.volumeId = loaded->volumeId;
+    return labels;
 }
 
 std::string defaultPresetFor(const Volume& volume) {
@@ -241,17 +272,24 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
             } else if constexpr (std::is_same_v<M, protocol::OpenDataset>) {
                 // Loading blocks: do it on the pool, then come back to the strand.
                 auto self = shared_from_this();
-                net::post(mContext.blockingPool, [self, seq, id = m.datasetId] {
+                net::post(mContext.blockingPool, [self, seq, id = m.datasetId,
+                                                  labelsId = m.labels] {
                     auto loaded = self->mContext.catalog.open(id);
-                    net::post(self->mWs.get_executor(), [self, seq, loaded = std::move(loaded)] {
+                    auto labels = loadSessionLabels(self->mContext.catalog, labelsId, loaded);
+                    net::post(self->mWs.get_executor(), [self, seq, loaded = std::move(loaded),
+                                                         labels = std::move(labels)] {
                         if (self->mClosing) return;
                         if (!loaded) {
                             return self->sendError(seq, ErrorCode::NotFound, loaded.message(),
                                                    "dataset_id");
                         }
+                        if (labels.code)
+                            return self->sendError(seq, *labels.code, labels.error, "labels");
                         auto& s = self->mState;
                         s.volume = loaded->volume;
                         s.volumeId = loaded->volumeId;
+                        s.labels = labels.volume;
+                        s.labelsId = labels.volumeId;
                         auto tf = TransferFunction::load(defaultPresetFor(*s.volume),
                                                          s.volume->valueRange());
                         if (tf) s.transferFunction = std::move(*tf);

@@ -263,21 +263,38 @@ TEST(MdosGL, OcclusionFollowsTheTiltedLightPath) {
     EXPECT_NEAR(tilted / head, expected, 0.06) << tilted << " / " << head;
 }
 
-// Slices whose kernel is far below a pixel blur with one tap at its
-// centroid (here 2 voxels per pixel, spread ~0.2 px): the image stays
-// within 1/255 mean of the full kernel.
-TEST(MdosGL, SingleTapSlicesMatchTheFullKernel) {
+// Merging taps where the kernel spans few pixels (tapSpacing, here 2
+// voxels per pixel): fewer fetches, the image within 1/255 mean of the full
+// 3 x 3 kernel; and the merge keeps the weight sum and the centroid.
+TEST(MdosGL, MergedTapsMatchTheFullKernel) {
+    const glm::vec2 light = glm::normalize(glm::vec2(1.0f, 2.0f));
+    const auto kernel = buildKernel(coneSection(1.0f, glm::radians(20.0f), glm::radians(50.0f)),
+                                    light, 7, KernelFalloff::Gaussian);
+    auto centroid = [](const std::vector<KernelTap>& k) {
+        glm::vec3 sum(0.0f);
+        for (const KernelTap& t : k) sum += glm::vec3(t.weight * t.offset, t.weight);
+        return sum;
+    };
+    for (auto [bm, bn] : {std::pair{1, 1}, std::pair{3, 1}, std::pair{2, 5}}) {
+        const auto reduced = reduceKernel(kernel, light, bm, bn);
+        EXPECT_LE(static_cast<int>(reduced.size()), bm * bn);
+        const glm::vec3 a = centroid(kernel);
+        const glm::vec3 b = centroid(reduced);
+        EXPECT_NEAR(b.z, 1.0f, 1e-5f);
+        EXPECT_NEAR(glm::length(glm::vec2(a) - glm::vec2(b)), 0.0f, 1e-5f);
+    }
+
     Scene scene = makeScene(phantom(), "generic", "mdos", 32);
     scene.light.type = LightType::Directional;
     const float a = glm::radians(40.0f);  // from the view axis
     scene.light.direction =
         -(std::cos(a) * -scene.camera.forward() + std::sin(a) * scene.camera.up);
-    const Frame collapsed = renderOk(scene);
-    EXPECT_GT(statOf(collapsed, "mdosSingleTapSlices"), 0.0);
-    test::setParameter(scene, "singleTapBelow=0");
+    const Frame merged = renderOk(scene);
+    EXPECT_LT(statOf(merged, "mdosMeanTaps"), 9.0);
+    test::setParameter(scene, "tapSpacing=0");
     const Frame full = renderOk(scene);
-    EXPECT_EQ(statOf(full, "mdosSingleTapSlices"), 0.0);
-    EXPECT_LT(compareFrames(collapsed, full).meanAbs, 1.0);
+    EXPECT_EQ(statOf(full, "mdosMeanTaps"), 9.0);
+    EXPECT_LT(compareFrames(merged, full).meanAbs, 1.0);
 }
 
 // A light beyond the aperture limit is clamped to it and the frame says so;

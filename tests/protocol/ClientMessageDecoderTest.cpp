@@ -207,6 +207,19 @@ TEST(ClientMessageDecoder, RejectsBadOpenDataset) {
     EXPECT_CLIENT_REFUSED(R"({"type":"open_dataset","seq":1})", E::MissingField, "dataset_id");
     EXPECT_CLIENT_REFUSED(R"({"type":"open_dataset","seq":1,"dataset_id":3})", E::BadValue,
                           "dataset_id");
+    EXPECT_CLIENT_REFUSED(R"({"type":"open_dataset","seq":1,"dataset_id":"a","labels":7})",
+                          E::BadValue, "labels");
+}
+
+TEST(ClientMessageDecoder, OpenDatasetLabelsAreOptional) {
+    const auto plain = std::get<OpenDataset>(
+        clientOk(R"({"type":"open_dataset","seq":1,"dataset_id":"demo:phantom:64"})"));
+    EXPECT_EQ(plain.labels, "");
+    const auto labelled = std::get<OpenDataset>(clientOk(
+        R"({"type":"open_dataset","seq":2,"dataset_id":"demo:phantom:64",)"
+        R"("labels":"demo:phantom-labels:64"})"));
+    EXPECT_EQ(labelled.datasetId, "demo:phantom:64");
+    EXPECT_EQ(labelled.labels, "demo:phantom-labels:64");
 }
 
 // --- uploads ---------------------------------------------------------------------

@@ -23,6 +23,7 @@ std::vector<ClientMessage> clientSamples() {
     s.push_back(Auth{2, "secret-token"});
     s.push_back(ListDatasets{3});
     s.push_back(OpenDataset{4, "ct-head"});
+    s.push_back(OpenDataset{4, "ct-head", "ct-head-labels"});
     s.push_back(UploadBegin{5, "My head", "head.nrrd", 123456,
                             "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"});
     s.push_back(UploadChunk{6, 7, 4096, {0, 1, 2, 254, 255}});

@@ -76,20 +76,41 @@ std::vector<KernelTap> buildKernel(const ConeSection& s, glm::vec2 lightDirectio
     return kernel;
 }
 
-KernelTap kernelCentroid(const std::vector<KernelTap>& kernel) {
-    glm::vec2 centre(0.0f);
-    float total = 0.0f;
+std::vector<KernelTap> reduceKernel(const std::vector<KernelTap>& kernel, glm::vec2 major,
+                                    int binsMajor, int binsMinor) {
+    if (kernel.empty()) return {};
+    const glm::vec2 minor(-major.y, major.x);
+    glm::vec2 lo(1e30f);
+    glm::vec2 hi(-1e30f);
     for (const KernelTap& t : kernel) {
-        centre += t.weight * t.offset;
-        total += t.weight;
+        const glm::vec2 q(glm::dot(t.offset, major), glm::dot(t.offset, minor));
+        lo = glm::min(lo, q);
+        hi = glm::max(hi, q);
     }
-    return {total > 0.0f ? centre / total : glm::vec2(0.0f), 1.0f};
+    const glm::ivec2 bins(std::max(binsMajor, 1), std::max(binsMinor, 1));
+    const glm::vec2 size = glm::max(hi - lo, glm::vec2(1e-12f));
+    std::vector<glm::vec3> sums(static_cast<std::size_t>(bins.x * bins.y), glm::vec3(0.0f));
+    for (const KernelTap& t : kernel) {
+        const glm::vec2 q(glm::dot(t.offset, major), glm::dot(t.offset, minor));
+        const glm::ivec2 b =
+            glm::min(glm::ivec2((q - lo) / size * glm::vec2(bins)), bins - glm::ivec2(1));
+        glm::vec3& sum = sums[static_cast<std::size_t>(b.y * bins.x + b.x)];
+        sum += glm::vec3(t.weight * t.offset, t.weight);
+    }
+    std::vector<KernelTap> reduced;
+    for (const glm::vec3& sum : sums)
+        if (sum.z > 0.0f) reduced.push_back({glm::vec2(sum) / sum.z, sum.z});
+    return reduced;
 }
 
-float kernelSpread(const std::vector<KernelTap>& kernel, glm::vec2 centroid) {
-    float spread = 0.0f;
-    for (const KernelTap& t : kernel) spread = std::max(spread, glm::length(t.offset - centroid));
-    return spread;
+float kernelExtent(const std::vector<KernelTap>& kernel, glm::vec2 axis) {
+    float lo = 1e30f;
+    float hi = -1e30f;
+    for (const KernelTap& t : kernel) {
+        lo = std::min(lo, glm::dot(t.offset, axis));
+        hi = std::max(hi, glm::dot(t.offset, axis));
+    }
+    return kernel.empty() ? 0.0f : hi - lo;
 }
 
 }  // namespace obscura

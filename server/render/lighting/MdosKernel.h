@@ -47,11 +47,16 @@ struct KernelTap {
 std::vector<KernelTap> buildKernel(const ConeSection& section, glm::vec2 lightDirection, int taps,
                                    KernelFalloff falloff);
 
-// The weighted centre of the taps (weight 1) and the largest distance of a
-// tap from it (mm). Bilinear filtering is linear inside one texel, so while
-// the spread is well below a texel the whole kernel equals one fetch at the
-// centroid (SliceMethod collapses such slices to one tap).
-KernelTap kernelCentroid(const std::vector<KernelTap>& kernel);
-float kernelSpread(const std::vector<KernelTap>& kernel, glm::vec2 centroid);
+// The taps merged into at most binsMajor x binsMinor equal bins along the
+// major axis (`major`, unit, screen frame) and the minor axis; each bin
+// becomes one tap at its weighted centre carrying the bin's total weight,
+// so the weight sum and the centroid stay the same. Where the kernel spans
+// less than a texel per bin, bilinear filtering makes the merged fetch
+// nearly the sum of the originals (SliceMethod merges by pixel extent).
+std::vector<KernelTap> reduceKernel(const std::vector<KernelTap>& kernel, glm::vec2 major,
+                                    int binsMajor, int binsMinor);
+
+// max - min of the taps' offsets projected on `axis` (unit), mm.
+float kernelExtent(const std::vector<KernelTap>& kernel, glm::vec2 axis);
 
 }  // namespace obscura

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <numbers>
+#include <utility>
 
 #include "obscura/render/RenderContext.h"
 #include "render/RaycastPass.h"
@@ -14,7 +16,7 @@
 namespace obscura {
 namespace {
 
-constexpr int MAX_KERNEL_TAPS = 81;  // slice_step.frag holds these and the centroid
+constexpr int MAX_KERNEL_TAPS = 81;  // slice_step.frag
 constexpr int MAX_SLICES = 8192;
 
 // Ping-pong colour (RGBA32F) and occlusion (R16F) targets at the viewport size.
@@ -85,14 +87,15 @@ const std::vector<ParameterSpec>& occlusionSchema() {
          {0.0},
          {},
          "Unoccluded ambient term, ambient * TF colour (reference-light's ambient)"},
-        {"singleTapBelow",
+        {"tapSpacing",
          ParameterType::Float,
          0.0,
          4.0,
-         {0.25},
+         {1.0},
          {},
-         "Slices whose kernel spreads less than this many pixels from its centroid blur with "
-         "one bilinear fetch at the centroid instead of all taps (0: always all taps)"},
+         "Largest tap spacing in pixels: where the kernel spans fewer pixels than kernelTaps "
+         "times this along an axis, neighbouring taps are merged (weighted centre, summed "
+         "weight) to one per spacing, down to one fetch (0: always every tap)"},
     };
     return schema;
 }
@@ -245,23 +248,51 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     p.set("uLightColor", scene.light.color * scene.light.intensity);
     // The light crosses d / cos(tilt) of medium between two slices.
     p.set("uLightPathScale", 1.0f / std::cos(tilt));
-    // The taps, then their centroid for slices where the kernel is far
-    // below a texel.
-    int fullTaps = 0;
-    float spreadMm = 0.0f;
-    const float singleTapBelowPx =
-        occlusion ? static_cast<float>(v.number("singleTapBelow")) : 0.0f;
+    // Per slice the kernel is merged to the taps its pixel extent needs
+    // (kernel size in texels: a sub-pixel kernel is one fetch); each merged
+    // kernel is built once per frame and uploaded when it changes.
+    const float tapSpacingPx = occlusion ? static_cast<float>(v.number("tapSpacing")) : 0.0f;
+    const int gridTaps = occlusion ? static_cast<int>(v.number("kernelTaps")) : 0;
+    glm::vec2 major(1.0f, 0.0f);
+    float extentMajor = 0.0f;
+    float extentMinor = 0.0f;
     if (occlusion) {
-        std::vector<glm::vec3> taps;
-        for (const KernelTap& t : mKernel) taps.push_back({t.offset.x, t.offset.y, t.weight});
-        taps.resize(std::min<std::size_t>(taps.size(), MAX_KERNEL_TAPS));
-        fullTaps = static_cast<int>(taps.size());
-        const KernelTap centroid = kernelCentroid(mKernel);
-        spreadMm = kernelSpread(mKernel, centroid.offset);
-        taps.push_back({centroid.offset.x, centroid.offset.y, 1.0f});
-        glProgramUniform3fv(p.id(), p.uniform("uTaps[0]"), static_cast<GLsizei>(taps.size()),
-                            &taps[0].x);
+        const glm::vec2 projected(glm::dot(toLight, right), glm::dot(toLight, up));
+        if (glm::length(projected) > 1e-6f) major = glm::normalize(projected);
+        extentMajor = kernelExtent(mKernel, major);
+        extentMinor = kernelExtent(mKernel, glm::vec2(-major.y, major.x));
     }
+    std::map<std::pair<int, int>, std::vector<KernelTap>> merged;
+    std::pair<int, int> uploaded{-1, -1};
+    auto uploadFor = [&](float pixelsPerMm) {
+        auto bins = [&](float extentMm) {
+            if (tapSpacingPx <= 0.0f) return gridTaps;
+            const int n = static_cast<int>(std::ceil(extentMm * pixelsPerMm / tapSpacingPx));
+            return std::clamp(n, 1, gridTaps);
+        };
+        const std::pair<int, int> binCounts{bins(extentMajor), bins(extentMinor)};
+        auto it = merged.find(binCounts);
+        if (it == merged.end()) {
+            const bool full = binCounts.first == gridTaps && binCounts.second == gridTaps;
+            it = merged
+                     .emplace(binCounts, full ? mKernel
+                                              : reduceKernel(mKernel, major, binCounts.first,
+                                                             binCounts.second))
+                     .first;
+        }
+        if (binCounts != uploaded) {
+            std::vector<glm::vec3> taps;
+            for (const KernelTap& t : it->second)
+                taps.push_back({t.offset.x, t.offset.y, t.weight});
+            taps.resize(std::min<std::size_t>(taps.size(), MAX_KERNEL_TAPS));
+            p.set("uTapCount", static_cast<int>(taps.size()));
+            glProgramUniform3fv(p.id(), p.uniform("uTaps[0]"), static_cast<GLsizei>(taps.size()),
+                                &taps[0].x);
+            uploaded = binCounts;
+        }
+        return static_cast<int>(it->second.size());
+    };
+    if (!occlusion) p.set("uTapCount", 0);
     glBindTextureUnit(BINDING_VOLUME, (*scalar)->texture().id());
     glBindTextureUnit(BINDING_TRANSFER_FUNCTION, tf->texture().id());
 
@@ -275,7 +306,7 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const bool orthographic = camera.projection == Projection::Orthographic;
     const float tanHalfFov = std::tan(glm::radians(camera.fovYDegrees) * 0.5f);
     int current = 0;
-    int singleTapSlices = 0;
+    double tapSum = 0.0;
     for (int k = 0; k < slices; ++k) {
         const float depth = nearest + (static_cast<float>(k) + 0.5f) * spacing;
         const float pixelsPerMm = orthographic
@@ -283,15 +314,7 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
                                       : static_cast<float>(height) / (2.0f * depth * tanHalfFov);
         p.set("uSliceDepth", depth);
         p.set("uPixelsPerMm", pixelsPerMm);
-        if (occlusion) {
-            const bool single = spreadMm * pixelsPerMm < singleTapBelowPx;
-            singleTapSlices += single ? 1 : 0;
-            p.set("uTapBegin", single ? fullTaps : 0);
-            p.set("uTapCount", single ? 1 : fullTaps);
-        } else {
-            p.set("uTapBegin", 0);
-            p.set("uTapCount", 0);
-        }
+        if (occlusion) tapSum += uploadFor(pixelsPerMm);
         glBindFramebuffer(GL_FRAMEBUFFER, b.framebuffer[1 - current].id());
         glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
         glBindTextureUnit(BINDING_SLICE_OCCLUSION, b.occlusion[current].id());
@@ -299,7 +322,8 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
         current = 1 - current;
     }
 
-    if (occlusion) context.setStat("mdosSingleTapSlices", singleTapSlices);
+    // Occlusion-buffer fetches per pixel and slice, averaged over the slices.
+    if (occlusion && slices > 0) context.setStat("mdosMeanTaps", tapSum / slices);
 
     const GlProgram& f = **finalProgram;
     target.bind();

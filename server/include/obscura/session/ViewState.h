@@ -18,6 +18,9 @@ namespace obscura {
 struct ViewState {
     std::shared_ptr<const Volume> volume;
     std::uint64_t volumeId = 0;
+    // Label volume opened with the dataset (open_dataset `labels`), or null.
+    std::shared_ptr<const Volume> labels;
+    std::uint64_t labelsId = 0;
     TransferFunction transferFunction;
     Camera camera;
     // Kept in protocol form: camera-space lights follow the camera, so they
