@@ -88,10 +88,13 @@ int runAgainstBaseline(obscura::Renderer& renderer, const obscura::Scene& scene,
             frame[which] = std::move(*f);
         }
         if (i == 0) {
-            for (const auto& [key, value] : frame[0].stats)
+            for (const auto& [key, value] : frame[0].stats) {
+                if (key.size() < 3 || key.compare(key.size() - 2, 2, "Ms") != 0) continue;
+                std::printf("first frame %s=%.1f ms\n", key.c_str(), value);
                 if (key.size() > 7 && key.compare(key.size() - 7, 7, "BuildMs") == 0)
-                    std::printf("build %s=%.1f ms, volume load %.1f ms: build/load %.2f\n",
-                                key.c_str(), value, loadMs, value / loadMs);
+                    std::printf("build %s against the volume load %.1f ms: build/load %.2f\n",
+                                key.c_str(), loadMs, value / loadMs);
+            }
             for (int k = 0; k < 2; ++k) {
                 std::printf("structures of %s: %.1f MiB\n",
                             k == 0 ? scene.method.c_str() : baseline.c_str(),

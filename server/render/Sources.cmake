@@ -36,6 +36,7 @@ target_sources(obscura_server PRIVATE
     render/ao/MeshVoxeliser.cpp
     render/ao/TriangleMesh.cpp
     render/sat/DensitySat.cpp
+    render/sat/DensitySatCpu.cpp
     render/sat/ScreenSat.cpp
     render/reference/ExtinctionTable.cpp
     render/reference/ProgressiveAccumulator.cpp

@@ -37,6 +37,11 @@ std::uint64_t cpuBoxSum(const std::uint16_t* voxels, glm::ivec3 d, glm::ivec4 lo
     return sum;
 }
 
+// Binds a density table where sat_lookup.glsl reads it (0 unbinds).
+void bindDensitySat(GLuint texture) {
+    glBindImageTexture(IMAGE_SAT, texture, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+}
+
 // Box sums of `boxes` (lo, hi inclusive pairs) from the bound table, on the GPU.
 std::vector<glm::uvec2> gpuBoxSums(const std::vector<glm::ivec4>& boxes, bool threeD) {
     std::vector<ShaderDefine> defines;
@@ -96,11 +101,6 @@ TEST(SatGLTest, DensitySat512Cubed16BitBoxSumsAreExact) {
 
     auto texture = VolumeTexture::create(volume);
     ASSERT_TRUE(texture) << texture.message();
-    auto sat = DensitySat::build(**texture);
-    ASSERT_TRUE(sat) << sat.message();
-    EXPECT_EQ((*sat)->memoryBytes(), n * 4);
-    EXPECT_EQ((*sat)->quantMax(), 65535.0f);
-    std::printf("512^3 16-bit DSAT3D build: %.0f ms\n", (*sat)->buildMs());
 
     // Boxes of edge up to 40 (the largest octant dsat3d allows) anywhere,
     // including the far corner where the prefix sums are largest, boxes
@@ -123,20 +123,34 @@ TEST(SatGLTest, DensitySat512Cubed16BitBoxSumsAreExact) {
                       static_cast<int>(rng() % 540) - 20);
         addBox(lo, lo + edge - 1);
     }
-    glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
-    const auto sums = gpuBoxSums(boxes, true);
-    ASSERT_EQ(sums.size(), boxes.size() / 2);
-    for (std::size_t k = 0; k < sums.size(); ++k) {
-        const std::uint64_t expected = cpuBoxSum(voxels, d, boxes[2 * k], boxes[2 * k + 1]);
-        if (k == 3) {
-            ASSERT_GT(expected, std::uint64_t{0xFFFFFFFF});              // too big for 32 bits ...
-            EXPECT_EQ(sums[k].x, static_cast<std::uint32_t>(expected));  // ... exact mod 2^32
-        } else {
-            ASSERT_LE(expected, std::uint64_t{0xFFFFFFFF});
-            EXPECT_EQ(sums[k].x, expected) << "box " << k;
+    std::vector<std::uint64_t> expected;
+    for (std::size_t k = 0; k < boxes.size() / 2; ++k)
+        expected.push_back(cpuBoxSum(voxels, d, boxes[2 * k], boxes[2 * k + 1]));
+    ASSERT_GT(expected[3], std::uint64_t{0xFFFFFFFF});  // too big for 32 bits
+
+    // Both build paths: compute passes (what a GPU runs) and CPU threads
+    // (the default on llvmpipe).
+    for (SatBuildPath path : {SatBuildPath::Gpu, SatBuildPath::Cpu}) {
+        SCOPED_TRACE(path == SatBuildPath::Gpu ? "GPU build" : "CPU build");
+        auto sat = DensitySat::build(**texture, path);
+        ASSERT_TRUE(sat) << sat.message();
+        EXPECT_EQ((*sat)->memoryBytes(), n * 4);
+        EXPECT_EQ((*sat)->quantMax(), 65535.0f);
+        std::printf("512^3 16-bit DSAT3D build (%s): %.0f ms\n",
+                    path == SatBuildPath::Gpu ? "GPU passes" : "CPU threads", (*sat)->buildMs());
+        bindDensitySat((*sat)->texture().id());
+        const auto sums = gpuBoxSums(boxes, true);
+        bindDensitySat(0);
+        ASSERT_EQ(sums.size(), expected.size());
+        for (std::size_t k = 0; k < sums.size(); ++k) {
+            if (k == 3) {
+                EXPECT_EQ(sums[k].x, static_cast<std::uint32_t>(expected[k]));  // mod 2^32
+            } else {
+                ASSERT_LE(expected[k], std::uint64_t{0xFFFFFFFF});
+                EXPECT_EQ(sums[k].x, expected[k]) << "box " << k;
+            }
         }
     }
-    glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
 }
 
 class SatScheduleGLTest : public ::testing::TestWithParam<ScanSchedule> {};
@@ -193,9 +207,26 @@ TEST_P(SatScheduleGLTest, ScreenSatBoxSumsAreExactAfterWrapAround) {
     glBindTextureUnit(BINDING_VOM_SAT, 0);
 }
 
-// Both x-pass schedules on a volume whose table wraps (~2^35 in total),
-// with odd sizes; the 512^3 test above runs the renderer's choice.
-TEST_P(SatScheduleGLTest, DensitySatBoxSumsAreExactAfterWrapAround) {
+std::string scheduleName(const ::testing::TestParamInfo<ScanSchedule>& schedule) {
+    return schedule.param == ScanSchedule::Workgroup ? "Workgroup" : "Sequential";
+}
+
+INSTANTIATE_TEST_SUITE_P(Schedules, SatScheduleGLTest,
+                         ::testing::Values(ScanSchedule::Workgroup, ScanSchedule::Sequential),
+                         scheduleName);
+
+// A density-table build: where, and (on the GPU) the x pass's schedule.
+struct DensitySatBuild {
+    SatBuildPath path;
+    ScanSchedule schedule;
+    const char* name;
+};
+
+class DensitySatBuildGLTest : public ::testing::TestWithParam<DensitySatBuild> {};
+
+// Every build (GPU with either x-pass schedule, CPU threads) on a volume
+// whose table wraps (~2^35 in total), with odd sizes.
+TEST_P(DensitySatBuildGLTest, BoxSumsAreExactAfterWrapAround) {
     const glm::ivec3 d(131, 77, 61);
     Volume volume(d, ScalarType::UInt16);
     auto* voxels = volume.dataAs<std::uint16_t>();
@@ -206,7 +237,7 @@ TEST_P(SatScheduleGLTest, DensitySatBoxSumsAreExactAfterWrapAround) {
     volume.invalidateCache();
     auto texture = VolumeTexture::create(volume);
     ASSERT_TRUE(texture) << texture.message();
-    auto sat = DensitySat::build(**texture, GetParam());
+    auto sat = DensitySat::build(**texture, GetParam().path, GetParam().schedule);
     ASSERT_TRUE(sat) << sat.message();
     std::vector<glm::ivec4> boxes;
     std::mt19937 rng(9);
@@ -230,13 +261,12 @@ TEST_P(SatScheduleGLTest, DensitySatBoxSumsAreExactAfterWrapAround) {
     }
 }
 
-std::string scheduleName(const ::testing::TestParamInfo<ScanSchedule>& schedule) {
-    return schedule.param == ScanSchedule::Workgroup ? "Workgroup" : "Sequential";
-}
-
-INSTANTIATE_TEST_SUITE_P(Schedules, SatScheduleGLTest,
-                         ::testing::Values(ScanSchedule::Workgroup, ScanSchedule::Sequential),
-                         scheduleName);
+INSTANTIATE_TEST_SUITE_P(
+    BuildPaths, DensitySatBuildGLTest,
+    ::testing::Values(DensitySatBuild{SatBuildPath::Gpu, ScanSchedule::Workgroup, "GpuWorkgroup"},
+                      DensitySatBuild{SatBuildPath::Gpu, ScanSchedule::Sequential, "GpuSequential"},
+                      DensitySatBuild{SatBuildPath::Cpu, ScanSchedule::Auto, "Cpu"}),
+    [](const ::testing::TestParamInfo<DensitySatBuild>& build) { return build.param.name; });
 
 // Real data: the 256^3 bonsai's table gives the CPU's box sums. Prints the
 // load and build times (diaz2010 claims build < load; see
@@ -253,10 +283,18 @@ TEST(SatGLTest, DensitySatOfBonsaiMatchesCpuBoxSums) {
     ASSERT_EQ(volume->type, ScalarType::UInt8);
     auto texture = VolumeTexture::create(*volume);
     ASSERT_TRUE(texture) << texture.message();
-    auto sat = DensitySat::build(**texture);
-    ASSERT_TRUE(sat) << sat.message();
-    std::printf("bonsai %dx%dx%d: load %.0f ms, DSAT3D build %.0f ms (GPU, glFinish to glFinish)\n",
-                volume->dims.x, volume->dims.y, volume->dims.z, loadMs, (*sat)->buildMs());
+    auto gpu = DensitySat::build(**texture, SatBuildPath::Gpu);
+    ASSERT_TRUE(gpu) << gpu.message();
+    auto cpu = DensitySat::build(**texture, SatBuildPath::Cpu);
+    ASSERT_TRUE(cpu) << cpu.message();
+    const auto& g = (*gpu)->stepMs();
+    const auto& c = (*cpu)->stepMs();
+    std::printf(
+        "bonsai %dx%dx%d: load %.0f ms; DSAT3D build on GPU passes %.0f ms (x %.0f, y %.0f, "
+        "z %.0f), on CPU threads %.0f ms (readback %.0f, xy %.0f, z + upload %.0f, last "
+        "upload %.0f)\n",
+        volume->dims.x, volume->dims.y, volume->dims.z, loadMs, (*gpu)->buildMs(), g[0], g[1], g[2],
+        (*cpu)->buildMs(), c[0], c[1], c[2], c[3]);
 
     // An 8-bit texture holds the raw bytes (its rescale is in valueScale).
     const glm::ivec3 d = volume->dims;
@@ -271,19 +309,25 @@ TEST(SatGLTest, DensitySatOfBonsaiMatchesCpuBoxSums) {
         boxes.emplace_back(lo, 0);
         boxes.emplace_back(lo + edge - 1, 0);
     }
-    glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
-    const auto sums = gpuBoxSums(boxes, true);
-    glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
-    ASSERT_EQ(sums.size(), boxes.size() / 2);
-    for (std::size_t k = 0; k < sums.size(); ++k) {
+    std::vector<std::uint64_t> expected;
+    for (std::size_t k = 0; k < boxes.size() / 2; ++k) {
         const glm::ivec3 lo = glm::ivec3(boxes[2 * k]);
         const glm::ivec3 hi = glm::min(glm::ivec3(boxes[2 * k + 1]), d - 1);
-        std::uint64_t expected = 0;
+        std::uint64_t sum = 0;
         for (int z = lo.z; z <= hi.z; ++z)
             for (int y = lo.y; y <= hi.y; ++y)
                 for (int x = lo.x; x <= hi.x; ++x)
-                    expected += static_cast<std::uint64_t>(volume->valueAt(x, y, z));
-        EXPECT_EQ(sums[k].x, expected) << "box " << k;
+                    sum += static_cast<std::uint64_t>(volume->valueAt(x, y, z));
+        expected.push_back(sum);
+    }
+    for (const auto* sat : {&*gpu, &*cpu}) {
+        bindDensitySat((*sat)->texture().id());
+        const auto sums = gpuBoxSums(boxes, true);
+        bindDensitySat(0);
+        ASSERT_EQ(sums.size(), expected.size());
+        for (std::size_t k = 0; k < sums.size(); ++k)
+            EXPECT_EQ(sums[k].x, expected[k])
+                << (sat == &*gpu ? "GPU" : "CPU") << " build, box " << k;
     }
 }
 

@@ -6,16 +6,23 @@
 
 #include "obscura/gpu/GlProgram.h"
 #include "render/ShaderBindings.h"
+#include "render/sat/DensitySatCpu.h"
 
 namespace obscura {
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
 constexpr GLuint COLUMN_GROUP = 64;  // local_size_x of sat_scan_columns.comp
 
-}  // namespace
+double msSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
 
-Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volume,
-                                                      ScanSchedule schedule) {
+// The three separable compute passes (paper section 5.4, SX, SY, SZ), each
+// timed with glFinish around it (a once-per-volume build can afford it).
+Status scanOnGpu(const VolumeTexture& volume, GLuint table, float quantMax, ScanSchedule schedule,
+                 std::array<double, 4>& stepMs) {
     const ShaderDefine define3d[] = {{"SAT_3D", "1"}};
     const bool sequential = resolveSchedule(schedule) == ScanSchedule::Sequential;
     std::vector<ShaderDefine> rowDefines = {{"SAT_3D", "1"}};
@@ -24,28 +31,14 @@ Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volum
     if (!rows) return rows.error();
     auto columns = GlProgram::build({{GL_COMPUTE_SHADER, "sat_scan_columns.comp"}}, define3d);
     if (!columns) return columns.error();
-
-    glFinish();
-    const auto start = std::chrono::steady_clock::now();
     const glm::ivec3 d = volume.dims();
-    auto result = std::make_shared<DensitySat>();
-    result->mDims = d;
-    result->mQuantMax = volume.internalFormat() == GL_R8 ? 255.0f : 65535.0f;
-    result->mTexture = createTexture(GL_TEXTURE_3D);
-    const GLuint id = result->mTexture.id();
-    glTextureStorage3D(id, 1, GL_R32UI, d.x, d.y, d.z);
-    // Integer textures are complete only with nearest filtering; lookups
-    // use texelFetch anyway.
-    glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    result->mBytes = static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y) *
-                     static_cast<std::size_t>(d.z) * 4;
 
-    glBindImageTexture(IMAGE_SAT, id, 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+    auto start = Clock::now();
+    glBindImageTexture(IMAGE_SAT, table, 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
     // x: one workgroup per (y, z) line, reading the scalar texture.
     rows->use();
     rows->set("uLength", d.x);
-    rows->set("uQuantMax", result->mQuantMax);
+    rows->set("uQuantMax", quantMax);
     glBindTextureUnit(BINDING_VOLUME, volume.texture().id());
     if (sequential) {
         rows->set("uRows", d.y);
@@ -55,21 +48,64 @@ Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volum
         glDispatchCompute(static_cast<GLuint>(d.y), static_cast<GLuint>(d.z), 1);
     }
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    glFinish();
+    stepMs[0] = msSince(start);
     // y then z, in place, one thread per column.
     columns->use();
     columns->set("uDims", d);
     const GLuint groupsX = (static_cast<GLuint>(d.x) + COLUMN_GROUP - 1) / COLUMN_GROUP;
-    columns->set("uAxis", 1);
-    glDispatchCompute(groupsX, static_cast<GLuint>(d.z), 1);
-    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-    columns->set("uAxis", 2);
-    glDispatchCompute(groupsX, static_cast<GLuint>(d.y), 1);
-    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    for (int axis = 1; axis <= 2; ++axis) {
+        start = Clock::now();
+        columns->set("uAxis", axis);
+        glDispatchCompute(groupsX, static_cast<GLuint>(axis == 1 ? d.z : d.y), 1);
+        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        glFinish();
+        stepMs[static_cast<std::size_t>(axis)] = msSince(start);
+    }
     glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
     glUseProgram(0);
+    stepMs[3] = 0.0;
+    return {};
+}
+
+// On a CPU rasteriser every image access of a compute pass is a per-lane
+// gather or scatter, and the three passes cost 5x the volume's load time;
+// plain CPU threads do the same scans in cache order (docs/methods/dsat3d.md).
+SatBuildPath resolvePath(SatBuildPath path) {
+    if (path != SatBuildPath::Auto) return path;
+    return resolveSchedule(ScanSchedule::Auto) == ScanSchedule::Sequential ? SatBuildPath::Cpu
+                                                                           : SatBuildPath::Gpu;
+}
+
+}  // namespace
+
+Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volume,
+                                                      SatBuildPath path, ScanSchedule schedule) {
     glFinish();
-    result->mBuildMs =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const auto start = Clock::now();
+    const glm::ivec3 d = volume.dims();
+    auto result = std::make_shared<DensitySat>();
+    result->mDims = d;
+    result->mQuantMax = volume.internalFormat() == GL_R8 ? 255.0f : 65535.0f;
+    result->mPath = resolvePath(path);
+    result->mBytes = static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y) *
+                     static_cast<std::size_t>(d.z) * 4;
+    auto allocate = [&result, d]() -> GLuint {
+        result->mTexture = createTexture(GL_TEXTURE_3D);
+        const GLuint id = result->mTexture.id();
+        glTextureStorage3D(id, 1, GL_R32UI, d.x, d.y, d.z);
+        // Integer textures are complete only with nearest filtering.
+        glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        return id;
+    };
+    const Status scanned =
+        result->mPath == SatBuildPath::Cpu
+            ? scanDensitySatOnCpu(volume, allocate, result->mStepMs)
+            : scanOnGpu(volume, allocate(), result->mQuantMax, schedule, result->mStepMs);
+    if (!scanned.ok()) return scanned.error();
+    glFinish();
+    result->mBuildMs = msSince(start);
     return result;
 }
 
