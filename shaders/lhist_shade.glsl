@@ -18,7 +18,6 @@
 layout(binding = BINDING_LHIST_IDS) uniform usampler3D uLhistIds;
 layout(binding = BINDING_LHIST_TABLE) uniform sampler2D uLhistTable;
 uniform ivec3 uLhistDims;
-uniform int uLhistTrilinear;     // 1: blend the 8 neighbouring voxels' entries
 uniform float uLhistOcclusion;   // k: O_env scale
 uniform float uLhistBleeding;    // scale of O_env as the hue interpolant
 uniform float uLhistPhaseG;      // Henyey-Greenstein anisotropy
@@ -45,9 +44,11 @@ void lhistAccumulate(inout LhistEnvironment env, ivec3 voxel, float weight) {
 }
 
 // Table entries at p (texture space): the nearest voxel's (the paper's two
-// fetches), or trilinear weights over the 8 voxels around p. Ids are not
-// interpolable, their entries are: blending the entries removes the
-// voxel-sized steps nearest ids leave on a surface.
+// fetches), or with LHIST_TRILINEAR trilinear weights over the 8 voxels
+// around p. Ids are not interpolable, their entries are: blending the
+// entries removes the voxel-sized steps nearest ids leave on a surface.
+// A define, not a uniform: llvmpipe runs both sides of a branch on a
+// uniform condition, which made every nearest sample pay for the 8.
 LhistEnvironment lhistEnvironment(vec3 p) {
     LhistEnvironment env;
     env.forward = vec4(0.0);
@@ -57,10 +58,9 @@ LhistEnvironment lhistEnvironment(vec3 p) {
     env.glowBackward = vec4(0.0);
 #endif
     vec3 x = p * vec3(uLhistDims);
-    if (uLhistTrilinear == 0) {
-        lhistAccumulate(env, ivec3(floor(x)), 1.0);
-        return env;
-    }
+#ifndef LHIST_TRILINEAR
+    lhistAccumulate(env, ivec3(floor(x)), 1.0);
+#else
     vec3 lo = floor(x - 0.5);
     vec3 w = x - 0.5 - lo;
     ivec3 b = ivec3(lo);
@@ -72,6 +72,7 @@ LhistEnvironment lhistEnvironment(vec3 p) {
     lhistAccumulate(env, b + ivec3(1, 0, 1), w.x * (1.0 - w.y) * w.z);
     lhistAccumulate(env, b + ivec3(0, 1, 1), (1.0 - w.x) * w.y * w.z);
     lhistAccumulate(env, b + ivec3(1, 1, 1), w.x * w.y * w.z);
+#endif
     return env;
 }
 

@@ -383,6 +383,61 @@ TEST(LhistGLTest, IsosurfaceModeDarkensTheCrevice) {
     EXPECT_NEAR(flat.nearLuminance, flat.middleLuminance, 2.0);
 }
 
+// A small opaque cube on black: with glow on its value, the transparent
+// voxels around it take opacity from their environment's glow and the
+// cube's colour, a halo beyond its silhouette; without glow it is black.
+Scene cubeScene() {
+    auto volume = test::shapeVolume({32, 32, 32}, [](int x, int y, int z) {
+        return x >= 12 && x < 20 && y >= 12 && y < 20 && z >= 12 && z < 20;
+    });
+    Scene scene = makeScene(volume, "generic", "lhist", 64);
+    setParameter(scene, "radius=3");
+    setParameter(scene, "clusters=16");
+    scene.transferFunction = test::stepTf(1.0f, glm::vec3(0.2f, 0.9f, 0.3f));
+    scene.camera.eye = glm::vec3(0.0f, 0.0f, 100.0f);
+    scene.camera.target = glm::vec3(0.0f);
+    scene.camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
+    scene.camera.projection = Projection::Orthographic;
+    scene.camera.orthoHeight = 32.0f;
+    return scene;
+}
+
+TEST(LhistGLTest, GlowLightsUpTheTransparentSurroundings) {
+    Scene scene = cubeScene();
+    // Pixels (2 px per voxel) 1-2 voxels outside the cube's silhouette (x 12-20).
+    auto halo = [](const Frame& f) {
+        return meanOver(f, [](int x, int y) { return (x >= 19 && x <= 22) && y >= 28 && y <= 36; });
+    };
+    const PixelMean off = halo(renderOk(scene));
+    EXPECT_LT(off.rgb.g, 1.0);
+    setParameter(scene, "glow=8");
+    setParameter(scene, "glowLow=0.9");
+    setParameter(scene, "glowHigh=1");
+    const PixelMean on = halo(renderOk(scene));
+    EXPECT_GT(on.rgb.g, 20.0);
+    EXPECT_GT(on.rgb.g, 2.0 * on.rgb.r);  // the cube's green
+}
+
+// Backlit homogeneous medium: forward scattering (g > 0) brightens the
+// cube's interior pixels, where the gradient is zero; isotropic g = 0 is
+// the Lambert-free (1 - O) of the other pixels.
+TEST(LhistGLTest, PhaseFunctionBrightensABacklitHomogeneousMedium) {
+    Scene scene = cubeScene();
+    scene.transferFunction = test::stepTf(0.05f);
+    scene.light.type = LightType::Directional;
+    scene.light.direction = glm::vec3(0.0f, 0.0f, 1.0f);  // towards the camera
+    auto centre = [](const Frame& f) {
+        return meanOver(f, [](int x, int y) { return x >= 29 && x <= 34 && y >= 29 && y <= 34; });
+    };
+    const PixelMean isotropic = centre(renderOk(scene));
+    setParameter(scene, "phaseG=0.5");
+    const PixelMean forward = centre(renderOk(scene));
+    EXPECT_GT(forward.rgb.g, 1.5 * isotropic.rgb.g) << forward.rgb.g << " vs " << isotropic.rgb.g;
+    setParameter(scene, "phaseG=-0.5");
+    const PixelMean backward = centre(renderOk(scene));
+    EXPECT_LT(backward.rgb.g, 0.8 * isotropic.rgb.g);
+}
+
 // A background store: the first frame is Phong (the fallback) and names
 // the task; once the task is done, lhist.
 TEST(LhistGLTest, PendingPreprocessingDrawsPhong) {

@@ -223,11 +223,11 @@ Status LhistMethod::drawWith(RenderContext& context, FrameTarget& target,
     extension.defines = {{"SHADING_LHIST", "1"}};
     if (mode == LhistMode::Isosurface) extension.defines.push_back({"LHIST_ISOSURFACE", "1"});
     if (glowing) extension.defines.push_back({"LHIST_GLOW", "1"});
+    if (trilinear) extension.defines.push_back({"LHIST_TRILINEAR", "1"});
     extension.bind = [&](const GlProgram& p) {
         glBindTextureUnit(BINDING_LHIST_IDS, (*ids)->texture().id());
         glBindTextureUnit(BINDING_LHIST_TABLE, (*table)->texture().id());
         p.set("uLhistDims", (*ids)->dims());
-        p.set("uLhistTrilinear", trilinear ? 1 : 0);
         p.set("uLhistOcclusion", static_cast<float>(v.number("occlusion")));
         p.set("uLhistBleeding", static_cast<float>(v.number("bleeding")));
         p.set("uLhistPhaseG", static_cast<float>(v.number("phaseG")));
