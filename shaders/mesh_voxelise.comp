@@ -1,9 +1,12 @@
 #version 450 core
-// Conservative voxelisation (METHODS.md section 4 step 6): one invocation
-// per triangle visits the voxels of its bounding box and sets those the
-// triangle touches by the exact separating-axis test (Akenine-Moller 2001,
-// the same as triangleBoxOverlap() in server/render/ao/TriangleMesh.cpp),
-// so no steep or thin triangle leaves a gap.
+// Conservative voxelisation (METHODS.md section 4 step 6): invocation
+// (triangle, z row, y row) visits one x row of the triangle's bounding box
+// and sets the voxels the triangle touches by the exact separating-axis
+// test (Akenine-Moller 2001, the same as triangleBoxOverlap() in
+// server/render/ao/TriangleMesh.cpp), so no steep or thin triangle leaves
+// a gap. One row per invocation, not the whole box: llvmpipe caps a
+// shader's loop iterations (65535), which silently truncated large
+// triangles' boxes.
 #include "common_bindings.glsl"
 
 layout(local_size_x = 64) in;
@@ -50,9 +53,10 @@ void main() {
     // visited in voxel i (measure zero; documented).
     ivec3 lo = clamp(ivec3(floor(boxLo)), ivec3(0), uDims - 1);
     ivec3 hi = clamp(ivec3(floor(boxHi)), ivec3(0), uDims - 1);
-    for (int z = lo.z; z <= hi.z; ++z)
-        for (int y = lo.y; y <= hi.y; ++y)
-            for (int x = lo.x; x <= hi.x; ++x)
-                if (overlaps(vec3(x, y, z) + 0.5, vec3(0.5), a, b, c))
-                    imageStore(uVoxels, ivec3(x, y, z), uvec4(1u));
+    int z = lo.z + int(gl_GlobalInvocationID.z);
+    int y = lo.y + int(gl_GlobalInvocationID.y);
+    if (z > hi.z || y > hi.y) return;
+    for (int x = lo.x; x <= hi.x; ++x)
+        if (overlaps(vec3(x, y, z) + 0.5, vec3(0.5), a, b, c))
+            imageStore(uVoxels, ivec3(x, y, z), uvec4(1u));
 }

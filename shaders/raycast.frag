@@ -39,6 +39,8 @@ vec4 transfer(float f) {
 #include "vom_depth.glsl"
 // Per-sample hook of lightvol: empty unless SHADING_LIGHTVOL.
 #include "lightvol_shade.glsl"
+// Scene meshes (depth limit and composite): empty unless MESH_DEPTH.
+#include "mesh_composite.glsl"
 #include "vao_ao.glsl"
 // Per-sample (DVR) or first-hit (isosurface) hook of lhist: empty unless SHADING_LHIST.
 #include "lhist_shade.glsl"
@@ -72,6 +74,9 @@ void main() {
     vec3 firstHitP = vec3(0.0);
     float firstHitT = 0.0;
 #endif
+#ifdef MESH_DEPTH
+    meshLoad();
+#endif
     if (ray.tFar > ray.tNear) {
         float offset = uJitter != 0 ? jitter01(uvec2(gl_FragCoord.xy), uFrameIndex) : 0.5;
         float t0 = ray.tNear + offset * uStep;
@@ -83,6 +88,18 @@ void main() {
         // when the ray enters a new brick (t passes tRecheck).
         float tRecheck = -1.0;
         while (t < ray.tFar) {
+#ifdef MESH_DEPTH
+            if (meshReached(t, viewDir, acc)) {
+#ifdef RAYCAST_FIRST_HIT
+                if (!firstHit && acc.a >= uFirstHitThreshold) {
+                    firstHit = true;
+                    firstHitP = ray.origin + gMeshT * ray.direction;
+                    firstHitT = gMeshT;
+                }
+#endif
+                if (acc.a >= uTermination) break;
+            }
+#endif
             if (uSkipEmpty != 0 && t >= tRecheck) {
                 vec3 p = ray.origin + t * ray.direction;
                 ivec3 brick = clamp(ivec3(p * uBrickScale), ivec3(0), uBrickGrid - 1);
@@ -126,6 +143,18 @@ void main() {
             t += uStep;
         }
     }
+#ifdef MESH_DEPTH
+    // A mesh beyond the volume's end on this ray (or on a ray missing it).
+    if (meshReached(1e30, -ray.worldDir, acc)) {
+#ifdef RAYCAST_FIRST_HIT
+        if (!firstHit && acc.a >= uFirstHitThreshold) {
+            firstHit = true;
+            firstHitP = ray.origin + gMeshT * ray.direction;
+            firstHitT = gMeshT;
+        }
+#endif
+    }
+#endif
 #ifdef SHADING_DSAT3D
     if (firstHit) acc.rgb = dsat3dShade(acc.rgb, firstHitP);
 #endif

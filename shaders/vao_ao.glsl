@@ -35,6 +35,7 @@ uniform float uAoTexel;     // mm per level-0 texel (cones)
 uniform float uAoMaxLevel;  // coarsest mip level
 uniform float uAoConeStep;  // step / diameter
 uniform float uAoMinCos;    // lowest cos(axis, n) of a direction (0 for rays)
+uniform float uAoMeshOffset;  // least origin offset at a mesh surface, mm (its own voxels)
 
 const float AO_GOLDEN_FRACTION = 0.6180339887498949;
 
@@ -120,12 +121,28 @@ float aoBrickCubeExit(vec3 q, vec3 dir, int radius) {
     return max(min(min(t.x, t.y), t.z), 0.0);
 }
 
+// Distance (mm) from q along dir to where it enters the volume box (0 when
+// inside, 1e30 when it misses): a mesh outside the box starts its AO rays
+// outside, and the box is convex, so leaving it still ends a ray.
+float aoBoxEntry(vec3 q, vec3 dir) {
+    vec3 inv = 1.0 / dir;
+    vec3 t0 = (vec3(0.0) - q) * inv;
+    vec3 t1 = (vec3(1.0) - q) * inv;
+    vec3 lo = min(t0, t1);
+    vec3 hi = max(t0, t1);
+    float enter = max(max(max(lo.x, lo.y), lo.z), 0.0);
+    float leave = min(min(hi.x, hi.y), hi.z);
+    return enter <= leave ? enter : 1e30;
+}
+
 #ifdef VAO_RAYS
 float aoTransmittance(vec3 p, vec3 w, float u) {
     vec3 dir = w / uBoxSize;
     float h = uAoRadius / float(uAoSteps);
     float s0 = u * h;
-    float s = s0;
+    float entry = aoBoxEntry(p, dir);
+    if (entry >= uAoRadius) return 1.0;
+    float s = s0 + ceil(max(entry - s0, 0.0) / h) * h;
     float sRecheck = -1.0;
     float depth = 0.0;  // sum of -ln(1 - a) over the samples
     bool skip = uAoSkip != 0 && uSkipEmpty != 0;
@@ -160,7 +177,7 @@ float aoTransmittance(vec3 p, vec3 w, float u) {
 #ifdef VCT_CONES
 float aoTransmittance(vec3 p, vec3 w, float u) {
     vec3 dir = w / uBoxSize;
-    float s = 0.0;
+    float s = aoBoxEntry(p, dir);
     float occlusion = 0.0;
     while (s < uAoRadius && occlusion < 0.999) {
         float diameter = max(2.0 * s * uAoTanHalf, uAoTexel);
@@ -183,9 +200,19 @@ float aoTransmittance(vec3 p, vec3 w, float u) {
 }
 #endif
 
-float aoVisibility(vec3 p) {
+float aoVisibility(vec3 p, float t) {
     vec3 n = vec3(0.0, 0.0, 1.0);
-    bool hemisphere = aoNormal(p, n);
+    float offset = uAoOffset;
+    bool hemisphere = true;
+#ifdef MESH_DEPTH
+    // At a mesh surface: its normal, and an origin outside the voxels the
+    // mesh itself was voxelised into (docs/meshes.md).
+    if (meshIsFirstHit(t)) {
+        n = gMeshNormal;
+        offset = max(uAoOffset, uAoMeshOffset);
+    } else
+#endif
+        hemisphere = aoNormal(p, n);
     uvec2 pixel = uvec2(gl_FragCoord.xy);
 #ifdef VAO_RAYS
     vec2 shift = vec2(jitter01(pixel, uFrameIndex), jitter01(pixel, uFrameIndex + 7919u));
@@ -199,7 +226,7 @@ float aoVisibility(vec3 p) {
     // Rays and cones start offset along the normal, out of the own voxel:
     // interpolated pre-classified opacity reaches half a voxel out of a
     // surface, and a cone's footprint is wider still.
-    vec3 origin = hemisphere ? p + uAoOffset * n / uBoxSize : p;
+    vec3 origin = hemisphere ? p + offset * n / uBoxSize : p;
     for (int j = 0; j < uAoDirections; ++j) {
         vec3 w = aoDirection(j, shift, hemisphere, n);
         float weight = uAoCosine != 0 && hemisphere ? max(dot(w, n), 0.0) : 1.0;
@@ -210,7 +237,7 @@ float aoVisibility(vec3 p) {
 }
 
 void vaoWrite(bool hit, vec3 p, float t, float alpha) {
-    float visibility = hit ? aoVisibility(p) : 1.0;
+    float visibility = hit ? aoVisibility(p, t) : 1.0;
 #ifdef VAO_COUNT_SAMPLES
     if (hit) {
         atomicAdd(gAoFetches, gPixelFetches);

@@ -202,6 +202,27 @@ void decodeBody(ObjectReader& r, CancelTask& m) {
     m.taskId = r.u32("task_id");
 }
 
+void decodeBody(ObjectReader& r, AddMesh& m) {
+    m.name = r.string("name");
+    m.source = r.string("source");
+    if (r.has("transform")) {
+        m.transform = detail::readNumbers<16>(r.require("transform"), r.path("transform"),
+                                              -MAX_COORDINATE, MAX_COORDINATE);
+        const auto& t = m.transform;
+        if (t[12] != 0.0 || t[13] != 0.0 || t[14] != 0.0 || t[15] != 1.0)
+            fail(ErrorCode::BadValue, "transform", "must be affine (last row 0 0 0 1)");
+        const double det = t[0] * (t[5] * t[10] - t[6] * t[9]) -
+                           t[1] * (t[4] * t[10] - t[6] * t[8]) + t[2] * (t[4] * t[9] - t[5] * t[8]);
+        if (std::abs(det) < 1e-12) fail(ErrorCode::BadValue, "transform", "must be invertible");
+    }
+    m.color = r.vec3("color", 0.0, 1.0, m.color);
+    m.opacity = r.number("opacity", 0.0, 1.0, m.opacity);
+}
+
+void decodeBody(ObjectReader& r, RemoveMesh& m) {
+    m.name = r.string("name");
+}
+
 void decodeBody(ObjectReader& r, ClientBye& m) {
     m.reason = r.string("reason", true, "");
 }

@@ -117,6 +117,18 @@ void encodeBody(const JoinSession& m, json& j) {
 void encodeBody(const CancelTask& m, json& j) {
     j["task_id"] = m.taskId;
 }
+void encodeBody(const AddMesh& m, json& j) {
+    j["name"] = m.name;
+    j["source"] = m.source;
+    j["transform"] = m.transform;
+    j["color"] = m.color;
+    j["opacity"] = m.opacity;
+}
+
+void encodeBody(const RemoveMesh& m, json& j) {
+    j["name"] = m.name;
+}
+
 void encodeBody(const ClientBye& m, json& j) {
     j["reason"] = m.reason;
 }

@@ -163,6 +163,11 @@ void decodeBody(ObjectReader& r, SessionJoined& m) {
     m.viewers = r.u32("viewers", 0, 0xFFFFFFFFu, 0);
 }
 
+void decodeBody(ObjectReader& r, MeshAdded& m) {
+    m.name = r.string("name");
+    m.triangles = r.unsignedInt("triangles", 0, MAX_U64);
+}
+
 void decodeBody(ObjectReader& r, ServerBye& m) {
     m.reason = r.string("reason", true, "");
 }

@@ -94,6 +94,11 @@ void encodeBody(const SessionJoined& m, json& j) {
     j["viewers"] = m.viewers;
 }
 
+void encodeBody(const MeshAdded& m, json& j) {
+    j["name"] = m.name;
+    j["triangles"] = m.triangles;
+}
+
 void encodeBody(const ServerBye& m, json& j) {
     j["reason"] = m.reason;
 }

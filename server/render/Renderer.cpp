@@ -6,6 +6,7 @@
 #include "obscura/gpu/GpuTimer.h"
 #include "obscura/gpu/PixelReadback.h"
 #include "obscura/render/FrameTarget.h"
+#include "render/mesh/MeshSource.h"
 #include "render/lhist/LhistStore.h"
 
 namespace obscura {
@@ -51,6 +52,14 @@ Result<ParameterValues> Renderer::validate(const Scene& scene) const {
             names += (names.empty() ? "" : ", ") + std::string(m->name());
         return makeError("Renderer::render(): unknown method '" + scene.method + "' (" + names +
                          ")");
+    }
+    if (!scene.meshes.empty()) {
+        if (Status s = validateSceneMeshes(scene.meshes); !s)
+            return makeError("Renderer::render(): " + s.message());
+        if (!method->drawsMeshes())
+            return makeError("Renderer::render(): method '" + scene.method +
+                             "' does not draw meshes (vao and vct do); remove the meshes or "
+                             "choose vao or vct");
     }
     ParameterValues values = ParameterValues::defaults(method->parameters());
     for (const auto& [name, value] : scene.parameters.all()) {

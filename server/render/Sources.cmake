@@ -35,6 +35,8 @@ target_sources(obscura_server PRIVATE
     render/ao/VolumeAoPass.cpp
     render/ao/MeshVoxeliser.cpp
     render/ao/TriangleMesh.cpp
+    render/mesh/MeshRasterPass.cpp
+    render/mesh/MeshSource.cpp
     render/sat/DensitySat.cpp
     render/sat/DensitySatCpu.cpp
     render/sat/ScreenSat.cpp
@@ -78,6 +80,10 @@ set(OBSCURA_SHADER_FILES
     bilateral_blur.comp
     vao_composite.comp
     mesh_voxelise.comp
+    mesh_merge.comp
+    mesh_surface.vert
+    mesh_surface.frag
+    mesh_composite.glsl
     lhist_shade.glsl
 )
 obscura_embed_files(TARGET obscura_server NAME embeddedShaders

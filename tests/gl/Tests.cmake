@@ -21,5 +21,6 @@ target_sources(obscura_gl_tests PRIVATE
     gl/VaoGLTest.cpp
     gl/VaoMeshGLTest.cpp
     gl/LhistGLTest.cpp
+    gl/VaoMeshSceneGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

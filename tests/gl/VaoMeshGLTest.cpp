@@ -1,5 +1,5 @@
-// Meshes for the occlusion volume (METHODS.md section 4 step 6, not yet
-// wired into scenes): STL/OBJ parsing with clear errors, the exact
+// Meshes for the occlusion volume (METHODS.md section 4 step 6; scenes
+// with meshes: VaoMeshSceneGLTest.cpp): STL/OBJ parsing with clear errors, the exact
 // triangle-box test, and the GPU voxeliser against it, with no gaps for
 // steep and sliver triangles.
 #include <cstdint>
@@ -127,6 +127,35 @@ TEST(VaoMeshGLTest, GpuVoxeliserMatchesTheExactTestAndLeavesNoGaps) {
             }
     EXPECT_GT(samples, 20000);
     EXPECT_EQ(gaps, 0);
+}
+
+// Triangles spanning the whole grid: each has ~10^5 voxels in its bounding
+// box, past llvmpipe's cap on one shader loop's iterations (65535), which
+// silently dropped part of such boxes when one invocation visited all of it.
+TEST(VaoMeshGLTest, LargeTrianglesAreVoxelisedCompletely) {
+    const glm::ivec3 dims(48);
+    TriangleMesh mesh;
+    mesh.corners = {{0.5f, 1.0f, 3.0f},  {47.5f, 2.0f, 46.0f}, {30.0f, 47.0f, 20.0f},
+                    {47.0f, 0.2f, 0.7f}, {1.0f, 47.6f, 9.0f},  {2.0f, 3.0f, 47.0f}};
+    ProgramCache programs;
+    auto texture = voxeliseMesh(programs, mesh, glm::mat4(1.0f), dims);
+    ASSERT_TRUE(texture) << texture.message();
+    const std::vector<std::uint8_t> gpu = readVoxels(*texture, dims);
+    std::size_t set = 0, mismatches = 0;
+    for (int z = 0; z < dims.z; ++z)
+        for (int y = 0; y < dims.y; ++y)
+            for (int x = 0; x < dims.x; ++x) {
+                bool exact = false;
+                for (std::size_t t = 0; t < 2 && !exact; ++t)
+                    exact = triangleBoxOverlap(glm::vec3(x, y, z) + 0.5f, glm::vec3(0.5f),
+                                               mesh.corners[3 * t], mesh.corners[3 * t + 1],
+                                               mesh.corners[3 * t + 2]);
+                set += exact;
+                mismatches +=
+                    exact != (gpu[(static_cast<std::size_t>(z) * dims.y + y) * dims.x + x] != 0);
+            }
+    EXPECT_GT(set, 3000u);
+    EXPECT_LE(mismatches, 2u) << "of " << set;
 }
 
 }  // namespace

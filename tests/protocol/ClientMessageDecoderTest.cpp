@@ -554,5 +554,38 @@ TEST(ClientMessageDecoder, BodylessMessagesDecode) {
     EXPECT_TRUE(std::holds_alternative<GetStats>(clientOk(R"({"type":"get_stats","seq":1})")));
 }
 
+TEST(ClientMessageDecoder, AddMeshDefaultsAndReadsItsTransform) {
+    const auto plain = std::get<AddMesh>(
+        clientOk(R"({"type":"add_mesh","seq":1,"name":"a","source":"demo:plate"})"));
+    EXPECT_EQ(plain.transform, AddMesh{}.transform);
+    EXPECT_EQ(plain.opacity, 1.0);
+    const auto moved = std::get<AddMesh>(
+        clientOk(R"({"type":"add_mesh","seq":2,"name":"a","source":"m/x.stl","opacity":0.5,)"
+                 R"("color":[1,0,0],"transform":[2,0,0,5, 0,2,0,6, 0,0,2,7, 0,0,0,1]})"));
+    EXPECT_EQ(moved.transform[3], 5.0);
+    EXPECT_EQ(moved.transform[10], 2.0);
+    EXPECT_EQ(moved.color, (Vec3{1, 0, 0}));
+    EXPECT_EQ(std::get<RemoveMesh>(clientOk(R"({"type":"remove_mesh","seq":3,"name":"a"})")).name,
+              "a");
+}
+
+TEST(ClientMessageDecoder, RejectsBadAddMesh) {
+    const std::string head = R"({"type":"add_mesh","seq":1,"name":"a","source":"demo:plate",)";
+    EXPECT_CLIENT_REFUSED(R"({"type":"add_mesh","seq":1,"name":"a"})", E::MissingField, "source");
+    EXPECT_CLIENT_REFUSED(R"({"type":"add_mesh","seq":1,"source":"demo:plate"})", E::MissingField,
+                          "name");
+    EXPECT_CLIENT_REFUSED(head + R"("transform":[1,0,0,0, 0,1,0,0, 0,0,1,0]})", E::BadValue,
+                          "transform");
+    EXPECT_CLIENT_REFUSED(head + R"("transform":[1,0,0,0, 0,1,0,0, 0,0,0,0, 0,0,0,1]})",
+                          E::BadValue, "transform");  // singular
+    EXPECT_CLIENT_REFUSED(head + R"("transform":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0.5,0,1]})",
+                          E::BadValue, "transform");  // projective
+    EXPECT_CLIENT_REFUSED(head + R"("transform":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,"x"]})",
+                          E::BadValue, "transform[15]");
+    EXPECT_CLIENT_REFUSED(head + R"("opacity":1.5})", E::OutOfRange, "opacity");
+    EXPECT_CLIENT_REFUSED(head + R"("color":[2,0,0]})", E::OutOfRange, "color[0]");
+    EXPECT_CLIENT_REFUSED(R"({"type":"remove_mesh","seq":1})", E::MissingField, "name");
+}
+
 }  // namespace
 }  // namespace obscura::protocol

@@ -65,6 +65,15 @@ std::vector<ClientMessage> clientSamples() {
     s.push_back(JoinSession{22, "session-42", SessionRole::Viewer});
     s.push_back(CancelTask{23, 5});
     s.push_back(ClientBye{24, "user closed window"});
+    s.push_back(AddMesh{25,
+                        "screw",
+                        "demo:implant",
+                        {2, 0, 0, 1.5, 0, 2, 0, -3, 0, 0, 40, 0.25, 0, 0, 0, 1},
+                        {0.9, 0.8, 0.2},
+                        0.75});
+    s.push_back(
+        AddMesh{26, "plate", "meshes/plate.stl", AddMesh{}.transform, AddMesh{}.color, 1.0});
+    s.push_back(RemoveMesh{27, "screw"});
     return s;
 }
 
@@ -107,6 +116,7 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3});
     s.push_back(SessionJoined{13, "session-42", SessionRole::Viewer, 2});
     s.push_back(ServerBye{"idle_timeout"});
+    s.push_back(MeshAdded{25, "screw", 128});
     return s;
 }
 

@@ -22,11 +22,23 @@ Result<GlTexture> voxeliseMesh(ProgramCache& programs, const TriangleMesh& mesh,
     if (triangles == 0) return volume;
 
     // Corners in voxel space, std430 vec4s.
+    // ... and the largest y and z extent (in voxels) of a triangle's
+    // bounding box inside the grid: one invocation per x row of it.
     std::vector<glm::vec4> corners;
     corners.reserve(mesh.corners.size());
-    for (const glm::vec3& c : mesh.corners) {
-        const glm::vec4 v = toVoxel * glm::vec4(c, 1.0f);
-        corners.emplace_back(glm::vec3(v) / v.w, 0.0f);
+    glm::ivec2 rows(1);
+    for (std::size_t t = 0; t < triangles; ++t) {
+        glm::vec3 lo(1e30f), hi(-1e30f);
+        for (std::size_t k = 0; k < 3; ++k) {
+            const glm::vec4 v = toVoxel * glm::vec4(mesh.corners[3 * t + k], 1.0f);
+            const glm::vec3 p = glm::vec3(v) / v.w;
+            corners.emplace_back(p, 0.0f);
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+        const glm::vec3 clampLo = glm::clamp(glm::floor(lo), glm::vec3(0.0f), glm::vec3(dims - 1));
+        const glm::vec3 clampHi = glm::clamp(glm::floor(hi), glm::vec3(0.0f), glm::vec3(dims - 1));
+        rows = glm::max(rows, glm::ivec2(clampHi.y - clampLo.y, clampHi.z - clampLo.z) + 1);
     }
     GlBuffer buffer = createBuffer();
     glNamedBufferStorage(buffer.id(), static_cast<GLsizeiptr>(corners.size() * sizeof(glm::vec4)),
@@ -38,7 +50,8 @@ Result<GlTexture> voxeliseMesh(ProgramCache& programs, const TriangleMesh& mesh,
     p.set("uTriangles", static_cast<int>(triangles));
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_MESH_TRIANGLES, buffer.id());
     glBindImageTexture(IMAGE_VAO_OUT, volume.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8UI);
-    glDispatchCompute((static_cast<GLuint>(triangles) + 63) / 64, 1, 1);
+    glDispatchCompute((static_cast<GLuint>(triangles) + 63) / 64, static_cast<GLuint>(rows.x),
+                      static_cast<GLuint>(rows.y));
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
                     GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     glBindImageTexture(IMAGE_VAO_OUT, 0, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8UI);

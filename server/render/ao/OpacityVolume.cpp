@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "render/ShaderBindings.h"
+#include "render/ao/MeshVoxeliser.h"
 
 namespace obscura {
 namespace {
@@ -14,11 +15,49 @@ GLuint groups(int n) {
     return (static_cast<GLuint>(n) + GROUP - 1) / GROUP;
 }
 
+// Mesh coordinates -> voxel index space of a volume of `dims` voxels in a
+// box of `boxSize` mm centred at the origin.
+glm::mat4 meshToVoxel(const glm::mat4& transform, glm::ivec3 dims, glm::vec3 boxSize) {
+    const glm::vec3 d(dims);
+    glm::mat4 toVoxel(1.0f);
+    for (int i = 0; i < 3; ++i) toVoxel[i][i] = d[i] / boxSize[i];
+    toVoxel[3] = glm::vec4(0.5f * d, 1.0f);
+    return toVoxel * transform;
+}
+
+Status mergeMeshes(ProgramCache& programs, GLuint opacity, glm::ivec3 source, glm::ivec3 dims,
+                   int factor, const std::vector<MeshInstance>& meshes, glm::vec3 boxSize) {
+    auto merge = programs.get({{GL_COMPUTE_SHADER, "mesh_merge.comp"}});
+    if (!merge) return merge.error();
+    for (const MeshInstance& instance : meshes) {
+        if (!instance.mesh || instance.opacity <= 0.0f) continue;
+        auto occupancy = voxeliseMesh(programs, *instance.mesh,
+                                      meshToVoxel(instance.transform, source, boxSize), source);
+        if (!occupancy) return occupancy.error();
+        const GlProgram& p = **merge;
+        p.use();
+        p.set("uSourceDims", source);
+        p.set("uDims", dims);
+        p.set("uFactor", factor);
+        p.set("uMeshOpacity", instance.opacity);
+        glBindTextureUnit(BINDING_MESH_OCCUPANCY, occupancy->id());
+        glBindImageTexture(IMAGE_VAO_OUT, opacity, 0, GL_TRUE, 0, GL_READ_WRITE, GL_R16F);
+        glDispatchCompute(groups(dims.x), groups(dims.y), groups(dims.z));
+        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
+                        GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        glBindImageTexture(IMAGE_VAO_OUT, 0, 0, GL_TRUE, 0, GL_READ_WRITE, GL_R16F);
+        glBindTextureUnit(BINDING_MESH_OCCUPANCY, 0);
+    }
+    glUseProgram(0);
+    return {};
+}
+
 }  // namespace
 
 Result<std::shared_ptr<OpacityVolume>> OpacityVolume::build(
     ProgramCache& programs, const VolumeTexture& volume,
-    const TransferFunctionTexture& opacityTable, int factor, bool mipmapped) {
+    const TransferFunctionTexture& opacityTable, int factor, bool mipmapped,
+    const std::vector<MeshInstance>& meshes, glm::vec3 boxSize) {
     if (factor != 1 && factor != 2 && factor != 4)
         return makeError("opacity volume: factor must be 1, 2 or 4");
     auto program = programs.get({{GL_COMPUTE_SHADER, "opacity_volume.comp"}});
@@ -67,9 +106,12 @@ Result<std::shared_ptr<OpacityVolume>> OpacityVolume::build(
     glBindTextureUnit(BINDING_AO_TRANSFER_FUNCTION, opacityTable.texture().id());
     glBindImageTexture(IMAGE_VAO_OUT, id, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R16F);
     glDispatchCompute(groups(d.x), groups(d.y), groups(d.z));
-    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
+                    GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     glBindImageTexture(IMAGE_VAO_OUT, 0, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R16F);
     glUseProgram(0);
+    if (Status st = mergeMeshes(programs, id, source, d, factor, meshes, boxSize); !st)
+        return st.error();
     // Box-filtered mips average opacity (not extinction): the cone tracer's
     // approximation, documented in docs/methods/vao.md.
     if (mipmapped) glGenerateTextureMipmap(id);

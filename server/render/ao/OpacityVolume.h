@@ -3,9 +3,10 @@
 // opacity per reference step, applied per voxel and box-averaged to a
 // chosen resolution (1, 1/2 or 1/4 per axis) in R16F, optionally with a
 // full mip pyramid for cone tracing. Built on the GPU by
-// shaders/opacity_volume.comp; depends on the volume and the TF only, so a
-// camera, light or parameter change costs no rebuild.
+// shaders/opacity_volume.comp; depends on the volume, the TF and the scene
+// meshes only, so a camera, light or parameter change costs no rebuild.
 #include <memory>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -20,11 +21,14 @@ namespace obscura {
 class OpacityVolume : public GpuStructure {
   public:
     // `opacityTable`: the TF baked for the reference step (1 voxel).
-    // `factor`: voxels per texel along each axis (1, 2 or 4).
-    static Result<std::shared_ptr<OpacityVolume>> build(ProgramCache& programs,
-                                                        const VolumeTexture& volume,
-                                                        const TransferFunctionTexture& opacityTable,
-                                                        int factor, bool mipmapped);
+    // `factor`: voxels per texel along each axis (1, 2 or 4). `meshes`
+    // (transforms into the local frame of a box of `boxSize` mm) are
+    // voxelised conservatively at the scalar resolution and merged in
+    // (shaders/mesh_merge.comp), before the mips are built.
+    static Result<std::shared_ptr<OpacityVolume>> build(
+        ProgramCache& programs, const VolumeTexture& volume,
+        const TransferFunctionTexture& opacityTable, int factor, bool mipmapped,
+        const std::vector<MeshInstance>& meshes = {}, glm::vec3 boxSize = glm::vec3(1.0f));
 
     const GlTexture& texture() const { return mTexture; }
     glm::ivec3 dims() const { return mDims; }

@@ -12,6 +12,8 @@
 #include "render/ao/AoScreenBuffers.h"
 #include "render/ao/BilateralBlur.h"
 #include "render/ao/OpacityVolume.h"
+#include "render/mesh/MeshRasterPass.h"
+#include "render/mesh/MeshSource.h"
 
 namespace obscura {
 namespace {
@@ -173,13 +175,22 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
     // The opacity of one reference step (one voxel), whatever the ray step.
     const auto opacityTable = context.voxelStepTransferFunctionTexture();
 
-    char opacityKey[96];
+    // Meshes are merged into the opacity volume: they key it too.
+    const std::uint64_t meshHash = meshOcclusionHash(scene.meshes);
+    char opacityKey[128];
     std::snprintf(opacityKey, sizeof opacityKey, "/opacity/tf/%016llx/factor/%d%s",
                   static_cast<unsigned long long>(scene.transferFunction.hash()), s.factor,
                   cones ? "/mips" : "");
-    const std::string key = volumeKey(scene) + opacityKey;
+    std::string key = volumeKey(scene) + opacityKey;
+    if (meshHash != 0) {
+        char meshPart[40];
+        std::snprintf(meshPart, sizeof meshPart, "/meshes/%016llx",
+                      static_cast<unsigned long long>(meshHash));
+        key += meshPart;
+    }
     auto opacity = context.cache().getOrBuild<OpacityVolume>(key, [&] {
-        return OpacityVolume::build(context.programs(), **scalar, *opacityTable, s.factor, cones);
+        return OpacityVolume::build(context.programs(), **scalar, *opacityTable, s.factor, cones,
+                                    scene.meshes, scene.boxSize());
     });
     if (!opacity) return opacity.error();
     context.noteUse(key, (*opacity)->memoryBytes());
@@ -196,11 +207,17 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
     if (!buffers) return buffers.error();
     context.noteUse(scratchKey, (*buffers)->memoryBytes());
 
+    auto meshes = drawMeshSurfaces(context, target.width(), target.height());
+    if (!meshes) return meshes.error();
+    const bool hasMeshes = *meshes != nullptr;
+
     const glm::dvec3 spacing = scene.volume->spacing;
     const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
+    const double maxSpacing = std::max({spacing.x, spacing.y, spacing.z});
     const OpacityVolume& ov = **opacity;
     RaycastExtension extension;
     extension.defines = {{"VAO_FIRST_HIT", "1"}, {cones ? "VCT_CONES" : "VAO_RAYS", "1"}};
+    if (hasMeshes) extension.defines.push_back({"MESH_DEPTH", "1"});
     if (s.countSamples) {
         extension.defines.push_back({"VAO_COUNT_SAMPLES", "1"});
         const GLuint zero[3] = {0, 0, 0};
@@ -226,17 +243,31 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
         p.set("uAoDirections", s.directions);
         p.set("uAoCosine", s.cosine ? 1 : 0);
         p.set("uAoSteps", std::max(s.steps, 1));
-        p.set("uAoSkip", s.skipEmpty ? 1 : 0);
+        // The occupancy grid knows the TF's empty bricks, not the meshes'.
+        p.set("uAoSkip", s.skipEmpty && !hasMeshes ? 1 : 0);
         // A coarse texel's trilinear footprint reaches past the one-voxel
         // apron of the occupancy bricks: keep one brick of margin.
         p.set("uAoSkipMargin", s.factor > 1 ? 1 : 0);
         const double halfAngle = 0.5 * s.apertureDegrees * 3.14159265358979 / 180.0;
         p.set("uAoTanHalf", static_cast<float>(std::tan(halfAngle)));
         p.set("uAoMinCos", cones ? static_cast<float>(std::sin(halfAngle)) : 0.0f);
-        const double maxSpacing = std::max({spacing.x, spacing.y, spacing.z});
         p.set("uAoTexel", static_cast<float>(maxSpacing * s.factor));
         p.set("uAoMaxLevel", static_cast<float>(ov.levels() - 1));
         p.set("uAoConeStep", static_cast<float>(s.coneStep));
+        // A mesh's voxels reach up to one voxel past its surface, a texel's
+        // trilinear footprint one texel further: start its AO rays beyond.
+        p.set("uAoMeshOffset", static_cast<float>((1.5 * s.factor + 0.5) * maxSpacing));
+        if (hasMeshes) {
+            glBindTextureUnit(BINDING_MESH_SURFACE, (*meshes)->surface().id());
+            glBindTextureUnit(BINDING_MESH_COLOUR, (*meshes)->colour().id());
+            glm::vec3 toLight = -scene.camera.forward();
+            if (scene.light.type == LightType::Directional)
+                toLight = -glm::normalize(scene.light.direction);
+            if (scene.light.type == LightType::Point)
+                toLight = glm::normalize(scene.light.position - scene.camera.target);
+            p.set("uMeshLightDir", glm::transpose(scene.volumeToWorld()) * toLight);
+            p.set("uMeshLightColour", scene.light.color * scene.light.intensity);
+        }
     };
     const RaycastShading shading = s.phong ? RaycastShading::Phong : RaycastShading::None;
     if (Status st =

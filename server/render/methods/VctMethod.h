@@ -16,6 +16,7 @@ class VctMethod final : public RenderMethod {
     }
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
+    bool drawsMeshes() const override { return true; }
     Status render(RenderContext& context, FrameTarget& target) override;
 };
 

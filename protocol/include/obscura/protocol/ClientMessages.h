@@ -3,6 +3,7 @@
 // is its wire `type`; every one carries the client's `seq` (uint32, strictly
 // increasing within a connection). A changed meaning gets a new struct and a
 // new TYPE, never an edit of an old one, so older peers keep working.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -205,6 +206,29 @@ struct CancelTask {
     bool operator==(const CancelTask&) const = default;
 };
 
+// A triangle mesh into the scene (docs/meshes.md), answered by mesh_added.
+// `source`: "demo:implant", "demo:plate", or a .stl / .obj path relative to
+// the server's data directory.
+struct AddMesh {
+    static constexpr std::string_view TYPE = "add_mesh";
+    std::uint32_t seq = 0;
+    std::string name;  // unique in the scene; an existing name is replaced
+    std::string source;
+    // Row-major 4x4, mesh coordinates -> the volume's local frame (mm,
+    // index axes, origin at the volume's centre); affine, invertible.
+    std::array<double, 16> transform{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    Vec3 color{0.85, 0.85, 0.8};
+    double opacity = 1.0;
+    bool operator==(const AddMesh&) const = default;
+};
+
+struct RemoveMesh {
+    static constexpr std::string_view TYPE = "remove_mesh";
+    std::uint32_t seq = 0;
+    std::string name;
+    bool operator==(const RemoveMesh&) const = default;
+};
+
 struct ClientBye {
     static constexpr std::string_view TYPE = "bye";
     std::uint32_t seq = 0;
@@ -212,10 +236,11 @@ struct ClientBye {
     bool operator==(const ClientBye&) const = default;
 };
 
-using ClientMessage = std::variant<Hello, Auth, ListDatasets, OpenDataset, UploadBegin, UploadChunk,
-                                   UploadEnd, SetCamera, SetLight, SetTransferFunction, SetMethod,
-                                   SetViewport, SetQuality, RequestStill, Screenshot, Pick,
-                                   GetStats, FrameAck, JoinSession, CancelTask, ClientBye>;
+using ClientMessage =
+    std::variant<Hello, Auth, ListDatasets, OpenDataset, UploadBegin, UploadChunk, UploadEnd,
+                 SetCamera, SetLight, SetTransferFunction, SetMethod, SetViewport, SetQuality,
+                 RequestStill, Screenshot, Pick, GetStats, FrameAck, JoinSession, CancelTask,
+                 ClientBye, AddMesh, RemoveMesh>;
 
 // The seq of any client message.
 inline std::uint32_t seqOf(const ClientMessage& message) {

@@ -138,6 +138,15 @@ struct SessionJoined {
     bool operator==(const SessionJoined&) const = default;
 };
 
+// Answer to add_mesh.
+struct MeshAdded {
+    static constexpr std::string_view TYPE = "mesh_added";
+    std::uint32_t seq = 0;
+    std::string name;
+    std::uint64_t triangles = 0;
+    bool operator==(const MeshAdded&) const = default;
+};
+
 struct ServerBye {
     static constexpr std::string_view TYPE = "bye";
     std::string reason;  // e.g. "idle_timeout", "shutdown"
@@ -146,7 +155,7 @@ struct ServerBye {
 
 using ServerMessage =
     std::variant<Welcome, AuthOk, Datasets, DatasetOpened, UploadAccepted, UploadComplete, Progress,
-                 ErrorMessage, PickResult, Stats, SessionJoined, ServerBye>;
+                 ErrorMessage, PickResult, Stats, SessionJoined, ServerBye, MeshAdded>;
 
 inline std::string_view typeOf(const ServerMessage& message) {
     return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::TYPE; }, message);

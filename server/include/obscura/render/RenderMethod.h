@@ -41,6 +41,9 @@ class RenderMethod {
     virtual std::string_view description() const = 0;
     virtual const std::vector<ParameterSpec>& parameters() const = 0;
     virtual std::vector<StructureDeclaration> structures() const = 0;
+    // Whether the method draws Scene::meshes (docs/meshes.md); the renderer
+    // rejects a scene with meshes for one that does not.
+    virtual bool drawsMeshes() const { return false; }
     // Draws into `target` (already sized to the viewport). The context gives
     // the scene, the structure cache and the shared programs.
     virtual Status render(RenderContext& context, FrameTarget& target) = 0;

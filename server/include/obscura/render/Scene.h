@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -31,6 +32,21 @@ struct RenderSettings {
     Status validate() const;
 };
 
+struct TriangleMesh;  // server/render/ao/TriangleMesh.h
+
+// A triangle mesh placed in the scene (docs/meshes.md): drawn and voxelised
+// into the occlusion volume by the methods that support meshes (vao, vct).
+struct MeshInstance {
+    std::string name;
+    std::shared_ptr<const TriangleMesh> mesh;  // shared between instances
+    std::uint64_t meshId = 0;                  // identifies the triangles for caches
+    // Mesh coordinates -> the volume's local frame: mm, index axes, origin
+    // at the centre of the volume box (the frame of boxSize()).
+    glm::mat4 transform{1.0f};
+    glm::vec3 colour{0.85f, 0.85f, 0.8f};
+    float opacity = 1.0f;  // scales the surface's alpha and its occlusion
+};
+
 struct Scene {
     std::shared_ptr<const Volume> volume;
     std::uint64_t volumeId = 0;  // identifies the volume's contents for caches
@@ -41,6 +57,7 @@ struct Scene {
     std::string method = "phong";
     ParameterValues parameters;  // for `method`; defaults filled in by the renderer
     glm::ivec2 viewport{512, 512};
+    std::vector<MeshInstance> meshes;
     // Structure ids per voxel for vom's structure selection (uint8/uint16,
     // the volume's dims; obscura/volume/LabelVolume.h); null when none.
     std::shared_ptr<const Volume> labels;
