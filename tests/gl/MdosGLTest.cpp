@@ -318,6 +318,14 @@ TEST(MdosGL, TiltIsClampedAtTheApertureLimit) {
 
     const Frame again = renderOk(scene);
     EXPECT_EQ(statOf(again, "mdosKernelRebuilt"), 0.0);
+    // Behind the viewer's hemisphere (120 degrees): clamped the same way.
+    const float behind = glm::radians(120.0f);
+    scene.light.direction = -(std::cos(behind) * back + std::sin(behind) * side);
+    const Frame fromBehind = renderOk(scene);
+    EXPECT_EQ(statOf(fromBehind, "mdosTiltClamped"), 1.0);
+    EXPECT_NEAR(statOf(fromBehind, "mdosTiltDegrees"), 49.0, 1e-3);
+    EXPECT_NEAR(statOf(fromBehind, "mdosRequestedTiltDegrees"), 120.0, 0.1);
+    EXPECT_GT(test::countForeground(fromBehind), 100);
     const float b = glm::radians(30.0f);
     scene.light.direction = -(std::cos(b) * back + std::sin(b) * side);
     const Frame inside = renderOk(scene);
