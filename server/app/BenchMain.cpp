@@ -174,7 +174,8 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "obscura-bench: unknown baseline method '%s'\n", baseline.c_str());
             return 2;
         }
-        return runAgainstBaseline(renderer, *scene, baseline, frames, warmup, loadMs);
+        // The first frame builds the structures: never measure it.
+        return runAgainstBaseline(renderer, *scene, baseline, frames, std::max(warmup, 1), loadMs);
     }
     const bool skipping = scene->settings.emptySpaceSkipping;
     Stats withoutSkipping;

@@ -57,3 +57,17 @@ foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
     add_test(NAME ${test} COMMAND obscura_session_tests --gtest_filter=${test})
     set_tests_properties(${test} PROPERTIES TIMEOUT 120)
 endforeach()
+
+# vom structure selection with a label volume over the protocol.
+add_executable(obscura_vom_labels_session_tests server/VomLabelsSessionGLTest.cpp
+    server/ServerProcess.cpp)
+target_link_libraries(obscura_vom_labels_session_tests PRIVATE obscura_client obscura_warnings
+    GTest::gtest_main)
+target_compile_definitions(obscura_vom_labels_session_tests PRIVATE
+    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
+add_dependencies(obscura_vom_labels_session_tests obscura-server)
+add_test(NAME VomLabelsSessionGLTest.LabelsSelectAStructureAndBadLabelsAreRefused
+    COMMAND obscura_vom_labels_session_tests
+        --gtest_filter=VomLabelsSessionGLTest.LabelsSelectAStructureAndBadLabelsAreRefused)
+set_tests_properties(VomLabelsSessionGLTest.LabelsSelectAStructureAndBadLabelsAreRefused
+    PROPERTIES TIMEOUT 180)
