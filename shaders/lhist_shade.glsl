@@ -23,6 +23,7 @@ uniform float uLhistBleeding;    // scale of O_env as the hue interpolant
 uniform float uLhistPhaseG;      // Henyey-Greenstein anisotropy
 uniform float uLhistGlowGain;    // 1 - 1/h_max: glow opacity per unit of G
 uniform float uLhistStepRatio;   // ray step / reference step, for the glow's opacity
+uniform float uLhistOffset;      // isosurface mode: voxels along the outward normal to look up at
 
 struct LhistEnvironment {
     vec4 forward;  // row 0 of the forward id: (E_env, O_env)
@@ -100,13 +101,19 @@ vec4 lhistSample(vec4 c, vec3 gradientIndex, vec3 p, vec3 viewDir) {
 // white: the composite already carries the iso colour) plus Lambert and
 // Blinn-Phong specular from the gradient; without a gradient the diffuse
 // term takes I_a too. `rgb` is the premultiplied composite, `alpha` its opacity.
+// The entries are looked up uLhistOffset voxels out along the outward
+// normal (0: at the hit, the paper): the hit lies inside the surface layer,
+// whose own voxels fill half its open hemisphere's plane.
 vec3 lhistShadeHit(vec3 rgb, float alpha, vec3 p, vec3 viewDir) {
-    vec3 g = (texture(uVolume, p).rgb - 0.5) * uInvRelSpacing;
+    vec3 gradientIndex = texture(uVolume, p).rgb - 0.5;
+    vec3 g = gradientIndex * uInvRelSpacing;
     float magnitude = length(g);
     vec3 n = -g / max(magnitude, 1e-8);
+    vec3 outwardIndex = -gradientIndex / max(length(gradientIndex), 1e-8);
     n = dot(n, viewDir) < 0.0 ? -n : n;
     float surface = smoothstep(uFadeLow, uFadeHigh, magnitude);
-    LhistEnvironment env = lhistEnvironment(p);
+    vec3 q = p + surface * uLhistOffset * outwardIndex / vec3(uLhistDims);
+    LhistEnvironment env = lhistEnvironment(q);
     float occlusion =
         clamp(uLhistOcclusion * lhistHemispheres(env.forward, env.backward, surface).a, 0.0, 1.0);
     float ambient = 1.0 - occlusion;

@@ -80,6 +80,7 @@ set(OBSCURA_SHADER_FILES
     bilateral_blur.comp
     vao_composite.comp
     mesh_voxelise.comp
+    lhist_shade.glsl
     mesh_merge.comp
     mesh_surface.vert
     mesh_surface.frag

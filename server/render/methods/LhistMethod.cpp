@@ -131,6 +131,15 @@ const std::vector<ParameterSpec>& LhistMethod::parameters() const {
          {0.5},
          {},
          "Isosurface mode: accumulated opacity that marks the first hit"},
+        {"offset",
+         ParameterType::Float,
+         0.0,
+         4.0,
+         {1.0},
+         {},
+         "Isosurface mode: voxels out along the outward normal where O_env is looked up (0: at "
+         "the hit, as the paper; 1 leaves the surface layer's own voxels out of the open "
+         "hemisphere)"},
     };
     return schema;
 }
@@ -233,8 +242,10 @@ Status LhistMethod::drawWith(RenderContext& context, FrameTarget& target,
         p.set("uLhistPhaseG", static_cast<float>(v.number("phaseG")));
         p.set("uLhistGlowGain", glowing ? 1.0f - 1.0f / glow.hMax : 0.0f);
         p.set("uLhistStepRatio", static_cast<float>(context.stepRatio()));
-        if (mode == LhistMode::Isosurface)
+        if (mode == LhistMode::Isosurface) {
             p.set("uFirstHitThreshold", static_cast<float>(v.number("threshold")));
+            p.set("uLhistOffset", static_cast<float>(v.number("offset")));
+        }
         // Glow lights up voxels the TF leaves transparent, which empty-space
         // skipping would leap over.
         if (glowing) p.set("uSkipEmpty", 0);
