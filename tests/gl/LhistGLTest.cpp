@@ -64,9 +64,10 @@ TEST(LhistGLTest, EnvironmentTableIsTheWeightedBinSums) {
     EXPECT_TRUE(near(table[2], glm::vec4(0.4f, 0.4f, 0.4f, 0.4f)));
     for (int c = 0; c < 3; ++c) EXPECT_TRUE(near(table[3 + c], glm::vec4(0.0f)));  // no glow
 
-    // Glow on bin 3 (centre 0.875): row 0 weighs it h_max, row 1 is it alone.
+    // Glow on bin 3 (centre 0.875): row 0 weighs its colour h_max (not its
+    // occlusion), row 1 is it alone.
     const auto glowing = computeEnvironmentTable(h, tf, mass, {4.0f, 0.8f, 1.0f});
-    EXPECT_TRUE(near(glowing[2], glm::vec4(1.6f)));
+    EXPECT_TRUE(near(glowing[2], glm::vec4(1.6f, 1.6f, 1.6f, 0.4f)));
     EXPECT_TRUE(near(glowing[5], glm::vec4(0.4f)));
     EXPECT_TRUE(near(glowing[3], glm::vec4(0.0f)));
     EXPECT_TRUE(near(glowing[1], table[1]));

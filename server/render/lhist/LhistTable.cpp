@@ -71,7 +71,9 @@ std::vector<glm::vec4> computeEnvironmentTable(const ClusteredHistograms& histog
         const float centre = (static_cast<float>(j) + 0.5f) / static_cast<float>(bins);
         const bool inMap = glowing && centre >= glow.low && centre <= glow.high;
         const float h = inMap ? glow.hMax : 1.0f;
-        plain[j] = tau[j] * (h * invMass);
+        // Section 4.4 modulates the summands of Eq. 4 (E_env), not Eq. 5:
+        // glowing structures colour their surroundings more, occlude no more.
+        plain[j] = glm::vec4(glm::vec3(tau[j]) * h, tau[j].a) * invMass;
         if (inMap) glowOnly[j] = tau[j] * invMass;  // h' = 1 inside the map, 0 outside
     }
 

@@ -38,7 +38,7 @@ inline constexpr int LHIST_TABLE_ROWS = 2;
 double fullHemisphereMass(int radius, glm::dvec3 spacing);
 
 // The table, row-major, LHIST_TABLE_ROWS x clusters:
-//   row 0: (E_env.rgb, O_env) = sum_j h(j) (tau_a tau_rgb, tau_a)(j) LH_j / mass
+//   row 0: (E_env.rgb, O_env) = sum_j (h(j) tau_a tau_rgb, tau_a)(j) LH_j / mass
 //   row 1: (G.rgb, G)        = the same with h'(j) = (h(j) - 1) / (h_max - 1)
 //          in place of h(j): the glow of the environment alone (zero without glow)
 // tau(j) is the mean of `voxelStepTf` (one-voxel opacities, over f in
