@@ -20,7 +20,8 @@ vec3 lightvolShade(vec3 albedo, vec3 gradientIndex, vec3 p, vec3 viewDir) {
     vec3 n = -g / max(magnitude, 1e-8);
     n = dot(n, viewDir) < 0.0 ? -n : n;
     vec3 h = normalize(uLightDir + viewDir);
-    float specular = pow(max(dot(n, h), 0.0), uShininess) * smoothstep(uFadeLow, uFadeHigh, magnitude);
+    float specular =
+        pow(max(dot(n, h), 0.0), uShininess) * smoothstep(uFadeLow, uFadeHigh, magnitude);
     return albedo * (uAmbient + uLightColor * illumination.rgb * transmittance) +
            uSpecular * specular * transmittance * uLightColor;
 }

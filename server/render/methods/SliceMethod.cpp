@@ -59,7 +59,7 @@ const std::vector<ParameterSpec>& occlusionSchema() {
          ParameterType::Float,
          1.0,
          80.0,
-         {10.0},
+         {5.0},
          {},
          "Cone aperture theta in degrees: the half-angle of the light cone blurred into the "
          "occlusion buffer per slice (larger: softer, wider shadows); the tilt is limited to "

@@ -46,7 +46,7 @@ struct OpenDataset {
     std::string datasetId;
     // Optional catalog id of a label volume (uint8/uint16 structure ids, the
     // dataset's dims) for structure selection (vom `structure`); "" = none.
-    std::string labels;
+    std::string labels = {};  // (defaulted: OpenDataset{seq, id} stays complete)
     bool operator==(const OpenDataset&) const = default;
 };
 
