@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <ostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -221,6 +222,10 @@ struct DensitySatBuild {
     ScanSchedule schedule;
     const char* name;
 };
+
+void PrintTo(const DensitySatBuild& build, std::ostream* out) {
+    *out << build.name;
+}
 
 class DensitySatBuildGLTest : public ::testing::TestWithParam<DensitySatBuild> {};
 
