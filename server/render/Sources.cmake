@@ -85,7 +85,6 @@ set(OBSCURA_SHADER_FILES
     mesh_surface.vert
     mesh_surface.frag
     mesh_composite.glsl
-    lhist_shade.glsl
 )
 obscura_embed_files(TARGET obscura_server NAME embeddedShaders
     BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})
