@@ -76,6 +76,9 @@ Status scanDensitySatOnCpu(const VolumeTexture& volume,
     auto start = Clock::now();
     std::vector<std::uint8_t> bytes;
     std::vector<std::uint16_t> shorts;
+    // Client memory on both ends, whatever a pass left bound.
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     if (eightBit) {
         bytes.resize(count);
