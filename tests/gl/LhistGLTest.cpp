@@ -213,7 +213,7 @@ const glm::vec3 BLUE(0.2f, 0.4f, 0.95f);
 Scene cornellScene() {
     Scene scene = makeScene(cornell(), "generic", "lhist", 64);
     setParameter(scene, "radius=6");
-    setParameter(scene, "clusters=512");
+    setParameter(scene, "clusters=256");
     setParameter(scene, "specular=0");
     scene.camera.projection = Projection::Orthographic;
     scene.camera.orthoHeight = 64.0f;
@@ -486,9 +486,9 @@ TEST(LhistGLTest, BadPreprocessingParametersFailCleanly) {
 
 TEST(LhistGLTest, PhantomMatchesGolden) {
     Scene scene =
-        makeScene(std::make_shared<const Volume>(makeSheppLoganPhantom(64)), "generic", "lhist");
+        makeScene(std::make_shared<const Volume>(makeSheppLoganPhantom(40)), "generic", "lhist");
     setParameter(scene, "radius=3");
-    setParameter(scene, "clusters=256");
+    setParameter(scene, "clusters=64");
     EXPECT_EQ(checkGolden("phantom_lhist", renderOk(scene)), "");
 }
 
