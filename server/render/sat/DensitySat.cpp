@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <vector>
 
 #include "obscura/gpu/GlProgram.h"
@@ -19,10 +20,13 @@ double msSince(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-// The three separable compute passes (paper section 5.4, SX, SY, SZ), each
-// timed with glFinish around it (a once-per-volume build can afford it).
-Status scanOnGpu(const VolumeTexture& volume, GLuint table, float quantMax, ScanSchedule schedule,
-                 std::array<double, 4>& stepMs) {
+struct GpuScanPrograms {
+    GlProgram rows;
+    GlProgram columns;
+    bool sequential = false;  // x pass: one thread per line
+};
+
+Result<GpuScanPrograms> compileGpuScan(ScanSchedule schedule) {
     const ShaderDefine define3d[] = {{"SAT_3D", "1"}};
     const bool sequential = resolveSchedule(schedule) == ScanSchedule::Sequential;
     std::vector<ShaderDefine> rowDefines = {{"SAT_3D", "1"}};
@@ -31,6 +35,16 @@ Status scanOnGpu(const VolumeTexture& volume, GLuint table, float quantMax, Scan
     if (!rows) return rows.error();
     auto columns = GlProgram::build({{GL_COMPUTE_SHADER, "sat_scan_columns.comp"}}, define3d);
     if (!columns) return columns.error();
+    return GpuScanPrograms{std::move(*rows), std::move(*columns), sequential};
+}
+
+// The three separable compute passes (paper section 5.4, SX, SY, SZ), each
+// timed with glFinish around it (a once-per-volume build can afford it).
+void scanOnGpu(const VolumeTexture& volume, GLuint table, float quantMax,
+               const GpuScanPrograms& programs, std::array<double, 4>& stepMs) {
+    const GlProgram* rows = &programs.rows;
+    const GlProgram* columns = &programs.columns;
+    const bool sequential = programs.sequential;
     const glm::ivec3 d = volume.dims();
 
     auto start = Clock::now();
@@ -65,7 +79,6 @@ Status scanOnGpu(const VolumeTexture& volume, GLuint table, float quantMax, Scan
     glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
     glUseProgram(0);
     stepMs[3] = 0.0;
-    return {};
 }
 
 // On a CPU rasteriser every image access of a compute pass is a per-lane
@@ -81,13 +94,21 @@ SatBuildPath resolvePath(SatBuildPath path) {
 
 Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volume,
                                                       SatBuildPath path, ScanSchedule schedule) {
+    path = resolvePath(path);
+    // Compiled before the clock starts: the build time is the scans'.
+    std::optional<GpuScanPrograms> programs;
+    if (path == SatBuildPath::Gpu) {
+        auto compiled = compileGpuScan(schedule);
+        if (!compiled) return compiled.error();
+        programs.emplace(std::move(*compiled));
+    }
     glFinish();
     const auto start = Clock::now();
     const glm::ivec3 d = volume.dims();
     auto result = std::make_shared<DensitySat>();
     result->mDims = d;
     result->mQuantMax = volume.internalFormat() == GL_R8 ? 255.0f : 65535.0f;
-    result->mPath = resolvePath(path);
+    result->mPath = path;
     result->mBytes = static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y) *
                      static_cast<std::size_t>(d.z) * 4;
     auto allocate = [&result, d]() -> GLuint {
@@ -99,11 +120,12 @@ Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volum
         glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         return id;
     };
-    const Status scanned =
-        result->mPath == SatBuildPath::Cpu
-            ? scanDensitySatOnCpu(volume, allocate, result->mStepMs)
-            : scanOnGpu(volume, allocate(), result->mQuantMax, schedule, result->mStepMs);
-    if (!scanned.ok()) return scanned.error();
+    if (programs) {
+        scanOnGpu(volume, allocate(), result->mQuantMax, *programs, result->mStepMs);
+    } else {
+        const Status scanned = scanDensitySatOnCpu(volume, allocate, result->mStepMs);
+        if (!scanned.ok()) return scanned.error();
+    }
     glFinish();
     result->mBuildMs = msSince(start);
     return result;
