@@ -18,3 +18,7 @@ add_executable(obscura-server ServerMain.cpp)
 target_link_libraries(obscura-server PRIVATE obscura_service CLI11::CLI11 obscura_warnings)
 target_compile_definitions(obscura-server PRIVATE
     OBSCURA_DEFAULT_WEB_ROOT="${CMAKE_SOURCE_DIR}/client/web")
+
+add_executable(obscura-lhist LhistPreprocessMain.cpp)
+target_link_libraries(obscura-lhist PRIVATE obscura_app_support obscura_warnings)
+target_include_directories(obscura-lhist PRIVATE ${CMAKE_SOURCE_DIR}/server)

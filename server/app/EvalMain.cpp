@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
     app.add_flag("--quick", options.quick,
                  "CI mode: one setting, 2 timed runs, short sweeps and references");
     app.add_option("--device", device, "EGL device");
+    std::string lhistCache = Renderer::defaultLhistCacheDirectory().string();
+    app.add_option("--lhist-cache", lhistCache,
+                   "Directory caching the lhist method's preprocessing ('none': do not cache)")
+        ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
 
     std::stringstream list(methods);
@@ -58,6 +62,8 @@ int main(int argc, char** argv) {
         return 3;
     }
     Renderer renderer;
+    renderer.useLhistCacheDirectory(lhistCache == "none" ? std::filesystem::path()
+                                                         : std::filesystem::path(lhistCache));
     EvalRunner runner(renderer, options);
     std::vector<EvalSceneResult> results;
     int failures = 0;

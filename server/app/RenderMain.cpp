@@ -18,6 +18,10 @@ int main(int argc, char** argv) {
     options.addTo(app);
     std::string output;
     app.add_option("--out", output, "Output image (.png, .jpg, .tif, .exr)")->required();
+    std::string lhistCache = Renderer::defaultLhistCacheDirectory().string();
+    app.add_option("--lhist-cache", lhistCache,
+                   "Directory caching the lhist method's preprocessing ('none': do not cache)")
+        ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
 
     const auto loadStart = std::chrono::steady_clock::now();
@@ -35,6 +39,8 @@ int main(int argc, char** argv) {
         return 3;
     }
     Renderer renderer;
+    renderer.useLhistCacheDirectory(lhistCache == "none" ? std::filesystem::path()
+                                                         : std::filesystem::path(lhistCache));
     auto frame = renderer.render(*scene);
     if (!frame) {
         std::fprintf(stderr, "obscura-render: %s\n", frame.message().c_str());

@@ -13,7 +13,7 @@
 namespace {
 
 // --config FILE: JSON with any of host, port, data, web_root, idle_ms,
-// io_threads, device, auth_token, upload_dir, idle_timeout_s, tls_cert, tls_key,
+// io_threads, device, auth_token, upload_dir, lhist_cache_dir, idle_timeout_s, tls_cert, tls_key,
 // max_upload_bytes and a "limits" object (max_sessions, max_frames_in_flight,
 // max_message_bytes, max_viewport, max_upload_bytes, max_upload_chunk_bytes,
 // idle_timeout_s, max_input_rate, max_input_burst); flags override it.
@@ -42,6 +42,8 @@ bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
         if (json.contains("tls_key")) options.tlsKey = json.at("tls_key").get<std::string>();
         if (json.contains("upload_dir"))
             options.uploadDir = json.at("upload_dir").get<std::string>();
+        if (json.contains("lhist_cache_dir"))
+            options.render.lhistCacheDirectory = json.at("lhist_cache_dir").get<std::string>();
         auto& limits = options.limits;
         limits.idleTimeoutSeconds = json.value("idle_timeout_s", limits.idleTimeoutSeconds);
         limits.maxUploadBytes = json.value("max_upload_bytes", limits.maxUploadBytes);
@@ -80,6 +82,7 @@ int main(int argc, char** argv) {
     std::string logLevel = "info";
     std::string authToken;
     std::string uploadDir;
+    std::string lhistCache;
     long long idleTimeout = -1;
     std::string tlsCert;
     std::string tlsKey;
@@ -100,6 +103,9 @@ int main(int argc, char** argv) {
     app.add_option("--tls-key", tlsKey, "PEM private key of --tls-cert");
     app.add_option("--upload-dir", uploadDir,
                    "Directory for uploaded datasets (default: a temporary one per run)");
+    app.add_option("--lhist-cache", lhistCache,
+                   "Directory caching the lhist method's preprocessing (default "
+                   "$XDG_CACHE_HOME/obscura/lhist or ~/.cache/obscura/lhist)");
     app.add_option("--idle-timeout", idleTimeout,
                    "Close sessions without input for this many seconds (300; 0: never)")
         ->check(CLI::Range(0LL, 4294967295LL));
@@ -121,6 +127,7 @@ int main(int argc, char** argv) {
         options.authToken = env;
     if (!authToken.empty()) options.authToken = authToken;
     if (!uploadDir.empty()) options.uploadDir = uploadDir;
+    if (!lhistCache.empty()) options.render.lhistCacheDirectory = lhistCache;
     if (!tlsCert.empty()) options.tlsCert = tlsCert;
     if (!tlsKey.empty()) options.tlsKey = tlsKey;
     if (idleTimeout >= 0)

@@ -132,8 +132,14 @@ Result<LhistAvailability> RenderContext::clusteredHistograms(const LhistParamete
     }
     auto answer = store->request(mScene.volume, parameters);
     if (!answer) return answer.error();
-    if (!answer->ready) mPendingLhist = *answer;
-    return answer;
+    if (answer->ready) return answer;
+    // Pending or failed, the method draws the same fallback, so frames keep
+    // coming after a cancel_task; only the render service, which tells the
+    // client, sees `failed` (in pendingTask()).
+    mPendingLhist = *answer;
+    LhistAvailability forMethod = *answer;
+    forMethod.failed = false;
+    return forMethod;
 }
 
 void RenderContext::drawFullscreenTriangle() {

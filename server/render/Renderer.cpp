@@ -26,6 +26,17 @@ Renderer::Renderer(std::size_t cacheBudgetBytes, RenderLimits limits)
 
 Renderer::~Renderer() = default;
 
+void Renderer::useLhistCacheDirectory(const std::filesystem::path& directory) {
+    LhistStoreOptions options;
+    options.cacheDirectory = directory;
+    options.logProgress = true;
+    mLhistStore = std::make_shared<LhistStore>(std::move(options));
+}
+
+std::filesystem::path Renderer::defaultLhistCacheDirectory() {
+    return LhistStore::defaultCacheDirectory();
+}
+
 const RenderMethod* Renderer::findMethod(std::string_view name) const {
     for (const auto& m : mMethods)
         if (m->name() == name) return m.get();

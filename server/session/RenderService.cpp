@@ -10,6 +10,7 @@
 #include "obscura/protocol/Crc32.h"
 #include "obscura/protocol/FrameHeader.h"
 #include "obscura/render/Renderer.h"
+#include "render/lhist/LhistStore.h"
 
 namespace obscura {
 
@@ -87,6 +88,13 @@ struct RenderService::Client {
     std::uint64_t watching = 0;
     std::shared_ptr<const EncodedFrame> lastFrame;
     std::uint64_t nextSerial = 1;
+    // The lhist preprocessing task its frames wait for (0: none), the input
+    // that started the wait, when its progress was last sent, and the last
+    // task whose failure this client was told about.
+    std::uint32_t lhistTask = 0;
+    std::uint32_t lhistSeq = 0;
+    Clock::time_point lhistReported{};
+    std::uint32_t lhistFailureReported = 0;
 };
 
 // What the loop asks renderOne for, decided under the lock.
@@ -102,6 +110,7 @@ struct RenderService::Outcome {
     bool rendered = false;
     bool progressive = false;  // the method reported a sample count
     bool converged = false;
+    std::optional<LhistAvailability> pendingTask;  // the frame's lhist wait
 };
 
 struct RenderService::Job {
@@ -120,7 +129,14 @@ class RenderService::RendererHolder {
 };
 
 RenderService::RenderService(RenderServiceOptions options, ServerMetrics& metrics)
-    : mOptions(std::move(options)), mMetrics(metrics) {}
+    : mOptions(std::move(options)), mMetrics(metrics) {
+    LhistStoreOptions lhist;
+    lhist.background = true;
+    lhist.cacheDirectory = mOptions.lhistCacheDirectory.empty()
+                               ? LhistStore::defaultCacheDirectory()
+                               : mOptions.lhistCacheDirectory;
+    mLhistStore = std::make_shared<LhistStore>(std::move(lhist));
+}
 
 RenderService::~RenderService() {
     stop();
@@ -261,6 +277,95 @@ void RenderService::requestStill(std::uint64_t client, std::uint32_t seq, bool s
     mWake.notify_all();
 }
 
+bool RenderService::cancelTask(std::uint64_t client, std::uint32_t taskId) {
+    {
+        std::lock_guard lock(mMutex);
+        auto it = mClients.find(client);
+        if (it == mClients.end() || taskId == 0 || it->second->lhistTask != taskId) return false;
+    }
+    if (!mLhistStore->cancel(taskId)) return false;
+    spdlog::info("lhist task {} cancelled by a client", taskId);
+    wake();  // the loop reports it at once
+    return true;
+}
+
+void RenderService::noteLhistWait(Client& c, const std::optional<LhistAvailability>& pending,
+                                  std::uint32_t seq, SinkRefs& keep) {
+    if (!pending) {
+        c.lhistTask = 0;  // e.g. another method now
+        return;
+    }
+    if (!pending->failed) {
+        if (c.lhistTask != pending->taskId) {
+            c.lhistTask = pending->taskId;
+            c.lhistSeq = seq;
+            c.lhistReported = {};  // report at once
+            ++mWakeCount;
+        }
+        return;
+    }
+    // Cancelled or failed before this client heard of it: tell it once.
+    c.lhistTask = 0;
+    if (c.lhistFailureReported == pending->taskId) return;
+    c.lhistFailureReported = pending->taskId;
+    auto sink = c.sink.lock();
+    if (!sink) return;
+    protocol::ErrorMessage error;
+    error.seq = seq;
+    error.code = protocol::ErrorCode::BadState;
+    error.message = pending->message + "; frames use the method's plain shading";
+    sink->deliverMessage(error);
+    keep.push_back(std::move(sink));
+}
+
+void RenderService::pollLhistTask(Client& c, FrameSink& sink, Clock::time_point now,
+                                  std::optional<Clock::time_point>& nextDeadline) {
+    constexpr auto PERIOD = std::chrono::milliseconds(250);
+    auto status = mLhistStore->task(c.lhistTask);
+    const bool running = status && status->state == LhistTaskStatus::State::Running;
+    if (running && now < c.lhistReported + PERIOD) {
+        const auto due = c.lhistReported + PERIOD;
+        if (!nextDeadline || due < *nextDeadline) nextDeadline = due;
+        return;
+    }
+    c.lhistReported = now;
+    if (!status) {
+        c.lhistTask = 0;
+        return;
+    }
+    protocol::Progress progress;
+    progress.seq = c.lhistSeq;
+    progress.taskId = c.lhistTask;
+    switch (status->state) {
+        case LhistTaskStatus::State::Running:
+            progress.fraction = std::clamp(status->fraction, 0.0, 0.999);
+            progress.message = "lhist preprocessing: " + status->message;
+            sink.deliverMessage(progress);
+            if (!nextDeadline || now + PERIOD < *nextDeadline) nextDeadline = now + PERIOD;
+            return;
+        case LhistTaskStatus::State::Done:
+            progress.fraction = 1.0;
+            progress.message = "lhist preprocessing: done";
+            sink.deliverMessage(progress);
+            // Draw the state again, now with the preprocessing.
+            c.finalVersion = 0;
+            break;
+        case LhistTaskStatus::State::Failed:
+        case LhistTaskStatus::State::Cancelled: {
+            protocol::ErrorMessage error;
+            error.seq = c.lhistSeq;
+            error.code = status->state == LhistTaskStatus::State::Cancelled
+                             ? protocol::ErrorCode::BadState
+                             : protocol::ErrorCode::Internal;
+            error.message = status->message + "; frames use the method's plain shading";
+            sink.deliverMessage(error);
+            c.lhistFailureReported = c.lhistTask;
+            break;
+        }
+    }
+    c.lhistTask = 0;
+}
+
 void RenderService::wake() {
     {
         std::lock_guard lock(mMutex);
@@ -283,6 +388,7 @@ void RenderService::renderLoop(std::promise<Status>* started) {
             return;
         }
         mRenderer->renderer = std::make_unique<Renderer>(mOptions.cacheBudgetBytes);
+        mRenderer->renderer->setLhistStore(mLhistStore);
         mGpuDescription = mRenderer->context.describe();
         for (const auto& method : mRenderer->renderer->methods())
             mMethods.push_back(method->describe());
@@ -308,6 +414,7 @@ void RenderService::renderLoop(std::promise<Status>* started) {
             if (!sink) continue;
             keep.push_back(sink);
             const auto now = Clock::now();
+            if (c.lhistTask != 0) pollLhistTask(c, *sink, now, nextDeadline);
             const auto quietSince = std::max(c.lastUpdate, c.lastInteractive);
             const bool idleNow = now - quietSince >= idle;
             const bool wantsStill = c.still.has_value();
@@ -362,6 +469,7 @@ void RenderService::renderLoop(std::promise<Status>* started) {
             // Unless an input arrived meanwhile (which restarts it), a
             // progressive full-quality pass asks for the next one.
             if (request.interactive) c.lastInteractive = Clock::now();
+            if (outcome.rendered) noteLhistWait(c, outcome.pendingTask, request.seq, keep);
             if (!request.interactive && !request.still && c.version == version) {
                 c.refining = outcome.rendered && outcome.progressive && !outcome.converged;
                 if (c.refining) c.pass = static_cast<std::uint16_t>(request.pass + 1);
@@ -402,6 +510,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     scene.camera = state.camera;
     scene.light = worldLight(state.light, state.camera);
     scene.method = state.method;
+    scene.meshes = state.meshes;
     if (const RenderMethod* method = mRenderer->renderer->findMethod(state.method)) {
         for (const auto& [name, value] : state.parameters.items())
             if (Status st = scene.parameters.setFromJson(method->parameters(), name, value); !st)
@@ -433,6 +542,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         return outcome;
     }
     outcome.rendered = true;
+    outcome.pendingTask = frame->pendingTask;
     ++mMetrics.framesRendered;
     mMetrics.renderTime.add(static_cast<std::uint64_t>(frame->wallMs * 1000.0));
 

@@ -369,6 +369,11 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
                 pick(m);
             } else if constexpr (std::is_same_v<M, protocol::JoinSession>) {
                 joinSession(m);
+            } else if constexpr (std::is_same_v<M, protocol::CancelTask>) {
+                if (!mContext.renderService.cancelTask(mClientId, m.taskId))
+                    sendError(seq, ErrorCode::NotFound,
+                              "no running task " + std::to_string(m.taskId) + " for this session",
+                              "task_id");
             } else if constexpr (std::is_same_v<M, protocol::ClientBye>) {
                 closeWith(websocket::close_code::normal, "client_bye");
             } else {
@@ -425,6 +430,12 @@ void WebSocketSession::deliverProgressiveFrame(std::uint32_t frameId, FrameBytes
         // The frame's sample count and error go out just before it.
         self->sendMessage(progress);
         self->enqueue(Outgoing{nullptr, bytes});
+    });
+}
+
+void WebSocketSession::deliverMessage(protocol::ServerMessage message) {
+    net::post(mWs.get_executor(), [self = shared_from_this(), message = std::move(message)] {
+        if (!self->mClosing) self->sendMessage(message);
     });
 }
 

@@ -71,3 +71,18 @@ add_test(NAME VomLabelsSessionGLTest.LabelsSelectAStructureAndBadLabelsAreRefuse
         --gtest_filter=VomLabelsSessionGLTest.LabelsSelectAStructureAndBadLabelsAreRefused)
 set_tests_properties(VomLabelsSessionGLTest.LabelsSelectAStructureAndBadLabelsAreRefused
     PROPERTIES TIMEOUT 180)
+
+# The lhist method's background preprocessing: progress, cache reuse, cancel.
+add_executable(obscura_lhist_session_tests server/LhistSessionGLTest.cpp server/ServerProcess.cpp)
+target_link_libraries(obscura_lhist_session_tests PRIVATE obscura_client obscura_warnings
+    GTest::gtest_main)
+target_compile_definitions(obscura_lhist_session_tests PRIVATE
+    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
+add_dependencies(obscura_lhist_session_tests obscura-server)
+foreach(test ProgressThenFinalFrameThenCacheReusedAcrossSessionsAndRestart
+        CancelTaskStopsThePreprocessingAndTheSessionCarriesOn
+        ClientVanishingMidPreprocessingHurtsNothing)
+    add_test(NAME LhistSessionGLTest.${test}
+        COMMAND obscura_lhist_session_tests --gtest_filter=LhistSessionGLTest.${test})
+    set_tests_properties(LhistSessionGLTest.${test} PROPERTIES TIMEOUT 180)
+endforeach()

@@ -26,9 +26,10 @@ struct ClusteredHistograms;
 struct LhistParameters;
 
 // The lhist preprocessing as a frame sees it (render/lhist/LhistStore.h):
-// ready, or the background task computing it (the method then draws its
-// fallback), or a task that was cancelled or failed (`failed`, with the
-// reason in `message`).
+// ready, or not (the method then draws its fallback): the background task
+// computing it, or one that was cancelled or failed (`failed`, with the
+// reason in `message`; set only in RenderContext::pendingTask(), for the
+// render service: the method draws the fallback either way).
 struct LhistAvailability {
     std::shared_ptr<const ClusteredHistograms> ready;  // null while pending
     std::uint32_t taskId = 0;

@@ -2,6 +2,7 @@
 // Renders a Scene with the scene's method into pixels. GL thread only; the
 // context must be current when it is created, used and destroyed.
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <memory>
@@ -55,6 +56,11 @@ class Renderer {
     // Where the lhist method gets its preprocessing (shared, thread-safe);
     // without one it is computed synchronously in memory.
     void setLhistStore(std::shared_ptr<LhistStore> store) { mLhistStore = std::move(store); }
+    // For command-line tools: synchronous lhist preprocessing with progress
+    // lines on stderr, cached on disk in `directory` (empty: memory only).
+    void useLhistCacheDirectory(const std::filesystem::path& directory);
+    // $XDG_CACHE_HOME/obscura/lhist, else ~/.cache/obscura/lhist.
+    static std::filesystem::path defaultLhistCacheDirectory();
 
     // Checks a scene without rendering; returns the parameters completed with
     // defaults on success.

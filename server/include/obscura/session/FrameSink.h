@@ -30,6 +30,9 @@ class FrameSink {
         (void)progress;
         deliverFrame(frameId, std::move(bytes));
     }
+    // Any thread: a control message (a background task's progress or its
+    // failure) for the client, sent in order on the session's strand.
+    virtual void deliverMessage(protocol::ServerMessage message) { (void)message; }
     // The id a viewer names in join_session; constant for the sink's life.
     virtual std::string sessionId() const { return {}; }
     // Any thread: the session this sink was watching ended; close with `reason`.

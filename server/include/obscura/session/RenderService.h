@@ -14,6 +14,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <filesystem>
 #include <future>
 #include <map>
 #include <memory>
@@ -45,7 +46,13 @@ struct RenderServiceOptions {
     // this many samples.
     double progressiveTargetError = 0.01;
     std::uint64_t progressiveMaxSamples = 1024;
+    // The lhist method's preprocessing cache (render/lhist/LhistStore.h);
+    // empty: LhistStore::defaultCacheDirectory().
+    std::filesystem::path lhistCacheDirectory;
 };
+
+class LhistStore;
+struct LhistAvailability;
 
 class RenderService {
   public:
@@ -71,6 +78,11 @@ class RenderService {
     void requestStill(std::uint64_t client, std::uint32_t seq, bool screenshot);
     // A window slot opened (frame_ack).
     void wake();
+    // cancel_task: stops the lhist preprocessing task `taskId` that this
+    // client's frames are waiting for. False when the client waits for no
+    // such task (not_found). The client then gets an error and frames with
+    // the method's fallback shading.
+    bool cancelTask(std::uint64_t client, std::uint32_t taskId);
 
     // Makes `viewer` watch the session named `sessionId`: it gets copies of
     // that session's frames from now on (the latest one at once). Returns
@@ -81,6 +93,7 @@ class RenderService {
                                                                      std::uint32_t maxViewers);
 
   private:
+    using Clock = std::chrono::steady_clock;
     struct Client;
     struct Job;
     void renderLoop(std::promise<Status>* started);
@@ -97,6 +110,14 @@ class RenderService {
     // mMutex held: sends the latest frame to the viewers that lack it and
     // have room in their window.
     void feedViewers(Client& client, SinkRefs& keep);
+    // mMutex held: progress of the lhist task `client` waits for (about 4
+    // per second), and a fresh final frame once it is done.
+    void pollLhistTask(Client& client, FrameSink& sink, Clock::time_point now,
+                       std::optional<Clock::time_point>& nextDeadline);
+    // mMutex held: after a frame, whether it waited on (or found failed) an
+    // lhist task.
+    void noteLhistWait(Client& client, const std::optional<LhistAvailability>& pending,
+                       std::uint32_t seq, SinkRefs& keep);
 
     RenderServiceOptions mOptions;
     ServerMetrics& mMetrics;
@@ -119,6 +140,7 @@ class RenderService {
     std::thread mEncodeThread;
     class RendererHolder;
     std::unique_ptr<RendererHolder> mRenderer;  // render thread only
+    std::shared_ptr<LhistStore> mLhistStore;    // thread-safe, shared by all sessions
 };
 
 }  // namespace obscura

@@ -47,6 +47,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
                                  protocol::Progress progress) override;
     std::string sessionId() const override { return mSessionId; }
     void watchedSessionEnded(std::string reason) override;
+    void deliverMessage(protocol::ServerMessage message) override;
 
   private:
     struct Outgoing {
