@@ -7,4 +7,5 @@ target_sources(obscura_unit_tests PRIVATE
     unit/BrickGridTest.cpp
     unit/EvalTest.cpp
     unit/LhistPreprocessTest.cpp
+    unit/LhistCacheTest.cpp
 )
