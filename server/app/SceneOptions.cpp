@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "obscura/render/MeshSource.h"
 #include "obscura/render/RenderMethod.h"
 #include "obscura/volume/DemoVolumes.h"
 #include "obscura/volume/LabelVolume.h"
@@ -74,6 +75,10 @@ void SceneOptions::addTo(CLI::App& app) {
     app.add_option("--clip-box", clipBox, "Clip box x0,y0,z0,x1,y1,z1 in [0,1]");
     app.add_option("--clip-plane", clipPlane,
                    "Clip plane a,b,c,d: keeps a*x+b*y+c*z+d >= 0 in [0,1]^3 volume coordinates");
+    app.add_option("--mesh", meshes,
+                   "Mesh FILE.stl|FILE.obj|demo:implant|demo:plate[@tx,ty,tz,scale or 16 numbers "
+                   "row-major] into the volume's local frame (mm, origin at its centre; "
+                   "repeatable; vao and vct draw meshes)");
     app.add_option("--light", light, "headlight, dir:X,Y,Z (travel direction) or point:X,Y,Z (mm)")
         ->capture_default_str();
     app.add_option("--light-intensity", lightIntensity, "Light intensity")->capture_default_str();
@@ -179,6 +184,16 @@ Result<Scene> buildScene(const SceneOptions& options) {
     for (const std::string& assignment : options.parameters)
         if (Status st = scene.parameters.setFromString(method->parameters(), assignment); !st)
             return makeError("--param: " + st.message());
+    for (const std::string& spec : options.meshes) {
+        const std::size_t at = spec.rfind('@');
+        auto transform = parseMeshTransform(at == std::string::npos ? "" : spec.substr(at + 1));
+        if (!transform) return makeError("--mesh " + spec + ": " + transform.message());
+        auto instance = loadMeshInstance(spec.substr(0, at), *transform);
+        if (!instance) return makeError("--mesh " + spec + ": " + instance.message());
+        scene.meshes.push_back(std::move(*instance));
+    }
+    if (Status st = validateSceneMeshes(scene.meshes); !st)
+        return makeError("--mesh: " + st.message());
     return scene;
 }
 

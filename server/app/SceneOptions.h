@@ -29,6 +29,7 @@ struct SceneOptions {
     float lightIntensity = 1.0f;
     std::string background = "0,0,0";
     std::string device;
+    std::vector<std::string> meshes;  // SOURCE[@TRANSFORM] (docs/meshes.md)
 
     void addTo(CLI::App& app);
 };

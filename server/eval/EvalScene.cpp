@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "obscura/render/MeshSource.h"
 #include "obscura/volume/DemoVolumes.h"
 #include "obscura/volume/LabelVolume.h"
 #include "obscura/volume/VolumeLoader.h"
@@ -60,6 +61,49 @@ Result<Volume> loadDataset(const std::string& dataset, const std::filesystem::pa
     return loadVolume(path);
 }
 
+// "meshes": [{"source": "demo:implant" | FILE (data dir, then the scene's
+// dir), "transform": "tx,ty,tz,scale" | 16 numbers row-major, "color":
+// [r, g, b], "opacity": a}] (docs/meshes.md).
+Result<std::vector<MeshInstance>> readMeshes(const nlohmann::json& list,
+                                             const std::filesystem::path& dataDir,
+                                             const std::filesystem::path& sceneDir) {
+    if (!list.is_array()) return makeError("\"meshes\" must be an array");
+    std::vector<MeshInstance> meshes;
+    for (const nlohmann::json& m : list) {
+        if (!m.is_object() || !m.contains("source") || !m["source"].is_string())
+            return makeError("a mesh needs a \"source\"");
+        std::string source = m["source"].get<std::string>();
+        if (!source.starts_with("demo:") && !std::filesystem::exists(dataDir / source))
+            source = (sceneDir / source).string();
+        else if (!source.starts_with("demo:"))
+            source = (dataDir / source).string();
+        Result<glm::mat4> transform = glm::mat4(1.0f);
+        if (m.contains("transform")) {
+            const auto& t = m["transform"];
+            std::string text;
+            if (t.is_string()) text = t.get<std::string>();
+            if (t.is_array())
+                for (const auto& x : t) {
+                    if (!x.is_number()) return makeError("mesh transform: numbers only");
+                    text += (text.empty() ? "" : ",") + std::to_string(x.get<double>());
+                }
+            transform = parseMeshTransform(text);
+            if (!transform) return transform.error();
+        }
+        auto instance = loadMeshInstance(source, *transform);
+        if (!instance) return instance.error();
+        if (m.contains("color")) {
+            auto colour = readVec3(m["color"], "mesh color");
+            if (!colour) return colour.error();
+            instance->colour = *colour;
+        }
+        instance->opacity = m.value("opacity", 1.0f);
+        meshes.push_back(std::move(*instance));
+    }
+    if (Status s = validateSceneMeshes(meshes); !s) return s.error();
+    return meshes;
+}
+
 }  // namespace
 
 Result<EvalScene> loadEvalScene(const std::filesystem::path& file,
@@ -97,6 +141,12 @@ Result<EvalScene> loadEvalScene(const std::filesystem::path& file,
             return makeError(where + s.error().message);
         scene.labelsId = volumeFingerprint(*labels);
         scene.labels = std::make_shared<const Volume>(std::move(*labels));
+    }
+
+    if (j.contains("meshes")) {
+        auto meshes = readMeshes(j["meshes"], dataDir, file.parent_path());
+        if (!meshes) return makeError(where + meshes.message());
+        scene.meshes = std::move(*meshes);
     }
 
     const nlohmann::json tfJson = j.value("tf", nlohmann::json("generic"));

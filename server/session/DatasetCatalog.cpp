@@ -58,7 +58,7 @@ protocol::DatasetInfo describeVolume(const std::string& id, const Volume& volume
 
 DatasetCatalog::DatasetCatalog(const std::filesystem::path& dataDir,
                                std::filesystem::path uploadDir)
-    : mUploadDir(std::move(uploadDir)) {
+    : mUploadDir(std::move(uploadDir)), mDataDir(dataDir) {
     mEntries["demo:phantom"] = "demo:phantom";
     mEntries["demo:cornell"] = "demo:cornell";
     if (dataDir.empty()) return;

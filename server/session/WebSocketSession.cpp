@@ -22,6 +22,8 @@
 #include "obscura/render/Scene.h"
 #include "obscura/volume/LabelVolume.h"
 #include "obscura/session/PickRay.h"
+#include "render/ao/TriangleMesh.h"
+#include "obscura/render/MeshSource.h"
 
 namespace obscura {
 
@@ -374,6 +376,14 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
                     sendError(seq, ErrorCode::NotFound,
                               "no running task " + std::to_string(m.taskId) + " for this session",
                               "task_id");
+            } else if constexpr (std::is_same_v<M, protocol::AddMesh>) {
+                addMesh(m);
+            } else if constexpr (std::is_same_v<M, protocol::RemoveMesh>) {
+                const auto before = mState.meshes.size();
+                std::erase_if(mState.meshes, [&](const MeshInstance& x) { return x.name == m.name; });
+                if (mState.meshes.size() == before)
+                    return sendError(seq, ErrorCode::NotFound, "no mesh '" + m.name + "'", "name");
+                submitState(seq);
             } else if constexpr (std::is_same_v<M, protocol::ClientBye>) {
                 closeWith(websocket::close_code::normal, "client_bye");
             } else {
@@ -382,6 +392,46 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
             }
         },
         message);
+}
+
+// add_mesh: reading and parsing a file blocks, so on the pool; the scene
+// changes on the strand. Errors name the field at fault.
+void WebSocketSession::addMesh(const protocol::AddMesh& m) {
+    glm::mat4 transform(1.0f);
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            transform[c][r] = static_cast<float>(m.transform[static_cast<std::size_t>(r * 4 + c)]);
+    auto self = shared_from_this();
+    net::post(mContext.blockingPool, [self, m, transform] {
+        auto loaded = loadClientMesh(self->mContext.catalog.dataDir(), m.source, transform);
+        net::post(self->mWs.get_executor(), [self, m, loaded = std::move(loaded)]() mutable {
+            if (self->mClosing) return;
+            if (!loaded) {
+                const std::string& why = loaded.message();
+                const bool tooLarge = why.find("over the limit") != std::string::npos;
+                const bool missing = why.find("no mesh file") != std::string::npos ||
+                                     why.find("cannot open") != std::string::npos;
+                const bool transformAtFault = why.find("transform") != std::string::npos;
+                return self->sendError(m.seq,
+                                       tooLarge  ? ErrorCode::TooLarge
+                                       : missing ? ErrorCode::NotFound
+                                                 : ErrorCode::BadValue,
+                                       why, transformAtFault ? "transform" : "source");
+            }
+            loaded->name = m.name;
+            loaded->colour = glm::vec3(m.color[0], m.color[1], m.color[2]);
+            loaded->opacity = static_cast<float>(m.opacity);
+            std::vector<MeshInstance> meshes = self->mState.meshes;
+            std::erase_if(meshes, [&](const MeshInstance& x) { return x.name == m.name; });
+            meshes.push_back(std::move(*loaded));
+            if (Status st = validateSceneMeshes(meshes); !st)
+                return self->sendError(m.seq, ErrorCode::TooLarge, st.message(), "source");
+            const std::uint64_t triangles = meshes.back().mesh->triangleCount();
+            self->mState.meshes = std::move(meshes);
+            self->sendMessage(protocol::MeshAdded{m.seq, m.name, triangles});
+            self->submitState(std::max(m.seq, self->mLastSeq));
+        });
+    });
 }
 
 void WebSocketSession::submitState(std::uint32_t seq) {

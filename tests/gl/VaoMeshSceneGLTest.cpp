@@ -16,7 +16,7 @@
 #include "render/VolumeTexture.h"
 #include "render/ao/OpacityVolume.h"
 #include "render/ao/TriangleMesh.h"
-#include "render/mesh/MeshSource.h"
+#include "obscura/render/MeshSource.h"
 
 namespace obscura {
 namespace {

@@ -86,3 +86,16 @@ foreach(test ProgressThenFinalFrameThenCacheReusedAcrossSessionsAndRestart
         COMMAND obscura_lhist_session_tests --gtest_filter=LhistSessionGLTest.${test})
     set_tests_properties(LhistSessionGLTest.${test} PROPERTIES TIMEOUT 180)
 endforeach()
+
+# Meshes over the protocol (docs/meshes.md), with a data directory of STL files.
+add_executable(obscura_mesh_session_tests server/MeshSessionGLTest.cpp server/ServerProcess.cpp)
+target_link_libraries(obscura_mesh_session_tests PRIVATE obscura_client obscura_warnings
+    GTest::gtest_main)
+target_compile_definitions(obscura_mesh_session_tests PRIVATE
+    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
+add_dependencies(obscura_mesh_session_tests obscura-server)
+add_test(NAME MeshSessionGLTest.DemoAndFileMeshesChangeTheFrameAndBadRequestsGetErrors
+    COMMAND obscura_mesh_session_tests
+        --gtest_filter=MeshSessionGLTest.DemoAndFileMeshesChangeTheFrameAndBadRequestsGetErrors)
+set_tests_properties(MeshSessionGLTest.DemoAndFileMeshesChangeTheFrameAndBadRequestsGetErrors
+    PROPERTIES TIMEOUT 180)

@@ -13,7 +13,7 @@
 #include "render/ao/BilateralBlur.h"
 #include "render/ao/OpacityVolume.h"
 #include "render/mesh/MeshRasterPass.h"
-#include "render/mesh/MeshSource.h"
+#include "obscura/render/MeshSource.h"
 
 namespace obscura {
 namespace {

@@ -1,4 +1,4 @@
-#include "render/mesh/MeshSource.h"
+#include "obscura/render/MeshSource.h"
 
 #include <algorithm>
 #include <charconv>
@@ -107,6 +107,19 @@ Result<MeshInstance> loadMeshInstance(const std::string& source, const glm::mat4
     instance.mesh = std::move(*mesh);
     instance.transform = transform;
     if (Status s = validateMeshInstance(instance); !s) return s.error();
+    return instance;
+}
+
+Result<MeshInstance> loadClientMesh(const std::filesystem::path& dataDir, const std::string& source,
+                                    const glm::mat4& transform) {
+    if (source.rfind("demo:", 0) == 0) return loadMeshInstance(source, transform);
+    if (dataDir.empty())
+        return makeError("no mesh file '" + source + "': the server has no data directory");
+    auto path = resolveUnderRoot(dataDir, source);
+    if (!path) return path.error();
+    auto instance = loadMeshInstance(path->string(), transform);
+    if (!instance) return instance.error();
+    instance->name = source;
     return instance;
 }
 

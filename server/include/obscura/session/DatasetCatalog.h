@@ -43,6 +43,8 @@ class DatasetCatalog {
     // Creates the upload directory.
     Status prepareUploadDir() const;
     const std::filesystem::path& uploadDir() const { return mUploadDir; }
+    // The data directory (empty: demos only); meshes are read from it too.
+    const std::filesystem::path& dataDir() const { return mDataDir; }
     // The catalog id an upload named `name` gets ("upload:<name>"), or an
     // error when the name is unusable or taken.
     Result<std::string> uploadId(const std::string& name) const;
@@ -55,6 +57,7 @@ class DatasetCatalog {
     Result<LoadedDataset> load(const std::string& id, const std::string& source) const;
 
     std::filesystem::path mUploadDir;
+    std::filesystem::path mDataDir;
     mutable std::mutex mMutex;
     std::map<std::string, std::string> mEntries;  // id -> "demo:..." or file path
     std::map<std::string, LoadedDataset> mLoaded;

@@ -10,6 +10,7 @@
 
 #include "obscura/protocol/ClientMessages.h"
 #include "obscura/render/Camera.h"
+#include "obscura/render/Scene.h"
 #include "obscura/render/TransferFunction.h"
 #include "obscura/volume/Volume.h"
 
@@ -30,6 +31,7 @@ struct ViewState {
     nlohmann::json parameters = nlohmann::json::object();  // validated, defaults filled in
     glm::ivec2 viewport{512, 512};
     protocol::SetQuality quality;
+    std::vector<MeshInstance> meshes;  // add_mesh / remove_mesh (docs/meshes.md)
 };
 
 }  // namespace obscura

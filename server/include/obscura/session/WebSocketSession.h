@@ -86,6 +86,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     bool refuseIfViewer(const protocol::ClientMessage& message);
     void joinSession(const protocol::JoinSession& m);
     void pick(const protocol::Pick& m);
+    void addMesh(const protocol::AddMesh& m);
 
     boost::beast::websocket::stream<AnyStream> mWs;  // TCP or TLS
     boost::asio::steady_timer mIdleTimer;

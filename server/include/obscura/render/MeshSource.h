@@ -31,6 +31,11 @@ Result<std::shared_ptr<const TriangleMesh>> loadMeshSource(const std::string& so
 // loadMeshSource() as an instance named `source` with `transform` (checked).
 Result<MeshInstance> loadMeshInstance(const std::string& source, const glm::mat4& transform);
 
+// A mesh a client names: a demo, or a file under `dataDir` (the server's
+// data directory; empty: demos only), as resolveUnderRoot() checks it.
+Result<MeshInstance> loadClientMesh(const std::filesystem::path& dataDir, const std::string& source,
+                                    const glm::mat4& transform);
+
 // A path from a client, resolved under `root` (the server's data
 // directory): relative, without "..", naming an existing regular file.
 Result<std::filesystem::path> resolveUnderRoot(const std::filesystem::path& root,
