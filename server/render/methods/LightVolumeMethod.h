@@ -16,7 +16,9 @@ class LightVolumeMethod final : public RenderMethod {
     std::string_view description() const override {
         return "Illumination volume (shadows and scattering): light propagated slice by slice "
                "from the light, hard-shadow luminance and cone-blurred chromaticity, blended over "
-               "the two largest faces; rebuilt on TF or light changes only.";
+               "the two largest faces; rebuilt on TF or light changes only. Optional chroma "
+               "subsampling, and an eye pass (scattering towards the camera) redone on camera "
+               "moves only.";
     }
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;

@@ -126,7 +126,9 @@ std::string_view SliceMethod::description() const {
         case SliceShading::DirectionalOcclusion:
             return "Multidirectional occlusion shading (solteszova2010): the occlusion buffer is "
                    "blurred per slice by an elliptical cone-section kernel tilted towards the "
-                   "light, anywhere in the view hemisphere; no precomputation.";
+                   "light, anywhere in the view hemisphere; no precomputation. A light beyond "
+                   "90 - aperture - 1 degrees from the view (or behind the viewer) is clamped to "
+                   "that tilt, reported by the stats mdosTiltClamped and mdosRequestedTiltDegrees.";
     }
     return "";
 }
