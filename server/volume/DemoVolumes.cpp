@@ -239,9 +239,9 @@ Volume makeCornellBox(int size) {
 
 Result<Volume> makeDemoVolume(std::string_view spec) {
     const std::string valid =
-        "valid: demo:phantom, demo:phantom-labels, demo:cornell, demo:floaters, demo:shells, demo:noisy, "
-        "demo:sheet, demo:voxel, optionally with :SIZE (1.." +
-                              std::to_string(MAX_SIZE) + "), e.g. demo:phantom:64";
+        "valid: demo:phantom, demo:phantom-labels, demo:cornell, demo:floaters, demo:shells, "
+        "demo:noisy, demo:sheet, demo:voxel, optionally with :SIZE (1.." +
+        std::to_string(MAX_SIZE) + "), e.g. demo:phantom:64";
     std::string_view rest = spec;
     if (rest.substr(0, 5) != "demo:") {
         return makeError("makeDemoVolume(): '" + std::string(spec) + "' is not a demo volume; " +

@@ -215,9 +215,9 @@ TEST(ClientMessageDecoder, OpenDatasetLabelsAreOptional) {
     const auto plain = std::get<OpenDataset>(
         clientOk(R"({"type":"open_dataset","seq":1,"dataset_id":"demo:phantom:64"})"));
     EXPECT_EQ(plain.labels, "");
-    const auto labelled = std::get<OpenDataset>(clientOk(
-        R"({"type":"open_dataset","seq":2,"dataset_id":"demo:phantom:64",)"
-        R"("labels":"demo:phantom-labels:64"})"));
+    const auto labelled = std::get<OpenDataset>(
+        clientOk(R"({"type":"open_dataset","seq":2,"dataset_id":"demo:phantom:64",)"
+                 R"("labels":"demo:phantom-labels:64"})"));
     EXPECT_EQ(labelled.datasetId, "demo:phantom:64");
     EXPECT_EQ(labelled.labels, "demo:phantom-labels:64");
 }
