@@ -8,6 +8,7 @@
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
+#include "render/mesh/MeshRasterPass.h"
 
 namespace obscura {
 
@@ -59,6 +60,18 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     if (lit) defines.push_back({"SHADING_PHONG", "1"});
     if (extension)
         defines.insert(defines.end(), extension->defines.begin(), extension->defines.end());
+    // Scene meshes, unless the extension composites them itself (vao/vct):
+    // depth-correct compositing, no AO (docs/meshes.md).
+    std::shared_ptr<MeshSurfaceBuffers> meshes;
+    const bool extensionDrawsMeshes =
+        std::any_of(defines.begin(), defines.end(),
+                    [](const ShaderDefine& d) { return d.name == "MESH_DEPTH"; });
+    if (!scene.meshes.empty() && !extensionDrawsMeshes) {
+        auto drawn = drawMeshSurfaces(context, target.width(), target.height());
+        if (!drawn) return drawn.error();
+        meshes = *drawn;
+        defines.push_back({"MESH_DEPTH", "1"});
+    }
     auto program = context.programs().get(
         {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "raycast.frag"}}, defines);
     if (!program) return program.error();
@@ -117,6 +130,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
         p.set("uSkipEmpty", 0);
     }
 
+    if (meshes) bindMeshSurfaces(p, scene, *meshes);
     if (extension && extension->bind) extension->bind(p);
 
     target.bind();

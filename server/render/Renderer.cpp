@@ -69,8 +69,7 @@ Result<ParameterValues> Renderer::validate(const Scene& scene) const {
             return makeError("Renderer::render(): " + s.message());
         if (!method->drawsMeshes())
             return makeError("Renderer::render(): method '" + scene.method +
-                             "' does not draw meshes (vao and vct do); remove the meshes or "
-                             "choose vao or vct");
+                             "' does not draw meshes (vao, vct, phong and emission-absorption do)");
     }
     ParameterValues values = ParameterValues::defaults(method->parameters());
     for (const auto& [name, value] : scene.parameters.all()) {

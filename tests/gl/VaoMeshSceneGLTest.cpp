@@ -182,6 +182,27 @@ TEST(VaoMeshSceneGLTest, MeshesAndVolumeHideEachOtherByDepth) {
     EXPECT_EQ(pixel(c, 20, 20), pixel(alone, 20, 20));
 }
 
+// phong and emission-absorption composite meshes by depth too (no AO).
+TEST(VaoMeshSceneGLTest, PlainRayCastsCompositeMeshesByDepth) {
+    for (const char* method : {"phong", "emission-absorption"}) {
+        Scene cube = cubeScene(1.0f);
+        cube.method = method;
+        cube.parameters = {};
+        const Frame alone = renderOk(cube);
+        Scene front = cube;
+        front.meshes.push_back(plate({-8.0f, -8.0f, 36.0f}, {8.0f, 8.0f, 37.0f}));
+        const Frame a = renderOk(front);
+        EXPECT_GT(pixel(a, 32, 32).g, 60) << method;
+        EXPECT_EQ(pixel(a, 32, 32), pixel(meshAlone(front), 32, 32)) << method;
+        EXPECT_EQ(pixel(a, 20, 20), pixel(alone, 20, 20)) << method;
+        Scene behind = cube;
+        behind.meshes.push_back(plate({-40.0f, -40.0f, -38.0f}, {40.0f, 40.0f, -37.0f}));
+        const Frame b = renderOk(behind);
+        EXPECT_EQ(pixel(b, 32, 32), pixel(alone, 32, 32)) << method;
+        EXPECT_GT(pixel(b, 4, 4).g, 60) << method;
+    }
+}
+
 // Centre of the green pixels.
 glm::dvec2 greenCentroid(const Frame& frame) {
     glm::dvec2 sum(0.0);
@@ -307,11 +328,11 @@ TEST(VaoMeshSceneGLTest, BadMeshesGetClearErrors) {
     // A method that does not draw meshes refuses them; bad opacity is refused.
     Scene scene = cubeScene(1.0f);
     scene.meshes.push_back(plate({-8.0f, -8.0f, 36.0f}, {8.0f, 8.0f, 37.0f}));
-    scene.method = "phong";
+    scene.method = "dsat3d";
     scene.parameters = {};
-    auto phong = sharedRenderer().render(scene);
-    ASSERT_FALSE(phong);
-    EXPECT_NE(phong.message().find("does not draw meshes"), std::string::npos);
+    auto dsat3d = sharedRenderer().render(scene);
+    ASSERT_FALSE(dsat3d);
+    EXPECT_NE(dsat3d.message().find("does not draw meshes"), std::string::npos);
     scene.method = "vao";
     scene.meshes[0].opacity = 1.5f;
     EXPECT_FALSE(sharedRenderer().render(scene));

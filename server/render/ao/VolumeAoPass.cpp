@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "obscura/render/MeshSource.h"
 #include "render/BrickGrid.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
@@ -13,7 +14,6 @@
 #include "render/ao/BilateralBlur.h"
 #include "render/ao/OpacityVolume.h"
 #include "render/mesh/MeshRasterPass.h"
-#include "obscura/render/MeshSource.h"
 
 namespace obscura {
 namespace {
@@ -257,17 +257,7 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
         // A mesh's voxels reach up to one voxel past its surface, a texel's
         // trilinear footprint one texel further: start its AO rays beyond.
         p.set("uAoMeshOffset", static_cast<float>((1.5 * s.factor + 0.5) * maxSpacing));
-        if (hasMeshes) {
-            glBindTextureUnit(BINDING_MESH_SURFACE, (*meshes)->surface().id());
-            glBindTextureUnit(BINDING_MESH_COLOUR, (*meshes)->colour().id());
-            glm::vec3 toLight = -scene.camera.forward();
-            if (scene.light.type == LightType::Directional)
-                toLight = -glm::normalize(scene.light.direction);
-            if (scene.light.type == LightType::Point)
-                toLight = glm::normalize(scene.light.position - scene.camera.target);
-            p.set("uMeshLightDir", glm::transpose(scene.volumeToWorld()) * toLight);
-            p.set("uMeshLightColour", scene.light.color * scene.light.intensity);
-        }
+        if (hasMeshes) bindMeshSurfaces(p, scene, **meshes);
     };
     const RaycastShading shading = s.phong ? RaycastShading::Phong : RaycastShading::None;
     if (Status st =

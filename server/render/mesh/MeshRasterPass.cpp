@@ -7,6 +7,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "render/ShaderBindings.h"
 #include "render/ao/TriangleMesh.h"
 
 namespace obscura {
@@ -199,6 +200,20 @@ Result<std::shared_ptr<MeshSurfaceBuffers>> drawMeshSurfaces(RenderContext& cont
     glUseProgram(0);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
     return *buffers;
+}
+
+void bindMeshSurfaces(const GlProgram& program, const Scene& scene,
+                      const MeshSurfaceBuffers& buffers) {
+    glBindTextureUnit(BINDING_MESH_SURFACE, buffers.surface().id());
+    glBindTextureUnit(BINDING_MESH_COLOUR, buffers.colour().id());
+    // The scene light as the ray cast's Phong shading takes it.
+    glm::vec3 toLight = -scene.camera.forward();
+    if (scene.light.type == LightType::Directional)
+        toLight = -glm::normalize(scene.light.direction);
+    if (scene.light.type == LightType::Point)
+        toLight = glm::normalize(scene.light.position - scene.camera.target);
+    program.set("uMeshLightDir", glm::transpose(scene.volumeToWorld()) * toLight);
+    program.set("uMeshLightColour", scene.light.color * scene.light.intensity);
 }
 
 }  // namespace obscura

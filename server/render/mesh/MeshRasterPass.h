@@ -41,4 +41,9 @@ class MeshSurfaceBuffers : public GpuStructure {
 Result<std::shared_ptr<MeshSurfaceBuffers>> drawMeshSurfaces(RenderContext& context, int width,
                                                              int height);
 
+// Binds the surface buffers and sets the mesh light for a ray-cast program
+// compiled with MESH_DEPTH (shaders/mesh_composite.glsl).
+void bindMeshSurfaces(const GlProgram& program, const Scene& scene,
+                      const MeshSurfaceBuffers& buffers);
+
 }  // namespace obscura
