@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 #include <utility>
 
 #include <spdlog/spdlog.h>
@@ -132,6 +133,8 @@ RenderService::RenderService(RenderServiceOptions options, ServerMetrics& metric
     : mOptions(std::move(options)), mMetrics(metrics) {
     LhistStoreOptions lhist;
     lhist.background = true;
+    // Leave a core to the render thread (llvmpipe renders on the CPU).
+    lhist.threads = static_cast<int>(std::max(2u, std::thread::hardware_concurrency()) - 1);
     lhist.cacheDirectory = mOptions.lhistCacheDirectory.empty()
                                ? LhistStore::defaultCacheDirectory()
                                : mOptions.lhistCacheDirectory;
