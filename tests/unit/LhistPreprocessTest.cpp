@@ -306,6 +306,33 @@ TEST(LhistPreprocess, SameSeedSameResultAndCancelStopsEarly) {
     EXPECT_EQ(lastStage, "clustering");  // never reached "assigning"
 }
 
+TEST(LhistPreprocess, ConstantAndSingleVoxelVolumesGiveValidResults) {
+    LhistParameters p;
+    p.radius = 3;
+    p.clusters = 64;  // more clusters than distinct histograms
+    p.trainingSamples = 500;
+    Volume constant(glm::ivec3(6, 5, 4), ScalarType::UInt16);
+    for (int z = 0; z < 4; ++z)
+        for (int y = 0; y < 5; ++y)
+            for (int x = 0; x < 6; ++x) constant.setValue(x, y, z, 700.0);
+    constant.invalidateCache();
+    Volume single(glm::ivec3(1), ScalarType::Float32);
+    single.setValue(0, 0, 0, 3.5);
+    single.invalidateCache();
+    for (const Volume* v : {&constant, &single}) {
+        auto result = computeClusteredHistograms(*v, p, nullptr, nullptr);
+        ASSERT_TRUE(result) << result.message();
+        const ClusteredHistograms& h = **result;
+        EXPECT_EQ(h.clusters, 64);
+        EXPECT_EQ(h.forwardIds.size(), v->voxelCount());
+        for (float w : h.codebook) {
+            EXPECT_TRUE(std::isfinite(w));
+            EXPECT_GE(w, 0.0f);
+        }
+        for (std::uint16_t id : h.forwardIds) EXPECT_LT(id, 64);
+    }
+}
+
 TEST(LhistParameters, CacheKeyChangesWithEveryFieldAndBadValuesAreRefused) {
     const LhistParameters base;
     EXPECT_TRUE(base.validate());
