@@ -378,6 +378,14 @@ TEST(LhistGLTest, IsosurfaceModeDarkensTheCrevice) {
         << iso.nearLuminance << " vs " << iso.middleLuminance;
     EXPECT_NEAR(iso.nearRed - iso.middle, 0.0, 1.5);  // no bleeding in isosurface mode
 
+    // O_env at the hit itself (offset 0, the paper): the flat face carries
+    // its own layer's occlusion (0.21 of the open hemisphere at r = 6).
+    setParameter(scene, "offset=0");
+    const WallTint atHit = leftWallTint(renderOk(scene));
+    EXPECT_LT(atHit.middleLuminance, iso.middleLuminance - 20.0)
+        << atHit.middleLuminance << " vs " << iso.middleLuminance;
+    setParameter(scene, "offset=1");
+
     // Occlusion strength 0 leaves the emission image: crevice = face.
     setParameter(scene, "occlusion=0");
     const WallTint flat = leftWallTint(renderOk(scene));
