@@ -296,10 +296,10 @@ TEST(SatGLTest, DensitySatOfBonsaiMatchesCpuBoxSums) {
     const auto& c = (*cpu)->stepMs();
     std::printf(
         "bonsai %dx%dx%d: load %.0f ms; DSAT3D build on GPU passes %.0f ms (x %.0f, y %.0f, "
-        "z %.0f), on CPU threads %.0f ms (readback %.0f, xy %.0f, z + upload %.0f, last "
+        "z %.0f), on CPU threads %.0f ms (first readback %.0f, pipelined scans %.0f, last "
         "upload %.0f)\n",
         volume->dims.x, volume->dims.y, volume->dims.z, loadMs, (*gpu)->buildMs(), g[0], g[1], g[2],
-        (*cpu)->buildMs(), c[0], c[1], c[2], c[3]);
+        (*cpu)->buildMs(), c[0], c[1], c[2]);
 
     // An 8-bit texture holds the raw bytes (its rescale is in valueScale).
     const glm::ivec3 d = volume->dims;

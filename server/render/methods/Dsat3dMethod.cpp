@@ -145,11 +145,10 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     context.noteUse(satKey, (*sat)->memoryBytes());
     context.setStat("satBuildMs", (*sat)->buildMs());
     const auto& steps = (*sat)->stepMs();
-    static const char* const cpuSteps[] = {"satReadbackMs", "satScanXyMs", "satScanZMs",
-                                           "satUploadMs"};
+    static const char* const cpuSteps[] = {"satReadbackMs", "satScanMs", "satUploadMs"};
     static const char* const gpuSteps[] = {"satPassXMs", "satPassYMs", "satPassZMs"};
     if ((*sat)->path() == SatBuildPath::Cpu)
-        for (std::size_t i = 0; i < 4; ++i) context.setStat(cpuSteps[i], steps[i]);
+        for (std::size_t i = 0; i < 3; ++i) context.setStat(cpuSteps[i], steps[i]);
     else
         for (std::size_t i = 0; i < 3; ++i) context.setStat(gpuSteps[i], steps[i]);
 

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
-#include <memory>
 #include <thread>
 #include <vector>
 
@@ -35,27 +34,24 @@ void parallelRanges(std::size_t count, const Body& body, const Alongside& alongs
     for (std::thread& w : workers) w.join();
 }
 
-// The 2D summed-area table of each slice in [zBegin, zEnd): along x (a
-// running sum), then along y (adding the row below, which is still in
-// cache). Unsigned arithmetic wraps modulo 2^32 like the GPU passes.
+// The 2D summed-area table of `count` consecutive slices of w x h: along x
+// (a running sum), then along y (adding the row below, still in cache).
+// Unsigned arithmetic wraps modulo 2^32 like the GPU passes.
 template <typename Texel>
-void scanSlices(const Texel* source, std::uint32_t* table, glm::ivec3 d, std::size_t zBegin,
-                std::size_t zEnd) {
-    const std::size_t w = static_cast<std::size_t>(d.x);
-    const std::size_t h = static_cast<std::size_t>(d.y);
-    for (std::size_t z = zBegin; z < zEnd; ++z)
-        for (std::size_t y = 0; y < h; ++y) {
-            const Texel* in = source + (z * h + y) * w;
-            std::uint32_t* out = table + (z * h + y) * w;
-            std::uint32_t running = 0;
-            for (std::size_t x = 0; x < w; ++x) {
-                running += in[x];
-                out[x] = running;
-            }
-            if (y == 0) continue;
-            const std::uint32_t* below = out - w;
-            for (std::size_t x = 0; x < w; ++x) out[x] += below[x];
+void scanSlices(const Texel* source, std::uint32_t* table, std::size_t w, std::size_t h,
+                std::size_t count) {
+    for (std::size_t row = 0; row < count * h; ++row) {
+        const Texel* in = source + row * w;
+        std::uint32_t* out = table + row * w;
+        std::uint32_t running = 0;
+        for (std::size_t x = 0; x < w; ++x) {
+            running += in[x];
+            out[x] = running;
         }
+        if (row % h == 0) continue;
+        const std::uint32_t* below = out - w;
+        for (std::size_t x = 0; x < w; ++x) out[x] += below[x];
+    }
 }
 
 }  // namespace
@@ -64,86 +60,100 @@ Status scanDensitySatOnCpu(const VolumeTexture& volume,
                            const std::function<GLuint()>& allocateTable,
                            std::array<double, 4>& stepMs) {
     const glm::ivec3 d = volume.dims();
-    const std::size_t slice = static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y);
+    const std::size_t w = static_cast<std::size_t>(d.x);
+    const std::size_t h = static_cast<std::size_t>(d.y);
+    const std::size_t slice = w * h;
     const std::size_t depth = static_cast<std::size_t>(d.z);
-    const std::size_t count = slice * depth;
     const bool eightBit = volume.internalFormat() == GL_R8;
     if (!eightBit && volume.internalFormat() != GL_R16)
         return makeError("scanDensitySatOnCpu(): the scalar texture is neither R8 nor R16");
 
+    // The table streams through two chunk buffers of a few MiB that stay in
+    // cache: S(z) = SAT2D(z) + S(z - 1) needs only the slice below. While
+    // the threads scan chunk c, the GL thread uploads chunk c - 1 and reads
+    // back the texels of chunk c + 1.
+    const std::size_t threads = std::max<std::size_t>(std::thread::hardware_concurrency(), 1);
+    const std::size_t chunk = std::min(
+        depth, std::max(threads, (std::size_t{4} << 20) / (slice * sizeof(std::uint32_t))));
+    std::vector<std::uint32_t> buffers[2] = {std::vector<std::uint32_t>(chunk * slice),
+                                             std::vector<std::uint32_t>(chunk * slice)};
     // Unorm texels read back in their own type are the integers the GPU
     // pass recovers with round(t * qmax).
+    std::vector<std::uint8_t> bytes(eightBit ? depth * slice : 0);
+    std::vector<std::uint16_t> shorts(eightBit ? 0 : depth * slice);
+    auto readBack = [&](std::size_t z0) {
+        const std::size_t n = std::min(depth, z0 + chunk) - std::min(depth, z0);
+        if (n == 0) return;
+        const GLsizei bufSize = static_cast<GLsizei>(n * slice * (eightBit ? 1 : 2));
+        void* pixels = eightBit ? static_cast<void*>(bytes.data() + z0 * slice)
+                                : static_cast<void*>(shorts.data() + z0 * slice);
+        glGetTextureSubImage(volume.texture().id(), 0, 0, 0, static_cast<GLint>(z0), d.x, d.y,
+                             static_cast<GLsizei>(n), GL_RED,
+                             eightBit ? GL_UNSIGNED_BYTE : GL_UNSIGNED_SHORT, bufSize, pixels);
+    };
+    GLuint table = 0;
+    auto upload = [&](std::size_t c) {
+        const std::size_t z0 = c * chunk;
+        glTextureSubImage3D(table, 0, 0, 0, static_cast<GLint>(z0), d.x, d.y,
+                            static_cast<GLsizei>(std::min(depth, z0 + chunk) - z0), GL_RED_INTEGER,
+                            GL_UNSIGNED_INT, buffers[c % 2].data());
+    };
+
     auto start = Clock::now();
-    std::vector<std::uint8_t> bytes;
-    std::vector<std::uint16_t> shorts;
     // Client memory on both ends, whatever a pass left bound.
     glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
     glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    if (eightBit) {
-        bytes.resize(count);
-        glGetTextureImage(volume.texture().id(), 0, GL_RED, GL_UNSIGNED_BYTE,
-                          static_cast<GLsizei>(count), bytes.data());
-    } else {
-        shorts.resize(count);
-        glGetTextureImage(volume.texture().id(), 0, GL_RED, GL_UNSIGNED_SHORT,
-                          static_cast<GLsizei>(count * 2), shorts.data());
-    }
-    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    readBack(0);
     stepMs[0] = msSince(start);
 
-    // x and y per slice; meanwhile the GL thread allocates the table
-    // (llvmpipe clears the 4 B/voxel storage, ~60 ms for 256^3).
     start = Clock::now();
-    // Not value-initialised: the scans write every entry, and zeroing 4 B
-    // per voxel first would touch the memory twice.
-    const std::unique_ptr<std::uint32_t[]> storage(new std::uint32_t[count]);
-    std::uint32_t* const sums = storage.get();
-    GLuint table = 0;
-    parallelRanges(
-        depth,
-        [&](std::size_t begin, std::size_t end) {
-            if (eightBit)
-                scanSlices(bytes.data(), sums, d, begin, end);
-            else
-                scanSlices(shorts.data(), sums, d, begin, end);
-        },
-        [&] { table = allocateTable(); });
-    stepMs[1] = msSince(start);
-
-    // z in chunks of slices: each slice adds the finished slice below
-    // (threads split the slice plane) while the GL thread uploads the
-    // previous chunk, which is final.
-    start = Clock::now();
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    constexpr std::size_t CHUNK = 16;
-    auto upload = [&](std::size_t z0, std::size_t z1) {
-        if (z1 > z0)
-            glTextureSubImage3D(table, 0, 0, 0, static_cast<GLint>(z0), d.x, d.y,
-                                static_cast<GLsizei>(z1 - z0), GL_RED_INTEGER, GL_UNSIGNED_INT,
-                                sums + z0 * slice);
-    };
-    std::size_t uploaded = 0;
-    for (std::size_t z0 = 0; z0 < depth; z0 += CHUNK) {
-        const std::size_t z1 = std::min(depth, z0 + CHUNK);
+    const std::size_t chunks = (depth + chunk - 1) / chunk;
+    const std::uint32_t* previous = nullptr;  // the final slice below the chunk
+    for (std::size_t c = 0; c < chunks; ++c) {
+        const std::size_t z0 = c * chunk;
+        const std::size_t n = std::min(depth, z0 + chunk) - z0;
+        std::uint32_t* out = buffers[c % 2].data();
+        parallelRanges(
+            n,
+            [&](std::size_t begin, std::size_t end) {
+                if (eightBit)
+                    scanSlices(bytes.data() + (z0 + begin) * slice, out + begin * slice, w, h,
+                               end - begin);
+                else
+                    scanSlices(shorts.data() + (z0 + begin) * slice, out + begin * slice, w, h,
+                               end - begin);
+            },
+            [&] {
+                if (c == 0)
+                    table = allocateTable();
+                else
+                    upload(c - 1);
+                readBack(z0 + chunk);
+            });
+        // z: each slice adds the final one below; threads split the plane.
         parallelRanges(
             slice,
             [&](std::size_t begin, std::size_t end) {
-                for (std::size_t z = std::max<std::size_t>(z0, 1); z < z1; ++z) {
-                    std::uint32_t* out = sums + z * slice;
-                    const std::uint32_t* below = out - slice;
-                    for (std::size_t i = begin; i < end; ++i) out[i] += below[i];
+                for (std::size_t k = 0; k < n; ++k) {
+                    const std::uint32_t* below = k == 0 ? previous : out + (k - 1) * slice;
+                    if (below == nullptr) continue;
+                    std::uint32_t* o = out + k * slice;
+                    for (std::size_t i = begin; i < end; ++i) o[i] += below[i];
                 }
             },
-            [&] { upload(uploaded, z0); });
-        uploaded = z0;
+            [] {});
+        previous = out + (n - 1) * slice;
     }
-    stepMs[2] = msSince(start);
+    stepMs[1] = msSince(start);
 
     start = Clock::now();
-    upload(uploaded, depth);
+    upload(chunks - 1);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
     glFinish();
-    stepMs[3] = msSince(start);
+    stepMs[2] = msSince(start);
+    stepMs[3] = 0.0;
     return {};
 }
 

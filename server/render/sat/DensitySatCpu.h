@@ -13,8 +13,8 @@ namespace obscura {
 // Reads the scalar texture back (its exact texels, R8 or R16), computes the
 // table modulo 2^32 on CPU threads and uploads it into the R32UI texture of
 // the volume's dims that allocateTable() creates (called on this, the GL,
-// thread while the threads scan). stepMs: readback, xy scans, z scan with
-// the upload overlapped, last upload.
+// thread while the threads scan). stepMs: first readback, the pipelined
+// scans (with the readbacks and uploads overlapped), last upload, 0.
 Status scanDensitySatOnCpu(const VolumeTexture& volume,
                            const std::function<GLuint()>& allocateTable,
                            std::array<double, 4>& stepMs);
