@@ -63,12 +63,14 @@ int main(int argc, char** argv) {
     getrusage(RUSAGE_SELF, &usage);
     const glm::ivec3 d = volume->dims;
     std::printf(
-        "%s %dx%dx%d r=%d nc=%d bins=%d packed=%d training=%zu threads=%d: total %.2f s "
+        "%s %dx%dx%d r=%d nc=%d bins=%d packed=%d training=%zu (%zu distinct) threads=%d: "
+        "total %.2f s "
         "(packing %.3f, training histograms %.3f, clustering %.2f, assigning %.2f), working "
         "set %.1f MiB, peak RSS %.1f MiB, result %.1f MiB, distortion %.3g\n",
         volumeSpec.c_str(), d.x, d.y, d.z, parameters.radius, parameters.clusters, parameters.bins,
-        parameters.packedBins, stats.trainingHistograms, stats.threads, total, stats.packingSeconds,
-        stats.trainingHistogramSeconds, stats.clusteringSeconds, stats.assigningSeconds,
+        parameters.packedBins, stats.trainingHistograms, stats.distinctTrainingHistograms,
+        stats.threads, total, stats.packingSeconds, stats.trainingHistogramSeconds,
+        stats.clusteringSeconds, stats.assigningSeconds,
         static_cast<double>(stats.peakWorkingBytes) / 1048576.0,
         static_cast<double>(usage.ru_maxrss) / 1024.0,
         static_cast<double>((*result)->memoryBytes()) / 1048576.0, stats.finalDistortion);

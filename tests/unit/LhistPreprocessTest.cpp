@@ -214,6 +214,28 @@ TEST(VectorQuantiser, LbgLowersDistortionWithinEachSizeAndIsDeterministic) {
     EXPECT_EQ(a.codebook.words(), b.codebook.words());
 }
 
+TEST(VectorQuantiser, WeightedVectorsTrainLikeTheirRepeats) {
+    const int dim = 6;
+    const std::vector<float> distinct = clusteredPoints(400, dim, 3);
+    std::vector<std::uint32_t> weights(400);
+    std::vector<float> repeated;
+    for (int i = 0; i < 400; ++i) {
+        weights[static_cast<std::size_t>(i)] = 1 + static_cast<std::uint32_t>(i % 4);
+        for (std::uint32_t k = 0; k < weights[static_cast<std::size_t>(i)]; ++k)
+            repeated.insert(repeated.end(), distinct.begin() + i * dim,
+                            distinct.begin() + (i + 1) * dim);
+    }
+    LbgOptions options;
+    options.codewords = 8;
+    options.iterations = 8;
+    const LbgResult a = trainLbg(distinct, dim, options, weights);
+    const LbgResult b = trainLbg(repeated, dim, options);
+    ASSERT_EQ(a.distortion.size(), b.distortion.size());
+    EXPECT_NEAR(a.distortion.back(), b.distortion.back(), 1e-6 * b.distortion.back());
+    for (std::size_t i = 0; i < a.codebook.words().size(); ++i)
+        EXPECT_NEAR(a.codebook.words()[i], b.codebook.words()[i], 1e-5f);
+}
+
 TEST(VectorQuantiser, NearestIsTheExhaustiveMinimumWhateverTheGuess) {
     const int dim = 12;
     const std::vector<float> words = clusteredPoints(64, dim, 9);

@@ -131,11 +131,39 @@ Result<std::shared_ptr<const ClusteredHistograms>> computeClusteredHistograms(
     lbg.threads = threads;
     lbg.cancelled = cancel != nullptr ? cancel->flag() : nullptr;
     lbg.progress = [&](double f) { report(0.1 + 0.4 * f, "clustering"); };
-    LbgResult trained = trainLbg(training, packed, lbg);
+    // Flat regions give many equal histograms: train on each distinct one
+    // once, weighted by how often it occurs (the same Lloyd iterations).
+    std::vector<std::uint32_t> weights;
+    {
+        const std::size_t n = training.size() / packedCount;
+        std::vector<std::size_t> order(n);
+        for (std::size_t i = 0; i < n; ++i) order[i] = i;
+        const std::size_t rowBytes = packedCount * sizeof(float);
+        auto row = [&](std::size_t i) { return &training[i * packedCount]; };
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+            return std::memcmp(row(a), row(b), rowBytes) < 0;
+        });
+        std::vector<float> distinct;
+        distinct.reserve(training.size());
+        for (std::size_t k = 0; k < n; ++k) {
+            if (k > 0 && std::memcmp(row(order[k]), row(order[k - 1]), rowBytes) == 0) {
+                ++weights.back();
+                continue;
+            }
+            distinct.insert(distinct.end(), row(order[k]), row(order[k]) + packedCount);
+            weights.push_back(1);
+        }
+        training.swap(distinct);
+    }
+    stats.distinctTrainingHistograms = weights.size();
+    LbgResult trained = trainLbg(training, packed, lbg, weights);
     if (trained.cancelled || isCancelled()) return cancelledError();
     stats.clusteringSeconds = secondsSince(start);
     stats.finalDistortion = trained.distortion.empty() ? 0.0 : trained.distortion.back();
-    const std::size_t trainingBytes = training.size() * sizeof(float);
+    // Both copies of the training set existed while duplicates were merged.
+    const std::size_t trainingBytes =
+        (stats.trainingHistograms + weights.size()) * packedCount * sizeof(float) +
+        weights.size() * (sizeof(std::uint32_t) + 2 * sizeof(float));
     std::vector<float>().swap(training);
     const Codebook& book = trained.codebook;
     const int clusters = book.size();

@@ -48,6 +48,7 @@ struct LhistPreprocessStats {
     double assigningSeconds = 0.0;
     int threads = 0;
     std::size_t trainingHistograms = 0;
+    std::size_t distinctTrainingHistograms = 0;  // what LBG trains on, with weights
     // The largest working set held at once (binned volume, ids, training
     // set, accumulators), computed from the sizes allocated.
     std::size_t peakWorkingBytes = 0;

@@ -61,19 +61,25 @@ void parallelFor(std::size_t count, int threads, Fn fn) {
 
 }  // namespace
 
-LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgOptions& options) {
+LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgOptions& options,
+                   const std::vector<std::uint32_t>& weights) {
     LbgResult result;
     const std::size_t count =
         dimension > 0 ? training.size() / static_cast<std::size_t>(dimension) : 0;
+    auto weightOf = [&](std::size_t i) {
+        return weights.empty() ? 1.0 : static_cast<double>(weights[i]);
+    };
+    double totalWeight = 0.0;
+    for (std::size_t i = 0; i < count; ++i) totalWeight += weightOf(i);
     const int target = std::max(1, options.codewords);
     const std::size_t dim = static_cast<std::size_t>(dimension);
     std::vector<float> words(dim, 0.0f);
     {
         std::vector<double> mean(dim, 0.0);
         for (std::size_t i = 0; i < count; ++i)
-            for (std::size_t d = 0; d < dim; ++d) mean[d] += training[i * dim + d];
+            for (std::size_t d = 0; d < dim; ++d) mean[d] += weightOf(i) * training[i * dim + d];
         for (std::size_t d = 0; d < dim; ++d)
-            words[d] = count > 0 ? static_cast<float>(mean[d] / static_cast<double>(count)) : 0.0f;
+            words[d] = totalWeight > 0.0 ? static_cast<float>(mean[d] / totalWeight) : 0.0f;
     }
     std::vector<int> assignment(count, 0);
     std::vector<float> distance(count, 0.0f);
@@ -87,7 +93,7 @@ LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgO
     auto clusterDistortion = [&](int k) {
         std::vector<double> sum(static_cast<std::size_t>(k), 0.0);
         for (std::size_t i = 0; i < count; ++i)
-            sum[static_cast<std::size_t>(assignment[i])] += distance[i];
+            sum[static_cast<std::size_t>(assignment[i])] += weightOf(i) * distance[i];
         return sum;
     };
 
@@ -133,8 +139,9 @@ LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgO
                 for (std::size_t i = begin; i < end; ++i)
                     assignment[i] = book.nearest(&training[i * dim], assignment[i], &distance[i]);
             });
-            const double total = std::accumulate(distance.begin(), distance.end(), 0.0);
-            const double distortion = count > 0 ? total / static_cast<double>(count) : 0.0;
+            double total = 0.0;
+            for (std::size_t i = 0; i < count; ++i) total += weightOf(i) * distance[i];
+            const double distortion = totalWeight > 0.0 ? total / totalWeight : 0.0;
             result.distortion.push_back(distortion);
             result.codebookSizeAtPass.push_back(size);
             ++passesDone;
@@ -144,21 +151,22 @@ LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgO
             previous = distortion;
             // Move every codeword to its members' mean (double sums).
             std::vector<double> sums(static_cast<std::size_t>(size) * dim, 0.0);
-            std::vector<std::size_t> members(static_cast<std::size_t>(size), 0);
+            std::vector<double> members(static_cast<std::size_t>(size), 0.0);
             for (std::size_t i = 0; i < count; ++i) {
                 const std::size_t c = static_cast<std::size_t>(assignment[i]);
-                ++members[c];
-                for (std::size_t d = 0; d < dim; ++d) sums[c * dim + d] += training[i * dim + d];
+                const double w = weightOf(i);
+                members[c] += w;
+                for (std::size_t d = 0; d < dim; ++d)
+                    sums[c * dim + d] += w * training[i * dim + d];
             }
             std::vector<std::size_t> byDistance;
             std::size_t nextFar = 0;
             for (int c = 0; c < size; ++c) {
                 const std::size_t cc = static_cast<std::size_t>(c);
                 float* w = words.data() + cc * dim;
-                if (members[cc] > 0) {
+                if (members[cc] > 0.0) {
                     for (std::size_t d = 0; d < dim; ++d)
-                        w[d] = static_cast<float>(sums[cc * dim + d] /
-                                                  static_cast<double>(members[cc]));
+                        w[d] = static_cast<float>(sums[cc * dim + d] / members[cc]);
                     continue;
                 }
                 // Empty: take the worst-served training vector left.

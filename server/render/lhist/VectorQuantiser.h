@@ -55,7 +55,10 @@ struct LbgResult {
     bool cancelled = false;
 };
 
-// `training`: count x dimension floats, row-major.
-LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgOptions& options);
+// `training`: count x dimension floats, row-major. `weights` (empty, or one
+// per vector): how many times each vector occurs, so that duplicates can be
+// passed once (the result is that of the repeated set).
+LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgOptions& options,
+                   const std::vector<std::uint32_t>& weights = {});
 
 }  // namespace obscura
