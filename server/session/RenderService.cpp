@@ -80,6 +80,10 @@ struct RenderService::Client {
     Clock::time_point lastInteractive{};
     std::optional<std::pair<std::uint32_t, bool>> still;  // seq, screenshot
     std::uint32_t frameIndex = 0;
+    // The last render failure this client was told about (render thread
+    // only), so a scene that cannot be drawn gives one error, not one per
+    // input, until it renders again.
+    std::string lastRenderError;
     // Progressive refinement of `version`: more passes wanted, and the next
     // pass number (both reset by every update).
     bool refining = false;
@@ -542,8 +546,19 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     mMetrics.gpuMemoryBytes = mRenderer->renderer->cache().totalBytes();
     if (!frame) {
         spdlog::warn("render failed: {}", frame.message());
+        // The client learns why no frame comes (e.g. meshes with a method
+        // that cannot draw them); a still is always answered.
+        if (request.still || frame.message() != client->lastRenderError) {
+            protocol::ErrorMessage error;
+            error.seq = request.seq;
+            error.code = protocol::ErrorCode::BadState;
+            error.message = "the scene cannot be rendered: " + frame.message();
+            sink->deliverMessage(error);
+            client->lastRenderError = frame.message();
+        }
         return outcome;
     }
+    client->lastRenderError.clear();
     outcome.rendered = true;
     outcome.pendingTask = frame->pendingTask;
     ++mMetrics.framesRendered;

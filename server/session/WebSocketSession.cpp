@@ -19,11 +19,12 @@
 #include "obscura/protocol/ParameterValidation.h"
 #include "obscura/protocol/ServerCodec.h"
 #include "obscura/protocol/UploadChunkFrame.h"
-#include "obscura/render/Scene.h"
-#include "obscura/volume/LabelVolume.h"
-#include "obscura/session/PickRay.h"
-#include "render/ao/TriangleMesh.h"
 #include "obscura/render/MeshSource.h"
+#include "obscura/render/Scene.h"
+#include "obscura/session/PickRay.h"
+#include "obscura/util/TaskId.h"
+#include "obscura/volume/LabelVolume.h"
+#include "render/ao/TriangleMesh.h"
 
 namespace obscura {
 
@@ -274,33 +275,33 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
             } else if constexpr (std::is_same_v<M, protocol::OpenDataset>) {
                 // Loading blocks: do it on the pool, then come back to the strand.
                 auto self = shared_from_this();
-                net::post(mContext.blockingPool, [self, seq, id = m.datasetId,
-                                                  labelsId = m.labels] {
-                    auto loaded = self->mContext.catalog.open(id);
-                    auto labels = loadSessionLabels(self->mContext.catalog, labelsId, loaded);
-                    net::post(self->mWs.get_executor(), [self, seq, loaded = std::move(loaded),
-                                                         labels = std::move(labels)] {
-                        if (self->mClosing) return;
-                        if (!loaded) {
-                            return self->sendError(seq, ErrorCode::NotFound, loaded.message(),
-                                                   "dataset_id");
-                        }
-                        if (labels.code)
-                            return self->sendError(seq, *labels.code, labels.error, "labels");
-                        auto& s = self->mState;
-                        s.volume = loaded->volume;
-                        s.volumeId = loaded->volumeId;
-                        s.labels = labels.volume;
-                        s.labelsId = labels.volumeId;
-                        auto tf = TransferFunction::load(defaultPresetFor(*s.volume),
-                                                         s.volume->valueRange());
-                        if (tf) s.transferFunction = std::move(*tf);
-                        s.camera = Camera::orbit(30.0f, 20.0f, 2.6f, boundingRadius(*s.volume));
-                        self->mHasDataset = true;
-                        self->sendMessage(protocol::DatasetOpened{seq, loaded->info});
-                        self->submitState(std::max(seq, self->mLastSeq));
+                net::post(
+                    mContext.blockingPool, [self, seq, id = m.datasetId, labelsId = m.labels] {
+                        auto loaded = self->mContext.catalog.open(id);
+                        auto labels = loadSessionLabels(self->mContext.catalog, labelsId, loaded);
+                        net::post(self->mWs.get_executor(), [self, seq, loaded = std::move(loaded),
+                                                             labels = std::move(labels)] {
+                            if (self->mClosing) return;
+                            if (!loaded) {
+                                return self->sendError(seq, ErrorCode::NotFound, loaded.message(),
+                                                       "dataset_id");
+                            }
+                            if (labels.code)
+                                return self->sendError(seq, *labels.code, labels.error, "labels");
+                            auto& s = self->mState;
+                            s.volume = loaded->volume;
+                            s.volumeId = loaded->volumeId;
+                            s.labels = labels.volume;
+                            s.labelsId = labels.volumeId;
+                            auto tf = TransferFunction::load(defaultPresetFor(*s.volume),
+                                                             s.volume->valueRange());
+                            if (tf) s.transferFunction = std::move(*tf);
+                            s.camera = Camera::orbit(30.0f, 20.0f, 2.6f, boundingRadius(*s.volume));
+                            self->mHasDataset = true;
+                            self->sendMessage(protocol::DatasetOpened{seq, loaded->info});
+                            self->submitState(std::max(seq, self->mLastSeq));
+                        });
                     });
-                });
             } else if constexpr (std::is_same_v<M, protocol::SetCamera>) {
                 Camera camera = cameraFrom(m);
                 if (Status st = camera.validate(); !st)
@@ -380,7 +381,8 @@ void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
                 addMesh(m);
             } else if constexpr (std::is_same_v<M, protocol::RemoveMesh>) {
                 const auto before = mState.meshes.size();
-                std::erase_if(mState.meshes, [&](const MeshInstance& x) { return x.name == m.name; });
+                std::erase_if(mState.meshes,
+                              [&](const MeshInstance& x) { return x.name == m.name; });
                 if (mState.meshes.size() == before)
                     return sendError(seq, ErrorCode::NotFound, "no mesh '" + m.name + "'", "name");
                 submitState(seq);
@@ -727,8 +729,7 @@ void WebSocketSession::uploadBegin(const protocol::UploadBegin& m) {
                          "file_name");
     auto id = mContext.catalog.uploadId(m.name);
     if (!id) return sendError(m.seq, ErrorCode::BadValue, id.message(), "name");
-    static std::atomic<std::uint32_t> nextUploadId{0};
-    const std::uint32_t uploadId = ++nextUploadId;
+    const std::uint32_t uploadId = nextTaskId();
     const auto directory = mContext.catalog.uploadDir() /
                            (std::to_string(::getpid()) + "-" + std::to_string(uploadId));
     auto upload = UploadReceiver::begin(m, uploadId, *id, directory);

@@ -194,5 +194,27 @@ TEST_F(MeshSessionGLTest, DemoAndFileMeshesChangeTheFrameAndBadRequestsGetErrors
     EXPECT_EQ(still(*c), plain);
 }
 
+// A method that cannot draw meshes is refused with a reason, not silently
+// left without frames; switching back renders again.
+TEST_F(MeshSessionGLTest, MethodWithoutMeshSupportGetsAnErrorAndTheSessionGoesOn) {
+    auto c = openVaoPhantom(*server);
+    const std::uint32_t added = c->send(addMesh("plate", "demo:plate", 20.0));
+    auto reply = replyTo(*c, added);
+    ASSERT_TRUE(reply && std::holds_alternative<p::MeshAdded>(*reply));
+    const std::vector<std::uint8_t> withPlate = still(*c);
+
+    p::SetMethod dsat3d;
+    dsat3d.name = "dsat3d";
+    const p::ErrorMessage e = errorFor(*c, dsat3d);
+    EXPECT_EQ(e.code, p::ErrorCode::BadState);
+    EXPECT_NE(e.message.find("mesh"), std::string::npos) << e.message;
+
+    p::SetMethod vao;
+    vao.name = "vao";
+    vao.parameters = {{"rays", 4}, {"steps", 6}};
+    c->send(vao);
+    EXPECT_EQ(still(*c), withPlate);
+}
+
 }  // namespace
 }  // namespace obscura

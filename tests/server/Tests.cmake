@@ -94,8 +94,9 @@ target_link_libraries(obscura_mesh_session_tests PRIVATE obscura_client obscura_
 target_compile_definitions(obscura_mesh_session_tests PRIVATE
     OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
 add_dependencies(obscura_mesh_session_tests obscura-server)
-add_test(NAME MeshSessionGLTest.DemoAndFileMeshesChangeTheFrameAndBadRequestsGetErrors
-    COMMAND obscura_mesh_session_tests
-        --gtest_filter=MeshSessionGLTest.DemoAndFileMeshesChangeTheFrameAndBadRequestsGetErrors)
-set_tests_properties(MeshSessionGLTest.DemoAndFileMeshesChangeTheFrameAndBadRequestsGetErrors
-    PROPERTIES TIMEOUT 180)
+foreach(test DemoAndFileMeshesChangeTheFrameAndBadRequestsGetErrors
+             MethodWithoutMeshSupportGetsAnErrorAndTheSessionGoesOn)
+    add_test(NAME MeshSessionGLTest.${test}
+        COMMAND obscura_mesh_session_tests --gtest_filter=MeshSessionGLTest.${test})
+    set_tests_properties(MeshSessionGLTest.${test} PROPERTIES TIMEOUT 180)
+endforeach()

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "obscura/render/Scene.h"
+#include "obscura/util/TaskId.h"
 #include "render/lhist/LhistCache.h"
 
 namespace obscura {
@@ -102,8 +103,7 @@ Result<LhistAvailability> LhistStore::request(const std::shared_ptr<const Volume
             return answer;
         }
         task = std::make_shared<Task>();
-        task->id = mNextTaskId++;
-        if (mNextTaskId == 0) mNextTaskId = 1;
+        task->id = nextTaskId();
         task->key = key;
         task->volume = volume;
         task->fingerprint = fingerprint;

@@ -84,7 +84,6 @@ class LhistStore {
 
     LhistStoreOptions mOptions;
     mutable std::mutex mMutex;
-    std::uint32_t mNextTaskId = 1;  // task 0 is progressive refinement (PROTOCOL.md)
     std::map<std::string, std::shared_ptr<Task>> mTasksByKey;  // running, failed, cancelled
     std::map<std::uint32_t, std::shared_ptr<Task>> mTasksById;
     std::list<std::pair<std::string, std::shared_ptr<const ClusteredHistograms>>>
