@@ -12,6 +12,17 @@
 
 namespace obscura {
 
+PhongParameters phongParametersFrom(const ParameterValues& values) {
+    PhongParameters phong;
+    phong.ambient = static_cast<float>(values.number("ambient"));
+    phong.diffuse = static_cast<float>(values.number("diffuse"));
+    phong.specular = static_cast<float>(values.number("specular"));
+    phong.shininess = static_cast<float>(values.number("shininess"));
+    phong.fadeLow = static_cast<float>(values.number("fadeLow"));
+    phong.fadeHigh = static_cast<float>(values.number("fadeHigh"));
+    return phong;
+}
+
 void setRayUniforms(const GlProgram& program, const RenderContext& context,
                     const FrameTarget& target) {
     const Scene& scene = context.scene();

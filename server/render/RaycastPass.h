@@ -20,6 +20,10 @@ struct PhongParameters {
     float fadeHigh = 0.04f;
 };
 
+// The phong parameters (ambient, diffuse, specular, shininess, fadeLow,
+// fadeHigh) of a method's values, for methods that reuse phong's schema.
+PhongParameters phongParametersFrom(const ParameterValues& values);
+
 enum class RaycastShading { None, Phong };
 
 // Sets the camera/clip/step uniforms shared by every ray-casting shader.

@@ -39,6 +39,19 @@ Scene makeScene(std::shared_ptr<const Volume> volume, const std::string& preset,
     return scene;
 }
 
+Scene topDownScene(std::shared_ptr<const Volume> volume, const std::string& method,
+                   TransferFunction tf, int size) {
+    Scene scene = makeScene(std::move(volume), "generic", method, size);
+    scene.transferFunction = std::move(tf);
+    scene.camera.eye = glm::vec3(0.0f, 0.0f, 100.0f);
+    scene.camera.target = glm::vec3(0.0f);
+    scene.camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
+    scene.camera.projection = Projection::Orthographic;
+    scene.camera.orthoHeight = static_cast<float>(size);
+    scene.settings.background = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    return scene;
+}
+
 ImageDifference compareFrames(const Frame& a, const Frame& b, int threshold) {
     ImageDifference d;
     if (a.width != b.width || a.height != b.height) {

@@ -16,6 +16,11 @@ namespace obscura::test {
 Scene makeScene(std::shared_ptr<const Volume> volume, const std::string& preset,
                 const std::string& method = "phong", int size = 64);
 
+// makeScene looking down -z, orthographic, one pixel per mm at `size` px
+// (a size^3 volume of 1 mm voxels fills the image), black background.
+Scene topDownScene(std::shared_ptr<const Volume> volume, const std::string& method,
+                   TransferFunction tf, int size = 64);
+
 struct ImageDifference {
     double meanAbs = 0.0;       // mean |a-b| over RGB, in 0..255 units
     double fractionOver = 0.0;  // fraction of pixels with any channel off by > threshold

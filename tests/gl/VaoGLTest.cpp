@@ -29,15 +29,7 @@ using test::stepTf;
 
 // Looking down -z, orthographic, one pixel per voxel at 64 px.
 Scene topScene(std::shared_ptr<const Volume> volume, const std::string& method) {
-    Scene scene = makeScene(std::move(volume), "generic", method, 64);
-    scene.transferFunction = stepTf(1.0f);
-    scene.camera.eye = glm::vec3(0.0f, 0.0f, 100.0f);
-    scene.camera.target = glm::vec3(0.0f);
-    scene.camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
-    scene.camera.projection = Projection::Orthographic;
-    scene.camera.orthoHeight = 64.0f;
-    scene.settings.background = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
-    return scene;
+    return test::topDownScene(std::move(volume), method, stepTf(1.0f));
 }
 
 // Mean visibility (red / 255) of image column x over rows [8, 56).

@@ -11,12 +11,12 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "GlTestSupport.h"
+#include "obscura/render/MeshSource.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
 #include "render/ao/OpacityVolume.h"
 #include "render/ao/TriangleMesh.h"
-#include "obscura/render/MeshSource.h"
 
 namespace obscura {
 namespace {
@@ -31,15 +31,7 @@ using test::stepTf;
 // Looking down -z, orthographic, one pixel per voxel at 64 px (a 64^3
 // volume of 1 mm voxels; local x = voxel x - 32).
 Scene topScene(std::shared_ptr<const Volume> volume, const std::string& method) {
-    Scene scene = makeScene(std::move(volume), "generic", method, 64);
-    scene.transferFunction = stepTf(1.0f);
-    scene.camera.eye = glm::vec3(0.0f, 0.0f, 100.0f);
-    scene.camera.target = glm::vec3(0.0f);
-    scene.camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
-    scene.camera.projection = Projection::Orthographic;
-    scene.camera.orthoHeight = 64.0f;
-    scene.settings.background = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
-    return scene;
+    return test::topDownScene(std::move(volume), method, stepTf(1.0f));
 }
 
 Scene aoScene(std::shared_ptr<const Volume> volume) {

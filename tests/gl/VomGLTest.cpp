@@ -32,15 +32,7 @@ TransferFunction opaqueAboveHalf() {
 
 // Orthographic, from +z, 1 px per mm over a 64^3 box.
 Scene topScene(std::shared_ptr<const Volume> volume, const std::string& method) {
-    Scene scene = makeScene(std::move(volume), "generic", method, 64);
-    scene.transferFunction = opaqueAboveHalf();
-    scene.camera.eye = glm::vec3(0.0f, 0.0f, 100.0f);
-    scene.camera.target = glm::vec3(0.0f);
-    scene.camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
-    scene.camera.projection = Projection::Orthographic;
-    scene.camera.orthoHeight = 64.0f;
-    scene.settings.background = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
-    return scene;
+    return test::topDownScene(std::move(volume), method, opaqueAboveHalf());
 }
 
 int channel(const Frame& f, int x, int y, int c) {

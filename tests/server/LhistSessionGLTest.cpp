@@ -12,6 +12,7 @@
 #include <stdlib.h>
 
 #include "ServerProcess.h"
+#include "SessionTestSupport.h"
 #include "obscura/client/Client.h"
 
 namespace obscura {
@@ -21,33 +22,11 @@ using namespace std::chrono_literals;
 using client::Client;
 using client::ReceivedFrame;
 namespace p = protocol;
-constexpr auto SESSION_TIMEOUT = 60s;
+using test::SESSION_TIMEOUT;
 
-// hello, open demo:phantom:32 (32^3), a 64x64 viewport.
-std::unique_ptr<Client> openSmallPhantom(const test::ServerProcess& server) {
-    auto c = std::make_unique<Client>();
-    auto connected = c->connect("127.0.0.1", server.port());
-    EXPECT_TRUE(connected.ok());
-    EXPECT_TRUE(c->handshake().ok());
-    p::OpenDataset open;
-    open.datasetId = "demo:phantom:32";
-    c->send(open);
-    EXPECT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
-    c->send(p::SetViewport{0, 64, 64});
-    return c;
-}
-
-p::SetCamera orbit(double azimuth) {
-    p::SetCamera camera;
-    camera.pose = p::Orbit{azimuth, 20.0, 90.0, {0.0, 0.0, 0.0}};
-    return camera;
-}
-
-std::optional<ReceivedFrame> nextAckedFrame(Client& c) {
-    auto frame = c.waitFrame(SESSION_TIMEOUT);
-    if (frame) c.send(p::FrameAck{0, frame->header.frameId});
-    return frame;
-}
+using test::nextAckedFrame;
+using test::openSmallPhantom;
+using test::orbit;
 
 // A private cache directory, removed afterwards.
 class CacheDir {

@@ -32,17 +32,6 @@ std::string tableKey(const std::string& prefix, const Scene& scene, const LhistG
     return prefix + buffer;
 }
 
-PhongParameters phongFrom(const ParameterValues& v) {
-    PhongParameters phong;
-    phong.ambient = static_cast<float>(v.number("ambient"));
-    phong.diffuse = static_cast<float>(v.number("diffuse"));
-    phong.specular = static_cast<float>(v.number("specular"));
-    phong.shininess = static_cast<float>(v.number("shininess"));
-    phong.fadeLow = static_cast<float>(v.number("fadeLow"));
-    phong.fadeHigh = static_cast<float>(v.number("fadeHigh"));
-    return phong;
-}
-
 }  // namespace
 
 const std::vector<ParameterSpec>& LhistMethod::parameters() const {
@@ -175,7 +164,7 @@ Status LhistMethod::render(RenderContext& context, FrameTarget& target) {
     if (!available->ready) {
         // Still computing in the background: plain Blinn-Phong meanwhile.
         context.setStat("lhistPending", available->fraction);
-        return drawRaycast(context, target, RaycastShading::Phong, phongFrom(v));
+        return drawRaycast(context, target, RaycastShading::Phong, phongParametersFrom(v));
     }
     return drawWith(context, target, *available->ready, parameters);
 }
@@ -250,7 +239,7 @@ Status LhistMethod::drawWith(RenderContext& context, FrameTarget& target,
         // skipping would leap over.
         if (glowing) p.set("uSkipEmpty", 0);
     };
-    return drawRaycast(context, target, RaycastShading::Phong, phongFrom(v), &extension);
+    return drawRaycast(context, target, RaycastShading::Phong, phongParametersFrom(v), &extension);
 }
 
 }  // namespace obscura

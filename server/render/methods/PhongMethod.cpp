@@ -34,15 +34,8 @@ std::vector<StructureDeclaration> PhongMethod::structures() const {
 }
 
 Status PhongMethod::render(RenderContext& context, FrameTarget& target) {
-    const ParameterValues& v = context.scene().parameters;
-    PhongParameters phong;
-    phong.ambient = static_cast<float>(v.number("ambient"));
-    phong.diffuse = static_cast<float>(v.number("diffuse"));
-    phong.specular = static_cast<float>(v.number("specular"));
-    phong.shininess = static_cast<float>(v.number("shininess"));
-    phong.fadeLow = static_cast<float>(v.number("fadeLow"));
-    phong.fadeHigh = static_cast<float>(v.number("fadeHigh"));
-    return drawRaycast(context, target, RaycastShading::Phong, phong);
+    return drawRaycast(context, target, RaycastShading::Phong,
+                       phongParametersFrom(context.scene().parameters));
 }
 
 }  // namespace obscura
