@@ -25,6 +25,7 @@ namespace p = protocol;
 using test::SESSION_TIMEOUT;
 
 using test::nextAckedFrame;
+using test::nextError;
 using test::openSmallPhantom;
 using test::orbit;
 
@@ -204,9 +205,9 @@ TEST(LhistSessionGLTest, CancelTaskStopsThePreprocessingAndTheSessionCarriesOn) 
 
     // Unknown tasks are not_found.
     c->send(p::CancelTask{0, task + 1000});
-    auto refused = c->waitMessage("error", SESSION_TIMEOUT);
+    auto refused = nextError(*c);
     ASSERT_TRUE(refused.has_value());
-    EXPECT_EQ(std::get<p::ErrorMessage>(*refused).code, p::ErrorCode::NotFound);
+    EXPECT_EQ(refused->code, p::ErrorCode::NotFound);
 
     const auto cancelledAt = std::chrono::steady_clock::now();
     c->send(p::CancelTask{0, task});
@@ -223,9 +224,9 @@ TEST(LhistSessionGLTest, CancelTaskStopsThePreprocessingAndTheSessionCarriesOn) 
     c->send(orbit(50.0));
     EXPECT_TRUE(nextAckedFrame(*c).has_value());
     c->send(p::CancelTask{0, task});
-    auto again = c->waitMessage("error", SESSION_TIMEOUT);
+    auto again = nextError(*c);
     ASSERT_TRUE(again.has_value());
-    EXPECT_EQ(std::get<p::ErrorMessage>(*again).code, p::ErrorCode::NotFound);
+    EXPECT_EQ(again->code, p::ErrorCode::NotFound);
     EXPECT_EQ(server.stop(), 0);
 }
 

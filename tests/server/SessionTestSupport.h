@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 
 #include <gtest/gtest.h>
 
@@ -50,6 +51,25 @@ inline std::optional<client::ReceivedFrame> nextAckedFrame(
     auto frame = c.waitFrame(timeout);
     if (frame) c.send(protocol::FrameAck{0, frame->header.frameId});
     return frame;
+}
+
+// The next error message, acknowledging the frames on the way: frames
+// dropped unacknowledged would fill the flow-control window and stop every
+// later frame (Client::waitMessage does not acknowledge).
+inline std::optional<protocol::ErrorMessage> nextError(
+    client::Client& c, std::chrono::milliseconds timeout = SESSION_TIMEOUT) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+        auto item = c.receive(200ms);
+        if (!item) continue;
+        if (auto* frame = std::get_if<client::ReceivedFrame>(&*item)) {
+            c.send(protocol::FrameAck{0, frame->header.frameId});
+            continue;
+        }
+        if (auto* m = std::get_if<protocol::ServerMessage>(&*item))
+            if (auto* e = std::get_if<protocol::ErrorMessage>(m)) return *e;
+    }
+    return std::nullopt;
 }
 
 }  // namespace obscura::test

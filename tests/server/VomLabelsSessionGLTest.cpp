@@ -56,11 +56,7 @@ p::SetMethod vom(int structure) {
     return m;
 }
 
-std::optional<p::ErrorMessage> nextError(Client& c) {
-    auto m = c.waitMessage("error", SESSION_TIMEOUT);
-    if (!m) return std::nullopt;
-    return std::get<p::ErrorMessage>(*m);
-}
+using test::nextError;
 
 TEST_F(VomLabelsSessionGLTest, LabelsSelectAStructureAndBadLabelsAreRefused) {
     auto c = test::connectTo(*server);
