@@ -71,6 +71,31 @@ std::vector<std::uint8_t> readVoxels(const GlTexture& texture, glm::ivec3 dims) 
     return voxels;
 }
 
+// Voxels the exact triangle-box test sets, and how many of them the GPU
+// voxels disagree with, over the whole grid.
+struct VoxelAgreement {
+    std::size_t set = 0;
+    std::size_t mismatches = 0;
+};
+
+VoxelAgreement compareWithExactTest(const TriangleMesh& mesh, glm::ivec3 dims,
+                                    const std::vector<std::uint8_t>& gpu) {
+    VoxelAgreement a;
+    for (int z = 0; z < dims.z; ++z)
+        for (int y = 0; y < dims.y; ++y)
+            for (int x = 0; x < dims.x; ++x) {
+                bool exact = false;
+                for (std::size_t t = 0; t < mesh.triangleCount() && !exact; ++t)
+                    exact = triangleBoxOverlap(glm::vec3(x, y, z) + 0.5f, glm::vec3(0.5f),
+                                               mesh.corners[3 * t], mesh.corners[3 * t + 1],
+                                               mesh.corners[3 * t + 2]);
+                const bool onGpu = gpu[(static_cast<std::size_t>(z) * dims.y + y) * dims.x + x];
+                a.set += exact;
+                a.mismatches += exact != onGpu;
+            }
+    return a;
+}
+
 // Random triangles, many steep (spanning one axis far more than the
 // others) and slivers, in a 24^3 grid.
 TEST(VaoMeshGLTest, GpuVoxeliserMatchesTheExactTestAndLeavesNoGaps) {
@@ -92,19 +117,7 @@ TEST(VaoMeshGLTest, GpuVoxeliserMatchesTheExactTestAndLeavesNoGaps) {
     ASSERT_TRUE(texture) << texture.message();
     const std::vector<std::uint8_t> gpu = readVoxels(*texture, dims);
 
-    std::size_t set = 0, mismatches = 0;
-    for (int z = 0; z < dims.z; ++z)
-        for (int y = 0; y < dims.y; ++y)
-            for (int x = 0; x < dims.x; ++x) {
-                bool exact = false;
-                for (std::size_t t = 0; t < mesh.triangleCount() && !exact; ++t)
-                    exact = triangleBoxOverlap(glm::vec3(x, y, z) + 0.5f, glm::vec3(0.5f),
-                                               mesh.corners[3 * t], mesh.corners[3 * t + 1],
-                                               mesh.corners[3 * t + 2]);
-                const bool onGpu = gpu[(static_cast<std::size_t>(z) * dims.y + y) * dims.x + x];
-                set += exact;
-                mismatches += exact != onGpu;
-            }
+    const auto [set, mismatches] = compareWithExactTest(mesh, dims, gpu);
     EXPECT_GT(set, 500u);
     // Float rounding at exact tangencies may flip a voxel; none expected.
     EXPECT_LE(mismatches, 2u) << "of " << set;
@@ -141,19 +154,7 @@ TEST(VaoMeshGLTest, LargeTrianglesAreVoxelisedCompletely) {
     auto texture = voxeliseMesh(programs, mesh, glm::mat4(1.0f), dims);
     ASSERT_TRUE(texture) << texture.message();
     const std::vector<std::uint8_t> gpu = readVoxels(*texture, dims);
-    std::size_t set = 0, mismatches = 0;
-    for (int z = 0; z < dims.z; ++z)
-        for (int y = 0; y < dims.y; ++y)
-            for (int x = 0; x < dims.x; ++x) {
-                bool exact = false;
-                for (std::size_t t = 0; t < 2 && !exact; ++t)
-                    exact = triangleBoxOverlap(glm::vec3(x, y, z) + 0.5f, glm::vec3(0.5f),
-                                               mesh.corners[3 * t], mesh.corners[3 * t + 1],
-                                               mesh.corners[3 * t + 2]);
-                set += exact;
-                mismatches +=
-                    exact != (gpu[(static_cast<std::size_t>(z) * dims.y + y) * dims.x + x] != 0);
-            }
+    const auto [set, mismatches] = compareWithExactTest(mesh, dims, gpu);
     EXPECT_GT(set, 3000u);
     // Before the fix ~20 % were missing. Edges ~50 voxels long make the
     // separating-axis products large, and the GPU rounds them differently
