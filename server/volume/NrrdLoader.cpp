@@ -320,19 +320,7 @@ Result<Volume> loadNrrd(const std::filesystem::path& path, const LoadLimits& lim
             return ctx.error("ascii data exceeds the limit of " + std::to_string(limits.maxBytes) +
                              " bytes");
         }
-        volume = allocateVolume(ctx, layout.dims, storedTypeFor(layout.type), limits);
-        if (!volume) return volume;
-        std::ifstream in(dataPath, std::ios::binary);
-        in.seekg(static_cast<std::streamoff>(offset));
-        const std::size_t count = volume->voxelCount();
-        for (std::size_t i = 0; i < count; ++i) {
-            double v = 0.0;
-            if (!(in >> v)) {
-                return ctx.error("truncated ascii data: need " + std::to_string(count) +
-                                 " values, have " + std::to_string(i));
-            }
-            storeLinear(volume.value(), i, v);
-        }
+        volume = decodeAsciiVolume(ctx, dataPath, offset, layout.dims, layout.type, limits);
     }
     if (!volume) return volume;
     Volume& v = volume.value();

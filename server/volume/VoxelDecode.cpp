@@ -1,8 +1,11 @@
 #include "volume/VoxelDecode.h"
 
+#include <fstream>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <vector>
 
@@ -190,6 +193,25 @@ Result<Volume> decodeVolume(const LoadContext& ctx, const DiskLayout& layout,
     Status st = read(raw.data(), raw.size());
     if (!st) return st.error();
     convertVoxels(raw.data(), layout.type, layout.bigEndian, count, v.voxels.data());
+    return volume;
+}
+
+Result<Volume> decodeAsciiVolume(const LoadContext& ctx, const std::filesystem::path& path,
+                                 std::uint64_t offset, glm::ivec3 dims, DiskType type,
+                                 const LoadLimits& limits) {
+    Result<Volume> volume = allocateVolume(ctx, dims, storedTypeFor(type), limits);
+    if (!volume) return volume;
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(offset));
+    const std::size_t count = volume->voxelCount();
+    for (std::size_t i = 0; i < count; ++i) {
+        double v = 0.0;
+        if (!(in >> v)) {
+            return ctx.error("truncated ASCII data: need " + std::to_string(count) +
+                             " values, have " + std::to_string(i));
+        }
+        storeLinear(volume.value(), i, v);
+    }
     return volume;
 }
 

@@ -1,4 +1,5 @@
 #pragma once
+#include <filesystem>
 // Turns on-disk voxel bytes of any common scalar type and byte order into a
 // Volume of one of the four supported ScalarTypes. Types the renderer does not
 // store are widened/narrowed to the nearest one (int8 -> int16,
@@ -55,6 +56,13 @@ void convertVoxels(const std::byte* src, DiskType type, bool bigEndian, std::siz
 // Allocates a zeroed volume after the limit checks (for text encodings).
 Result<Volume> allocateVolume(const LoadContext& ctx, glm::ivec3 dims, ScalarType type,
                               const LoadLimits& limits);
+// Allocates after the limit checks and fills the volume from whitespace-
+// separated numbers in `path` from byte `offset` on (NRRD "ascii"/"text",
+// legacy VTK ASCII), voxel by voxel in file order; fewer numbers than voxels
+// is a "truncated ASCII data" error naming both counts.
+Result<Volume> decodeAsciiVolume(const LoadContext& ctx, const std::filesystem::path& path,
+                                 std::uint64_t offset, glm::ivec3 dims, DiskType type,
+                                 const LoadLimits& limits);
 // Stores into voxel `index` (linear), clamped to the type's range.
 void storeLinear(Volume& volume, std::size_t index, double value);
 

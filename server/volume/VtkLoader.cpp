@@ -2,7 +2,6 @@
 // ASCII or BINARY (always big-endian). Accepts the VTK 1.0 ASPECT_RATIO
 // keyword as SPACING. https://vtk.org/wp-content/uploads/2015/04/file-formats.pdf
 #include <cmath>
-#include <fstream>
 
 #include "volume/FormatLoaders.h"
 #include "volume/LoaderSupport.h"
@@ -141,19 +140,7 @@ Result<Volume> loadVtkLegacy(const std::filesystem::path& path, const LoadLimits
             return readFileRange(ctx, path, dataOffset, dst, n);
         });
     } else {
-        volume = allocateVolume(ctx, *dims, storedTypeFor(*type), limits);
-        if (!volume) return volume;
-        std::ifstream in(path, std::ios::binary);
-        in.seekg(static_cast<std::streamoff>(dataOffset));
-        const std::size_t count = volume->voxelCount();
-        for (std::size_t i = 0; i < count; ++i) {
-            double v = 0.0;
-            if (!(in >> v)) {
-                return ctx.error("truncated ASCII data: need " + std::to_string(count) +
-                                 " values, have " + std::to_string(i));
-            }
-            storeLinear(volume.value(), i, v);
-        }
+        volume = decodeAsciiVolume(ctx, path, dataOffset, *dims, *type, limits);
     }
     if (!volume) return volume;
     Volume& v = volume.value();
