@@ -315,6 +315,7 @@ void RenderService::noteLhistWait(Client& c, const std::optional<LhistAvailabili
     c.lhistTask = 0;
     if (c.lhistFailureReported == pending->taskId) return;
     c.lhistFailureReported = pending->taskId;
+    tellViewersTaskEnded(c, pending->taskId, keep);
     auto sink = c.sink.lock();
     if (!sink) return;
     protocol::ErrorMessage error;
@@ -325,8 +326,40 @@ void RenderService::noteLhistWait(Client& c, const std::optional<LhistAvailabili
     keep.push_back(std::move(sink));
 }
 
+void RenderService::deliverToViewers(Client& c, const protocol::Progress& progress,
+                                     SinkRefs& keep) {
+    // Not an answer to anything the viewer sent: no seq (the owner's input
+    // numbers mean nothing to it). Control messages are outside the
+    // flow-control window, so a viewer that acks slowly still gets them.
+    protocol::Progress copy = progress;
+    copy.seq.reset();
+    for (const auto& viewer : c.viewers) {
+        auto sink = viewer.sink.lock();
+        if (!sink) continue;
+        sink->deliverMessage(copy);
+        keep.push_back(std::move(sink));
+    }
+}
+
+void RenderService::tellViewersTaskEnded(Client& c, std::uint32_t taskId, SinkRefs& keep) {
+    if (c.viewers.empty()) return;
+    // The owner gets an error that invites it to change an lhist parameter;
+    // a viewer cannot, so it learns of the end as progress instead:
+    // fraction 1 (no more progress comes) and what happened.
+    const auto status = mLhistStore->task(taskId);
+    const bool cancelled = status && status->state == LhistTaskStatus::State::Cancelled;
+    protocol::Progress progress;
+    progress.taskId = taskId;
+    progress.fraction = 1.0;
+    progress.message = cancelled ? std::string("lhist preprocessing: cancelled")
+                       : status  ? status->message
+                                 : std::string("lhist preprocessing failed");
+    progress.message += "; frames use the method's plain shading";
+    deliverToViewers(c, progress, keep);
+}
+
 void RenderService::pollLhistTask(Client& c, FrameSink& sink, Clock::time_point now,
-                                  std::optional<Clock::time_point>& nextDeadline) {
+                                  std::optional<Clock::time_point>& nextDeadline, SinkRefs& keep) {
     constexpr auto PERIOD = std::chrono::milliseconds(250);
     auto status = mLhistStore->task(c.lhistTask);
     const bool running = status && status->state == LhistTaskStatus::State::Running;
@@ -348,12 +381,14 @@ void RenderService::pollLhistTask(Client& c, FrameSink& sink, Clock::time_point 
             progress.fraction = std::clamp(status->fraction, 0.0, 0.999);
             progress.message = "lhist preprocessing: " + status->message;
             sink.deliverMessage(progress);
+            deliverToViewers(c, progress, keep);
             if (!nextDeadline || now + PERIOD < *nextDeadline) nextDeadline = now + PERIOD;
             return;
         case LhistTaskStatus::State::Done:
             progress.fraction = 1.0;
             progress.message = "lhist preprocessing: done";
             sink.deliverMessage(progress);
+            deliverToViewers(c, progress, keep);
             // Draw the state again, now with the preprocessing.
             c.finalVersion = 0;
             break;
@@ -366,6 +401,7 @@ void RenderService::pollLhistTask(Client& c, FrameSink& sink, Clock::time_point 
                              : protocol::ErrorCode::Internal;
             error.message = status->message + "; frames use the method's plain shading";
             sink.deliverMessage(error);
+            tellViewersTaskEnded(c, c.lhistTask, keep);
             c.lhistFailureReported = c.lhistTask;
             break;
         }
@@ -421,7 +457,7 @@ void RenderService::renderLoop(std::promise<Status>* started) {
             if (!sink) continue;
             keep.push_back(sink);
             const auto now = Clock::now();
-            if (c.lhistTask != 0) pollLhistTask(c, *sink, now, nextDeadline);
+            if (c.lhistTask != 0) pollLhistTask(c, *sink, now, nextDeadline, keep);
             const auto quietSince = std::max(c.lastUpdate, c.lastInteractive);
             const bool idleNow = now - quietSince >= idle;
             const bool wantsStill = c.still.has_value();

@@ -2,9 +2,12 @@
 // (PROTOCOL.md `progress`, `cancel_task`): progress with a task id and a
 // rising fraction, then a fresh final frame; a second session and a
 // restarted server reuse the result (memory, then disk cache); cancel_task
-// stops the task with an error, and the session carries on.
+// stops the task with an error, and the session carries on. Viewers of a
+// shared session get the owner's task progress and its end, but cannot
+// cancel it.
 #include <chrono>
 #include <filesystem>
+#include <future>
 #include <string>
 #include <vector>
 
@@ -24,6 +27,7 @@ using client::ReceivedFrame;
 namespace p = protocol;
 using test::SESSION_TIMEOUT;
 
+using test::connectTo;
 using test::nextAckedFrame;
 using test::nextError;
 using test::openSmallPhantom;
@@ -118,6 +122,38 @@ bool finalFrameWithoutProgress(Client& c, int* progressSeen) {
         }
     }
     return false;
+}
+
+std::unique_ptr<Client> joinAsViewer(const test::ServerProcess& server, const std::string& id) {
+    auto v = connectTo(server);
+    EXPECT_TRUE(v->handshake().ok());
+    v->send(p::JoinSession{0, id, p::SessionRole::Viewer});
+    EXPECT_TRUE(v->waitMessage("session_joined", SESSION_TIMEOUT).has_value());
+    return v;
+}
+
+// Task progress (task_id != 0) until one with fraction 1, and errors, read
+// without acknowledging a frame; `frames` counts the frames on the way.
+std::vector<p::Progress> progressUntilEnd(Client& c, std::vector<p::ErrorMessage>& errors,
+                                          int& frames) {
+    std::vector<p::Progress> seen;
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    while (std::chrono::steady_clock::now() < deadline) {
+        auto item = c.receive(200ms);
+        if (!item) continue;
+        if (std::holds_alternative<ReceivedFrame>(*item)) {
+            ++frames;
+            continue;
+        }
+        auto* m = std::get_if<p::ServerMessage>(&*item);
+        if (!m) continue;
+        if (auto* e = std::get_if<p::ErrorMessage>(m)) errors.push_back(*e);
+        if (auto* pr = std::get_if<p::Progress>(m); pr && pr->taskId != 0) {
+            seen.push_back(*pr);
+            if (pr->fraction >= 1.0) break;
+        }
+    }
+    return seen;
 }
 
 TEST(LhistSessionGLTest, ProgressThenFinalFrameThenCacheReusedAcrossSessionsAndRestart) {
@@ -252,6 +288,92 @@ TEST(LhistSessionGLTest, ClientVanishingMidPreprocessingHurtsNothing) {
         EXPECT_TRUE(finalFrameWithoutProgress(*c, &dummy));
     }
     EXPECT_TRUE(server.running());
+    EXPECT_EQ(server.stop(), 0);
+}
+
+TEST(LhistSessionGLTest, ViewersGetTheOwnersProgressEvenWithAFullWindow) {
+    CacheDir cache;
+    test::ServerProcess server({"--lhist-cache", cache.path().string()});
+    ASSERT_TRUE(server.ok());
+    std::string id;
+    auto owner = openSmallPhantom(server, &id);
+    ASSERT_FALSE(id.empty());
+    auto acking = joinAsViewer(server, id);
+    auto stalled = joinAsViewer(server, id);  // never acks a frame
+    owner->send(orbit(30.0));
+    owner->send(lhist(4, 256));
+    auto ownerSeen = std::async(std::launch::async, [&] { return watch(*owner, SESSION_TIMEOUT); });
+    const Observed viewerSeen = watch(*acking, SESSION_TIMEOUT);
+    std::vector<p::ErrorMessage> stalledErrors;
+    int stalledFrames = 0;
+    const auto stalledProgress = progressUntilEnd(*stalled, stalledErrors, stalledFrames);
+    const Observed mine = ownerSeen.get();
+
+    ASSERT_TRUE(mine.errors.empty()) << mine.errors.front().message;
+    ASSERT_GE(mine.progress.size(), 2u);
+    const std::uint32_t task = mine.progress.front().taskId;
+    ASSERT_TRUE(viewerSeen.errors.empty()) << viewerSeen.errors.front().message;
+    ASSERT_GE(viewerSeen.progress.size(), 2u) << "the viewer got no task progress";
+    for (const p::Progress& pr : viewerSeen.progress) {
+        EXPECT_EQ(pr.taskId, task);
+        EXPECT_FALSE(pr.seq.has_value()) << "the owner's input seq leaked to the viewer";
+        EXPECT_NE(pr.message.find("lhist preprocessing"), std::string::npos) << pr.message;
+    }
+    EXPECT_LT(viewerSeen.progress.front().fraction, 1.0);
+    EXPECT_EQ(viewerSeen.progress.back().fraction, 1.0);
+    EXPECT_EQ(viewerSeen.progress.back().message, "lhist preprocessing: done");
+    EXPECT_TRUE(viewerSeen.finalAfterDone) << "the viewer got no final frame after the task";
+
+    // Progress is outside the flow-control window: the viewer that never
+    // acks got at most its window of frames (2) but every message.
+    EXPECT_TRUE(stalledErrors.empty());
+    ASSERT_FALSE(stalledProgress.empty());
+    EXPECT_EQ(stalledProgress.back().message, "lhist preprocessing: done");
+    EXPECT_LE(stalledFrames, 2);
+    EXPECT_EQ(server.stop(), 0);
+}
+
+TEST(LhistSessionGLTest, AViewerCannotCancelAndLearnsOfTheOwnersCancel) {
+    CacheDir cache;
+    test::ServerProcess server({"--lhist-cache", cache.path().string()});
+    ASSERT_TRUE(server.ok());
+    std::string id;
+    auto owner = openSmallPhantom(server, &id);
+    auto viewer = joinAsViewer(server, id);
+    owner->send(orbit(30.0));
+    // nc = 2048 on all 32^3 voxels: tens of seconds of clustering here.
+    owner->send(lhist(4, 2048));
+    const Observed first = watch(*viewer, SESSION_TIMEOUT, true);
+    ASSERT_EQ(first.progress.size(), 1u);
+    const std::uint32_t task = first.progress.front().taskId;
+    ASSERT_LT(first.progress.front().fraction, 1.0);
+
+    // A viewer's cancel_task is refused like its other inputs, and the task
+    // runs on: more progress below 1 follows.
+    viewer->send(p::CancelTask{0, task});
+    auto refused = nextError(*viewer);
+    ASSERT_TRUE(refused.has_value());
+    EXPECT_EQ(refused->code, p::ErrorCode::BadState);
+    const Observed stillRunning = watch(*viewer, SESSION_TIMEOUT, true);
+    ASSERT_EQ(stillRunning.progress.size(), 1u);
+    EXPECT_LT(stillRunning.progress.front().fraction, 1.0);
+
+    // The owner cancels: it gets the error, the viewer a last progress that
+    // says so (it cannot change the parameters the error asks to change).
+    owner->send(p::CancelTask{0, task});
+    auto cancelled = nextError(*owner);
+    ASSERT_TRUE(cancelled.has_value());
+    EXPECT_NE(cancelled->message.find("cancelled"), std::string::npos) << cancelled->message;
+    std::vector<p::ErrorMessage> errors;
+    int frames = 0;
+    const auto rest = progressUntilEnd(*viewer, errors, frames);
+    EXPECT_TRUE(errors.empty()) << errors.front().message;
+    ASSERT_FALSE(rest.empty());
+    EXPECT_EQ(rest.back().taskId, task);
+    EXPECT_EQ(rest.back().fraction, 1.0);
+    EXPECT_EQ(rest.back().message,
+              "lhist preprocessing: cancelled; frames use the method's plain shading");
+    EXPECT_EQ(cache.files(), 0);
     EXPECT_EQ(server.stop(), 0);
 }
 

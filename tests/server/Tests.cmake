@@ -81,7 +81,9 @@ target_compile_definitions(obscura_lhist_session_tests PRIVATE
 add_dependencies(obscura_lhist_session_tests obscura-server)
 foreach(test ProgressThenFinalFrameThenCacheReusedAcrossSessionsAndRestart
         CancelTaskStopsThePreprocessingAndTheSessionCarriesOn
-        ClientVanishingMidPreprocessingHurtsNothing)
+        ClientVanishingMidPreprocessingHurtsNothing
+        ViewersGetTheOwnersProgressEvenWithAFullWindow
+        AViewerCannotCancelAndLearnsOfTheOwnersCancel)
     add_test(NAME LhistSessionGLTest.${test}
         COMMAND obscura_lhist_session_tests --gtest_filter=LhistSessionGLTest.${test})
     set_tests_properties(LhistSessionGLTest.${test} PROPERTIES TIMEOUT 180)

@@ -9,7 +9,8 @@
 // Progressive methods (those whose frames report "samples") keep refining
 // an idle session, one bounded pass per turn, until converged
 // (PROTOCOL.md "Progressive frames"). Viewers of a session (join_session)
-// get copies of its frames, each within its own window.
+// get copies of its frames, each within its own window, and of its lhist
+// task progress.
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -111,13 +112,19 @@ class RenderService {
     // have room in their window.
     void feedViewers(Client& client, SinkRefs& keep);
     // mMutex held: progress of the lhist task `client` waits for (about 4
-    // per second), and a fresh final frame once it is done.
+    // per second, to it and its viewers), and a fresh final frame once it
+    // is done.
     void pollLhistTask(Client& client, FrameSink& sink, Clock::time_point now,
-                       std::optional<Clock::time_point>& nextDeadline);
+                       std::optional<Clock::time_point>& nextDeadline, SinkRefs& keep);
     // mMutex held: after a frame, whether it waited on (or found failed) an
     // lhist task.
     void noteLhistWait(Client& client, const std::optional<LhistAvailability>& pending,
                        std::uint32_t seq, SinkRefs& keep);
+    // mMutex held: a copy of the owner's task progress for each viewer.
+    void deliverToViewers(Client& client, const protocol::Progress& progress, SinkRefs& keep);
+    // mMutex held: the viewers' notice that the task failed or was
+    // cancelled, where the owner gets an error.
+    void tellViewersTaskEnded(Client& client, std::uint32_t taskId, SinkRefs& keep);
 
     RenderServiceOptions mOptions;
     ServerMetrics& mMetrics;
