@@ -104,14 +104,8 @@ Result<std::shared_ptr<MeshSurfaceBuffers>> drawMeshSurfaces(RenderContext& cont
         {{GL_VERTEX_SHADER, "mesh_surface.vert"}, {GL_FRAGMENT_SHADER, "mesh_surface.frag"}});
     if (!program) return program.error();
 
-    char key[64];
-    std::snprintf(key, sizeof key, "scratch/meshes/%dx%d", width, height);
-    auto buffers = context.cache().getOrBuild<MeshSurfaceBuffers>(
-        key, [&]() -> Result<std::shared_ptr<MeshSurfaceBuffers>> {
-            return MeshSurfaceBuffers::create(width, height);
-        });
+    auto buffers = context.viewportScratch<MeshSurfaceBuffers>("mesh-surfaces", width, height);
     if (!buffers) return buffers.error();
-    context.noteUse(key, (*buffers)->memoryBytes());
 
     std::vector<std::shared_ptr<MeshVertices>> vertices;
     for (const MeshInstance& instance : scene.meshes) {

@@ -37,7 +37,7 @@ class MeshSurfaceBuffers : public GpuStructure {
 };
 
 // Draws context.scene().meshes into buffers sized width x height (cached
-// under scratch/meshes/WxH). Returns nullptr when the scene has no meshes.
+// under viewport/WxH/mesh-surfaces). Returns nullptr when the scene has no meshes.
 Result<std::shared_ptr<MeshSurfaceBuffers>> drawMeshSurfaces(RenderContext& context, int width,
                                                              int height);
 

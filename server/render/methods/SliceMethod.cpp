@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <numbers>
 #include <utility>
@@ -163,14 +162,8 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const auto tf = context.transferFunctionTexture();
     const int width = target.width();
     const int height = target.height();
-    char key[64];
-    std::snprintf(key, sizeof key, "viewport/%dx%d/slice-buffers", width, height);
-    auto buffers = context.cache().getOrBuild<SliceBuffers>(
-        key, [&]() -> Result<std::shared_ptr<SliceBuffers>> {
-            return SliceBuffers::create(width, height);
-        });
+    auto buffers = context.viewportScratch<SliceBuffers>("slice-buffers", width, height);
     if (!buffers) return buffers.error();
-    context.noteUse(key, (*buffers)->memoryBytes());
     SliceBuffers& b = **buffers;
 
     // The volume's local frame, as the ray caster (setRayUniforms).

@@ -8,6 +8,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "obscura/gpu/GlProgram.h"
@@ -85,6 +86,19 @@ class RenderContext {
     Result<LhistAvailability> clusteredHistograms(const LhistParameters& parameters);
     const std::optional<LhistAvailability>& pendingTask() const { return mPendingLhist; }
     void setLhistStore(LhistStore* store) { mLhistStore = store; }
+
+    // A viewport-sized scratch structure built by T::create(width, height),
+    // cached per size under "viewport/WxH/<name>" (so interactive and full
+    // resolution frames keep one each) and recorded as used.
+    template <typename T>
+    Result<std::shared_ptr<T>> viewportScratch(std::string_view name, int width, int height) {
+        const std::string key = "viewport/" + std::to_string(width) + "x" + std::to_string(height) +
+                                "/" + std::string(name);
+        auto result = mCache.getOrBuild<T>(
+            key, [&]() -> Result<std::shared_ptr<T>> { return T::create(width, height); });
+        if (result) noteUse(key, (*result)->memoryBytes());
+        return result;
+    }
 
     // Records a structure as used by this frame (the accessors above do it).
     void noteUse(const std::string& key, std::size_t bytes);
