@@ -15,8 +15,13 @@
 // with the Henyey-Greenstein phase of light against view scaling their
 // light (section 4.1); smoothstep between.
 #ifdef SHADING_LHIST
+#ifdef LHIST_ENVIRONMENT_VOLUMES
+// reference-bleed: per-voxel entries gathered directly, no ids or table.
+#include "reference_bleed_environment.glsl"
+#else
 layout(binding = BINDING_LHIST_IDS) uniform usampler3D uLhistIds;
 layout(binding = BINDING_LHIST_TABLE) uniform sampler2D uLhistTable;
+#endif
 uniform ivec3 uLhistDims;
 uniform float uLhistOcclusion;   // k: O_env scale
 uniform float uLhistBleeding;    // scale of O_env as the hue interpolant
@@ -35,9 +40,15 @@ struct LhistEnvironment {
 };
 
 void lhistAccumulate(inout LhistEnvironment env, ivec3 voxel, float weight) {
-    uvec2 ids = texelFetch(uLhistIds, clamp(voxel, ivec3(0), uLhistDims - 1), 0).rg;
+    voxel = clamp(voxel, ivec3(0), uLhistDims - 1);
+#ifdef LHIST_ENVIRONMENT_VOLUMES
+    env.forward += weight * referenceBleedForward(voxel);
+    env.backward += weight * referenceBleedBackward(voxel);
+#else
+    uvec2 ids = texelFetch(uLhistIds, voxel, 0).rg;
     env.forward += weight * texelFetch(uLhistTable, ivec2(int(ids.r), 0), 0);
     env.backward += weight * texelFetch(uLhistTable, ivec2(int(ids.g), 0), 0);
+#endif
 #ifdef LHIST_GLOW
     env.glowForward += weight * texelFetch(uLhistTable, ivec2(int(ids.r), 1), 0);
     env.glowBackward += weight * texelFetch(uLhistTable, ivec2(int(ids.g), 1), 0);

@@ -8,6 +8,7 @@
 #include "render/methods/LightVolumeMethod.h"
 #include "render/methods/PhongMethod.h"
 #include "render/methods/ReferenceAoMethod.h"
+#include "render/methods/ReferenceBleedMethod.h"
 #include "render/methods/ReferenceLightMethod.h"
 #include "render/methods/SliceMethod.h"
 #include "render/methods/VaoMethod.h"
@@ -50,6 +51,7 @@ std::vector<std::unique_ptr<RenderMethod>> createBuiltinMethods() {
     methods.push_back(std::make_unique<VaoMethod>());
     methods.push_back(std::make_unique<VctMethod>());
     methods.push_back(std::make_unique<LhistMethod>());
+    methods.push_back(std::make_unique<ReferenceBleedMethod>());
     return methods;
 }
 

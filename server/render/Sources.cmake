@@ -28,6 +28,7 @@ target_sources(obscura_server PRIVATE
     render/methods/VaoMethod.cpp
     render/methods/VctMethod.cpp
     render/methods/LhistMethod.cpp
+    render/methods/ReferenceBleedMethod.cpp
     render/lhist/LhistTable.cpp
     render/ao/AoScreenBuffers.cpp
     render/ao/BilateralBlur.cpp
@@ -43,6 +44,7 @@ target_sources(obscura_server PRIVATE
     render/reference/ExtinctionTable.cpp
     render/reference/ProgressiveAccumulator.cpp
     render/reference/ReferencePass.cpp
+    render/reference/BleedEnvironment.cpp
     render/lhist/ClusteredHistograms.cpp
     render/lhist/HistogramPacking.cpp
     render/lhist/LhistCache.cpp
@@ -81,6 +83,7 @@ set(OBSCURA_SHADER_FILES
     vao_composite.comp
     mesh_voxelise.comp
     lhist_shade.glsl
+    reference_bleed_environment.glsl
     mesh_merge.comp
     mesh_surface.vert
     mesh_surface.frag

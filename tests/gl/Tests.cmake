@@ -21,6 +21,7 @@ target_sources(obscura_gl_tests PRIVATE
     gl/VaoGLTest.cpp
     gl/VaoMeshGLTest.cpp
     gl/LhistGLTest.cpp
+    gl/ReferenceBleedGLTest.cpp
     gl/VaoMeshSceneGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
