@@ -140,6 +140,27 @@ TEST(ReferenceBleedGLTest, OpaqueHalfSpaceOccludesTheConeThatReachesIt) {
     EXPECT_NEAR(summed.backward.a, below / (0.5 * total), 1e-4);
     EXPECT_EQ(summed.forward.a, 0.0f);
     EXPECT_LT(summed.backward.a, toward.a - 0.1);  // a wall at d counts (r - d) / r
+
+    // The face layer's voxel (12, 12, 9): its open hemisphere (+z) runs
+    // along the layer, and a ray leaving the centre cube through a side face
+    // (w_z < max(|w_x|, |w_y|)) enters an opaque neighbour of that layer.
+    // openOffset 1 starts the open side one voxel out: nothing there.
+    const glm::ivec3 face(12, 12, 9);
+    double sideways = 0.0;
+    int upward = 0;
+    for (const glm::vec3& w : fibonacciSphere(rays.directions)) {
+        if (w.z <= 0.0f) continue;
+        ++upward;
+        if (w.z < std::max(std::abs(w.x), std::abs(w.y))) sideways += 1.0;
+    }
+    const BleedEntries layer = gatherAt(*volume, tf, rays, face);
+    std::printf("face layer: O open %.4f (closed form %.4f)\n", layer.backward.a,
+                sideways / upward);
+    EXPECT_NEAR(layer.backward.a, sideways / upward, 0.02);
+    EXPECT_NEAR(layer.forward.a, 1.0, 1e-4);  // into the slab
+    BleedEnvironmentParameters offset = rays;
+    offset.openOffset = 1.0f;
+    EXPECT_EQ(gatherAt(*volume, tf, offset, face).backward.a, 0.0f);
 }
 
 // A white floor (z <= 3, value 200) and a red wall (x <= 3 above it, 100):

@@ -21,18 +21,23 @@ BleedEnvironmentParameters environmentParameters(const ParameterValues& v) {
     parameters.radius = static_cast<int>(v.number("radius"));
     parameters.directions = static_cast<int>(v.number("directions"));
     parameters.stepVoxels = static_cast<float>(v.number("rayStep"));
+    parameters.openOffset = static_cast<float>(v.number("openOffset"));
+    parameters.fadeLow = static_cast<float>(v.number("fadeLow"));
+    parameters.fadeHigh = static_cast<float>(v.number("fadeHigh"));
     return parameters;
 }
 
 // Under the volume's prefix, so closing the volume drops it; the TF hash and
 // every parameter of the gathering key it.
 std::string environmentKey(const Scene& scene, const BleedEnvironmentParameters& p) {
-    char buffer[192];
-    std::snprintf(buffer, sizeof buffer,
-                  "volume/%016llx/reference-bleed/w%d/r%d/d%d/h%.6g/b%d/tf/%016llx",
-                  static_cast<unsigned long long>(scene.volumeId), static_cast<int>(p.weighting),
-                  p.radius, p.directions, static_cast<double>(p.stepVoxels), p.bins,
-                  static_cast<unsigned long long>(scene.transferFunction.hash()));
+    char buffer[256];
+    std::snprintf(
+        buffer, sizeof buffer,
+        "volume/%016llx/reference-bleed/w%d/r%d/d%d/h%.6g/o%.6g/f%.6g,%.6g/b%d/tf/%016llx",
+        static_cast<unsigned long long>(scene.volumeId), static_cast<int>(p.weighting), p.radius,
+        p.directions, static_cast<double>(p.stepVoxels), static_cast<double>(p.openOffset),
+        static_cast<double>(p.fadeLow), static_cast<double>(p.fadeHigh), p.bins,
+        static_cast<unsigned long long>(scene.transferFunction.hash()));
     return buffer;
 }
 
@@ -78,6 +83,15 @@ const std::vector<ParameterSpec>& ReferenceBleedMethod::parameters() const {
          {0.25},
          {},
          "transmittance: quadrature step of the rays in voxels"},
+        {"openOffset",
+         ParameterType::Float,
+         0.0,
+         4.0,
+         {0.0},
+         {},
+         "transmittance: voxels out along the outward normal where the open hemisphere's rays "
+         "start at surfaces (0: the voxel centre, lhist's placement; 1: outside a face's own "
+         "layer, which otherwise occludes it)"},
         {"occlusion", ParameterType::Float, 0.0, 2.0, {1.0}, {}, "Scale of O_env (lhist's)"},
         {"bleeding",
          ParameterType::Float,

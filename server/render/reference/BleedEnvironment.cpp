@@ -96,7 +96,7 @@ struct BleedGatherer::Impl {
             sampler.emplace(binned, tf, step);
             const double minSpacing =
                 std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
-            const glm::vec3 perVoxel = glm::vec3(minSpacing / volume.spacing);  // d_min -> voxels
+            perVoxel = glm::vec3(minSpacing / volume.spacing);  // d_min -> voxels
             for (const glm::vec3& w : fibonacciSphere(p.directions))
                 rays.push_back({w, w * perVoxel * step});
         }
@@ -128,24 +128,33 @@ struct BleedGatherer::Impl {
     BleedEntries transmittanceEntries(int x, int y, int z) const {
         // The split of LocalHistogramKernel::compute: flat f splits along z,
         // directions within the tolerance of the plane count half in each.
-        glm::vec3 g = binned.gradientAt(x, y, z);
-        if (glm::dot(g, g) < 1e-12f) g = glm::vec3(0.0f, 0.0f, 1.0f);
+        const glm::vec3 gradient = binned.gradientAt(x, y, z);
+        const float magnitude = glm::length(gradient);
+        const glm::vec3 g = magnitude * magnitude < 1e-12f ? glm::vec3(0.0f, 0.0f, 1.0f) : gradient;
         const float tolerance = 1e-5f * glm::length(g);
         const glm::ivec3 centre(x, y, z);
         const glm::vec3 origin(centre);
+        // The open side's rays start openOffset voxels out along the outward
+        // normal at surfaces (faded in with the gradient as lhist's offset).
+        const float surface = glm::smoothstep(parameters.fadeLow, parameters.fadeHigh, magnitude);
+        const glm::vec3 openOrigin =
+            magnitude > 0.0f
+                ? origin - surface * parameters.openOffset * (gradient / magnitude) * perVoxel
+                : origin;
         glm::vec4 forward(0.0f), backward(0.0f);
         float forwardWeight = 0.0f, backwardWeight = 0.0f;
         for (const Ray& ray : rays) {
+            const float side = glm::dot(ray.direction, g);
+            const glm::vec3 start = side < -tolerance ? openOrigin : origin;
             glm::vec4 seen(0.0f);  // (sum T a c, sum T a)
             float transmittance = 1.0f;
             for (int i = 0; i < steps && transmittance > 1e-4f; ++i) {
                 const glm::vec4 c =
-                    sampler->at(origin + (static_cast<float>(i) + 0.5f) * ray.step, centre);
+                    sampler->at(start + (static_cast<float>(i) + 0.5f) * ray.step, centre);
                 if (c.a <= 0.0f) continue;
                 seen += transmittance * c.a * glm::vec4(glm::vec3(c), 1.0f);
                 transmittance *= 1.0f - c.a;
             }
-            const float side = glm::dot(ray.direction, g);
             const float forwardShare = side > tolerance ? 1.0f : side < -tolerance ? 0.0f : 0.5f;
             forward += forwardShare * seen;
             backward += (1.0f - forwardShare) * seen;
@@ -164,6 +173,7 @@ struct BleedGatherer::Impl {
     std::optional<LocalHistogramKernel> kernel;
     std::optional<VoxelTfSampler> sampler;
     std::vector<Ray> rays;
+    glm::vec3 perVoxel{1.0f};
 };
 
 static Status validateBleedParameters(const Volume& volume, std::span<const glm::vec4> voxelStepTf,
@@ -174,6 +184,8 @@ static Status validateBleedParameters(const Volume& volume, std::span<const glm:
         return makeError("reference-bleed: at least 2 directions are needed");
     if (!(parameters.stepVoxels > 0.0f))
         return makeError("reference-bleed: the ray step must be positive");
+    if (!(parameters.openOffset >= 0.0f && parameters.openOffset <= 4.0f))
+        return makeError("reference-bleed: openOffset must be 0..4 voxels");
     if (parameters.bins < 2 || parameters.bins > 4096)
         return makeError("reference-bleed: bins must be 2..4096");
     if (voxelStepTf.size() < 2) return makeError("reference-bleed: empty transfer function table");

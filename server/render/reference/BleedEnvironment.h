@@ -38,6 +38,15 @@
 // alpha the histogram gives alpha, the transmittance 1 - (1 - alpha)^r; an
 // opaque wall at distance d along a ray counts (r - d) / r in the histogram
 // and 1 with transmittance.
+//
+// Flat faces: the open hemisphere of a voxel in the face layer of an opaque
+// object runs along that layer, whose voxels stop every ray leaving the
+// centre cube through a side face: O_open ~ 0.6 (histogram: the plane's
+// half weights, 0.21 at r = 6). Physically the face is unoccluded; the
+// voxel-centre placement both share puts it there. openOffset = 1 starts
+// the open side's rays one voxel out, as lhist's isosurface offset does,
+// and then gives a flat face O = 0 (a visible-surface reference; lhist's
+// DVR mode has no such offset, so its error then includes the placement).
 #include <memory>
 #include <span>
 #include <vector>
@@ -57,8 +66,15 @@ struct BleedEnvironmentParameters {
     int radius = 4;           // r in d_min, as lhist's
     int directions = 256;     // transmittance: rays over the whole sphere
     float stepVoxels = 0.5f;  // transmittance: quadrature step in d_min
-    int bins = 256;           // histogram: lhist's bins (LhistParameters::bins)
-    int threads = 0;          // 0: one per hardware thread
+    // transmittance: voxels along the outward normal (minus the gradient of
+    // f) the open (backward) hemisphere's rays start from, faded in from 0
+    // at |grad f| = fadeLow to 1 at fadeHigh (per d_min); 0: at the centre,
+    // lhist's placement. See the note below on flat faces.
+    float openOffset = 0.0f;
+    float fadeLow = 0.004f;
+    float fadeHigh = 0.04f;
+    int bins = 256;   // histogram: lhist's bins (LhistParameters::bins)
+    int threads = 0;  // 0: one per hardware thread
 };
 
 struct BleedEnvironment {
