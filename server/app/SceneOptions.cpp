@@ -52,7 +52,9 @@ Result<Light> parseLight(const std::string& text) {
 }  // namespace
 
 void SceneOptions::addTo(CLI::App& app) {
-    app.add_option("--volume", volume, "Volume file, DICOM directory, or demo:phantom|demo:cornell")
+    app.add_option("--volume", volume,
+                   "Volume file, DICOM directory, or demo:phantom|demo:cornell|demo:cornell-hard "
+                   "(optionally :SIZE)")
         ->required();
     app.add_option("--labels", labels,
                    "Label volume (uint8/uint16 structure ids, the volume's dims; any volume "

@@ -61,6 +61,7 @@ DatasetCatalog::DatasetCatalog(const std::filesystem::path& dataDir,
     : mUploadDir(std::move(uploadDir)), mDataDir(dataDir) {
     mEntries["demo:phantom"] = "demo:phantom";
     mEntries["demo:cornell"] = "demo:cornell";
+    mEntries["demo:cornell-hard"] = "demo:cornell-hard";
     if (dataDir.empty()) return;
     std::error_code ec;
     for (const auto& entry : std::filesystem::directory_iterator(dataDir, ec)) {

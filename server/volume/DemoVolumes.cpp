@@ -191,8 +191,17 @@ Volume makeSheppLoganLabels(int size) {
     return volume;
 }
 
-Volume makeCornellBox(int size) {
+namespace {
+
+// The Cornell box geometry (DemoVolumes.h). `hardEdges`: a material covers
+// a voxel whose ramped coverage is at least one half, fully, so every voxel
+// holds exactly one material's value (or 0) and no ramp value below it.
+Volume makeCornell(int size, bool hardEdges) {
     size = std::clamp(size, 1, MAX_SIZE);
+    const auto cover = [hardEdges](double d) {
+        const double c = coverage(d);
+        return hardEdges ? (c >= 0.5 ? 1.0 : 0.0) : c;
+    };
     const double n = size;
     // The half voxel puts wall surfaces mid-voxel, so they get a ramp voxel.
     const double wall = std::max(2.0, n / 32.0) + 0.5;
@@ -213,34 +222,46 @@ Volume makeCornellBox(int size) {
             const double py = y + 0.5;
             // Terms that do not depend on x.
             const double white =
-                std::max({coverage(py - wall), coverage(n - wall - py), coverage(n - wall - pz)}) *
+                std::max({cover(py - wall), cover(n - wall - py), cover(n - wall - pz)}) *
                 CornellValues::WHITE;
             for (int x = 0; x < size; ++x, ++i) {
                 const double px = x + 0.5;
                 double v = white;
-                v = std::max(v, coverage(px - wall) * CornellValues::LEFT_WALL);
-                v = std::max(v, coverage(n - wall - px) * CornellValues::RIGHT_WALL);
+                v = std::max(v, cover(px - wall) * CornellValues::LEFT_WALL);
+                v = std::max(v, cover(n - wall - px) * CornellValues::RIGHT_WALL);
                 const double dx = px - sphereCentre.x;
                 const double dy = py - sphereCentre.y;
                 const double dz = pz - sphereCentre.z;
                 const double sphere = std::sqrt(dx * dx + dy * dy + dz * dz) - radius;
-                if (sphere < 1.0) v = std::max(v, coverage(sphere) * CornellValues::SPHERE);
+                if (sphere < 1.0) v = std::max(v, cover(sphere) * CornellValues::SPHERE);
                 const double box = boxDistance({px, py, pz}, boxCentre, boxHalf, cosA, sinA);
-                if (box < 1.0) v = std::max(v, coverage(box) * CornellValues::BOX);
+                if (box < 1.0) v = std::max(v, cover(box) * CornellValues::BOX);
                 out[i] = toByte(v);
             }
         }
     }
-    volume.name = "cornell-box";
+    // Both names contain "cornell", which picks the cornell TF preset.
+    volume.name = hardEdges ? "cornell-box-hard" : "cornell-box";
     volume.modality = "synthetic";
     volume.spacing = glm::dvec3(1.0);
     return volume;
 }
 
+}  // namespace
+
+Volume makeCornellBox(int size) {
+    return makeCornell(size, false);
+}
+
+Volume makeHardCornellBox(int size) {
+    return makeCornell(size, true);
+}
+
 Result<Volume> makeDemoVolume(std::string_view spec) {
     const std::string valid =
-        "valid: demo:phantom, demo:phantom-labels, demo:cornell, demo:floaters, demo:shells, "
-        "demo:noisy, demo:sheet, demo:voxel, optionally with :SIZE (1.." +
+        "valid: demo:phantom, demo:phantom-labels, demo:cornell, demo:cornell-hard, "
+        "demo:floaters, demo:shells, demo:noisy, demo:sheet, demo:voxel, optionally with :SIZE "
+        "(1.." +
         std::to_string(MAX_SIZE) + "), e.g. demo:phantom:64";
     std::string_view rest = spec;
     if (rest.substr(0, 5) != "demo:") {
@@ -267,6 +288,7 @@ Result<Volume> makeDemoVolume(std::string_view spec) {
     if (name == "phantom") return makeSheppLoganPhantom(size);
     if (name == "phantom-labels") return makeSheppLoganLabels(size);
     if (name == "cornell") return makeCornellBox(size);
+    if (name == "cornell-hard") return makeHardCornellBox(size);
     const int stressSize = colon == std::string_view::npos ? 64 : size;
     if (name == "floaters") return makeFloatersVolume(stressSize);
     if (name == "shells") return makeShellsVolume(stressSize);

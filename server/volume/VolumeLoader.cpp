@@ -65,7 +65,7 @@ std::string supportedVolumeFormats() {
     return "raw (name_WxHxD_type.raw[.gz] or .raw + .raw.json sidecar), NRRD (.nrrd, .nhdr), "
            "NIfTI-1 (.nii, .nii.gz, .hdr/.img), MetaImage (.mhd, .mha), DICOM (.dcm or a "
            "directory), TIFF stack (.tif, .tiff, or a directory of slices), legacy VTK (.vtk), "
-           "VTK XML image data (.vti), demo:phantom, demo:cornell";
+           "VTK XML image data (.vti), demo:phantom, demo:cornell, demo:cornell-hard";
 }
 
 }  // namespace obscura

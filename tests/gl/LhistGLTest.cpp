@@ -27,6 +27,7 @@ namespace {
 
 using test::checkGolden;
 using test::compareFrames;
+using test::countForeground;
 using test::makeScene;
 using test::renderOk;
 using test::setParameter;
@@ -363,6 +364,55 @@ TEST(LhistGLTest, SphereOcclusionAndBleedingVanishWhenTheTfRemovesTheSphere) {
     EXPECT_NEAR(without.underSphere.g, without.open.g, 3.0);
     EXPECT_NEAR(without.underSphere.b - without.underSphere.r, without.open.b - without.open.r,
                 1.5);
+}
+
+// The hard-edged box (demo:cornell-hard) seen from the open front with
+// only the left wall's band (60) opaque. The ramped box has a layer of
+// voxels at exactly 60 on the right wall (half of 120) and ramp values near
+// 60 on every brighter object, which the band paints as shells; the hard
+// box has none, but trilinear sampling still passes through 60 between air
+// and every brighter material, so thinner shells (speckles under jitter)
+// remain: fewer lit pixels outside the left wall, not none.
+TEST(LhistGLTest, HardCornellThinsTheShellsOfANarrowBand) {
+    auto frontView = [](std::shared_ptr<const Volume> volume) {
+        Scene scene = makeScene(volume, "generic", "lhist", 64);
+        setParameter(scene, "radius=3");
+        setParameter(scene, "clusters=64");
+        scene.transferFunction = bands(*volume, {{CornellValues::LEFT_WALL, WHITE}});
+        scene.camera.projection = Projection::Orthographic;
+        scene.camera.orthoHeight = 64.0f;
+        scene.camera.target = glm::vec3(0.0f);
+        scene.camera.eye = glm::vec3(0.0f, 0.0f, -200.0f);
+        scene.camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
+        return scene;
+    };
+    const Scene hardScene = frontView(std::make_shared<const Volume>(makeHardCornellBox(64)));
+    const int a = pixelOf(hardScene, {0.0, 32.0, 0.0}).x;
+    const int b = pixelOf(hardScene, {3.0, 32.0, 0.0}).x;
+    const int left = std::min(a, b) - 1;
+    const int right = std::max(a, b) + 1;
+    auto outsideWall = [&](const Frame& f) {
+        int n = 0;
+        for (int y = 0; y < f.height; ++y)
+            for (int x = 0; x < f.width; ++x) {
+                if (x >= left && x <= right) continue;
+                const std::size_t i = (static_cast<std::size_t>(y) * f.width + x) * 4;
+                n += std::max({f.rgba[i], f.rgba[i + 1], f.rgba[i + 2]}) > 2 ? 1 : 0;
+            }
+        return n;
+    };
+    const Frame hard = renderOk(hardScene);
+    test::writePng("lhist_cornell_hard_left_band.png", hard);
+    const Frame ramped = renderOk(frontView(cornell()));
+    test::writePng("lhist_cornell_ramped_left_band.png", ramped);
+    const int hardOutside = outsideWall(hard);
+    const int rampedOutside = outsideWall(ramped);
+    std::printf("left-wall band: pixels outside the wall hard %d, ramped %d; wall columns %d-%d\n",
+                hardOutside, rampedOutside, left, right);
+    EXPECT_GT(countForeground(hard) - hardOutside, 2 * 64) << "the left wall itself must show";
+    EXPECT_GT(rampedOutside, 500) << "the ramped box's shells";
+    // Measured 604 vs 1076 (0.56).
+    EXPECT_LT(hardOutside, 0.75 * rampedOutside) << hardOutside << " vs " << rampedOutside;
 }
 
 // Isosurface mode, ambient term only: the left wall darkens in the crevice

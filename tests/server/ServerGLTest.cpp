@@ -497,6 +497,8 @@ TEST(ServerConfigGLTest, ListDatasetsGivesRealDimsOfUnopenedFiles) {
     EXPECT_EQ(byId.count("HeadMRVolume.raw"), 0u);
     ASSERT_EQ(byId.count("demo:phantom"), 1u);
     EXPECT_GT(byId["demo:phantom"].dims[0], 1u);
+    ASSERT_EQ(byId.count("demo:cornell-hard"), 1u);
+    EXPECT_EQ(byId["demo:cornell-hard"].dims, (std::array<std::uint32_t, 3>{128, 128, 128}));
     for (const auto& [id, d] : byId) {
         EXPECT_NE(d.voxelType, "unreadable") << id;
         EXPECT_FALSE(d.histogram.has_value()) << id << ": lists leave histograms out";

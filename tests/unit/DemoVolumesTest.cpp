@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdlib>
 #include <vector>
 
 namespace obscura {
@@ -114,8 +116,77 @@ TEST(DemoVolumes, CornellWallsHaveTheirValues) {
     EXPECT_TRUE(ramp);
 }
 
+// The hard-edged box: only material values, and the ramped box's geometry
+// with each material wherever its ramp is at least half its value. Sizes 64
+// (walls end mid-voxel) and 80 (walls end on a voxel face).
+TEST(DemoVolumes, HardCornellHoldsOnlyMaterialValuesInTheRampedGeometry) {
+    for (int n : {64, 80}) {
+        SCOPED_TRACE(n);
+        const Volume ramped = makeCornellBox(n);
+        const Volume hard = makeHardCornellBox(n);
+        ASSERT_EQ(hard.dims, glm::ivec3(n));
+        EXPECT_NE(hard.name.find("cornell"), std::string::npos);  // picks the cornell TF
+        const std::array<int, 6> values = {CornellValues::EMPTY,      CornellValues::LEFT_WALL,
+                                           CornellValues::RIGHT_WALL, CornellValues::WHITE,
+                                           CornellValues::SPHERE,     CornellValues::BOX};
+        const double wallEnd = std::max(2.0, n / 32.0) + 0.5;  // the left wall's face
+        int leftWallVoxels = 0;
+        int rampedInLeftBandElsewhere = 0;
+        for (int z = 0; z < n; ++z)
+            for (int y = 0; y < n; ++y)
+                for (int x = 0; x < n; ++x) {
+                    const int h = static_cast<int>(hard.valueAt(x, y, z));
+                    const int r = static_cast<int>(ramped.valueAt(x, y, z));
+                    ASSERT_NE(std::find(values.begin(), values.end(), h), values.end())
+                        << h << " at " << x << "," << y << "," << z;
+                    // No material where the ramped box has less than half of it ...
+                    ASSERT_GE(2 * r, h) << x << "," << y << "," << z;
+                    // ... and none lost where it has more than half of the brightest.
+                    if (2 * r > CornellValues::BOX) {
+                        ASSERT_GE(h, r) << x << "," << y << "," << z;
+                    }
+                    // A band around the left wall's value holds the left wall alone.
+                    if (h == CornellValues::LEFT_WALL) {
+                        ++leftWallVoxels;
+                        EXPECT_LE(x + 0.5, wallEnd) << x << "," << y << "," << z;
+                    }
+                    if (std::abs(r - CornellValues::LEFT_WALL) <= 10 && x + 0.5 > wallEnd)
+                        ++rampedInLeftBandElsewhere;
+                }
+        EXPECT_GT(leftWallVoxels, 0);
+        EXPECT_GT(rampedInLeftBandElsewhere, 0) << "the ramped box's shells the variant removes";
+
+        // Lines crossing one material each: that material exactly where the
+        // ramped box holds at least half its value, empty elsewhere.
+        const int mid = n / 2;
+        using P = std::array<int, 3>;
+        auto expectLine = [&](int value, P start, P step, int count, bool roundsToHalf = false) {
+            for (int i = 0; i < count; ++i) {
+                const int x = start[0] + i * step[0];
+                const int y = start[1] + i * step[1];
+                const int z = start[2] + i * step[2];
+                const int r = static_cast<int>(ramped.valueAt(x, y, z));
+                // The sphere's coverage rounds: a value at half could be either.
+                if (roundsToHalf && std::abs(2 * r - value) <= 1) continue;
+                EXPECT_EQ(hard.valueAt(x, y, z), 2 * r >= value ? value : 0)
+                    << value << " at " << x << "," << y << "," << z << ", ramped " << r;
+            }
+        };
+        expectLine(CornellValues::LEFT_WALL, {0, mid, mid}, {1, 0, 0}, 8);
+        expectLine(CornellValues::RIGHT_WALL, {n - 1, mid, mid}, {-1, 0, 0}, 8);
+        expectLine(CornellValues::WHITE, {mid, n - 1, mid}, {0, -1, 0}, 8);  // ceiling
+        expectLine(CornellValues::WHITE, {mid, mid, n - 1}, {0, 0, -1}, 8);  // back wall
+        // Through the sphere's centre along z (0.34n, wall + 0.17n, 0.6n).
+        const int reach = static_cast<int>(0.17 * n) + 3;
+        expectLine(CornellValues::SPHERE,
+                   {static_cast<int>(0.34 * n), static_cast<int>(wallEnd + 0.17 * n),
+                    static_cast<int>(0.6 * n) - reach},
+                   {0, 0, 1}, 2 * reach, true);
+    }
+}
+
 TEST(DemoVolumes, GenerationIsFast) {
-    for (const char* spec : {"demo:phantom", "demo:cornell"}) {
+    for (const char* spec : {"demo:phantom", "demo:cornell", "demo:cornell-hard"}) {
         const auto t0 = std::chrono::steady_clock::now();
         auto v = makeDemoVolume(spec);
         const double s =
@@ -138,6 +209,10 @@ TEST(DemoVolumes, SpecParsing) {
     auto one = makeDemoVolume("demo:cornell:1");
     ASSERT_TRUE(one.ok()) << one.message();
     EXPECT_EQ(one->dims, glm::ivec3(1));
+    auto hard = makeDemoVolume("demo:cornell-hard:24");
+    ASSERT_TRUE(hard.ok()) << hard.message();
+    EXPECT_EQ(hard->dims, glm::ivec3(24));
+    EXPECT_EQ(hard->name, "cornell-box-hard");
     for (const char* bad : {"demo:phantom:0", "demo:phantom:513", "demo:phantom:12x",
                             "demo:phantom:", "demo:cornell:-4"}) {
         auto r = makeDemoVolume(bad);
@@ -149,6 +224,7 @@ TEST(DemoVolumes, SpecParsing) {
     EXPECT_NE(unknown.message().find("demo:teapot"), std::string::npos) << unknown.message();
     EXPECT_NE(unknown.message().find("demo:phantom"), std::string::npos) << unknown.message();
     EXPECT_NE(unknown.message().find("demo:cornell"), std::string::npos) << unknown.message();
+    EXPECT_NE(unknown.message().find("demo:cornell-hard"), std::string::npos) << unknown.message();
     EXPECT_FALSE(makeDemoVolume("phantom").ok());
 }
 

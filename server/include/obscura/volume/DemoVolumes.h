@@ -40,8 +40,18 @@ struct CornellValues {
 };
 Volume makeCornellBox(int size = 128);
 
-// "demo:phantom", "demo:phantom-labels", "demo:cornell" (optionally "demo:phantom:64" for a size,
-// 1..512; default 128). Sizes outside 1..512 and unknown names are errors.
+// The same box with hard edges: a voxel at least half covered by a material
+// (by makeCornellBox's ramp) is that material, any other is 0, so every
+// voxel holds exactly one of the CornellValues (clean histograms; no ramp
+// voxel of a brighter object inside a darker one's band). Trilinear
+// sampling still passes through every value between air and a material, so
+// a narrow band still paints thin shells on brighter objects, about half
+// as many pixels as with makeCornellBox (LhistGLTest).
+Volume makeHardCornellBox(int size = 128);
+
+// "demo:phantom", "demo:phantom-labels", "demo:cornell", "demo:cornell-hard"
+// (optionally "demo:phantom:64" for a size, 1..512; default 128). Sizes outside 1..512 and unknown
+// names are errors.
 Result<Volume> makeDemoVolume(std::string_view spec);
 
 }  // namespace obscura
