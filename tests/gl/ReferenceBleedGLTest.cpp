@@ -320,6 +320,17 @@ TEST(ReferenceBleedGLTest, BadParametersFailCleanly) {
     auto result = computeBleedEnvironment(volume, voxelStepTable(scene.transferFunction), p);
     ASSERT_FALSE(result);
     EXPECT_NE(result.message().find("directions"), std::string::npos) << result.message();
+
+    // More work than the render thread may spend: refused before starting.
+    const Volume large = makeCornellBox(64);
+    BleedEnvironmentParameters heavy;
+    heavy.radius = 32;
+    heavy.directions = 4096;
+    heavy.stepVoxels = 0.05f;
+    EXPECT_GT(bleedGatherWork(large, heavy), MAX_BLEED_GATHER_WORK);
+    auto refused = computeBleedEnvironment(large, voxelStepTable(scene.transferFunction), heavy);
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.message().find("limit"), std::string::npos) << refused.message();
 }
 
 }  // namespace

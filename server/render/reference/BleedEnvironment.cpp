@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <thread>
 
@@ -238,11 +239,28 @@ std::vector<glm::vec3> fibonacciSphere(int count) {
     return directions;
 }
 
+double bleedGatherWork(const Volume& volume, const BleedEnvironmentParameters& parameters) {
+    const double voxels = static_cast<double>(volume.voxelCount());
+    const double r = std::max(parameters.radius, 0);
+    if (parameters.weighting == BleedWeighting::Histogram) return voxels * 4.19 * r * r * r;
+    return voxels * std::max(parameters.directions, 0) *
+           std::ceil(r / std::max(parameters.stepVoxels, 1e-3f));
+}
+
 Result<BleedEnvironment> computeBleedEnvironment(const Volume& volume,
                                                  std::span<const glm::vec4> voxelStepTf,
                                                  const BleedEnvironmentParameters& parameters) {
     auto gatherer = BleedGatherer::create(volume, voxelStepTf, parameters);
     if (!gatherer) return gatherer.error();
+    const double work = bleedGatherWork(volume, parameters);
+    if (work > MAX_BLEED_GATHER_WORK) {
+        char message[256];
+        std::snprintf(message, sizeof message,
+                      "reference-bleed: gathering would take %.3g lookups (limit %.3g): lower "
+                      "directions or radius, raise rayStep, or use a smaller volume",
+                      work, MAX_BLEED_GATHER_WORK);
+        return makeError(message);
+    }
     const glm::ivec3 dims = volume.dims;
     BleedEnvironment result;
     result.dims = dims;

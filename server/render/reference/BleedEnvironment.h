@@ -111,6 +111,13 @@ class BleedGatherer {
     std::unique_ptr<Impl> mImpl;
 };
 
+// Volume lookups computeBleedEnvironment would make (voxels x directions x
+// steps, or voxels x sphere offsets), and the most it agrees to: it runs on
+// the render thread, and 2e10 is ~3 minutes at the ~1e8 lookups/s of this
+// 2-core machine; beyond that it fails with a message instead.
+inline constexpr double MAX_BLEED_GATHER_WORK = 2e10;
+double bleedGatherWork(const Volume& volume, const BleedEnvironmentParameters& parameters);
+
 // Every voxel's entries, on parameters.threads workers.
 // `voxelStepTf`: the TF table at the one-voxel step (entry i at f = i /
 // (size - 1), straight colour and opacity), as
