@@ -46,6 +46,7 @@ target_sources(obscura_server PRIVATE
     render/reference/ReferencePass.cpp
     render/reference/BleedEnvironment.cpp
     render/lhist/ClusteredHistograms.cpp
+    render/lhist/CodewordNeighbours.cpp
     render/lhist/HistogramPacking.cpp
     render/lhist/LhistCache.cpp
     render/lhist/LhistPreprocess.cpp

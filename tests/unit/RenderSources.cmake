@@ -8,4 +8,5 @@ target_sources(obscura_unit_tests PRIVATE
     unit/EvalTest.cpp
     unit/LhistPreprocessTest.cpp
     unit/LhistCacheTest.cpp
+    unit/CodewordNeighboursTest.cpp
 )

@@ -7,6 +7,7 @@
 #include <thread>
 #include <unordered_set>
 
+#include "render/lhist/CodewordNeighbours.h"
 #include "render/lhist/HistogramPacking.h"
 #include "render/lhist/LocalHistograms.h"
 #include "render/lhist/VectorQuantiser.h"
@@ -171,6 +172,7 @@ Result<std::shared_ptr<const ClusteredHistograms>> computeClusteredHistograms(
 
     // Assigning: the sweep over every voxel, in z-slabs per worker.
     start = Clock::now();
+    const CodewordNeighbours neighbours(book, CodewordNeighbours::DEFAULT_LIST_LENGTH, threads);
     auto result = std::make_shared<ClusteredHistograms>();
     result->dims = dims;
     result->bins = bins;
@@ -217,7 +219,7 @@ Result<std::shared_ptr<const ClusteredHistograms>> computeClusteredHistograms(
                                 int id = guess[h];
                                 if (!havePrevious ||
                                     std::memcmp(p, q, packedCount * sizeof(float)) != 0)
-                                    id = book.nearest(p, guess[h]);
+                                    id = neighbours.nearest(p, guess[h]);
                                 guess[h] = id;
                                 ids[h][i] = static_cast<std::uint16_t>(id);
                                 ++count[static_cast<std::size_t>(id)];
@@ -256,7 +258,7 @@ Result<std::shared_ptr<const ClusteredHistograms>> computeClusteredHistograms(
     const std::size_t accumulatorBytes =
         sums.size() * clusterCount * binCount * sizeof(double) + sums.size() * clusterCount * 8;
     stats.peakWorkingBytes = binned.memoryBytes() + result->memoryBytes() +
-                             std::max(trainingBytes, accumulatorBytes) +
+                             std::max(trainingBytes, accumulatorBytes + neighbours.memoryBytes()) +
                              book.words().size() * sizeof(float);
     report(0.98, "assigning");
     if (statsOut != nullptr) *statsOut = stats;

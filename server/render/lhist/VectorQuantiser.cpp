@@ -1,6 +1,9 @@
 #include "render/lhist/VectorQuantiser.h"
 
+#include "render/lhist/CodewordNeighbours.h"
+
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <thread>
 
@@ -9,35 +12,44 @@ namespace obscura {
 Codebook::Codebook(int dimension, std::vector<float> words)
     : mDimension(dimension), mWords(std::move(words)) {}
 
-int Codebook::nearest(const float* v, int guess, float* squaredDistance) const {
+namespace {
+
+// Squared distance, 4 dimensions at a time, stopping early once the sum
+// exceeds `limit`. Without an early stop the result does not depend on
+// `limit`: every caller sums in this one order.
+inline float partialSquaredDistance(const float* v, const float* w, int dimension, float limit) {
+    float d = 0.0f;
+    int i = 0;
+    for (; i + 4 <= dimension && d <= limit; i += 4)
+        d += (v[i] - w[i]) * (v[i] - w[i]) + (v[i + 1] - w[i + 1]) * (v[i + 1] - w[i + 1]) +
+             (v[i + 2] - w[i + 2]) * (v[i + 2] - w[i + 2]) +
+             (v[i + 3] - w[i + 3]) * (v[i + 3] - w[i + 3]);
+    if (d > limit) return d;
+    for (; i < dimension; ++i) d += (v[i] - w[i]) * (v[i] - w[i]);
+    return d;
+}
+
+}  // namespace
+
+float Codebook::squaredDistance(const float* v, int c) const {
+    return partialSquaredDistance(v, word(c), mDimension, std::numeric_limits<float>::infinity());
+}
+
+int Codebook::nearest(const float* v, int guess, float* squaredDistanceOut) const {
     const int count = size();
     if (guess < 0 || guess >= count) guess = 0;
-    auto full = [&](int c) {
-        const float* w = word(c);
-        float d = 0.0f;
-        for (int i = 0; i < mDimension; ++i) d += (v[i] - w[i]) * (v[i] - w[i]);
-        return d;
-    };
     int best = guess;
-    float bestDistance = full(guess);
+    float bestDistance = squaredDistance(v, guess);
     for (int c = 0; c < count; ++c) {
         if (c == guess) continue;
-        const float* w = word(c);
-        float d = 0.0f;
-        int i = 0;
         // Partial distance: give up on c as soon as it is farther than the best.
-        for (; i + 4 <= mDimension && d <= bestDistance; i += 4)
-            d += (v[i] - w[i]) * (v[i] - w[i]) + (v[i + 1] - w[i + 1]) * (v[i + 1] - w[i + 1]) +
-                 (v[i + 2] - w[i + 2]) * (v[i + 2] - w[i + 2]) +
-                 (v[i + 3] - w[i + 3]) * (v[i + 3] - w[i + 3]);
-        if (d > bestDistance) continue;
-        for (; i < mDimension; ++i) d += (v[i] - w[i]) * (v[i] - w[i]);
+        const float d = partialSquaredDistance(v, word(c), mDimension, bestDistance);
         if (d < bestDistance || (d == bestDistance && c < best)) {
             best = c;
             bestDistance = d;
         }
     }
-    if (squaredDistance != nullptr) *squaredDistance = bestDistance;
+    if (squaredDistanceOut != nullptr) *squaredDistanceOut = bestDistance;
     return best;
 }
 
@@ -135,9 +147,15 @@ LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgO
                 return result;
             }
             const Codebook book(dimension, words);
+            // Every vector's search starts from its codeword of the last
+            // pass, usually still the nearest, which the neighbour lists
+            // confirm without scanning the codebook.
+            const CodewordNeighbours neighbours(book, CodewordNeighbours::DEFAULT_LIST_LENGTH,
+                                                options.threads);
             parallelFor(count, options.threads, [&](std::size_t begin, std::size_t end, int) {
                 for (std::size_t i = begin; i < end; ++i)
-                    assignment[i] = book.nearest(&training[i * dim], assignment[i], &distance[i]);
+                    assignment[i] =
+                        neighbours.nearest(&training[i * dim], assignment[i], &distance[i]);
             });
             double total = 0.0;
             for (std::size_t i = 0; i < count; ++i) total += weightOf(i) * distance[i];

@@ -31,6 +31,10 @@ class Codebook {
     // exceeds the best so far. Ties go to the lower index.
     int nearest(const float* v, int guess, float* squaredDistance = nullptr) const;
 
+    // Squared L2 distance from v to codeword c, summed in the order every
+    // search uses, so that searches agree bit for bit on ties.
+    float squaredDistance(const float* v, int c) const;
+
   private:
     int mDimension = 0;
     std::vector<float> mWords;

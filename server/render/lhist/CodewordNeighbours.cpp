@@ -1,0 +1,84 @@
+#include "render/lhist/CodewordNeighbours.h"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+namespace obscura {
+
+namespace {
+
+float squaredDistance(const float* a, const float* b, int dimension) {
+    float d = 0.0f;
+    for (int i = 0; i < dimension; ++i) d += (a[i] - b[i]) * (a[i] - b[i]);
+    return d;
+}
+
+}  // namespace
+
+CodewordNeighbours::CodewordNeighbours(const Codebook& book, int listLength, int threads)
+    : mBook(book), mLength(std::clamp(listLength, 0, std::max(0, book.size() - 1))) {
+    const int count = book.size();
+    const std::size_t length = static_cast<std::size_t>(mLength);
+    mNeighbours.resize(static_cast<std::size_t>(count) * length);
+    if (length == 0) return;
+    auto build = [&](int begin, int end) {
+        std::vector<Neighbour> all;
+        for (int c = begin; c < end; ++c) {
+            all.clear();
+            for (int o = 0; o < count; ++o) {
+                if (o == c) continue;
+                all.push_back(
+                    {std::sqrt(squaredDistance(book.word(c), book.word(o), book.dimension())),
+                     static_cast<std::uint32_t>(o)});
+            }
+            const auto nearer = [](const Neighbour& a, const Neighbour& b) {
+                return a.distance < b.distance || (a.distance == b.distance && a.word < b.word);
+            };
+            std::partial_sort(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(length),
+                              all.end(), nearer);
+            std::copy_n(all.begin(), length,
+                        mNeighbours.begin() + static_cast<std::ptrdiff_t>(c * length));
+        }
+    };
+    threads = std::clamp(threads, 1, std::max(1, count / 64));
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t)
+        pool.emplace_back(build, count * t / threads, count * (t + 1) / threads);
+    build(0, count / threads);
+    for (auto& th : pool) th.join();
+}
+
+int CodewordNeighbours::nearest(const float* v, int guess, float* squaredDistanceOut) const {
+    const int count = mBook.size();
+    if (guess < 0 || guess >= count) guess = 0;
+    int best = guess;
+    float bestSquared = mBook.squaredDistance(v, best);
+    // Walk the best codeword's neighbours outwards; restart from a new best.
+    for (bool improved = true; improved;) {
+        improved = false;
+        // Margin: float distances are off by ~dimension x 2^-24 relative, so
+        // codewords that could tie or win in float arithmetic stay inside.
+        const float reach = 2.0f * std::sqrt(bestSquared) * (1.0f + 1e-4f) + 1e-9f;
+        const Neighbour* list = listOf(best);
+        int k = 0;
+        for (; k < mLength && list[k].distance <= reach; ++k) {
+            const int c = static_cast<int>(list[k].word);
+            const float d = mBook.squaredDistance(v, c);
+            if (d < bestSquared || (d == bestSquared && c < best)) {
+                best = c;
+                bestSquared = d;
+                improved = true;
+                break;
+            }
+        }
+        // The list ended before its distances passed the reach: codewords
+        // beyond it may still be nearer, so scan them all.
+        if (!improved && k == mLength && mLength < count - 1)
+            return mBook.nearest(v, best, squaredDistanceOut);
+    }
+    if (squaredDistanceOut != nullptr) *squaredDistanceOut = bestSquared;
+    return best;
+}
+
+}  // namespace obscura

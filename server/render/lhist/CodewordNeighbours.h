@@ -1,0 +1,49 @@
+#pragma once
+// Exact nearest-codeword search that starts from a good guess (Orchard
+// 1991): with each codeword's other codewords sorted by distance, a search
+// holding the best codeword b at distance d from the query only needs the
+// codewords within 2d of b, since by the triangle inequality any c with
+// |b - c| > 2d is farther from the query than b. The lhist assignment sweep
+// (LhistPreprocess) seeds every voxel's search with its x-neighbour's
+// codeword, whose histograms are nearly the same, so d is small and the walk
+// short; Codebook::nearest scans every codeword.
+#include <cstdint>
+#include <vector>
+
+#include "render/lhist/VectorQuantiser.h"
+
+namespace obscura {
+
+class CodewordNeighbours {
+  public:
+    // Measured on the bucky and MRI-head training sets at nc 2048: 32 and
+    // 128 fall back to the full scan often, 1024 costs more to sort than it
+    // saves; 512 is 8 MiB at nc 2048.
+    static constexpr int DEFAULT_LIST_LENGTH = 512;
+
+    // Keeps, per codeword, the `listLength` nearest others (memory
+    // size x listLength x 8 bytes); a search that walks off the end of a
+    // list finishes with Codebook::nearest, so the answer stays exact.
+    CodewordNeighbours(const Codebook& book, int listLength, int threads);
+
+    // The same answer as book.nearest(v, guess, squaredDistance): the
+    // exhaustive minimum, ties to the lower index.
+    int nearest(const float* v, int guess, float* squaredDistance = nullptr) const;
+
+    std::size_t memoryBytes() const { return mNeighbours.size() * sizeof(Neighbour); }
+
+  private:
+    struct Neighbour {
+        float distance;  // Euclidean, not squared
+        std::uint32_t word;
+    };
+    const Neighbour* listOf(int c) const {
+        return mNeighbours.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(mLength);
+    }
+
+    const Codebook& mBook;
+    int mLength = 0;
+    std::vector<Neighbour> mNeighbours;
+};
+
+}  // namespace obscura
