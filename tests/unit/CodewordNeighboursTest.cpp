@@ -59,6 +59,62 @@ TEST(CodewordNeighbours, NearestIsTheExhaustiveMinimumForAnyGuessAndListLength) 
     }
 }
 
+TEST(CodewordNeighbours, ListsKeptWhileCodewordsMoveStayExact) {
+    // Lloyd passes reuse the lists of an earlier pass: the moves loosen the
+    // stop, so the answers must stay the exhaustive ones for small and for
+    // large moves.
+    const int dim = 16;
+    const int words = 200;
+    const std::vector<float> before = gaussianClusters(words, dim, 5);
+    const Codebook first(dim, before);
+    const std::vector<float> queries = gaussianClusters(300, dim, 6);
+    for (float scale : {0.005f, 0.05f, 0.5f}) {
+        std::mt19937_64 engine(7);
+        std::normal_distribution<float> move(0.0f, scale);
+        std::vector<float> after = before;
+        for (float& x : after) x += move(engine);
+        const Codebook moved(dim, after);
+        for (int length : {4, 32, words - 1}) {
+            CodewordNeighbours neighbours(first, length, 2);
+            neighbours.follow(moved);
+            EXPECT_GT(neighbours.largestMove(), 0.0f);
+            for (int q = 0; q < 300; ++q) {
+                const float* v = &queries[static_cast<std::size_t>(q * dim)];
+                float expectedD = 0.0f;
+                const int expected = exhaustiveNearest(moved, v, &expectedD);
+                for (int guess : {0, (q * 13) % words, expected}) {
+                    float d = -1.0f;
+                    ASSERT_EQ(neighbours.nearest(v, guess, &d), expected)
+                        << "move " << scale << ", list length " << length << ", query " << q;
+                    EXPECT_EQ(d, expectedD);
+                }
+            }
+        }
+    }
+}
+
+TEST(CodewordNeighbours, AFarMoveIsFoundThroughStaleLists) {
+    // Codewords 1 apart on a line; then word 0 jumps next to where word 50
+    // was and 50 jumps to 0's place (as an emptied LBG codeword does). The
+    // stale lists put 0 far from 49; a query by 49 must still find 0.
+    const int dim = 4;
+    const int words = 60;
+    std::vector<float> line(static_cast<std::size_t>(words * dim), 0.0f);
+    for (int c = 0; c < words; ++c) line[static_cast<std::size_t>(c * dim)] = static_cast<float>(c);
+    const Codebook first(dim, line);
+    std::vector<float> swapped = line;
+    swapped[0] = 50.0f;
+    swapped[50 * dim] = 0.0f;
+    const Codebook moved(dim, swapped);
+    CodewordNeighbours neighbours(first, words - 1, 1);
+    neighbours.follow(moved);
+    EXPECT_FLOAT_EQ(neighbours.largestMove(), 50.0f * (1.0f + 1e-5f) + 1e-9f);
+    const float query[4] = {50.2f, 0.0f, 0.0f, 0.0f};
+    float d = 0.0f;
+    EXPECT_EQ(neighbours.nearest(query, 49, &d), 0);
+    EXPECT_NEAR(d, 0.04f, 1e-5f);
+}
+
 TEST(CodewordNeighbours, TiesAndDuplicateCodewordsGoToTheLowerIndex) {
     // Integer coordinates: every distance below is exact in float.
     const int dim = 4;
@@ -93,13 +149,15 @@ TEST(CodewordNeighbours, TiesAndDuplicateCodewordsGoToTheLowerIndex) {
 TEST(CodewordNeighbours, ListsAreCappedByTheCodebookAndOneWordIsTrivial) {
     const Codebook one(3, {0.5f, 0.5f, 0.5f});
     const CodewordNeighbours neighbours(one, 512, 2);
-    EXPECT_EQ(neighbours.memoryBytes(), 0u);
+    // No lists; the codeword copy and its move.
+    EXPECT_EQ(neighbours.memoryBytes(), (3u + 1u) * sizeof(float));
     const float v[3] = {7, 8, 9};
     float d = 0.0f;
     EXPECT_EQ(neighbours.nearest(v, 0, &d), 0);
     EXPECT_FLOAT_EQ(d, 6.5f * 6.5f + 7.5f * 7.5f + 8.5f * 8.5f);
     const Codebook three(1, {0.0f, 1.0f, 5.0f});
-    EXPECT_EQ(CodewordNeighbours(three, 512, 1).memoryBytes(), 3u * 2u * 8u);
+    // Lists of 2 (capped from 512) per word, 8 bytes an entry.
+    EXPECT_EQ(CodewordNeighbours(three, 512, 1).memoryBytes(), 3u * 2u * 8u + 6u * sizeof(float));
 }
 
 }  // namespace

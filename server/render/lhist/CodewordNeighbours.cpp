@@ -17,7 +17,10 @@ float squaredDistance(const float* a, const float* b, int dimension) {
 }  // namespace
 
 CodewordNeighbours::CodewordNeighbours(const Codebook& book, int listLength, int threads)
-    : mBook(book), mLength(std::clamp(listLength, 0, std::max(0, book.size() - 1))) {
+    : mBook(&book),
+      mLength(std::clamp(listLength, 0, std::max(0, book.size() - 1))),
+      mBuiltWords(book.words()),
+      mMove(static_cast<std::size_t>(book.size()), 0.0f) {
     const int count = book.size();
     const std::size_t length = static_cast<std::size_t>(mLength);
     mNeighbours.resize(static_cast<std::size_t>(count) * length);
@@ -47,24 +50,48 @@ CodewordNeighbours::CodewordNeighbours(const Codebook& book, int listLength, int
         pool.emplace_back(build, count * t / threads, count * (t + 1) / threads);
     build(0, count / threads);
     for (auto& th : pool) th.join();
+    std::vector<float> nearestOther(static_cast<std::size_t>(count));
+    for (int c = 0; c < count; ++c)
+        nearestOther[static_cast<std::size_t>(c)] = listOf(c)[0].distance;
+    const auto middle = nearestOther.begin() + count / 2;
+    std::nth_element(nearestOther.begin(), middle, nearestOther.end());
+    mTypicalSpacing = *middle;
+}
+
+void CodewordNeighbours::follow(const Codebook& current) {
+    mBook = &current;
+    const int dimension = current.dimension();
+    mLargestMove = 0.0f;
+    for (int c = 0; c < current.size(); ++c) {
+        const float move = std::sqrt(squaredDistance(
+            current.word(c), mBuiltWords.data() + static_cast<std::size_t>(c) * dimension,
+            dimension));
+        // Rounded up a little: a bound that is too small could stop a walk early.
+        mMove[static_cast<std::size_t>(c)] = move * (1.0f + 1e-5f) + 1e-9f;
+        mLargestMove = std::max(mLargestMove, mMove[static_cast<std::size_t>(c)]);
+    }
 }
 
 int CodewordNeighbours::nearest(const float* v, int guess, float* squaredDistanceOut) const {
-    const int count = mBook.size();
+    const Codebook& book = *mBook;
+    const int count = book.size();
     if (guess < 0 || guess >= count) guess = 0;
     int best = guess;
-    float bestSquared = mBook.squaredDistance(v, best);
+    float bestSquared = book.squaredDistance(v, best);
     // Walk the best codeword's neighbours outwards; restart from a new best.
     for (bool improved = true; improved;) {
         improved = false;
-        // Margin: float distances are off by ~dimension x 2^-24 relative, so
-        // codewords that could tie or win in float arithmetic stay inside.
-        const float reach = 2.0f * std::sqrt(bestSquared) * (1.0f + 1e-4f) + 1e-9f;
+        // Beyond this listed distance no codeword can be within 2 x the best
+        // distance of the best codeword now, after the moves. The relative
+        // margin covers float rounding (~dimension x 2^-24), so codewords
+        // that could tie or win in float arithmetic stay inside.
+        const float reach = 2.0f * std::sqrt(bestSquared) * (1.0f + 1e-4f) + 1e-9f +
+                            mMove[static_cast<std::size_t>(best)] + mLargestMove;
         const Neighbour* list = listOf(best);
         int k = 0;
         for (; k < mLength && list[k].distance <= reach; ++k) {
             const int c = static_cast<int>(list[k].word);
-            const float d = mBook.squaredDistance(v, c);
+            const float d = book.squaredDistance(v, c);
             if (d < bestSquared || (d == bestSquared && c < best)) {
                 best = c;
                 bestSquared = d;
@@ -75,7 +102,7 @@ int CodewordNeighbours::nearest(const float* v, int guess, float* squaredDistanc
         // The list ended before its distances passed the reach: codewords
         // beyond it may still be nearer, so scan them all.
         if (!improved && k == mLength && mLength < count - 1)
-            return mBook.nearest(v, best, squaredDistanceOut);
+            return book.nearest(v, best, squaredDistanceOut);
     }
     if (squaredDistanceOut != nullptr) *squaredDistanceOut = bestSquared;
     return best;

@@ -24,26 +24,46 @@ class CodewordNeighbours {
     // Keeps, per codeword, the `listLength` nearest others (memory
     // size x listLength x 8 bytes); a search that walks off the end of a
     // list finishes with Codebook::nearest, so the answer stays exact.
+    // `book` must outlive the searches (or be replaced with follow()).
     CodewordNeighbours(const Codebook& book, int listLength, int threads);
+
+    // Searches `current` from now on: the same number of codewords, moved
+    // since the lists were built (a Lloyd pass). The lists are kept, their
+    // distances loosened by the moves (|b'c'| >= |bc| - move(b) - move(c)),
+    // so searches stay exact but walk further as the moves add up.
+    void follow(const Codebook& current);
+    // The largest move since the lists were built, and the median distance
+    // from a codeword to its nearest other then: rebuild once the moves are
+    // no longer small against the spacing.
+    float largestMove() const { return mLargestMove; }
+    float typicalSpacing() const { return mTypicalSpacing; }
+    int size() const { return static_cast<int>(mMove.size()); }
 
     // The same answer as book.nearest(v, guess, squaredDistance): the
     // exhaustive minimum, ties to the lower index.
     int nearest(const float* v, int guess, float* squaredDistance = nullptr) const;
 
-    std::size_t memoryBytes() const { return mNeighbours.size() * sizeof(Neighbour); }
+    std::size_t memoryBytes() const {
+        return mNeighbours.size() * sizeof(Neighbour) +
+               (mBuiltWords.size() + mMove.size()) * sizeof(float);
+    }
 
   private:
     struct Neighbour {
-        float distance;  // Euclidean, not squared
+        float distance;  // Euclidean (not squared), when the lists were built
         std::uint32_t word;
     };
     const Neighbour* listOf(int c) const {
         return mNeighbours.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(mLength);
     }
 
-    const Codebook& mBook;
+    const Codebook* mBook;
     int mLength = 0;
     std::vector<Neighbour> mNeighbours;
+    std::vector<float> mBuiltWords;  // the codewords the lists were built from
+    std::vector<float> mMove;        // per codeword, how far it moved since
+    float mLargestMove = 0.0f;
+    float mTypicalSpacing = 0.0f;
 };
 
 }  // namespace obscura

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <thread>
 
 namespace obscura {
@@ -109,6 +110,7 @@ LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgO
         return sum;
     };
 
+    std::optional<CodewordNeighbours> neighbours;
     bool first = true;
     while (true) {
         if (!first) {
@@ -149,13 +151,23 @@ LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgO
             const Codebook book(dimension, words);
             // Every vector's search starts from its codeword of the last
             // pass, usually still the nearest, which the neighbour lists
-            // confirm without scanning the codebook.
-            const CodewordNeighbours neighbours(book, CodewordNeighbours::DEFAULT_LIST_LENGTH,
-                                                options.threads);
+            // confirm without scanning the codebook. Building the lists costs
+            // more than a pass's searches, so they are kept across the passes
+            // of one codebook size until the codewords have moved a quarter
+            // of their typical spacing.
+            if (neighbours && neighbours->size() == size) {
+                neighbours->follow(book);
+                if (neighbours->largestMove() > 0.25f * neighbours->typicalSpacing())
+                    neighbours.reset();
+            } else {
+                neighbours.reset();
+            }
+            if (!neighbours)
+                neighbours.emplace(book, CodewordNeighbours::DEFAULT_LIST_LENGTH, options.threads);
             parallelFor(count, options.threads, [&](std::size_t begin, std::size_t end, int) {
                 for (std::size_t i = begin; i < end; ++i)
                     assignment[i] =
-                        neighbours.nearest(&training[i * dim], assignment[i], &distance[i]);
+                        neighbours->nearest(&training[i * dim], assignment[i], &distance[i]);
             });
             double total = 0.0;
             for (std::size_t i = 0; i < count; ++i) total += weightOf(i) * distance[i];
