@@ -77,7 +77,8 @@ TEST(CodewordNeighbours, ListsKeptWhileCodewordsMoveStayExact) {
         for (int length : {4, 32, words - 1}) {
             CodewordNeighbours neighbours(first, length, 2);
             neighbours.follow(moved);
-            EXPECT_GT(neighbours.largestMove(), 0.0f);
+            EXPECT_LE(neighbours.largestMove(),
+                      CodewordNeighbours::JUMP_FRACTION * neighbours.typicalSpacing());
             for (int q = 0; q < 300; ++q) {
                 const float* v = &queries[static_cast<std::size_t>(q * dim)];
                 float expectedD = 0.0f;
@@ -108,7 +109,8 @@ TEST(CodewordNeighbours, AFarMoveIsFoundThroughStaleLists) {
     const Codebook moved(dim, swapped);
     CodewordNeighbours neighbours(first, words - 1, 1);
     neighbours.follow(moved);
-    EXPECT_FLOAT_EQ(neighbours.largestMove(), 50.0f * (1.0f + 1e-5f) + 1e-9f);
+    EXPECT_EQ(neighbours.jumpedCount(), 2u);  // words 0 and 50
+    EXPECT_LT(neighbours.largestMove(), 1e-6f);  // the others stayed
     const float query[4] = {50.2f, 0.0f, 0.0f, 0.0f};
     float d = 0.0f;
     EXPECT_EQ(neighbours.nearest(query, 49, &d), 0);

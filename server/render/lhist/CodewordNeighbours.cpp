@@ -61,14 +61,20 @@ CodewordNeighbours::CodewordNeighbours(const Codebook& book, int listLength, int
 void CodewordNeighbours::follow(const Codebook& current) {
     mBook = &current;
     const int dimension = current.dimension();
+    const float jumpLimit = JUMP_FRACTION * mTypicalSpacing;
     mLargestMove = 0.0f;
+    mJumped.clear();
     for (int c = 0; c < current.size(); ++c) {
         const float move = std::sqrt(squaredDistance(
             current.word(c), mBuiltWords.data() + static_cast<std::size_t>(c) * dimension,
             dimension));
         // Rounded up a little: a bound that is too small could stop a walk early.
-        mMove[static_cast<std::size_t>(c)] = move * (1.0f + 1e-5f) + 1e-9f;
-        mLargestMove = std::max(mLargestMove, mMove[static_cast<std::size_t>(c)]);
+        const float bound = move * (1.0f + 1e-5f) + 1e-9f;
+        mMove[static_cast<std::size_t>(c)] = bound;
+        if (bound > jumpLimit)
+            mJumped.push_back(c);
+        else
+            mLargestMove = std::max(mLargestMove, bound);
     }
 }
 
@@ -78,11 +84,21 @@ int CodewordNeighbours::nearest(const float* v, int guess, float* squaredDistanc
     if (guess < 0 || guess >= count) guess = 0;
     int best = guess;
     float bestSquared = book.squaredDistance(v, best);
+    // Codewords that jumped are compared directly, so that the walks'
+    // slack only has to cover the small moves of all the others.
+    for (int c : mJumped) {
+        const float d = book.squaredDistance(v, c);
+        if (d < bestSquared || (d == bestSquared && c < best)) {
+            best = c;
+            bestSquared = d;
+        }
+    }
     // Walk the best codeword's neighbours outwards; restart from a new best.
     for (bool improved = true; improved;) {
         improved = false;
-        // Beyond this listed distance no codeword can be within 2 x the best
-        // distance of the best codeword now, after the moves. The relative
+        // Beyond this listed distance no codeword that did not jump can be
+        // within 2 x the best distance of the best codeword now, after the
+        // moves. The relative
         // margin covers float rounding (~dimension x 2^-24), so codewords
         // that could tie or win in float arithmetic stay inside.
         const float reach = 2.0f * std::sqrt(bestSquared) * (1.0f + 1e-4f) + 1e-9f +

@@ -30,12 +30,18 @@ class CodewordNeighbours {
     // Searches `current` from now on: the same number of codewords, moved
     // since the lists were built (a Lloyd pass). The lists are kept, their
     // distances loosened by the moves (|b'c'| >= |bc| - move(b) - move(c)),
-    // so searches stay exact but walk further as the moves add up.
+    // so searches stay exact but walk further as the moves add up. Codewords
+    // that moved more than JUMP_FRACTION of the typical spacing (LBG moves
+    // an emptied codeword across the codebook) are compared directly in
+    // every search instead of loosening every walk.
     void follow(const Codebook& current);
-    // The largest move since the lists were built, and the median distance
-    // from a codeword to its nearest other then: rebuild once the moves are
-    // no longer small against the spacing.
+    static constexpr float JUMP_FRACTION = 0.25f;
+    // The largest move of a codeword that did not jump (at most
+    // JUMP_FRACTION x typicalSpacing()), how many jumped, and the median
+    // distance from a codeword to its nearest other when the lists were
+    // built.
     float largestMove() const { return mLargestMove; }
+    std::size_t jumpedCount() const { return mJumped.size(); }
     float typicalSpacing() const { return mTypicalSpacing; }
     int size() const { return static_cast<int>(mMove.size()); }
 
@@ -62,6 +68,7 @@ class CodewordNeighbours {
     std::vector<Neighbour> mNeighbours;
     std::vector<float> mBuiltWords;  // the codewords the lists were built from
     std::vector<float> mMove;        // per codeword, how far it moved since
+    std::vector<int> mJumped;        // moved more than JUMP_FRACTION x spacing
     float mLargestMove = 0.0f;
     float mTypicalSpacing = 0.0f;
 };

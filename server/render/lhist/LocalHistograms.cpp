@@ -20,8 +20,9 @@ std::vector<SphereOffset> sphereOffsets(int radius, glm::dvec3 spacing) {
                 const glm::dvec3 p = glm::dvec3(dx, dy, dz) * scale;
                 const double d2 = glm::dot(p, p);
                 if (d2 > limit) continue;
-                offsets.push_back(
-                    {glm::ivec3(dx, dy, dz), glm::vec3(p), static_cast<float>(1.0 / d2)});
+                const glm::vec3 position(p);
+                offsets.push_back({glm::ivec3(dx, dy, dz), position, static_cast<float>(1.0 / d2),
+                                   glm::length(position)});
             }
     return offsets;
 }
@@ -96,7 +97,7 @@ void LocalHistogramKernel::compute(int x, int y, int z, SparseHistogram& forward
         const std::uint16_t bin =
             bins[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(centre) + mLinear[k])];
         const float side = glm::dot(o.position, g);
-        const float tolerance = planeTolerance * glm::length(o.position);
+        const float tolerance = planeTolerance * o.length;
         if (side > tolerance) {
             forward.add(bin, o.weight);
         } else if (side < -tolerance) {

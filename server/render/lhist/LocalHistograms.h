@@ -27,6 +27,7 @@ struct SphereOffset {
     glm::ivec3 step;      // in voxels
     glm::vec3 position;   // in units of d_min
     float weight = 0.0f;  // 1 / |position|^2
+    float length = 0.0f;  // |position| (float, as glm::length gives it)
 };
 
 // The offsets of S_r (centre excluded) on a grid with `spacing`.

@@ -56,6 +56,10 @@ int Codebook::nearest(const float* v, int guess, float* squaredDistanceOut) cons
 
 namespace {
 
+// Each search compares the jumped codewords directly: a few dozen cost less
+// than rebuilding the lists.
+constexpr std::size_t MAX_JUMPED = 32;
+
 template <typename Fn>
 void parallelFor(std::size_t count, int threads, Fn fn) {
     threads = std::max(1, std::min<int>(threads, static_cast<int>(count / 256) + 1));
@@ -152,13 +156,11 @@ LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgO
             // Every vector's search starts from its codeword of the last
             // pass, usually still the nearest, which the neighbour lists
             // confirm without scanning the codebook. Building the lists costs
-            // more than a pass's searches, so they are kept across the passes
-            // of one codebook size until the codewords have moved a quarter
-            // of their typical spacing.
+            // about 10x a pass's searches, so the passes of one codebook size
+            // keep them until more than MAX_JUMPED codewords have jumped.
             if (neighbours && neighbours->size() == size) {
                 neighbours->follow(book);
-                if (neighbours->largestMove() > 0.25f * neighbours->typicalSpacing())
-                    neighbours.reset();
+                if (neighbours->jumpedCount() > MAX_JUMPED) neighbours.reset();
             } else {
                 neighbours.reset();
             }
