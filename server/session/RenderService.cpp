@@ -352,8 +352,9 @@ void RenderService::tellViewersTaskEnded(Client& c, std::uint32_t taskId, SinkRe
     progress.taskId = taskId;
     progress.fraction = 1.0;
     progress.message = cancelled ? std::string("lhist preprocessing: cancelled")
-                       : status  ? status->message
-                                 : std::string("lhist preprocessing failed");
+                       : status
+                           ? status->message
+                           : std::string("lhist preprocessing ended");  // an old task, forgotten
     progress.message += "; frames use the method's plain shading";
     deliverToViewers(c, progress, keep);
 }
