@@ -28,6 +28,7 @@ target_sources(obscura_server PRIVATE
     render/methods/VaoMethod.cpp
     render/methods/VctMethod.cpp
     render/methods/LhistMethod.cpp
+    render/methods/LhistShading.cpp
     render/methods/ReferenceBleedMethod.cpp
     render/lhist/LhistTable.cpp
     render/ao/AoScreenBuffers.cpp

@@ -8,12 +8,10 @@
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/lhist/LhistTable.h"
+#include "render/methods/LhistShading.h"
 
 namespace obscura {
 namespace {
-
-enum class LhistMode { Dvr = 0, Isosurface = 1 };
-enum class LhistInterpolation { Auto = 0, Nearest = 1, Trilinear = 2 };
 
 // Same prefix as RenderContext's volume structures, so closing the volume
 // (eraseWithPrefix) drops the lhist textures too.
@@ -35,101 +33,44 @@ std::string tableKey(const std::string& prefix, const Scene& scene, const LhistG
 }  // namespace
 
 const std::vector<ParameterSpec>& LhistMethod::parameters() const {
-    static const std::vector<ParameterSpec> schema = {
-        {"mode",
-         ParameterType::Enum,
-         0.0,
-         0.0,
-         {0.0},
-         {"dvr", "isosurface"},
-         "DVR: every sample shaded with E_env/O_env (colour bleeding, luminance min(1 - O, "
-         "Lambert)); isosurface: Eq. 6 ambient term 1 - O_env at the first hit"},
-        {"radius",
-         ParameterType::Int,
-         1.0,
-         32.0,
-         {4.0},
-         {},
-         "Sphere radius r in voxels of the local histograms (changing it reruns the "
-         "preprocessing)"},
-        {"clusters",
-         ParameterType::Int,
-         1.0,
-         4096.0,
-         {2048.0},
-         {},
-         "nc: histogram clusters, 256..2048 in the paper (changing it reruns the preprocessing)"},
-        {"occlusion", ParameterType::Float, 0.0, 2.0, {1.0}, {}, "Scale of O_env"},
-        {"bleeding",
-         ParameterType::Float,
-         0.0,
-         2.0,
-         {1.0},
-         {},
-         "Colour bleeding: scale of O_env as the interpolant from the TF colour to the "
-         "environment's colour (0: occlusion only)"},
-        {"ambient", ParameterType::Float, 0.0, 1.0, {0.25}, {}, "Ambient reflection"},
-        {"diffuse", ParameterType::Float, 0.0, 2.0, {0.75}, {}, "Diffuse (Lambert) reflection"},
-        {"specular", ParameterType::Float, 0.0, 2.0, {0.35}, {}, "Specular reflection"},
-        {"shininess", ParameterType::Float, 1.0, 256.0, {32.0}, {}, "Blinn-Phong exponent"},
-        {"phaseG",
-         ParameterType::Float,
-         -0.9,
-         0.9,
-         {0.0},
-         {},
-         "Henyey-Greenstein anisotropy g of light against view in homogeneous regions (> 0: "
-         "brighter looking towards the light)"},
-        {"fadeLow",
-         ParameterType::Float,
-         0.0,
-         0.5,
-         {0.004},
-         {},
-         "Gradient magnitude (per voxel, f in [0,1]) below which a region is homogeneous: "
-         "both hemispheres and the phase function"},
-        {"fadeHigh",
-         ParameterType::Float,
-         0.0,
-         0.5,
-         {0.04},
-         {},
-         "Gradient magnitude above which a sample is a surface: the open hemisphere and Lambert"},
-        {"glow",
-         ParameterType::Float,
-         1.0,
-         32.0,
-         {1.0},
-         {},
-         "h_max of the glow map (1: no glow); values in [glowLow, glowHigh] weigh h_max in "
-         "E_env/O_env and give transparent voxels near them opacity"},
-        {"glowLow", ParameterType::Float, 0.0, 1.0, {0.0}, {}, "Glow map: lowest glowing f"},
-        {"glowHigh", ParameterType::Float, 0.0, 1.0, {0.0}, {}, "Glow map: highest glowing f"},
-        {"interpolation",
-         ParameterType::Enum,
-         0.0,
-         0.0,
-         {0.0},
-         {"auto", "nearest", "trilinear"},
-         "Table entries at a sample: the nearest voxel's (2 fetches) or the 8 neighbours' "
-         "blended (16); auto: nearest per DVR sample, trilinear at the isosurface hit"},
-        {"threshold",
-         ParameterType::Float,
-         0.01,
-         0.99,
-         {0.5},
-         {},
-         "Isosurface mode: accumulated opacity that marks the first hit"},
-        {"offset",
-         ParameterType::Float,
-         0.0,
-         4.0,
-         {1.0},
-         {},
-         "Isosurface mode: voxels out along the outward normal where O_env is looked up (0: at "
-         "the hit, as the paper; 1 leaves the surface layer's own voxels out of the open "
-         "hemisphere)"},
-    };
+    static const std::vector<ParameterSpec> schema = [] {
+        std::vector<ParameterSpec> list = {
+            lhistModeParameter(
+                "DVR: every sample shaded with E_env/O_env (colour bleeding, luminance min(1 - O, "
+                "Lambert)); isosurface: Eq. 6 ambient term 1 - O_env at the first hit"),
+            {"radius",
+             ParameterType::Int,
+             1.0,
+             32.0,
+             {4.0},
+             {},
+             "Sphere radius r in voxels of the local histograms (changing it reruns the "
+             "preprocessing)"},
+            {"clusters",
+             ParameterType::Int,
+             1.0,
+             4096.0,
+             {2048.0},
+             {},
+             "nc: histogram clusters, 256..2048 in the paper (changing it reruns the "
+             "preprocessing)"},
+        };
+        for (ParameterSpec& spec : lhistShadingParameters()) list.push_back(std::move(spec));
+        const std::vector<ParameterSpec> glow = {
+            {"glow",
+             ParameterType::Float,
+             1.0,
+             32.0,
+             {1.0},
+             {},
+             "h_max of the glow map (1: no glow); values in [glowLow, glowHigh] weigh h_max in "
+             "E_env/O_env and give transparent voxels near them opacity"},
+            {"glowLow", ParameterType::Float, 0.0, 1.0, {0.0}, {}, "Glow map: lowest glowing f"},
+            {"glowHigh", ParameterType::Float, 0.0, 1.0, {0.0}, {}, "Glow map: highest glowing f"},
+        };
+        list.insert(list.end(), glow.begin(), glow.end());
+        return list;
+    }();
     return schema;
 }
 
@@ -188,7 +129,7 @@ Status LhistMethod::drawWith(RenderContext& context, FrameTarget& target,
     if (!ids) return ids.error();
     context.noteUse(idsKey, (*ids)->memoryBytes());
 
-    const auto mode = static_cast<LhistMode>(static_cast<int>(v.number("mode")));
+    const LhistMode mode = lhistMode(v);
     LhistGlowMap glow;
     if (mode == LhistMode::Dvr) {
         glow.hMax = static_cast<float>(v.number("glow"));
@@ -211,34 +152,12 @@ Status LhistMethod::drawWith(RenderContext& context, FrameTarget& target,
     context.setStat("lhistTableMs", (*table)->computeMs());
     context.setStat("lhistClusters", histograms.clusters);
 
-    const auto interpolation =
-        static_cast<LhistInterpolation>(static_cast<int>(v.number("interpolation")));
-    const bool trilinear =
-        interpolation == LhistInterpolation::Trilinear ||
-        (interpolation == LhistInterpolation::Auto && mode == LhistMode::Isosurface);
-
-    RaycastExtension extension;
-    extension.defines = {{"SHADING_LHIST", "1"}};
-    if (mode == LhistMode::Isosurface) extension.defines.push_back({"LHIST_ISOSURFACE", "1"});
-    if (glowing) extension.defines.push_back({"LHIST_GLOW", "1"});
-    if (trilinear) extension.defines.push_back({"LHIST_TRILINEAR", "1"});
-    extension.bind = [&](const GlProgram& p) {
-        glBindTextureUnit(BINDING_LHIST_IDS, (*ids)->texture().id());
-        glBindTextureUnit(BINDING_LHIST_TABLE, (*table)->texture().id());
-        p.set("uLhistDims", (*ids)->dims());
-        p.set("uLhistOcclusion", static_cast<float>(v.number("occlusion")));
-        p.set("uLhistBleeding", static_cast<float>(v.number("bleeding")));
-        p.set("uLhistPhaseG", static_cast<float>(v.number("phaseG")));
-        p.set("uLhistGlowGain", glowing ? 1.0f - 1.0f / glow.hMax : 0.0f);
-        p.set("uLhistStepRatio", static_cast<float>(context.stepRatio()));
-        if (mode == LhistMode::Isosurface) {
-            p.set("uFirstHitThreshold", static_cast<float>(v.number("threshold")));
-            p.set("uLhistOffset", static_cast<float>(v.number("offset")));
-        }
-        // Glow lights up voxels the TF leaves transparent, which empty-space
-        // skipping would leap over.
-        if (glowing) p.set("uSkipEmpty", 0);
-    };
+    LhistEnvironmentSource source;
+    source.firstTexture = (*ids)->texture().id();
+    source.secondTexture = (*table)->texture().id();
+    source.dims = (*ids)->dims();
+    source.glowGain = glowing ? 1.0f - 1.0f / glow.hMax : 0.0f;
+    const RaycastExtension extension = lhistShadingExtension(v, context.stepRatio(), source);
     return drawRaycast(context, target, RaycastShading::Phong, phongParametersFrom(v), &extension);
 }
 
