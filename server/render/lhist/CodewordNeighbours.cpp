@@ -6,16 +6,6 @@
 
 namespace obscura {
 
-namespace {
-
-float squaredDistance(const float* a, const float* b, int dimension) {
-    float d = 0.0f;
-    for (int i = 0; i < dimension; ++i) d += (a[i] - b[i]) * (a[i] - b[i]);
-    return d;
-}
-
-}  // namespace
-
 CodewordNeighbours::CodewordNeighbours(const Codebook& book, int listLength, int threads)
     : mBook(&book),
       mLength(std::clamp(listLength, 0, std::max(0, book.size() - 1))),
@@ -31,9 +21,8 @@ CodewordNeighbours::CodewordNeighbours(const Codebook& book, int listLength, int
             all.clear();
             for (int o = 0; o < count; ++o) {
                 if (o == c) continue;
-                all.push_back(
-                    {std::sqrt(squaredDistance(book.word(c), book.word(o), book.dimension())),
-                     static_cast<std::uint32_t>(o)});
+                all.push_back({std::sqrt(book.squaredDistance(book.word(o), c)),
+                               static_cast<std::uint32_t>(o)});
             }
             const auto nearer = [](const Neighbour& a, const Neighbour& b) {
                 return a.distance < b.distance || (a.distance == b.distance && a.word < b.word);
@@ -65,9 +54,8 @@ void CodewordNeighbours::follow(const Codebook& current) {
     mLargestMove = 0.0f;
     mJumped.clear();
     for (int c = 0; c < current.size(); ++c) {
-        const float move = std::sqrt(squaredDistance(
-            current.word(c), mBuiltWords.data() + static_cast<std::size_t>(c) * dimension,
-            dimension));
+        const float move = std::sqrt(current.squaredDistance(
+            mBuiltWords.data() + static_cast<std::size_t>(c) * dimension, c));
         // Rounded up a little: a bound that is too small could stop a walk early.
         const float bound = move * (1.0f + 1e-5f) + 1e-9f;
         mMove[static_cast<std::size_t>(c)] = bound;

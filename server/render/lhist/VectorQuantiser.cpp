@@ -158,13 +158,8 @@ LbgResult trainLbg(const std::vector<float>& training, int dimension, const LbgO
             // confirm without scanning the codebook. Building the lists costs
             // about 10x a pass's searches, so the passes of one codebook size
             // keep them until more than MAX_JUMPED codewords have jumped.
-            if (neighbours && neighbours->size() == size) {
-                neighbours->follow(book);
-                if (neighbours->jumpedCount() > MAX_JUMPED) neighbours.reset();
-            } else {
-                neighbours.reset();
-            }
-            if (!neighbours)
+            if (neighbours && neighbours->size() == size) neighbours->follow(book);
+            if (!neighbours || neighbours->size() != size || neighbours->jumpedCount() > MAX_JUMPED)
                 neighbours.emplace(book, CodewordNeighbours::DEFAULT_LIST_LENGTH, options.threads);
             parallelFor(count, options.threads, [&](std::size_t begin, std::size_t end, int) {
                 for (std::size_t i = begin; i < end; ++i)
