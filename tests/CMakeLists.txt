@@ -23,6 +23,12 @@ target_link_libraries(obscura_access_tests PRIVATE obscura_service obscura_warni
     GTest::gtest_main)
 gtest_discover_tests(obscura_access_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+# The render scheduler's rules on simulated time: CPU only.
+add_executable(obscura_scheduler_tests unit/FrameSchedulerTest.cpp)
+target_link_libraries(obscura_scheduler_tests PRIVATE obscura_service obscura_warnings
+    GTest::gtest_main)
+gtest_discover_tests(obscura_scheduler_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
 include(gl/Tests.cmake)
 
 # Protocol tier: decoder/encoder tests, no GL, no server.

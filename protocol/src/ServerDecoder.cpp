@@ -156,6 +156,22 @@ void decodeBody(ObjectReader& r, Stats& m) {
     m.encodeUs = r.u32("encode_us", 0, 0xFFFFFFFFu, 0);
     m.gpuMemoryBytes = r.unsignedInt("gpu_memory_bytes", 0, MAX_U64, 0);
     m.sessions = r.u32("sessions", 0, 0xFFFFFFFFu, 0);
+    if (r.has("session")) {
+        ObjectReader s = r.object("session");
+        SessionStats& t = m.session.emplace();
+        const auto us = [&](std::string_view key) { return s.u32(key, 0, 0xFFFFFFFFu, 0); };
+        t.queueWaitP50Us = us("queue_wait_p50_us");
+        t.queueWaitP95Us = us("queue_wait_p95_us");
+        t.renderP50Us = us("render_p50_us");
+        t.renderP95Us = us("render_p95_us");
+        t.encodeP50Us = us("encode_p50_us");
+        t.encodeP95Us = us("encode_p95_us");
+        t.latencyP50Us = us("latency_p50_us");
+        t.latencyP95Us = us("latency_p95_us");
+        t.framesRendered = s.unsignedInt("frames_rendered", 0, MAX_U64, 0);
+        t.framesDropped = s.unsignedInt("frames_dropped", 0, MAX_U64, 0);
+        t.renderSeconds = s.number("render_seconds", 0.0, 1e12, 0.0);
+    }
 }
 
 void decodeBody(ObjectReader& r, SessionJoined& m) {

@@ -86,6 +86,15 @@ void encodeBody(const Stats& m, json& j) {
     j["encode_us"] = m.encodeUs;
     j["gpu_memory_bytes"] = m.gpuMemoryBytes;
     j["sessions"] = m.sessions;
+    if (!m.session) return;
+    const SessionStats& t = *m.session;
+    j["session"] = {
+        {"queue_wait_p50_us", t.queueWaitP50Us}, {"queue_wait_p95_us", t.queueWaitP95Us},
+        {"render_p50_us", t.renderP50Us},        {"render_p95_us", t.renderP95Us},
+        {"encode_p50_us", t.encodeP50Us},        {"encode_p95_us", t.encodeP95Us},
+        {"latency_p50_us", t.latencyP50Us},      {"latency_p95_us", t.latencyP95Us},
+        {"frames_rendered", t.framesRendered},   {"frames_dropped", t.framesDropped},
+        {"render_seconds", t.renderSeconds}};
 }
 
 void encodeBody(const SessionJoined& m, json& j) {

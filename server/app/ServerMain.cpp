@@ -42,6 +42,17 @@ bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
         if (json.contains("data")) options.dataDir = json.at("data").get<std::string>();
         if (json.contains("web_root")) options.webRoot = json.at("web_root").get<std::string>();
         options.render.idleMs = json.value("idle_ms", options.render.idleMs);
+        options.render.encodeWorkers = json.value("encode_workers", options.render.encodeWorkers);
+        options.render.interactiveBudgetMs =
+            json.value("interactive_budget_ms", options.render.interactiveBudgetMs);
+        if (options.render.interactiveBudgetMs < 1 || options.render.interactiveBudgetMs > 10000) {
+            std::fprintf(stderr, "obscura-server: interactive_budget_ms must be 1 to 10000\n");
+            return false;
+        }
+        if (options.render.encodeWorkers < 0 || options.render.encodeWorkers > 64) {
+            std::fprintf(stderr, "obscura-server: encode_workers must be 0 (default) to 64\n");
+            return false;
+        }
         options.ioThreads = json.value("io_threads", options.ioThreads);
         options.render.egl.device = json.value("device", options.render.egl.device);
         options.authToken = json.value("auth_token", options.authToken);

@@ -288,7 +288,7 @@ std::string Server::healthJson() const {
 }
 
 std::string Server::metricsText() const {
-    return mMetrics.prometheusText();
+    return mMetrics.prometheusText() + mRender.sessionMetricsText();
 }
 
 }  // namespace obscura

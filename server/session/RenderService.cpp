@@ -1,6 +1,7 @@
 #include "obscura/session/RenderService.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <thread>
 #include <utility>
@@ -11,6 +12,7 @@
 #include "obscura/protocol/Crc32.h"
 #include "obscura/protocol/FrameHeader.h"
 #include "obscura/render/Renderer.h"
+#include "obscura/session/ProtocolMapping.h"
 #include "render/lhist/LhistStore.h"
 
 namespace obscura {
@@ -18,35 +20,6 @@ namespace obscura {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-glm::vec3 toVec(const protocol::Vec3& v) {
-    return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
-}
-
-// Camera-space light vectors follow the camera: x right, y up, -z forward.
-Light worldLight(const protocol::SetLight& in, const Camera& camera) {
-    Light light;
-    light.color = toVec(in.color);
-    light.intensity = static_cast<float>(in.intensity);
-    const bool cameraSpace = in.space == protocol::LightSpace::Camera;
-    auto toWorld = [&](glm::vec3 v) {
-        return camera.right() * v.x + camera.trueUp() * v.y - camera.forward() * v.z;
-    };
-    if (in.kind == protocol::LightKind::Directional) {
-        const glm::vec3 d = toVec(in.direction);
-        if (cameraSpace && d == glm::vec3(0.0f, 0.0f, -1.0f)) {
-            light.type = LightType::Headlight;
-        } else {
-            light.type = LightType::Directional;
-            light.direction = glm::normalize(cameraSpace ? toWorld(d) : d);
-        }
-    } else {
-        light.type = LightType::Point;
-        const glm::vec3 p = toVec(in.position);
-        light.position = cameraSpace ? camera.eye + toWorld(p) : p;
-    }
-    return light;
-}
 
 }  // namespace
 
@@ -69,27 +42,16 @@ struct RenderService::Client {
 
     std::uint64_t id = 0;  // the requester of its background work (LhistStore)
     std::weak_ptr<FrameSink> sink;
+    // The state of the scheduler's newest version for this client, and when
+    // it arrived.
     std::optional<ViewState> state;
-    std::uint32_t seq = 0;
-    std::uint64_t version = 0;       // bumped by every update
-    std::uint64_t shownVersion = 0;  // last version rendered at any quality
-    std::uint64_t finalVersion = 0;  // last version rendered at full quality
-    bool dropCounted = false;        // the window blocked this version already
-    Clock::time_point lastUpdate{};
-    // When the last interactive frame finished: the idle period runs from
-    // whichever is later, so a render slower than idleMs is not followed by
-    // a final frame before the client could react to it.
-    Clock::time_point lastInteractive{};
-    std::optional<std::pair<std::uint32_t, bool>> still;  // seq, screenshot
+    Clock::time_point stateAt{};
+    SessionTimings timings;
     std::uint32_t frameIndex = 0;
     // The last render failure this client was told about (render thread
     // only), so a scene that cannot be drawn gives one error, not one per
     // input, until it renders again.
     std::string lastRenderError;
-    // Progressive refinement of `version`: more passes wanted, and the next
-    // pass number (both reset by every update).
-    bool refining = false;
-    std::uint16_t pass = 0;
     // Shared sessions: who watches this one, or whom this one watches.
     std::vector<Viewer> viewers;
     std::uint64_t watching = 0;
@@ -109,6 +71,9 @@ struct RenderService::Client {
 
 // What the loop asks renderOne for, decided under the lock.
 struct RenderService::Request {
+    WorkKind kind = WorkKind::Interactive;  // the encoder pool's priority
+    Clock::time_point stateAt{};            // when the drawn state arrived
+    double admissionScale = 1.0;            // the scheduler's factor on the interactive scale
     bool interactive = false;
     bool still = false;  // request_still or screenshot: one frame, no refinement
     bool screenshot = false;
@@ -130,6 +95,8 @@ struct RenderService::Job {
     Frame frame;
     int jpegQuality = 85;
     std::optional<protocol::Progress> progress;
+    bool interactive = false;
+    Clock::time_point stateAt{};  // interactive: latency runs from here
 };
 
 class RenderService::RendererHolder {
@@ -139,7 +106,10 @@ class RenderService::RendererHolder {
 };
 
 RenderService::RenderService(RenderServiceOptions options, ServerMetrics& metrics)
-    : mOptions(std::move(options)), mMetrics(metrics) {
+    : mOptions(std::move(options)),
+      mMetrics(metrics),
+      mScheduler({std::chrono::milliseconds(mOptions.idleMs), mOptions.maxFramesInFlight,
+                  std::chrono::milliseconds(mOptions.interactiveBudgetMs)}) {
     LhistStoreOptions lhist;
     lhist.background = true;
     // Leave a core to the render thread (llvmpipe renders on the CPU).
@@ -164,7 +134,8 @@ RenderService::~RenderService() {
 Status RenderService::start() {
     std::promise<Status> started;
     auto future = started.get_future();
-    mEncodeThread = std::thread([this] { encodeLoop(); });
+    mEncoders = std::make_unique<EncoderPool>(
+        mOptions.encodeWorkers > 0 ? mOptions.encodeWorkers : EncoderPool::defaultWorkers());
     mRenderThread = std::thread([this, &started] { renderLoop(&started); });
     Status status = future.get();
     if (!status) stop();
@@ -178,12 +149,7 @@ void RenderService::stop() {
     }
     mWake.notify_all();
     if (mRenderThread.joinable()) mRenderThread.join();
-    {
-        std::lock_guard lock(mEncodeMutex);
-        mEncodeStopping = true;
-    }
-    mEncodeWake.notify_all();
-    if (mEncodeThread.joinable()) mEncodeThread.join();
+    if (mEncoders) mEncoders->stop();
 }
 
 std::uint64_t RenderService::addClient(std::weak_ptr<FrameSink> sink) {
@@ -193,6 +159,7 @@ std::uint64_t RenderService::addClient(std::weak_ptr<FrameSink> sink) {
     client->id = id;
     client->sink = std::move(sink);
     mClients.emplace(id, std::move(client));
+    mScheduler.addSession(id);
     return id;
 }
 
@@ -220,6 +187,7 @@ void RenderService::removeClient(std::uint64_t client) {
     // Its background work stops unless another session waits for it too.
     mLhistStore->release(client);
     mClients.erase(it);
+    mScheduler.removeSession(client);
 }
 
 void RenderService::tellOwnerViewers(Client& owner, protocol::ViewerChange change, SinkRefs& keep) {
@@ -289,10 +257,11 @@ void RenderService::feedViewers(Client& client, SinkRefs& keep) {
         auto sink = viewer.sink.lock();
         if (!sink) continue;
         keep.push_back(sink);
-        if (sink->framesInFlight() >= mOptions.maxFramesInFlight) continue;
         // A viewer behind gets only the newest frame once its window opens.
+        const std::optional<std::uint32_t> frameId = mScheduler.reserveFrame(viewer.clientId);
+        if (!frameId) continue;
         protocol::FrameHeader header = frame.header;
-        header.frameId = sink->reserveFrame();
+        header.frameId = *frameId;
         auto bytes = std::make_shared<const std::vector<std::uint8_t>>(
             protocol::encodeFrame(header, frame.payload));
         viewer.sentSerial = frame.serial;
@@ -311,14 +280,10 @@ void RenderService::update(std::uint64_t client, ViewState state, std::uint32_t 
         std::lock_guard lock(mMutex);
         auto it = mClients.find(client);
         if (it == mClients.end()) return;
-        Client& c = *it->second;
-        c.state = std::move(state);
-        c.seq = seq;
-        ++c.version;
-        c.dropCounted = false;
-        c.lastUpdate = Clock::now();
-        c.refining = false;
-        c.pass = 0;
+        const auto now = Clock::now();
+        it->second->state = std::move(state);
+        it->second->stateAt = now;
+        mScheduler.update(client, seq, now);
         ++mWakeCount;
     }
     mWake.notify_all();
@@ -329,7 +294,7 @@ void RenderService::requestStill(std::uint64_t client, std::uint32_t seq, bool s
         std::lock_guard lock(mMutex);
         auto it = mClients.find(client);
         if (it == mClients.end()) return;
-        it->second->still = std::make_pair(seq, screenshot);
+        mScheduler.requestStill(client, seq, screenshot);
         ++mWakeCount;
     }
     mWake.notify_all();
@@ -480,7 +445,7 @@ void RenderService::pollLhistTask(Client& c, FrameSink& sink, Clock::time_point 
             sink.deliverMessage(progress);
             deliverToViewers(c, progress, keep);
             // Draw the state again, now with the preprocessing.
-            c.finalVersion = 0;
+            mScheduler.redrawFinal(c.id);
             break;
         case LhistTaskStatus::State::Failed:
         case LhistTaskStatus::State::Cancelled: {
@@ -499,9 +464,84 @@ void RenderService::pollLhistTask(Client& c, FrameSink& sink, Clock::time_point 
     c.lhistTask = 0;
 }
 
-void RenderService::wake() {
+std::optional<protocol::SessionStats> RenderService::sessionStats(std::uint64_t client) const {
+    std::lock_guard lock(mMutex);
+    auto it = mClients.find(client);
+    if (it == mClients.end()) return std::nullopt;
+    return it->second->timings.summary(mScheduler.framesBlocked(client),
+                                       mScheduler.usedSeconds(client));
+}
+
+std::string RenderService::sessionMetricsText() const {
+    // One family at a time (the exposition format wants each family's
+    // samples together), one sample per session.
+    struct Family {
+        const char* name;
+        const char* type;
+        const char* help;
+        std::string samples;
+    };
+    std::array<Family, 6> families{{
+        {"obscura_session_latency_us",
+         "gauge",
+         "Input to frame handed over (recent interactive frames)",
+         {}},
+        {"obscura_session_queue_wait_us",
+         "gauge",
+         "Input to render start (recent interactive frames)",
+         {}},
+        {"obscura_session_render_us", "gauge", "Render time of recent frames", {}},
+        {"obscura_session_encode_us", "gauge", "Encode time of recent frames", {}},
+        {"obscura_session_frames_dropped",
+         "counter",
+         "States never drawn: the window was full",
+         {}},
+        {"obscura_session_render_seconds",
+         "counter",
+         "Render time charged by the fair scheduler",
+         {}},
+    }};
     {
         std::lock_guard lock(mMutex);
+        for (const auto& [id, client] : mClients) {
+            const protocol::SessionStats s =
+                client->timings.summary(mScheduler.framesBlocked(id), mScheduler.usedSeconds(id));
+            const std::string label = "{client=\"" + std::to_string(id) + "\"";
+            const auto quantiles = [&](Family& f, std::uint32_t p50, std::uint32_t p95) {
+                f.samples += std::string(f.name) + label + ",quantile=\"0.5\"} " +
+                             std::to_string(p50) + "\n" + f.name + label + ",quantile=\"0.95\"} " +
+                             std::to_string(p95) + "\n";
+            };
+            quantiles(families[0], s.latencyP50Us, s.latencyP95Us);
+            quantiles(families[1], s.queueWaitP50Us, s.queueWaitP95Us);
+            quantiles(families[2], s.renderP50Us, s.renderP95Us);
+            quantiles(families[3], s.encodeP50Us, s.encodeP95Us);
+            families[4].samples += std::string(families[4].name) + label + "} " +
+                                   std::to_string(s.framesDropped) + "\n";
+            families[5].samples += std::string(families[5].name) + label + "} " +
+                                   std::to_string(s.renderSeconds) + "\n";
+        }
+    }
+    std::string out;
+    for (const Family& f : families)
+        out += std::string("# HELP ") + f.name + " " + f.help + ".\n# TYPE " + f.name + " " +
+               f.type + "\n" + f.samples;
+    return out;
+}
+
+void RenderService::acknowledge(std::uint64_t client, std::uint32_t frameId) {
+    {
+        std::lock_guard lock(mMutex);
+        mScheduler.acknowledge(client, frameId);
+        ++mWakeCount;
+    }
+    mWake.notify_all();
+}
+
+void RenderService::release(std::uint64_t client, std::uint32_t frameId) {
+    {
+        std::lock_guard lock(mMutex);
+        mScheduler.release(client, frameId);
         ++mWakeCount;
     }
     mWake.notify_all();
@@ -528,93 +568,21 @@ void RenderService::renderLoop(std::promise<Status>* started) {
             mMethods.push_back(method->describe());
         started->set_value(Status{});
     }
-    const auto idle = std::chrono::milliseconds(mOptions.idleMs);
     std::unique_lock lock(mMutex);
     SinkRefs keep;  // emptied only while unlocked
     while (!mStopping) {
-        // One pass over the sessions, one frame at most each, so a busy
-        // session (or a long refinement) cannot starve the others.
         const std::uint64_t wakesSeen = mWakeCount;
-        bool rendered = false;
         std::optional<Clock::time_point> nextDeadline;
-        std::vector<std::pair<std::uint64_t, std::shared_ptr<Client>>> clients(mClients.begin(),
-                                                                               mClients.end());
-        for (auto& [id, client] : clients) {
-            Client& c = *client;
-            // Viewers whose window reopened catch up with the latest frame.
-            feedViewers(c, keep);
-            if (!c.state || !c.state->volume) continue;
-            auto sink = c.sink.lock();
-            if (!sink) continue;
-            keep.push_back(sink);
-            const auto now = Clock::now();
-            if (c.lhistTask != 0) pollLhistTask(c, *sink, now, nextDeadline, keep);
-            const auto quietSince = std::max(c.lastUpdate, c.lastInteractive);
-            const bool idleNow = now - quietSince >= idle;
-            const bool wantsStill = c.still.has_value();
-            const bool wantsInteractive = c.version != c.shownVersion;
-            const bool wantsFinal = !wantsInteractive && c.finalVersion != c.version;
-            const bool wantsRefinement = !wantsInteractive && !wantsFinal && c.refining;
-            if (wantsFinal && !idleNow) {
-                const auto due = quietSince + idle;
-                if (!nextDeadline || due < *nextDeadline) nextDeadline = due;
-            }
-            if (!wantsStill && !wantsInteractive && !(wantsFinal && idleNow) && !wantsRefinement)
-                continue;
-            if (sink->framesInFlight() >= mOptions.maxFramesInFlight) {
-                // A slow client: the state waits (and is replaced by newer
-                // ones) until a slot opens; count it once per version.
-                // Refinement just pauses: fewer passes reach a slow client.
-                if (wantsInteractive && !c.dropCounted) {
-                    c.dropCounted = true;
-                    ++mMetrics.framesDropped;
-                }
-                continue;
-            }
-            ViewState state = *c.state;
-            Request request;
-            request.seq = c.seq;
-            if (wantsStill) {
-                std::tie(request.seq, request.screenshot) = *c.still;
-                request.seq = std::max(request.seq, c.seq);
-                request.still = true;
-                c.still.reset();
-            } else {
-                request.interactive = wantsInteractive;
-                if (!request.interactive) {
-                    c.finalVersion = c.version;
-                    request.pass = c.pass;
-                }
-            }
-            c.shownVersion = c.version;
-            const std::uint64_t version = c.version;
-            lock.unlock();
-            sink.reset();
-            keep.clear();
-            Outcome outcome;
-            // A frame that throws (std::bad_alloc from a huge scene, say)
-            // fails for its session alone; the thread goes on with the others.
-            try {
-                outcome = renderOne(client, request, state);
-            } catch (const std::exception& e) {
-                reportRenderException(*client, request.seq, e.what());
-            } catch (...) {
-                reportRenderException(*client, request.seq, "unknown exception");
-            }
-            rendered = true;
-            lock.lock();
-            if (mStopping) break;
-            // Unless an input arrived meanwhile (which restarts it), a
-            // progressive full-quality pass asks for the next one.
-            if (request.interactive) c.lastInteractive = Clock::now();
-            if (outcome.rendered) noteLhistWait(c, outcome.pendingTask, request.seq, keep);
-            if (!request.interactive && !request.still && c.version == version) {
-                c.refining = outcome.rendered && outcome.progressive && !outcome.converged;
-                if (c.refining) c.pass = static_cast<std::uint16_t>(request.pass + 1);
-            }
+        pollClients(Clock::now(), nextDeadline, keep);
+        const std::uint64_t blockedBefore = mScheduler.framesBlocked();
+        FrameScheduler::Choice choice = mScheduler.next(Clock::now());
+        mMetrics.framesDropped += mScheduler.framesBlocked() - blockedBefore;
+        if (choice.work) {
+            renderChosen(*choice.work, lock, keep);
+            continue;
         }
-        if (mStopping) break;
-        if (rendered) continue;
+        if (choice.wakeAt && (!nextDeadline || *choice.wakeAt < *nextDeadline))
+            nextDeadline = choice.wakeAt;
         if (!keep.empty()) {
             lock.unlock();
             keep.clear();
@@ -632,6 +600,64 @@ void RenderService::renderLoop(std::promise<Status>* started) {
     keep.clear();
     mRenderer->renderer.reset();
     mRenderer->context.releaseCurrent();
+}
+
+void RenderService::pollClients(Clock::time_point now,
+                                std::optional<Clock::time_point>& nextDeadline, SinkRefs& keep) {
+    for (auto& [id, client] : mClients) {
+        Client& c = *client;
+        // Viewers whose window reopened catch up with the latest frame.
+        feedViewers(c, keep);
+        if (c.lhistTask == 0) continue;
+        auto sink = c.sink.lock();
+        if (!sink) continue;
+        keep.push_back(sink);
+        pollLhistTask(c, *sink, now, nextDeadline, keep);
+    }
+}
+
+void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mutex>& lock,
+                                 SinkRefs& keep) {
+    auto it = mClients.find(item.session);
+    std::shared_ptr<Client> client = it == mClients.end() ? nullptr : it->second;
+    if (!client || !client->state || !client->state->volume || client->sink.expired()) {
+        mScheduler.finished(item, Clock::duration::zero(), {}, Clock::now());
+        return;
+    }
+    ViewState state = *client->state;
+    Request request;
+    request.kind = item.kind;
+    request.interactive = item.kind == WorkKind::Interactive;
+    request.still = item.kind == WorkKind::Still;
+    request.screenshot = item.screenshot;
+    request.seq = item.seq;
+    request.pass = item.pass;
+    request.stateAt = client->stateAt;
+    request.admissionScale = item.scale;
+    const auto start = Clock::now();
+    if (request.interactive)
+        client->timings.queueWaitUs.add(clampedMicros(start - request.stateAt));
+    lock.unlock();
+    keep.clear();
+    Outcome outcome;
+    // A frame that throws (std::bad_alloc from a huge scene, say) fails for
+    // its session alone; the thread goes on with the others.
+    try {
+        outcome = renderOne(client, request, state);
+    } catch (const std::exception& e) {
+        reportRenderException(*client, request.seq, e.what());
+    } catch (...) {
+        reportRenderException(*client, request.seq, "unknown exception");
+    }
+    const auto end = Clock::now();
+    lock.lock();
+    if (outcome.rendered) {
+        noteLhistWait(*client, outcome.pendingTask, request.seq, keep);
+        client->timings.renderUs.add(clampedMicros(end - start));
+        ++client->timings.framesRendered;
+    }
+    mScheduler.finished(item, end - start,
+                        {outcome.rendered, outcome.progressive, outcome.converged}, end);
 }
 
 void RenderService::reportRenderException(Client& client, std::uint32_t seq,
@@ -663,7 +689,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     scene.labelsId = state.labelsId;
     scene.transferFunction = state.transferFunction;
     scene.camera = state.camera;
-    scene.light = worldLight(state.light, state.camera);
+    scene.light = lightFrom(state.light, state.camera);
     scene.method = state.method;
     scene.meshes = state.meshes;
     if (const RenderMethod* method = mRenderer->renderer->findMethod(state.method)) {
@@ -682,7 +708,8 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);
     glm::ivec2 size = state.viewport;
     if (request.interactive) {
-        const double scale = state.quality.interactiveScale;
+        // Under load the scheduler may lower a heavy session's scale further.
+        const double scale = state.quality.interactiveScale * request.admissionScale;
         size.x = std::max(1, static_cast<int>(std::lround(size.x * scale)));
         size.y = std::max(1, static_cast<int>(std::lround(size.y * scale)));
         scene.settings.stepVoxels = std::min(4.0f, finalStep * 2.0f);
@@ -712,9 +739,17 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     ++mMetrics.framesRendered;
     mMetrics.renderTime.add(static_cast<std::uint64_t>(frame->wallMs * 1000.0));
 
-    auto job = std::make_unique<Job>();
+    std::optional<std::uint32_t> frameId;
+    {
+        std::lock_guard lock(mMutex);
+        frameId = mScheduler.reserveFrame(client->id);
+    }
+    // The scheduler chose this frame with a slot free and only this thread
+    // takes the owner's slots, so this is a bug guard, not flow control.
+    if (!frameId) return outcome;
+    auto job = std::make_shared<Job>();
     job->client = client;
-    job->frameId = sink->reserveFrame();
+    job->frameId = *frameId;
     protocol::FrameHeader& h = job->header;
     h.frameId = job->frameId;
     h.inputSeq = request.seq;
@@ -755,73 +790,64 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     }
     h.renderUs = static_cast<std::uint32_t>(std::max(frame->gpuMs, frame->wallMs) * 1000.0);
     job->jpegQuality = static_cast<int>(state.quality.jpegQuality);
+    job->interactive = request.interactive;
+    job->stateAt = request.stateAt;
     job->frame = std::move(*frame);
-    {
-        std::lock_guard lock(mEncodeMutex);
-        mEncodeQueue.push_back(std::move(job));
-    }
-    mEncodeWake.notify_one();
+    mEncoders->submit(client->id, static_cast<int>(request.kind),
+                      [this, job](FrameEncoder& encoder) { encodeJob(*job, encoder); });
     return outcome;
 }
 
-void RenderService::encodeLoop() {
-    FrameEncoder encoder;
-    std::unique_lock lock(mEncodeMutex);
-    while (true) {
-        mEncodeWake.wait(lock, [&] { return mEncodeStopping || !mEncodeQueue.empty(); });
-        if (mEncodeQueue.empty()) break;
-        std::unique_ptr<Job> job = std::move(mEncodeQueue.front());
-        mEncodeQueue.pop_front();
-        lock.unlock();
-        auto sink = job->client->sink.lock();
-        if (sink) {
-            FrameBytes bytes;
-            std::shared_ptr<EncodedFrame> kept;
-            try {
-                const auto start = Clock::now();
-                const auto& f = job->frame;
-                auto payload = encoder.encode(f.rgba, f.width, f.height, job->header.encoding,
-                                              job->jpegQuality);
-                const auto us =
-                    std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start)
-                        .count();
-                if (payload) {
-                    mMetrics.encodeTime.add(static_cast<std::uint64_t>(us));
-                    job->header.encodeUs = static_cast<std::uint32_t>(us);
-                    if (job->header.encoding != protocol::Encoding::Jpeg) {
-                        job->header.flags |= protocol::FRAME_CHECKSUM;
-                        job->header.checksum = protocol::crc32(f.rgba);
-                    }
-                    bytes = std::make_shared<const std::vector<std::uint8_t>>(
-                        protocol::encodeFrame(job->header, *payload));
-                    kept = std::make_shared<EncodedFrame>();
-                    kept->header = job->header;
-                    kept->payload = std::move(*payload);
-                    kept->progress = job->progress;
-                } else {
-                    spdlog::warn("encode failed: {}", payload.message());
-                }
-            } catch (const std::exception& e) {
-                spdlog::error("encode: {}", e.what());
+void RenderService::encodeJob(Job& job, FrameEncoder& encoder) {
+    auto sink = job.client->sink.lock();
+    if (!sink) return;
+    FrameBytes bytes;
+    std::shared_ptr<EncodedFrame> kept;
+    std::uint32_t encodeUs = 0;
+    try {
+        const auto start = Clock::now();
+        const auto& f = job.frame;
+        auto payload =
+            encoder.encode(f.rgba, f.width, f.height, job.header.encoding, job.jpegQuality);
+        const auto us =
+            std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count();
+        if (payload) {
+            mMetrics.encodeTime.add(static_cast<std::uint64_t>(us));
+            job.header.encodeUs = static_cast<std::uint32_t>(us);
+            encodeUs = job.header.encodeUs;
+            if (job.header.encoding != protocol::Encoding::Jpeg) {
+                job.header.flags |= protocol::FRAME_CHECKSUM;
+                job.header.checksum = protocol::crc32(f.rgba);
             }
-            if (bytes && job->progress) {
-                protocol::Progress progress = *job->progress;
-                progress.frameId = job->frameId;
-                sink->deliverProgressiveFrame(job->frameId, std::move(bytes), std::move(progress));
-            } else {
-                sink->deliverFrame(job->frameId, std::move(bytes));
-            }
-            if (kept) {
-                SinkRefs keep;
-                std::lock_guard clientsLock(mMutex);
-                Client& c = *job->client;
-                kept->serial = c.nextSerial++;
-                c.lastFrame = std::move(kept);
-                feedViewers(c, keep);
-            }
+            bytes = std::make_shared<const std::vector<std::uint8_t>>(
+                protocol::encodeFrame(job.header, *payload));
+            kept = std::make_shared<EncodedFrame>();
+            kept->header = job.header;
+            kept->payload = std::move(*payload);
+            kept->progress = job.progress;
+        } else {
+            spdlog::warn("encode failed: {}", payload.message());
         }
-        lock.lock();
+    } catch (const std::exception& e) {
+        spdlog::error("encode: {}", e.what());
     }
+    if (bytes && job.progress) {
+        protocol::Progress progress = *job.progress;
+        progress.frameId = job.frameId;
+        sink->deliverProgressiveFrame(job.frameId, std::move(bytes), std::move(progress));
+    } else {
+        sink->deliverFrame(job.frameId, std::move(bytes));
+    }
+    const auto delivered = Clock::now();
+    SinkRefs keep;  // declared first: released after the lock
+    std::lock_guard clientsLock(mMutex);
+    Client& c = *job.client;
+    if (!kept) return;
+    c.timings.encodeUs.add(encodeUs);
+    if (job.interactive) c.timings.latencyUs.add(clampedMicros(delivered - job.stateAt));
+    kept->serial = c.nextSerial++;
+    c.lastFrame = std::move(kept);
+    feedViewers(c, keep);
 }
 
 }  // namespace obscura

@@ -23,6 +23,7 @@
 #include "obscura/render/MeshSource.h"
 #include "obscura/render/Scene.h"
 #include "obscura/session/PickRay.h"
+#include "obscura/session/ProtocolMapping.h"
 #include "obscura/session/RandomToken.h"
 #include "obscura/util/TaskId.h"
 #include "obscura/volume/LabelVolume.h"
@@ -36,10 +37,6 @@ namespace net = boost::asio;
 using protocol::ErrorCode;
 
 namespace {
-
-glm::vec3 toVec(const protocol::Vec3& v) {
-    return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
-}
 
 std::uint64_t nowUs() {
     return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
@@ -88,35 +85,6 @@ float boundingRadius(const Volume& volume) {
     Scene scene;
     scene.volume = std::shared_ptr<const Volume>(&volume, [](const Volume*) {});
     return scene.boundingRadius();
-}
-
-Camera cameraFrom(const protocol::SetCamera& m) {
-    Camera camera;
-    if (const auto* look = std::get_if<protocol::LookAt>(&m.pose)) {
-        camera.eye = toVec(look->eye);
-        camera.target = toVec(look->target);
-        camera.up = toVec(look->up);
-    } else {
-        const auto& orbit = std::get<protocol::Orbit>(m.pose);
-        const double az = orbit.azimuth * M_PI / 180.0;
-        const double el = orbit.elevation * M_PI / 180.0;
-        const glm::vec3 target = toVec(orbit.target);
-        const glm::vec3 dir{static_cast<float>(std::cos(el) * std::sin(az)),
-                            static_cast<float>(std::sin(el)),
-                            static_cast<float>(std::cos(el) * std::cos(az))};
-        camera.target = target;
-        camera.eye = target + dir * static_cast<float>(orbit.distance);
-        // Straight above or below: pick an up that is not parallel.
-        camera.up = std::abs(orbit.elevation) > 89.0 ? glm::vec3(0.0f, 0.0f, -1.0f)
-                                                     : glm::vec3(0.0f, 1.0f, 0.0f);
-    }
-    camera.fovYDegrees = static_cast<float>(m.fov);
-    if (m.projection == protocol::Projection::Orthographic) {
-        camera.projection = Projection::Orthographic;
-        const float distance = glm::length(camera.eye - camera.target);
-        camera.orthoHeight = 2.0f * distance * static_cast<float>(std::tan(m.fov * M_PI / 360.0));
-    }
-    return camera;
 }
 
 }  // namespace
@@ -311,168 +279,27 @@ void WebSocketSession::acceptInput(const protocol::ClientMessage& message) {
 void WebSocketSession::handleMessage(const protocol::ClientMessage& message) {
     const std::uint32_t seq = protocol::seqOf(message);
     if (refuseIfViewer(message)) return;
-    std::visit(
-        [&](const auto& m) {
-            using M = std::decay_t<decltype(m)>;
-            if constexpr (std::is_same_v<M, protocol::Hello>) {
-                if (mGreeted) return sendError(seq, ErrorCode::BadState, "hello sent twice");
-                protocol::Capabilities caps;
-                caps.methods = mContext.renderService.methods();
-                caps.limits = mContext.limits;
-                caps.features.push_back("upload");
-                caps.features.push_back("pick");
-                caps.features.push_back("shared_sessions");
-                if (mContext.pacs)
-                    for (std::string& f : mContext.pacs->features()) caps.features.push_back(f);
-                auto welcome = protocol::makeWelcome(m, caps, mSessionId, "obscura-server");
-                if (welcome) welcome->authRequired = !mContext.authToken.empty();
-                if (!welcome) {
-                    sendError(seq, welcome.error().code, welcome.error().message,
-                              welcome.error().field);
-                    return closeWith(websocket::close_code::policy_error, "unsupported version");
-                }
-                // Without a token, hello is all it takes to be admitted.
-                if (mAuthorized && !admit()) return;
-                mGreeted = true;
-                spdlog::info("session {}: hello from '{}'", mSessionId,
-                             protocol::clipForEcho(m.client, 64));
-                sendMessage(*welcome);
-            } else if constexpr (std::is_same_v<M, protocol::Auth>) {
-                authenticate(m);
-            } else if constexpr (std::is_same_v<M, protocol::ListDatasets>) {
-                listDatasets(seq);
-            } else if constexpr (std::is_same_v<M, protocol::UploadBegin>) {
-                uploadBegin(m);
-            } else if constexpr (std::is_same_v<M, protocol::UploadChunk>) {
-                uploadChunk(m);
-            } else if constexpr (std::is_same_v<M, protocol::UploadEnd>) {
-                uploadEnd(m);
-            } else if constexpr (std::is_same_v<M, protocol::OpenDataset>) {
-                // Loading blocks: do it on the pool, then come back to the strand.
-                auto self = shared_from_this();
-                runBlocking(seq, [self, seq, id = m.datasetId, labelsId = m.labels] {
-                    auto loaded = self->mContext.catalog.open(id, self->mSessionId);
-                    auto labels = loadSessionLabels(self->mContext.catalog, labelsId,
-                                                    self->mSessionId, loaded);
-                    net::post(self->mWs.get_executor(), [self, seq, loaded = std::move(loaded),
-                                                         labels = std::move(labels)] {
-                        if (self->mClosing) return;
-                        if (!loaded) {
-                            return self->sendError(seq, ErrorCode::NotFound, loaded.message(),
-                                                   "dataset_id");
-                        }
-                        if (labels.code)
-                            return self->sendError(seq, *labels.code, labels.error, "labels");
-                        self->showDataset(seq, *loaded, labels.volume, labels.volumeId);
-                    });
-                });
-            } else if constexpr (std::is_same_v<M, protocol::SetCamera>) {
-                Camera camera = cameraFrom(m);
-                if (Status st = camera.validate(); !st)
-                    return sendError(seq, ErrorCode::BadValue, st.message(), "eye");
-                mState.camera = camera;
-                submitState(seq);
-            } else if constexpr (std::is_same_v<M, protocol::SetLight>) {
-                mState.light = m;
-                submitState(seq);
-            } else if constexpr (std::is_same_v<M, protocol::SetTransferFunction>) {
-                nlohmann::json points = nlohmann::json::array();
-                for (const auto& p : m.points)
-                    points.push_back({{"value", p.value}, {"rgba", p.rgba}});
-                const bool data = m.domain == protocol::TfDomain::Data;
-                if (data && !mHasDataset)
-                    return sendError(seq, ErrorCode::BadState, "domain data needs an open dataset",
-                                     "domain");
-                nlohmann::json json{{"name", "client"},
-                                    {"domain", data ? "data" : "normalized"},
-                                    {"points", points}};
-                const ValueRange range =
-                    mHasDataset ? mState.volume->valueRange() : ValueRange{0.0, 1.0};
-                auto tf = TransferFunction::fromJson(json, range);
-                if (!tf) return sendError(seq, ErrorCode::BadValue, tf.message(), "points");
-                mState.transferFunction = std::move(*tf);
-                submitState(seq);
-            } else if constexpr (std::is_same_v<M, protocol::SetMethod>) {
-                auto valid = protocol::validateSetMethod(mContext.renderService.methods(), m);
-                if (!valid)
-                    return sendError(seq, valid.error().code, valid.error().message,
-                                     valid.error().field);
-                mState.method = m.name;
-                // Completed with defaults; the render thread turns it into
-                // the method's ParameterValues.
-                mState.parameters = *valid;
-                submitState(seq);
-            } else if constexpr (std::is_same_v<M, protocol::SetViewport>) {
-                mState.viewport = {static_cast<int>(m.width), static_cast<int>(m.height)};
-                submitState(seq);
-            } else if constexpr (std::is_same_v<M, protocol::SetQuality>) {
-                mState.quality = m;
-                submitState(seq);
-            } else if constexpr (std::is_same_v<M, protocol::RequestStill> ||
-                                 std::is_same_v<M, protocol::Screenshot>) {
-                if (!mHasDataset) return sendError(seq, ErrorCode::BadState, "no dataset open");
-                mContext.renderService.requestStill(mClientId, seq,
-                                                    std::is_same_v<M, protocol::Screenshot>);
-            } else if constexpr (std::is_same_v<M, protocol::FrameAck>) {
-                clientAck(seq, m.frameId);
-            } else if constexpr (std::is_same_v<M, protocol::GetStats>) {
-                const ServerMetrics& x = mContext.metrics;
-                protocol::Stats stats;
-                stats.seq = seq;
-                stats.framesRendered = x.framesRendered;
-                stats.framesSent = x.framesSent;
-                stats.framesDropped = x.framesDropped;
-                stats.bytesSent = x.bytesSent;
-                const auto rc = x.renderTime.count.load();
-                const auto ec = x.encodeTime.count.load();
-                stats.renderUs =
-                    rc ? static_cast<std::uint32_t>(x.renderTime.sumUs.load() / rc) : 0u;
-                stats.encodeUs =
-                    ec ? static_cast<std::uint32_t>(x.encodeTime.sumUs.load() / ec) : 0u;
-                stats.gpuMemoryBytes = x.gpuMemoryBytes;
-                stats.sessions = static_cast<std::uint32_t>(x.sessions.load());
-                sendMessage(stats);
-            } else if constexpr (std::is_same_v<M, protocol::Pick>) {
-                pick(m);
-            } else if constexpr (std::is_same_v<M, protocol::JoinSession>) {
-                joinSession(m);
-            } else if constexpr (std::is_same_v<M, protocol::CreateShare>) {
-                createShare(m);
-            } else if constexpr (std::is_same_v<M, protocol::RevokeShare>) {
-                revokeShare(m);
-            } else if constexpr (std::is_same_v<M, protocol::CancelTask>) {
-                if (mUpload && mUpload->id() == m.taskId) {
-                    // Cancelling an upload in progress frees its quota at once.
-                    mUpload.reset();
-                    mContext.catalog.releaseUploadBytes(mSessionId, mUploadReserved);
-                    mUploadReserved = 0;
-                } else if (!mContext.renderService.cancelTask(mClientId, m.taskId) &&
-                           !cancelPacsTask(m.taskId)) {
-                    sendError(seq, ErrorCode::NotFound,
-                              "no running task " + std::to_string(m.taskId) + " for this session",
-                              "task_id");
-                }
-            } else if constexpr (std::is_same_v<M, protocol::AddMesh>) {
-                addMesh(m);
-            } else if constexpr (std::is_same_v<M, protocol::RemoveMesh>) {
-                const auto before = mState.meshes.size();
-                std::erase_if(mState.meshes,
-                              [&](const MeshInstance& x) { return x.name == m.name; });
-                if (mState.meshes.size() == before)
-                    return sendError(seq, ErrorCode::NotFound, "no mesh '" + m.name + "'", "name");
-                submitState(seq);
-            } else if constexpr (std::is_same_v<M, protocol::SearchStudies>) {
-                searchStudies(m);
-            } else if constexpr (std::is_same_v<M, protocol::OpenSeries>) {
-                openSeries(m);
-            } else if constexpr (std::is_same_v<M, protocol::ClientBye>) {
-                closeWith(websocket::close_code::normal, "client_bye");
-            } else {
-                sendError(seq, ErrorCode::Unsupported,
-                          std::string(M::TYPE) + " is not supported by this server");
+    // The handler table: the overload of on() for the message's type
+    // (SessionHandlers.cpp, StateHandlers.cpp and the files of each feature).
+    std::visit([&](const auto& m) { on(seq, m); }, message);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::OpenDataset& m) {
+    // Loading blocks: do it on the pool, then come back to the strand.
+    auto self = shared_from_this();
+    runBlocking(seq, [self, seq, id = m.datasetId, labelsId = m.labels] {
+        auto loaded = self->mContext.catalog.open(id, self->mSessionId);
+        auto labels = loadSessionLabels(self->mContext.catalog, labelsId, self->mSessionId, loaded);
+        net::post(self->mWs.get_executor(), [self, seq, loaded = std::move(loaded),
+                                             labels = std::move(labels)] {
+            if (self->mClosing) return;
+            if (!loaded) {
+                return self->sendError(seq, ErrorCode::NotFound, loaded.message(), "dataset_id");
             }
-        },
-        message);
+            if (labels.code) return self->sendError(seq, *labels.code, labels.error, "labels");
+            self->showDataset(seq, *loaded, labels.volume, labels.volumeId);
+        });
+    });
 }
 
 // add_mesh: reading and parsing a file blocks, so on the pool; the scene
@@ -557,33 +384,17 @@ void WebSocketSession::clientAck(std::uint32_t seq, std::uint32_t frameId) {
     // client has not read: flow control would be the client's to switch off.
     if (frameId == 0 || frameId > mHighestSentFrame)
         return sendError(seq, ErrorCode::BadValue, "frame_id was never sent", "frame_id");
-    acknowledge(frameId);
+    mContext.renderService.acknowledge(mClientId, frameId);
 }
 
-void WebSocketSession::acknowledge(std::uint32_t frameId) {
-    {
-        std::lock_guard lock(mWindowMutex);
-        mOutstanding.erase(mOutstanding.begin(), mOutstanding.upper_bound(frameId));
-    }
-    mContext.renderService.wake();
-}
-
-std::uint32_t WebSocketSession::framesInFlight() const {
-    std::lock_guard lock(mWindowMutex);
-    return static_cast<std::uint32_t>(mOutstanding.size());
-}
-
-std::uint32_t WebSocketSession::reserveFrame() {
-    std::lock_guard lock(mWindowMutex);
-    const std::uint32_t id = ++mNextFrameId;
-    mOutstanding.insert(id);
-    return id;
+void WebSocketSession::releaseFrame(std::uint32_t frameId) {
+    mContext.renderService.release(mClientId, frameId);
 }
 
 void WebSocketSession::deliverFrame(std::uint32_t frameId, FrameBytes bytes) {
     net::post(mWs.get_executor(), [self = shared_from_this(), frameId, bytes = std::move(bytes)] {
         if (!bytes || self->mClosing) {
-            self->acknowledge(frameId);
+            self->releaseFrame(frameId);
             return;
         }
         self->enqueue(Outgoing{nullptr, bytes, frameId});
@@ -595,7 +406,7 @@ void WebSocketSession::deliverProgressiveFrame(std::uint32_t frameId, FrameBytes
     net::post(mWs.get_executor(), [self = shared_from_this(), frameId, bytes = std::move(bytes),
                                    progress = std::move(progress)] {
         if (!bytes || self->mClosing) {
-            self->acknowledge(frameId);
+            self->releaseFrame(frameId);
             return;
         }
         // The frame's sample count and error go out just before it.
@@ -707,7 +518,7 @@ void WebSocketSession::sendError(std::optional<std::uint32_t> seq, ErrorCode cod
 
 void WebSocketSession::enqueue(Outgoing out) {
     if (mClosing) {
-        if (out.binary) acknowledge(out.frameId);
+        if (out.binary) releaseFrame(out.frameId);
         return;
     }
     const std::uint64_t cap = mContext.service.maxSendQueueBytes;
@@ -738,7 +549,7 @@ void WebSocketSession::dropWaitingFrames() {
             continue;
         }
         mQueuedFrameBytes -= it->size();
-        acknowledge(it->frameId);
+        releaseFrame(it->frameId);
         it = mQueue.erase(it);
         ++dropped;
     }

@@ -114,6 +114,23 @@ struct PickResult {
     bool operator==(const PickResult&) const = default;
 };
 
+// The asking session's own figures in `stats` (the server's scheduler,
+// docs/server.md "Many users"): percentiles over its recent frames, in µs.
+struct SessionStats {
+    std::uint32_t queueWaitP50Us = 0;  // input arrival to render start
+    std::uint32_t queueWaitP95Us = 0;
+    std::uint32_t renderP50Us = 0;
+    std::uint32_t renderP95Us = 0;
+    std::uint32_t encodeP50Us = 0;
+    std::uint32_t encodeP95Us = 0;
+    std::uint32_t latencyP50Us = 0;  // input arrival to the frame handed to the connection
+    std::uint32_t latencyP95Us = 0;
+    std::uint64_t framesRendered = 0;
+    std::uint64_t framesDropped = 0;  // states never drawn: the window was full
+    double renderSeconds = 0.0;       // render time charged to it (fair share)
+    bool operator==(const SessionStats&) const = default;
+};
+
 struct Stats {
     static constexpr std::string_view TYPE = "stats";
     std::uint32_t seq = 0;
@@ -126,6 +143,7 @@ struct Stats {
     std::uint32_t encodeUs = 0;
     std::uint64_t gpuMemoryBytes = 0;
     std::uint32_t sessions = 0;
+    std::optional<SessionStats> session;
     bool operator==(const Stats&) const = default;
 };
 

@@ -1,6 +1,7 @@
 #pragma once
-// What the render service sees of a session: a flow-control window and a way
-// to hand over encoded frames. Implemented by WebSocketSession.
+// What the render service sees of a session: a way to hand over encoded
+// frames and messages. (Its flow-control window lives in the render
+// service's FrameScheduler.) Implemented by WebSocketSession.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -15,13 +16,9 @@ using FrameBytes = std::shared_ptr<const std::vector<std::uint8_t>>;
 class FrameSink {
   public:
     virtual ~FrameSink() = default;
-    // Render thread: frames reserved (rendered or on their way) and not yet
-    // acknowledged.
-    virtual std::uint32_t framesInFlight() const = 0;
-    // Render thread: takes a slot in the window and returns the frame id.
-    virtual std::uint32_t reserveFrame() = 0;
     // Encode worker: the finished frame message; thread-safe (posts to the
-    // session's strand). Null bytes mean encoding failed and free the slot.
+    // session's strand). Null bytes mean encoding failed: the session
+    // releases the frame's window slot.
     virtual void deliverFrame(std::uint32_t frameId, FrameBytes bytes) = 0;
     // Encode worker: a progressive frame and the `progress` describing it
     // (samples, standard error), which must reach the client first.

@@ -1,10 +1,10 @@
 #pragma once
 // The one render thread: owns the EGL context and the Renderer (all GL calls
 // happen there). Sessions submit their latest ViewState; the thread keeps
-// only the newest per session (latest wins), renders a reduced interactive
-// frame while inputs arrive and a full-quality final frame once a session
-// has been idle for `idleMs`, and respects each session's flow-control
-// window. Encoding happens on a separate worker thread.
+// only the newest per session (latest wins). What it draws next, and for
+// whom, is the FrameScheduler's choice: interactive frames of any session
+// first, render time shared fairly, each session within its flow-control
+// window (FrameScheduler.h). Encoding happens on the EncoderPool's workers.
 //
 // Progressive methods (those whose frames report "samples") keep refining
 // an idle session, one bounded pass per turn, until converged
@@ -28,12 +28,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "obscura/encode/EncoderPool.h"
 #include "obscura/gpu/EglContext.h"
 #include "obscura/net/ServerMetrics.h"
 #include "obscura/protocol/ErrorCode.h"
 #include "obscura/protocol/Expected.h"
 #include "obscura/render/RenderLimits.h"
+#include "obscura/session/FrameScheduler.h"
 #include "obscura/session/FrameSink.h"
+#include "obscura/session/SessionTimings.h"
 #include "obscura/session/ViewState.h"
 #include "obscura/util/Result.h"
 
@@ -43,6 +46,9 @@ struct RenderServiceOptions {
     EglOptions egl;
     int idleMs = 150;
     std::uint32_t maxFramesInFlight = 2;
+    int encodeWorkers = 0;  // config `encode_workers`; 0: EncoderPool::defaultWorkers()
+    // config `interactive_budget_ms`: FrameScheduler's admission threshold.
+    int interactiveBudgetMs = 50;
     std::size_t cacheBudgetBytes = std::size_t{1} << 30;
     RenderLimits renderLimits;  // frameTimeout: config `frame_timeout_ms`
     // Progressive refinement stops once the largest per-pixel standard
@@ -90,14 +96,23 @@ class RenderService {
     void update(std::uint64_t client, ViewState state, std::uint32_t seq);
     // A final frame of the current state; `screenshot` forces PNG + checksum.
     void requestStill(std::uint64_t client, std::uint32_t seq, bool screenshot);
-    // A window slot opened (frame_ack).
-    void wake();
+    // The client read every frame up to `frameId` (frame_ack): window slots open.
+    void acknowledge(std::uint64_t client, std::uint32_t frameId);
+    // Frame `frameId` will never reach the client (dropped, or the session
+    // is closing): its slot opens.
+    void release(std::uint64_t client, std::uint32_t frameId);
     // cancel_task: this client stops waiting for the lhist preprocessing
     // task `taskId` its frames wait for; the job stops unless another
     // session waits for it too. False when the client waits for no such
     // task (not_found). The client then gets an error and frames with the
     // method's fallback shading, until it asks for other parameters.
     bool cancelTask(std::uint64_t client, std::uint32_t taskId);
+
+    // The client's own recent timings (get_stats); nothing for an unknown client.
+    std::optional<protocol::SessionStats> sessionStats(std::uint64_t client) const;
+    // Per-session series for /metrics (Prometheus text), labelled by the
+    // numeric client id (never the session id, which admits viewers).
+    std::string sessionMetricsText() const;
 
     // Makes `viewer` watch the session named `sessionId`, admitted by
     // `shareToken`: it gets copies of that session's frames from now on (the
@@ -115,20 +130,27 @@ class RenderService {
     using Clock = std::chrono::steady_clock;
     struct Client;
     struct Job;
-    void renderLoop(std::promise<Status>* started);
-    void encodeLoop();
     struct Request;
     struct Outcome;
     struct EncodedFrame;
+    // Sinks locked while mMutex is held are kept here and released only
+    // after it is unlocked: dropping the last reference destroys the
+    // session, whose destructor calls removeClient() (and takes mMutex).
+    using SinkRefs = std::vector<std::shared_ptr<FrameSink>>;
+    void renderLoop(std::promise<Status>* started);
+    // mMutex held: viewers' catch-up frames and lhist task progress.
+    void pollClients(Clock::time_point now, std::optional<Clock::time_point>& nextDeadline,
+                     SinkRefs& keep);
+    // mMutex held on entry and exit (released while rendering): draws the
+    // scheduler's choice and reports it back.
+    void renderChosen(const WorkItem& item, std::unique_lock<std::mutex>& lock, SinkRefs& keep);
+    // An encoder worker: encodes and delivers one rendered frame.
+    void encodeJob(Job& job, FrameEncoder& encoder);
     Outcome renderOne(const std::shared_ptr<Client>& client, const Request& request,
                       const ViewState& state);
     // Render thread, unlocked: an exception of that client's frame becomes an
     // `internal` error to it (and a log line).
     void reportRenderException(Client& client, std::uint32_t seq, const char* what) noexcept;
-    // Sinks locked while mMutex is held are kept here and released only
-    // after it is unlocked: dropping the last reference destroys the
-    // session, whose destructor calls removeClient() (and takes mMutex).
-    using SinkRefs = std::vector<std::shared_ptr<FrameSink>>;
     // mMutex held: sends the latest frame to the viewers that lack it and
     // have room in their window.
     void feedViewers(Client& client, SinkRefs& keep);
@@ -154,20 +176,16 @@ class RenderService {
     std::string mGpuDescription;
     nlohmann::json mMethods = nlohmann::json::array();
 
-    std::mutex mMutex;
+    mutable std::mutex mMutex;
     std::condition_variable mWake;
     bool mStopping = false;
     std::uint64_t mWakeCount = 0;  // bumped by every reason to run a pass
     std::uint64_t mNextClient = 1;
     std::map<std::uint64_t, std::shared_ptr<Client>> mClients;
+    FrameScheduler mScheduler;  // under mMutex
 
-    std::mutex mEncodeMutex;
-    std::condition_variable mEncodeWake;
-    std::deque<std::unique_ptr<Job>> mEncodeQueue;
-    bool mEncodeStopping = false;
-
+    std::unique_ptr<EncoderPool> mEncoders;
     std::thread mRenderThread;
-    std::thread mEncodeThread;
     class RendererHolder;
     std::unique_ptr<RendererHolder> mRenderer;  // render thread only
     std::shared_ptr<LhistStore> mLhistStore;    // thread-safe, shared by all sessions

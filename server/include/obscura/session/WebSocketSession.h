@@ -45,8 +45,6 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     // Thread-safe: sends bye {reason} and closes.
     void shutdown(std::string reason);
 
-    std::uint32_t framesInFlight() const override;
-    std::uint32_t reserveFrame() override;
     void deliverFrame(std::uint32_t frameId, FrameBytes bytes) override;
     void deliverProgressiveFrame(std::uint32_t frameId, FrameBytes bytes,
                                  protocol::Progress progress) override;
@@ -67,6 +65,43 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     void onRead(boost::beast::error_code ec, std::size_t bytes);
     void handleText(std::string_view text);
     void handleMessage(const protocol::ClientMessage& message);
+    // The handler table: one overload per client message type. A type
+    // without its own overload is answered `unsupported`.
+    template <typename M>
+    void on(std::uint32_t seq, const M&) {
+        sendError(seq, protocol::ErrorCode::Unsupported,
+                  std::string(M::TYPE) + " is not supported by this server");
+    }
+    // Connection and session (SessionHandlers.cpp).
+    void on(std::uint32_t seq, const protocol::Hello& m);
+    void on(std::uint32_t seq, const protocol::Auth& m);
+    void on(std::uint32_t seq, const protocol::ListDatasets& m);
+    void on(std::uint32_t seq, const protocol::OpenDataset& m);  // WebSocketSession.cpp
+    void on(std::uint32_t seq, const protocol::FrameAck& m);
+    void on(std::uint32_t seq, const protocol::GetStats& m);
+    void on(std::uint32_t seq, const protocol::CancelTask& m);
+    void on(std::uint32_t seq, const protocol::ClientBye& m);
+    void on(std::uint32_t seq, const protocol::UploadBegin& m);
+    void on(std::uint32_t seq, const protocol::UploadChunk& m);
+    void on(std::uint32_t seq, const protocol::UploadEnd& m);
+    void on(std::uint32_t seq, const protocol::Pick& m);
+    void on(std::uint32_t seq, const protocol::JoinSession& m);
+    void on(std::uint32_t seq, const protocol::CreateShare& m);
+    void on(std::uint32_t seq, const protocol::RevokeShare& m);
+    void on(std::uint32_t seq, const protocol::SearchStudies& m);
+    void on(std::uint32_t seq, const protocol::OpenSeries& m);
+    // The view state (StateHandlers.cpp): each edit is checked, becomes the
+    // session's state and goes to the render service.
+    void on(std::uint32_t seq, const protocol::SetCamera& m);
+    void on(std::uint32_t seq, const protocol::SetLight& m);
+    void on(std::uint32_t seq, const protocol::SetTransferFunction& m);
+    void on(std::uint32_t seq, const protocol::SetMethod& m);
+    void on(std::uint32_t seq, const protocol::SetViewport& m);
+    void on(std::uint32_t seq, const protocol::SetQuality& m);
+    void on(std::uint32_t seq, const protocol::RequestStill& m);
+    void on(std::uint32_t seq, const protocol::Screenshot& m);
+    void on(std::uint32_t seq, const protocol::AddMesh& m);
+    void on(std::uint32_t seq, const protocol::RemoveMesh& m);
     void sendMessage(const protocol::ServerMessage& message);
     void sendError(std::optional<std::uint32_t> seq, protocol::ErrorCode code, std::string message,
                    std::string field = {});
@@ -108,8 +143,9 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     void submitState(std::uint32_t seq);
     // frame_ack from the client: only ids that were sent (else bad_value).
     void clientAck(std::uint32_t seq, std::uint32_t frameId);
-    // Frees the window up to `frameId` (client ack, or a frame dropped here).
-    void acknowledge(std::uint32_t frameId);
+    // A frame that will never reach the client (dropped here, or closing)
+    // gives back its window slot.
+    void releaseFrame(std::uint32_t frameId);
     // Drops the frames queued behind the one being written, freeing their
     // window slots: they are stale once the queue is over its byte cap.
     void dropWaitingFrames();
@@ -161,10 +197,6 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     std::uint64_t mUploadProgressStep = 0;  // last progress tenth sent
     std::uint64_t mUploadReserved = 0;      // quota bytes the upload in progress holds
     bool mViewer = false;                   // joined another session: only watches it
-
-    mutable std::mutex mWindowMutex;  // render thread, encode worker and strand
-    std::set<std::uint32_t> mOutstanding;
-    std::uint32_t mNextFrameId = 0;
 };
 
 }  // namespace obscura

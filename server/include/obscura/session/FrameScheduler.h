@@ -1,0 +1,155 @@
+#pragma once
+// Decides what the one render thread draws next, across all sessions. It
+// holds no GL and no sockets, so its rules are unit-tested on the CPU alone
+// (tests/unit/FrameSchedulerTest.cpp):
+//
+// 1. Flow control: a session whose window (frames reserved and not yet
+//    acknowledged) is full gets nothing until an ack frees a slot.
+// 2. Priority: interactive frames of any session come before final frames,
+//    stills, screenshots and refinement passes of any session.
+// 3. Fairness: within a class the session that has used the least render
+//    time goes first (start-time fair queuing: each slice is charged its
+//    measured time, and a session that wakes up starts from the least time
+//    of the busy ones, so it neither hogs with old credit nor waits for
+//    others' old debt).
+//
+// 4. Admission under load: while other sessions want work too, a session
+//    whose interactive frames take longer than `interactiveBudget` has its
+//    interactive scale lowered step by step (to `minInteractiveScale` at
+//    most), and raised again once its frames are cheap or it is alone, so
+//    one heavy viewport cannot make every other user wait.
+//
+// A session's state versions live here: update() makes a new version, owed
+// an interactive frame at once, then a final frame once the session has been
+// quiet for `idle`, then refinement passes while its method reports them.
+// Not thread-safe: the render service calls it under its own lock.
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <utility>
+
+namespace obscura {
+
+// In order of priority.
+enum class WorkKind : std::uint8_t { Interactive, Final, Still, Refinement };
+
+const char* workKindName(WorkKind kind);
+
+struct WorkItem {
+    std::uint64_t session = 0;
+    WorkKind kind = WorkKind::Interactive;
+    std::uint64_t version = 0;  // the state version it draws
+    std::uint32_t seq = 0;      // the input it answers
+    bool screenshot = false;    // Still only: PNG and checksum
+    std::uint16_t pass = 0;     // Final and Refinement: the progressive pass
+    double scale = 1.0;         // Interactive: factor on the session's interactive scale
+};
+
+// What came of a WorkItem, for finished().
+struct WorkResult {
+    bool rendered = false;
+    bool progressive = false;  // the method reported a sample count
+    bool converged = false;
+};
+
+struct SchedulerOptions {
+    std::chrono::milliseconds idle{150};  // quiet time before the final frame
+    std::uint32_t maxFramesInFlight = 2;  // each session's window
+    // An interactive frame slower than this, while others wait, lowers the
+    // session's interactive scale (config `interactive_budget_ms`).
+    std::chrono::milliseconds interactiveBudget{50};
+    double minInteractiveScale = 0.25;
+};
+
+class FrameScheduler {
+  public:
+    using Clock = std::chrono::steady_clock;
+
+    explicit FrameScheduler(SchedulerOptions options = {}) : mOptions(options) {}
+
+    void addSession(std::uint64_t session);
+    void removeSession(std::uint64_t session);
+    bool hasSession(std::uint64_t session) const { return mSessions.count(session) != 0; }
+
+    // A new state as of input `seq`; any state not yet drawn is replaced.
+    void update(std::uint64_t session, std::uint32_t seq, Clock::time_point now);
+    // One full-quality frame of the current state (a newer request replaces
+    // an older one not yet drawn).
+    void requestStill(std::uint64_t session, std::uint32_t seq, bool screenshot);
+    // The current state needs its final frame again (background work that
+    // the last one waited for is done).
+    void redrawFinal(std::uint64_t session);
+
+    // The window. reserveFrame: a slot and its frame id, or nothing when full.
+    std::optional<std::uint32_t> reserveFrame(std::uint64_t session);
+    std::uint32_t framesInFlight(std::uint64_t session) const;
+    bool windowOpen(std::uint64_t session) const;
+    // The client read every frame up to `frameId` (frame_ack).
+    void acknowledge(std::uint64_t session, std::uint32_t frameId);
+    // One frame will never reach the client (encode failed, dropped).
+    void release(std::uint64_t session, std::uint32_t frameId);
+
+    struct Choice {
+        std::optional<WorkItem> work;
+        // Nothing to do now: when something becomes due (a final frame after
+        // the idle time), if ever without new input.
+        std::optional<Clock::time_point> wakeAt;
+    };
+    // The next work, taken: the session has it in flight until finished().
+    Choice next(Clock::time_point now);
+    // The item's render took `used`; `now` is when it ended.
+    void finished(const WorkItem& item, Clock::duration used, const WorkResult& result,
+                  Clock::time_point now);
+
+    // Interactive versions that waited on a full window (counted once each),
+    // in all and of one session.
+    std::uint64_t framesBlocked() const { return mFramesBlocked; }
+    std::uint64_t framesBlocked(std::uint64_t session) const;
+    // The render time charged to a session so far (fairness), in seconds.
+    double usedSeconds(std::uint64_t session) const;
+    // The factor admission puts on the session's interactive scale now.
+    double interactiveScale(std::uint64_t session) const;
+
+  private:
+    struct Session {
+        std::uint64_t version = 0;
+        std::uint64_t shownVersion = 0;  // last version drawn at any quality
+        std::uint64_t finalVersion = 0;  // last version drawn at full quality
+        std::uint32_t seq = 0;
+        Clock::time_point lastUpdate{};
+        // When the last interactive frame ended: the idle period runs from the
+        // later of the two, so a render slower than `idle` is not followed by
+        // a final frame before the client could react to it.
+        Clock::time_point lastInteractive{};
+        std::optional<std::pair<std::uint32_t, bool>> still;  // seq, screenshot
+        bool refining = false;
+        std::uint16_t pass = 0;
+        bool blockedCounted = false;
+        std::uint64_t blocked = 0;
+        bool busy = false;  // an item of it is being drawn
+        double used = 0.0;  // charged render time, seconds (fairness)
+        double scale = 1.0;  // admission's factor on its interactive scale
+        std::set<std::uint32_t> outstanding;
+        std::uint32_t nextFrameId = 0;
+    };
+
+    // What the session wants now, if anything; `wakeAt` learns of a final
+    // frame not yet due.
+    std::optional<WorkKind> wanted(Session& s, Clock::time_point now,
+                                   std::optional<Clock::time_point>& wakeAt);
+    WorkItem take(std::uint64_t id, Session& s, WorkKind kind);
+    // After an interactive frame that took `used`: admission's new factor.
+    void adjustScale(std::uint64_t id, Session& s, Clock::duration used);
+    // The least charge among sessions with work: the start line for one
+    // that had none.
+    double fairFloor() const;
+
+    SchedulerOptions mOptions;
+    std::map<std::uint64_t, Session> mSessions;
+    std::set<std::uint64_t> mActive;  // sessions that wanted work at the last next()
+    std::uint64_t mFramesBlocked = 0;
+};
+
+}  // namespace obscura

@@ -1,0 +1,211 @@
+#include "obscura/session/FrameScheduler.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace obscura {
+
+const char* workKindName(WorkKind kind) {
+    switch (kind) {
+        case WorkKind::Interactive:
+            return "interactive";
+        case WorkKind::Final:
+            return "final";
+        case WorkKind::Still:
+            return "still";
+        case WorkKind::Refinement:
+            return "refinement";
+    }
+    return "unknown";
+}
+
+void FrameScheduler::addSession(std::uint64_t session) {
+    mSessions.try_emplace(session);
+}
+
+void FrameScheduler::removeSession(std::uint64_t session) {
+    mSessions.erase(session);
+    mActive.erase(session);
+}
+
+void FrameScheduler::update(std::uint64_t session, std::uint32_t seq, Clock::time_point now) {
+    auto it = mSessions.find(session);
+    if (it == mSessions.end()) return;
+    Session& s = it->second;
+    ++s.version;
+    s.seq = seq;
+    s.lastUpdate = now;
+    s.blockedCounted = false;
+    s.refining = false;
+    s.pass = 0;
+}
+
+void FrameScheduler::requestStill(std::uint64_t session, std::uint32_t seq, bool screenshot) {
+    if (auto it = mSessions.find(session); it != mSessions.end())
+        it->second.still = std::make_pair(seq, screenshot);
+}
+
+void FrameScheduler::redrawFinal(std::uint64_t session) {
+    if (auto it = mSessions.find(session); it != mSessions.end()) it->second.finalVersion = 0;
+}
+
+std::optional<std::uint32_t> FrameScheduler::reserveFrame(std::uint64_t session) {
+    auto it = mSessions.find(session);
+    if (it == mSessions.end() || !windowOpen(session)) return std::nullopt;
+    Session& s = it->second;
+    const std::uint32_t id = ++s.nextFrameId;
+    s.outstanding.insert(id);
+    return id;
+}
+
+std::uint32_t FrameScheduler::framesInFlight(std::uint64_t session) const {
+    auto it = mSessions.find(session);
+    return it == mSessions.end() ? 0 : static_cast<std::uint32_t>(it->second.outstanding.size());
+}
+
+bool FrameScheduler::windowOpen(std::uint64_t session) const {
+    return framesInFlight(session) < mOptions.maxFramesInFlight;
+}
+
+void FrameScheduler::acknowledge(std::uint64_t session, std::uint32_t frameId) {
+    auto it = mSessions.find(session);
+    if (it == mSessions.end()) return;
+    auto& outstanding = it->second.outstanding;
+    outstanding.erase(outstanding.begin(), outstanding.upper_bound(frameId));
+}
+
+void FrameScheduler::release(std::uint64_t session, std::uint32_t frameId) {
+    if (auto it = mSessions.find(session); it != mSessions.end())
+        it->second.outstanding.erase(frameId);
+}
+
+std::optional<WorkKind> FrameScheduler::wanted(Session& s, Clock::time_point now,
+                                               std::optional<Clock::time_point>& wakeAt) {
+    if (s.busy || s.version == 0) return std::nullopt;
+    if (s.version != s.shownVersion) return WorkKind::Interactive;
+    if (s.finalVersion != s.version) {
+        const auto due = std::max(s.lastUpdate, s.lastInteractive) + mOptions.idle;
+        if (now >= due) return WorkKind::Final;
+        if (!wakeAt || due < *wakeAt) wakeAt = due;
+    }
+    if (s.still) return WorkKind::Still;
+    // Refinement waits for the final frame: it continues that frame's passes.
+    if (s.refining && s.finalVersion == s.version) return WorkKind::Refinement;
+    return std::nullopt;
+}
+
+double FrameScheduler::fairFloor() const {
+    double floor = std::numeric_limits<double>::infinity();
+    for (std::uint64_t id : mActive)
+        if (auto it = mSessions.find(id); it != mSessions.end())
+            floor = std::min(floor, it->second.used);
+    return floor;
+}
+
+FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
+    Choice choice;
+    const double floor = fairFloor();
+    std::set<std::uint64_t> active;
+    std::uint64_t bestId = 0;
+    Session* best = nullptr;
+    WorkKind bestKind = WorkKind::Refinement;
+    for (auto& [id, s] : mSessions) {
+        const std::optional<WorkKind> kind = wanted(s, now, choice.wakeAt);
+        if (!kind) continue;
+        active.insert(id);
+        // Waking up: start from the busy sessions' least charge.
+        if (mActive.count(id) == 0 && floor != std::numeric_limits<double>::infinity())
+            s.used = std::max(s.used, floor);
+        if (!windowOpen(id)) {
+            if (*kind == WorkKind::Interactive && !s.blockedCounted) {
+                s.blockedCounted = true;
+                ++s.blocked;
+                ++mFramesBlocked;
+            }
+            continue;
+        }
+        const bool better = !best || *kind < bestKind || (*kind == bestKind && s.used < best->used);
+        if (better) {
+            best = &s;
+            bestId = id;
+            bestKind = *kind;
+        }
+    }
+    mActive = std::move(active);
+    if (best) choice.work = take(bestId, *best, bestKind);
+    return choice;
+}
+
+WorkItem FrameScheduler::take(std::uint64_t id, Session& s, WorkKind kind) {
+    WorkItem item;
+    item.session = id;
+    item.kind = kind;
+    item.version = s.version;
+    item.seq = s.seq;
+    switch (kind) {
+        case WorkKind::Interactive:
+            item.scale = s.scale;
+            break;
+        case WorkKind::Still:
+            item.seq = std::max(s.still->first, s.seq);
+            item.screenshot = s.still->second;
+            s.still.reset();
+            break;
+        case WorkKind::Final:
+        case WorkKind::Refinement:
+            s.finalVersion = s.version;
+            item.pass = s.pass;
+            break;
+    }
+    s.shownVersion = s.version;
+    s.busy = true;
+    return item;
+}
+
+void FrameScheduler::finished(const WorkItem& item, Clock::duration used, const WorkResult& result,
+                              Clock::time_point now) {
+    auto it = mSessions.find(item.session);
+    if (it == mSessions.end()) return;
+    Session& s = it->second;
+    s.busy = false;
+    s.used += std::chrono::duration<double>(used).count();
+    if (item.kind == WorkKind::Interactive) {
+        s.lastInteractive = now;
+        adjustScale(item.session, s, used);
+    }
+    const bool fullQuality = item.kind == WorkKind::Final || item.kind == WorkKind::Refinement;
+    // Unless an input arrived meanwhile (which starts over), a progressive
+    // full-quality pass asks for the next one.
+    if (fullQuality && s.version == item.version) {
+        s.refining = result.rendered && result.progressive && !result.converged;
+        if (s.refining) s.pass = static_cast<std::uint16_t>(item.pass + 1);
+    }
+}
+
+void FrameScheduler::adjustScale(std::uint64_t id, Session& s, Clock::duration used) {
+    constexpr double STEP = 0.8;  // on the side: 0.64x the pixels per step
+    const bool contended = std::any_of(mActive.begin(), mActive.end(),
+                                       [&](std::uint64_t other) { return other != id; });
+    const auto budget = std::chrono::duration_cast<Clock::duration>(mOptions.interactiveBudget);
+    if (contended && used > budget)
+        s.scale = std::max(mOptions.minInteractiveScale, s.scale * STEP);
+    else if (!contended || used * 2 < budget)
+        s.scale = std::min(1.0, s.scale / STEP);
+}
+
+double FrameScheduler::interactiveScale(std::uint64_t session) const {
+    auto it = mSessions.find(session);
+    return it == mSessions.end() ? 1.0 : it->second.scale;
+}
+
+std::uint64_t FrameScheduler::framesBlocked(std::uint64_t session) const {
+    auto it = mSessions.find(session);
+    return it == mSessions.end() ? 0 : it->second.blocked;
+}
+
+double FrameScheduler::usedSeconds(std::uint64_t session) const {
+    auto it = mSessions.find(session);
+    return it == mSessions.end() ? 0.0 : it->second.used;
+}
+
+}  // namespace obscura

@@ -1,0 +1,121 @@
+// The session's handlers for connection-level and feature messages: hello,
+// stats, cancel, bye, and the doors to uploads, sharing, pick and the PACS
+// (their work lives in the files of each feature).
+#include <spdlog/spdlog.h>
+
+#include "obscura/protocol/Handshake.h"
+#include "obscura/protocol/ServerCodec.h"
+#include "obscura/session/WebSocketSession.h"
+
+namespace obscura {
+
+namespace websocket = boost::beast::websocket;
+using protocol::ErrorCode;
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::Hello& m) {
+    if (mGreeted) return sendError(seq, ErrorCode::BadState, "hello sent twice");
+    protocol::Capabilities caps;
+    caps.methods = mContext.renderService.methods();
+    caps.limits = mContext.limits;
+    caps.features.push_back("upload");
+    caps.features.push_back("pick");
+    caps.features.push_back("shared_sessions");
+    if (mContext.pacs)
+        for (std::string& f : mContext.pacs->features()) caps.features.push_back(f);
+    auto welcome = protocol::makeWelcome(m, caps, mSessionId, "obscura-server");
+    if (welcome) welcome->authRequired = !mContext.authToken.empty();
+    if (!welcome) {
+        sendError(seq, welcome.error().code, welcome.error().message, welcome.error().field);
+        return closeWith(websocket::close_code::policy_error, "unsupported version");
+    }
+    // Without a token, hello is all it takes to be admitted.
+    if (mAuthorized && !admit()) return;
+    mGreeted = true;
+    spdlog::info("session {}: hello from '{}'", mSessionId, protocol::clipForEcho(m.client, 64));
+    sendMessage(*welcome);
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::Auth& m) {
+    authenticate(m);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::ListDatasets&) {
+    listDatasets(seq);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::FrameAck& m) {
+    clientAck(seq, m.frameId);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::GetStats&) {
+    const ServerMetrics& x = mContext.metrics;
+    protocol::Stats stats;
+    stats.seq = seq;
+    stats.framesRendered = x.framesRendered;
+    stats.framesSent = x.framesSent;
+    stats.framesDropped = x.framesDropped;
+    stats.bytesSent = x.bytesSent;
+    const auto rc = x.renderTime.count.load();
+    const auto ec = x.encodeTime.count.load();
+    stats.renderUs = rc ? static_cast<std::uint32_t>(x.renderTime.sumUs.load() / rc) : 0u;
+    stats.encodeUs = ec ? static_cast<std::uint32_t>(x.encodeTime.sumUs.load() / ec) : 0u;
+    stats.gpuMemoryBytes = x.gpuMemoryBytes;
+    stats.sessions = static_cast<std::uint32_t>(x.sessions.load());
+    stats.session = mContext.renderService.sessionStats(mClientId);
+    sendMessage(stats);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::CancelTask& m) {
+    if (mUpload && mUpload->id() == m.taskId) {
+        // Cancelling an upload in progress frees its quota at once.
+        mUpload.reset();
+        mContext.catalog.releaseUploadBytes(mSessionId, mUploadReserved);
+        mUploadReserved = 0;
+        return;
+    }
+    if (mContext.renderService.cancelTask(mClientId, m.taskId) || cancelPacsTask(m.taskId)) return;
+    sendError(seq, ErrorCode::NotFound,
+              "no running task " + std::to_string(m.taskId) + " for this session", "task_id");
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::ClientBye&) {
+    closeWith(websocket::close_code::normal, "client_bye");
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::UploadBegin& m) {
+    uploadBegin(m);
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::UploadChunk& m) {
+    uploadChunk(m);
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::UploadEnd& m) {
+    uploadEnd(m);
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::Pick& m) {
+    pick(m);
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::JoinSession& m) {
+    joinSession(m);
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::CreateShare& m) {
+    createShare(m);
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::RevokeShare& m) {
+    revokeShare(m);
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::SearchStudies& m) {
+    searchStudies(m);
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::OpenSeries& m) {
+    openSeries(m);
+}
+
+}  // namespace obscura

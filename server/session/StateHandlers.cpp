@@ -1,0 +1,81 @@
+// The session's view-state handlers: each edit is checked once, through the
+// one protocol-to-domain mapping (ProtocolMapping.h), becomes the session's
+// state and goes to the render service, which draws the newest state only.
+#include <algorithm>
+
+#include "obscura/protocol/ParameterValidation.h"
+#include "obscura/session/ProtocolMapping.h"
+#include "obscura/session/WebSocketSession.h"
+
+namespace obscura {
+
+using protocol::ErrorCode;
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::SetCamera& m) {
+    Camera camera = cameraFrom(m);
+    if (Status st = camera.validate(); !st)
+        return sendError(seq, ErrorCode::BadValue, st.message(), "eye");
+    mState.camera = camera;
+    submitState(seq);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::SetLight& m) {
+    mState.light = m;
+    submitState(seq);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::SetTransferFunction& m) {
+    const bool data = m.domain == protocol::TfDomain::Data;
+    if (data && !mHasDataset)
+        return sendError(seq, ErrorCode::BadState, "domain data needs an open dataset", "domain");
+    const ValueRange range = mHasDataset ? mState.volume->valueRange() : ValueRange{0.0, 1.0};
+    auto tf = transferFunctionFrom(m, range);
+    if (!tf) return sendError(seq, ErrorCode::BadValue, tf.message(), "points");
+    mState.transferFunction = std::move(*tf);
+    submitState(seq);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::SetMethod& m) {
+    auto valid = protocol::validateSetMethod(mContext.renderService.methods(), m);
+    if (!valid)
+        return sendError(seq, valid.error().code, valid.error().message, valid.error().field);
+    mState.method = m.name;
+    // Completed with defaults; the render thread turns it into the method's
+    // ParameterValues.
+    mState.parameters = *valid;
+    submitState(seq);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::SetViewport& m) {
+    mState.viewport = {static_cast<int>(m.width), static_cast<int>(m.height)};
+    submitState(seq);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::SetQuality& m) {
+    mState.quality = m;
+    submitState(seq);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::RequestStill&) {
+    if (!mHasDataset) return sendError(seq, ErrorCode::BadState, "no dataset open");
+    mContext.renderService.requestStill(mClientId, seq, false);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::Screenshot&) {
+    if (!mHasDataset) return sendError(seq, ErrorCode::BadState, "no dataset open");
+    mContext.renderService.requestStill(mClientId, seq, true);
+}
+
+void WebSocketSession::on(std::uint32_t, const protocol::AddMesh& m) {
+    addMesh(m);
+}
+
+void WebSocketSession::on(std::uint32_t seq, const protocol::RemoveMesh& m) {
+    const auto before = mState.meshes.size();
+    std::erase_if(mState.meshes, [&](const MeshInstance& x) { return x.name == m.name; });
+    if (mState.meshes.size() == before)
+        return sendError(seq, ErrorCode::NotFound, "no mesh '" + m.name + "'", "name");
+    submitState(seq);
+}
+
+}  // namespace obscura

@@ -1,0 +1,93 @@
+// Many users on one render thread (docs/server.md "Many users"): a light
+// interactive client shares a real obscura-server with two heavy clients
+// whose reference-ao refinement never ends. Interactive frames of any
+// session come before refinement of any session, so the light client gets
+// a frame after every heavy slice at worst, not after every round of all
+// sessions. The test counts frames, it does not time them: while the light
+// client completes its round trips, the heavy clients together may receive
+// only about as many frames (round robin over three sessions gave them two
+// per light frame).
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "ServerFixture.h"
+#include "SessionTestSupport.h"
+
+namespace obscura {
+namespace {
+
+using namespace std::chrono_literals;
+using client::Client;
+using client::ReceivedFrame;
+namespace p = protocol;
+using test::SESSION_TIMEOUT;
+
+class FairnessGLTest : public test::ServerFixture {};
+
+std::unique_ptr<Client> heavyClient(const test::ServerProcess& server) {
+    auto c = test::connectTo(server);
+    EXPECT_TRUE(c->handshake().ok());
+    c->send(p::OpenDataset{0, "demo:phantom:64"});
+    EXPECT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    c->send(p::SetViewport{0, 384, 384});
+    p::SetMethod method;
+    method.name = "reference-ao";
+    method.parameters = {{"samplesPerFrame", 4}, {"samples", 1 << 20}};
+    c->send(method);
+    c->send(test::orbit(30.0));
+    return c;
+}
+
+// Acknowledges every frame waiting; returns how many there were.
+int drainFrames(Client& c) {
+    int frames = 0;
+    while (auto item = c.receive(0ms)) {
+        if (auto* f = std::get_if<ReceivedFrame>(&*item)) {
+            c.send(p::FrameAck{0, f->header.frameId});
+            ++frames;
+        }
+    }
+    return frames;
+}
+
+TEST_F(FairnessGLTest, LightClientIsServedBetweenHeavySlices) {
+    auto heavy1 = heavyClient(*server);
+    auto heavy2 = heavyClient(*server);
+    // Both are refining (their final frames have passed) before we count.
+    const auto warmup = std::chrono::steady_clock::now() + 3s;
+    while (std::chrono::steady_clock::now() < warmup) {
+        drainFrames(*heavy1);
+        drainFrames(*heavy2);
+        std::this_thread::sleep_for(5ms);
+    }
+    auto light = test::openSmallPhantom(*server);
+    ASSERT_TRUE(test::nextAckedFrame(*light));
+    drainFrames(*heavy1);
+    drainFrames(*heavy2);
+
+    constexpr int ROUND_TRIPS = 16;
+    int heavyFrames = 0;
+    for (int i = 0; i < ROUND_TRIPS; ++i) {
+        const std::uint32_t seq = light->send(test::orbit(40.0 + i));
+        bool answered = false;
+        const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+        while (!answered && std::chrono::steady_clock::now() < deadline) {
+            heavyFrames += drainFrames(*heavy1) + drainFrames(*heavy2);
+            auto frame = test::nextAckedFrame(*light, 2ms);
+            answered = frame && frame->header.inputSeq >= seq &&
+                       (frame->header.flags & p::FRAME_INTERACTIVE);
+        }
+        ASSERT_TRUE(answered) << "round trip " << i << " got no interactive frame";
+    }
+    heavyFrames += drainFrames(*heavy1) + drainFrames(*heavy2);
+    EXPECT_GT(heavyFrames, 0) << "the heavy clients made no progress";
+    // A heavy frame is one slice; the light input waits for at most the one
+    // in progress (and the heavy frames finished while its frame travels).
+    EXPECT_LE(heavyFrames, ROUND_TRIPS * 3 / 2)
+        << "the light client waited for the heavy sessions' refinement";
+}
+
+}  // namespace
+}  // namespace obscura

@@ -1,0 +1,287 @@
+// The render scheduler's rules (FrameScheduler.h), on simulated time: no GL,
+// no sockets, no threads.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "obscura/session/FrameScheduler.h"
+
+namespace obscura {
+namespace {
+
+using Clock = FrameScheduler::Clock;
+using std::chrono::milliseconds;
+
+constexpr WorkResult PLAIN{true, false, false};
+constexpr WorkResult REFINING{true, true, false};
+constexpr WorkResult CONVERGED{true, true, true};
+
+// Takes the next item, renders it for `cost` (advancing `now`) and reports it.
+std::optional<WorkItem> runOne(FrameScheduler& s, Clock::time_point& now,
+                               const std::map<std::uint64_t, milliseconds>& cost,
+                               WorkResult result = PLAIN) {
+    auto choice = s.next(now);
+    if (!choice.work) return std::nullopt;
+    const milliseconds c =
+        cost.count(choice.work->session) ? cost.at(choice.work->session) : milliseconds(1);
+    now += c;
+    s.finished(*choice.work, c, result, now);
+    return choice.work;
+}
+
+TEST(FrameSchedulerTest, NothingWithoutState) {
+    FrameScheduler s;
+    s.addSession(1);
+    const auto choice = s.next(Clock::now());
+    EXPECT_FALSE(choice.work);
+    EXPECT_FALSE(choice.wakeAt);
+}
+
+TEST(FrameSchedulerTest, InteractiveThenFinalAfterIdle) {
+    FrameScheduler s({milliseconds(150), 2});
+    s.addSession(1);
+    auto now = Clock::now();
+    s.update(1, 7, now);
+    auto item = runOne(s, now, {{1, milliseconds(5)}});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Interactive);
+    EXPECT_EQ(item->seq, 7u);
+    // Quiet, but not yet for `idle` since the interactive frame ended.
+    auto choice = s.next(now);
+    EXPECT_FALSE(choice.work);
+    ASSERT_TRUE(choice.wakeAt);
+    EXPECT_EQ(*choice.wakeAt, now + milliseconds(150));
+    now = *choice.wakeAt;
+    item = runOne(s, now, {});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    EXPECT_FALSE(s.next(now).work);  // a plain method: nothing more
+}
+
+TEST(FrameSchedulerTest, InteractiveOfAnySessionBeforeOthersRefinement) {
+    FrameScheduler s({milliseconds(0), 2});
+    s.addSession(1);
+    s.addSession(2);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    runOne(s, now, {}, PLAIN);                                       // 1 interactive
+    ASSERT_EQ(runOne(s, now, {}, REFINING)->kind, WorkKind::Final);  // 1 final, pass 0
+    s.acknowledge(1, 100);
+    // Session 1 has used far less time than 2, but 2's input comes first.
+    s.update(2, 1, now);
+    runOne(s, now, {{2, milliseconds(500)}});
+    s.acknowledge(2, 100);
+    s.update(2, 2, now);
+    const auto item = s.next(now).work;
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 2u);
+    EXPECT_EQ(item->kind, WorkKind::Interactive);
+}
+
+TEST(FrameSchedulerTest, StillsWaitForInteractiveFrames) {
+    FrameScheduler s({milliseconds(0), 4});
+    s.addSession(1);
+    s.addSession(2);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    runOne(s, now, {});
+    runOne(s, now, {});  // final
+    s.requestStill(1, 5, true);
+    s.update(2, 1, now);
+    auto item = runOne(s, now, {});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 2u);
+    EXPECT_EQ(item->kind, WorkKind::Interactive);
+    item = runOne(s, now, {});  // 2's final, then 1's still: final before still
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    item = runOne(s, now, {});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 1u);
+    EXPECT_EQ(item->kind, WorkKind::Still);
+    EXPECT_TRUE(item->screenshot);
+    EXPECT_EQ(item->seq, 5u);
+    EXPECT_FALSE(s.next(now).work);  // a still is drawn once
+}
+
+// Two sessions that always want a frame: one costs 10× the other. Each gets
+// about the same render time, so the cheap one gets about 10× the frames.
+TEST(FrameSchedulerTest, RenderTimeIsSharedFairly) {
+    FrameScheduler s({milliseconds(0), 1000000});
+    s.addSession(1);
+    s.addSession(2);
+    auto now = Clock::now();
+    const std::map<std::uint64_t, milliseconds> cost{{1, milliseconds(100)}, {2, milliseconds(10)}};
+    std::map<std::uint64_t, int> frames;
+    s.update(1, 1, now);
+    s.update(2, 1, now);
+    for (int i = 0; i < 440; ++i) {
+        auto item = runOne(s, now, cost);
+        ASSERT_TRUE(item);
+        ++frames[item->session];
+        s.update(item->session, item->seq + 1, now);  // wants the next frame at once
+    }
+    const double time1 = frames[1] * 0.1;
+    const double time2 = frames[2] * 0.01;
+    EXPECT_NEAR(time1 / (time1 + time2), 0.5, 0.05) << frames[1] << " vs " << frames[2];
+    EXPECT_NEAR(s.usedSeconds(1), time1, 1e-6);
+}
+
+// A session that was idle starts from the busy sessions' charge: it does not
+// get the whole GPU until it has caught up with their history.
+TEST(FrameSchedulerTest, WakingSessionGetsNoOldCredit) {
+    FrameScheduler s({milliseconds(0), 1000000});
+    s.addSession(1);
+    s.addSession(2);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    for (int i = 0; i < 100; ++i) {  // 10 s alone
+        auto item = runOne(s, now, {{1, milliseconds(100)}});
+        s.update(1, item->seq + 1, now);
+    }
+    s.update(2, 1, now);
+    int ones = 0;
+    for (int i = 0; i < 10; ++i) {
+        auto item = runOne(s, now, {{1, milliseconds(100)}, {2, milliseconds(100)}});
+        ASSERT_TRUE(item);
+        if (item->session == 1) ++ones;
+        s.update(item->session, item->seq + 1, now);
+    }
+    EXPECT_GE(ones, 4);
+    EXPECT_LE(ones, 6);
+}
+
+TEST(FrameSchedulerTest, FullWindowBlocksUntilAcknowledged) {
+    FrameScheduler s({milliseconds(0), 2});
+    s.addSession(1);
+    auto now = Clock::now();
+    ASSERT_EQ(s.reserveFrame(1), 1u);
+    ASSERT_EQ(s.reserveFrame(1), 2u);
+    EXPECT_FALSE(s.reserveFrame(1));
+    EXPECT_FALSE(s.windowOpen(1));
+    s.update(1, 1, now);
+    EXPECT_FALSE(s.next(now).work);
+    s.update(1, 2, now);
+    EXPECT_FALSE(s.next(now).work);
+    EXPECT_EQ(s.framesBlocked(), 2u);  // once per version
+    EXPECT_FALSE(s.next(now).work);
+    EXPECT_EQ(s.framesBlocked(), 2u);
+    s.acknowledge(1, 1);
+    EXPECT_EQ(s.framesInFlight(1), 1u);
+    const auto item = s.next(now).work;
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->seq, 2u);  // the newest state only
+}
+
+TEST(FrameSchedulerTest, ReleaseFreesOneFrameAckFreesAllUpToIt) {
+    FrameScheduler s({milliseconds(0), 8});
+    s.addSession(1);
+    for (int i = 0; i < 5; ++i) s.reserveFrame(1);
+    s.release(1, 3);
+    EXPECT_EQ(s.framesInFlight(1), 4u);
+    s.acknowledge(1, 4);
+    EXPECT_EQ(s.framesInFlight(1), 1u);
+    s.acknowledge(1, 99);
+    EXPECT_EQ(s.framesInFlight(1), 0u);
+}
+
+TEST(FrameSchedulerTest, RefinementPassesUntilConvergedAndInputRestarts) {
+    FrameScheduler s({milliseconds(0), 1000});
+    s.addSession(1);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    runOne(s, now, {});
+    auto item = runOne(s, now, {}, REFINING);
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    EXPECT_EQ(item->pass, 0);
+    item = runOne(s, now, {}, REFINING);
+    EXPECT_EQ(item->kind, WorkKind::Refinement);
+    EXPECT_EQ(item->pass, 1);
+    item = runOne(s, now, {}, CONVERGED);
+    EXPECT_EQ(item->pass, 2);
+    EXPECT_FALSE(s.next(now).work);
+    // New input while refining: an interactive frame, then pass 0 again.
+    s.redrawFinal(1);
+    item = runOne(s, now, {}, REFINING);
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    s.update(1, 2, now);
+    item = runOne(s, now, {}, REFINING);
+    EXPECT_EQ(item->kind, WorkKind::Interactive);
+    item = runOne(s, now, {}, REFINING);
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    EXPECT_EQ(item->pass, 0);
+}
+
+// An item in flight when new input arrives does not continue refining the
+// old version.
+TEST(FrameSchedulerTest, StaleRefinementResultIsIgnored) {
+    FrameScheduler s({milliseconds(0), 1000});
+    s.addSession(1);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    runOne(s, now, {});
+    auto item = s.next(now).work;
+    ASSERT_EQ(item->kind, WorkKind::Final);
+    s.update(1, 2, now);
+    s.finished(*item, milliseconds(1), REFINING, now);
+    item = runOne(s, now, {}, PLAIN);
+    EXPECT_EQ(item->kind, WorkKind::Interactive);
+    item = runOne(s, now, {}, PLAIN);
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    EXPECT_FALSE(s.next(now).work);
+}
+
+TEST(FrameSchedulerTest, RemovedSessionIsNeverChosen) {
+    FrameScheduler s;
+    s.addSession(1);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    s.removeSession(1);
+    EXPECT_FALSE(s.next(now).work);
+    EXPECT_FALSE(s.reserveFrame(1));
+    s.update(1, 2, now);  // ignored
+    EXPECT_FALSE(s.hasSession(1));
+}
+
+// Admission: a heavy session that shares the thread has its interactive
+// scale lowered; alone, or once its frames are cheap, it comes back to 1.
+TEST(FrameSchedulerTest, HeavyInteractiveFramesLowerTheirScaleWhileOthersWait) {
+    SchedulerOptions options;
+    options.idle = std::chrono::hours(1);  // no final frames in this test
+    options.maxFramesInFlight = 1000;
+    options.interactiveBudget = milliseconds(50);
+    options.minInteractiveScale = 0.25;
+    FrameScheduler s(options);
+    s.addSession(1);
+    s.addSession(2);
+    auto now = Clock::now();
+    const std::map<std::uint64_t, milliseconds> cost{{1, milliseconds(400)}, {2, milliseconds(5)}};
+    s.update(1, 1, now);
+    s.update(2, 1, now);
+    int heavyFrames = 0;
+    for (int i = 0; i < 10000 && heavyFrames < 10; ++i) {
+        auto item = runOne(s, now, cost);
+        ASSERT_TRUE(item);
+        if (item->session == 1) ++heavyFrames;
+        s.update(item->session, item->seq + 1, now);
+    }
+    ASSERT_EQ(heavyFrames, 10);
+    EXPECT_DOUBLE_EQ(s.interactiveScale(1), 0.25);  // the floor, not below
+    EXPECT_DOUBLE_EQ(s.interactiveScale(2), 1.0);   // cheap frames keep theirs
+    // Session 2 stops sending: session 1, alone, gets its scale back.
+    heavyFrames = 0;
+    for (int i = 0; i < 100 && heavyFrames < 10; ++i) {
+        auto item = runOne(s, now, cost);
+        ASSERT_TRUE(item);
+        if (item->session != 1) continue;
+        ++heavyFrames;
+        s.update(1, item->seq + 1, now);
+    }
+    EXPECT_DOUBLE_EQ(s.interactiveScale(1), 1.0);
+    // The factor travels with the work item.
+    const auto item = s.next(now).work;
+    ASSERT_TRUE(item);
+    EXPECT_DOUBLE_EQ(item->scale, 1.0);
+}
+
+}  // namespace
+}  // namespace obscura
