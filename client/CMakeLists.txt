@@ -8,8 +8,10 @@ target_include_directories(obscura_client PUBLIC lib/include)
 target_link_libraries(obscura_client PUBLIC obscura_protocol Boost::headers Threads::Threads
     PRIVATE obscura_warnings PkgConfig::CLIENT_TURBOJPEG)
 
-# obscura-cli: scripted sessions and the latency benchmark (docs/cli.md).
-add_executable(obscura-cli cli/CliMain.cpp cli/ScriptRunner.cpp cli/LatencyBench.cpp)
+# obscura-cli: scripted sessions, the latency benchmark and its fairness
+# variant with heavy neighbours (docs/cli.md).
+add_executable(obscura-cli cli/CliMain.cpp cli/CliOptions.cpp cli/ScriptRunner.cpp cli/LatencyBench.cpp
+    cli/HeavyClient.cpp cli/FairnessBench.cpp)
 target_link_libraries(obscura-cli PRIVATE obscura_client obscura_warnings)
 
 # obscura-soak: polite and hostile clients against a live server for a set

@@ -3,7 +3,10 @@
 // (median, p95), frames/s, bytes/frame, and the server's overhead, i.e. the
 // latency minus the render and encode times the frame header reports.
 #include <iosfwd>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "obscura/client/Client.h"
 
@@ -16,7 +19,35 @@ struct BenchOptions {
     int jpegQuality = 80;
     int frames = 100;
     int warmup = 5;
+    int maxSeconds = 60;           // a measurement ends this long after it began, frames or not
+    int frameTimeoutSeconds = 60;  // how long one set_camera may wait for its frame
 };
+
+// One measurement's samples, in milliseconds.
+struct LatencySamples {
+    std::vector<double> latency, render, encode, overhead;
+    double bytes = 0.0;    // header and payload, all measured frames
+    double seconds = 0.0;  // from the first measured set_camera to the last frame
+    // Frames that did not come within the frame timeout; each is in
+    // `latency` as the timeout itself, a lower bound.
+    int timedOut = 0;
+};
+
+// open_dataset, method, viewport and quality of the measured (light)
+// session; false, after printing why, when the dataset does not open.
+bool openBenchSession(client::Client& client, const BenchOptions& options, std::ostream& out);
+
+// `warmup` unmeasured, then up to options.frames measured camera changes,
+// each sent when the previous one's frame came, for at most
+// options.maxSeconds. Camera step numbers start at `firstStep`. nullopt when
+// the connection closes.
+std::optional<LatencySamples> measureLatency(client::Client& client, const BenchOptions& options,
+                                             int warmup, int firstStep);
+
+// The figures of a measurement, headed by `title`, and whether the targets
+// (overhead < 2 ms, JPEG encode < 3 ms, medians) were met.
+void printLatency(const LatencySamples& samples, const BenchOptions& options,
+                  std::string_view title, std::ostream& out);
 
 // Prints the figures; false when the server stops answering.
 bool runLatencyBench(client::Client& client, const BenchOptions& options, std::ostream& out);

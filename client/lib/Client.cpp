@@ -116,6 +116,13 @@ protocol::Expected<void, std::string> Client::connect(const std::string& host, s
         beast::get_lowest_layer(mImpl->ws).socket().set_option(tcp::no_delay(true));
         mImpl->ws.read_message_max(mImpl->limits.maxFramePayloadBytes() + 4096);
         mImpl->ws.handshake(host + ":" + std::to_string(port), target);
+        // Bounds close(): a server that never answers the close frame must
+        // not hang the thread that joins the I/O thread.
+        websocket::stream_base::timeout timeout{};
+        timeout.handshake_timeout = std::chrono::seconds(5);
+        timeout.idle_timeout = websocket::stream_base::none();
+        timeout.keep_alive_pings = false;
+        mImpl->ws.set_option(timeout);
     } catch (const std::exception& e) {
         return std::string(e.what());
     }

@@ -1,15 +1,18 @@
 // obscura-cli against a real server: a script that touches every command
 // runs to the end, saves frames that decode and a PNG screenshot whose
 // pixels match the checksum the server sent, and prints per-command
-// latencies.
+// latencies; the bench prints its figures, with heavy neighbours too.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "SessionTestSupport.h"
@@ -132,6 +135,64 @@ TEST_F(CliGLTest, BenchPrintsLatencyFigures) {
     ASSERT_EQ(run.status, 0) << run.output;
     for (const char* line : {"set_camera -> frame  median", "server overhead", "frames/s"})
         EXPECT_NE(run.output.find(line), std::string::npos) << run.output;
+}
+
+// The key=value numbers of the last line starting with `prefix`; empty
+// when there is none or a value is not a number.
+std::map<std::string, double> lastLineValues(const std::string& output, const std::string& prefix) {
+    std::istringstream in(output);
+    std::string line, last;
+    while (std::getline(in, line))
+        if (line.rfind(prefix, 0) == 0) last = line;
+    std::map<std::string, double> values;
+    const std::regex pair(R"(([a-z_]+)=(\S+))");
+    for (auto it = std::sregex_iterator(last.begin(), last.end(), pair);
+         it != std::sregex_iterator(); ++it) {
+        std::size_t used = 0;
+        const std::string text = (*it)[2];
+        try {
+            values[(*it)[1]] = std::stod(text, &used);
+        } catch (const std::exception&) {
+            return {};
+        }
+        if (used != text.size()) return {};
+    }
+    return values;
+}
+
+// One small heavy neighbour (reference-ao, PNG, a few samples): the bench
+// ends, its last line is the fairness line with every figure a number, and
+// the neighbour got frames. No timing is asserted.
+TEST_F(CliGLTest, BenchWithANeighbourEndsWithTheFairnessLine) {
+    const auto run = runCommand(
+        cli("--bench --frames 5 --size 64 --dataset demo:phantom:32 --max-seconds 20 "
+            "--neighbours 1 --heavy-dataset demo:phantom:32 --heavy-size 256 "
+            "--heavy-param samples=4 --heavy-param samplesPerFrame=2 --heavy-camera-ms 100"));
+    ASSERT_EQ(run.status, 0) << run.output;
+    std::string lastLine = run.output.substr(0, run.output.find_last_not_of('\n') + 1);
+    lastLine = lastLine.substr(lastLine.find_last_of('\n') + 1);
+    EXPECT_EQ(lastLine.rfind("fairness ", 0), 0u) << run.output;
+    const auto v = lastLineValues(run.output, "fairness ");
+    for (const char* key :
+         {"neighbours", "light_median_ms", "light_p95_ms", "alone_median_ms", "ratio", "heavy_fps"})
+        EXPECT_EQ(v.count(key), 1u) << key << " missing or not a number in\n" << run.output;
+    if (v.size() < 6) return;
+    EXPECT_EQ(v.at("neighbours"), 1.0);
+    EXPECT_GT(v.at("alone_median_ms"), 0.0);
+    EXPECT_GT(v.at("light_median_ms"), 0.0);
+    EXPECT_GE(v.at("light_p95_ms"), v.at("light_median_ms"));
+    EXPECT_GT(v.at("heavy_fps"), 0.0) << run.output;
+    EXPECT_NE(run.output.find("  heavy 0: frames "), std::string::npos) << run.output;
+}
+
+TEST_F(CliGLTest, BenchRefusesTooManyNeighboursAndBadHeavyValues) {
+    for (const char* args :
+         {"--bench --neighbours 16", "--bench --neighbours -1",
+          "--bench --neighbours 1 --heavy-size 0", "--bench --neighbours 1 --heavy-still-quality 9",
+          "--bench --neighbours 1 --heavy-param novalue", "--neighbours 1 --script x"}) {
+        const auto run = runCommand(cli(args));
+        EXPECT_EQ(WEXITSTATUS(run.status), 2) << args << "\n" << run.output;
+    }
 }
 
 }  // namespace

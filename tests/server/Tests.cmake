@@ -53,7 +53,9 @@ foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
         SharedSessionGLTest.UnknownSessionIsNotFound
         CliGLTest.ScriptSavesDecodableFramesAndScreenshot
         CliGLTest.FailingCommandStopsTheScriptWithItsError
-        CliGLTest.BenchPrintsLatencyFigures)
+        CliGLTest.BenchPrintsLatencyFigures
+        CliGLTest.BenchWithANeighbourEndsWithTheFairnessLine
+        CliGLTest.BenchRefusesTooManyNeighboursAndBadHeavyValues)
     add_test(NAME ${test} COMMAND obscura_session_tests --gtest_filter=${test})
     set_tests_properties(${test} PROPERTIES TIMEOUT 120)
 endforeach()
