@@ -145,7 +145,7 @@ std::map<std::string, double> lastLineValues(const std::string& output, const st
     while (std::getline(in, line))
         if (line.rfind(prefix, 0) == 0) last = line;
     std::map<std::string, double> values;
-    const std::regex pair(R"(([a-z_]+)=(\S+))");
+    const std::regex pair(R"((?:^| )([a-z0-9_]+)=(\S+))");
     for (auto it = std::sregex_iterator(last.begin(), last.end(), pair);
          it != std::sregex_iterator(); ++it) {
         std::size_t used = 0;
@@ -176,7 +176,7 @@ TEST_F(CliGLTest, BenchWithANeighbourEndsWithTheFairnessLine) {
     for (const char* key :
          {"neighbours", "light_median_ms", "light_p95_ms", "alone_median_ms", "ratio", "heavy_fps"})
         EXPECT_EQ(v.count(key), 1u) << key << " missing or not a number in\n" << run.output;
-    if (v.size() < 6) return;
+    if (v.size() != 6) return;
     EXPECT_EQ(v.at("neighbours"), 1.0);
     EXPECT_GT(v.at("alone_median_ms"), 0.0);
     EXPECT_GT(v.at("light_median_ms"), 0.0);
