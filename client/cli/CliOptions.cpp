@@ -89,6 +89,8 @@ bool apply(CliOptions& o, const std::string& arg, const std::string& v) {
         h.size = integer(v, 1, 8192);
     } else if (arg == "--heavy-still-quality") {
         h.stillQuality = number(v, 0.25, 8.0);
+    } else if (arg == "--heavy-interactive-scale") {
+        h.interactiveScale = number(v, 0.05, 1.0);
     } else if (arg == "--heavy-camera-ms") {
         h.cameraMs = integer(v, 10, 60000);
     } else if (arg == "--heavy-start") {
@@ -129,7 +131,8 @@ const char* cliUsage() {
            " [--dataset ID] [--method NAME] [--max-seconds S] [--frame-timeout S]\n"
            "                   [--neighbours N [--heavy-dataset ID] [--heavy-method NAME]"
            " [--heavy-param K=V]... [--heavy-size S]\n"
-           "                    [--heavy-still-quality Q] [--heavy-camera-ms MS]"
+           "                    [--heavy-still-quality Q] [--heavy-interactive-scale F]"
+           " [--heavy-camera-ms MS]"
            " [--heavy-start S]]\n";
 }
 

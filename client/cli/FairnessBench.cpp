@@ -65,7 +65,8 @@ bool runFairnessBench(client::Client& light, const Endpoint& endpoint, const Ben
         const int started = heavy.waitLoaded(std::chrono::seconds(o.startSeconds));
         out << "neighbours: " << started << " of " << o.neighbours << " had frames within "
             << o.startSeconds << " s (" << o.heavy.dataset << ", " << o.heavy.method << ", "
-            << o.heavy.size << "x" << o.heavy.size << " png, still_quality " << o.heavy.stillQuality
+            << o.heavy.size << "x" << o.heavy.size << " png, interactive_scale "
+            << o.heavy.interactiveScale << ", still_quality " << o.heavy.stillQuality
             << ", camera every " << o.heavy.cameraMs << " ms)\n";
         const auto before = heavy.frames();
         const auto start = Clock::now();

@@ -79,7 +79,8 @@ void configure(client::Client& c, const HeavyOptions& o) {
     c.send(method);
     const auto side = static_cast<std::uint32_t>(o.size);
     c.send(p::SetViewport{0, side, side});
-    p::SetQuality quality;  // interactive_scale stays at the protocol default
+    p::SetQuality quality;
+    quality.interactiveScale = o.interactiveScale;
     quality.stillQuality = o.stillQuality;
     quality.encoding = p::Encoding::Png;
     c.send(quality);

@@ -30,7 +30,8 @@ struct HeavyOptions {
     nlohmann::json parameters = nlohmann::json::object();  // of the method
     int size = 4096;                                       // square viewport
     double stillQuality = 4.0;
-    int cameraMs = 200;  // a new camera this often
+    double interactiveScale = 0.5;  // the protocol default: 2048² frames of a 4096² viewport
+    int cameraMs = 200;             // a new camera this often
 };
 
 // What one heavy client did; written by its thread, read by the bench.
