@@ -27,11 +27,14 @@ double reportNeighbours(const HeavyClients& heavy, const std::vector<std::uint64
         const double frames = static_cast<double>(after[i] - before[i]);
         const double fps = seconds > 0.0 ? frames / seconds : 0.0;
         const double all = static_cast<double>(c.frames.load());
+        const auto perFrame = [&](const std::atomic<std::uint64_t>& sum) {
+            return all > 0.0 ? static_cast<double>(sum.load()) / all : 0.0;
+        };
         total += fps;
         out << "  heavy " << i << ": frames " << after[i] - before[i] << " in " << seconds
-            << " s  fps " << fps << "  MB/frame "
-            << (all > 0.0 ? static_cast<double>(c.bytes.load()) / all / 1e6 : 0.0) << "  errors "
-            << c.errors.load();
+            << " s  fps " << fps << "  MB/frame " << perFrame(c.bytes) / 1e6 << "  render ms/frame "
+            << perFrame(c.renderUs) / 1e3 << "  encode ms/frame " << perFrame(c.encodeUs) / 1e3
+            << "  errors " << c.errors.load();
         if (const std::string why = c.failure(); !why.empty()) {
             out << "  ENDED EARLY: " << why;
             failed = true;

@@ -32,6 +32,8 @@ void handle(client::Client& c, const client::Incoming& item, int index, HeavyCou
         c.send(p::FrameAck{0, frame->header.frameId});
         counters.frames += 1;
         counters.bytes += frame->payload.size() + p::FRAME_HEADER_SIZE;
+        counters.renderUs += frame->header.renderUs;
+        counters.encodeUs += frame->header.encodeUs;
         return;
     }
     std::string what;

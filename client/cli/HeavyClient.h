@@ -39,6 +39,8 @@ struct HeavyCounters {
     std::atomic<bool> ended{false};  // the thread is done (stopped or failed)
     std::atomic<std::uint64_t> frames{0};
     std::atomic<std::uint64_t> bytes{0};
+    std::atomic<std::uint64_t> renderUs{0};  // sums of the frame headers' times
+    std::atomic<std::uint64_t> encodeUs{0};
     std::atomic<std::uint64_t> errors{0};  // error messages and undecodable input
 
     void fail(std::string why);

@@ -192,6 +192,8 @@ TEST_F(CliGLTest, BenchRefusesTooManyNeighboursAndBadHeavyValues) {
           "--bench --neighbours 1 --heavy-param novalue", "--neighbours 1 --script x"}) {
         const auto run = runCommand(cli(args));
         EXPECT_EQ(WEXITSTATUS(run.status), 2) << args << "\n" << run.output;
+        // The usage of a cli that has the fairness options.
+        EXPECT_NE(run.output.find("--neighbours N"), std::string::npos) << run.output;
     }
 }
 
