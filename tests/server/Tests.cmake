@@ -55,6 +55,8 @@ foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
         CliGLTest.ScriptSavesDecodableFramesAndScreenshot
         CliGLTest.FailingCommandStopsTheScriptWithItsError
         CliGLTest.BenchPrintsLatencyFigures
+        CliGLTest.BenchWithANeighbourEndsWithTheFairnessLine
+        CliGLTest.BenchRefusesTooManyNeighboursAndBadHeavyValues
         FairnessGLTest.LightClientIsServedBetweenHeavySlices)
     add_test(NAME ${test} COMMAND obscura_session_tests --gtest_filter=${test})
     set_tests_properties(${test} PROPERTIES TIMEOUT 120)
