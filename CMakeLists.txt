@@ -16,6 +16,10 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(OBSCURA_WERROR "Treat warnings as errors" ON)
 option(OBSCURA_BUILD_TESTS "Build the test suite" ON)
 set(OBSCURA_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined")
+# "service" instruments only the code that reads hostile bytes (protocol,
+# network, sessions, encoders, PACS, volume loaders) and leaves the render
+# core plain: a sanitizer build in a third of the time, for the server tests.
+set(OBSCURA_SANITIZE_SCOPE "all" CACHE STRING "Code the sanitizers instrument: all or service")
 set(OBSCURA_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Directory with the shared test volumes")
 
@@ -34,9 +38,14 @@ if(OBSCURA_WERROR)
         $<$<CXX_COMPILER_ID:GNU>:-Wno-error=maybe-uninitialized>)
 endif()
 
+set(OBSCURA_SANITIZE_FLAGS -fsanitize=${OBSCURA_SANITIZE} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
 if(OBSCURA_SANITIZE)
-    add_compile_options(-fsanitize=${OBSCURA_SANITIZE} -fno-omit-frame-pointer
-        -fno-sanitize-recover=all)
+    if(OBSCURA_SANITIZE_SCOPE STREQUAL "all")
+        add_compile_options(${OBSCURA_SANITIZE_FLAGS})
+    elseif(NOT OBSCURA_SANITIZE_SCOPE STREQUAL "service")
+        message(FATAL_ERROR "OBSCURA_SANITIZE_SCOPE must be all or service")
+    endif()
     add_link_options(-fsanitize=${OBSCURA_SANITIZE})
 endif()
 
@@ -46,6 +55,17 @@ include(cmake/EmbedShaders.cmake)
 add_subdirectory(protocol)
 add_subdirectory(server)
 add_subdirectory(client)
+
+if(OBSCURA_SANITIZE AND OBSCURA_SANITIZE_SCOPE STREQUAL "service")
+    foreach(target obscura_protocol obscura_service obscura_pacs)
+        target_compile_options(${target} PRIVATE ${OBSCURA_SANITIZE_FLAGS})
+    endforeach()
+    get_target_property(loaderSources obscura_server SOURCES)
+    list(FILTER loaderSources INCLUDE REGEX "^volume/")
+    list(TRANSFORM loaderSources PREPEND "${CMAKE_SOURCE_DIR}/server/")
+    set_source_files_properties(${loaderSources} DIRECTORY server
+        PROPERTIES COMPILE_OPTIONS "${OBSCURA_SANITIZE_FLAGS}")
+endif()
 
 if(OBSCURA_BUILD_TESTS)
     enable_testing()
