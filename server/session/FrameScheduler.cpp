@@ -94,17 +94,8 @@ std::optional<WorkKind> FrameScheduler::wanted(Session& s, Clock::time_point now
     return std::nullopt;
 }
 
-double FrameScheduler::fairFloor() const {
-    double floor = std::numeric_limits<double>::infinity();
-    for (std::uint64_t id : mActive)
-        if (auto it = mSessions.find(id); it != mSessions.end())
-            floor = std::min(floor, it->second.used);
-    return floor;
-}
-
 FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
     Choice choice;
-    const double floor = fairFloor();
     std::set<std::uint64_t> active;
     std::uint64_t bestId = 0;
     Session* best = nullptr;
@@ -113,9 +104,8 @@ FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
         const std::optional<WorkKind> kind = wanted(s, now, choice.wakeAt);
         if (!kind) continue;
         active.insert(id);
-        // Waking up: start from the busy sessions' least charge.
-        if (mActive.count(id) == 0 && floor != std::numeric_limits<double>::infinity())
-            s.used = std::max(s.used, floor);
+        // Back from idle (or new): at the virtual clock, neither ahead nor behind.
+        if (mActive.count(id) == 0) s.used = mVirtualTime;
         if (!windowOpen(id)) {
             if (*kind == WorkKind::Interactive && !s.blockedCounted) {
                 s.blockedCounted = true;
@@ -132,7 +122,9 @@ FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
         }
     }
     mActive = std::move(active);
-    if (best) choice.work = take(bestId, *best, bestKind);
+    if (!best) return choice;
+    mVirtualTime = std::max(mVirtualTime, best->used);
+    choice.work = take(bestId, *best, bestKind);
     return choice;
 }
 

@@ -118,7 +118,7 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(ErrorMessage{std::nullopt, ErrorCode::Internal, "GPU lost", ""});
     s.push_back(PickResult{10, true, {0.1, -0.2, 0.3}, {12, 34, 56}, 1234.5});
     s.push_back(PickResult{11, false, {}, {}, 0});
-    s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3});
+    s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3, std::nullopt});
     s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3,
                       SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 77, 4, 1.25}});
     s.push_back(SessionJoined{13, "session-42", SessionRole::Viewer, 2});

@@ -150,6 +150,33 @@ TEST(FrameSchedulerTest, WakingSessionGetsNoOldCredit) {
     EXPECT_LE(ones, 6);
 }
 
+// A session that rendered alone for a long time and went idle does not owe
+// that time to the sessions that came meanwhile: its next input goes first.
+TEST(FrameSchedulerTest, IdleSessionCarriesNoDebt) {
+    FrameScheduler s({milliseconds(1000000), 1000000});
+    s.addSession(1);
+    s.addSession(2);
+    s.addSession(3);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    for (int i = 0; i < 100; ++i) {  // 10 s alone, then idle
+        auto item = runOne(s, now, {{1, milliseconds(100)}});
+        if (i < 99) s.update(1, item->seq + 1, now);
+    }
+    s.update(2, 1, now);
+    s.update(3, 1, now);
+    for (int i = 0; i < 20; ++i) {
+        auto item = runOne(s, now, {{2, milliseconds(100)}, {3, milliseconds(100)}});
+        ASSERT_TRUE(item);
+        ASSERT_NE(item->session, 1u);
+        s.update(item->session, item->seq + 1, now);
+    }
+    s.update(1, 200, now);
+    const auto item = s.next(now).work;
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 1u);
+}
+
 TEST(FrameSchedulerTest, FullWindowBlocksUntilAcknowledged) {
     FrameScheduler s({milliseconds(0), 2});
     s.addSession(1);

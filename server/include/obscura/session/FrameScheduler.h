@@ -9,9 +9,11 @@
 //    stills, screenshots and refinement passes of any session.
 // 3. Fairness: within a class the session that has used the least render
 //    time goes first (start-time fair queuing: each slice is charged its
-//    measured time, and a session that wakes up starts from the least time
-//    of the busy ones, so it neither hogs with old credit nor waits for
-//    others' old debt).
+//    measured time against a virtual clock, the charge of the work taken
+//    last). A session that had nothing to do starts again at the virtual
+//    clock, and so does a new one: no old credit to hog the thread with,
+//    and no old debt to wait out (a user who rendered alone for an hour is
+//    not starved by the ones who just came).
 //
 // 4. Admission under load: while other sessions want work too, a session
 //    whose interactive frames take longer than `interactiveBudget` has its
@@ -128,8 +130,8 @@ class FrameScheduler {
         std::uint16_t pass = 0;
         bool blockedCounted = false;
         std::uint64_t blocked = 0;
-        bool busy = false;  // an item of it is being drawn
-        double used = 0.0;  // charged render time, seconds (fairness)
+        bool busy = false;   // an item of it is being drawn
+        double used = 0.0;   // charged render time, seconds (fairness)
         double scale = 1.0;  // admission's factor on its interactive scale
         std::set<std::uint32_t> outstanding;
         std::uint32_t nextFrameId = 0;
@@ -142,13 +144,11 @@ class FrameScheduler {
     WorkItem take(std::uint64_t id, Session& s, WorkKind kind);
     // After an interactive frame that took `used`: admission's new factor.
     void adjustScale(std::uint64_t id, Session& s, Clock::duration used);
-    // The least charge among sessions with work: the start line for one
-    // that had none.
-    double fairFloor() const;
 
     SchedulerOptions mOptions;
     std::map<std::uint64_t, Session> mSessions;
     std::set<std::uint64_t> mActive;  // sessions that wanted work at the last next()
+    double mVirtualTime = 0.0;        // charge of the work taken last (never decreases)
     std::uint64_t mFramesBlocked = 0;
 };
 
