@@ -24,6 +24,7 @@ void applyServiceConfig(const nlohmann::json& config, ServerOptions& options) {
     s.uploadQuotaTotalBytes = j.value("upload_quota_total_bytes", s.uploadQuotaTotalBytes);
     s.uploadTtlSeconds = j.value("upload_ttl_s", s.uploadTtlSeconds);
     s.maxSharesPerSession = j.value("max_shares_per_session", s.maxSharesPerSession);
+    s.maxStillPixels = j.value("max_still_pixels", s.maxStillPixels);
 }
 
 Result<std::string> readTokenFile(const std::string& path) {

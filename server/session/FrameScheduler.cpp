@@ -40,9 +40,11 @@ void FrameScheduler::update(std::uint64_t session, std::uint32_t seq, Clock::tim
     s.pass = 0;
 }
 
-void FrameScheduler::requestStill(std::uint64_t session, std::uint32_t seq, bool screenshot) {
-    if (auto it = mSessions.find(session); it != mSessions.end())
-        it->second.still = std::make_pair(seq, screenshot);
+bool FrameScheduler::requestStill(std::uint64_t session, std::uint32_t seq, bool screenshot) {
+    auto it = mSessions.find(session);
+    if (it == mSessions.end() || it->second.still) return false;
+    it->second.still = std::make_pair(seq, screenshot);
+    return true;
 }
 
 void FrameScheduler::redrawFinal(std::uint64_t session) {

@@ -289,15 +289,15 @@ void RenderService::update(std::uint64_t client, ViewState state, std::uint32_t 
     mWake.notify_all();
 }
 
-void RenderService::requestStill(std::uint64_t client, std::uint32_t seq, bool screenshot) {
+bool RenderService::requestStill(std::uint64_t client, std::uint32_t seq, bool screenshot) {
     {
         std::lock_guard lock(mMutex);
         auto it = mClients.find(client);
-        if (it == mClients.end()) return;
-        mScheduler.requestStill(client, seq, screenshot);
+        if (it == mClients.end() || !mScheduler.requestStill(client, seq, screenshot)) return false;
         ++mWakeCount;
     }
     mWake.notify_all();
+    return true;
 }
 
 bool RenderService::cancelTask(std::uint64_t client, std::uint32_t taskId) {

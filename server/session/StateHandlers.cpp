@@ -57,13 +57,24 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::SetQuality& m) {
 }
 
 void WebSocketSession::on(std::uint32_t seq, const protocol::RequestStill&) {
-    if (!mHasDataset) return sendError(seq, ErrorCode::BadState, "no dataset open");
-    mContext.renderService.requestStill(mClientId, seq, false);
+    requestStill(seq, false);
 }
 
 void WebSocketSession::on(std::uint32_t seq, const protocol::Screenshot&) {
+    requestStill(seq, true);
+}
+
+void WebSocketSession::requestStill(std::uint32_t seq, bool screenshot) {
     if (!mHasDataset) return sendError(seq, ErrorCode::BadState, "no dataset open");
-    mContext.renderService.requestStill(mClientId, seq, true);
+    const auto pixels = static_cast<std::uint64_t>(mState.viewport.x) *
+                        static_cast<std::uint64_t>(mState.viewport.y);
+    if (pixels > mContext.service.maxStillPixels)
+        return sendError(seq, ErrorCode::TooLarge,
+                         "a still of " + std::to_string(pixels) +
+                             " pixels is over max_still_pixels (" +
+                             std::to_string(mContext.service.maxStillPixels) + ")");
+    if (!mContext.renderService.requestStill(mClientId, seq, screenshot))
+        sendError(seq, ErrorCode::BadState, "a still is waiting already: one at a time");
 }
 
 void WebSocketSession::on(std::uint32_t, const protocol::AddMesh& m) {

@@ -86,7 +86,8 @@ TEST(FrameSchedulerTest, StillsWaitForInteractiveFrames) {
     s.update(1, 1, now);
     runOne(s, now, {});
     runOne(s, now, {});  // final
-    s.requestStill(1, 5, true);
+    EXPECT_TRUE(s.requestStill(1, 5, true));
+    EXPECT_FALSE(s.requestStill(1, 6, false));  // one waiting at a time
     s.update(2, 1, now);
     auto item = runOne(s, now, {});
     ASSERT_TRUE(item);

@@ -37,6 +37,9 @@ struct ServiceLimits {
     std::uint32_t uploadTtlSeconds = 3600;
     // Live share tokens per session (create_share).
     std::uint32_t maxSharesPerSession = 8;
+    // Pixels of one still or screenshot (its viewport); a larger one is
+    // refused with too_large. A session has one still waiting at most.
+    std::uint64_t maxStillPixels = std::uint64_t{8192} * 8192;
 };
 
 }  // namespace obscura

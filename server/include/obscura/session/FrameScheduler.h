@@ -77,9 +77,9 @@ class FrameScheduler {
 
     // A new state as of input `seq`; any state not yet drawn is replaced.
     void update(std::uint64_t session, std::uint32_t seq, Clock::time_point now);
-    // One full-quality frame of the current state (a newer request replaces
-    // an older one not yet drawn).
-    void requestStill(std::uint64_t session, std::uint32_t seq, bool screenshot);
+    // One full-quality frame of the current state. False: one is waiting
+    // already (a session has at most one still waiting and one being drawn).
+    bool requestStill(std::uint64_t session, std::uint32_t seq, bool screenshot);
     // The current state needs its final frame again (background work that
     // the last one waited for is done).
     void redrawFinal(std::uint64_t session);

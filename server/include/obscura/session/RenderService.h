@@ -95,7 +95,8 @@ class RenderService {
     // The state as of input `seq`; replaces any state not yet rendered.
     void update(std::uint64_t client, ViewState state, std::uint32_t seq);
     // A final frame of the current state; `screenshot` forces PNG + checksum.
-    void requestStill(std::uint64_t client, std::uint32_t seq, bool screenshot);
+    // False: this client has a still waiting already.
+    bool requestStill(std::uint64_t client, std::uint32_t seq, bool screenshot);
     // The client read every frame up to `frameId` (frame_ack): window slots open.
     void acknowledge(std::uint64_t client, std::uint32_t frameId);
     // Frame `frameId` will never reach the client (dropped, or the session

@@ -102,6 +102,8 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     void on(std::uint32_t seq, const protocol::Screenshot& m);
     void on(std::uint32_t seq, const protocol::AddMesh& m);
     void on(std::uint32_t seq, const protocol::RemoveMesh& m);
+    // request_still and screenshot: within max_still_pixels, one waiting at a time.
+    void requestStill(std::uint32_t seq, bool screenshot);
     void sendMessage(const protocol::ServerMessage& message);
     void sendError(std::optional<std::uint32_t> seq, protocol::ErrorCode code, std::string message,
                    std::string field = {});
