@@ -35,6 +35,7 @@ void FrameScheduler::update(std::uint64_t session, std::uint32_t seq, Clock::tim
     ++s.version;
     s.seq = seq;
     s.lastUpdate = now;
+    s.lastDemand = now;
     s.blockedCounted = false;
     s.refining = false;
     s.pass = 0;
@@ -106,6 +107,7 @@ FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
         const std::optional<WorkKind> kind = wanted(s, now, choice.wakeAt);
         if (!kind) continue;
         active.insert(id);
+        s.lastDemand = now;
         // Back from idle (or new): at the virtual clock, neither ahead nor behind.
         if (mActive.count(id) == 0) s.used = mVirtualTime;
         if (!windowOpen(id)) {
@@ -165,7 +167,7 @@ void FrameScheduler::finished(const WorkItem& item, Clock::duration used, const 
     s.used += std::chrono::duration<double>(used).count();
     if (item.kind == WorkKind::Interactive) {
         s.lastInteractive = now;
-        adjustScale(item.session, s, used);
+        adjustScale(item.session, s, used, now);
     }
     const bool fullQuality = item.kind == WorkKind::Final || item.kind == WorkKind::Refinement;
     // Unless an input arrived meanwhile (which starts over), a progressive
@@ -176,10 +178,19 @@ void FrameScheduler::finished(const WorkItem& item, Clock::duration used, const 
     }
 }
 
-void FrameScheduler::adjustScale(std::uint64_t id, Session& s, Clock::duration used) {
+bool FrameScheduler::othersWanted(std::uint64_t id, Clock::time_point since) const {
+    return std::any_of(mSessions.begin(), mSessions.end(), [&](const auto& entry) {
+        return entry.first != id && entry.second.lastDemand >= since;
+    });
+}
+
+void FrameScheduler::adjustScale(std::uint64_t id, Session& s, Clock::duration used,
+                                 Clock::time_point now) {
     constexpr double STEP = 0.8;  // on the side: 0.64x the pixels per step
-    const bool contended = std::any_of(mActive.begin(), mActive.end(),
-                                       [&](std::uint64_t other) { return other != id; });
+    // Contended: someone else had input while this frame was drawn (or just
+    // before), so this frame made them wait. A light client that asks only
+    // between heavy frames is seen too.
+    const bool contended = othersWanted(id, now - used - std::chrono::seconds(1));
     const auto budget = std::chrono::duration_cast<Clock::duration>(mOptions.interactiveBudget);
     if (contended && used > budget)
         s.scale = std::max(mOptions.minInteractiveScale, s.scale * STEP);

@@ -297,7 +297,7 @@ TEST(FrameSchedulerTest, HeavyInteractiveFramesLowerTheirScaleWhileOthersWait) {
     EXPECT_DOUBLE_EQ(s.interactiveScale(2), 1.0);   // cheap frames keep theirs
     // Session 2 stops sending: session 1, alone, gets its scale back.
     heavyFrames = 0;
-    for (int i = 0; i < 100 && heavyFrames < 10; ++i) {
+    for (int i = 0; i < 100 && heavyFrames < 20; ++i) {
         auto item = runOne(s, now, cost);
         ASSERT_TRUE(item);
         if (item->session != 1) continue;
@@ -309,6 +309,38 @@ TEST(FrameSchedulerTest, HeavyInteractiveFramesLowerTheirScaleWhileOthersWait) {
     const auto item = s.next(now).work;
     ASSERT_TRUE(item);
     EXPECT_DOUBLE_EQ(item->scale, 1.0);
+}
+
+// A light client asks only while the heavy frame is being drawn (its input
+// arrives, it is served, it waits for its frame): the heavy session never
+// sees it waiting at a choice, yet its frames made it wait.
+TEST(FrameSchedulerTest, IntermittentDemandCountsAsContention) {
+    SchedulerOptions options;
+    options.idle = std::chrono::hours(1);
+    options.maxFramesInFlight = 1000;
+    options.interactiveBudget = milliseconds(50);
+    FrameScheduler s(options);
+    s.addSession(1);
+    s.addSession(2);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    for (int i = 0; i < 10; ++i) {
+        auto heavy = s.next(now).work;
+        ASSERT_TRUE(heavy);
+        ASSERT_EQ(heavy->session, 1u);
+        now += milliseconds(200);
+        s.update(2, static_cast<std::uint32_t>(i + 1), now);  // arrives mid-frame
+        now += milliseconds(200);
+        s.finished(*heavy, milliseconds(400), PLAIN, now);
+        s.update(1, heavy->seq + 1, now);
+        auto light = s.next(now).work;
+        ASSERT_TRUE(light);
+        EXPECT_EQ(light->session, 2u);  // the light input goes first
+        now += milliseconds(5);
+        s.finished(*light, milliseconds(5), PLAIN, now);
+    }
+    EXPECT_DOUBLE_EQ(s.interactiveScale(1), 0.25);
+    EXPECT_DOUBLE_EQ(s.interactiveScale(2), 1.0);
 }
 
 }  // namespace

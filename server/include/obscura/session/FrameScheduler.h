@@ -125,6 +125,9 @@ class FrameScheduler {
         // later of the two, so a render slower than `idle` is not followed by
         // a final frame before the client could react to it.
         Clock::time_point lastInteractive{};
+        // When it last had input or wanted work: another session's frame that
+        // overlaps this (or ends within a second of it) was contended.
+        Clock::time_point lastDemand{};
         std::optional<std::pair<std::uint32_t, bool>> still;  // seq, screenshot
         bool refining = false;
         std::uint16_t pass = 0;
@@ -142,8 +145,11 @@ class FrameScheduler {
     std::optional<WorkKind> wanted(Session& s, Clock::time_point now,
                                    std::optional<Clock::time_point>& wakeAt);
     WorkItem take(std::uint64_t id, Session& s, WorkKind kind);
-    // After an interactive frame that took `used`: admission's new factor.
-    void adjustScale(std::uint64_t id, Session& s, Clock::duration used);
+    // After an interactive frame that took `used` and ended at `now`:
+    // admission's new factor.
+    void adjustScale(std::uint64_t id, Session& s, Clock::duration used, Clock::time_point now);
+    // Whether a session other than `id` wanted work since `since`.
+    bool othersWanted(std::uint64_t id, Clock::time_point since) const;
 
     SchedulerOptions mOptions;
     std::map<std::uint64_t, Session> mSessions;
