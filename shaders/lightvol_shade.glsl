@@ -11,9 +11,24 @@ layout(binding = BINDING_LIGHTVOL) uniform sampler3D uLightVolume;
 // a surface sample between two illumination cells would otherwise pick up
 // the attenuation of the cell inside the surface (coarse self-shadowing).
 uniform vec3 uLightvolOffset;
+// Span of the per-pixel lookup jitter along the light (texture space,
+// lookupJitter cells), centred on the offset. The lattice of cells terraces
+// a trilinear lookup on a surface (brightness follows the surface's
+// position within its cell); a random shift per pixel, stratified over the
+// frame's passes, turns the terraces into noise that the passes average.
+uniform vec3 uLightvolJitter;
+
+float gLightvolJitter = -1.0;  // this pixel's shift in [0,1), hashed once
+
+vec3 lightvolLookup(vec3 p) {
+    if (gLightvolJitter < 0.0)
+        gLightvolJitter =
+            fract(jitter01(uvec2(gl_FragCoord.yx) + 7919u, uFrameIndex) + uPassOffset);
+    return p + uLightvolOffset + (gLightvolJitter - 0.5) * uLightvolJitter;
+}
 
 vec3 lightvolShade(vec3 albedo, vec3 gradientIndex, vec3 p, vec3 viewDir) {
-    vec4 illumination = texture(uLightVolume, p + uLightvolOffset);
+    vec4 illumination = texture(uLightVolume, lightvolLookup(p));
     float transmittance = illumination.a;
     vec3 g = gradientIndex * uInvRelSpacing;
     float magnitude = length(g);
@@ -29,7 +44,7 @@ vec3 lightvolShade(vec3 albedo, vec3 gradientIndex, vec3 p, vec3 viewDir) {
 // specular = 0: the same without the gradient (the ray caster then reads the
 // scalar volume, not the gradient volume: no normal is needed).
 vec3 lightvolShadeDiffuse(vec3 albedo, vec3 p) {
-    vec4 illumination = texture(uLightVolume, p + uLightvolOffset);
+    vec4 illumination = texture(uLightVolume, lightvolLookup(p));
     return albedo * (uAmbient + uLightColor * illumination.rgb * illumination.a);
 }
 #endif

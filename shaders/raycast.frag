@@ -18,6 +18,7 @@ layout(binding = BINDING_OCCUPANCY) uniform usampler3D uOccupancy;
 uniform float uStep;           // world mm between samples
 uniform int uJitter;
 uniform uint uFrameIndex;
+uniform float uPassOffset;     // pass k of n: k/n, added to the jitter (stratified passes)
 uniform int uSkipEmpty;
 uniform vec3 uBrickScale;      // texture space -> brick space (dims / brick size)
 uniform ivec3 uBrickGrid;
@@ -97,7 +98,9 @@ void main() {
     meshLoad();
 #endif
     if (ray.tFar > ray.tNear) {
-        float offset = uJitter != 0 ? jitter01(uvec2(gl_FragCoord.xy), uFrameIndex) : 0.5;
+        float offset =
+            fract((uJitter != 0 ? jitter01(uvec2(gl_FragCoord.xy), uFrameIndex) : 0.5) +
+                  uPassOffset);
         float t0 = ray.tNear + offset * uStep;
         int count = raySampleCount(t0, ray.tFar, uStep);
         vec3 viewDir = -ray.worldDir;

@@ -11,6 +11,12 @@
 // this a light 60 degrees off the view axis sees half the optical depth.
 // Without occlusion (plain slicing) 1 - occ is 1. Where the kernel spans
 // few pixels SliceMethod uploads it with neighbouring taps merged.
+// uPaperModel: the paper's Eqs. 13-14 instead of the over operator:
+//   l_i = 1 / (1 + occ)   (Eq. 13)      O_i = occ + a_L   (Eq. 14, unbounded)
+// Each pixel samples its slice at a depth shifted by a per-pixel fraction
+// of the slice distance (the same on every slice, stratified over the
+// frame's passes): planes at one depth for all pixels cut surfaces in
+// rings (moire); shifted per pixel they give noise the passes average.
 #include "common_bindings.glsl"
 #include "common_ray.glsl"
 
@@ -32,6 +38,11 @@ uniform float uValueBias;
 uniform float uTfSize;
 uniform float uAmbient;
 uniform vec3 uLightColor;
+uniform int uPaperModel;       // 1: Eqs. 13-14, 0: 1 - occ and the over operator
+uniform float uSliceJitter;    // per-pixel depth shift span, in slice distances (0 or 1)
+uniform float uSliceSpacing;   // slice distance d, mm
+uniform uint uFrameIndex;
+uniform float uPassOffset;     // pass k of n: k/n
 
 layout(location = 0) out vec4 outColor;
 layout(location = 1) out vec4 outOcclusion;
@@ -55,7 +66,9 @@ void main() {
     // The slice plane along this pixel's ray; off-axis rays cross a longer
     // path between two planes, so their opacity is corrected by 1/cos.
     float cosine = max(dot(ray.worldDir, uForward), 1e-3);
-    float t = uSliceDepth / cosine;
+    float shift = fract((uSliceJitter > 0.0 ? jitter01(uvec2(pixel), uFrameIndex) : 0.5) +
+                        uPassOffset) - 0.5;
+    float t = (uSliceDepth + shift * uSliceJitter * uSliceSpacing) / cosine;
     vec4 c = vec4(0.0);
     float lightAlpha = 0.0;
     if (t >= ray.tNear && t <= ray.tFar) {
@@ -65,9 +78,11 @@ void main() {
         c.a = 1.0 - pow(transparency, 1.0 / cosine);
         lightAlpha = 1.0 - pow(transparency, uLightPathScale);
     }
-    float light = 1.0 - clamp(occlusion, 0.0, 1.0);
+    float light = uPaperModel != 0 ? 1.0 / (1.0 + max(occlusion, 0.0))
+                                   : 1.0 - clamp(occlusion, 0.0, 1.0);
     acc.rgb += (1.0 - acc.a) * c.a * c.rgb * (uAmbient + uLightColor * light);
     acc.a += (1.0 - acc.a) * c.a;
     outColor = acc;
-    outOcclusion = vec4(occlusion + (1.0 - occlusion) * lightAlpha);
+    outOcclusion = vec4(uPaperModel != 0 ? occlusion + lightAlpha
+                                         : occlusion + (1.0 - occlusion) * lightAlpha);
 }

@@ -35,6 +35,12 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1.0, 1000.0))
         ->capture_default_str();
     app.add_option("--device", device, "EGL device");
+    int frameTimeoutMs = 10000;
+    app.add_option("--frame-timeout-ms", frameTimeoutMs,
+                   "How long to wait for the GPU to finish one frame before failing it (a "
+                   "CPU rasteriser shared with other jobs can need more than the default)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 3600000));
     std::string lhistCache = Renderer::defaultLhistCacheDirectory().string();
     app.add_option("--lhist-cache", lhistCache,
                    "Directory caching the lhist method's preprocessing ('none': do not cache)")
@@ -65,7 +71,9 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "obscura-eval: %s\n", context.message().c_str());
         return 3;
     }
-    Renderer renderer;
+    RenderLimits limits;
+    limits.frameTimeout = std::chrono::milliseconds(frameTimeoutMs);
+    Renderer renderer(std::size_t{2} << 30, limits);
     renderer.useLhistCacheDirectory(lhistCache == "none" ? std::filesystem::path()
                                                          : std::filesystem::path(lhistCache));
     EvalRunner runner(renderer, options);

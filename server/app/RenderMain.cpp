@@ -129,6 +129,12 @@ int main(int argc, char** argv) {
                    "Progressive methods: stop once the mean standard error of the pixels "
                    "(linear [0,1] units) is at most this, or the sample count is reached")
         ->check(CLI::Range(1e-9, 1.0));
+    int frameTimeoutMs = 10000;
+    app.add_option("--frame-timeout-ms", frameTimeoutMs,
+                   "How long to wait for the GPU to finish one frame before failing it (a "
+                   "CPU rasteriser shared with other jobs can need more than the default)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 3600000));
     SliceOptions slice;
     slice.addTo(app);
     CLI11_PARSE(app, argc, argv);
@@ -147,7 +153,9 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "obscura-render: %s\n", context.message().c_str());
         return 3;
     }
-    Renderer renderer;
+    RenderLimits limits;
+    limits.frameTimeout = std::chrono::milliseconds(frameTimeoutMs);
+    Renderer renderer(std::size_t{2} << 30, limits);
     renderer.useLhistCacheDirectory(lhistCache == "none" ? std::filesystem::path()
                                                          : std::filesystem::path(lhistCache));
     auto frame = renderUntilFinished(renderer, *scene, targetSe);

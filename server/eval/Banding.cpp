@@ -69,6 +69,21 @@ BandingScore bandingScore(const std::vector<float>& testLuma,
     return s;
 }
 
+double bandEnergyRatio(const std::vector<float>& testLuma, const std::vector<float>& referenceLuma,
+                       const std::vector<std::uint8_t>& covered, int width, int height) {
+    const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    OBSCURA_CHECK(testLuma.size() == n && referenceLuma.size() == n && covered.size() == n);
+    const std::vector<float> test = bandPass(testLuma, width, height);
+    const std::vector<float> reference = bandPass(referenceLuma, width, height);
+    double testSum = 0, referenceSum = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!covered[i]) continue;
+        testSum += double(test[i]) * test[i];
+        referenceSum += double(reference[i]) * reference[i];
+    }
+    return referenceSum > 0.0 ? std::sqrt(testSum / referenceSum) : 0.0;
+}
+
 std::vector<std::uint8_t> coveredPixels(ImageView reference, glm::vec3 background) {
     const std::size_t n =
         static_cast<std::size_t>(reference.width) * static_cast<std::size_t>(reference.height);

@@ -60,6 +60,7 @@ nlohmann::json jsonRow(const EvalRow& row, const std::string& referenceMethod) {
               {"ssim", row.ssim},
               {"flip", row.flip},
               {"banding", row.banding},
+              {"band_ratio", row.bandRatio},
               {"flicker", row.flicker},
               {"reference_se", row.referenceSe},
               {"memory_bytes", row.memoryBytes},

@@ -6,6 +6,7 @@
 #include "obscura/render/SampleCount.h"
 #include "render/BrickGrid.h"
 #include "render/GradientVolume.h"
+#include "render/PassAccumulation.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
@@ -21,6 +22,7 @@ PhongParameters phongParametersFrom(const ParameterValues& values) {
     phong.shininess = static_cast<float>(values.number("shininess"));
     phong.fadeLow = static_cast<float>(values.number("fadeLow"));
     phong.fadeHigh = static_cast<float>(values.number("fadeHigh"));
+    if (values.all().count("passes") != 0) phong.passes = static_cast<int>(values.number("passes"));
     return phong;
 }
 
@@ -176,12 +178,19 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_RAY_COUNTERS, counters.id());
     }
 
-    target.bind();
-    p.use();  // structure builds above may have bound their own programs
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
-    context.drawFullscreenTriangle();
+    const int passes = std::clamp(phong.passes, 1, 64);
+    const Status drawn =
+        drawPasses(context, target, passes, [&](int k, const std::function<void()>& output) {
+            p.use();  // structure builds above may have bound their own programs
+            p.set("uPassOffset", static_cast<float>(k) / static_cast<float>(passes));
+            output();
+            context.drawFullscreenTriangle();
+        });
     glUseProgram(0);
+    if (!drawn) return drawn;
+    context.setStat("raycastPasses", passes);
     if (counters) readRayCounters(context, counters);
     return {};
 }

@@ -19,10 +19,16 @@ struct PhongParameters {
     float shininess = 32.0f;
     float fadeLow = 0.004f;
     float fadeHigh = 0.04f;
+    // Jittered passes averaged into the frame (docs/methods/baselines.md,
+    // "Jittered passes"): pass k starts its rays at fract(jitter + k/passes)
+    // of a step, so the passes stratify the step and the per-pixel jitter
+    // noise falls by about sqrt(passes). 1: one pass, as before.
+    int passes = 1;
 };
 
 // The phong parameters (ambient, diffuse, specular, shininess, fadeLow,
-// fadeHigh) of a method's values, for methods that reuse phong's schema.
+// fadeHigh, and passes where the schema has it) of a method's values, for
+// methods that reuse phong's schema.
 PhongParameters phongParametersFrom(const ParameterValues& values);
 
 enum class RaycastShading { None, Phong };

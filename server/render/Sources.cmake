@@ -2,6 +2,7 @@ target_sources(obscura_server PRIVATE
     render/BrickGrid.cpp
     render/Camera.cpp
     render/FrameTarget.cpp
+    render/PassAccumulation.cpp
     render/GradientVolume.cpp
     render/Light.cpp
     render/MethodParameters.cpp
@@ -87,6 +88,7 @@ set(OBSCURA_SHADER_FILES
     lightvol_shade.glsl
     slice_step.frag
     slice_final.frag
+    pass_resolve.frag
     vao_ao.glsl
     opacity_volume.comp
     bilateral_blur.comp

@@ -29,5 +29,6 @@ target_sources(obscura_gl_tests PRIVATE
     gl/VaoMeshSceneGLTest.cpp
     gl/EvalRunnerGLTest.cpp
     gl/BoundedLoopsGLTest.cpp
+    gl/ArtifactGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -139,9 +139,20 @@ double millisecondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-glm::ivec3 illuminationDims(glm::ivec3 volumeDims, float resolution) {
-    const glm::vec3 scaled = glm::round(glm::vec3(volumeDims) * resolution);
-    return glm::max(glm::ivec3(scaled), glm::ivec3(2));
+glm::ivec3 illuminationDims(glm::ivec3 volumeDims, glm::vec3 boxSize, float resolution,
+                            bool isotropic) {
+    const glm::vec3 perVoxel = glm::max(glm::round(glm::vec3(volumeDims) * resolution), 2.0f);
+    if (!isotropic) return glm::ivec3(perVoxel);
+    const glm::vec3 spacing = boxSize / glm::vec3(glm::max(volumeDims, glm::ivec3(1)));
+    float cellMm = std::min({spacing.x, spacing.y, spacing.z}) / resolution;
+    if (!(cellMm > 0.0f) || !std::isfinite(cellMm)) return glm::ivec3(perVoxel);
+    // Memory bound: at most 4x the cells of the per-voxel rule (anisotropy
+    // beyond 4:1 coarsens every axis alike).
+    const double limit = 4.0 * double(perVoxel.x) * double(perVoxel.y) * double(perVoxel.z);
+    const glm::dvec3 cells = glm::dvec3(boxSize) / double(cellMm);
+    const double total = cells.x * cells.y * cells.z;
+    if (total > limit) cellMm *= static_cast<float>(std::cbrt(total / limit));
+    return glm::ivec3(glm::max(glm::round(boxSize / cellMm), 2.0f));
 }
 
 std::vector<PropagationAxis> choosePropagationAxes(const LightVolumeInputs& inputs,
@@ -198,12 +209,16 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::build(
     const GlProgram& p = **program;
 
     auto result = std::make_shared<IlluminationVolume>();
-    const glm::ivec3 d = illuminationDims(volume.dims(), inputs.resolution);
+    const glm::ivec3 d =
+        illuminationDims(volume.dims(), boxSize, inputs.resolution, inputs.isotropicCells);
     // Chroma subsampling (paper 4.1): the chromaticity at resolution / g_cs,
     // propagated with g_cs times longer sub-steps (opacity corrected for
     // them); the transmittance stays at full resolution with hard borders.
     const int g = inputs.scattering ? std::clamp(inputs.chromaSubsampling, 1, 4) : 1;
-    const glm::ivec3 dChroma = g > 1 ? illuminationDims(volume.dims(), inputs.resolution / g) : d;
+    const glm::ivec3 dChroma =
+        g > 1 ? illuminationDims(volume.dims(), boxSize, inputs.resolution / static_cast<float>(g),
+                                 inputs.isotropicCells)
+              : d;
     result->mDims = d;
     result->mInputsKey = inputsKey;
     result->mPropagations = choosePropagationAxes(inputs, boxSize);

@@ -29,6 +29,11 @@ struct LightVolumeInputs {
     glm::vec3 travel{0.0f, 0.0f, -1.0f};  // directional: unit direction the light travels
     glm::vec3 position{0.0f};             // point light
     float resolution = 0.5f;              // illumination voxels per volume voxel, per axis
+    // Cells of equal size in mm on every axis (the smallest spacing over
+    // `resolution`) instead of `resolution` x the voxels per axis: on thick
+    // slices the per-voxel rule makes cells several times longer along the
+    // slice axis, whose trilinear lookups then terrace the shadows.
+    bool isotropicCells = true;
     bool blendFaces = true;
     float coneAngle = 0.5f;  // radians, at most pi/4
     float coneExponent = 8.0f;
@@ -99,7 +104,11 @@ class IlluminationVolume : public GpuStructure {
     std::size_t mBuildBytes = 0;
 };
 
-// Illumination-volume size for a volume size and resolution factor.
-glm::ivec3 illuminationDims(glm::ivec3 volumeDims, float resolution);
+// Illumination-volume size for a volume of `volumeDims` voxels spanning
+// `boxSize` mm and a resolution factor: `resolution` x the voxels per axis,
+// or with `isotropic` cells of (smallest voxel spacing / resolution) mm on
+// every axis. At least 2 cells per axis.
+glm::ivec3 illuminationDims(glm::ivec3 volumeDims, glm::vec3 boxSize, float resolution,
+                            bool isotropic);
 
 }  // namespace obscura

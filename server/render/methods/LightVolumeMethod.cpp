@@ -55,6 +55,7 @@ LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v) {
     in.travel = glm::normalize(toLocal * travel);
     in.position = toLocal * scene.light.position;
     in.resolution = static_cast<float>(v.number("resolution"));
+    in.isotropicCells = v.flag("isotropicCells");
     in.blendFaces = v.flag("blendFaces");
     in.coneAngle = static_cast<float>(v.number("coneAngle"));
     in.coneExponent = static_cast<float>(v.number("coneExponent"));
@@ -75,6 +76,7 @@ std::uint64_t inputsKey(const Scene& scene, const LightVolumeInputs& in) {
     h.add(in.travel);
     h.add(in.position);
     h.add(in.resolution);
+    h.add(in.isotropicCells);
     h.add(in.blendFaces);
     h.add(in.coneAngle);
     h.add(in.coneExponent);
@@ -99,6 +101,29 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
          {},
          "Illumination voxels per volume voxel along each axis (memory and build time scale "
          "with its cube)"},
+        {"isotropicCells",
+         ParameterType::Bool,
+         0.0,
+         1.0,
+         {1.0},
+         {},
+         "Cells of one size in mm on every axis (smallest voxel spacing / resolution); off: "
+         "resolution x the voxels per axis, long cells along thick slices"},
+        {"lookupJitter",
+         ParameterType::Float,
+         0.0,
+         2.0,
+         {0.0},
+         {},
+         "Per-pixel random shift of the illumination lookup along the light, in cells, centred "
+         "on shadowBias: turns the cell lattice's terraces into noise the passes average"},
+        {"passes",
+         ParameterType::Int,
+         1.0,
+         16.0,
+         {1.0},
+         {},
+         "Jittered passes averaged per frame (ray start and lookup jitter stratified)"},
         {"blendFaces",
          ParameterType::Bool,
          0.0,
@@ -276,6 +301,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     shading.shininess = static_cast<float>(v.number("shininess"));
     shading.fadeLow = static_cast<float>(v.number("fadeLow"));
     shading.fadeHigh = static_cast<float>(v.number("fadeHigh"));
+    shading.passes = static_cast<int>(v.number("passes"));
     // Towards the light from the volume centre (local frame).
     glm::vec3 toLight = -inputs.travel;
     if (inputs.pointLight && glm::dot(inputs.position, inputs.position) > 1e-12f)
@@ -285,6 +311,9 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     const float biasMm =
         static_cast<float>(v.number("shadowBias")) * std::max({cellMm.x, cellMm.y, cellMm.z});
     const glm::vec3 offset = toLight * biasMm / box;
+    const float jitterMm =
+        static_cast<float>(v.number("lookupJitter")) * std::max({cellMm.x, cellMm.y, cellMm.z});
+    const glm::vec3 jitterSpan = toLight * jitterMm / box;
     // Without the specular term no normal is needed: the ray caster reads the
     // scalar volume instead of the gradient volume (fewer bytes per fetch).
     const bool diffuseOnly = shading.specular <= 0.0f;
@@ -293,6 +322,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     extension.bind = [&](const GlProgram& p) {
         glBindTextureUnit(BINDING_LIGHTVOL, shadingVolume->texture().id());
         p.set("uLightvolOffset", offset);
+        p.set("uLightvolJitter", jitterSpan);
         if (diffuseOnly) {
             p.set("uLightColor", scene.light.color * scene.light.intensity);
             p.set("uAmbient", shading.ambient);

@@ -25,6 +25,13 @@ const std::vector<ParameterSpec>& PhongMethod::parameters() const {
          {0.04},
          {},
          "Gradient magnitude above which shading is fully on"},
+        {"passes",
+         ParameterType::Int,
+         1.0,
+         16.0,
+         {1.0},
+         {},
+         "Jittered passes averaged per frame (ray starts stratified over the step)"},
     };
     return schema;
 }

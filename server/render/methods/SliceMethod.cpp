@@ -8,6 +8,7 @@
 
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/SampleCount.h"
+#include "render/PassAccumulation.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -87,6 +88,29 @@ const std::vector<ParameterSpec>& occlusionSchema() {
          {0.0},
          {},
          "Unoccluded ambient term, ambient * TF colour (reference-light's ambient)"},
+        {"occlusionModel",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"over", "paper"},
+         "Light from the occlusion buffer: over (l = 1 - occ, O composited with the over "
+         "operator, O <= 1) or the paper's Eqs. 13-14 (l = 1 / (1 + occ), O = occ + a)"},
+        {"sliceJitter",
+         ParameterType::Bool,
+         0.0,
+         1.0,
+         {1.0},
+         {},
+         "Shift each pixel's samples by a random fraction of the slice distance (against the "
+         "rings of planes at one depth)"},
+        {"passes",
+         ParameterType::Int,
+         1.0,
+         16.0,
+         {2.0},
+         {},
+         "Slice stacks per frame with stratified shifts, averaged"},
         {"tapSpacing",
          ParameterType::Float,
          0.0,
@@ -290,44 +314,52 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     glBindTextureUnit(BINDING_VOLUME, (*scalar)->texture().id());
     glBindTextureUnit(BINDING_TRANSFER_FUNCTION, tf->texture().id());
 
-    const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-    glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 0, zero);
-    glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 1, zero);
-    glDisable(GL_DEPTH_TEST);
-    glDisable(GL_BLEND);
-    glViewport(0, 0, width, height);
-    p.use();
+    p.set("uPaperModel", occlusion && v.number("occlusionModel") == 1.0 ? 1 : 0);
+    p.set("uSliceJitter", occlusion && v.flag("sliceJitter") ? 1.0f : 0.0f);
+    p.set("uSliceSpacing", spacing);
+    const int passes = occlusion ? static_cast<int>(v.number("passes")) : 1;
+    context.setStat("slicePasses", passes);
     const bool orthographic = camera.projection == Projection::Orthographic;
     const float tanHalfFov = std::tan(glm::radians(camera.fovYDegrees) * 0.5f);
-    int current = 0;
-    double tapSum = 0.0;
-    for (int k = 0; k < slices; ++k) {
-        const float depth = nearest + (static_cast<float>(k) + 0.5f) * spacing;
-        const float pixelsPerMm = orthographic
-                                      ? static_cast<float>(height) / camera.orthoHeight
-                                      : static_cast<float>(height) / (2.0f * depth * tanHalfFov);
-        p.set("uSliceDepth", depth);
-        p.set("uPixelsPerMm", pixelsPerMm);
-        if (occlusion) tapSum += uploadFor(pixelsPerMm);
-        glBindFramebuffer(GL_FRAMEBUFFER, b.framebuffer[1 - current].id());
-        glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
-        glBindTextureUnit(BINDING_SLICE_OCCLUSION, b.occlusion[current].id());
-        context.drawFullscreenTriangle();
-        current = 1 - current;
-    }
-
-    // Occlusion-buffer fetches per pixel and slice, averaged over the slices.
-    if (occlusion && slices > 0) context.setStat("mdosMeanTaps", tapSum / slices);
-
     const GlProgram& f = **finalProgram;
-    target.bind();
-    f.use();
-    f.set("uBackground", scene.settings.background);
-    glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
-    context.drawFullscreenTriangle();
+    double tapSum = 0.0;
+    const Status drawn = drawPasses(context, target, passes, [&](int pass, const auto& output) {
+        const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+        glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 0, zero);
+        glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 1, zero);
+        glDisable(GL_DEPTH_TEST);
+        glDisable(GL_BLEND);
+        glViewport(0, 0, width, height);
+        p.use();
+        p.set("uPassOffset", static_cast<float>(pass) / static_cast<float>(passes));
+        int current = 0;
+        for (int k = 0; k < slices; ++k) {
+            const float depth = nearest + (static_cast<float>(k) + 0.5f) * spacing;
+            const float pixelsPerMm =
+                orthographic ? static_cast<float>(height) / camera.orthoHeight
+                             : static_cast<float>(height) / (2.0f * depth * tanHalfFov);
+            p.set("uSliceDepth", depth);
+            p.set("uPixelsPerMm", pixelsPerMm);
+            if (occlusion) tapSum += uploadFor(pixelsPerMm);
+            glBindFramebuffer(GL_FRAMEBUFFER, b.framebuffer[1 - current].id());
+            glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
+            glBindTextureUnit(BINDING_SLICE_OCCLUSION, b.occlusion[current].id());
+            context.drawFullscreenTriangle();
+            current = 1 - current;
+        }
+        output();
+        f.use();
+        f.set("uBackground", scene.settings.background);
+        glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
+        context.drawFullscreenTriangle();
+    });
     glBindTextureUnit(BINDING_SLICE_COLOR, 0);
     glBindTextureUnit(BINDING_SLICE_OCCLUSION, 0);
     glUseProgram(0);
+    if (!drawn) return drawn;
+
+    // Occlusion-buffer fetches per pixel and slice, averaged over the slices.
+    if (occlusion && slices > 0) context.setStat("mdosMeanTaps", tapSum / (slices * passes));
     return {};
 }
 

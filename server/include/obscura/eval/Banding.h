@@ -33,6 +33,15 @@ BandingScore bandingScore(const std::vector<float>& testLuma,
                           const std::vector<float>& noiseSigma,
                           const std::vector<std::uint8_t>& covered, int width, int height);
 
+// The issue-18 form of "banding relative to the reference's own": RMS over
+// the covered pixels of the band-passed display luma of the test image,
+// divided by that of the reference image (not of their difference). About
+// 1: no more structure at 2-16 px than the reference has; terraces, rings
+// and speckle the reference lacks raise it; it is insensitive to a smooth
+// bias such as a missing soft shadow. 0 without covered pixels.
+double bandEnergyRatio(const std::vector<float>& testLuma, const std::vector<float>& referenceLuma,
+                       const std::vector<std::uint8_t>& covered, int width, int height);
+
 // The band-pass itself, and the L2 norm of its 2-D kernel (the factor by
 // which it scales the standard deviation of white noise).
 std::vector<float> bandPass(const std::vector<float>& image, int width, int height);

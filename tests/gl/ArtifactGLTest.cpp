@@ -1,0 +1,100 @@
+// Issue 18: the visible artifacts of the default images on real CT, one
+// test per fixed artifact. CT_pitch (175 x 248 x 58 uint8, 0.81 x 0.81 x
+// 2.4 mm) with the CT bone preset at 256 x 256, light from (0.6, -0.6,
+// -0.5), the evaluation's camera. Measure: the band ratio
+// (bandEnergyRatio, docs/methods/evaluation.md "Banding"): RMS of the
+// 2-16 px band-pass of the display luma over the pixels the reference
+// covers, relative to the converged reference-light's own. Terraces, rings
+// and speckle the reference lacks raise it; 1 is the reference's own
+// structure (its faint slice terraces included).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "GlTestSupport.h"
+#include "obscura/eval/Banding.h"
+#include "obscura/eval/DisplayImage.h"
+#include "obscura/volume/VolumeLoader.h"
+
+namespace obscura::test {
+namespace {
+
+constexpr int SIZE = 256;
+
+std::shared_ptr<const Volume> ctPitch() {
+    static std::shared_ptr<const Volume> volume = [] {
+        const std::filesystem::path path =
+            std::filesystem::path(OBSCURA_DATA_DIR) / "CT_pitch.nii.gz";
+        std::shared_ptr<const Volume> loaded;
+        if (auto v = loadVolume(path)) loaded = std::make_shared<const Volume>(std::move(*v));
+        return loaded;
+    }();
+    return volume;
+}
+
+Scene ctPitchScene(const std::string& method) {
+    Scene scene = makeScene(ctPitch(), "ct-bone", method, SIZE);
+    scene.light.type = LightType::Directional;
+    scene.light.direction = glm::vec3(0.6f, -0.6f, -0.5f);
+    scene.settings.frameIndex = 0;  // the server's final frames
+    return scene;
+}
+
+// reference-light at 64 samples per pixel (step 0.25 voxel, as the
+// evaluation's scene), rendered until every pixel has them (about 15 s on
+// llvmpipe), once for all the cases.
+const Frame& reference() {
+    static const Frame frame = [] {
+        Scene scene = ctPitchScene("reference-light");
+        scene.settings.stepVoxels = 0.25f;
+        setParameter(scene, "samplesPerFrame=8");
+        setParameter(scene, "samples=64");
+        Frame last;
+        for (int i = 0; i < 4 * SIZE; ++i) {
+            last = renderOk(scene);
+            const auto done = last.stats.find("converged");
+            if (last.rgba.empty() || (done != last.stats.end() && done->second >= 1.0)) break;
+        }
+        return last;
+    }();
+    return frame;
+}
+
+double bandRatio(const Frame& frame) {
+    const Frame& ref = reference();
+    const ImageView refView{ref.width, ref.height, ref.rgba.data()};
+    const ImageView testView{frame.width, frame.height, frame.rgba.data()};
+    return bandEnergyRatio(displayLuma(displayImage(testView)), displayLuma(displayImage(refView)),
+                           coveredPixels(refView, glm::vec3(0.0f)), frame.width, frame.height);
+}
+
+// Renders `method` at its defaults and returns its band ratio.
+double defaultBandRatio(const std::string& method) {
+    const Frame frame = renderOk(ctPitchScene(method));
+    const double ratio = bandRatio(frame);
+    std::printf("%s on CT_pitch %dx%d: band ratio %.3f\n", method.c_str(), SIZE, SIZE, ratio);
+    return ratio;
+}
+
+#define REQUIRE_CT_PITCH()                                                       \
+    do {                                                                         \
+        if (!ctPitch()) GTEST_SKIP() << "no CT_pitch.nii.gz in the data folder"; \
+        ASSERT_FALSE(reference().rgba.empty());                                  \
+        ASSERT_EQ(reference().stats.at("converged"), 1.0);                       \
+    } while (false)
+
+}  // namespace
+
+// The reference's own structure is 1. lightvol's illumination cells were
+// resolution x the voxels per axis: 4.8 mm along CT_pitch's 2.4 mm slices
+// against 1.6 mm across them, and the trilinear lookup of those long cells
+// drew concentric shadow bands over the skull (band ratio 1.16 here, FLIP
+// 0.256); cells of one size in mm (isotropicCells) give 1.02 (FLIP 0.180).
+// The bound lies between (docs/methods/lightvol.md).
+TEST(ArtifactGLTest, LightvolShadowBandsStayNearTheReference) {
+    REQUIRE_CT_PITCH();
+    EXPECT_LT(defaultBandRatio("lightvol"), 1.08);
+}
+
+}  // namespace obscura::test
