@@ -82,6 +82,28 @@ TEST(LightVolumeAxes, BlendWeightsFollowTheAngles) {
     EXPECT_EQ(choosePropagationAxes(in, glm::vec3(32.0f)).size(), 1u);
 }
 
+// CT_pitch's grid: 175 x 248 x 58 voxels of 0.8125 x 0.8125 x 2.397 mm. Per
+// voxel, resolution 0.5 gives cells 3x longer along the slices (4.8 mm);
+// isotropic cells are 1.625 mm on every axis. Beyond 4:1 anisotropy the
+// cell count is capped at 4x the per-voxel grid, every axis coarsened alike.
+TEST(LightVolumeAxes, IsotropicCellsFollowTheSpacing) {
+    const glm::ivec3 dims(175, 248, 58);
+    const glm::vec3 box = glm::vec3(dims) * glm::vec3(0.8125f, 0.8125f, 2.397f);
+    EXPECT_EQ(illuminationDims(dims, box, 0.5f, false), glm::ivec3(88, 124, 29));
+    EXPECT_EQ(illuminationDims(dims, box, 0.5f, true), glm::ivec3(88, 124, 86));
+    // Isotropic data: the same grid either way.
+    const glm::ivec3 cube(64);
+    EXPECT_EQ(illuminationDims(cube, glm::vec3(64.0f), 0.5f, true),
+              illuminationDims(cube, glm::vec3(64.0f), 0.5f, false));
+    // 16:1 slices: capped.
+    const glm::ivec3 thin(64, 64, 8);
+    const glm::ivec3 capped = illuminationDims(thin, glm::vec3(64.0f, 64.0f, 128.0f), 0.5f, true);
+    const double perVoxelCells = 32.0 * 32.0 * 4.0;
+    EXPECT_LE(double(capped.x) * capped.y * capped.z, 4.0 * perVoxelCells * 1.1);
+    EXPECT_EQ(capped.x, capped.y);
+    EXPECT_NEAR(double(capped.z) / capped.x, 2.0, 0.1);
+}
+
 TEST(LightVolumeAxes, PointLightInsideIsProjectedOntoF0) {
     LightVolumeInputs in;
     in.pointLight = true;
