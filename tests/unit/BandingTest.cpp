@@ -98,5 +98,29 @@ TEST(Banding, CoverageAndReferenceNoiseFromAFrame) {
     EXPECT_GT(n.differenceLumaSigma[1], q.differenceLumaSigma[1]);
 }
 
+// The band ratio compares the band-passed images themselves: the reference
+// against itself is 1, a constant offset stays 1 (no band-pass energy of
+// its own), and terraces added to it raise it.
+TEST(Banding, BandRatioIsOneForTheReferenceAndRisesWithTerraces) {
+    std::vector<float> reference(static_cast<std::size_t>(W * H));
+    for (int r = 0; r < H; ++r)
+        for (int x = 0; x < W; ++x)
+            reference[static_cast<std::size_t>(r * W + x)] =
+                0.5f + 0.02f * std::sin(6.2831853f * static_cast<float>(x) / 24.0f);
+    const std::vector<std::uint8_t> all(static_cast<std::size_t>(W * H), 1);
+    std::vector<float> offset = reference;
+    for (float& v : offset) v += 0.03f;
+    const std::vector<float> steps = terraced(8);
+    const std::vector<float> smooth = ramp(0.0f);
+    std::vector<float> bands = reference;
+    for (std::size_t i = 0; i < bands.size(); ++i) bands[i] += 2.0f * (steps[i] - smooth[i]);
+
+    EXPECT_NEAR(bandEnergyRatio(reference, reference, all, W, H), 1.0, 1e-9);
+    EXPECT_NEAR(bandEnergyRatio(offset, reference, all, W, H), 1.0, 1e-3);
+    EXPECT_GT(bandEnergyRatio(bands, reference, all, W, H), 1.1);
+    const std::vector<std::uint8_t> none(static_cast<std::size_t>(W * H), 0);
+    EXPECT_EQ(bandEnergyRatio(bands, reference, none, W, H), 0.0);
+}
+
 }  // namespace
 }  // namespace obscura
