@@ -117,6 +117,14 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
          {},
          "Per-pixel random shift of the illumination lookup along the light, in cells, centred "
          "on shadowBias: turns the cell lattice's terraces into noise the passes average"},
+        {"lookupFilter",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"trilinear", "cubic"},
+         "Reconstruction of the illumination at a sample: trilinear (1 fetch) or cubic "
+         "B-spline (8 fetches; no kinks at the cell faces, shadows smoothed by about a cell)"},
         {"passes",
          ParameterType::Int,
          1.0,
@@ -323,6 +331,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
         glBindTextureUnit(BINDING_LIGHTVOL, shadingVolume->texture().id());
         p.set("uLightvolOffset", offset);
         p.set("uLightvolJitter", jitterSpan);
+        p.set("uLightvolCubic", v.number("lookupFilter") == 1.0 ? 1 : 0);
         if (diffuseOnly) {
             p.set("uLightColor", scene.light.color * scene.light.intensity);
             p.set("uAmbient", shading.ambient);
