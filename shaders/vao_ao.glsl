@@ -27,6 +27,11 @@ uniform float uAoRadius;    // R, mm
 uniform float uAoOffset;    // origin offset along the normal, mm (leaves the own voxel)
 uniform int uAoDirections;  // N rays or cones
 uniform int uAoCosine;      // 1: cosine-weighted mean
+// 1: Eq. 3's distance attenuation tau (birger2012): the occlusion a sample
+// at distance s adds (its opacity times the transmittance before it) is
+// weighted by tau(s) = 1 - s / R, so near occluders darken more than far
+// ones; 0: tau = 1 (obscurance within R, as reference-ao).
+uniform int uAoAttenuated;
 uniform int uAoSteps;       // M (rays)
 uniform int uAoSkip;        // 1: AO rays leap over empty bricks
 uniform int uAoSkipMargin;  // bricks of margin for a coarse opacity volume
@@ -149,6 +154,7 @@ float aoTransmittance(vec3 p, vec3 w, float u) {
     int k = raySampleIndexAt(entry, s0, h, count);
     float sRecheck = -1.0;
     float depth = 0.0;  // sum of -ln(1 - a) over the samples
+    float attenuatedOcclusion = 0.0;  // sum of tau(s) T(s) a(s), for uAoAttenuated
     bool skip = uAoSkip != 0 && uSkipEmpty != 0;
     while (k < count) {
         float s = s0 + float(k) * h;
@@ -170,12 +176,17 @@ float aoTransmittance(vec3 p, vec3 w, float u) {
         if (aoInsideMedium(q)) {
             float a = texture(uAoOpacity, q * uAoTexScale).r;
             AO_COUNT_FETCH();
+            float before = depth;
             depth -= log(max(1.0 - a, 1e-6));
+            if (uAoAttenuated != 0)  // T before the sample minus T after it, times tau(s)
+                attenuatedOcclusion +=
+                    (exp(-before * h / uAoRefStep) - exp(-depth * h / uAoRefStep)) *
+                    max(1.0 - s / uAoRadius, 0.0);
             if (depth * h > 24.0 * uAoRefStep) break;  // T < 4e-11
         }
         ++k;
     }
-    return exp(-depth * h / uAoRefStep);
+    return uAoAttenuated != 0 ? 1.0 - attenuatedOcclusion : exp(-depth * h / uAoRefStep);
 }
 #endif
 
@@ -184,6 +195,7 @@ float aoTransmittance(vec3 p, vec3 w, float u) {
     vec3 dir = w / uBoxSize;
     float s = aoBoxEntry(p, dir);
     float occlusion = 0.0;
+    float attenuatedOcclusion = 0.0;  // sum of tau(s) T(s) a(s), for uAoAttenuated
     // Steps grow with the cone, and are at least half a reference step
     // (but the last): uAoMaxConeSteps (CPU, from the radius) bounds them.
     for (int k = 0; k < uAoMaxConeSteps && s < uAoRadius && occlusion < 0.999; ++k) {
@@ -199,11 +211,13 @@ float aoTransmittance(vec3 p, vec3 w, float u) {
             float a = textureLod(uAoOpacity, q * uAoTexScale, level).r;
             AO_COUNT_FETCH();
             float corrected = 1.0 - pow(max(1.0 - a, 0.0), stepLength / uAoRefStep);
+            float tau = max(1.0 - (s + 0.5 * stepLength) / uAoRadius, 0.0);
+            attenuatedOcclusion += (1.0 - occlusion) * corrected * tau;
             occlusion += (1.0 - occlusion) * corrected;
         }
         s += stepLength;
     }
-    return 1.0 - occlusion;
+    return 1.0 - (uAoAttenuated != 0 ? attenuatedOcclusion : occlusion);
 }
 #endif
 

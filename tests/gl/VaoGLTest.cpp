@@ -80,6 +80,32 @@ TEST(VaoGLTest, FloorByAWallMatchesTheClosedForm) {
     EXPECT_LT(columnVisibility(vao, 37), columnVisibility(vao, 30) - 0.1);
 }
 
+// Eq. 3's attenuation tau(s) = 1 - s / R: a direction with w.x = u > d / R
+// meets the wall at s = d / u and loses tau of its light, so
+// V(d) = 1 - 1/2 int_{k}^{1} (1 - k / u) du = 1 - (1 - k + k ln k) / 2 with
+// k = d / R: 1/2 in the crease as without tau, and lighter away from it.
+double attenuatedCreaseVisibility(double d, double radius) {
+    const double k = d / radius;
+    return k >= 1.0 ? 1.0 : 1.0 - 0.5 * (1.0 - k + k * std::log(k));
+}
+
+TEST(VaoGLTest, FloorByAWallWithDistanceAttenuationMatchesTheClosedForm) {
+    Scene scene = aoScene("vao");
+    setParameter(scene, "rays=64");
+    setParameter(scene, "steps=24");
+    setParameter(scene, "attenuation=linear");
+    const Frame vao = renderOk(scene);
+    for (int x : {20, 30, 34, 37}) {
+        const double d = 40.0 - (x + 0.5);
+        EXPECT_NEAR(columnVisibility(vao, x), attenuatedCreaseVisibility(d, 12.0), 0.06)
+            << "column " << x;
+    }
+    // At d = 5.5 tau lifts the visibility from 0.73 to 0.90.
+    setParameter(scene, "attenuation=none");
+    const Frame plain = renderOk(scene);
+    EXPECT_GT(columnVisibility(vao, 34), columnVisibility(plain, 34) + 0.1);
+}
+
 // reference-ao integrates from the shaded point itself: with offset 0 vao
 // estimates the same integral. On a semi-transparent floor and wall (tau
 // 0.5 per voxel) both are well defined; they differ by interpolating

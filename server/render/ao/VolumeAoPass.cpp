@@ -87,6 +87,15 @@ std::vector<ParameterSpec> commonAoParameters(int defaultBlurRadius) {
          {"uniform", "cosine"},
          "Mean over directions uniform in solid angle (reference-ao's obscurance) or cosine "
          "weighted (Eq. 3 of birger2012)"},
+        {"attenuation",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"none", "linear"},
+         "Distance attenuation tau of Eq. 3 of birger2012: none (every occluder within R "
+         "counts fully, as reference-ao's obscurance) or linear, occlusion at distance s "
+         "weighted by 1 - s / R"},
         {"blurRadius",
          ParameterType::Int,
          0.0,
@@ -141,6 +150,7 @@ VolumeAoSettings readCommonAoSettings(const ParameterValues& v) {
     s.offsetVoxels = v.number("offset");
     s.factor = RESOLUTION_FACTORS[std::clamp(static_cast<int>(v.number("resolution")), 0, 2)];
     s.cosine = v.number("weighting") == 1.0;
+    s.attenuated = v.number("attenuation") == 1.0;
     s.blurRadius = static_cast<int>(v.number("blurRadius"));
     s.blurDepthVoxels = v.number("blurDepth");
     s.threshold = v.number("threshold");
@@ -243,6 +253,7 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
         p.set("uAoOffset", static_cast<float>(s.offsetVoxels * minSpacing));
         p.set("uAoDirections", s.directions);
         p.set("uAoCosine", s.cosine ? 1 : 0);
+        p.set("uAoAttenuated", s.attenuated ? 1 : 0);
         p.set("uAoSteps", std::max(s.steps, 1));
         // The occupancy grid knows the TF's empty bricks, not the meshes'.
         p.set("uAoSkip", s.skipEmpty && !hasMeshes ? 1 : 0);

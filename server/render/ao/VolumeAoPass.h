@@ -23,6 +23,7 @@ struct VolumeAoSettings {
     double coneStep = 0.5;        // step / cone diameter (Cones)
     int factor = 1;               // opacity-volume voxels per texel
     bool cosine = false;
+    bool attenuated = false;     // Eq. 3's tau: occlusion weighted by 1 - distance / R
     bool countSamples = false;   // AO work counters as frame stats (one readback)
     bool skipEmpty = true;       // AO rays leap over empty bricks (Rays)
     int blurRadius = 2;          // pixels
