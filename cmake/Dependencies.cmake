@@ -14,3 +14,6 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto SSL)
 # its pkg-config file is clean.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 add_library(obscura::oiio ALIAS PkgConfig::OIIO)
+# zstd: the bricked pyramid cache of large volumes (docs/large-volumes.md).
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+add_library(obscura::zstd ALIAS PkgConfig::ZSTD)

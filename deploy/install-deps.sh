@@ -12,7 +12,7 @@ PACKAGES=(
     # libraries
     libglm-dev libopenimageio-dev openimageio-tools libturbojpeg0-dev libjpeg-turbo-progs
     libboost-dev libboost-system-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libcli11-dev
-    libdcmtk-dev zlib1g-dev libusb-1.0-0-dev libglfw3-dev libimgui-dev libssl-dev openssl
+    libdcmtk-dev zlib1g-dev libzstd-dev libusb-1.0-0-dev libglfw3-dev libimgui-dev libssl-dev openssl
     # tests and benchmarks
     libgtest-dev libgmock-dev libbenchmark-dev
     # a real PACS for the PACS round-trip tests (tests/pacs, docs/pacs.md):

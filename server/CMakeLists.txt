@@ -5,7 +5,7 @@ target_include_directories(obscura_server PUBLIC include PRIVATE .)
 target_link_libraries(obscura_server
     PUBLIC obscura_protocol glm::glm OpenGL::OpenGL OpenGL::EGL nlohmann_json::nlohmann_json
            spdlog::spdlog
-    PRIVATE obscura_warnings ZLIB::ZLIB obscura::oiio ${DCMTK_LIBRARIES})
+    PRIVATE obscura_warnings ZLIB::ZLIB obscura::oiio obscura::zstd ${DCMTK_LIBRARIES})
 target_include_directories(obscura_server SYSTEM PRIVATE ${DCMTK_INCLUDE_DIRS})
 target_compile_definitions(obscura_server PUBLIC GL_GLEXT_PROTOTYPES)
 
@@ -19,6 +19,7 @@ include(net/Sources.cmake)
 include(session/Sources.cmake)
 include(encode/Sources.cmake)
 include(util/Sources.cmake)
+include(bricks/Sources.cmake)
 include(pacs/Sources.cmake)
 
 add_subdirectory(app)

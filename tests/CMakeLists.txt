@@ -18,9 +18,11 @@ gtest_discover_tests(obscura_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 
 # Access rules of the network service (origins, connection caps, share
 # tokens, upload quotas): CPU only, but they live in obscura_service.
-add_executable(obscura_access_tests unit/AccessControlTest.cpp)
+add_executable(obscura_access_tests unit/AccessControlTest.cpp unit/ServiceConfigTest.cpp
+    ${CMAKE_SOURCE_DIR}/server/app/ServiceConfig.cpp)
 target_link_libraries(obscura_access_tests PRIVATE obscura_service obscura_warnings
     GTest::gtest_main)
+target_include_directories(obscura_access_tests PRIVATE ${CMAKE_SOURCE_DIR}/server/app)
 gtest_discover_tests(obscura_access_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 include(gl/Tests.cmake)

@@ -23,3 +23,11 @@ target_compile_definitions(obscura-server PRIVATE
 add_executable(obscura-lhist LhistPreprocessMain.cpp)
 target_link_libraries(obscura-lhist PRIVATE obscura_app_support obscura_warnings)
 target_include_directories(obscura-lhist PRIVATE ${CMAKE_SOURCE_DIR}/server)
+
+# Large volumes (docs/large-volumes.md): the synthetic generator and the
+# streaming pyramid converter.
+add_executable(obscura-genvolume GenVolumeMain.cpp)
+target_link_libraries(obscura-genvolume PRIVATE obscura_server CLI11::CLI11 obscura_warnings)
+
+add_executable(obscura-pyramid PyramidMain.cpp)
+target_link_libraries(obscura-pyramid PRIVATE obscura_server CLI11::CLI11 obscura_warnings)

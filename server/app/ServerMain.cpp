@@ -16,8 +16,8 @@
 namespace {
 
 // --config FILE: JSON with any of host, port, data, web_root, idle_ms,
-// io_threads, device, auth_token, upload_dir, lhist_cache_dir, lhist_cache_max_mb,
-// max_background_jobs, max_queued_jobs, idle_timeout_s, tls_cert, tls_key,
+// io_threads, device, gpu_memory_budget_mb, auth_token, upload_dir, lhist_cache_dir,
+// lhist_cache_max_mb, max_background_jobs, max_queued_jobs, idle_timeout_s, tls_cert, tls_key,
 // frame_timeout_ms,
 // max_upload_bytes and a "limits" object (max_sessions, max_frames_in_flight,
 // max_message_bytes, max_viewport, max_upload_bytes, max_upload_chunk_bytes, max_volume_bytes,
@@ -54,6 +54,11 @@ bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
             options.authToken = *token;
         }
         obscura::applyServiceConfig(json, options);
+        if (auto budget = obscura::applyGpuBudgetConfig(json, options); !budget) {
+            std::fprintf(stderr, "obscura-server: --config %s: %s\n", path.c_str(),
+                         budget.message().c_str());
+            return false;
+        }
         if (json.contains("tls_cert")) options.tlsCert = json.at("tls_cert").get<std::string>();
         if (json.contains("tls_key")) options.tlsKey = json.at("tls_key").get<std::string>();
         if (json.contains("upload_dir"))

@@ -26,6 +26,18 @@ void applyServiceConfig(const nlohmann::json& config, ServerOptions& options) {
     s.maxSharesPerSession = j.value("max_shares_per_session", s.maxSharesPerSession);
 }
 
+Status applyGpuBudgetConfig(const nlohmann::json& config, ServerOptions& options) {
+    if (!config.contains("gpu_memory_budget_mb")) return {};
+    const auto& value = config.at("gpu_memory_budget_mb");
+    constexpr std::uint64_t MIN_MB = 16;
+    constexpr std::uint64_t MAX_MB = std::uint64_t{1} << 20;  // 1 TiB
+    if (!value.is_number_unsigned() || value.get<std::uint64_t>() < MIN_MB ||
+        value.get<std::uint64_t>() > MAX_MB)
+        return makeError("gpu_memory_budget_mb must be an integer in 16..1048576");
+    options.render.cacheBudgetBytes = static_cast<std::size_t>(value.get<std::uint64_t>() << 20);
+    return {};
+}
+
 Result<std::string> readTokenFile(const std::string& path) {
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);

@@ -14,6 +14,11 @@ namespace obscura {
 // nlohmann::json::exception on a value of the wrong type.
 void applyServiceConfig(const nlohmann::json& config, ServerOptions& options);
 
+// Applies gpu_memory_budget_mb (the structure cache's budget, LRU eviction
+// above it; docs/large-volumes.md) to `options`. Fails on a value outside
+// 16..1048576 or of the wrong type.
+Status applyGpuBudgetConfig(const nlohmann::json& config, ServerOptions& options);
+
 // The token in `path`: its first line without surrounding white space. The
 // file keeps the token off command lines and environments (visible in
 // /proc). Refuses an empty token, and a file others can read (a warning

@@ -45,6 +45,7 @@ std::string ServerMetrics::prometheusText() const {
           backgroundJobsRunning);
     summary("obscura_render_ms", "Render time per frame, milliseconds.", renderTime);
     summary("obscura_encode_ms", "Encode time per frame, milliseconds.", encodeTime);
+    out << structureCache.prometheusText();
     return out.str();
 }
 

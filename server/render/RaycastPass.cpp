@@ -5,6 +5,7 @@
 
 #include "obscura/render/SampleCount.h"
 #include "render/BrickGrid.h"
+#include "render/CoreStructures.h"
 #include "render/GradientVolume.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -73,16 +74,12 @@ void readRayCounters(RenderContext& context, const GlBuffer& counters) {
 
 std::vector<StructureDeclaration> raycastStructures(RaycastShading shading) {
     std::vector<StructureDeclaration> list = {
-        {"scalar volume", INVALIDATED_BY_VOLUME, "1 B/voxel (8-bit) or 2 B/voxel"},
-        {"transfer-function table", INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_STEP,
-         "64 KiB"},
-        {"brick min/max", INVALIDATED_BY_VOLUME, "8 B per 8^3 brick (host)"},
-        {"occupancy grid", INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION,
-         "1 B per 8^3 brick"},
+        core_structures::scalarVolume(),
+        core_structures::transferFunctionTable(),
+        core_structures::brickMinMax(),
+        core_structures::occupancyGrid(),
     };
-    if (shading == RaycastShading::Phong)
-        list.push_back(
-            {"gradient volume", INVALIDATED_BY_VOLUME, "4 B/voxel (8-bit) or 8 B/voxel"});
+    if (shading == RaycastShading::Phong) list.push_back(core_structures::gradientVolume());
     return list;
 }
 

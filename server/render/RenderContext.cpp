@@ -1,9 +1,9 @@
 #include "obscura/render/RenderContext.h"
 
 #include <algorithm>
-#include <cstdio>
 
 #include "render/BrickGrid.h"
+#include "render/CoreStructures.h"
 #include "render/GradientVolume.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
@@ -34,13 +34,6 @@ float RenderContext::stepWorld() const {
     return static_cast<float>(mScene.settings.stepVoxels * minSpacing);
 }
 
-std::string RenderContext::volumeKey() const {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "volume/%016llx",
-                  static_cast<unsigned long long>(mScene.volumeId));
-    return buffer;
-}
-
 void RenderContext::noteUse(const std::string& key, std::size_t bytes) {
     for (const StructureUse& u : mUsed)
         if (u.key == key) return;
@@ -54,7 +47,7 @@ std::size_t RenderContext::usedBytes() const {
 }
 
 Result<std::shared_ptr<VolumeTexture>> RenderContext::volumeTexture() {
-    const std::string key = volumeKey() + "/scalar";
+    const std::string key = StructureKey(mScene, "scalar", core_structures::scalarVolume()).str();
     auto result = mCache.getOrBuild<VolumeTexture>(
         key, [&] { return VolumeTexture::create(*mScene.volume); });
     if (result) noteUse(key, (*result)->memoryBytes());
@@ -62,7 +55,8 @@ Result<std::shared_ptr<VolumeTexture>> RenderContext::volumeTexture() {
 }
 
 Result<std::shared_ptr<GradientVolume>> RenderContext::gradientVolume() {
-    const std::string key = volumeKey() + "/gradient";
+    const std::string key =
+        StructureKey(mScene, "gradient", core_structures::gradientVolume()).str();
     auto result =
         mCache.getOrBuild<GradientVolume>(key, [&]() -> Result<std::shared_ptr<GradientVolume>> {
             auto scalar = volumeTexture();
@@ -74,7 +68,7 @@ Result<std::shared_ptr<GradientVolume>> RenderContext::gradientVolume() {
 }
 
 std::shared_ptr<BrickGrid> RenderContext::brickGrid() {
-    const std::string key = volumeKey() + "/bricks";
+    const std::string key = StructureKey(mScene, "bricks", core_structures::brickMinMax()).str();
     auto result = mCache.getOrBuild<BrickGrid>(key, [&]() -> Result<std::shared_ptr<BrickGrid>> {
         return BrickGrid::build(*mScene.volume);
     });
@@ -83,19 +77,18 @@ std::shared_ptr<BrickGrid> RenderContext::brickGrid() {
 }
 
 std::shared_ptr<TransferFunctionTexture> RenderContext::transferFunctionTexture() {
-    return transferFunctionTextureFor(stepRatio());
+    return transferFunctionTextureFor(core_structures::transferFunctionTable(), stepRatio());
 }
 
 std::shared_ptr<TransferFunctionTexture> RenderContext::voxelStepTransferFunctionTexture() {
-    return transferFunctionTextureFor(1.0);
+    return transferFunctionTextureFor(core_structures::referenceStepTransferFunctionTable(), 1.0);
 }
 
 std::shared_ptr<TransferFunctionTexture> RenderContext::transferFunctionTextureFor(
-    double stepRatio) {
-    char buffer[96];
-    std::snprintf(buffer, sizeof buffer, "tf/%016llx/step/%.6g",
-                  static_cast<unsigned long long>(mScene.transferFunction.hash()), stepRatio);
-    const std::string key = buffer;
+    const StructureDeclaration& declaration, double stepRatio) {
+    // The reference-step table is not keyed by the step: its declaration
+    // says so, and the key follows.
+    const std::string key = StructureKey(mScene, "tf-table", declaration).step(stepRatio).str();
     auto result = mCache.getOrBuild<TransferFunctionTexture>(
         key, [&]() -> Result<std::shared_ptr<TransferFunctionTexture>> {
             return TransferFunctionTexture::build(mScene.transferFunction, stepRatio);
@@ -105,13 +98,11 @@ std::shared_ptr<TransferFunctionTexture> RenderContext::transferFunctionTextureF
 }
 
 std::shared_ptr<OccupancyGrid> RenderContext::occupancyGrid() {
-    char buffer[64];
-    std::snprintf(buffer, sizeof buffer, "/occupancy/tf/%016llx",
-                  static_cast<unsigned long long>(mScene.transferFunction.hash()));
-    const std::string key = volumeKey() + buffer;
+    // Zero opacity is zero at any step, so the step does not key this.
+    const std::string key =
+        StructureKey(mScene, "occupancy", core_structures::occupancyGrid()).str();
     auto result =
         mCache.getOrBuild<OccupancyGrid>(key, [&]() -> Result<std::shared_ptr<OccupancyGrid>> {
-            // Zero opacity is zero at any step, so the step does not key this.
             const auto bricks = brickGrid();
             return OccupancyGrid::build(*bricks, transferFunctionTexture()->table());
         });

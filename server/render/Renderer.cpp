@@ -90,6 +90,11 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
     for (auto& m : mMethods)
         if (m->name() == scene.method) method = m.get();
 
+    // Structures of volumes every session has closed go first: they would
+    // only be evicted under the budget otherwise.
+    mCache.releaseClosedVolumes();
+    mCache.noteVolume(scene.volumeId, scene.volume);
+
     if (Status s = mTarget->resize(scene.viewport.x, scene.viewport.y); !s) return s.error();
     RenderContext context(scene, mCache, mPrograms);
     context.setLhistStore(mLhistStore.get(), requester);

@@ -12,6 +12,8 @@ target_sources(obscura_server PRIVATE
     render/Scene.cpp
     render/SampleCount.cpp
     render/StructureCache.cpp
+    render/StructureKey.cpp
+    render/CoreStructures.cpp
     render/TransferFunction.cpp
     render/TransferFunctionTexture.cpp
     render/VolumeTexture.cpp

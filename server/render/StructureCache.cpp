@@ -1,10 +1,16 @@
 #include "obscura/render/StructureCache.h"
 
+#include "obscura/render/StructureKey.h"
+
 namespace obscura {
 
 std::shared_ptr<GpuStructure> StructureCache::lookup(const std::string& key) {
     auto it = mIndex.find(key);
-    if (it == mIndex.end()) return nullptr;
+    if (it == mIndex.end()) {
+        ++mMisses;
+        return nullptr;
+    }
+    ++mHits;
     mLru.splice(mLru.begin(), mLru, it->second);
     return it->second->structure;
 }
@@ -58,6 +64,44 @@ std::vector<CacheEntryInfo> StructureCache::entries() const {
     return out;
 }
 
+std::map<std::string, std::size_t> StructureCache::bytesByKind() const {
+    std::map<std::string, std::size_t> out;
+    for (const Entry& e : mLru) out[structureKind(e.key)] += e.structure->memoryBytes();
+    return out;
+}
+
+StructureCacheStats StructureCache::stats() const {
+    StructureCacheStats s;
+    s.budgetBytes = mBudget;
+    for (const auto& [kind, bytes] : bytesByKind()) {
+        s.residentBytesByKind[kind] = bytes;
+        s.residentBytes += bytes;
+    }
+    s.hits = mHits;
+    s.misses = mMisses;
+    s.evictions = mEvictions;
+    return s;
+}
+
+void StructureCache::noteVolume(std::uint64_t volumeId,
+                                const std::shared_ptr<const Volume>& volume) {
+    mVolumes[volumeId] = volume;
+}
+
+std::size_t StructureCache::releaseClosedVolumes() {
+    std::size_t released = 0;
+    for (auto it = mVolumes.begin(); it != mVolumes.end();) {
+        if (it->second.expired()) {
+            eraseWithPrefix(StructureKey::volumePrefix(it->first));
+            it = mVolumes.erase(it);
+            ++released;
+        } else {
+            ++it;
+        }
+    }
+    return released;
+}
+
 void StructureCache::evictToBudget() {
     // Least recently used first; structures still referenced by a frame in
     // flight stay (their memory is held anyway).
@@ -66,6 +110,7 @@ void StructureCache::evictToBudget() {
         --it;
         if (it->structure.use_count() > 1) continue;
         total -= it->structure->memoryBytes();
+        ++mEvictions;
         mIndex.erase(it->key);
         it = mLru.erase(it);
     }

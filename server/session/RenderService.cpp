@@ -692,6 +692,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     scene.viewport = size;
     auto frame = mRenderer->renderer->render(scene, client->id);
     mMetrics.gpuMemoryBytes = mRenderer->renderer->cache().totalBytes();
+    mMetrics.structureCache.publish(mRenderer->renderer->cache().stats());
     if (!frame) {
         spdlog::warn("render failed: {}", frame.message());
         // The client learns why no frame comes (e.g. meshes with a method

@@ -9,6 +9,7 @@
 
 #include "GlTestSupport.h"
 #include "obscura/volume/DemoVolumes.h"
+#include "render/methods/Dsat3dMethod.h"
 #include "render/sat/DensitySat.h"
 
 namespace obscura {
@@ -98,9 +99,7 @@ TEST(Dsat3dGLTest, TransferFunctionChangeDoesNotRebuildTheTable) {
     Scene scene =
         makeScene(std::make_shared<const Volume>(makeSheppLoganPhantom(48)), "generic", "dsat3d");
     const Frame first = renderOk(scene);
-    char key[64];
-    std::snprintf(key, sizeof key, "volume/%016llx/density-sat",
-                  static_cast<unsigned long long>(scene.volumeId));
+    const std::string key = Dsat3dMethod::densitySatKey(scene);
     const auto table = sharedRenderer().cache().lookup(key);
     ASSERT_NE(table, nullptr);
     EXPECT_NE(first.stats.find("satBuildMs"), first.stats.end());

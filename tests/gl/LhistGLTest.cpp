@@ -14,6 +14,7 @@
 
 #include "GlTestSupport.h"
 #include "obscura/render/RenderContext.h"
+#include "obscura/render/StructureKey.h"
 #include "obscura/volume/DemoVolumes.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/lhist/LhistPreprocess.h"
@@ -137,10 +138,7 @@ TEST(LhistGLTest, TransferFunctionChangeRebuildsOnlyTheTable) {
     ASSERT_NE(first.stats.find("lhistTableMs"), first.stats.end());
 
     const LhistParameters parameters = LhistMethod::preprocessingParameters(scene.parameters);
-    char prefix[64];
-    std::snprintf(prefix, sizeof prefix, "volume/%016llx/lhist/",
-                  static_cast<unsigned long long>(scene.volumeId));
-    const std::string idsKey = prefix + parameters.cacheKey() + "/ids";
+    const std::string idsKey = LhistMethod::clusterIdsKey(scene, parameters);
     const auto ids = sharedRenderer().cache().lookup(idsKey);
     ASSERT_NE(ids, nullptr);
     auto preprocessed = [&] {
@@ -167,8 +165,7 @@ TEST(LhistGLTest, TransferFunctionChangeRebuildsOnlyTheTable) {
             idsReported = true;
             EXPECT_EQ(use.bytes, std::size_t{32} * 32 * 32 * 4);
         }
-        if (use.key.find("/lhist/") != std::string::npos &&
-            use.key.find("/table/") != std::string::npos) {
+        if (structureKind(use.key) == "lhist-table") {
             tableReported = true;
             EXPECT_EQ(use.bytes, std::size_t{2} * histograms->clusters * 16);
         }

@@ -12,6 +12,7 @@
 #include "GlTestSupport.h"
 #include "obscura/volume/DemoVolumes.h"
 #include "render/lighting/IlluminationVolume.h"
+#include "render/methods/LightVolumeMethod.h"
 
 namespace obscura {
 namespace {
@@ -39,9 +40,7 @@ Scene topScene(std::shared_ptr<const Volume> volume, float tau, glm::vec3 lightT
 }
 
 std::shared_ptr<IlluminationVolume> illuminationOf(const Scene& scene) {
-    char key[48];
-    std::snprintf(key, sizeof key, "volume/%016llx/lightvol",
-                  static_cast<unsigned long long>(scene.volumeId));
+    const std::string key = LightVolumeMethod::illuminationKey(scene);
     return std::dynamic_pointer_cast<IlluminationVolume>(sharedRenderer().cache().lookup(key));
 }
 
@@ -327,9 +326,7 @@ TEST(LightVolumeGL, EyeScatteringFollowsTheCameraOnly) {
     EXPECT_EQ(statOf(with, "lightvolEyeRebuilt"), 1.0);
     EXPECT_EQ(statOf(renderOk(scene), "lightvolEyeRebuilt"), 0.0);
 
-    char key[64];
-    std::snprintf(key, sizeof key, "volume/%016llx/lightvol-eye",
-                  static_cast<unsigned long long>(scene.volumeId));
+    const std::string key = LightVolumeMethod::eyeScatteringKey(scene);
     auto eye = std::dynamic_pointer_cast<IlluminationVolume>(sharedRenderer().cache().lookup(key));
     ASSERT_NE(eye, nullptr);
     const auto incoming = illuminationOf(scene)->readBack();

@@ -14,6 +14,7 @@
 #include "render/ShaderBindings.h"
 #include "render/ao/AoScreenBuffers.h"
 #include "render/ao/BilateralBlur.h"
+#include "render/ao/VolumeAoPass.h"
 
 namespace obscura {
 namespace {
@@ -125,12 +126,7 @@ TEST(VaoGLTest, VctIsCloseToVaoOnTheSameScene) {
 }
 
 std::string opacityKey(const Scene& scene, int factor, bool mips) {
-    char key[128];
-    std::snprintf(key, sizeof key, "volume/%016llx/opacity/tf/%016llx/factor/%d%s",
-                  static_cast<unsigned long long>(scene.volumeId),
-                  static_cast<unsigned long long>(scene.transferFunction.hash()), factor,
-                  mips ? "/mips" : "");
-    return key;
+    return volumeAoOpacityKey(scene, factor, mips);
 }
 
 TEST(VaoGLTest, TransferFunctionChangeRebuildsTheOpacityVolumeAndACameraMoveDoesNot) {

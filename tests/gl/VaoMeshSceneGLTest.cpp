@@ -12,6 +12,7 @@
 
 #include "GlTestSupport.h"
 #include "obscura/render/MeshSource.h"
+#include "obscura/render/StructureKey.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
@@ -336,8 +337,7 @@ TEST(VaoMeshSceneGLTest, OpacityVolumeIsRebuiltWhenMeshesMoveNotWhenTheCameraDoe
     auto keys = [&] {
         std::vector<std::string> list;
         for (const auto& e : sharedRenderer().cache().entries())
-            if (e.key.find("/opacity/") != std::string::npos &&
-                e.key.find("/meshes/") != std::string::npos)
+            if (structureKind(e.key) == "opacity" && e.key.find("/meshes=") != std::string::npos)
                 list.push_back(e.key);
         return list;
     };

@@ -4,6 +4,8 @@ target_sources(obscura_unit_tests PRIVATE
     unit/CameraTest.cpp
     unit/MethodParametersTest.cpp
     unit/StructureCacheTest.cpp
+    unit/StructureKeyTest.cpp
+    unit/PyramidTest.cpp
     unit/BrickGridTest.cpp
     unit/EvalTest.cpp
     unit/FlipTest.cpp

@@ -6,7 +6,9 @@
 
 #include "obscura/render/MeshSource.h"
 #include "obscura/render/SampleCount.h"
+#include "obscura/render/StructureKey.h"
 #include "render/BrickGrid.h"
+#include "render/CoreStructures.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -21,11 +23,27 @@ namespace {
 
 constexpr int RESOLUTION_FACTORS[] = {1, 2, 4};
 
-std::string volumeKey(const Scene& scene) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "volume/%016llx",
-                  static_cast<unsigned long long>(scene.volumeId));
-    return buffer;
+const StructureDeclaration& opacityVolumeDeclaration(bool mipmapped) {
+    // The resolution factor is a parameter: it keys the volume too.
+    static const StructureDeclaration plain{
+        "opacity volume",
+        INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS,
+        "2 B/voxel / factor^3 (R16F)"};
+    static const StructureDeclaration mips{
+        "opacity volume with mip pyramid",
+        INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS,
+        "2.29 B/voxel / factor^3 (R16F + mips)"};
+    return mipmapped ? mips : plain;
+}
+
+const StructureDeclaration& aoBuffersDeclaration() {
+    static const StructureDeclaration d{"AO buffers (colour, raw and blurred AO)",
+                                        INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
+                                            INVALIDATED_BY_CAMERA | INVALIDATED_BY_VIEWPORT |
+                                            INVALIDATED_BY_LIGHT | INVALIDATED_BY_PARAMETERS |
+                                            INVALIDATED_BY_STEP,
+                                        "36 B/pixel, rebuilt every frame"};
+    return d;
 }
 
 Status composite(ProgramCache& programs, AoScreenBuffers& buffers, const GlTexture& ao,
@@ -153,18 +171,20 @@ VolumeAoSettings readCommonAoSettings(const ParameterValues& v) {
 
 std::vector<StructureDeclaration> volumeAoStructures(bool mipmapped) {
     auto list = raycastStructures(RaycastShading::Phong);
-    list.push_back(
-        {"transfer-function table (reference step)", INVALIDATED_BY_TRANSFER_FUNCTION, "64 KiB"});
-    list.push_back(
-        {mipmapped ? "opacity volume with mip pyramid" : "opacity volume",
-         INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION,
-         mipmapped ? "2.29 B/voxel / factor^3 (R16F + mips)" : "2 B/voxel / factor^3 (R16F)"});
-    list.push_back({"AO buffers (colour, raw and blurred AO)",
-                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
-                        INVALIDATED_BY_CAMERA | INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_LIGHT |
-                        INVALIDATED_BY_PARAMETERS | INVALIDATED_BY_STEP,
-                    "36 B/pixel, rebuilt every frame"});
+    list.push_back(core_structures::referenceStepTransferFunctionTable());
+    list.push_back(opacityVolumeDeclaration(mipmapped));
+    list.push_back(aoBuffersDeclaration());
+    list.push_back(core_structures::meshVertices());
     return list;
+}
+
+std::string volumeAoOpacityKey(const Scene& scene, int factor, bool mipmapped) {
+    StructureKey key(scene, "opacity", opacityVolumeDeclaration(mipmapped));
+    key.with("factor", factor).with("mips", mipmapped ? "1" : "0");
+    // Meshes are merged into the opacity volume: they key it too.
+    if (const std::uint64_t meshHash = meshOcclusionHash(scene.meshes); meshHash != 0)
+        key.withHex("meshes", meshHash);
+    return key.str();
 }
 
 Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoSettings& s) {
@@ -176,19 +196,7 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
     // The opacity of one reference step (one voxel), whatever the ray step.
     const auto opacityTable = context.voxelStepTransferFunctionTexture();
 
-    // Meshes are merged into the opacity volume: they key it too.
-    const std::uint64_t meshHash = meshOcclusionHash(scene.meshes);
-    char opacityKey[128];
-    std::snprintf(opacityKey, sizeof opacityKey, "/opacity/tf/%016llx/factor/%d%s",
-                  static_cast<unsigned long long>(scene.transferFunction.hash()), s.factor,
-                  cones ? "/mips" : "");
-    std::string key = volumeKey(scene) + opacityKey;
-    if (meshHash != 0) {
-        char meshPart[40];
-        std::snprintf(meshPart, sizeof meshPart, "/meshes/%016llx",
-                      static_cast<unsigned long long>(meshHash));
-        key += meshPart;
-    }
+    const std::string key = volumeAoOpacityKey(scene, s.factor, cones);
     auto opacity = context.cache().getOrBuild<OpacityVolume>(key, [&] {
         return OpacityVolume::build(context.programs(), **scalar, *opacityTable, s.factor, cones,
                                     scene.meshes, scene.boxSize());
@@ -198,9 +206,10 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
     context.setStat("opacityVolumeBuildMs", (*opacity)->buildMs());
     context.setStat("opacityVolumeBytes", static_cast<double>((*opacity)->memoryBytes()));
 
-    char scratchKey[64];
-    std::snprintf(scratchKey, sizeof scratchKey, "scratch/vao/%dx%d", target.width(),
-                  target.height());
+    const std::string scratchKey =
+        StructureKey(scene, "ao-buffers", aoBuffersDeclaration(), REWRITTEN_EACH_FRAME)
+            .viewport(target.width(), target.height())
+            .str();
     auto buffers = context.cache().getOrBuild<AoScreenBuffers>(
         scratchKey, [&]() -> Result<std::shared_ptr<AoScreenBuffers>> {
             return AoScreenBuffers::create(target.width(), target.height());

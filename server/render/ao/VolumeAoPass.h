@@ -38,6 +38,8 @@ VolumeAoSettings readCommonAoSettings(const ParameterValues& v);
 // Parameter specs shared by vao and vct (distance ... lighting).
 std::vector<ParameterSpec> commonAoParameters(int defaultBlurRadius);
 std::vector<StructureDeclaration> volumeAoStructures(bool mipmapped);
+// The cache key of the opacity volume a frame of `scene` uses (tests look it up).
+std::string volumeAoOpacityKey(const Scene& scene, int factor, bool mipmapped);
 
 Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoSettings& s);
 

@@ -7,6 +7,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "obscura/render/StructureKey.h"
+#include "render/CoreStructures.h"
 #include "render/ShaderBindings.h"
 #include "render/ao/TriangleMesh.h"
 
@@ -104,14 +106,15 @@ Result<std::shared_ptr<MeshSurfaceBuffers>> drawMeshSurfaces(RenderContext& cont
         {{GL_VERTEX_SHADER, "mesh_surface.vert"}, {GL_FRAGMENT_SHADER, "mesh_surface.frag"}});
     if (!program) return program.error();
 
-    auto buffers = context.viewportScratch<MeshSurfaceBuffers>("mesh-surfaces", width, height);
+    auto buffers = context.viewportScratch<MeshSurfaceBuffers>(
+        "mesh-surfaces", core_structures::meshSurfaceBuffers(), width, height);
     if (!buffers) return buffers.error();
 
     std::vector<std::shared_ptr<MeshVertices>> vertices;
     for (const MeshInstance& instance : scene.meshes) {
-        char meshKey[48];
-        std::snprintf(meshKey, sizeof meshKey, "mesh/%016llx/vertices",
-                      static_cast<unsigned long long>(instance.meshId));
+        const std::string meshKey = StructureKey(scene, "mesh", core_structures::meshVertices())
+                                        .withHex("mesh", instance.meshId)
+                                        .str();
         auto built = context.cache().getOrBuild<MeshVertices>(
             meshKey, [&]() -> Result<std::shared_ptr<MeshVertices>> {
                 return MeshVertices::create(*instance.mesh);

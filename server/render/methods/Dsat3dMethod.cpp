@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "obscura/render/RenderContext.h"
+#include "obscura/render/StructureKey.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -14,13 +14,19 @@
 namespace obscura {
 namespace {
 
-// Same key prefix as RenderContext's volume structures, so closing the
-// volume (eraseWithPrefix) drops the table too.
-std::string volumeKey(const Scene& scene) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "volume/%016llx",
-                  static_cast<unsigned long long>(scene.volumeId));
-    return buffer;
+const StructureDeclaration& densitySatDeclaration() {
+    static const StructureDeclaration d{"density summed-area table", INVALIDATED_BY_VOLUME,
+                                        "4 B/voxel (R32UI, sums mod 2^32)"};
+    return d;
+}
+
+const StructureDeclaration& octantOpacityDeclaration() {
+    // The octant path is the radius parameter when opacityOver=octant.
+    static const StructureDeclaration d{
+        "octant opacity table (TF over the octant path)",
+        INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS,
+        "16 KiB (R32F, 4096 entries)"};
+    return d;
 }
 
 // Opacity(D) of Eq. 12 for every TF table entry, over a path of `path`
@@ -123,12 +129,14 @@ const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
     return schema;
 }
 
+std::string Dsat3dMethod::densitySatKey(const Scene& scene) {
+    return StructureKey(scene, "density-sat", densitySatDeclaration()).str();
+}
+
 std::vector<StructureDeclaration> Dsat3dMethod::structures() const {
     auto list = raycastStructures(RaycastShading::Phong);
-    list.push_back(
-        {"density summed-area table", INVALIDATED_BY_VOLUME, "4 B/voxel (R32UI, sums mod 2^32)"});
-    list.push_back({"octant opacity table (TF over the octant path)",
-                    INVALIDATED_BY_TRANSFER_FUNCTION, "16 KiB (R32F, 4096 entries)"});
+    list.push_back(densitySatDeclaration());
+    list.push_back(octantOpacityDeclaration());
     return list;
 }
 
@@ -138,7 +146,7 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
 
     auto scalar = context.volumeTexture();
     if (!scalar) return scalar.error();
-    const std::string satKey = volumeKey(scene) + "/density-sat";
+    const std::string satKey = densitySatKey(scene);
     auto sat =
         context.cache().getOrBuild<DensitySat>(satKey, [&] { return DensitySat::build(**scalar); });
     if (!sat) return sat.error();
@@ -156,9 +164,10 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     // Eq. 12's Opacity is the TF's per-voxel opacity, whatever the ray
     // step, optionally over the octant edge (opacityOver=octant).
     const double path = v.number("opacityOver") == 1.0 ? radius : 1.0;
-    char tfKey[96];
-    std::snprintf(tfKey, sizeof tfKey, "tf/%016llx/dsat3d-octant-opacity/%g",
-                  static_cast<unsigned long long>(scene.transferFunction.hash()), path);
+    const std::string tfKey =
+        StructureKey(scene, "dsat3d-octant-opacity", octantOpacityDeclaration())
+            .with("path", path)
+            .str();
     auto aoOpacity = context.cache().getOrBuild<OctantOpacityTable>(
         tfKey, [&]() -> Result<std::shared_ptr<OctantOpacityTable>> {
             return OctantOpacityTable::build(scene.transferFunction, path);

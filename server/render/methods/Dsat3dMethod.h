@@ -1,5 +1,8 @@
 #pragma once
+#include <string>
+
 #include "obscura/render/RenderMethod.h"
+#include "obscura/render/Scene.h"
 
 namespace obscura {
 
@@ -17,6 +20,8 @@ class Dsat3dMethod final : public RenderMethod {
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
     Status render(RenderContext& context, FrameTarget& target) override;
+    // The cache key of the volume's density table (tests look it up).
+    static std::string densitySatKey(const Scene& scene);
 };
 
 }  // namespace obscura

@@ -1,9 +1,10 @@
 #include "render/methods/LhistMethod.h"
 
 #include <algorithm>
-#include <cstdio>
 
 #include "obscura/render/RenderContext.h"
+#include "obscura/render/StructureKey.h"
+#include "render/CoreStructures.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -13,21 +14,30 @@
 namespace obscura {
 namespace {
 
-// Same prefix as RenderContext's volume structures, so closing the volume
-// (eraseWithPrefix) drops the lhist textures too.
-std::string preprocessingKey(const Scene& scene, const LhistParameters& parameters) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "volume/%016llx",
-                  static_cast<unsigned long long>(scene.volumeId));
-    return std::string(buffer) + "/lhist/" + parameters.cacheKey();
+const StructureDeclaration& clusterIdsDeclaration() {
+    static const StructureDeclaration d{"cluster-id volume",
+                                        INVALIDATED_BY_VOLUME | INVALIDATED_BY_PARAMETERS,
+                                        "4 B/voxel (RG16UI, both hemispheres)"};
+    return d;
 }
 
-std::string tableKey(const std::string& prefix, const Scene& scene, const LhistGlowMap& glow) {
-    char buffer[128];
-    std::snprintf(buffer, sizeof buffer, "/table/tf/%016llx/glow/%.6g,%.6g,%.6g",
-                  static_cast<unsigned long long>(scene.transferFunction.hash()), glow.hMax,
-                  glow.low, glow.high);
-    return prefix + buffer;
+const StructureDeclaration& environmentTableDeclaration() {
+    // Built from the volume's histograms, so the volume keys it too.
+    static const StructureDeclaration d{
+        "environment table",
+        INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS,
+        "32 B/cluster (RGBA32F x 2 rows; 64 KiB at nc 2048)"};
+    return d;
+}
+
+std::string tableKey(const Scene& scene, const LhistParameters& parameters,
+                     const LhistGlowMap& glow) {
+    return StructureKey(scene, "lhist-table", environmentTableDeclaration())
+        .with("lhist", parameters.cacheKey())
+        .with("glow", glow.hMax)
+        .with("glowLow", glow.low)
+        .with("glowHigh", glow.high)
+        .str();
 }
 
 }  // namespace
@@ -79,14 +89,16 @@ std::vector<StructureDeclaration> LhistMethod::structures() const {
     list.push_back({"local-histogram clusters (host; disk cache)",
                     INVALIDATED_BY_VOLUME | INVALIDATED_BY_PARAMETERS,
                     "4 B/voxel + nc x bins x 4 B (2 MiB at nc 2048, 256 bins)"});
-    list.push_back({"cluster-id volume", INVALIDATED_BY_VOLUME | INVALIDATED_BY_PARAMETERS,
-                    "4 B/voxel (RG16UI, both hemispheres)"});
-    list.push_back({"environment table",
-                    INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS,
-                    "32 B/cluster (RGBA32F x 2 rows; 64 KiB at nc 2048)"});
-    list.push_back(
-        {"transfer-function table (reference step)", INVALIDATED_BY_TRANSFER_FUNCTION, "64 KiB"});
+    list.push_back(clusterIdsDeclaration());
+    list.push_back(environmentTableDeclaration());
+    list.push_back(core_structures::referenceStepTransferFunctionTable());
     return list;
+}
+
+std::string LhistMethod::clusterIdsKey(const Scene& scene, const LhistParameters& parameters) {
+    return StructureKey(scene, "lhist-ids", clusterIdsDeclaration())
+        .with("lhist", parameters.cacheKey())
+        .str();
 }
 
 LhistParameters LhistMethod::preprocessingParameters(const ParameterValues& values) {
@@ -120,8 +132,7 @@ Status LhistMethod::drawWith(RenderContext& context, FrameTarget& target,
     if (histograms.clusters < 1 || histograms.bins < 1)
         return makeError("lhist: the preprocessing result has no clusters");
 
-    const std::string prefix = preprocessingKey(scene, parameters);
-    const std::string idsKey = prefix + "/ids";
+    const std::string idsKey = clusterIdsKey(scene, parameters);
     auto ids = context.cache().getOrBuild<LhistClusterIdTexture>(
         idsKey, [&]() -> Result<std::shared_ptr<LhistClusterIdTexture>> {
             return LhistClusterIdTexture::build(histograms);
@@ -139,7 +150,7 @@ Status LhistMethod::drawWith(RenderContext& context, FrameTarget& target,
     const bool glowing = glow.hMax > 1.0f && glow.high >= glow.low;
     if (!glowing) glow = {};  // one table for every "no glow" setting
 
-    const std::string envKey = tableKey(prefix, scene, glow);
+    const std::string envKey = tableKey(scene, parameters, glow);
     auto table = context.cache().getOrBuild<LhistTableTexture>(
         envKey, [&]() -> Result<std::shared_ptr<LhistTableTexture>> {
             const auto tf = context.voxelStepTransferFunctionTexture();

@@ -1,7 +1,9 @@
 #pragma once
 #include <memory>
+#include <string>
 
 #include "obscura/render/RenderMethod.h"
+#include "obscura/render/Scene.h"
 #include "render/lhist/ClusteredHistograms.h"
 
 namespace obscura {
@@ -26,6 +28,8 @@ class LhistMethod final : public RenderMethod {
 
     // The preprocessing parameters the scene's method parameters select.
     static LhistParameters preprocessingParameters(const ParameterValues& values);
+    // The cache key of the cluster-id volume (tests look it up).
+    static std::string clusterIdsKey(const Scene& scene, const LhistParameters& parameters);
     // Draws with a given preprocessing result, cached under the scene's
     // volume and `parameters` (render() passes RenderContext's result).
     static Status drawWith(RenderContext& context, FrameTarget& target,

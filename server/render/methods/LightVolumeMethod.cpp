@@ -1,11 +1,12 @@
 #include "render/methods/LightVolumeMethod.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cstring>
 #include <numbers>
 
 #include "obscura/render/RenderContext.h"
+#include "obscura/render/StructureKey.h"
+#include "render/CoreStructures.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -30,15 +31,30 @@ class InputsHash {
     std::uint64_t mHash = 1469598103934665603ull;
 };
 
-// Under the volume's key prefix, so closing the volume drops it; one entry
-// per volume, replaced when its inputs change (a light sweep does not fill
-// the cache with stale volumes).
-std::string structureKey(const Scene& scene, const char* name) {
-    char buffer[64];
-    std::snprintf(buffer, sizeof buffer, "volume/%016llx/%s",
-                  static_cast<unsigned long long>(scene.volumeId), name);
-    return buffer;
+const StructureDeclaration& illuminationDeclaration() {
+    static const StructureDeclaration d{
+        "illumination volume",
+        INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_LIGHT |
+            INVALIDATED_BY_PARAMETERS,
+        "4 B per illumination voxel (RGBA8; 8 B with compact off; resolution^3 x volume voxels); "
+        "RGBA16F temporaries while building (one per face, plus 1/g_cs^3 of that per face with "
+        "chroma subsampling)"};
+    return d;
 }
+
+const StructureDeclaration& eyeScatteringDeclaration() {
+    static const StructureDeclaration d{"eye scattering volume",
+                                        INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
+                                            INVALIDATED_BY_LIGHT | INVALIDATED_BY_PARAMETERS |
+                                            INVALIDATED_BY_CAMERA,
+                                        "eyeScattering only: as the illumination volume"};
+    return d;
+}
+
+// One entry per volume, replaced when its inputs change (a light sweep does
+// not fill the cache with stale volumes): every flag but the volume's is
+// rewritten in place, checked against the inputs hash the volume keeps.
+constexpr unsigned REWRITTEN_ON_NEW_INPUTS = ~static_cast<unsigned>(INVALIDATED_BY_VOLUME);
 
 // The direction light travels to reach the eye, in the local frame.
 glm::vec3 towardsEye(const Scene& scene) {
@@ -196,19 +212,20 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
 
 std::vector<StructureDeclaration> LightVolumeMethod::structures() const {
     auto list = raycastStructures(RaycastShading::Phong);
-    list.push_back({"illumination volume",
-                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
-                        INVALIDATED_BY_LIGHT | INVALIDATED_BY_PARAMETERS,
-                    "4 B per illumination voxel (RGBA8; 8 B with compact off; resolution^3 x "
-                    "volume voxels); RGBA16F temporaries while building (one per face, plus "
-                    "1/g_cs^3 of that per face with chroma subsampling)"});
-    list.push_back({"eye scattering volume",
-                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
-                        INVALIDATED_BY_LIGHT | INVALIDATED_BY_PARAMETERS | INVALIDATED_BY_CAMERA,
-                    "eyeScattering only: as the illumination volume"});
-    list.push_back(
-        {"transfer-function table (reference step)", INVALIDATED_BY_TRANSFER_FUNCTION, "64 KiB"});
+    list.push_back(illuminationDeclaration());
+    list.push_back(eyeScatteringDeclaration());
+    list.push_back(core_structures::referenceStepTransferFunctionTable());
     return list;
+}
+
+std::string LightVolumeMethod::illuminationKey(const Scene& scene) {
+    return StructureKey(scene, "lightvol", illuminationDeclaration(), REWRITTEN_ON_NEW_INPUTS)
+        .str();
+}
+
+std::string LightVolumeMethod::eyeScatteringKey(const Scene& scene) {
+    return StructureKey(scene, "lightvol-eye", eyeScatteringDeclaration(), REWRITTEN_ON_NEW_INPUTS)
+        .str();
 }
 
 Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
@@ -225,7 +242,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     const std::uint64_t key = inputsKey(scene, inputs);
     const glm::dvec3 spacing = scene.volume->spacing;
     const float minSpacing = static_cast<float>(std::min({spacing.x, spacing.y, spacing.z}));
-    const std::string cacheKey = structureKey(scene, "lightvol");
+    const std::string cacheKey = illuminationKey(scene);
     auto illumination =
         std::dynamic_pointer_cast<IlluminationVolume>(context.cache().lookup(cacheKey));
     const bool rebuild = !illumination || illumination->inputsKey() != key;
@@ -253,7 +270,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
         InputsHash h;
         h.add(key);
         h.add(eyeTravel);
-        const std::string eyeKey = structureKey(scene, "lightvol-eye");
+        const std::string eyeKey = eyeScatteringKey(scene);
         auto eye = std::dynamic_pointer_cast<IlluminationVolume>(context.cache().lookup(eyeKey));
         const bool eyeRebuild = !eye || eye->inputsKey() != h.value();
         if (eyeRebuild) {

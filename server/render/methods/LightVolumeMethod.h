@@ -1,5 +1,8 @@
 #pragma once
+#include <string>
+
 #include "obscura/render/RenderMethod.h"
+#include "obscura/render/Scene.h"
 
 namespace obscura {
 
@@ -23,6 +26,9 @@ class LightVolumeMethod final : public RenderMethod {
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
     Status render(RenderContext& context, FrameTarget& target) override;
+    // The cache keys of the volume's illumination and eye volumes (tests).
+    static std::string illuminationKey(const Scene& scene);
+    static std::string eyeScatteringKey(const Scene& scene);
 };
 
 }  // namespace obscura

@@ -1,9 +1,10 @@
 #include "render/methods/ReferenceBleedMethod.h"
 
 #include <chrono>
-#include <cstdio>
 
 #include "obscura/render/RenderContext.h"
+#include "obscura/render/StructureKey.h"
+#include "render/CoreStructures.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -25,18 +26,26 @@ BleedEnvironmentParameters environmentParameters(const ParameterValues& v) {
     return parameters;
 }
 
-// Under the volume's prefix, so closing the volume drops it; the TF hash and
-// every parameter of the gathering key it.
+const StructureDeclaration& environmentDeclaration() {
+    static const StructureDeclaration d{
+        "environment volumes (E_env, O_env of both hemispheres; CPU-gathered)",
+        INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS,
+        "32 B/voxel (2 x RGBA32F)"};
+    return d;
+}
+
+// Every parameter of the gathering keys it.
 std::string environmentKey(const Scene& scene, const BleedEnvironmentParameters& p) {
-    char buffer[256];
-    std::snprintf(
-        buffer, sizeof buffer,
-        "volume/%016llx/reference-bleed/w%d/r%d/d%d/h%.6g/o%.6g/f%.6g,%.6g/b%d/tf/%016llx",
-        static_cast<unsigned long long>(scene.volumeId), static_cast<int>(p.weighting), p.radius,
-        p.directions, static_cast<double>(p.stepVoxels), static_cast<double>(p.openOffset),
-        static_cast<double>(p.fadeLow), static_cast<double>(p.fadeHigh), p.bins,
-        static_cast<unsigned long long>(scene.transferFunction.hash()));
-    return buffer;
+    return StructureKey(scene, "reference-bleed", environmentDeclaration())
+        .with("w", static_cast<double>(p.weighting))
+        .with("r", p.radius)
+        .with("d", p.directions)
+        .with("h", p.stepVoxels)
+        .with("o", p.openOffset)
+        .with("fl", p.fadeLow)
+        .with("fh", p.fadeHigh)
+        .with("b", p.bins)
+        .str();
 }
 
 }  // namespace
@@ -95,12 +104,8 @@ const std::vector<ParameterSpec>& ReferenceBleedMethod::parameters() const {
 
 std::vector<StructureDeclaration> ReferenceBleedMethod::structures() const {
     auto list = raycastStructures(RaycastShading::Phong);
-    list.push_back(
-        {"environment volumes (E_env, O_env of both hemispheres; CPU-gathered)",
-         INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS,
-         "32 B/voxel (2 x RGBA32F)"});
-    list.push_back(
-        {"transfer-function table (reference step)", INVALIDATED_BY_TRANSFER_FUNCTION, "64 KiB"});
+    list.push_back(environmentDeclaration());
+    list.push_back(core_structures::referenceStepTransferFunctionTable());
     return list;
 }
 

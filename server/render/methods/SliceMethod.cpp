@@ -8,6 +8,7 @@
 
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/SampleCount.h"
+#include "render/CoreStructures.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -18,6 +19,12 @@ namespace {
 
 constexpr int MAX_KERNEL_TAPS = 81;  // slice_step.frag
 constexpr int MAX_SLICES = 8192;
+
+const StructureDeclaration& sliceBuffersDeclaration() {
+    static const StructureDeclaration d{"slice buffers", INVALIDATED_BY_VIEWPORT,
+                                        "36 B/pixel (2 x RGBA32F colour + 2 x R16F occlusion)"};
+    return d;
+}
 
 // Ping-pong colour (RGBA32F) and occlusion (R16F) targets at the viewport size.
 class SliceBuffers : public GpuStructure {
@@ -140,11 +147,9 @@ const std::vector<ParameterSpec>& SliceMethod::parameters() const {
 
 std::vector<StructureDeclaration> SliceMethod::structures() const {
     return {
-        {"scalar volume", INVALIDATED_BY_VOLUME, "1 B/voxel (8-bit) or 2 B/voxel"},
-        {"transfer-function table", INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_STEP,
-         "64 KiB"},
-        {"slice buffers", INVALIDATED_BY_VIEWPORT,
-         "36 B/pixel (2 x RGBA32F colour + 2 x R16F occlusion)"},
+        core_structures::scalarVolume(),
+        core_structures::transferFunctionTable(),
+        sliceBuffersDeclaration(),
     };
 }
 
@@ -163,7 +168,8 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const auto tf = context.transferFunctionTexture();
     const int width = target.width();
     const int height = target.height();
-    auto buffers = context.viewportScratch<SliceBuffers>("slice-buffers", width, height);
+    auto buffers = context.viewportScratch<SliceBuffers>("slice-buffers", sliceBuffersDeclaration(),
+                                                         width, height);
     if (!buffers) return buffers.error();
     SliceBuffers& b = **buffers;
 

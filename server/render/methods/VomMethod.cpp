@@ -1,10 +1,10 @@
 #include "render/methods/VomMethod.h"
 
 #include <algorithm>
-#include <cstdio>
 
 #include "obscura/render/RenderContext.h"
 #include "obscura/volume/LabelVolume.h"
+#include "render/CoreStructures.h"
 #include "render/LabelTexture.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
@@ -16,6 +16,16 @@ namespace {
 glm::vec3 colourOf(const ParameterValues& v, std::string_view name) {
     const std::vector<double> c = v.components(name);
     return {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2])};
+}
+
+const StructureDeclaration& occlusionMapDeclaration() {
+    static const StructureDeclaration d{
+        "vicinity occlusion map (colour, 2D SAT of depth and count, ray depth)",
+        INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_CAMERA |
+            INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_LIGHT | INVALIDATED_BY_PARAMETERS |
+            INVALIDATED_BY_STEP,
+        "16 B/pixel, rebuilt every frame"};
+    return d;
 }
 
 }  // namespace
@@ -125,11 +135,8 @@ const std::vector<ParameterSpec>& VomMethod::parameters() const {
 
 std::vector<StructureDeclaration> VomMethod::structures() const {
     auto list = raycastStructures(RaycastShading::Phong);
-    list.push_back({"vicinity occlusion map (colour, 2D SAT of depth and count, ray depth)",
-                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
-                        INVALIDATED_BY_CAMERA | INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_LIGHT |
-                        INVALIDATED_BY_PARAMETERS | INVALIDATED_BY_STEP,
-                    "16 B/pixel, rebuilt every frame"});
+    list.push_back(occlusionMapDeclaration());
+    list.push_back(core_structures::labelTexture());
     return list;
 }
 
@@ -139,8 +146,10 @@ Status VomMethod::render(RenderContext& context, FrameTarget& target) {
 
     // Scratch of this viewport size: rewritten every frame, kept in the
     // cache so its memory is reported and budgeted.
-    char key[64];
-    std::snprintf(key, sizeof key, "scratch/vom/%dx%d", target.width(), target.height());
+    const std::string key =
+        StructureKey(scene, "vom-maps", occlusionMapDeclaration(), REWRITTEN_EACH_FRAME)
+            .viewport(target.width(), target.height())
+            .str();
     auto maps =
         context.cache().getOrBuild<ScreenSat>(key, [&]() -> Result<std::shared_ptr<ScreenSat>> {
             return ScreenSat::create(target.width(), target.height());
@@ -158,9 +167,9 @@ Status VomMethod::render(RenderContext& context, FrameTarget& target) {
             return makeError("vom: structure " + std::to_string(structure) +
                              " needs a label volume (--labels FILE, scene \"labels\")");
         if (Status s = checkLabelVolume(*scene.labels, *scene.volume); !s) return s;
-        char labelKey[64];
-        std::snprintf(labelKey, sizeof labelKey, "labels/%016llx",
-                      static_cast<unsigned long long>(scene.labelsId));
+        const std::string labelKey = StructureKey(scene, "labels", core_structures::labelTexture())
+                                         .withHex("labels", scene.labelsId)
+                                         .str();
         auto built = context.cache().getOrBuild<LabelTexture>(
             labelKey, [&] { return LabelTexture::create(*scene.labels); });
         if (!built) return built.error();

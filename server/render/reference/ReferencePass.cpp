@@ -1,10 +1,10 @@
 #include "render/reference/ReferencePass.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cstring>
 
 #include "obscura/render/SampleCount.h"
+#include "obscura/render/StructureKey.h"
 #include "render/BrickGrid.h"
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
@@ -36,15 +36,16 @@ class KeyHasher {
     std::uint64_t mHash = 1469598103934665603ull;  // FNV-1a
 };
 
-std::string hex(std::uint64_t value) {
-    char buffer[17];
-    std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(value));
-    return buffer;
+const StructureDeclaration& extinctionDeclaration() {
+    static const StructureDeclaration d{"extinction table", INVALIDATED_BY_TRANSFER_FUNCTION,
+                                        "16 KiB"};
+    return d;
 }
 
 std::shared_ptr<ExtinctionTable> extinctionTable(RenderContext& context) {
     const TransferFunction& tf = context.scene().transferFunction;
-    const std::string key = "tf/" + hex(tf.hash()) + "/extinction";
+    const std::string key =
+        StructureKey(context.scene(), "extinction", extinctionDeclaration()).str();
     auto result = context.cache().getOrBuild<ExtinctionTable>(
         key,
         [&]() -> Result<std::shared_ptr<ExtinctionTable>> { return ExtinctionTable::build(tf); });
@@ -65,54 +66,50 @@ ReferencePassSetup referencePassSetup(std::string_view method, std::string_view 
     return setup;
 }
 
+const StructureDeclaration& accumulationDeclaration(bool dependsOnLight) {
+    auto make = [](unsigned light) {
+        return StructureDeclaration{
+            "accumulation (mean, M2)",
+            INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | light |
+                INVALIDATED_BY_CAMERA | INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_PARAMETERS |
+                INVALIDATED_BY_STEP,
+            "32 B/pixel (two RGBA32F images); the last 4 accumulations are kept"};
+    };
+    static const StructureDeclaration lit = make(INVALIDATED_BY_LIGHT);
+    static const StructureDeclaration unlit = make(0u);
+    return dependsOnLight ? lit : unlit;
+}
+
 std::vector<StructureDeclaration> referenceStructures(bool dependsOnLight) {
     std::vector<StructureDeclaration> list = raycastStructures(RaycastShading::None);
-    list.push_back({"extinction table", INVALIDATED_BY_TRANSFER_FUNCTION, "16 KiB"});
-    list.push_back({"accumulation (mean, M2)",
-                    INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION |
-                        (dependsOnLight ? INVALIDATED_BY_LIGHT : 0u) | INVALIDATED_BY_CAMERA |
-                        INVALIDATED_BY_VIEWPORT | INVALIDATED_BY_PARAMETERS | INVALIDATED_BY_STEP,
-                    "32 B/pixel (two RGBA32F images); the last 4 accumulations are kept"});
+    list.push_back(extinctionDeclaration());
+    list.push_back(accumulationDeclaration(dependsOnLight));
     return list;
 }
 
 std::string referenceAccumulationKey(const Scene& scene, const ReferencePassSetup& setup) {
-    KeyHasher h;
-    h.add(setup.method);
-    h.add(scene.transferFunction.hash());
-    const Camera& c = scene.camera;
-    h.add(c.eye);
-    h.add(c.target);
-    h.add(c.up);
-    h.add(c.fovYDegrees);
-    h.add(c.orthoHeight);
-    h.add(c.projection);
-    h.add(scene.viewport);
+    // The render settings no flag covers (the step is its own segment).
+    KeyHasher settings;
     const RenderSettings& s = scene.settings;
-    h.add(s.stepVoxels);
-    h.add(s.jitter);
-    h.add(s.emptySpaceSkipping);
-    h.add(s.earlyTermination);
-    h.add(s.terminationOpacity);
-    h.add(s.clipMin);
-    h.add(s.clipMax);
-    h.add(s.clipPlane);
-    h.add(s.background);
-    if (setup.dependsOnLight) {
-        const Light& l = scene.light;
-        h.add(l.type);
-        h.add(l.direction);
-        h.add(l.position);
-        h.add(l.color);
-        h.add(l.intensity);
-    }
+    settings.add(s.jitter);
+    settings.add(s.emptySpaceSkipping);
+    settings.add(s.earlyTermination);
+    settings.add(s.terminationOpacity);
+    settings.add(s.clipMin);
+    settings.add(s.clipMax);
+    settings.add(s.clipPlane);
+    settings.add(s.background);
+    KeyHasher parameters;
     for (const auto& [name, value] : scene.parameters.all()) {
         if (name == SAMPLE_TARGET_PARAMETER || name == STEPS_PER_FRAME_PARAMETER) continue;
-        h.add(std::string_view(name));
-        for (double v : value) h.add(v);
+        parameters.add(std::string_view(name));
+        for (double v : value) parameters.add(v);
     }
-    return "volume/" + hex(scene.volumeId) + "/reference/" + std::string(setup.method) + "/" +
-           hex(h.value());
+    return StructureKey(scene, "reference", accumulationDeclaration(setup.dependsOnLight))
+        .with("method", setup.method)
+        .withHex("parameters", parameters.value())
+        .withHex("settings", settings.value())
+        .str();
 }
 
 Status ReferencePass::draw(RenderContext& context, FrameTarget& target,

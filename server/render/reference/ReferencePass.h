@@ -31,8 +31,8 @@ struct ReferencePassSetup {
     std::uint64_t stepsPerRay = 1;
 };
 
-// "volume/<id>/reference/<method>/<hash>": the hash covers the TF, camera,
-// viewport, render settings (except frameIndex, which seeds the baselines'
+// Keyed (StructureKey) by the volume, TF, camera, viewport, step, render
+// settings (except frameIndex, which seeds the baselines'
 // jitter only), the light when `dependsOnLight`, and every parameter except
 // "samples" (raising the target continues the accumulation) and
 // "stepsPerFrame" (it only splits the work).

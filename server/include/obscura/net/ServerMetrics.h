@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <string>
 
+#include "obscura/util/StructureCacheStats.h"
+
 namespace obscura {
 
 // Sum and count of a duration, in microseconds: a Prometheus summary without
@@ -34,6 +36,7 @@ struct ServerMetrics {
     std::atomic<std::uint64_t> framesDroppedQueue{0};  // dropped by the send-queue cap
     std::atomic<std::uint64_t> inputRateLimited{0};    // messages over the input rate
     std::atomic<std::uint64_t> gpuMemoryBytes{0};      // written by the render thread
+    StructureCacheGauge structureCache;                // by kind; written by the render thread
     std::atomic<std::uint64_t> backgroundJobsQueued{0};
     std::atomic<std::uint64_t> backgroundJobsRunning{0};
     DurationSummary renderTime;

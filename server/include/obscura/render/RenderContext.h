@@ -14,6 +14,7 @@
 #include "obscura/gpu/GlProgram.h"
 #include "obscura/render/Scene.h"
 #include "obscura/render/StructureCache.h"
+#include "obscura/render/StructureKey.h"
 
 namespace obscura {
 
@@ -94,12 +95,15 @@ class RenderContext {
     }
 
     // A viewport-sized scratch structure built by T::create(width, height),
-    // cached per size under "viewport/WxH/<name>" (so interactive and full
-    // resolution frames keep one each) and recorded as used.
+    // cached per size (so interactive and full resolution frames keep one
+    // each) under the key `declaration` gives it, and recorded as used.
     template <typename T>
-    Result<std::shared_ptr<T>> viewportScratch(std::string_view name, int width, int height) {
-        const std::string key = "viewport/" + std::to_string(width) + "x" + std::to_string(height) +
-                                "/" + std::string(name);
+    Result<std::shared_ptr<T>> viewportScratch(std::string_view kind,
+                                               const StructureDeclaration& declaration, int width,
+                                               int height) {
+        const std::string key = StructureKey(mScene, kind, declaration, REWRITTEN_EACH_FRAME)
+                                    .viewport(width, height)
+                                    .str();
         auto result = mCache.getOrBuild<T>(
             key, [&]() -> Result<std::shared_ptr<T>> { return T::create(width, height); });
         if (result) noteUse(key, (*result)->memoryBytes());
@@ -127,8 +131,8 @@ class RenderContext {
     }
 
   private:
-    std::shared_ptr<TransferFunctionTexture> transferFunctionTextureFor(double stepRatio);
-    std::string volumeKey() const;
+    std::shared_ptr<TransferFunctionTexture> transferFunctionTextureFor(
+        const StructureDeclaration& declaration, double stepRatio);
 
     const Scene& mScene;
     StructureCache& mCache;

@@ -6,14 +6,18 @@
 #include <cstdint>
 #include <functional>
 #include <list>
+#include <map>
 #include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
 #include "obscura/util/Result.h"
+#include "obscura/util/StructureCacheStats.h"
 
 namespace obscura {
+
+class Volume;
 
 class GpuStructure {
   public:
@@ -29,8 +33,9 @@ struct CacheEntryInfo {
 
 class StructureCache {
   public:
-    explicit StructureCache(std::size_t budgetBytes = std::size_t{2} << 30)
-        : mBudget(budgetBytes) {}
+    explicit StructureCache(std::size_t budgetBytes = std::size_t{2} << 30) {
+        setBudgetBytes(budgetBytes);
+    }
 
     // Returns the cached structure for `key` or builds it. Entries of another
     // type under the same key are a programming error.
@@ -59,6 +64,16 @@ class StructureCache {
     void setBudgetBytes(std::size_t bytes);
     std::vector<CacheEntryInfo> entries() const;  // most recently used first
     std::uint64_t builds() const { return mBuilds; }
+    // Resident bytes per structure kind (StructureKey's kind segment).
+    std::map<std::string, std::size_t> bytesByKind() const;
+    StructureCacheStats stats() const;
+
+    // Remembers that `volume`, whose structures are keyed by `volumeId`, is
+    // in use. Once every owner has let go of it (the volume was closed),
+    // releaseClosedVolumes() erases its structures; returns how many
+    // volumes it released.
+    void noteVolume(std::uint64_t volumeId, const std::shared_ptr<const Volume>& volume);
+    std::size_t releaseClosedVolumes();
 
   private:
     struct Entry {
@@ -69,8 +84,12 @@ class StructureCache {
 
     std::list<Entry> mLru;  // front = most recent
     std::unordered_map<std::string, std::list<Entry>::iterator> mIndex;
-    std::size_t mBudget;
+    std::size_t mBudget = 0;
     std::uint64_t mBuilds = 0;
+    std::uint64_t mHits = 0;
+    std::uint64_t mMisses = 0;
+    std::uint64_t mEvictions = 0;
+    std::map<std::uint64_t, std::weak_ptr<const Volume>> mVolumes;
 };
 
 }  // namespace obscura
