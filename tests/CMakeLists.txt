@@ -46,6 +46,13 @@ add_test(NAME RenderSliceTest.WritesObliqueSlab
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/slice-render
             -P ${CMAKE_CURRENT_SOURCE_DIR}/render/CheckSliceRender.cmake)
 set_tests_properties(RenderSliceTest.WritesObliqueSlab PROPERTIES TIMEOUT 120)
+# obscura-genvolume and obscura-pyramid end to end (CPU only).
+add_test(NAME PyramidToolsTest.GeneratesConvertsAndVerifies
+    COMMAND ${CMAKE_COMMAND} -DGENVOLUME=$<TARGET_FILE:obscura-genvolume>
+            -DPYRAMID=$<TARGET_FILE:obscura-pyramid>
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/pyramid-tools
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/bricks/CheckPyramidTools.cmake)
+set_tests_properties(PyramidToolsTest.GeneratesConvertsAndVerifies PROPERTIES TIMEOUT 120)
 include(server/Tests.cmake)
 include(pacs/Tests.cmake)
 include(native/Tests.cmake)

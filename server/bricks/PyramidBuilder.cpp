@@ -98,8 +98,8 @@ void encodeBrick(const LevelSource& src, glm::ivec3 dims, const PyramidGeometry&
         splitBytePlanes(scratch, planes);
         input = &planes;
     }
-    // The worker's bound-sized buffer is kept across bricks: growing and
-    // zero-filling half a megabyte per brick cost more than zstd itself.
+    // The worker's bound-sized buffer is kept across bricks: zero-filling a
+    // fresh half-megabyte frame per brick led the profile.
     if (compressed.size() < ZSTD_compressBound(input->size()))
         compressed.resize(ZSTD_compressBound(input->size()));
     const std::size_t n = ZSTD_compressCCtx(cctx, compressed.data(), compressed.size(),

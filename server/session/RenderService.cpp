@@ -523,6 +523,7 @@ void RenderService::renderLoop(std::promise<Status>* started) {
         mRenderer->renderer =
             std::make_unique<Renderer>(mOptions.cacheBudgetBytes, mOptions.renderLimits);
         mRenderer->renderer->setLhistStore(mLhistStore);
+        mMetrics.structureCache.publish(mRenderer->renderer->cache().stats());  // the budget
         mGpuDescription = mRenderer->context.describe();
         for (const auto& method : mRenderer->renderer->methods())
             mMethods.push_back(method->describe());
