@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <fstream>
 
 #include "VolumeTestUtil.h"
@@ -154,6 +155,42 @@ TEST(Pyramid, BricksAndApronsMatchTheSourceAtEveryLevel) {
         ASSERT_TRUE(file) << file.message();
         expectBricksMatch(*file, syntheticVolume(smallSpec(type)));
     }
+}
+
+TEST(Pyramid, SignedSixteenBitStaysInItsUnits) {
+    // CT in Hounsfield units: negative values survive every level unchanged
+    // in type (no quantisation to 8 bits, no offset).
+    test::TempDir dir;
+    Volume ct({37, 29, 23}, ScalarType::Int16);
+    for (int z = 0; z < ct.dims.z; ++z)
+        for (int y = 0; y < ct.dims.y; ++y)
+            for (int x = 0; x < ct.dims.x; ++x)
+                ct.setValue(x, y, z, ((x * 37 + y * 11 + z * 53) % 2400) - 1024);
+    const auto raw = dir / "ct_37x29x23_int16.raw";
+    test::writeBytes(raw, ct.voxels.data(), ct.voxels.size());
+    auto mapped = MappedVolumeFile::open(raw);
+    ASSERT_TRUE(mapped) << mapped.message();
+    ASSERT_TRUE(buildPyramid(*mapped, dir / "ct.obpyr", smallOptions()));
+    auto file = PyramidFile::open(dir / "ct.obpyr", true);
+    ASSERT_TRUE(file) << file.message();
+    EXPECT_EQ(file->geometry().type, ScalarType::Int16);
+    EXPECT_EQ(file->record(0).min, -1024);
+    expectBricksMatch(*file, ct);
+}
+
+TEST(PyramidCache, AStaleCacheIsRebuiltWithoutCallingItDamaged) {
+    Built b;
+    buildSmall(b);
+    // The source changes (a new mtime): the cache no longer describes it.
+    std::filesystem::last_write_time(
+        b.source, std::filesystem::last_write_time(b.source) + std::chrono::seconds(5));
+    auto reopened = openOrBuildPyramid(b.source, b.pyramid, smallOptions());
+    ASSERT_TRUE(reopened) << reopened.message();
+    EXPECT_TRUE(reopened->rebuilt);
+    EXPECT_NE(reopened->warning.find("another version"), std::string::npos) << reopened->warning;
+    auto again = openOrBuildPyramid(b.source, b.pyramid, smallOptions());
+    ASSERT_TRUE(again);
+    EXPECT_FALSE(again->rebuilt);
 }
 
 TEST(Pyramid, EmptyBricksAreStoredAsConstants) {
