@@ -369,6 +369,9 @@ TEST_F(ServerGLTest, HealthMetricsAndStaticFiles) {
     EXPECT_NE(metrics.body.find("obscura_frames_sent_total"), std::string::npos);
     EXPECT_NE(metrics.body.find("obscura_render_ms_count"), std::string::npos);
     EXPECT_NE(metrics.body.find("obscura_gpu_structure_bytes"), std::string::npos);
+    // The frame's structures, by kind (docs/large-volumes.md).
+    EXPECT_NE(metrics.body.find("obscura_gpu_resident_bytes{kind=\"scalar\"} "), std::string::npos);
+    EXPECT_NE(metrics.body.find("obscura_gpu_memory_budget_bytes "), std::string::npos);
     auto index = test::httpGet(server->port(), "/");
     EXPECT_EQ(index.status, 200);
     EXPECT_NE(index.contentType.find("text/html"), std::string::npos);
