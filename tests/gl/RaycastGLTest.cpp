@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "GlTestSupport.h"
+#include "obscura/render/StructureKey.h"
 #include "obscura/volume/DemoVolumes.h"
 #include "obscura/volume/VolumeLoader.h"
 
@@ -76,6 +77,25 @@ TEST(RaycastGLTest, SkippingActuallySkipsForSparseTf) {
     for (const CacheEntryInfo& e : sharedRenderer().cache().entries())
         if (e.key.find("occupancy") != std::string::npos) found = true;
     EXPECT_TRUE(found);
+}
+
+TEST(RaycastGLTest, AClosedVolumesStructuresAreErasedByTheNextFrame) {
+    auto closing = std::make_shared<const Volume>(makeSheppLoganPhantom(24));
+    Scene first = makeScene(closing, "generic", "phong");
+    const std::string prefix = StructureKey::volumePrefix(first.volumeId);
+    auto entriesOf = [&] {
+        int n = 0;
+        for (const CacheEntryInfo& e : sharedRenderer().cache().entries())
+            n += e.key.starts_with(prefix);
+        return n;
+    };
+    renderOk(first);
+    EXPECT_GE(entriesOf(), 3);  // scalar, gradient, bricks, occupancy
+    first.volume.reset();
+    closing.reset();            // the last holder lets go: the volume is closed
+    EXPECT_GE(entriesOf(), 3);  // nothing erased until the renderer runs
+    renderOk(makeScene(phantom(), "generic", "phong"));
+    EXPECT_EQ(entriesOf(), 0);
 }
 
 TEST(RaycastGLTest, EarlyTerminationChangesLittle) {
