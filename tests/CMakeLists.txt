@@ -18,9 +18,11 @@ gtest_discover_tests(obscura_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 
 # Access rules of the network service (origins, connection caps, share
 # tokens, upload quotas): CPU only, but they live in obscura_service.
-add_executable(obscura_access_tests unit/AccessControlTest.cpp)
+add_executable(obscura_access_tests unit/AccessControlTest.cpp unit/ServiceConfigTest.cpp
+    ${CMAKE_SOURCE_DIR}/server/app/ServiceConfig.cpp)
 target_link_libraries(obscura_access_tests PRIVATE obscura_service obscura_warnings
     GTest::gtest_main)
+target_include_directories(obscura_access_tests PRIVATE ${CMAKE_SOURCE_DIR}/server/app)
 gtest_discover_tests(obscura_access_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # The render scheduler's rules on simulated time: CPU only.
@@ -50,6 +52,13 @@ add_test(NAME RenderSliceTest.WritesObliqueSlab
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/slice-render
             -P ${CMAKE_CURRENT_SOURCE_DIR}/render/CheckSliceRender.cmake)
 set_tests_properties(RenderSliceTest.WritesObliqueSlab PROPERTIES TIMEOUT 120)
+# obscura-genvolume and obscura-pyramid end to end (CPU only).
+add_test(NAME PyramidToolsTest.GeneratesConvertsAndVerifies
+    COMMAND ${CMAKE_COMMAND} -DGENVOLUME=$<TARGET_FILE:obscura-genvolume>
+            -DPYRAMID=$<TARGET_FILE:obscura-pyramid>
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/pyramid-tools
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/bricks/CheckPyramidTools.cmake)
+set_tests_properties(PyramidToolsTest.GeneratesConvertsAndVerifies PROPERTIES TIMEOUT 120)
 include(server/Tests.cmake)
 include(pacs/Tests.cmake)
 include(native/Tests.cmake)

@@ -563,6 +563,7 @@ void RenderService::renderLoop(std::promise<Status>* started) {
         mRenderer->renderer =
             std::make_unique<Renderer>(mOptions.cacheBudgetBytes, mOptions.renderLimits);
         mRenderer->renderer->setLhistStore(mLhistStore);
+        mMetrics.structureCache.publish(mRenderer->renderer->cache().stats());  // the budget
         mGpuDescription = mRenderer->context.describe();
         for (const auto& method : mRenderer->renderer->methods())
             mMethods.push_back(method->describe());
@@ -719,6 +720,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     scene.viewport = size;
     auto frame = mRenderer->renderer->render(scene, client->id);
     mMetrics.gpuMemoryBytes = mRenderer->renderer->cache().totalBytes();
+    mMetrics.structureCache.publish(mRenderer->renderer->cache().stats());
     if (!frame) {
         spdlog::warn("render failed: {}", frame.message());
         // The client learns why no frame comes (e.g. meshes with a method
