@@ -178,23 +178,31 @@ void FrameScheduler::finished(const WorkItem& item, Clock::duration used, const 
     }
 }
 
-bool FrameScheduler::othersWanted(std::uint64_t id, Clock::time_point since) const {
-    return std::any_of(mSessions.begin(), mSessions.end(), [&](const auto& entry) {
-        return entry.first != id && entry.second.lastDemand >= since;
-    });
+std::optional<FrameScheduler::Clock::duration> FrameScheduler::cheapestOtherDemand(
+    std::uint64_t id, Clock::time_point since) const {
+    std::optional<Clock::duration> cheapest;
+    for (const auto& [other, s] : mSessions) {
+        // Not yet measured (no interactive frame so far): no cost to compare.
+        if (other == id || s.lastDemand < since || s.lastInteractiveCost == Clock::duration{})
+            continue;
+        if (!cheapest || s.lastInteractiveCost < *cheapest) cheapest = s.lastInteractiveCost;
+    }
+    return cheapest;
 }
 
 void FrameScheduler::adjustScale(std::uint64_t id, Session& s, Clock::duration used,
                                  Clock::time_point now) {
     constexpr double STEP = 0.8;  // on the side: 0.64x the pixels per step
-    // Contended: someone else had input while this frame was drawn (or just
-    // before), so this frame made them wait. A light client that asks only
-    // between heavy frames is seen too.
-    const bool contended = othersWanted(id, now - used - std::chrono::seconds(1));
+    s.lastInteractiveCost = used;
+    // Contended: someone else had input while this frame was drawn (or in
+    // the second before), so this frame made them wait. A light client that
+    // asks only between heavy frames is seen too.
+    const auto others = cheapestOtherDemand(id, now - used - std::chrono::seconds(1));
     const auto budget = std::chrono::duration_cast<Clock::duration>(mOptions.interactiveBudget);
-    if (contended && used > budget)
+    const bool heavier = others && used > budget && used > 2 * *others;
+    if (heavier)
         s.scale = std::max(mOptions.minInteractiveScale, s.scale * STEP);
-    else if (!contended || used * 2 < budget)
+    else if (!others || used * 2 < budget || used < *others)
         s.scale = std::min(1.0, s.scale / STEP);
 }
 

@@ -343,5 +343,23 @@ TEST(FrameSchedulerTest, IntermittentDemandCountsAsContention) {
     EXPECT_DOUBLE_EQ(s.interactiveScale(2), 1.0);
 }
 
+// Two sessions of equal cost over the budget: neither is the heavy one, both
+// keep their scale.
+TEST(FrameSchedulerTest, EqualSessionsKeepTheirScale) {
+    FrameScheduler s({std::chrono::hours(1), 1000, milliseconds(50)});
+    s.addSession(1);
+    s.addSession(2);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    s.update(2, 1, now);
+    for (int i = 0; i < 40; ++i) {
+        auto item = runOne(s, now, {{1, milliseconds(100)}, {2, milliseconds(100)}});
+        ASSERT_TRUE(item);
+        s.update(item->session, item->seq + 1, now);
+    }
+    EXPECT_DOUBLE_EQ(s.interactiveScale(1), 1.0);
+    EXPECT_DOUBLE_EQ(s.interactiveScale(2), 1.0);
+}
+
 }  // namespace
 }  // namespace obscura

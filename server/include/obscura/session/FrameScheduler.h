@@ -16,10 +16,11 @@
 //    not starved by the ones who just came).
 //
 // 4. Admission under load: while other sessions want work too, a session
-//    whose interactive frames take longer than `interactiveBudget` has its
-//    interactive scale lowered step by step (to `minInteractiveScale` at
-//    most), and raised again once its frames are cheap or it is alone, so
-//    one heavy viewport cannot make every other user wait.
+//    whose interactive frames take longer than `interactiveBudget` and more
+//    than twice the cheapest of theirs has its interactive scale lowered
+//    step by step (to `minInteractiveScale` at most), and raised again once
+//    its frames are cheap or it is alone, so one heavy viewport cannot make
+//    every other user wait, and sessions of equal cost keep theirs.
 //
 // A session's state versions live here: update() makes a new version, owed
 // an interactive frame at once, then a final frame once the session has been
@@ -128,6 +129,7 @@ class FrameScheduler {
         // When it last had input or wanted work: another session's frame that
         // overlaps this (or ends within a second of it) was contended.
         Clock::time_point lastDemand{};
+        Clock::duration lastInteractiveCost{};  // render time of its last interactive frame
         std::optional<std::pair<std::uint32_t, bool>> still;  // seq, screenshot
         bool refining = false;
         std::uint16_t pass = 0;
@@ -148,8 +150,10 @@ class FrameScheduler {
     // After an interactive frame that took `used` and ended at `now`:
     // admission's new factor.
     void adjustScale(std::uint64_t id, Session& s, Clock::duration used, Clock::time_point now);
-    // Whether a session other than `id` wanted work since `since`.
-    bool othersWanted(std::uint64_t id, Clock::time_point since) const;
+    // The cheapest last interactive frame among the sessions other than
+    // `id` that wanted work since `since`; nothing when none did.
+    std::optional<Clock::duration> cheapestOtherDemand(std::uint64_t id,
+                                                       Clock::time_point since) const;
 
     SchedulerOptions mOptions;
     std::map<std::uint64_t, Session> mSessions;
