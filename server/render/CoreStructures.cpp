@@ -58,4 +58,10 @@ const StructureDeclaration& meshSurfaceBuffers() {
     return d;
 }
 
+const StructureDeclaration& passAccumulation() {
+    static const StructureDeclaration d{"pass accumulation", INVALIDATED_BY_VIEWPORT,
+                                        "16 B/pixel (RGBA32F), only when a frame averages passes"};
+    return d;
+}
+
 }  // namespace obscura::core_structures

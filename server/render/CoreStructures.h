@@ -15,5 +15,6 @@ const StructureDeclaration& gradientVolume();
 const StructureDeclaration& labelTexture();
 const StructureDeclaration& meshVertices();
 const StructureDeclaration& meshSurfaceBuffers();
+const StructureDeclaration& passAccumulation();
 
 }  // namespace obscura::core_structures

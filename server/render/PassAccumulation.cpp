@@ -1,6 +1,7 @@
 #include "render/PassAccumulation.h"
 
 #include "obscura/gpu/GlAllocation.h"
+#include "render/CoreStructures.h"
 #include "render/ShaderBindings.h"
 
 namespace obscura {
@@ -61,8 +62,8 @@ Status drawPasses(RenderContext& context, FrameTarget& target, int passes,
         });
         return {};
     }
-    auto scratch = context.viewportScratch<PassAccumulation>("pass accumulation", target.width(),
-                                                             target.height());
+    auto scratch = context.viewportScratch<PassAccumulation>(
+        "pass-accumulation", core_structures::passAccumulation(), target.width(), target.height());
     if (!scratch) return scratch.error();
     return (*scratch)->accumulate(context, target, passes, drawPass);
 }

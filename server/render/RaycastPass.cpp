@@ -82,6 +82,7 @@ std::vector<StructureDeclaration> raycastStructures(RaycastShading shading) {
         core_structures::occupancyGrid(),
     };
     if (shading == RaycastShading::Phong) list.push_back(core_structures::gradientVolume());
+    list.push_back(core_structures::passAccumulation());
     return list;
 }
 

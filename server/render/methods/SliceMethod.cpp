@@ -174,6 +174,7 @@ std::vector<StructureDeclaration> SliceMethod::structures() const {
         core_structures::scalarVolume(),
         core_structures::transferFunctionTable(),
         sliceBuffersDeclaration(),
+        core_structures::passAccumulation(),
     };
 }
 
