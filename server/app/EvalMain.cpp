@@ -36,11 +36,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--device", device, "EGL device");
     int frameTimeoutMs = 10000;
-    app.add_option("--frame-timeout-ms", frameTimeoutMs,
-                   "How long to wait for the GPU to finish one frame before failing it (a "
-                   "CPU rasteriser shared with other jobs can need more than the default)")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 3600000));
+    addFrameTimeoutOption(app, frameTimeoutMs);
     std::string lhistCache = Renderer::defaultLhistCacheDirectory().string();
     app.add_option("--lhist-cache", lhistCache,
                    "Directory caching the lhist method's preprocessing ('none': do not cache)")

@@ -130,11 +130,7 @@ int main(int argc, char** argv) {
                    "(linear [0,1] units) is at most this, or the sample count is reached")
         ->check(CLI::Range(1e-9, 1.0));
     int frameTimeoutMs = 10000;
-    app.add_option("--frame-timeout-ms", frameTimeoutMs,
-                   "How long to wait for the GPU to finish one frame before failing it (a "
-                   "CPU rasteriser shared with other jobs can need more than the default)")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 3600000));
+    addFrameTimeoutOption(app, frameTimeoutMs);
     SliceOptions slice;
     slice.addTo(app);
     CLI11_PARSE(app, argc, argv);

@@ -199,4 +199,12 @@ Result<Scene> buildScene(const SceneOptions& options) {
     return scene;
 }
 
+void addFrameTimeoutOption(CLI::App& app, int& frameTimeoutMs) {
+    app.add_option("--frame-timeout-ms", frameTimeoutMs,
+                   "How long to wait for the GPU to finish one frame before failing it (a "
+                   "CPU rasteriser shared with other jobs can need more than the default)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 3600000));
+}
+
 }  // namespace obscura

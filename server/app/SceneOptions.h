@@ -46,4 +46,7 @@ Result<Scene> buildScene(const SceneOptions& options);
 // "auto" picks a preset from the volume's modality.
 std::string defaultPresetFor(const Volume& volume);
 
+// --frame-timeout-ms for the offline tools (obscura-render, obscura-eval).
+void addFrameTimeoutOption(CLI::App& app, int& frameTimeoutMs);
+
 }  // namespace obscura

@@ -4,6 +4,7 @@
 // of invalid input, slow HTTP, quotas. Each test failed on the server before
 // these defences existed.
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -182,15 +183,24 @@ TEST(HardeningGLTest, AClientThatAcksEverythingAndNeverReadsIsBoundedByTheSendQu
     const std::uint64_t rssBefore = server.residentBytes();
     // Acks lag the camera steps, so they name frames already queued (acks
     // for frames not sent yet are refused and would keep the window shut).
-    for (std::uint32_t i = 1; i <= 600; ++i) {
-        if (!send(test::orbit(i * 0.5)) || (i % 4 == 0 && !send(p::FrameAck{0, i / 4}))) break;
+    // On a loaded machine frames come slowly and the kernel's socket buffers
+    // take the first ones: go on until the server has had to drop some (a
+    // bounded number of steps).
+    std::string dropped;
+    for (std::uint32_t i = 1; i <= 4000; ++i) {
+        if (!send(test::orbit(std::fmod(i * 0.5, 360.0))) ||
+            (i % 4 == 0 && !send(p::FrameAck{0, i / 4})))
+            break;
         std::this_thread::sleep_for(15ms);
+        if (i % 200 != 0) continue;
+        dropped = metric(server.port(), "obscura_frames_dropped_send_queue_total");
+        if (!dropped.empty() && std::stod(dropped) > 0.0) break;
     }
     const std::uint64_t rssAfter = server.residentBytes();
     // A well-behaved client still gets frames meanwhile.
     auto good = test::openSmallPhantom(server);
     EXPECT_TRUE(test::nextAckedFrame(*good));
-    const std::string dropped = metric(server.port(), "obscura_frames_dropped_send_queue_total");
+    dropped = metric(server.port(), "obscura_frames_dropped_send_queue_total");
     ASSERT_FALSE(dropped.empty());
     EXPECT_GT(std::stod(dropped), 0.0);
     // Hundreds of 1 MiB frames were produced; the server kept a few.
