@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "GlSession.h"
+#include "SceneOptions.h"
 #include "obscura/eval/EvalReport.h"
 #include "obscura/eval/EvalRunner.h"
 

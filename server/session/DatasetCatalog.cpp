@@ -237,10 +237,12 @@ Status DatasetCatalog::reserveUploadBytes(const std::string& owner, std::uint64_
     std::lock_guard lock(mMutex);
     std::uint64_t& mine = mUploadBytesByOwner[owner];
     if (bytes > perOwnerCap || mine > perOwnerCap - bytes) {
-        if (mine == 0) mUploadBytesByOwner.erase(owner);
+        // Copied first: erasing the entry frees what `mine` refers to.
+        const std::uint64_t held = mine;
+        if (held == 0) mUploadBytesByOwner.erase(owner);
         return makeError("upload quota: this session may hold " + std::to_string(perOwnerCap) +
                          " bytes of uploads (upload_quota_session_bytes) and holds " +
-                         std::to_string(mine));
+                         std::to_string(held));
     }
     if (bytes > totalCap || mUploadBytesTotal > totalCap - bytes) {
         if (mine == 0) mUploadBytesByOwner.erase(owner);

@@ -181,18 +181,19 @@ TEST(HardeningGLTest, AClientThatAcksEverythingAndNeverReadsIsBoundedByTheSendQu
     send(p::SetViewport{0, 512, 512});  // 1 MiB a frame
     std::this_thread::sleep_for(2s);    // the dataset opens
     const std::uint64_t rssBefore = server.residentBytes();
-    // Acks lag the camera steps, so they name frames already queued (acks
-    // for frames not sent yet are refused and would keep the window shut).
-    // On a loaded machine frames come slowly and the kernel's socket buffers
-    // take the first ones: go on until the server has had to drop some (a
-    // bounded number of steps).
+    // The attacker acks what the server has queued, never more (acks for
+    // frames not sent yet are refused and would keep the window shut): it
+    // learns the count from /metrics, so the window stays open however fast
+    // this machine renders, and it goes on until the server has had to drop
+    // frames (a bounded number of steps).
     std::string dropped;
     for (std::uint32_t i = 1; i <= 4000; ++i) {
-        if (!send(test::orbit(std::fmod(i * 0.5, 360.0))) ||
-            (i % 4 == 0 && !send(p::FrameAck{0, i / 4})))
-            break;
+        if (!send(test::orbit(std::fmod(i * 0.5, 360.0)))) break;
         std::this_thread::sleep_for(15ms);
-        if (i % 200 != 0) continue;
+        if (i % 8 != 0) continue;
+        const std::string rendered = metric(server.port(), "obscura_frames_rendered_total");
+        const double queued = rendered.empty() ? 0.0 : std::stod(rendered) - 1.0;
+        if (queued >= 1.0 && !send(p::FrameAck{0, static_cast<std::uint32_t>(queued)})) break;
         dropped = metric(server.port(), "obscura_frames_dropped_send_queue_total");
         if (!dropped.empty() && std::stod(dropped) > 0.0) break;
     }

@@ -111,6 +111,17 @@ TEST_F(UploadQuotaTest, QuotasArePerOwnerAndInAllAndReleased) {
                                             ~std::uint64_t{0}));  // no overflow
 }
 
+// A first request over the cap: the refusal says what the session holds
+// (nothing). ASan found the message read the owner's entry after erasing it.
+TEST_F(UploadQuotaTest, FirstRequestOverTheCapIsRefusedCleanly) {
+    DatasetCatalog catalog({}, dir);
+    const Status refused = catalog.reserveUploadBytes("new", 2000, 1000, 5000);
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.message().find("and holds 0"), std::string::npos) << refused.message();
+    EXPECT_EQ(catalog.uploadBytes(), 0u);
+    EXPECT_TRUE(catalog.reserveUploadBytes("new", 1000, 1000, 5000));
+}
+
 TEST_F(UploadQuotaTest, UploadsArePrivateAndGoWithTheirOwner) {
     DatasetCatalog catalog({}, dir);
     const auto file = writeUpload("1");
