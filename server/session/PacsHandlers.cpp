@@ -107,7 +107,7 @@ bool WebSocketSession::refuseWithoutPacs(std::uint32_t seq, const std::string& n
     return false;
 }
 
-void WebSocketSession::searchStudies(const protocol::SearchStudies& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::SearchStudies& m) {
     if (refuseWithoutPacs(m.seq, m.pacs)) return;
     pacs::PacsService& service = *mContext.pacs;
     const std::uint32_t taskId = nextTaskId();
@@ -137,7 +137,7 @@ void WebSocketSession::searchStudies(const protocol::SearchStudies& m) {
     });
 }
 
-void WebSocketSession::openSeries(const protocol::OpenSeries& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::OpenSeries& m) {
     if (refuseWithoutPacs(m.seq, m.pacs)) return;
     pacs::PacsService& service = *mContext.pacs;
     const std::uint32_t taskId = nextTaskId();

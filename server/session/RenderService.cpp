@@ -74,11 +74,12 @@ struct RenderService::Request {
     WorkKind kind = WorkKind::Interactive;  // the encoder pool's priority
     Clock::time_point stateAt{};            // when the drawn state arrived
     double admissionScale = 1.0;            // the scheduler's factor on the interactive scale
-    bool interactive = false;
-    bool still = false;  // request_still or screenshot: one frame, no refinement
     bool screenshot = false;
     std::uint32_t seq = 0;
     std::uint16_t pass = 0;
+    bool interactive() const { return kind == WorkKind::Interactive; }
+    // request_still or screenshot: one frame, no refinement.
+    bool still() const { return kind == WorkKind::Still; }
 };
 
 struct RenderService::Outcome {
@@ -628,15 +629,13 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
     ViewState state = *client->state;
     Request request;
     request.kind = item.kind;
-    request.interactive = item.kind == WorkKind::Interactive;
-    request.still = item.kind == WorkKind::Still;
     request.screenshot = item.screenshot;
     request.seq = item.seq;
     request.pass = item.pass;
     request.stateAt = client->stateAt;
     request.admissionScale = item.scale;
     const auto start = Clock::now();
-    if (request.interactive)
+    if (request.interactive())
         client->timings.queueWaitUs.add(clampedMicros(start - request.stateAt));
     lock.unlock();
     keep.clear();
@@ -703,12 +702,12 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     // freeze into visible banding while the user moves; final frames use one
     // fixed pattern, so the same state always gives the same pixels (stills
     // and screenshots are reproducible, checksums comparable).
-    scene.settings.frameIndex = request.interactive ? ++client->frameIndex : 0;
+    scene.settings.frameIndex = request.interactive() ? ++client->frameIndex : 0;
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);
     glm::ivec2 size = state.viewport;
-    if (request.interactive) {
+    if (request.interactive()) {
         // Under load the scheduler may lower a heavy session's scale further.
         const double scale = state.quality.interactiveScale * request.admissionScale;
         size.x = std::max(1, static_cast<int>(std::lround(size.x * scale)));
@@ -725,7 +724,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         spdlog::warn("render failed: {}", frame.message());
         // The client learns why no frame comes (e.g. meshes with a method
         // that cannot draw them); a still is always answered.
-        if (request.still || frame.message() != client->lastRenderError) {
+        if (request.still() || frame.message() != client->lastRenderError) {
             protocol::ErrorMessage error;
             error.seq = request.seq;
             error.code = protocol::ErrorCode::BadState;
@@ -758,13 +757,13 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     h.width = static_cast<std::uint32_t>(frame->width);
     h.height = static_cast<std::uint32_t>(frame->height);
     h.encoding = request.screenshot ? protocol::Encoding::Png : state.quality.encoding;
-    h.flags = request.interactive ? protocol::FRAME_INTERACTIVE : protocol::FRAME_FINAL;
+    h.flags = request.interactive() ? protocol::FRAME_INTERACTIVE : protocol::FRAME_FINAL;
     if (request.screenshot) h.flags |= protocol::FRAME_SCREENSHOT;
 
     // A progressive method reports how far its accumulation got.
     const auto& stats = frame->stats;
     const auto samples = stats.find("samples");
-    if (!request.interactive && !request.still && samples != stats.end()) {
+    if (!request.interactive() && !request.still() && samples != stats.end()) {
         outcome.progressive = true;
         // The worst pixel decides: a mean over the image is dominated by
         // empty background that never varies.
@@ -792,7 +791,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     }
     h.renderUs = static_cast<std::uint32_t>(std::max(frame->gpuMs, frame->wallMs) * 1000.0);
     job->jpegQuality = static_cast<int>(state.quality.jpegQuality);
-    job->interactive = request.interactive;
+    job->interactive = request.interactive();
     job->stateAt = request.stateAt;
     job->frame = std::move(*frame);
     mEncoders->submit(client->id, static_cast<int>(request.kind),

@@ -35,10 +35,6 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::Hello& m) {
     sendMessage(*welcome);
 }
 
-void WebSocketSession::on(std::uint32_t, const protocol::Auth& m) {
-    authenticate(m);
-}
-
 void WebSocketSession::on(std::uint32_t seq, const protocol::ListDatasets&) {
     listDatasets(seq);
 }
@@ -80,42 +76,6 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::CancelTask& m) {
 
 void WebSocketSession::on(std::uint32_t, const protocol::ClientBye&) {
     closeWith(websocket::close_code::normal, "client_bye");
-}
-
-void WebSocketSession::on(std::uint32_t, const protocol::UploadBegin& m) {
-    uploadBegin(m);
-}
-
-void WebSocketSession::on(std::uint32_t, const protocol::UploadChunk& m) {
-    uploadChunk(m);
-}
-
-void WebSocketSession::on(std::uint32_t, const protocol::UploadEnd& m) {
-    uploadEnd(m);
-}
-
-void WebSocketSession::on(std::uint32_t, const protocol::Pick& m) {
-    pick(m);
-}
-
-void WebSocketSession::on(std::uint32_t, const protocol::JoinSession& m) {
-    joinSession(m);
-}
-
-void WebSocketSession::on(std::uint32_t, const protocol::CreateShare& m) {
-    createShare(m);
-}
-
-void WebSocketSession::on(std::uint32_t, const protocol::RevokeShare& m) {
-    revokeShare(m);
-}
-
-void WebSocketSession::on(std::uint32_t, const protocol::SearchStudies& m) {
-    searchStudies(m);
-}
-
-void WebSocketSession::on(std::uint32_t, const protocol::OpenSeries& m) {
-    openSeries(m);
 }
 
 }  // namespace obscura

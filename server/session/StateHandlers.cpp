@@ -77,10 +77,6 @@ void WebSocketSession::requestStill(std::uint32_t seq, bool screenshot) {
         sendError(seq, ErrorCode::BadState, "a still is waiting already: one at a time");
 }
 
-void WebSocketSession::on(std::uint32_t, const protocol::AddMesh& m) {
-    addMesh(m);
-}
-
 void WebSocketSession::on(std::uint32_t seq, const protocol::RemoveMesh& m) {
     const auto before = mState.meshes.size();
     std::erase_if(mState.meshes, [&](const MeshInstance& x) { return x.name == m.name; });

@@ -304,7 +304,7 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::OpenDataset& m) {
 
 // add_mesh: reading and parsing a file blocks, so on the pool; the scene
 // changes on the strand. Errors name the field at fault.
-void WebSocketSession::addMesh(const protocol::AddMesh& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::AddMesh& m) {
     glm::mat4 transform(1.0f);
     for (int r = 0; r < 4; ++r)
         for (int c = 0; c < 4; ++c)
@@ -436,7 +436,7 @@ bool WebSocketSession::refuseIfViewer(const protocol::ClientMessage& message) {
     return true;
 }
 
-void WebSocketSession::joinSession(const protocol::JoinSession& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::JoinSession& m) {
     if (mHasDataset)
         return sendError(m.seq, ErrorCode::BadState,
                          "a session with a dataset cannot join another");
@@ -465,14 +465,14 @@ void WebSocketSession::joinSession(const protocol::JoinSession& m) {
     sendMessage(reply);
 }
 
-void WebSocketSession::createShare(const protocol::CreateShare& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::CreateShare& m) {
     auto token = mContext.shares.create(mSessionId, mContext.service.maxSharesPerSession);
     if (!token) return sendError(m.seq, ErrorCode::TooLarge, token.message());
     spdlog::info("session {}: share token created", mSessionId);
     sendMessage(protocol::ShareCreated{m.seq, *token});
 }
 
-void WebSocketSession::revokeShare(const protocol::RevokeShare& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::RevokeShare& m) {
     if (!mContext.shares.revoke(m.shareToken, mSessionId))
         return sendError(m.seq, ErrorCode::NotFound,
                          "no live share token of this session like that", "share_token");
@@ -481,7 +481,7 @@ void WebSocketSession::revokeShare(const protocol::RevokeShare& m) {
     sendMessage(protocol::ShareRevoked{m.seq, m.shareToken, closed});
 }
 
-void WebSocketSession::pick(const protocol::Pick& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::Pick& m) {
     if (!mHasDataset) return sendError(m.seq, ErrorCode::BadState, "no dataset open");
     if (m.x >= static_cast<std::uint32_t>(mState.viewport.x))
         return sendError(m.seq, ErrorCode::OutOfRange, "x must be below the viewport width", "x");
@@ -660,7 +660,7 @@ bool WebSocketSession::refuseUnauthorized(const protocol::ClientMessage& message
     return true;
 }
 
-void WebSocketSession::authenticate(const protocol::Auth& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::Auth& m) {
     if (mAuthorized) {
         // No token configured, or already authenticated: nothing to check.
         protocol::AuthOk ok;
@@ -712,7 +712,7 @@ void WebSocketSession::armIdleTimer() {
 
 // --- Uploads (PROTOCOL.md "Upload") -----------------------------------------
 
-void WebSocketSession::uploadBegin(const protocol::UploadBegin& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::UploadBegin& m) {
     if (mUpload)
         return sendError(m.seq, ErrorCode::BadState, "an upload is in progress (one at a time)");
     if (!DatasetCatalog::acceptsUploadFileName(m.fileName))
@@ -747,7 +747,7 @@ void WebSocketSession::uploadBegin(const protocol::UploadBegin& m) {
     sendMessage(accepted);
 }
 
-void WebSocketSession::uploadChunk(const protocol::UploadChunk& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::UploadChunk& m) {
     if (!mUpload || mUpload->id() != m.uploadId)
         return sendError(m.seq, ErrorCode::NotFound, "no such upload in progress", "upload_id");
     if (auto ok = mUpload->append(m); !ok) {
@@ -772,7 +772,7 @@ void WebSocketSession::uploadChunk(const protocol::UploadChunk& m) {
     }
 }
 
-void WebSocketSession::uploadEnd(const protocol::UploadEnd& m) {
+void WebSocketSession::on(std::uint32_t, const protocol::UploadEnd& m) {
     if (!mUpload || mUpload->id() != m.uploadId)
         return sendError(m.seq, ErrorCode::NotFound, "no such upload in progress", "upload_id");
     std::shared_ptr<UploadReceiver> upload(std::move(mUpload));

@@ -72,7 +72,8 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
         sendError(seq, protocol::ErrorCode::Unsupported,
                   std::string(M::TYPE) + " is not supported by this server");
     }
-    // Connection and session (SessionHandlers.cpp).
+    // Connection and session (SessionHandlers.cpp; auth, uploads, sharing
+    // and pick in WebSocketSession.cpp, the PACS in PacsHandlers.cpp).
     void on(std::uint32_t seq, const protocol::Hello& m);
     void on(std::uint32_t seq, const protocol::Auth& m);
     void on(std::uint32_t seq, const protocol::ListDatasets& m);
@@ -126,14 +127,9 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     void armDeadline(std::chrono::seconds after, const char* why);
     void onBinary(std::span<const std::uint8_t> bytes);
     bool refuseUnauthorized(const protocol::ClientMessage& message);
-    void authenticate(const protocol::Auth& m);
     void listDatasets(std::uint32_t seq);
     void armIdleTimer();
     void startClose();
-    // Uploads (UploadReceiver).
-    void uploadBegin(const protocol::UploadBegin& m);
-    void uploadChunk(const protocol::UploadChunk& m);
-    void uploadEnd(const protocol::UploadEnd& m);
     // Runs `work` on the blocking pool; an exception there becomes an error
     // answering `seq`.
     template <typename Work>
@@ -151,17 +147,10 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     // Drops the frames queued behind the one being written, freeing their
     // window slots: they are stale once the queue is over its byte cap.
     void dropWaitingFrames();
-    // Shared sessions (join_session, viewers) and pick.
+    // A viewer may only send frame_ack, get_stats and bye.
     bool refuseIfViewer(const protocol::ClientMessage& message);
-    void joinSession(const protocol::JoinSession& m);
-    void createShare(const protocol::CreateShare& m);
-    void revokeShare(const protocol::RevokeShare& m);
-    void pick(const protocol::Pick& m);
-    void addMesh(const protocol::AddMesh& m);
     // PACS (PacsHandlers.cpp).
     bool refuseWithoutPacs(std::uint32_t seq, const std::string& node);
-    void searchStudies(const protocol::SearchStudies& m);
-    void openSeries(const protocol::OpenSeries& m);
     void finishSeries(const protocol::OpenSeries& m, std::uint32_t taskId,
                       std::optional<LoadedDataset> loaded,
                       const std::optional<pacs::PacsError>& pacsError, const std::string& loadError,
