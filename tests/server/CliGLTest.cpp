@@ -165,7 +165,7 @@ std::map<std::string, double> lastLineValues(const std::string& output, const st
 // the neighbour got frames. No timing is asserted.
 TEST_F(CliGLTest, BenchWithANeighbourEndsWithTheFairnessLine) {
     const auto run = runCommand(
-        cli("--bench --frames 5 --size 64 --dataset demo:phantom:32 --max-seconds 20 "
+        cli("--bench --frames 60 --size 64 --dataset demo:phantom:32 --max-seconds 20 "
             "--neighbours 1 --heavy-dataset demo:phantom:32 --heavy-size 256 "
             "--heavy-param samples=4 --heavy-param samplesPerFrame=2 --heavy-camera-ms 100"));
     ASSERT_EQ(run.status, 0) << run.output;

@@ -1,13 +1,14 @@
 // Many users on one render thread (docs/server.md "Many users"): a light
 // interactive client shares a real obscura-server with two heavy clients
-// whose reference-ao refinement never ends. Interactive frames of any
-// session come before refinement of any session, so the light client gets
-// a frame after every heavy slice at worst, not after every round of all
-// sessions. The test counts frames, it does not time them: while the light
+// that keep reference-ao busy (refining, and turning their camera every
+// 250 ms). Interactive frames come first and render time is shared by
+// use, so the light client gets a frame after every heavy slice at worst,
+// not after every round of all sessions. The test counts frames, it does not time them: while the light
 // client completes its round trips, the heavy clients together may receive
 // only about as many frames (round robin over three sessions gave them two
 // per light frame).
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -40,32 +41,47 @@ std::unique_ptr<Client> heavyClient(const test::ServerProcess& server) {
     return c;
 }
 
-// Acknowledges every frame waiting; returns how many there were.
-int drainFrames(Client& c) {
-    int frames = 0;
-    while (auto item = c.receive(0ms)) {
-        if (auto* f = std::get_if<ReceivedFrame>(&*item)) {
-            c.send(p::FrameAck{0, f->header.frameId});
-            ++frames;
+// A heavy client: acknowledges every frame waiting and, every 250 ms, turns
+// its camera, so its refinement starts again and never converges however
+// fast this machine is (the server stops refining at 1024 samples).
+struct Heavy {
+    std::unique_ptr<Client> client;
+    double azimuth = 30.0;
+    std::chrono::steady_clock::time_point nextTurn = std::chrono::steady_clock::now();
+
+    // The frames received since the last call.
+    int serve() {
+        int frames = 0;
+        while (auto item = client->receive(0ms)) {
+            if (auto* f = std::get_if<ReceivedFrame>(&*item)) {
+                client->send(p::FrameAck{0, f->header.frameId});
+                ++frames;
+            }
         }
+        const auto now = std::chrono::steady_clock::now();
+        if (now >= nextTurn) {
+            azimuth = std::fmod(azimuth + 7.0, 360.0);
+            client->send(test::orbit(azimuth));
+            nextTurn = now + 250ms;
+        }
+        return frames;
     }
-    return frames;
-}
+};
 
 TEST_F(FairnessGLTest, LightClientIsServedBetweenHeavySlices) {
-    auto heavy1 = heavyClient(*server);
-    auto heavy2 = heavyClient(*server);
-    // Both are refining (their final frames have passed) before we count.
+    Heavy heavy1{heavyClient(*server)};
+    Heavy heavy2{heavyClient(*server)};
+    // Both are busy (refining, or drawing a turned camera) before we count.
     const auto warmup = std::chrono::steady_clock::now() + 3s;
     while (std::chrono::steady_clock::now() < warmup) {
-        drainFrames(*heavy1);
-        drainFrames(*heavy2);
+        heavy1.serve();
+        heavy2.serve();
         std::this_thread::sleep_for(5ms);
     }
     auto light = test::openSmallPhantom(*server);
     ASSERT_TRUE(test::nextAckedFrame(*light));
-    drainFrames(*heavy1);
-    drainFrames(*heavy2);
+    heavy1.serve();
+    heavy2.serve();
 
     constexpr int ROUND_TRIPS = 16;
     int heavyFrames = 0;
@@ -74,14 +90,14 @@ TEST_F(FairnessGLTest, LightClientIsServedBetweenHeavySlices) {
         bool answered = false;
         const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
         while (!answered && std::chrono::steady_clock::now() < deadline) {
-            heavyFrames += drainFrames(*heavy1) + drainFrames(*heavy2);
+            heavyFrames += heavy1.serve() + heavy2.serve();
             auto frame = test::nextAckedFrame(*light, 2ms);
             answered = frame && frame->header.inputSeq >= seq &&
                        (frame->header.flags & p::FRAME_INTERACTIVE);
         }
         ASSERT_TRUE(answered) << "round trip " << i << " got no interactive frame";
     }
-    heavyFrames += drainFrames(*heavy1) + drainFrames(*heavy2);
+    heavyFrames += heavy1.serve() + heavy2.serve();
     EXPECT_GT(heavyFrames, 0) << "the heavy clients made no progress";
     // A heavy frame is one slice; the light input waits for at most the one
     // in progress (and the heavy frames finished while its frame travels).
