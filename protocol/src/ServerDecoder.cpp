@@ -168,6 +168,9 @@ void decodeBody(ObjectReader& r, Stats& m) {
         t.encodeP95Us = us("encode_p95_us");
         t.latencyP50Us = us("latency_p50_us");
         t.latencyP95Us = us("latency_p95_us");
+        t.sliceP50Us = us("slice_p50_us");
+        t.sliceP95Us = us("slice_p95_us");
+        t.sliceMaxUs = us("slice_max_us");
         t.framesRendered = s.unsignedInt("frames_rendered", 0, MAX_U64, 0);
         t.framesDropped = s.unsignedInt("frames_dropped", 0, MAX_U64, 0);
         t.renderSeconds = s.number("render_seconds", 0.0, 1e12, 0.0);

@@ -93,8 +93,9 @@ void encodeBody(const Stats& m, json& j) {
         {"render_p50_us", t.renderP50Us},        {"render_p95_us", t.renderP95Us},
         {"encode_p50_us", t.encodeP50Us},        {"encode_p95_us", t.encodeP95Us},
         {"latency_p50_us", t.latencyP50Us},      {"latency_p95_us", t.latencyP95Us},
-        {"frames_rendered", t.framesRendered},   {"frames_dropped", t.framesDropped},
-        {"render_seconds", t.renderSeconds}};
+        {"slice_p50_us", t.sliceP50Us},          {"slice_p95_us", t.sliceP95Us},
+        {"slice_max_us", t.sliceMaxUs},          {"frames_rendered", t.framesRendered},
+        {"frames_dropped", t.framesDropped},     {"render_seconds", t.renderSeconds}};
 }
 
 void encodeBody(const SessionJoined& m, json& j) {

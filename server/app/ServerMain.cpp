@@ -49,6 +49,13 @@ bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
             std::fprintf(stderr, "obscura-server: interactive_budget_ms must be 1 to 10000\n");
             return false;
         }
+        options.render.sliceBudgetMs = json.value("slice_budget_ms", options.render.sliceBudgetMs);
+        if (options.render.sliceBudgetMs < -1 || options.render.sliceBudgetMs > 10000) {
+            std::fprintf(stderr,
+                         "obscura-server: slice_budget_ms must be -1 (never slice), 0 (default) "
+                         "or 1 to 10000\n");
+            return false;
+        }
         if (options.render.encodeWorkers < 0 || options.render.encodeWorkers > 64) {
             std::fprintf(stderr, "obscura-server: encode_workers must be 0 (default) to 64\n");
             return false;

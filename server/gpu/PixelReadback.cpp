@@ -8,13 +8,13 @@
 
 namespace obscura {
 
-Status PixelReadback::start(const GlTexture& texture, int width, int height) {
+Status PixelReadback::start(const GlTexture& texture, int width, int rows, int firstRow) {
     mFence.reset();
     mSize = 0;
-    if (width <= 0 || height <= 0)
+    if (width <= 0 || rows <= 0 || firstRow < 0)
         return makeError("PixelReadback::start(): empty image " + std::to_string(width) + "x" +
-                         std::to_string(height));
-    const std::size_t size = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4;
+                         std::to_string(rows) + " at row " + std::to_string(firstRow));
+    const std::size_t size = static_cast<std::size_t>(width) * static_cast<std::size_t>(rows) * 4;
     if (!mBuffer || mCapacity < size) {
         mBuffer.reset();
         mCapacity = 0;
@@ -32,8 +32,8 @@ Status PixelReadback::start(const GlTexture& texture, int width, int height) {
     mSize = size;
     glBindBuffer(GL_PIXEL_PACK_BUFFER, mBuffer.id());
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(texture.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(mSize),
-                      nullptr);
+    glGetTextureSubImage(texture.id(), 0, 0, firstRow, 0, width, rows, 1, GL_RGBA, GL_UNSIGNED_BYTE,
+                         static_cast<GLsizei>(mSize), nullptr);
     glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
     mFence = GlFence::insert();
     return {};

@@ -72,6 +72,26 @@ void readRayCounters(RenderContext& context, const GlBuffer& counters) {
     context.setStat("raySampleBound", static_cast<double>(maxRaySamples(context)));
 }
 
+// Confines the draws to the scene's band of rows (Scene::rows; GL rows
+// count from the bottom) and turns the scissor test off again on exit.
+class BandScissor {
+  public:
+    BandScissor(const Scene& scene, const FrameTarget& target) : mOn(!scene.rows.whole()) {
+        if (!mOn) return;
+        glEnable(GL_SCISSOR_TEST);
+        glScissor(0, target.height() - scene.rows.end, target.width(),
+                  scene.rows.end - scene.rows.begin);
+    }
+    ~BandScissor() {
+        if (mOn) glDisable(GL_SCISSOR_TEST);
+    }
+    BandScissor(const BandScissor&) = delete;
+    BandScissor& operator=(const BandScissor&) = delete;
+
+  private:
+    bool mOn;
+};
+
 }  // namespace
 
 std::vector<StructureDeclaration> raycastStructures(RaycastShading shading) {
@@ -95,6 +115,9 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     if (scene.settings.countRaySamples) defines.push_back({"RAYCAST_COUNT_SAMPLES", "1"});
     if (extension)
         defines.insert(defines.end(), extension->defines.begin(), extension->defines.end());
+    // A band of the frame draws (and clears) only its rows: each pixel is
+    // its own ray, so the bands put together are the whole frame.
+    const BandScissor band(scene, target);
     // Scene meshes, unless the extension composites them itself (vao/vct):
     // depth-correct compositing, no AO (docs/meshes.md).
     std::shared_ptr<MeshSurfaceBuffers> meshes;

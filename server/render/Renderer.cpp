@@ -65,6 +65,15 @@ Result<ParameterValues> Renderer::validate(const Scene& scene) const {
         return makeError("Renderer::render(): unknown method '" + scene.method + "' (" + names +
                          ")");
     }
+    if (!scene.rows.whole()) {
+        if (scene.rows.begin < 0 || scene.rows.end > scene.viewport.y)
+            return makeError("Renderer::render(): rows " + std::to_string(scene.rows.begin) + ".." +
+                             std::to_string(scene.rows.end) + " outside the viewport's " +
+                             std::to_string(scene.viewport.y));
+        if (!method->supportsTiles())
+            return makeError("Renderer::render(): method '" + scene.method +
+                             "' cannot draw a band of rows on its own");
+    }
     if (!scene.meshes.empty()) {
         if (Status s = validateSceneMeshes(scene.meshes); !s)
             return makeError("Renderer::render(): " + s.message());
@@ -123,7 +132,12 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
         return makeError("Renderer::render(): out of GPU memory for the frame's resources");
     }
 
-    if (Status s = mReadback->start(mTarget->color(), scene.viewport.x, scene.viewport.y); !s)
+    // Only the band drawn is read back (GL rows count from the bottom).
+    const int rowBegin = scene.rows.whole() ? 0 : scene.rows.begin;
+    const int rowEnd = scene.rows.whole() ? scene.viewport.y : scene.rows.end;
+    if (Status s = mReadback->start(mTarget->color(), scene.viewport.x, rowEnd - rowBegin,
+                                    scene.viewport.y - rowEnd);
+        !s)
         return s.error();
     auto read = mReadback->finish(mLimits.frameTimeout);
     if (!read) return read.error();
@@ -131,7 +145,8 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
 
     Frame frame;
     frame.width = scene.viewport.x;
-    frame.height = scene.viewport.y;
+    frame.height = rowEnd - rowBegin;
+    frame.rowBegin = rowBegin;
     // llvmpipe stamps timer queries when its deferred command queue is
     // flushed, not when rasterisation runs, so its query results are
     // meaningless; there the GL work runs on the CPU and its span is the

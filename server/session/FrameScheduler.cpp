@@ -84,7 +84,26 @@ void FrameScheduler::release(std::uint64_t session, std::uint32_t frameId) {
 
 std::optional<WorkKind> FrameScheduler::wanted(Session& s, Clock::time_point now,
                                                std::optional<Clock::time_point>& wakeAt) {
-    if (s.busy || s.version == 0) return std::nullopt;
+    if (s.busy) return std::nullopt;
+    if (s.continuation) {
+        // A full-quality frame of a state that input replaced is of no use.
+        const WorkKind kind = s.continuation->kind;
+        const bool fullQuality = kind == WorkKind::Final || kind == WorkKind::Refinement;
+        if (fullQuality && s.continuation->version != s.version) {
+            s.continuation.reset();
+            s.slicesCost = {};
+        }
+    }
+    const std::optional<WorkKind> fresh = wantedFresh(s, now, wakeAt);
+    if (!s.continuation) return fresh;
+    // The frame in slices goes on unless something more urgent is owed (a
+    // still waits behind the interactive frame of a new input).
+    return fresh && *fresh < s.continuation->kind ? *fresh : s.continuation->kind;
+}
+
+std::optional<WorkKind> FrameScheduler::wantedFresh(
+    Session& s, Clock::time_point now, std::optional<Clock::time_point>& wakeAt) const {
+    if (s.version == 0) return std::nullopt;
     if (s.version != s.shownVersion) return WorkKind::Interactive;
     if (s.finalVersion != s.version) {
         const auto due = std::max(s.lastUpdate, s.lastInteractive) + mOptions.idle;
@@ -133,6 +152,12 @@ FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
 }
 
 WorkItem FrameScheduler::take(std::uint64_t id, Session& s, WorkKind kind) {
+    if (s.continuation && s.continuation->kind == kind) {
+        WorkItem item = *s.continuation;
+        s.continuation.reset();
+        s.busy = true;
+        return item;
+    }
     WorkItem item;
     item.session = id;
     item.kind = kind;
@@ -165,6 +190,15 @@ void FrameScheduler::finished(const WorkItem& item, Clock::duration used, const 
     Session& s = it->second;
     s.busy = false;
     s.used += std::chrono::duration<double>(used).count();
+    if (result.partial) {
+        s.continuation = item;
+        ++s.continuation->slice;
+        s.slicesCost += used;
+        return;
+    }
+    // The frame's cost is that of all its slices.
+    used += s.slicesCost;
+    s.slicesCost = {};
     if (item.kind == WorkKind::Interactive) {
         s.lastInteractive = now;
         adjustScale(item.session, s, used, now);

@@ -13,6 +13,7 @@
 #include "obscura/protocol/FrameHeader.h"
 #include "obscura/render/Renderer.h"
 #include "obscura/session/ProtocolMapping.h"
+#include "obscura/session/SlicePlanner.h"
 #include "render/lhist/LhistStore.h"
 
 namespace obscura {
@@ -67,6 +68,10 @@ struct RenderService::Client {
     std::uint32_t lhistFailureReported = 0;
     std::uint32_t lhistCancelled = 0;
     bool lhistRefusalReported = false;
+    // Render thread only: the frame being drawn in slices, and the cost
+    // model that sizes them.
+    std::unique_ptr<SlicedFrame> sliced;
+    SliceCost sliceCost;
 };
 
 // What the loop asks renderOne for, decided under the lock.
@@ -82,7 +87,22 @@ struct RenderService::Request {
     bool still() const { return kind == WorkKind::Still; }
 };
 
+// A frame drawn in slices (bands of rows), between its first slice and its
+// last: what it draws, and the rows drawn so far.
+struct RenderService::SlicedFrame {
+    WorkKind kind = WorkKind::Interactive;
+    std::uint64_t version = 0;
+    Request request;
+    ViewState state;
+    std::uint32_t frameIndex = 0;  // the jitter seed: the same for every band
+    Frame frame;                   // the whole viewport; rows [0, rowsDone) drawn
+    int rowsDone = 0;
+    Clock::duration renderTime{};  // of the slices so far
+};
+
 struct RenderService::Outcome {
+    bool partial = false;             // a slice drawn, rows left to draw
+    Clock::duration earlierSlices{};  // a frame drawn in slices: the time of all but the last
     bool rendered = false;
     bool progressive = false;  // the method reported a sample count
     bool converged = false;
@@ -564,6 +584,10 @@ void RenderService::renderLoop(std::promise<Status>* started) {
         mRenderer->renderer =
             std::make_unique<Renderer>(mOptions.cacheBudgetBytes, mOptions.renderLimits);
         mRenderer->renderer->setLhistStore(mLhistStore);
+        const int sliceMs = mOptions.sliceBudgetMs != 0
+                                ? std::max(mOptions.sliceBudgetMs, 0)
+                                : (mRenderer->renderer->softwareRasteriser() ? 30 : 8);
+        mSliceBudget = std::chrono::milliseconds(sliceMs);
         mMetrics.structureCache.publish(mRenderer->renderer->cache().stats());  // the budget
         mGpuDescription = mRenderer->context.describe();
         for (const auto& method : mRenderer->renderer->methods())
@@ -622,20 +646,30 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
                                  SinkRefs& keep) {
     auto it = mClients.find(item.session);
     std::shared_ptr<Client> client = it == mClients.end() ? nullptr : it->second;
-    if (!client || !client->state || !client->state->volume || client->sink.expired()) {
+    // A frame begins afresh (a frame in slices that the scheduler dropped is
+    // dropped here too), or goes on with the slices it began.
+    if (client && item.slice == 0) client->sliced.reset();
+    const bool drawable = item.slice == 0 ? client && client->state && client->state->volume
+                                          : client && continuesSlices(*client, item);
+    if (!drawable || client->sink.expired()) {
+        if (client) client->sliced.reset();
         mScheduler.finished(item, Clock::duration::zero(), {}, Clock::now());
         return;
     }
-    ViewState state = *client->state;
-    Request request;
-    request.kind = item.kind;
-    request.screenshot = item.screenshot;
-    request.seq = item.seq;
-    request.pass = item.pass;
-    request.stateAt = client->stateAt;
-    request.admissionScale = item.scale;
+    // A frame in slices draws the state and request it began with.
+    const SlicedFrame* sliced = client->sliced.get();
+    ViewState state = sliced ? sliced->state : *client->state;
+    Request request = sliced ? sliced->request : Request{};
+    if (!sliced) {
+        request.kind = item.kind;
+        request.screenshot = item.screenshot;
+        request.seq = item.seq;
+        request.pass = item.pass;
+        request.stateAt = client->stateAt;
+        request.admissionScale = item.scale;
+    }
     const auto start = Clock::now();
-    if (request.interactive())
+    if (request.interactive() && item.slice == 0)
         client->timings.queueWaitUs.add(clampedMicros(start - request.stateAt));
     lock.unlock();
     keep.clear();
@@ -643,21 +677,31 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
     // A frame that throws (std::bad_alloc from a huge scene, say) fails for
     // its session alone; the thread goes on with the others.
     try {
-        outcome = renderOne(client, request, state);
+        outcome = renderOne(client, request, state, item);
     } catch (const std::exception& e) {
+        client->sliced.reset();
         reportRenderException(*client, request.seq, e.what());
     } catch (...) {
+        client->sliced.reset();
         reportRenderException(*client, request.seq, "unknown exception");
     }
     const auto end = Clock::now();
     lock.lock();
-    if (outcome.rendered) {
+    client->timings.sliceUs.add(clampedMicros(end - start));
+    if (outcome.partial && client->sliced) client->sliced->renderTime += end - start;
+    if (outcome.rendered && !outcome.partial) {
         noteLhistWait(*client, outcome.pendingTask, request.seq, keep);
-        client->timings.renderUs.add(clampedMicros(end - start));
+        client->timings.renderUs.add(clampedMicros(end - start + outcome.earlierSlices));
         ++client->timings.framesRendered;
     }
     mScheduler.finished(item, end - start,
-                        {outcome.rendered, outcome.progressive, outcome.converged}, end);
+                        {outcome.rendered, outcome.progressive, outcome.converged, outcome.partial},
+                        end);
+}
+
+bool RenderService::continuesSlices(const Client& client, const WorkItem& item) const {
+    const SlicedFrame* sliced = client.sliced.get();
+    return sliced != nullptr && sliced->kind == item.kind && sliced->version == item.version;
 }
 
 void RenderService::reportRenderException(Client& client, std::uint32_t seq,
@@ -677,8 +721,79 @@ void RenderService::reportRenderException(Client& client, std::uint32_t seq,
     }
 }
 
+namespace {
+
+std::chrono::nanoseconds fromMs(double ms) {
+    return std::chrono::nanoseconds(static_cast<std::int64_t>(ms * 1e6));
+}
+
+double pixelsOf(const Frame& frame) {
+    return static_cast<double>(frame.width) * static_cast<double>(frame.height);
+}
+
+}  // namespace
+
+Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Request& request,
+                                       const ViewState& state, const WorkItem& item,
+                                       Clock::duration& earlierSlices) {
+    Renderer& renderer = *mRenderer->renderer;
+    const RenderMethod* method = renderer.findMethod(scene.method);
+    const int rowBegin = client.sliced ? client.sliced->rowsDone : 0;
+    const int rowsLeft = scene.viewport.y - rowBegin;
+    const int rows = method != nullptr && method->supportsTiles()
+                         ? sliceRows(client.sliceCost, scene.viewport.x, rowsLeft,
+                                     scene.settings.stepVoxels, mSliceBudget)
+                         : rowsLeft;
+    if (!client.sliced && rows >= rowsLeft) {  // the whole frame fits one slice
+        auto frame = renderer.render(scene, client.id);
+        if (frame)
+            client.sliceCost.add(fromMs(frame->wallMs), pixelsOf(*frame),
+                                 scene.settings.stepVoxels);
+        return frame;
+    }
+    scene.rows = {rowBegin, rowBegin + rows};
+    auto band = renderer.render(scene, client.id);
+    if (!band || band->width != scene.viewport.x || band->height != rows) {
+        client.sliced.reset();
+        if (!band) return band.error();
+        return makeError("RenderService: a band of the wrong size");
+    }
+    client.sliceCost.add(fromMs(band->wallMs), pixelsOf(*band), scene.settings.stepVoxels);
+    if (!client.sliced) {
+        auto sliced = std::make_unique<SlicedFrame>();
+        sliced->kind = item.kind;
+        sliced->version = item.version;
+        sliced->request = request;
+        sliced->state = state;
+        sliced->frameIndex = scene.settings.frameIndex;
+        sliced->frame.width = scene.viewport.x;
+        sliced->frame.height = scene.viewport.y;
+        sliced->frame.rgba.resize(static_cast<std::size_t>(scene.viewport.x) *
+                                  static_cast<std::size_t>(scene.viewport.y) * 4);
+        client.sliced = std::move(sliced);
+    }
+    SlicedFrame& sliced = *client.sliced;
+    Frame& whole = sliced.frame;
+    std::copy(band->rgba.begin(), band->rgba.end(),
+              whole.rgba.begin() + static_cast<std::ptrdiff_t>(rowBegin) * scene.viewport.x * 4);
+    whole.gpuMs += band->gpuMs;
+    whole.wallMs += band->wallMs;
+    whole.structureBytes = band->structureBytes;
+    whole.structures = std::move(band->structures);
+    whole.stats = std::move(band->stats);
+    whole.stats["slices"] = static_cast<double>(item.slice + 1);
+    if (band->pendingTask) whole.pendingTask = band->pendingTask;
+    sliced.rowsDone += rows;
+    if (sliced.rowsDone < scene.viewport.y) return Frame{};  // height 0: rows left
+    Frame done = std::move(whole);
+    earlierSlices = sliced.renderTime;
+    client.sliced.reset();
+    return done;
+}
+
 RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& client,
-                                                const Request& request, const ViewState& state) {
+                                                const Request& request, const ViewState& state,
+                                                const WorkItem& item) {
     Outcome outcome;
     auto sink = client->sink.lock();
     if (!sink) return outcome;
@@ -702,7 +817,10 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     // freeze into visible banding while the user moves; final frames use one
     // fixed pattern, so the same state always gives the same pixels (stills
     // and screenshots are reproducible, checksums comparable).
-    scene.settings.frameIndex = request.interactive() ? ++client->frameIndex : 0;
+    if (client->sliced)
+        scene.settings.frameIndex = client->sliced->frameIndex;  // every band alike
+    else
+        scene.settings.frameIndex = request.interactive() ? ++client->frameIndex : 0;
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);
@@ -717,7 +835,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         scene.settings.stepVoxels = finalStep;
     }
     scene.viewport = size;
-    auto frame = mRenderer->renderer->render(scene, client->id);
+    auto frame = drawSlice(*client, scene, request, state, item, outcome.earlierSlices);
     mMetrics.gpuMemoryBytes = mRenderer->renderer->cache().totalBytes();
     mMetrics.structureCache.publish(mRenderer->renderer->cache().stats());
     if (!frame) {
@@ -736,6 +854,10 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     }
     client->lastRenderError.clear();
     outcome.rendered = true;
+    if (frame->height == 0) {  // a slice: rows left to draw
+        outcome.partial = true;
+        return outcome;
+    }
     outcome.pendingTask = frame->pendingTask;
     ++mMetrics.framesRendered;
     mMetrics.renderTime.add(static_cast<std::uint64_t>(frame->wallMs * 1000.0));

@@ -33,6 +33,9 @@ protocol::SessionStats SessionTimings::summary(std::uint64_t framesDropped,
     s.encodeP95Us = encodeUs.percentile(0.95);
     s.latencyP50Us = latencyUs.percentile(0.5);
     s.latencyP95Us = latencyUs.percentile(0.95);
+    s.sliceP50Us = sliceUs.percentile(0.5);
+    s.sliceP95Us = sliceUs.percentile(0.95);
+    s.sliceMaxUs = sliceUs.percentile(1.0);
     s.framesRendered = framesRendered;
     s.framesDropped = framesDropped;
     s.renderSeconds = renderSeconds;

@@ -8,6 +8,7 @@ target_sources(obscura_service PRIVATE
     session/RenderService.cpp
     session/SessionHandlers.cpp
     session/SessionTimings.cpp
+    session/SlicePlanner.cpp
     session/ShareRegistry.cpp
     session/StateHandlers.cpp
     session/WebSocketSession.cpp

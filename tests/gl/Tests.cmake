@@ -16,6 +16,7 @@ target_sources(obscura_gl_tests PRIVATE
     support/GoldenImage.cpp
     gl/ShaderGLTest.cpp
     gl/RaycastGLTest.cpp
+    gl/BandGLTest.cpp
     gl/ReferenceGLTest.cpp
     gl/SatGLTest.cpp
     gl/Dsat3dGLTest.cpp

@@ -120,7 +120,7 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(PickResult{11, false, {}, {}, 0});
     s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3, std::nullopt});
     s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3,
-                      SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 77, 4, 1.25}});
+                      SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 3000, 8000, 9500, 77, 4, 1.25}});
     s.push_back(SessionJoined{13, "session-42", SessionRole::Viewer, 2});
     s.push_back(ServerBye{"idle_timeout"});
     s.push_back(MeshAdded{25, "screw", 128});

@@ -38,7 +38,7 @@ endforeach()
 # obscura_server to check pick values.
 add_executable(obscura_session_tests server/ProgressiveGLTest.cpp server/PickGLTest.cpp
     server/SharedSessionGLTest.cpp server/CliGLTest.cpp server/FairnessGLTest.cpp
-    server/ServerProcess.cpp)
+    server/SliceGLTest.cpp server/ServerProcess.cpp)
 target_link_libraries(obscura_session_tests PRIVATE obscura_client obscura_server obscura_warnings
     GTest::gtest_main obscura::oiio)
 target_compile_definitions(obscura_session_tests PRIVATE
@@ -57,7 +57,8 @@ foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
         CliGLTest.BenchPrintsLatencyFigures
         CliGLTest.BenchWithANeighbourEndsWithTheFairnessLine
         CliGLTest.BenchRefusesTooManyNeighboursAndBadHeavyValues
-        FairnessGLTest.LightClientIsServedBetweenHeavySlices)
+        FairnessGLTest.LightClientIsServedBetweenHeavySlices
+        SliceGLTest.LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels)
     add_test(NAME ${test} COMMAND obscura_session_tests --gtest_filter=${test})
     set_tests_properties(${test} PROPERTIES TIMEOUT 120)
 endforeach()

@@ -15,6 +15,7 @@ using std::chrono::milliseconds;
 constexpr WorkResult PLAIN{true, false, false};
 constexpr WorkResult REFINING{true, true, false};
 constexpr WorkResult CONVERGED{true, true, true};
+constexpr WorkResult SLICE{true, false, false, true};  // one slice of a longer frame
 
 // Takes the next item, renders it for `cost` (advancing `now`) and reports it.
 std::optional<WorkItem> runOne(FrameScheduler& s, Clock::time_point& now,
@@ -359,6 +360,135 @@ TEST(FrameSchedulerTest, EqualSessionsKeepTheirScale) {
     }
     EXPECT_DOUBLE_EQ(s.interactiveScale(1), 1.0);
     EXPECT_DOUBLE_EQ(s.interactiveScale(2), 1.0);
+}
+
+// Slices: a still drawn in slices lets another session's interactive frame
+// in between, goes on where it stopped, and counts as one frame.
+TEST(FrameSchedulerTest, StillInSlicesLetsOthersInteractiveFramesBetween) {
+    FrameScheduler s({milliseconds(0), 4});
+    s.addSession(1);
+    s.addSession(2);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    runOne(s, now, {});  // 1 interactive
+    runOne(s, now, {});  // 1 final
+    ASSERT_TRUE(s.requestStill(1, 3, false));
+    auto item = runOne(s, now, {{1, milliseconds(40)}}, SLICE);
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Still);
+    EXPECT_EQ(item->slice, 0u);
+    // Session 2's input arrives while the still is in slices: its frame
+    // goes first, then the still's next slice (not a new still).
+    s.update(2, 9, now);
+    item = runOne(s, now, {});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 2u);
+    EXPECT_EQ(item->kind, WorkKind::Interactive);
+    item = s.next(now).work;  // 2's final (idle 0) beats the still's slice
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 2u);
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    s.finished(*item, milliseconds(1), PLAIN, now);
+    item = runOne(s, now, {{1, milliseconds(40)}}, SLICE);
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 1u);
+    EXPECT_EQ(item->kind, WorkKind::Still);
+    EXPECT_EQ(item->slice, 1u);
+    EXPECT_EQ(item->seq, 3u);
+    item = runOne(s, now, {{1, milliseconds(40)}}, PLAIN);  // the last slice
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->slice, 2u);
+    EXPECT_FALSE(s.next(now).work);              // one still, drawn once
+    EXPECT_NEAR(s.usedSeconds(1), 0.122, 1e-9);  // every slice is charged
+}
+
+// A final frame in slices whose state new input replaced is dropped; the
+// new input's interactive frame comes instead.
+TEST(FrameSchedulerTest, NewInputDropsFinalFrameInSlices) {
+    FrameScheduler s({milliseconds(0), 4});
+    s.addSession(1);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    runOne(s, now, {});
+    auto item = runOne(s, now, {}, SLICE);
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    s.update(1, 2, now);
+    item = runOne(s, now, {});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Interactive);
+    EXPECT_EQ(item->seq, 2u);
+    EXPECT_EQ(item->slice, 0u);
+    item = runOne(s, now, {});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    EXPECT_EQ(item->seq, 2u);
+    EXPECT_EQ(item->slice, 0u);  // begun afresh, not the old one's next slice
+}
+
+// An interactive frame in slices is finished even when new input arrives
+// meanwhile: a user who never stops moving still sees frames.
+TEST(FrameSchedulerTest, InteractiveFrameInSlicesIsFinishedDespiteNewInput) {
+    FrameScheduler s({milliseconds(0), 4});
+    s.addSession(1);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    auto item = runOne(s, now, {}, SLICE);
+    ASSERT_TRUE(item);
+    s.update(1, 2, now);
+    item = runOne(s, now, {});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Interactive);
+    EXPECT_EQ(item->seq, 1u);
+    EXPECT_EQ(item->slice, 1u);
+    item = runOne(s, now, {});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->seq, 2u);
+    EXPECT_EQ(item->slice, 0u);
+}
+
+// Admission sees a sliced interactive frame's whole cost, not its slices'.
+TEST(FrameSchedulerTest, SlicedInteractiveFrameCountsWholeForAdmission) {
+    FrameScheduler s({milliseconds(1000), 8, milliseconds(50)});
+    s.addSession(1);
+    s.addSession(2);
+    auto now = Clock::now();
+    for (int round = 0; round < 3; ++round) {
+        s.update(1, static_cast<std::uint32_t>(round + 1), now);
+        s.update(2, static_cast<std::uint32_t>(round + 1), now);
+        // Session 1's frames take four 40 ms slices (160 ms), 2's take 5 ms.
+        for (int slice = 0; slice < 5; ++slice) {
+            auto choice = s.next(now);
+            ASSERT_TRUE(choice.work);
+            const bool heavy = choice.work->session == 1;
+            const milliseconds cost = heavy ? milliseconds(40) : milliseconds(5);
+            now += cost;
+            const bool last = !heavy || choice.work->slice == 3;
+            s.finished(*choice.work, cost, last ? PLAIN : SLICE, now);
+        }
+        s.acknowledge(1, 100);
+        s.acknowledge(2, 100);
+    }
+    EXPECT_LT(s.interactiveScale(1), 1.0);
+    EXPECT_DOUBLE_EQ(s.interactiveScale(2), 1.0);
+}
+
+// A slice waits for the window like any frame: the window is the client's.
+TEST(FrameSchedulerTest, SlicesWaitForTheWindow) {
+    FrameScheduler s({milliseconds(0), 1});
+    s.addSession(1);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    auto first = s.next(now).work;
+    ASSERT_TRUE(first);
+    ASSERT_TRUE(s.reserveFrame(1));
+    s.finished(*first, milliseconds(1), PLAIN, now);
+    ASSERT_TRUE(s.requestStill(1, 2, false));
+    EXPECT_FALSE(s.next(now).work);  // window full: not even a slice
+    s.acknowledge(1, 1);
+    auto item = runOne(s, now, {}, SLICE);
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Final);
 }
 
 }  // namespace

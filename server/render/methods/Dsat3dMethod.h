@@ -19,6 +19,7 @@ class Dsat3dMethod final : public RenderMethod {
     }
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
+    bool supportsTiles() const override { return true; }
     Status render(RenderContext& context, FrameTarget& target) override;
     // The cache key of the volume's density table (tests look it up).
     static std::string densitySatKey(const Scene& scene);

@@ -24,6 +24,7 @@ class LhistMethod final : public RenderMethod {
     }
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
+    bool supportsTiles() const override { return true; }
     Status render(RenderContext& context, FrameTarget& target) override;
 
     // The preprocessing parameters the scene's method parameters select.

@@ -25,6 +25,7 @@ class LightVolumeMethod final : public RenderMethod {
     }
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
+    bool supportsTiles() const override { return true; }
     Status render(RenderContext& context, FrameTarget& target) override;
     // The cache keys of the volume's illumination and eye volumes (tests).
     static std::string illuminationKey(const Scene& scene);

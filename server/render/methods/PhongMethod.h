@@ -14,6 +14,7 @@ class PhongMethod final : public RenderMethod {
     }
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
+    bool supportsTiles() const override { return true; }
     bool drawsMeshes() const override { return true; }  // depth-composited, no AO
     Status render(RenderContext& context, FrameTarget& target) override;
 };

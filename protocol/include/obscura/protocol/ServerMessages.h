@@ -125,6 +125,10 @@ struct SessionStats {
     std::uint32_t encodeP95Us = 0;
     std::uint32_t latencyP50Us = 0;  // input arrival to the frame handed to the connection
     std::uint32_t latencyP95Us = 0;
+    // Each turn on the render thread (a frame, or one slice of a long one).
+    std::uint32_t sliceP50Us = 0;
+    std::uint32_t sliceP95Us = 0;
+    std::uint32_t sliceMaxUs = 0;
     std::uint64_t framesRendered = 0;
     std::uint64_t framesDropped = 0;  // states never drawn: the window was full
     double renderSeconds = 0.0;       // render time charged to it (fair share)

@@ -12,9 +12,10 @@ namespace obscura {
 
 class PixelReadback {
   public:
-    // Starts the copy of an RGBA8 texture's level 0 into the PBO; an error
-    // when the PBO cannot be allocated.
-    Status start(const GlTexture& texture, int width, int height);
+    // Starts the copy of rows [firstRow, firstRow + rows) (GL order: row 0
+    // at the bottom) of an RGBA8 texture's level 0, `width` texels wide,
+    // into the PBO; an error when the PBO cannot be allocated.
+    Status start(const GlTexture& texture, int width, int rows, int firstRow = 0);
     // Waits for the copy, at most `timeout`, and returns tightly packed RGBA8
     // rows, bottom row first (GL order); an error when the wait timed out.
     Result<std::vector<std::uint8_t>> finish(std::chrono::nanoseconds timeout);

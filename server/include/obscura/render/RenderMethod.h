@@ -44,6 +44,13 @@ class RenderMethod {
     // Whether the method draws Scene::meshes (docs/meshes.md); the renderer
     // rejects a scene with meshes for one that does not.
     virtual bool drawsMeshes() const { return false; }
+    // Whether a band of rows (Scene::rows) can be drawn on its own: true for
+    // methods whose every pixel is its own ray, drawn by drawRaycast straight
+    // into the frame target, so that the bands of a frame put together are
+    // the whole frame's pixels exactly. Screen-space passes (blurs, buffers
+    // of another size, slice-by-slice compositing) read across a band's
+    // border and say false.
+    virtual bool supportsTiles() const { return false; }
     // Draws into `target` (already sized to the viewport). The context gives
     // the scene, the structure cache and the shared programs.
     virtual Status render(RenderContext& context, FrameTarget& target) = 0;

@@ -20,7 +20,8 @@ namespace obscura {
 
 struct Frame {
     int width = 0;
-    int height = 0;
+    int height = 0;                  // rows in `rgba`: the band drawn (Scene::rows) or the viewport
+    int rowBegin = 0;                // the viewport row of rgba's first row
     std::vector<std::uint8_t> rgba;  // RGBA8, top row first
     double gpuMs = 0.0;              // GPU time of the method's passes (see Renderer.cpp)
     double wallMs = 0.0;             // CPU wall time of render + readback
@@ -56,6 +57,8 @@ class Renderer {
     const RenderMethod* findMethod(std::string_view name) const;
     const std::vector<std::unique_ptr<RenderMethod>>& methods() const { return mMethods; }
     StructureCache& cache() { return mCache; }
+    // llvmpipe, softpipe or SwiftShader: the GL work runs on the CPU.
+    bool softwareRasteriser() const { return mSoftwareRasteriser; }
     // Where the lhist method gets its preprocessing (shared, thread-safe);
     // without one it is computed synchronously in memory.
     void setLhistStore(std::shared_ptr<LhistStore> store) { mLhistStore = std::move(store); }

@@ -51,6 +51,16 @@ struct MeshInstance {
     float opacity = 1.0f;  // scales the surface's alpha and its occlusion
 };
 
+// Rows [begin, end) of the viewport, top row 0. A frame can be drawn as a
+// sequence of such bands (RenderMethod::supportsTiles), so that no single
+// draw holds the GPU for long; an empty band (the default) is the whole
+// viewport.
+struct RowBand {
+    int begin = 0;
+    int end = 0;
+    bool whole() const { return end <= begin; }
+};
+
 struct Scene {
     std::shared_ptr<const Volume> volume;
     std::uint64_t volumeId = 0;  // identifies the volume's contents for caches
@@ -61,6 +71,7 @@ struct Scene {
     std::string method = "phong";
     ParameterValues parameters;  // for `method`; defaults filled in by the renderer
     glm::ivec2 viewport{512, 512};
+    RowBand rows;  // the part of the viewport to draw; whole() by default
     std::vector<MeshInstance> meshes;
     // Structure ids per voxel for vom's structure selection (uint8/uint16,
     // the volume's dims; obscura/volume/LabelVolume.h); null when none.

@@ -22,6 +22,11 @@
 //    its frames are cheap or it is alone, so one heavy viewport cannot make
 //    every other user wait, and sessions of equal cost keep theirs.
 //
+// 5. Slices: a long frame is drawn as a sequence of bounded slices (bands
+//    of rows), each a turn of its own, so interactive frames of others come
+//    between them. A frame once begun is finished, except a final frame or
+//    refinement pass whose state a new input replaced: that one is dropped.
+//
 // A session's state versions live here: update() makes a new version, owed
 // an interactive frame at once, then a final frame once the session has been
 // quiet for `idle`, then refinement passes while its method reports them.
@@ -48,6 +53,9 @@ struct WorkItem {
     bool screenshot = false;    // Still only: PNG and checksum
     std::uint16_t pass = 0;     // Final and Refinement: the progressive pass
     double scale = 1.0;         // Interactive: factor on the session's interactive scale
+    // 0: a frame begins. k > 0: the frame begun k slices ago goes on (the
+    // render service keeps its state and the rows drawn so far).
+    std::uint32_t slice = 0;
 };
 
 // What came of a WorkItem, for finished().
@@ -55,6 +63,9 @@ struct WorkResult {
     bool rendered = false;
     bool progressive = false;  // the method reported a sample count
     bool converged = false;
+    // One slice of a longer frame was drawn; the rest is owed (a
+    // continuation of the same item, competing like any other work).
+    bool partial = false;
 };
 
 struct SchedulerOptions {
@@ -130,6 +141,10 @@ class FrameScheduler {
         // overlaps this (or ends within a second of it) was contended.
         Clock::time_point lastDemand{};
         Clock::duration lastInteractiveCost{};  // render time of its last interactive frame
+        // The frame being drawn in slices: the item its next slice is, and
+        // the render time of its slices so far.
+        std::optional<WorkItem> continuation;
+        Clock::duration slicesCost{};
         std::optional<std::pair<std::uint32_t, bool>> still;  // seq, screenshot
         bool refining = false;
         std::uint16_t pass = 0;
@@ -146,6 +161,9 @@ class FrameScheduler {
     // frame not yet due.
     std::optional<WorkKind> wanted(Session& s, Clock::time_point now,
                                    std::optional<Clock::time_point>& wakeAt);
+    // What the session's own state asks for, continuations aside.
+    std::optional<WorkKind> wantedFresh(Session& s, Clock::time_point now,
+                                        std::optional<Clock::time_point>& wakeAt) const;
     WorkItem take(std::uint64_t id, Session& s, WorkKind kind);
     // After an interactive frame that took `used` and ended at `now`:
     // admission's new factor.

@@ -49,6 +49,11 @@ struct RenderServiceOptions {
     int encodeWorkers = 0;  // config `encode_workers`; 0: EncoderPool::defaultWorkers()
     // config `interactive_budget_ms`: FrameScheduler's admission threshold.
     int interactiveBudgetMs = 50;
+    // config `slice_budget_ms`: the render time one slice of a long frame
+    // may take (FrameScheduler.h rule 5). 0: the default, 30 ms on a
+    // software rasteriser (about one 512^2 phong frame on llvmpipe) and 8 ms
+    // on a GPU; negative: frames are never sliced.
+    int sliceBudgetMs = 0;
     std::size_t cacheBudgetBytes = std::size_t{1} << 30;
     RenderLimits renderLimits;  // frameTimeout: config `frame_timeout_ms`
     // Progressive refinement stops once the largest per-pixel standard
@@ -73,6 +78,8 @@ struct RenderServiceOptions {
 
 class LhistStore;
 struct LhistAvailability;
+struct Scene;
+struct Frame;
 
 class RenderService {
   public:
@@ -134,6 +141,7 @@ class RenderService {
     struct Request;
     struct Outcome;
     struct EncodedFrame;
+    struct SlicedFrame;
     // Sinks locked while mMutex is held are kept here and released only
     // after it is unlocked: dropping the last reference destroys the
     // session, whose destructor calls removeClient() (and takes mMutex).
@@ -148,7 +156,18 @@ class RenderService {
     // An encoder worker: encodes and delivers one rendered frame.
     void encodeJob(Job& job, FrameEncoder& encoder);
     Outcome renderOne(const std::shared_ptr<Client>& client, const Request& request,
-                      const ViewState& state);
+                      const ViewState& state, const WorkItem& item);
+    // Render thread: the next slice of the item's frame (FrameScheduler.h
+    // rule 5), a band of rows sized by the slice planner, put together in
+    // the client's SlicedFrame; the whole frame at once when it fits one
+    // slice or its method draws no bands. The complete frame when its last
+    // rows are drawn (`earlierSlices`: the time of the slices before), else
+    // a frame of height 0.
+    Result<Frame> drawSlice(Client& client, Scene& scene, const Request& request,
+                            const ViewState& state, const WorkItem& item,
+                            Clock::duration& earlierSlices);
+    // Whether the client's frame in slices is the one `item` continues.
+    bool continuesSlices(const Client& client, const WorkItem& item) const;
     // Render thread, unlocked: an exception of that client's frame becomes an
     // `internal` error to it (and a log line).
     void reportRenderException(Client& client, std::uint32_t seq, const char* what) noexcept;
@@ -189,6 +208,7 @@ class RenderService {
     std::thread mRenderThread;
     class RendererHolder;
     std::unique_ptr<RendererHolder> mRenderer;  // render thread only
+    std::chrono::nanoseconds mSliceBudget{0};   // set when the render thread starts
     std::shared_ptr<LhistStore> mLhistStore;    // thread-safe, shared by all sessions
 };
 

@@ -30,6 +30,7 @@ struct SessionTimings {
     RecentSamples renderUs;     // every frame
     RecentSamples encodeUs;     // every frame
     RecentSamples latencyUs;    // state arrival to the frame handed over (interactive)
+    RecentSamples sliceUs;      // each turn on the render thread: a frame, or a slice of one
     std::uint64_t framesRendered = 0;
 
     protocol::SessionStats summary(std::uint64_t framesDropped, double renderSeconds) const;

@@ -1,0 +1,35 @@
+#pragma once
+// How much of a frame the next slice draws, so that one slice holds the
+// render thread for about the slice budget (config `slice_budget_ms`). The
+// cost model is the session's own measurements: render time is taken to
+// grow with pixels times samples per ray (1 / stepVoxels), and the constant
+// is a running average over its recent frames and slices, so that a method
+// or camera change is learnt within a few slices. CPU only; unit-tested in
+// tests/unit/SlicePlannerTest.cpp.
+#include <chrono>
+#include <optional>
+
+namespace obscura {
+
+class SliceCost {
+  public:
+    // A frame or slice of `pixels` at `stepVoxels` took `took`.
+    void add(std::chrono::nanoseconds took, double pixels, double stepVoxels);
+    // Nanoseconds per pixel at one sample per voxel; nothing before the
+    // first measurement.
+    std::optional<double> nsPerPixelSample() const { return mEstimate; }
+
+  private:
+    std::optional<double> mEstimate;
+};
+
+// Without a measurement, a slice draws at most this many pixels: a probe
+// cheap enough on any renderer, after which the estimate exists.
+inline constexpr double SLICE_PROBE_PIXELS = 65536.0;
+
+// Rows of `width` pixels for the next slice, 1..rowsLeft: as many as fit
+// `budget` by `cost`'s estimate. A budget of zero means no slicing (all rows).
+int sliceRows(const SliceCost& cost, int width, int rowsLeft, double stepVoxels,
+              std::chrono::nanoseconds budget);
+
+}  // namespace obscura

@@ -1,0 +1,29 @@
+#include "obscura/session/SlicePlanner.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace obscura {
+
+void SliceCost::add(std::chrono::nanoseconds took, double pixels, double stepVoxels) {
+    if (!(pixels > 0.0) || !(stepVoxels > 0.0) || took.count() <= 0) return;
+    const double sample = static_cast<double>(took.count()) * stepVoxels / pixels;
+    // Half the weight on the newest: a change of method is learnt in a few
+    // slices, and one slow slice (a structure built) is forgotten as fast.
+    mEstimate = mEstimate ? 0.5 * *mEstimate + 0.5 * sample : sample;
+}
+
+int sliceRows(const SliceCost& cost, int width, int rowsLeft, double stepVoxels,
+              std::chrono::nanoseconds budget) {
+    if (rowsLeft <= 1 || width <= 0 || budget.count() <= 0 || !(stepVoxels > 0.0))
+        return std::max(rowsLeft, 1);
+    double rows = SLICE_PROBE_PIXELS / width;
+    if (const auto ns = cost.nsPerPixelSample(); ns && *ns > 0.0) {
+        const double rowNs = *ns * width / stepVoxels;
+        rows = static_cast<double>(budget.count()) / rowNs;
+    }
+    if (!(rows < rowsLeft)) return rowsLeft;  // also NaN and infinity
+    return std::clamp(static_cast<int>(std::floor(rows)), 1, rowsLeft);
+}
+
+}  // namespace obscura

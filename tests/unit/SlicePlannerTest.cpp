@@ -1,0 +1,64 @@
+// The slice planner (SlicePlanner.h): how many rows a slice draws.
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "obscura/session/SlicePlanner.h"
+
+namespace obscura {
+namespace {
+
+using std::chrono::milliseconds;
+using std::chrono::nanoseconds;
+
+TEST(SlicePlannerTest, WithoutMeasurementTheFirstSliceIsAProbe) {
+    const SliceCost none;
+    // 4096 wide: 65536 / 4096 = 16 rows.
+    EXPECT_EQ(sliceRows(none, 4096, 4096, 0.25, milliseconds(30)), 16);
+    // A frame smaller than the probe is drawn whole.
+    EXPECT_EQ(sliceRows(none, 200, 100, 0.5, milliseconds(30)), 100);
+}
+
+TEST(SlicePlannerTest, RowsFitTheBudgetByTheMeasuredCost) {
+    SliceCost cost;
+    // 512x512 at step 0.5 took 40 ms: 40e6 * 0.5 / 262144 ns per pixel-sample.
+    cost.add(milliseconds(40), 512.0 * 512.0, 0.5);
+    // The same frame in 10 ms slices: a quarter of its rows.
+    EXPECT_EQ(sliceRows(cost, 512, 512, 0.5, milliseconds(10)), 128);
+    // Twice the samples per ray (step 0.25): half the rows.
+    EXPECT_EQ(sliceRows(cost, 512, 512, 0.25, milliseconds(10)), 64);
+    // 8x the width: an eighth of the rows.
+    EXPECT_EQ(sliceRows(cost, 4096, 4096, 0.5, milliseconds(10)), 16);
+    // What is left when it fits.
+    EXPECT_EQ(sliceRows(cost, 512, 100, 0.5, milliseconds(10)), 100);
+}
+
+TEST(SlicePlannerTest, AtLeastOneRowAndNoSlicingWithoutBudget) {
+    SliceCost cost;
+    cost.add(milliseconds(1000), 16.0, 1.0);  // a row costs far over the budget
+    EXPECT_EQ(sliceRows(cost, 4096, 4096, 1.0, milliseconds(10)), 1);
+    EXPECT_EQ(sliceRows(cost, 4096, 4096, 1.0, nanoseconds(0)), 4096);
+    EXPECT_EQ(sliceRows(cost, 4096, 0, 1.0, milliseconds(10)), 1);
+}
+
+TEST(SlicePlannerTest, EstimateFollowsRecentMeasurements) {
+    SliceCost cost;
+    cost.add(milliseconds(100), 1000.0, 1.0);  // 100000 ns per pixel-sample
+    cost.add(milliseconds(10), 1000.0, 1.0);   // then 10000
+    ASSERT_TRUE(cost.nsPerPixelSample());
+    EXPECT_DOUBLE_EQ(*cost.nsPerPixelSample(), 55000.0);
+    for (int i = 0; i < 20; ++i) cost.add(milliseconds(10), 1000.0, 1.0);
+    EXPECT_NEAR(*cost.nsPerPixelSample(), 10000.0, 1.0);
+}
+
+TEST(SlicePlannerTest, NonsenseMeasurementsAreIgnored) {
+    SliceCost cost;
+    cost.add(milliseconds(10), 0.0, 1.0);
+    cost.add(milliseconds(10), std::numeric_limits<double>::quiet_NaN(), 1.0);
+    cost.add(milliseconds(0), 100.0, 1.0);
+    cost.add(milliseconds(10), 100.0, 0.0);
+    EXPECT_FALSE(cost.nsPerPixelSample());
+}
+
+}  // namespace
+}  // namespace obscura
