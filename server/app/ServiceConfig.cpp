@@ -25,6 +25,8 @@ void applyServiceConfig(const nlohmann::json& config, ServerOptions& options) {
     s.uploadTtlSeconds = j.value("upload_ttl_s", s.uploadTtlSeconds);
     s.maxSharesPerSession = j.value("max_shares_per_session", s.maxSharesPerSession);
     s.maxStillPixels = j.value("max_still_pixels", s.maxStillPixels);
+    options.render.maxPixelSamplesPerSecond =
+        j.value("max_pixel_samples_per_s", options.render.maxPixelSamplesPerSecond);
 }
 
 Status applyGpuBudgetConfig(const nlohmann::json& config, ServerOptions& options) {

@@ -82,9 +82,30 @@ void FrameScheduler::release(std::uint64_t session, std::uint32_t frameId) {
         it->second.outstanding.erase(frameId);
 }
 
+void FrameScheduler::refill(Session& s, Clock::time_point now) const {
+    const double rate = mOptions.maxPixelSamplesPerSecond;
+    if (!s.creditAt) s.credit = rate;  // a new session starts with a second's worth
+    const double elapsed =
+        s.creditAt ? std::chrono::duration<double>(now - *s.creditAt).count() : 0.0;
+    s.credit = std::min(rate, s.credit + rate * std::max(elapsed, 0.0));
+    s.creditAt = now;
+}
+
+bool FrameScheduler::overCap(Session& s, Clock::time_point now,
+                             std::optional<Clock::time_point>& wakeAt) const {
+    const double rate = mOptions.maxPixelSamplesPerSecond;
+    if (!(rate > 0.0)) return false;
+    refill(s, now);
+    if (s.credit >= 0.0) return false;
+    const auto back = now + std::chrono::duration_cast<Clock::duration>(
+                                std::chrono::duration<double>(-s.credit / rate));
+    if (!wakeAt || back < *wakeAt) wakeAt = back;
+    return true;
+}
+
 std::optional<WorkKind> FrameScheduler::wanted(Session& s, Clock::time_point now,
                                                std::optional<Clock::time_point>& wakeAt) {
-    if (s.busy) return std::nullopt;
+    if (s.busy || overCap(s, now, wakeAt)) return std::nullopt;
     if (s.continuation) {
         // A full-quality frame of a state that input replaced is of no use.
         const WorkKind kind = s.continuation->kind;
@@ -190,6 +211,10 @@ void FrameScheduler::finished(const WorkItem& item, Clock::duration used, const 
     Session& s = it->second;
     s.busy = false;
     s.used += std::chrono::duration<double>(used).count();
+    if (mOptions.maxPixelSamplesPerSecond > 0.0) {
+        refill(s, now);
+        s.credit -= std::max(result.pixelSamples, 0.0);
+    }
     if (result.partial) {
         s.continuation = item;
         ++s.continuation->slice;

@@ -102,6 +102,7 @@ struct RenderService::SlicedFrame {
 
 struct RenderService::Outcome {
     bool partial = false;             // a slice drawn, rows left to draw
+    double pixelSamples = 0.0;        // drawn by this turn (the session's cap)
     Clock::duration earlierSlices{};  // a frame drawn in slices: the time of all but the last
     bool rendered = false;
     bool progressive = false;  // the method reported a sample count
@@ -130,7 +131,8 @@ RenderService::RenderService(RenderServiceOptions options, ServerMetrics& metric
     : mOptions(std::move(options)),
       mMetrics(metrics),
       mScheduler({std::chrono::milliseconds(mOptions.idleMs), mOptions.maxFramesInFlight,
-                  std::chrono::milliseconds(mOptions.interactiveBudgetMs)}) {
+                  std::chrono::milliseconds(mOptions.interactiveBudgetMs), 0.25,
+                  mOptions.maxPixelSamplesPerSecond}) {
     LhistStoreOptions lhist;
     lhist.background = true;
     // Leave a core to the render thread (llvmpipe renders on the CPU).
@@ -695,7 +697,8 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
         ++client->timings.framesRendered;
     }
     mScheduler.finished(item, end - start,
-                        {outcome.rendered, outcome.progressive, outcome.converged, outcome.partial},
+                        {outcome.rendered, outcome.progressive, outcome.converged, outcome.partial,
+                         outcome.pixelSamples},
                         end);
 }
 
@@ -731,11 +734,20 @@ double pixelsOf(const Frame& frame) {
     return static_cast<double>(frame.width) * static_cast<double>(frame.height);
 }
 
+// The samples of a ray through the whole volume at the scene's step: the
+// cap's measure of a pixel's work (security.max_pixel_samples_per_s).
+double raySamples(const Scene& scene) {
+    const glm::dvec3 spacing = scene.volume->spacing;
+    const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
+    const double diagonal = glm::length(glm::dvec3(scene.volume->dims) * spacing) / minSpacing;
+    return std::max(1.0, diagonal / std::max(1e-3, static_cast<double>(scene.settings.stepVoxels)));
+}
+
 }  // namespace
 
 Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Request& request,
                                        const ViewState& state, const WorkItem& item,
-                                       Clock::duration& earlierSlices) {
+                                       Outcome& outcome) {
     Renderer& renderer = *mRenderer->renderer;
     const RenderMethod* method = renderer.findMethod(scene.method);
     const int rowBegin = client.sliced ? client.sliced->rowsDone : 0;
@@ -746,9 +758,11 @@ Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Reque
                          : rowsLeft;
     if (!client.sliced && rows >= rowsLeft) {  // the whole frame fits one slice
         auto frame = renderer.render(scene, client.id);
-        if (frame)
+        if (frame) {
             client.sliceCost.add(fromMs(frame->wallMs), pixelsOf(*frame),
                                  scene.settings.stepVoxels);
+            outcome.pixelSamples = pixelsOf(*frame) * raySamples(scene);
+        }
         return frame;
     }
     scene.rows = {rowBegin, rowBegin + rows};
@@ -759,6 +773,7 @@ Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Reque
         return makeError("RenderService: a band of the wrong size");
     }
     client.sliceCost.add(fromMs(band->wallMs), pixelsOf(*band), scene.settings.stepVoxels);
+    outcome.pixelSamples = pixelsOf(*band) * raySamples(scene);
     if (!client.sliced) {
         auto sliced = std::make_unique<SlicedFrame>();
         sliced->kind = item.kind;
@@ -786,7 +801,7 @@ Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Reque
     sliced.rowsDone += rows;
     if (sliced.rowsDone < scene.viewport.y) return Frame{};  // height 0: rows left
     Frame done = std::move(whole);
-    earlierSlices = sliced.renderTime;
+    outcome.earlierSlices = sliced.renderTime;
     client.sliced.reset();
     return done;
 }
@@ -835,7 +850,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         scene.settings.stepVoxels = finalStep;
     }
     scene.viewport = size;
-    auto frame = drawSlice(*client, scene, request, state, item, outcome.earlierSlices);
+    auto frame = drawSlice(*client, scene, request, state, item, outcome);
     mMetrics.gpuMemoryBytes = mRenderer->renderer->cache().totalBytes();
     mMetrics.structureCache.publish(mRenderer->renderer->cache().stats());
     if (!frame) {

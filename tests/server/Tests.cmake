@@ -58,6 +58,7 @@ foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
         CliGLTest.BenchWithANeighbourEndsWithTheFairnessLine
         CliGLTest.BenchRefusesTooManyNeighboursAndBadHeavyValues
         FairnessGLTest.LightClientIsServedBetweenHeavySlices
+        FairnessCapGLTest.PixelSampleCapHoldsASessionToItsRate
         SliceGLTest.LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels)
     add_test(NAME ${test} COMMAND obscura_session_tests --gtest_filter=${test})
     set_tests_properties(${test} PROPERTIES TIMEOUT 120)

@@ -491,5 +491,49 @@ TEST(FrameSchedulerTest, SlicesWaitForTheWindow) {
     EXPECT_EQ(item->kind, WorkKind::Final);
 }
 
+// The cap on pixels x samples per second: a session that keeps asking is
+// held to the cap's rate (after the second's worth it starts with), and
+// told when to come back, while another session is not held back.
+TEST(FrameSchedulerTest, PixelSampleCapHoldsASessionToItsRate) {
+    SchedulerOptions options{milliseconds(1000), 8};
+    options.maxPixelSamplesPerSecond = 1e6;
+    FrameScheduler s(options);
+    s.addSession(1);
+    s.addSession(2);
+    auto now = Clock::now();
+    const auto start = now;
+    int frames = 0;
+    for (int i = 0; i < 400 && now - start < std::chrono::seconds(3); ++i) {
+        s.update(1, static_cast<std::uint32_t>(i + 1), now);
+        auto choice = s.next(now);
+        if (!choice.work) {
+            ASSERT_TRUE(choice.wakeAt) << "a capped session must be told when to come back";
+            EXPECT_GT(*choice.wakeAt, now);
+            now = *choice.wakeAt;
+            continue;
+        }
+        now += milliseconds(1);
+        // Each frame draws 250000 pixel-samples: 4 per second at the cap.
+        s.finished(*choice.work, milliseconds(1), {true, false, false, false, 250000.0}, now);
+        s.acknowledge(1, 1000);
+        ++frames;
+    }
+    // 3 s at 4 frames/s, plus the second's worth it began with (4), give or
+    // take the frame in progress at either end.
+    EXPECT_GE(frames, 14);
+    EXPECT_LE(frames, 18);
+    // The other session has its own credit: it is drawn at once, whatever
+    // session 1 does.
+    s.update(2, 1, now);
+    bool drawn = false;
+    for (int i = 0; i < 3 && !drawn; ++i) {
+        auto item = s.next(now).work;
+        if (!item) break;
+        drawn = item->session == 2;
+        s.finished(*item, milliseconds(1), {true, false, false, false, 250000.0}, now);
+    }
+    EXPECT_TRUE(drawn);
+}
+
 }  // namespace
 }  // namespace obscura

@@ -27,6 +27,10 @@
 //    between them. A frame once begun is finished, except a final frame or
 //    refinement pass whose state a new input replaced: that one is dropped.
 //
+// 6. Cap: a session may draw at most `maxPixelSamplesPerSecond` (a token
+//    bucket holding one second's worth): one over it waits, whatever the
+//    load, until its credit is back.
+//
 // A session's state versions live here: update() makes a new version, owed
 // an interactive frame at once, then a final frame once the session has been
 // quiet for `idle`, then refinement passes while its method reports them.
@@ -66,6 +70,8 @@ struct WorkResult {
     // One slice of a longer frame was drawn; the rest is owed (a
     // continuation of the same item, competing like any other work).
     bool partial = false;
+    // Pixels times ray samples drawn, charged against the session's cap.
+    double pixelSamples = 0.0;
 };
 
 struct SchedulerOptions {
@@ -75,6 +81,9 @@ struct SchedulerOptions {
     // session's interactive scale (config `interactive_budget_ms`).
     std::chrono::milliseconds interactiveBudget{50};
     double minInteractiveScale = 0.25;
+    // Each session's cap on pixels times ray samples drawn per second
+    // (config `security.max_pixel_samples_per_s`); 0: no cap.
+    double maxPixelSamplesPerSecond = 0.0;
 };
 
 class FrameScheduler {
@@ -150,9 +159,11 @@ class FrameScheduler {
         std::uint16_t pass = 0;
         bool blockedCounted = false;
         std::uint64_t blocked = 0;
-        bool busy = false;   // an item of it is being drawn
-        double used = 0.0;   // charged render time, seconds (fairness)
-        double scale = 1.0;  // admission's factor on its interactive scale
+        bool busy = false;                          // an item of it is being drawn
+        double used = 0.0;                          // charged render time, seconds (fairness)
+        double scale = 1.0;                         // admission's factor on its interactive scale
+        double credit = 0.0;                        // the cap's token bucket, in pixel-samples
+        std::optional<Clock::time_point> creditAt;  // when `credit` was last brought up to date
         std::set<std::uint32_t> outstanding;
         std::uint32_t nextFrameId = 0;
     };
@@ -161,6 +172,10 @@ class FrameScheduler {
     // frame not yet due.
     std::optional<WorkKind> wanted(Session& s, Clock::time_point now,
                                    std::optional<Clock::time_point>& wakeAt);
+    // Whether the session is over its cap now (then `wakeAt` learns when it
+    // is under it again); brings its credit up to date.
+    bool overCap(Session& s, Clock::time_point now, std::optional<Clock::time_point>& wakeAt) const;
+    void refill(Session& s, Clock::time_point now) const;
     // What the session's own state asks for, continuations aside.
     std::optional<WorkKind> wantedFresh(Session& s, Clock::time_point now,
                                         std::optional<Clock::time_point>& wakeAt) const;

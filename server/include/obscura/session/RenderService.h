@@ -54,6 +54,11 @@ struct RenderServiceOptions {
     // software rasteriser (about one 512^2 phong frame on llvmpipe) and 8 ms
     // on a GPU; negative: frames are never sliced.
     int sliceBudgetMs = 0;
+    // config `security.max_pixel_samples_per_s`: each session's cap on
+    // pixels times ray samples (through the whole volume at the frame's step)
+    // drawn per second; 0: none. The default binds only on fast GPUs: about
+    // six 4096^2 frames of 1000 samples a ray per second.
+    double maxPixelSamplesPerSecond = 1e11;
     std::size_t cacheBudgetBytes = std::size_t{1} << 30;
     RenderLimits renderLimits;  // frameTimeout: config `frame_timeout_ms`
     // Progressive refinement stops once the largest per-pixel standard
@@ -161,11 +166,10 @@ class RenderService {
     // rule 5), a band of rows sized by the slice planner, put together in
     // the client's SlicedFrame; the whole frame at once when it fits one
     // slice or its method draws no bands. The complete frame when its last
-    // rows are drawn (`earlierSlices`: the time of the slices before), else
-    // a frame of height 0.
+    // rows are drawn (outcome: the time of the slices before, and the
+    // pixel-samples drawn now), else a frame of height 0.
     Result<Frame> drawSlice(Client& client, Scene& scene, const Request& request,
-                            const ViewState& state, const WorkItem& item,
-                            Clock::duration& earlierSlices);
+                            const ViewState& state, const WorkItem& item, Outcome& outcome);
     // Whether the client's frame in slices is the one `item` continues.
     bool continuesSlices(const Client& client, const WorkItem& item) const;
     // Render thread, unlocked: an exception of that client's frame becomes an

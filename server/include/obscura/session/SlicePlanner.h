@@ -27,6 +27,11 @@ class SliceCost {
 // cheap enough on any renderer, after which the estimate exists.
 inline constexpr double SLICE_PROBE_PIXELS = 65536.0;
 
+// Nor fewer than this, whatever the estimate: a band's draw set-up and
+// readback cost the same however few its rows, and a frame this small is
+// drawn whole.
+inline constexpr double SLICE_MIN_PIXELS = 16384.0;
+
 // Rows of `width` pixels for the next slice, 1..rowsLeft: as many as fit
 // `budget` by `cost`'s estimate. A budget of zero means no slicing (all rows).
 int sliceRows(const SliceCost& cost, int width, int rowsLeft, double stepVoxels,
