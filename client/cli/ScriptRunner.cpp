@@ -60,23 +60,6 @@ nlohmann::json valueOf(const std::string& text) {
     return text;
 }
 
-// Client-side TF presets over the normalised value range (the server's
-// named presets are not part of the protocol).
-std::optional<std::vector<p::TfPoint>> tfPreset(const std::string& name) {
-    if (name == "linear") return std::vector<p::TfPoint>{{0.0, {0, 0, 0, 0}}, {1.0, {1, 1, 1, 1}}};
-    if (name == "bone")
-        return std::vector<p::TfPoint>{{0.0, {0, 0, 0, 0}},
-                                       {0.3, {0.9, 0.85, 0.75, 0}},
-                                       {0.35, {0.95, 0.9, 0.8, 0.8}},
-                                       {1.0, {1, 1, 1, 1}}};
-    if (name == "soft")
-        return std::vector<p::TfPoint>{{0.0, {0, 0, 0, 0}},
-                                       {0.1, {0.8, 0.4, 0.3, 0}},
-                                       {0.3, {0.9, 0.6, 0.4, 0.05}},
-                                       {1.0, {1, 1, 1, 0.6}}};
-    return std::nullopt;
-}
-
 const char* extensionOf(p::Encoding e) {
     switch (e) {
         case p::Encoding::Jpeg:
@@ -271,14 +254,35 @@ bool ScriptRunner::transferFunction(const Words& w) {
                     return false;
             tf.points.push_back(point);
         }
-    } else if (auto preset = tfPreset(w[1])) {
-        tf.points = *preset;
+    } else if (w.size() == 2) {
+        // tf NAME: one of the server's presets (list_presets).
+        const p::TfPreset* preset = findPreset(w[1]);
+        if (!preset) return false;
+        tf.domain = preset->domain;
+        tf.points = preset->points;
     } else {
-        mLog << "  unknown TF preset (linear, bone, soft or points ...)\n";
         return false;
     }
     mClient.send(tf);
     return true;
+}
+
+const p::TfPreset* ScriptRunner::findPreset(const std::string& name) {
+    if (!mPresets) {
+        const auto seq = mClient.send(p::ListPresets{});
+        auto reply = awaitReply<p::Presets>(mClient, seq, mLastError,
+                                            [&](const client::Incoming& i) { handle(i); });
+        if (!reply) return nullptr;
+        mPresets = std::move(reply->presets);
+    }
+    std::string names;
+    for (const p::TfPreset& preset : *mPresets) {
+        if (preset.name == name) return &preset;
+        names += (names.empty() ? "" : ", ") + preset.name;
+    }
+    mLog << "  unknown TF preset '" << name << "'; the server offers: " << names
+         << " (or tf points ...)\n";
+    return nullptr;
 }
 
 bool ScriptRunner::method(const Words& w) {

@@ -48,12 +48,16 @@ class ScriptRunner {
     // One incoming item: saves and acks a frame, logs and keeps an error.
     void handle(const client::Incoming& item);
     void saveFrame(const client::ReceivedFrame& frame);
+    // The server's preset of that name (list_presets, asked once), or null
+    // after logging the names it offers.
+    const protocol::TfPreset* findPreset(const std::string& name);
 
     client::Client& mClient;
     std::filesystem::path mOutDir;
     std::ostream& mLog;
     int mFramesSaved = 0;
     std::optional<protocol::ErrorMessage> mLastError;
+    std::optional<std::vector<protocol::TfPreset>> mPresets;
 };
 
 }  // namespace obscura::cli

@@ -5,7 +5,6 @@
 
 #include <imgui.h>
 
-#include "TfPresets.h"
 #include "obscura/protocol/ParameterValidation.h"
 
 namespace obscura::native {
@@ -64,7 +63,7 @@ PanelActions ControlPanel::draw(const SessionView& view, const ViewerStats& stat
     if (view.state == ConnectionState::Connected) {
         drawDatasets(view, send);
         drawMethod(view, send);
-        drawTransferFunction(send);
+        drawTransferFunction(view, send);
         drawLight(send);
         drawQuality(view, send);
     }
@@ -82,7 +81,7 @@ void ControlPanel::drawStats(const SessionView& view, const ViewerStats& stats) 
         ImGui::ProgressBar(static_cast<float>(view.progress->fraction), ImVec2(-1.0f, 0.0f),
                            view.progress->message.c_str());
     const std::uint64_t serverDropped = view.serverStats ? view.serverStats->framesDropped : 0;
-    ImGui::Text("%.0f fps   latency %.1f ms (last %.1f)", stats.fps(), stats.latencyMs,
+    ImGui::Text("%.1f fps   latency %.1f ms (last %.1f)", view.receiveFps, stats.latencyMs,
                 stats.lastLatencyMs);
     ImGui::Text("render %.2f ms   encode %.2f ms", stats.renderMs, stats.encodeMs);
     ImGui::Text("%.1f KiB/frame   %ux%u %s", stats.bytesPerFrame / 1024.0, stats.width,
@@ -189,19 +188,27 @@ void ControlPanel::drawMethod(const SessionView& view, const Send& send) {
         ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", valid.error().message.c_str());
 }
 
-void ControlPanel::drawTransferFunction(const Send& send) {
+// The server's presets (list_presets); until one is picked here the
+// server's choice for the dataset (dataset_opened.preset) is shown.
+void ControlPanel::drawTransferFunction(const SessionView& view, const Send& send) {
     if (!ImGui::CollapsingHeader("Transfer function", ImGuiTreeNodeFlags_DefaultOpen)) return;
-    const auto presets = tfPresets();
-    const std::string current =
-        mTfPreset < 0 ? std::string("(server default)")
-                      : std::string(presets[static_cast<std::size_t>(mTfPreset)].name);
+    if (view.datasetGeneration != mTfGeneration) {
+        mTfGeneration = view.datasetGeneration;
+        mTfPreset.clear();  // a newly opened dataset gets the server's default
+    }
+    const std::string current = !mTfPreset.empty() ? mTfPreset
+                                : view.datasetPreset.empty()
+                                    ? std::string("(server default)")
+                                    : view.datasetPreset + " (server default)";
+    if (view.presets.empty()) ImGui::TextDisabled("the server offers no presets");
     if (ImGui::BeginCombo("preset", current.c_str())) {
-        for (int i = 0; i < static_cast<int>(presets.size()); ++i) {
-            const std::string name(presets[static_cast<std::size_t>(i)].name);
-            if (ImGui::Selectable(name.c_str(), i == mTfPreset)) {
-                mTfPreset = i;
-                send(tfMessage(presets[static_cast<std::size_t>(i)]));
+        for (const protocol::TfPreset& preset : view.presets) {
+            if (ImGui::Selectable(preset.name.c_str(), preset.name == mTfPreset)) {
+                mTfPreset = preset.name;
+                send(protocol::SetTransferFunction{0, preset.domain, preset.points});
             }
+            if (!preset.description.empty() && ImGui::IsItemHovered())
+                ImGui::SetTooltip("%s", preset.description.c_str());
         }
         ImGui::EndCombo();
     }

@@ -38,7 +38,7 @@ class ControlPanel {
     void drawDatasets(const SessionView& view, const Send& send);
     void drawMethod(const SessionView& view, const Send& send);
     bool drawParameter(const nlohmann::json& spec, nlohmann::json& value);
-    void drawTransferFunction(const Send& send);
+    void drawTransferFunction(const SessionView& view, const Send& send);
     void drawLight(const Send& send);
     void drawQuality(const SessionView& view, const Send& send);
     void drawSixDof(const std::string& status, SixDofSettings& settings);
@@ -46,7 +46,8 @@ class ControlPanel {
     protocol::SetQuality mQuality;
     int mMethod = -1;                                   // -1: the server's default
     std::map<std::string, nlohmann::json> mParameters;  // per method, complete
-    int mTfPreset = -1;                                 // -1: the server's default
+    std::string mTfPreset;                              // empty: the server's default
+    std::uint32_t mTfGeneration = 0;                    // dataset mTfPreset applies to
     float mLightAzimuth = 0.0f;                         // degrees; 0/0 = a headlight
     float mLightElevation = 0.0f;
     float mLightIntensity = 1.0f;

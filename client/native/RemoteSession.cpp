@@ -1,5 +1,6 @@
 #include "RemoteSession.h"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "obscura/client/Client.h"
@@ -70,7 +71,16 @@ void RemoteSession::frameShown(std::uint32_t frameId) {
 
 SessionView RemoteSession::view() const {
     std::lock_guard lock(mMutex);
-    return mView;
+    SessionView view = mView;
+    view.receiveFps = mReceiveRate.fps(Clock::now());
+    return view;
+}
+
+bool RemoteSession::offersPresets() const {
+    std::lock_guard lock(mMutex);
+    if (!mView.welcome) return false;
+    const auto& features = mView.welcome->capabilities.features;
+    return std::find(features.begin(), features.end(), "presets") != features.end();
 }
 
 void RemoteSession::recordError(std::string text) {
@@ -172,6 +182,7 @@ void RemoteSession::handle(client::Incoming item) {
         frame.current =
             received->header.inputSeq >= mLastInputSeq && mFlushedInputs == mQueuedInputs;
         ++mView.framesReceived;
+        mReceiveRate.frameReceived(Clock::now());
         mView.bytesReceived += frame.payloadBytes;
         if (mLatest) {
             ++mView.framesDropped;
@@ -197,8 +208,11 @@ void RemoteSession::handle(client::Incoming item) {
         mView.datasets = datasets->datasets;
     } else if (auto* opened = std::get_if<p::DatasetOpened>(&message)) {
         mView.dataset = opened->dataset;
+        mView.datasetPreset = opened->preset;
         ++mView.datasetGeneration;
         mView.progress.reset();
+    } else if (auto* presets = std::get_if<p::Presets>(&message)) {
+        mView.presets = presets->presets;
     } else if (auto* stats = std::get_if<p::Stats>(&message)) {
         mView.serverStats = *stats;
     } else if (auto* progress = std::get_if<p::Progress>(&message)) {
@@ -211,6 +225,7 @@ void RemoteSession::handle(client::Incoming item) {
 
 void RemoteSession::run() {
     if (!connectAndHandshake()) return;
+    if (offersPresets()) mClient->send(p::ListPresets{});
     mClient->send(p::ListDatasets{});
     auto nextStats = Clock::now() + STATS_INTERVAL;
     while (!mStop) {

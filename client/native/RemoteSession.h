@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "FrameImage.h"
+#include "FrameRate.h"
 #include "obscura/protocol/ClientMessages.h"
 #include "obscura/protocol/ServerMessages.h"
 
@@ -46,12 +47,15 @@ struct SessionView {
     std::vector<protocol::DatasetInfo> datasets;
     std::optional<protocol::DatasetInfo> dataset;  // the open one
     std::uint32_t datasetGeneration = 0;           // +1 per dataset_opened
+    std::string datasetPreset;                     // the preset the server applied to it
+    std::vector<protocol::TfPreset> presets;       // the server's (list_presets)
     std::optional<protocol::Stats> serverStats;
     std::optional<protocol::Progress> progress;
     std::vector<std::string> errors;  // newest last, at most 8
     std::uint64_t framesReceived = 0;
     std::uint64_t framesDropped = 0;  // decoded but replaced before shown
     std::uint64_t bytesReceived = 0;
+    double receiveFps = 0.0;  // frames received per second (FrameRate.h)
 };
 
 class RemoteSession {
@@ -82,6 +86,8 @@ class RemoteSession {
     void flushOutgoing();
     void handle(client::Incoming item);
     void recordError(std::string text);
+    // Whether the server answers list_presets (welcome feature "presets").
+    bool offersPresets() const;
 
     const std::string mHost;
     const std::uint16_t mPort;
@@ -96,6 +102,7 @@ class RemoteSession {
     SessionView mView;
     std::uint64_t mQueuedInputs = 0;
     std::uint64_t mFlushedInputs = 0;  // of mQueuedInputs, those already sent
+    FrameRate mReceiveRate;
 
     // Network thread only.
     std::unique_ptr<client::Client> mClient;

@@ -7,7 +7,6 @@
 
 #include "FrameImage.h"
 #include "OrbitCamera.h"
-#include "TfPresets.h"
 #include "obscura/client/Client.h"
 #include "obscura/protocol/ParameterValidation.h"
 
@@ -97,9 +96,27 @@ class ScriptRunner {
                         error->message);
         if (auto* stats = std::get_if<p::Stats>(&message)) mStats = *stats;
         if (auto* opened = std::get_if<p::DatasetOpened>(&message)) mDataset = opened->dataset;
+        if (auto* presets = std::get_if<p::Presets>(&message)) mPresets = presets->presets;
         if (auto* bye = std::get_if<p::ServerBye>(&message))
             return fail("server said bye: " + bye->reason);
         return true;
+    }
+
+    // The server's preset of that name (list_presets, asked once); null
+    // after failing with the names it offers.
+    const p::TfPreset* findPreset(const std::string& name) {
+        if (!mPresets) {
+            mClient->send(p::ListPresets{});
+            if (!pumpUntil([&] { return mPresets.has_value(); }, "the server's presets"))
+                return nullptr;
+        }
+        std::string names;
+        for (const p::TfPreset& preset : *mPresets) {
+            if (preset.name == name) return &preset;
+            names += (names.empty() ? "" : ", ") + preset.name;
+        }
+        fail("unknown TF preset '" + name + "'; the server offers: " + names);
+        return nullptr;
     }
 
     // Processes input until `done` holds, the deadline passes or an error.
@@ -203,9 +220,9 @@ class ScriptRunner {
             return true;
         }
         if (c.verb == "tf") {
-            const TfPreset* preset = findTfPreset(a[0]);
-            if (preset == nullptr) return fail("unknown TF preset '" + a[0] + "'");
-            sendInput(tfMessage(*preset));
+            const p::TfPreset* preset = findPreset(a[0]);
+            if (preset == nullptr) return false;
+            sendInput(p::SetTransferFunction{0, preset->domain, preset->points});
             return true;
         }
         if (c.verb == "light") {
@@ -299,6 +316,7 @@ class ScriptRunner {
     std::unique_ptr<client::Client> mClient;
     p::Welcome mWelcome;
     std::optional<p::DatasetInfo> mDataset;
+    std::optional<std::vector<p::TfPreset>> mPresets;
     std::optional<client::ReceivedFrame> mLastFrame;
     std::optional<p::Stats> mStats;
     OrbitCamera mCamera;

@@ -1,10 +1,10 @@
 #pragma once
-// On-screen statistics of the window: display rate, input-to-frame latency,
+// On-screen statistics of the window: input-to-frame latency,
 // the server's render/encode times and frame sizes, smoothed so they can be
-// read while they change.
+// read while they change. The frame rate is RemoteSession's (FrameRate.h):
+// frames received, not shown.
 #include <chrono>
 #include <cstdint>
-#include <deque>
 
 #include "obscura/protocol/FrameHeader.h"
 
@@ -15,10 +15,7 @@ class ViewerStats {
     using Clock = std::chrono::steady_clock;
 
     void frameShown(const protocol::FrameHeader& header, std::size_t payloadBytes,
-                    Clock::time_point now) {
-        mShown.push_back(now);
-        while (!mShown.empty() && now - mShown.front() > std::chrono::seconds(1))
-            mShown.pop_front();
+                    Clock::time_point) {
         renderMs = smooth(renderMs, header.renderUs / 1000.0);
         encodeMs = smooth(encodeMs, header.encodeUs / 1000.0);
         bytesPerFrame = smooth(bytesPerFrame, static_cast<double>(payloadBytes));
@@ -31,7 +28,6 @@ class ViewerStats {
         latencyMs = smooth(latencyMs, milliseconds);
         lastLatencyMs = milliseconds;
     }
-    double fps() const { return static_cast<double>(mShown.size()); }
 
     double latencyMs = 0.0;
     double lastLatencyMs = 0.0;
@@ -48,7 +44,6 @@ class ViewerStats {
     double smooth(double average, double sample) const {
         return framesShown == 0 && average == 0.0 ? sample : 0.8 * average + 0.2 * sample;
     }
-    std::deque<Clock::time_point> mShown;
 };
 
 }  // namespace obscura::native

@@ -141,21 +141,7 @@ void decodeBody(ObjectReader& r, SetLight& m) {
 }
 
 void decodeBody(ObjectReader& r, SetTransferFunction& m) {
-    m.domain = r.enumeration("domain", TfDomain::Normalized);
-    const double lo = m.domain == TfDomain::Normalized ? 0.0 : -std::numeric_limits<double>::max();
-    const double hi = m.domain == TfDomain::Normalized ? 1.0 : std::numeric_limits<double>::max();
-    const json& points =
-        detail::readArray(r.require("points"), "points", 1, r.limits().maxTfPoints);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        ObjectReader p = r.nested(points[i], indexPath("points", i));
-        TfPoint point;
-        point.value = p.number("value", lo, hi);
-        point.rgba = detail::readNumbers<4>(p.require("rgba"), p.path("rgba"), 0.0, 1.0);
-        if (i > 0 && point.value < m.points.back().value)
-            fail(ErrorCode::BadValue, p.path("value"), "values must not decrease");
-        p.finish();
-        m.points.push_back(point);
-    }
+    detail::decodeTransferFunction(r, m.domain, m.points);
 }
 
 void decodeBody(ObjectReader& r, SetMethod& m) {
@@ -264,6 +250,8 @@ void decodeBody(ObjectReader& r, OpenSeries& m) {
     m.studyUid = uidField(r, "study_uid");
     m.seriesUid = uidField(r, "series_uid");
 }
+
+void decodeBody(ObjectReader&, ListPresets&) {}
 
 void decodeBody(ObjectReader& r, ClientBye& m) {
     m.reason = r.string("reason", true, "");

@@ -73,10 +73,7 @@ void encodeBody(const SetLight& m, json& j) {
 }
 
 void encodeBody(const SetTransferFunction& m, json& j) {
-    j["domain"] = enumName(m.domain);
-    json points = json::array();
-    for (const TfPoint& p : m.points) points.push_back({{"value", p.value}, {"rgba", p.rgba}});
-    j["points"] = std::move(points);
+    detail::encodeTransferFunction(m.domain, m.points, j);
 }
 
 void encodeBody(const SetMethod& m, json& j) {
@@ -149,6 +146,8 @@ void encodeBody(const OpenSeries& m, json& j) {
     j["study_uid"] = m.studyUid;
     j["series_uid"] = m.seriesUid;
 }
+
+void encodeBody(const ListPresets&, json&) {}
 
 void encodeBody(const ClientBye& m, json& j) {
     j["reason"] = m.reason;

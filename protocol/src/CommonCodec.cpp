@@ -58,6 +58,31 @@ DatasetInfo decodeDatasetInfo(ObjectReader& r) {
     return info;
 }
 
+void encodeTransferFunction(TfDomain domain, const std::vector<TfPoint>& points, json& out) {
+    out["domain"] = std::string(toString(domain));
+    json list = json::array();
+    for (const TfPoint& p : points) list.push_back({{"value", p.value}, {"rgba", p.rgba}});
+    out["points"] = std::move(list);
+}
+
+void decodeTransferFunction(ObjectReader& r, TfDomain& domain, std::vector<TfPoint>& points) {
+    domain = r.enumeration("domain", TfDomain::Normalized);
+    const double lo = domain == TfDomain::Normalized ? 0.0 : -std::numeric_limits<double>::max();
+    const double hi = domain == TfDomain::Normalized ? 1.0 : std::numeric_limits<double>::max();
+    const json& list = readArray(r.require("points"), r.path("points"), 1, r.limits().maxTfPoints);
+    points.clear();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        ObjectReader p = r.nested(list[i], indexPath(r.path("points"), i));
+        TfPoint point;
+        point.value = p.number("value", lo, hi);
+        point.rgba = readNumbers<4>(p.require("rgba"), p.path("rgba"), 0.0, 1.0);
+        if (i > 0 && point.value < points.back().value)
+            fail(ErrorCode::BadValue, p.path("value"), "values must not decrease");
+        p.finish();
+        points.push_back(point);
+    }
+}
+
 nlohmann::json encodeLimits(const Limits& l) {
     return {{"max_message_bytes", l.maxMessageBytes},
             {"max_json_depth", l.maxJsonDepth},

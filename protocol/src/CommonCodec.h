@@ -18,6 +18,13 @@ DatasetInfo decodeDatasetInfo(ObjectReader& reader);
 nlohmann::json encodeLimits(const Limits& limits);
 Limits decodeLimits(ObjectReader& reader);
 
+// set_tf's body, {domain, points}: set_tf itself and each preset's
+// transfer_function. Decoding checks the point count against max_tf_points,
+// the ranges (normalized values in [0,1], rgba in [0,1]) and the order.
+void encodeTransferFunction(TfDomain domain, const std::vector<TfPoint>& points,
+                            nlohmann::json& out);
+void decodeTransferFunction(ObjectReader& reader, TfDomain& domain, std::vector<TfPoint>& points);
+
 template <typename E>
 std::string enumName(E value) {
     return std::string(toString(value));

@@ -98,6 +98,7 @@ void decodeBody(ObjectReader& r, Datasets& m) {
 
 void decodeBody(ObjectReader& r, DatasetOpened& m) {
     m.dataset = decodeDataset(r, "dataset");
+    m.preset = r.string("preset", true, "");
 }
 
 void decodeBody(ObjectReader& r, UploadAccepted& m) {
@@ -228,6 +229,22 @@ void decodeBody(ObjectReader& r, Studies& m) {
         }
         s.finish();
         m.studies.push_back(std::move(study));
+    }
+}
+
+void decodeBody(ObjectReader& r, Presets& m) {
+    const json& presets = detail::readArray(r.require("presets"), "presets", 0, MAX_PRESETS);
+    for (std::size_t i = 0; i < presets.size(); ++i) {
+        ObjectReader p = r.nested(presets[i], indexPath("presets", i));
+        TfPreset preset;
+        preset.name = p.string("name");
+        preset.description = p.string("description", true, "");
+        preset.modality = p.string("modality", true, "");
+        ObjectReader tf = p.object("transfer_function");
+        detail::decodeTransferFunction(tf, preset.domain, preset.points);
+        tf.finish();
+        p.finish();
+        m.presets.push_back(std::move(preset));
     }
 }
 

@@ -41,6 +41,7 @@ void encodeBody(const Datasets& m, json& j) {
 
 void encodeBody(const DatasetOpened& m, json& j) {
     j["dataset"] = detail::encodeDatasetInfo(m.dataset);
+    if (!m.preset.empty()) j["preset"] = m.preset;
 }
 
 void encodeBody(const UploadAccepted& m, json& j) {
@@ -138,6 +139,20 @@ void encodeBody(const Studies& m, json& j) {
                            {"series", std::move(series)}});
     }
     j["studies"] = std::move(studies);
+}
+
+void encodeBody(const Presets& m, json& j) {
+    json presets = json::array();
+    for (const TfPreset& p : m.presets) {
+        json preset = {{"name", p.name}};
+        if (!p.description.empty()) preset["description"] = p.description;
+        if (!p.modality.empty()) preset["modality"] = p.modality;
+        json tf = json::object();
+        detail::encodeTransferFunction(p.domain, p.points, tf);
+        preset["transfer_function"] = std::move(tf);
+        presets.push_back(std::move(preset));
+    }
+    j["presets"] = std::move(presets);
 }
 
 void encodeBody(const ServerBye& m, json& j) {

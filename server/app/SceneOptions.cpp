@@ -5,6 +5,7 @@
 
 #include "obscura/render/MeshSource.h"
 #include "obscura/render/RenderMethod.h"
+#include "obscura/render/TfPresetLibrary.h"
 #include "obscura/volume/DemoVolumes.h"
 #include "obscura/volume/LabelVolume.h"
 #include "obscura/volume/VolumeLoader.h"
@@ -53,15 +54,16 @@ Result<Light> parseLight(const std::string& text) {
 
 void SceneOptions::addTo(CLI::App& app) {
     app.add_option("--volume", volume,
-                   "Volume file, DICOM directory, or demo:phantom|demo:cornell|demo:cornell-hard "
+                   "Volume file, DICOM directory, or "
+                   "demo:chest-ct|demo:phantom|demo:cornell|demo:cornell-hard "
                    "(optionally :SIZE)")
         ->required();
     app.add_option("--labels", labels,
                    "Label volume (uint8/uint16 structure ids, the volume's dims; any volume "
                    "format, or demo:phantom-labels[:SIZE]) for vom's structure=ID");
     app.add_option("--tf", transferFunction,
-                   "Transfer function preset (ct-bone, ct-soft-tissue, mri-brain, generic, "
-                   "cornell), a JSON file, or auto")
+                   "Transfer function preset (ct-skin-bone, ct-bone, ct-soft-tissue, ct-lung, "
+                   "mri-brain, generic, grey-ramp, cornell), a JSON file, or auto")
         ->capture_default_str();
     app.add_option("--method", method, "Render method (emission-absorption, phong)")
         ->capture_default_str();
@@ -108,13 +110,6 @@ Result<glm::ivec2> parseSize(const std::string& text) {
     if (w < 1 || h < 1 || w > 8192 || h > 8192)
         return makeError("--size: " + text + " outside 1x1..8192x8192");
     return glm::ivec2(static_cast<int>(w), static_cast<int>(h));
-}
-
-std::string defaultPresetFor(const Volume& volume) {
-    if (volume.name.find("cornell") != std::string::npos) return "cornell";
-    if (volume.modality == "CT") return "ct-bone";
-    if (volume.modality == "MR") return "mri-brain";
-    return "generic";
 }
 
 Result<Scene> buildScene(const SceneOptions& options) {

@@ -43,9 +43,6 @@ Result<glm::ivec2> parseSize(const std::string& text);
 // Builds the scene; the volume is loaded from options.volume.
 Result<Scene> buildScene(const SceneOptions& options);
 
-// "auto" picks a preset from the volume's modality.
-std::string defaultPresetFor(const Volume& volume);
-
 // --frame-timeout-ms for the offline tools (obscura-render, obscura-eval).
 void addFrameTimeoutOption(CLI::App& app, int& frameTimeoutMs);
 

@@ -15,6 +15,7 @@ target_sources(obscura_server PRIVATE
     render/StructureCache.cpp
     render/StructureKey.cpp
     render/CoreStructures.cpp
+    render/TfPresetLibrary.cpp
     render/TransferFunction.cpp
     render/TransferFunctionTexture.cpp
     render/VolumeTexture.cpp
@@ -107,4 +108,5 @@ obscura_embed_files(TARGET obscura_server NAME embeddedShaders
     BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})
 obscura_embed_files(TARGET obscura_server NAME embeddedPresets
     BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/render/presets
-    FILES ct-bone.json ct-soft-tissue.json generic.json mri-brain.json cornell.json)
+    FILES ct-skin-bone.json ct-bone.json ct-soft-tissue.json ct-lung.json mri-brain.json generic.json
+        grey-ramp.json cornell.json)

@@ -63,6 +63,7 @@ protocol::DatasetInfo describeVolume(const std::string& id, const Volume& volume
 DatasetCatalog::DatasetCatalog(const std::filesystem::path& dataDir,
                                std::filesystem::path uploadDir, std::uint64_t maxVolumeBytes)
     : mUploadDir(std::move(uploadDir)), mDataDir(dataDir), mMaxVolumeBytes(maxVolumeBytes) {
+    mEntries[FIRST_VIEW_DATASET] = FIRST_VIEW_DATASET;
     mEntries["demo:phantom"] = "demo:phantom";
     mEntries["demo:cornell"] = "demo:cornell";
     mEntries["demo:cornell-hard"] = "demo:cornell-hard";
@@ -149,6 +150,9 @@ std::vector<protocol::DatasetInfo> DatasetCatalog::list(const std::string& reque
         mDescribed[key] = info;
         out.push_back(std::move(info));
     }
+    std::stable_partition(out.begin(), out.end(), [](const protocol::DatasetInfo& d) {
+        return d.id == FIRST_VIEW_DATASET;
+    });
     return out;
 }
 

@@ -20,6 +20,7 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::Hello& m) {
     caps.features.push_back("upload");
     caps.features.push_back("pick");
     caps.features.push_back("shared_sessions");
+    caps.features.push_back("presets");  // list_presets
     if (mContext.pacs)
         for (std::string& f : mContext.pacs->features()) caps.features.push_back(f);
     auto welcome = protocol::makeWelcome(m, caps, mSessionId, "obscura-server");

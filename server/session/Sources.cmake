@@ -3,6 +3,7 @@ target_sources(obscura_service PRIVATE
     session/FrameScheduler.cpp
     session/PacsHandlers.cpp
     session/PickRay.cpp
+    session/PresetHandlers.cpp
     session/ProtocolMapping.cpp
     session/RandomToken.cpp
     session/RenderService.cpp

@@ -22,6 +22,7 @@
 #include "obscura/protocol/UploadChunkFrame.h"
 #include "obscura/render/MeshSource.h"
 #include "obscura/render/Scene.h"
+#include "obscura/render/TfPresetLibrary.h"
 #include "obscura/session/PickRay.h"
 #include "obscura/session/ProtocolMapping.h"
 #include "obscura/session/RandomToken.h"
@@ -72,13 +73,6 @@ SessionLabels loadSessionLabels(DatasetCatalog& catalog, const std::string& id,
     labels.volume = loaded->volume;
     labels.volumeId = loaded->volumeId;
     return labels;
-}
-
-std::string defaultPresetFor(const Volume& volume) {
-    if (volume.name.find("cornell") != std::string::npos) return "cornell";
-    if (volume.modality == "CT") return "ct-bone";
-    if (volume.modality == "MR") return "mri-brain";
-    return "generic";
 }
 
 float boundingRadius(const Volume& volume) {
@@ -349,11 +343,12 @@ void WebSocketSession::showDataset(std::uint32_t seq, const LoadedDataset& loade
     s.volumeId = loaded.volumeId;
     s.labels = std::move(labels);
     s.labelsId = labelsId;
-    auto tf = TransferFunction::load(defaultPresetFor(*s.volume), s.volume->valueRange());
+    const std::string preset = defaultPresetFor(*s.volume);
+    auto tf = TransferFunction::load(preset, s.volume->valueRange());
     if (tf) s.transferFunction = std::move(*tf);
     s.camera = Camera::orbit(30.0f, 20.0f, 2.6f, boundingRadius(*s.volume));
     mHasDataset = true;
-    sendMessage(protocol::DatasetOpened{seq, loaded.info});
+    sendMessage(protocol::DatasetOpened{seq, loaded.info, tf ? preset : std::string()});
     submitState(std::max(seq, mLastSeq));
 }
 

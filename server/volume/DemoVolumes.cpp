@@ -1,5 +1,6 @@
 #include "obscura/volume/DemoVolumes.h"
 
+#include "obscura/volume/ChestCtPhantom.h"
 #include "obscura/volume/StressVolumes.h"
 
 #include <algorithm>
@@ -259,7 +260,7 @@ Volume makeHardCornellBox(int size) {
 
 Result<Volume> makeDemoVolume(std::string_view spec) {
     const std::string valid =
-        "valid: demo:phantom, demo:phantom-labels, demo:cornell, demo:cornell-hard, "
+        "valid: demo:chest-ct, demo:phantom, demo:phantom-labels, demo:cornell, demo:cornell-hard, "
         "demo:floaters, demo:shells, demo:noisy, demo:sheet, demo:voxel, optionally with :SIZE "
         "(1.." +
         std::to_string(MAX_SIZE) + "), e.g. demo:phantom:64";
@@ -285,6 +286,7 @@ Result<Volume> makeDemoVolume(std::string_view spec) {
         }
         size = parsed;
     }
+    if (name == "chest-ct") return makeChestCtPhantom(std::max(size, 16));
     if (name == "phantom") return makeSheppLoganPhantom(size);
     if (name == "phantom-labels") return makeSheppLoganLabels(size);
     if (name == "cornell") return makeCornellBox(size);

@@ -1,5 +1,6 @@
 target_sources(obscura_server PRIVATE
     volume/Base64.cpp
+    volume/ChestCtPhantom.cpp
     volume/DemoVolumes.cpp
     volume/StressVolumes.cpp
     volume/DicomLoader.cpp

@@ -537,6 +537,23 @@ TEST_F(NativeClientGLTest, HeadlessScriptFailsOnAServerError) {
     fs::remove_all(dir);
 }
 
+// `tf NAME` applies one of the server's presets (list_presets): the client
+// has none of its own, so an unknown name fails naming what the server offers.
+TEST_F(NativeClientGLTest, HeadlessScriptTakesTheServersPresets) {
+    const fs::path dir = workDir("headless-presets");
+    const std::string script = "open " + std::string(DATASET) +
+                               "\nviewport 64 64\ntf grey-ramp\nwait_final\n"
+                               "tf no-such-preset\n";
+    EXPECT_EQ(runHeadless(dir, script, server->port()), 1);
+    const std::string log = readFile(dir / "client.log");
+    EXPECT_NE(log.find("script line 5 (tf): unknown TF preset 'no-such-preset'; the server "
+                       "offers: ct-skin-bone, ct-bone"),
+              std::string::npos)
+        << log;
+    EXPECT_EQ(log.find("script line 3 (tf)"), std::string::npos) << "grey-ramp refused:\n" << log;
+    fs::remove_all(dir);
+}
+
 TEST_F(NativeClientGLTest, HeadlessScriptRefusesABadScriptBeforeConnecting) {
     const fs::path dir = workDir("headless-bad");
     const int status = runHeadless(dir, "open demo:phantom\nrotate 10\n", server->port());

@@ -2,7 +2,7 @@
 # report parser, axis mapping, camera, script parser). *GLTest: obscura-client
 # against a real obscura-server child process; the window tests run on an
 # Xvfb they start themselves and are skipped (exit 77) only without Xvfb.
-add_executable(obscura_native_unit_tests native/SpaceMouseReportTest.cpp
+add_executable(obscura_native_unit_tests native/SpaceMouseReportTest.cpp native/FrameRateTest.cpp
     native/SixDofMappingTest.cpp native/ScriptTest.cpp native/UdevRulesTest.cpp)
 target_link_libraries(obscura_native_unit_tests PRIVATE obscura_native_core obscura_warnings
     GTest::gtest_main)
@@ -23,6 +23,7 @@ add_dependencies(obscura_native_client_tests obscura-server obscura-client)
 foreach(test WindowShowsTheServersFrameExactlyWithPng WindowShowsTheServersFrameWithinJpegError
         WindowMouseDragAndKeysDriveTheCamera
         HeadlessScriptSavesDecodableFrames HeadlessScriptFailsOnAServerError
+        HeadlessScriptTakesTheServersPresets
         HeadlessScriptRefusesABadScriptBeforeConnecting)
     add_test(NAME NativeClientGLTest.${test}
         COMMAND obscura_native_client_tests --gtest_filter=NativeClientGLTest.${test})

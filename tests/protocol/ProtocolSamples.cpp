@@ -79,6 +79,7 @@ std::vector<ClientMessage> clientSamples() {
     s.push_back(SearchStudies{28, "orthanc", "DOE^J*", "PAT-0042", "CT", "20240101-20241231"});
     s.push_back(SearchStudies{29, "pacs.main", "", "", "", ""});
     s.push_back(OpenSeries{30, "orthanc", "1.2.826.0.1.3680043.2.1125.1", "1.2.840.10008.0.5"});
+    s.push_back(ListPresets{33});
     return s;
 }
 
@@ -135,6 +136,16 @@ std::vector<ServerMessage> serverSamples() {
                      {"1.2.826.0.1.3680043.2.1125.1.3", "SEG", "", 0}}};
     s.push_back(Studies{26, {study, PacsStudy{"2.25.1", "", "", "", {}}}});
     s.push_back(Studies{27, {}});
+    s.push_back(DatasetOpened{30, headOpened, "ct-bone"});
+    TfPreset bone{"ct-bone-hu",
+                  "CT bone (HU)",
+                  "CT",
+                  TfDomain::Data,
+                  {{-1024, {0, 0, 0, 0}}, {200, {0.9, 0.8, 0.65, 0.35}}, {3071, {1, 1, 1, 0.95}}}};
+    TfPreset ramp{
+        "grey-ramp", "", "", TfDomain::Normalized, {{0, {0, 0, 0, 0}}, {1, {1, 1, 1, 1}}}};
+    s.push_back(Presets{31, {bone, ramp}});
+    s.push_back(Presets{32, {}});
     return s;
 }
 

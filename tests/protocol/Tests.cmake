@@ -12,6 +12,7 @@ target_sources(obscura_protocol_tests PRIVATE
     protocol/FrameHeaderTest.cpp
     protocol/HandshakeTest.cpp
     protocol/PacsMessageTest.cpp
+    protocol/PresetMessageTest.cpp
     protocol/ParameterValidationTest.cpp
     protocol/ProtocolSamples.cpp
     protocol/RoundTripTest.cpp

@@ -67,7 +67,7 @@ TEST_F(CliGLTest, ScriptSavesDecodableFramesAndScreenshot) {
                              "open demo:phantom:32\n"
                              "viewport 64 64\n"
                              "quality interactive_scale=0.5 jpeg_quality=80\n"
-                             "tf bone\n"
+                             "tf ct-bone\n"
                              "method phong\n"
                              "camera orbit 30 20 90\n"
                              "wait 300\n"
@@ -128,6 +128,22 @@ TEST_F(CliGLTest, FailingCommandStopsTheScriptWithItsError) {
               std::string::npos)
         << run.output;
     EXPECT_EQ(run.output.find(": stats "), std::string::npos) << "ran past the failure";
+}
+
+// `tf NAME` takes the server's presets (list_presets): an unknown name fails
+// and lists what the server offers, the CLI having none of its own.
+TEST_F(CliGLTest, TfNamesTheServersPresets) {
+    const fs::path script = dir / "tf.obscura";
+    std::ofstream(script) << "open demo:phantom:16\ntf ct-skin-bone\ntf no-such-preset\n";
+    const auto run = runCommand(cli("--script " + script.string()));
+    EXPECT_NE(run.status, 0);
+    EXPECT_NE(run.output.find("line 2: tf "), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find("unknown TF preset 'no-such-preset'; the server offers: "
+                              "ct-skin-bone, ct-bone"),
+              std::string::npos)
+        << run.output;
+    EXPECT_NE(run.output.find("line 3: 'tf no-such-preset' failed"), std::string::npos)
+        << run.output;
 }
 
 TEST_F(CliGLTest, BenchPrintsLatencyFigures) {

@@ -1,7 +1,8 @@
 # Server tier: conformance tests against a real obscura-server child process
 # on loopback (GL on llvmpipe, hence *GLTest). Each test is registered by
 # name so ctest runs them one process (and one server) at a time.
-add_executable(obscura_server_tests server/ServerGLTest.cpp server/ServerProcess.cpp)
+add_executable(obscura_server_tests server/ServerGLTest.cpp server/PresetsGLTest.cpp
+    server/ServerProcess.cpp)
 target_link_libraries(obscura_server_tests PRIVATE obscura_client obscura_warnings GTest::gtest_main
     obscura::oiio OpenSSL::SSL OpenSSL::Crypto)
 target_compile_definitions(obscura_server_tests PRIVATE
@@ -20,6 +21,13 @@ foreach(test HandshakeWelcomesWithCapabilities FrameReflectsCameraSeqAndDecodes
     add_test(NAME ServerGLTest.${test}
         COMMAND obscura_server_tests --gtest_filter=ServerGLTest.${test})
     set_tests_properties(ServerGLTest.${test} PROPERTIES TIMEOUT 120)
+endforeach()
+# list_presets, dataset-default presets and the first-view demo.
+foreach(test ListPresetsAnswersEveryPresetInSetTfShape DatasetOpenedNamesItsPresetAndItIsTheListedOne
+        TheChestCtDemoLeadsTheCatalog)
+    add_test(NAME PresetsGLTest.${test}
+        COMMAND obscura_server_tests --gtest_filter=PresetsGLTest.${test})
+    set_tests_properties(PresetsGLTest.${test} PROPERTIES TIMEOUT 120)
 endforeach()
 # Servers started with their own flags or config file.
 foreach(test GracefulShutdownClosesSessionsWithReason ShutdownRightAfterStartExitsCleanly
@@ -54,6 +62,7 @@ foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
         SharedSessionGLTest.UnknownSessionIsNotFound
         CliGLTest.ScriptSavesDecodableFramesAndScreenshot
         CliGLTest.FailingCommandStopsTheScriptWithItsError
+        CliGLTest.TfNamesTheServersPresets
         CliGLTest.BenchPrintsLatencyFigures
         CliGLTest.BenchWithANeighbourEndsWithTheFairnessLine
         CliGLTest.BenchRefusesTooManyNeighboursAndBadHeavyValues

@@ -87,9 +87,9 @@ test('a drag changes the frame', async () => {
 test('a transfer-function edit changes the image', async () => {
     const before = await canvasPixels(page);
     let seq = await lastSeq(page);
-    await page.selectOption('select[name=tf-preset]', 'fire');
-    const fire = await settledImage(seq);
-    assert.ok(meanAbsDiff(before, fire) > CHANGE_THRESHOLD, 'preset change');
+    await page.selectOption('select[name=tf-preset]', 'grey-ramp');
+    const ramp = await settledImage(seq);
+    assert.ok(meanAbsDiff(before, ramp) > CHANGE_THRESHOLD, 'preset change');
     // Click in the editor's plot: adds an opaque point.
     seq = await lastSeq(page);
     const points = await page.evaluate(() => window.obscura.tf.points.length);
@@ -98,8 +98,8 @@ test('a transfer-function edit changes the image', async () => {
     assert.equal(await page.evaluate(() => window.obscura.tf.points.length), points + 1);
     const edited = await settledImage(seq);
     assert.ok(
-        meanAbsDiff(fire, edited) > CHANGE_THRESHOLD,
-        `added point: diff ${meanAbsDiff(fire, edited)}`);
+        meanAbsDiff(ramp, edited) > CHANGE_THRESHOLD,
+        `added point: diff ${meanAbsDiff(ramp, edited)}`);
     assert.equal(
         await page.inputValue('select[name=tf-preset]'), '', 'preset shows Custom after an edit');
 });

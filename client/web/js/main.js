@@ -8,6 +8,7 @@ import {OrbitCamera} from './camera.js';
 import {CameraControls} from './cameraControls.js';
 import {Connection} from './connection.js';
 import {DatasetPanel} from './datasetPanel.js';
+import {FIRST_VIEW_METHOD, loadLastSession, saveLastSession} from './lastSession.js';
 import {LightWidget} from './lightWidget.js';
 import {MethodPanel} from './methodPanel.js';
 import {Notices} from './notices.js';
@@ -15,6 +16,7 @@ import {ProgressBar} from './progressBar.js';
 import {DEFAULT_LIMITS, describeError, messages} from './protocol.js';
 import {QualityPanel} from './qualityPanel.js';
 import {Screenshot} from './screenshot.js';
+import {editorPresets} from './serverPresets.js';
 import {readSettings} from './settings.js';
 import {StatsOverlay} from './statsOverlay.js';
 import {TfEditor} from './tfEditor.js';
@@ -35,6 +37,7 @@ class App {
         this.viewport = {width: 0, height: 0};
         this.limits = DEFAULT_LIMITS;
         this.watching = !!this.settings.join;  // a viewer of another session
+        this.last = loadLastSession();         // the previous visit's dataset, method, tf
 
         this.notices = new Notices($('notices'));
         this.viewer = new Viewer($('view'), $('view-status'));
@@ -101,6 +104,17 @@ class App {
             const m = this.messageFor(what);
             if (m) this.connection.send(m);
         }
+        this.remember();
+    }
+
+    // For the next visit (lastSession.js): what this page shows now.
+    remember() {
+        if (!this.dataset) return;
+        saveLastSession({
+            dataset: this.dataset.id,
+            method: this.methods.toMessage(),
+            tf: {dataset: this.dataset.id, ...this.tf.saved()},
+        });
     }
 
     messageFor(what) {
@@ -198,9 +212,13 @@ class App {
             this.viewer.limits = this.limits;
             this.tf.maxPoints = this.limits.max_tf_points || DEFAULT_LIMITS.max_tf_points;
             this.methods.setMethods(caps.methods);
-            if (this.settings.method &&
-                this.methods.methods.some((m) => m.name === this.settings.method))
-                this.methods.choose(this.settings.method, false);
+            this.presetsOffered = Array.isArray(caps.features) && caps.features.includes('presets');
+            // The URL's method, else the last visit's, else the first-view one.
+            const last = this.last.method;
+            if (last && !this.settings.method) this.methods.values[last.name] = last.parameters;
+            const method = [this.settings.method, last?.name, FIRST_VIEW_METHOD].find(
+                (name) => name && this.methods.methods.some((m) => m.name === name));
+            if (method) this.methods.choose(method, false);
             this.quality.setEncodings(caps.encodings);
             this.datasetPanel.setUploadSupported(
                 Array.isArray(caps.features) && caps.features.includes('upload'));
@@ -216,6 +234,8 @@ class App {
                 c.send(messages.joinSession(this.settings.join));
                 return;
             }
+            // Presets before datasets: they are here when dataset_opened names one.
+            if (this.presetsOffered) c.send(messages.listPresets());
             c.send(messages.listDatasets());
             // Resume: re-open the dataset first; dataset_opened sends the state
             // (a data-domain transfer function needs the dataset open).
@@ -231,7 +251,15 @@ class App {
                 this.settings.dataset && list.find((d) => d.id === this.settings.dataset);
             if (this.settings.dataset && !wanted)
                 this.notices.error(`Dataset ${this.settings.dataset} is not in the catalog`);
-            const first = wanted || list[0];
+            // The last visit's dataset when it is still there; else its
+            // transfer function goes with it.
+            const remembered = !this.settings.dataset && this.last.dataset &&
+                list.find((d) => d.id === this.last.dataset);
+            if (this.last.dataset && !remembered && !this.settings.dataset) {
+                this.notices.note(`The last dataset, ${this.last.dataset}, is gone`);
+                delete this.last.tf;
+            }
+            const first = wanted || remembered || list[0];
             if (first)
                 this.open(first.id);
             else
@@ -251,7 +279,11 @@ class App {
                 this.camera.setBoundingRadius(
                     0.5 * Math.hypot(...dims.map((d, i) => d * (spacing[i] || 1))));
                 this.camera.reset();
-                this.tf.setDataset(dataset, m.histogram ?? dataset.histogram ?? null);
+                this.tf.setDataset(
+                    dataset, m.histogram ?? dataset.histogram ?? null, m.preset || '');
+                // Once, on the first open of the visit: the last transfer function.
+                if (this.last.tf?.dataset === dataset.id) this.tf.restore(this.last.tf);
+                delete this.last.tf;
             }
             // The server resets its state for a newly opened dataset: send ours.
             this.sendAll();
@@ -286,6 +318,7 @@ class App {
             this.notices.note(
                 `Pick: value ${m.value} at voxel [${(m.voxel || []).join(', ')}], position [${p}]`);
         });
+        c.addEventListener('presets', (e) => this.tf.setPresets(editorPresets(e.detail.message)));
         c.addEventListener('progress', (e) => this.progress.task(e.detail.message));
         c.addEventListener('stats', (e) => this.stats.serverStats(e.detail.message));
         c.addEventListener('error', (e) => this.onServerError(e.detail.message));
@@ -328,14 +361,15 @@ class App {
     wireViewer() {
         const v = this.viewer;
         v.addEventListener('frameheader', (e) => {
-            const {header, payload} = e.detail;
+            const {header, payload, receivedAt} = e.detail;
+            this.stats.frameReceived(receivedAt);
             this.screenshot.consume(header, payload);
             this.progress.frame(header, (header.flags & 4) !== 0, (header.flags & 2) !== 0);
         });
         v.addEventListener('frameshown', (e) => {
             const {header, shownAt} = e.detail;
             const sentAt = this.connection.takeSendTime(header.inputSeq);
-            this.stats.frameShown(header, sentAt === undefined ? NaN : shownAt - sentAt, shownAt);
+            this.stats.frameShown(header, sentAt === undefined ? NaN : shownAt - sentAt);
         });
         v.addEventListener('framedropped', () => this.stats.frameDropped());
         v.addEventListener('frameerror', (e) => {

@@ -161,6 +161,7 @@ export const messages = {
     }),
     auth: (token) => ({type: 'auth', token}),
     listDatasets: () => ({type: 'list_datasets'}),
+    listPresets: () => ({type: 'list_presets'}),
     openDataset: (datasetId) => ({type: 'open_dataset', dataset_id: datasetId}),
     setViewport: (width, height) => ({type: 'set_viewport', width, height}),
     setCamera: (orbit, projection, fov) => ({type: 'set_camera', orbit, projection, fov}),

@@ -1,7 +1,9 @@
 // URL parameters (documented in docs/web-client.md):
 //   size=WxH        fixed viewport in pixels (default: the canvas's size)
-//   dataset=ID      dataset to open (default: the first in the catalog)
-//   method=NAME     method to select at start
+//   dataset=ID      dataset to open (default: the last visit's, else the first
+//                   in the catalog; lastSession.js)
+//   method=NAME     method to select at start (default: the last visit's, else
+//                   lastSession.js FIRST_VIEW_METHOD)
 //   encoding=E      jpeg | png | raw
 //   server=URL      WebSocket URL (default: /ws on this page's host)
 //   token=T         auth token (else asked for when the server needs one)

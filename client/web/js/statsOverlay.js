@@ -1,4 +1,4 @@
-// Stats overlay over the canvas: displayed fps, input-to-frame latency
+// Stats overlay over the canvas: fps (the rate of frames received), input-to-frame latency
 // (send time of the input a frame reflects to the moment it is shown),
 // server render and encode ms (frame header), bytes per frame, and dropped
 // frames (dropped here after decoding out of order, plus the server's
@@ -6,13 +6,31 @@
 
 import {el} from './dom.js';
 
-const WINDOW_MS = 1000;
+// fps is measured over the frames of the last WINDOW_MS (at least the last
+// two): (n - 1) intervals over their span, so a stream slower than one frame
+// a second reads 0.4 fps, not 0, and bursts (an interactive frame and its
+// final one) count as they come. It reads 0 once no frame has come for
+// IDLE_FACTOR mean intervals and at least IDLE_MS.
+const WINDOW_MS = 5000;
+const MAX_TIMES = 240;
+const IDLE_MS = 2000;
+const IDLE_FACTOR = 2;
+
+export function frameRate(times, now) {
+    const n = times.length;
+    if (n < 2) return 0;
+    const span = times[n - 1] - times[0];
+    if (!(span > 0)) return 0;
+    const mean = span / (n - 1);
+    if (now - times[n - 1] > Math.max(IDLE_MS, IDLE_FACTOR * mean)) return 0;
+    return (1000 * (n - 1)) / span;
+}
 
 export class StatsOverlay {
     constructor(container) {
         this.element = el('pre', {class: 'stats', 'aria-live': 'off', 'aria-label': 'Statistics'});
         container.append(this.element);
-        this.shownTimes = [];
+        this.receivedTimes = [];
         this.latencyMs = NaN;
         this.renderMs = NaN;
         this.encodeMs = NaN;
@@ -26,11 +44,15 @@ export class StatsOverlay {
         setInterval(() => this.render(), 250);
     }
 
-    frameShown(header, latencyMs, shownAt) {
+    // Every frame that arrives, shown or not (its header parsed).
+    frameReceived(receivedAt) {
+        const t = this.receivedTimes;
+        t.push(receivedAt);
+        while (t.length > MAX_TIMES || (t.length > 2 && t[0] < receivedAt - WINDOW_MS)) t.shift();
+    }
+
+    frameShown(header, latencyMs) {
         ++this.framesShown;
-        this.shownTimes.push(shownAt);
-        while (this.shownTimes.length && this.shownTimes[0] < shownAt - WINDOW_MS)
-            this.shownTimes.shift();
         if (Number.isFinite(latencyMs)) this.latencyMs = latencyMs;
         this.renderMs = header.renderUs / 1000;
         this.encodeMs = header.encodeUs / 1000;
@@ -45,16 +67,13 @@ export class StatsOverlay {
 
     serverStats(stats) { this.droppedServer = Number(stats.frames_dropped) || 0; }
 
-    fps() {
-        const now = performance.now();
-        return this.shownTimes.filter((t) => t >= now - WINDOW_MS).length;
-    }
+    fps(now = performance.now()) { return frameRate(this.receivedTimes, now); }
 
     render() {
         if (this.element.hidden) return;
         const n = (v, d = 1) => (Number.isFinite(v) ? v.toFixed(d) : '–');
         this.element.textContent = [
-            `fps      ${this.fps()}`,
+            `fps      ${n(this.fps())}`,
             `latency  ${n(this.latencyMs)} ms`,
             `render   ${n(this.renderMs)} ms`,
             `encode   ${n(this.encodeMs)} ms`,

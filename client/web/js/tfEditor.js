@@ -1,6 +1,7 @@
 // Transfer-function editor: opacity curve with coloured control points over
 // the dataset histogram (log counts), a colour strip, presets and
-// window/level in data units (Hounsfield units for CT). Control points are
+// window/level in data units (Hounsfield units for CT). The presets are the
+// server's (list_presets, serverPresets.js). Control points are
 // kept at x in [0, 1] across the window; toMessage() turns them into a
 // set_tf in the data domain (or normalized when the value range is unknown).
 //   click: add a point   drag: move it   double-click or Delete: remove it
@@ -8,7 +9,6 @@
 
 import {clamp01, hexToSrgb, mixSrgb, round4, srgbToHex, srgbToLinear} from './color.js';
 import {el, field, section, slider} from './dom.js';
-import {TF_PRESETS} from './tfPresets.js';
 
 const HIT_RADIUS = 8;
 const PAD = 6;
@@ -21,12 +21,14 @@ export class TfEditor {
         this.histogram = null;  // {bins, value_range}
         this.isCt = false;
         this.isHu = false;
-        this.maxPoints = 256;  // capabilities.limits.max_tf_points
-        this.points = [];
+        this.maxPoints = 256;     // capabilities.limits.max_tf_points
+        this.presets = [];        // the server's, editorPresets() form
+        this.pendingPreset = '';  // named before the presets arrived
+        // Until the server names a preset: a plain ramp, shown as Custom.
+        this.points = [{x: 0, color: [0, 0, 0], alpha: 0}, {x: 1, color: [1, 1, 1], alpha: 1}];
         this.selected = -1;
         this.drag = null;
         this.build(container);
-        this.applyPreset('ramp', false);
     }
 
     build(container) {
@@ -112,13 +114,28 @@ export class TfEditor {
     }
 
     fillPresets() {
+        const current = this.presetSelect.value;
         this.presetSelect.replaceChildren(
             el('option', {value: '', text: 'Custom'}),
-            ...TF_PRESETS.map((p) => el('option', {value: p.id, text: p.label})));
+            ...this.presets.map(
+                (p) => el('option', {value: p.id, text: p.label, title: p.description})));
+        this.presetSelect.value = this.presets.some((p) => p.id === current) ? current : '';
     }
 
-    // dataset: catalog entry; histogram: {bins, value_range} or null.
-    setDataset(dataset, histogram) {
+    // The server's presets (editorPresets()); a preset named before they
+    // arrived is applied now.
+    setPresets(presets) {
+        this.presets = presets;
+        this.fillPresets();
+        if (this.pendingPreset && this.presets.some((p) => p.id === this.pendingPreset)) {
+            this.applyPreset(this.pendingPreset, true);
+            this.pendingPreset = '';
+        }
+    }
+
+    // dataset: catalog entry; histogram: {bins, value_range} or null;
+    // preset: the name the server applied to it (dataset_opened.preset).
+    setDataset(dataset, histogram, preset = '') {
         const vr = dataset?.value_range;
         this.range = Array.isArray(vr) && vr.length === 2 && Number.isFinite(vr[0]) &&
                 Number.isFinite(vr[1]) && vr[1] > vr[0] ?
@@ -145,8 +162,8 @@ export class TfEditor {
         this.level.range.max = this.level.number.max = hi;
         this.width.range.min = this.width.number.min = span / 1000;
         this.width.range.max = this.width.number.max = span;
-        this.fillPresets();
-        this.applyPreset(this.isCt ? 'ct-bone' : 'ramp', false);
+        this.fitWindow(false);
+        if (preset && !this.applyPreset(preset, false)) this.pendingPreset = preset;
     }
 
     fitWindow(notify) {
@@ -173,20 +190,37 @@ export class TfEditor {
         this.setWindow(level - width / 2, level + width / 2, true);
     }
 
+    // False when the server offers no preset of that name.
     applyPreset(id, notify) {
-        const preset = TF_PRESETS.find((p) => p.id === id);
-        if (!preset) return;
+        const preset = this.presets.find((p) => p.id === id);
+        if (!preset) return false;
         this.presetSelect.value = id;
-        this.points = preset.points.map(([x, hex, alpha]) => ({x, color: hexToSrgb(hex), alpha}));
+        this.points = preset.points.map((p) => ({...p, color: [...p.color]}));
         this.selected = -1;
-        if (preset.window && this.isHu)
-            this.setWindow(
-                preset.window.level - preset.window.width / 2,
-                preset.window.level + preset.window.width / 2, false);
+        // A data-domain preset keeps its own window (HU for CT) when the
+        // dataset's range is known, as the server maps it.
+        if (preset.window && this.range)
+            this.setWindow(preset.window.lo, preset.window.hi, false);
         else
             this.fitWindow(false);
         this.syncPointPanel();
         if (notify) this.changed();
+        return true;
+    }
+
+    // The editor state a reload restores (lastSession.js): the preset name
+    // ('' when edited), window and points.
+    saved() { return {preset: this.presetSelect.value, ...this.snapshot()}; }
+
+    restore(state) {
+        this.points = state.points.map((p) => ({x: p.x, color: [...p.color], alpha: p.alpha}))
+                          .sort((a, b) => a.x - b.x);
+        this.selected = -1;
+        this.presetSelect.value =
+            this.presets.some((p) => p.id === state.preset) ? state.preset : '';
+        this.pendingPreset = '';
+        this.setWindow(state.window.lo, state.window.hi, false);
+        this.syncPointPanel();
     }
 
     changed() {

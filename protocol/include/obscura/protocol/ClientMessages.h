@@ -272,6 +272,13 @@ struct OpenSeries {
     bool operator==(const OpenSeries&) const = default;
 };
 
+// Asks for the server's transfer-function presets, answered by `presets`.
+struct ListPresets {
+    static constexpr std::string_view TYPE = "list_presets";
+    std::uint32_t seq = 0;
+    bool operator==(const ListPresets&) const = default;
+};
+
 struct ClientBye {
     static constexpr std::string_view TYPE = "bye";
     std::uint32_t seq = 0;
@@ -279,11 +286,12 @@ struct ClientBye {
     bool operator==(const ClientBye&) const = default;
 };
 
-using ClientMessage = std::variant<Hello, Auth, ListDatasets, OpenDataset, UploadBegin, UploadChunk,
-                                   UploadEnd, SetCamera, SetLight, SetTransferFunction, SetMethod,
-                                   SetViewport, SetQuality, RequestStill, Screenshot, Pick,
-                                   GetStats, FrameAck, JoinSession, CancelTask, ClientBye, AddMesh,
-                                   RemoveMesh, CreateShare, RevokeShare, SearchStudies, OpenSeries>;
+using ClientMessage =
+    std::variant<Hello, Auth, ListDatasets, OpenDataset, UploadBegin, UploadChunk, UploadEnd,
+                 SetCamera, SetLight, SetTransferFunction, SetMethod, SetViewport, SetQuality,
+                 RequestStill, Screenshot, Pick, GetStats, FrameAck, JoinSession, CancelTask,
+                 ClientBye, AddMesh, RemoveMesh, CreateShare, RevokeShare, SearchStudies,
+                 OpenSeries, ListPresets>;
 
 // The seq of any client message.
 inline std::uint32_t seqOf(const ClientMessage& message) {

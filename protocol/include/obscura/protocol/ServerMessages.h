@@ -59,6 +59,9 @@ struct DatasetOpened {
     static constexpr std::string_view TYPE = "dataset_opened";
     std::uint32_t seq = 0;
     DatasetInfo dataset;
+    // The preset (a `presets` name) the server applied to the dataset, so a
+    // client shows the transfer function it sees; empty: none or unknown.
+    std::string preset = {};  // (defaulted: DatasetOpened{seq, info} stays complete)
     bool operator==(const DatasetOpened&) const = default;
 };
 
@@ -199,6 +202,16 @@ struct Studies {
     bool operator==(const Studies&) const = default;
 };
 
+// Answer to list_presets: every transfer-function preset of the server, in
+// the order a menu shows them.
+inline constexpr std::size_t MAX_PRESETS = 256;
+struct Presets {
+    static constexpr std::string_view TYPE = "presets";
+    std::uint32_t seq = 0;
+    std::vector<TfPreset> presets;
+    bool operator==(const Presets&) const = default;
+};
+
 struct ServerBye {
     static constexpr std::string_view TYPE = "bye";
     std::string reason;  // e.g. "idle_timeout", "shutdown"
@@ -208,7 +221,7 @@ struct ServerBye {
 using ServerMessage =
     std::variant<Welcome, AuthOk, Datasets, DatasetOpened, UploadAccepted, UploadComplete, Progress,
                  ErrorMessage, PickResult, Stats, SessionJoined, ServerBye, MeshAdded, ShareCreated,
-                 ShareRevoked, ViewerEvent, Studies>;
+                 ShareRevoked, ViewerEvent, Studies, Presets>;
 
 inline std::string_view typeOf(const ServerMessage& message) {
     return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::TYPE; }, message);

@@ -122,4 +122,16 @@ struct TfPoint {
     bool operator==(const TfPoint&) const = default;
 };
 
+// A transfer function the server offers by name (`presets`, PROTOCOL.md
+// "Presets"): `domain` and `points` are what set_tf takes, so a client
+// applies one by sending them back.
+struct TfPreset {
+    std::string name;
+    std::string description;  // one line for a menu, or empty
+    std::string modality;     // the modality it suits ("CT", "MR"), or empty
+    TfDomain domain = TfDomain::Normalized;
+    std::vector<TfPoint> points;  // values non-decreasing
+    bool operator==(const TfPreset&) const = default;
+};
+
 }  // namespace obscura::protocol

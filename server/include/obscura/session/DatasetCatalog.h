@@ -24,6 +24,10 @@
 
 namespace obscura {
 
+// The demo a new user sees first: list() puts it at the front, and clients
+// that open the first entry (the web client without ?dataset=) open it.
+inline constexpr const char* FIRST_VIEW_DATASET = "demo:chest-ct";
+
 struct LoadedDataset {
     std::shared_ptr<const Volume> volume;
     std::uint64_t volumeId = 0;
@@ -43,7 +47,8 @@ class DatasetCatalog {
     // range. An entry never opened is loaded once to describe it (blocking;
     // call it off the I/O threads) and only its description is kept.
     // Entries that fail to load are listed with type "unreadable".
-    // Histograms are left out.
+    // Histograms are left out. FIRST_VIEW_DATASET comes first, the rest in
+    // id order.
     std::vector<protocol::DatasetInfo> list(const std::string& requester = {});
     // Thread-safe; blocks while loading. "demo:phantom:32" picks a demo size;
     // "upload:NAME" is `requester`'s upload of that name.

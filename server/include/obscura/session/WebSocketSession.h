@@ -91,6 +91,9 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     void on(std::uint32_t seq, const protocol::RevokeShare& m);
     void on(std::uint32_t seq, const protocol::SearchStudies& m);
     void on(std::uint32_t seq, const protocol::OpenSeries& m);
+    // Transfer-function presets, the one source for every client
+    // (PresetHandlers.cpp).
+    void on(std::uint32_t seq, const protocol::ListPresets& m);
     // The view state (StateHandlers.cpp): each edit is checked, becomes the
     // session's state and goes to the render service.
     void on(std::uint32_t seq, const protocol::SetCamera& m);

@@ -49,7 +49,8 @@ Volume makeCornellBox(int size = 128);
 // as many pixels as with makeCornellBox (LhistGLTest).
 Volume makeHardCornellBox(int size = 128);
 
-// "demo:phantom", "demo:phantom-labels", "demo:cornell", "demo:cornell-hard"
+// "demo:chest-ct" (ChestCtPhantom.h; sizes below 16 become 16), "demo:phantom",
+// "demo:phantom-labels", "demo:cornell", "demo:cornell-hard"
 // (optionally "demo:phantom:64" for a size, 1..512; default 128). Sizes outside 1..512 and unknown
 // names are errors.
 Result<Volume> makeDemoVolume(std::string_view spec);
