@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds, and starts obscura-server on the built-in
 # demo volumes (demo:chest-ct, which the web client opens first, with its CT
-# preset and lightvol; demo:phantom, demo:cornell). OBSCURA_PORT picks the port
+# preset and dsat3d; demo:phantom, demo:cornell). OBSCURA_PORT picks the port
 # (8080); OBSCURA_HOST the address (127.0.0.1). Ctrl-C stops it gracefully.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -41,6 +41,17 @@ double cappedCylinder(P p, P c, double r, double h) {
     return out + std::min(std::max(radial, axial), 0.0);
 }
 
+// Distance to the segment a-b minus `radius`: a capsule.
+double capsule(P p, P a, P b, double radius) {
+    const P ab{b.x - a.x, b.y - a.y, b.z - a.z};
+    const P ap{p.x - a.x, p.y - a.y, p.z - a.z};
+    const double t = std::clamp((ap.x * ab.x + ap.y * ab.y + ap.z * ab.z) /
+                                    (ab.x * ab.x + ab.y * ab.y + ab.z * ab.z),
+                                0.0, 1.0);
+    const P d{ap.x - t * ab.x, ap.y - t * ab.y, ap.z - t * ab.z};
+    return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z) - radius;
+}
+
 // Rib `k` (0 at the top) of the side with x > 0, mirrored for the other:
 // a tube of radius 5.5 mm along an elliptical arc around the chest that
 // runs from beside the spine to the front and drops 45 mm on the way.
@@ -109,7 +120,10 @@ double ribsAndSternum(double value, P p, double h) {
         paint(value, nearest.distance, h, V::CARTILAGE);
     else
         paintBone(value, nearest.distance, h, 1.8);
-    paintBone(value, ellipsoid(p, {0.0, 40.0, 84.0}, {16.0, 95.0, 7.0}), h, 1.5);
+    paintBone(value, ellipsoid(p, {0.0, 50.0, 84.0}, {18.0, 90.0, 6.0}), h, 1.5);
+    // The clavicles, from the top of the sternum out to the shoulders.
+    const P clavicle{std::abs(p.x), p.y, p.z};
+    paintBone(value, capsule(clavicle, {14.0, 150.0, 86.0}, {135.0, 162.0, 20.0}, 6.5), h, 2.0);
     return value;
 }
 

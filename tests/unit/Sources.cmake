@@ -1,4 +1,5 @@
 target_sources(obscura_unit_tests PRIVATE
+    unit/ChestCtPhantomTest.cpp
     unit/DemoVolumesTest.cpp
     unit/DetachedDataTest.cpp
     unit/LoadBudgetTest.cpp

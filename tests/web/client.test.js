@@ -30,7 +30,11 @@ before(async () => {
     page = await context.newPage();
     page.on('pageerror', (e) => pageErrors.push(e.message));
     page.on('console', (m) => m.type() === 'error' && pageErrors.push(m.text()));
-    await page.goto(`${server.url}/?size=${SIZE}x${SIZE}&dataset=demo:phantom&encoding=png`);
+    // The method the server lists first, as these tests were written for
+    // (a first visit would open on lastSession.js FIRST_VIEW_METHOD).
+    await page.goto(
+        `${server.url}/?size=${SIZE}x${SIZE}&dataset=demo:phantom&encoding=png` +
+        '&method=emission-absorption');
 });
 
 after(async () => {

@@ -25,7 +25,7 @@ const PAGE = {
 };
 const FIRST_DATASET = 'demo:chest-ct';
 const FIRST_PRESET = 'ct-skin-bone';
-const FIRST_METHOD = 'lightvol';
+const FIRST_METHOD = 'dsat3d';
 const RENDER_TIMEOUT = 240000;  // a large first frame on llvmpipe
 
 let server;
@@ -96,7 +96,11 @@ test('the first view is the CT demo with the CT preset and the first-view method
     const dir = process.env.OBSCURA_SAVE_DOCS_IMAGES === '1' ?
         path.join(SOURCE_ROOT, 'docs/images') :
         mkdtempSync(path.join(tmpdir(), 'obscura-first-view-'));
+    // Without the stats overlay: once the frames have stopped it reads fps 0,
+    // true but not what this picture is about.
+    await page.evaluate(() => window.obscura.stats.toggle());
     await page.screenshot({path: path.join(dir, 'first-view.png')});
+    await page.evaluate(() => window.obscura.stats.toggle());
 });
 
 test('the presets shown are the server\'s (list_presets)', async () => {
@@ -148,7 +152,8 @@ test('fps is the rate of frames received, never 0 while frames arrive', async ()
     const zero = arriving.filter((s) => !(s.fps > 0));
     assert.equal(zero.length, 0, `fps read 0 while frames arrived: ${JSON.stringify(zero)}`);
     // And it stops when they do.
-    await settled(await lastSeq(page));
+    await page.waitForFunction(
+        () => window.obscura.settled(), null, {timeout: RENDER_TIMEOUT, polling: 100});
     await page.waitForFunction(
         () => performance.now() - window.lastFrameAt > 6000, null, {timeout: 60000, polling: 250});
     const idle = await page.evaluate(

@@ -7,9 +7,11 @@
 const KEY = 'obscura-last-session';
 const MAX_POINTS = 4096;
 
-// The method a first visit opens with: lit with shadows and fast enough on
-// a software rasteriser (docs/web-client.md "First run").
-export const FIRST_VIEW_METHOD = 'lightvol';
+// The method a first visit opens with: ambient occlusion, the cheapest of
+// the shadowed and AO methods measured on llvmpipe, lit (so the light
+// widget acts on it) rather than its unshaded default (docs/web-client.md
+// "First run").
+export const FIRST_VIEW_METHOD = Object.freeze({name: 'dsat3d', parameters: {lighting: 'phong'}});
 
 export function loadLastSession(storage = globalThis.localStorage) {
     let state;

@@ -107,6 +107,18 @@ class App {
         this.remember();
     }
 
+    // Once per page (a reconnect keeps the current one): the URL's method,
+    // else the last visit's with its parameters, else the first-view one.
+    pickFirstMethod() {
+        this.methodPicked = true;
+        const url = this.settings.method && {name: this.settings.method, parameters: {}};
+        const offered = (m) => m && this.methods.methods.some((x) => x.name === m.name);
+        const first = [url, this.last.method, FIRST_VIEW_METHOD].find(offered);
+        if (!first) return;
+        this.methods.values[first.name] = {...first.parameters};
+        this.methods.choose(first.name, false);
+    }
+
     // For the next visit (lastSession.js): what this page shows now.
     remember() {
         if (!this.dataset) return;
@@ -213,12 +225,7 @@ class App {
             this.tf.maxPoints = this.limits.max_tf_points || DEFAULT_LIMITS.max_tf_points;
             this.methods.setMethods(caps.methods);
             this.presetsOffered = Array.isArray(caps.features) && caps.features.includes('presets');
-            // The URL's method, else the last visit's, else the first-view one.
-            const last = this.last.method;
-            if (last && !this.settings.method) this.methods.values[last.name] = last.parameters;
-            const method = [this.settings.method, last?.name, FIRST_VIEW_METHOD].find(
-                (name) => name && this.methods.methods.some((m) => m.name === name));
-            if (method) this.methods.choose(method, false);
+            if (!this.methodPicked) this.pickFirstMethod();
             this.quality.setEncodings(caps.encodings);
             this.datasetPanel.setUploadSupported(
                 Array.isArray(caps.features) && caps.features.includes('upload'));

@@ -49,6 +49,7 @@ export class StatsOverlay {
         const t = this.receivedTimes;
         t.push(receivedAt);
         while (t.length > MAX_TIMES || (t.length > 2 && t[0] < receivedAt - WINDOW_MS)) t.shift();
+        this.render();  // at once: a frame still decoding has arrived
     }
 
     frameShown(header, latencyMs) {

@@ -3,8 +3,8 @@
 // CT worth opening without any data files: skin and fat over soft tissue,
 // two lungs, the heart, the descending aorta, the spine (vertebral bodies
 // with a cortical shell, discs, posterior elements, the spinal canal), eleven
-// pairs of ribs with costal cartilage, and the sternum. Deterministic (no
-// noise) and cheap: a few signed distances per voxel.
+// pairs of ribs with costal cartilage, the sternum and the clavicles.
+// Deterministic (no noise) and cheap: a few signed distances per voxel.
 #include "obscura/volume/Volume.h"
 
 namespace obscura {
