@@ -9,8 +9,10 @@
 #include "JsonReader.h"
 #include "JsonText.h"
 #include "MessageEnvelope.h"
+#include "ViewCodec.h"
 #include "obscura/protocol/Base64.h"
 #include "obscura/protocol/DicomFields.h"
+#include "obscura/protocol/ViewFields.h"
 
 namespace obscura::protocol {
 namespace {
@@ -43,6 +45,12 @@ void decodeBody(ObjectReader& r, Hello& m) {
     if (m.minProtocolVersion > m.protocolVersion)
         fail(ErrorCode::BadValue, "min_protocol_version", "must not exceed protocol_version");
     m.client = r.string("client", true, "");
+    if (const json* caps = r.find("capabilities")) {
+        const json& list = detail::readArray(*caps, "capabilities", 0, MAX_HELLO_CAPABILITIES);
+        for (std::size_t i = 0; i < list.size(); ++i)
+            m.capabilities.push_back(detail::readString(list[i], indexPath("capabilities", i),
+                                                        MAX_CAPABILITY_CHARS, false));
+    }
 }
 
 void decodeBody(ObjectReader& r, Auth& m) {
@@ -188,10 +196,12 @@ void decodeBody(ObjectReader&, GetStats&) {}
 void decodeBody(ObjectReader& r, Pick& m) {
     m.x = r.u32("x", 0, r.limits().maxViewport - 1);
     m.y = r.u32("y", 0, r.limits().maxViewport - 1);
+    if (r.has("view")) m.view = viewNameField(r, "view");
 }
 
 void decodeBody(ObjectReader& r, FrameAck& m) {
     m.frameId = r.u32("frame_id");
+    m.viewId = r.u32("view_id", 0, MAX_VIEW_ID, 0);
 }
 
 void decodeBody(ObjectReader& r, JoinSession& m) {

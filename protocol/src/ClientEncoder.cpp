@@ -5,6 +5,7 @@
 
 #include "CommonCodec.h"
 #include "JsonText.h"
+#include "ViewCodec.h"
 #include "obscura/protocol/Base64.h"
 
 namespace obscura::protocol {
@@ -17,6 +18,7 @@ void encodeBody(const Hello& m, json& j) {
     j["protocol_version"] = m.protocolVersion;
     j["min_protocol_version"] = m.minProtocolVersion;
     j["client"] = m.client;
+    if (!m.capabilities.empty()) j["capabilities"] = m.capabilities;
 }
 
 void encodeBody(const Auth& m, json& j) {
@@ -103,10 +105,12 @@ void encodeBody(const GetStats&, json&) {}
 void encodeBody(const Pick& m, json& j) {
     j["x"] = m.x;
     j["y"] = m.y;
+    if (!m.view.empty()) j["view"] = m.view;
 }
 
 void encodeBody(const FrameAck& m, json& j) {
     j["frame_id"] = m.frameId;
+    if (m.viewId != 0) j["view_id"] = m.viewId;
 }
 
 void encodeBody(const JoinSession& m, json& j) {

@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include "obscura/protocol/ViewFields.h"
+
 namespace obscura::protocol::detail {
 
 nlohmann::json encodeDatasetInfo(const DatasetInfo& info) {
@@ -73,6 +75,7 @@ nlohmann::json encodeLimits(const Limits& l) {
             {"max_sessions", l.maxSessions},
             {"max_viewers_per_session", l.maxViewersPerSession},
             {"max_frames_in_flight", l.maxFramesInFlight},
+            {"max_views", l.maxViews},
             {"idle_timeout_s", l.idleTimeoutSeconds}};
 }
 
@@ -99,6 +102,7 @@ Limits decodeLimits(ObjectReader& r) {
     l.maxViewersPerSession = r.u32("max_viewers_per_session", 0, U32, d.maxViewersPerSession);
     l.maxFramesInFlight = r.u32("max_frames_in_flight", 1, U32, d.maxFramesInFlight);
     l.idleTimeoutSeconds = r.u32("idle_timeout_s", 0, U32, d.idleTimeoutSeconds);
+    l.maxViews = r.u32("max_views", 0, MAX_VIEW_ID, d.maxViews);
     r.finish();
     return l;
 }

@@ -15,28 +15,34 @@ DecodeError error(ErrorCode code, std::string field, std::string message) {
 
 }  // namespace
 
-std::array<std::uint8_t, FRAME_HEADER_SIZE> encodeFrameHeader(const FrameHeader& h) {
+std::vector<std::uint8_t> encodeFrameHeader(const FrameHeader& h) {
     // Byte offsets are normative: PROTOCOL.md "Frames".
+    const bool views = h.headerSize >= FRAME_HEADER_VIEWS_SIZE;
+    const std::size_t size = views ? FRAME_HEADER_VIEWS_SIZE : FRAME_HEADER_SIZE;
     ByteWriter w;
-    w.bytes(FRAME_MAGIC);                                  // 0
-    w.u16(h.version);                                      // 4
-    w.u16(static_cast<std::uint16_t>(FRAME_HEADER_SIZE));  // 6
-    w.u32(h.frameId);                                      // 8
-    w.u32(h.inputSeq);                                     // 12
-    w.u32(h.width);                                        // 16
-    w.u32(h.height);                                       // 20
-    w.u8(static_cast<std::uint8_t>(h.encoding));           // 24
-    w.u8(h.flags);                                         // 25
-    w.u16(h.pass);                                         // 26
-    w.u32(h.renderUs);                                     // 28
-    w.u32(h.encodeUs);                                     // 32
-    w.u32(h.checksum);                                     // 36
-    w.u32(h.payloadSize);                                  // 40
-    w.u16(h.passCount);                                    // 44
-    w.u16(0);                                              // 46 reserved
-    std::array<std::uint8_t, FRAME_HEADER_SIZE> out{};
-    std::copy_n(w.data().begin(), FRAME_HEADER_SIZE, out.begin());
-    return out;
+    w.bytes(FRAME_MAGIC);                         // 0
+    w.u16(h.version);                             // 4
+    w.u16(static_cast<std::uint16_t>(size));      // 6
+    w.u32(h.frameId);                             // 8
+    w.u32(h.inputSeq);                            // 12
+    w.u32(h.width);                               // 16
+    w.u32(h.height);                              // 20
+    w.u8(static_cast<std::uint8_t>(h.encoding));  // 24
+    w.u8(h.flags);                                // 25
+    w.u16(h.pass);                                // 26
+    w.u32(h.renderUs);                            // 28
+    w.u32(h.encodeUs);                            // 32
+    w.u32(h.checksum);                            // 36
+    w.u32(h.payloadSize);                         // 40
+    w.u16(h.passCount);                           // 44
+    w.u16(0);                                     // 46 reserved
+    if (views) {
+        w.u16(h.viewId);  // 48
+        w.u16(0);         // 50 reserved
+    }
+    const auto bytes = w.data();
+    return std::vector<std::uint8_t>(bytes.begin(),
+                                     bytes.begin() + static_cast<std::ptrdiff_t>(size));
 }
 
 std::vector<std::uint8_t> encodeFrame(FrameHeader header, std::span<const std::uint8_t> payload) {
@@ -84,6 +90,10 @@ Expected<FrameHeader> decodeFrameHeader(std::span<const std::uint8_t> bytes, con
     h.payloadSize = r.u32();
     h.passCount = r.u16();
     r.u16();  // reserved; ignored so a later version may use it
+    if (h.headerSize >= FRAME_HEADER_VIEWS_SIZE) {
+        h.viewId = r.u16();
+        r.u16();  // reserved
+    }
     if (r.failed()) return error(ErrorCode::Internal, "", "reader overran a checked size");
 
     if (encoding > static_cast<std::uint8_t>(Encoding::Png))

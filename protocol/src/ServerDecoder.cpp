@@ -11,6 +11,7 @@
 #include "JsonReader.h"
 #include "JsonText.h"
 #include "MessageEnvelope.h"
+#include "ViewCodec.h"
 #include "obscura/protocol/DicomFields.h"
 
 namespace obscura::protocol {
@@ -137,6 +138,7 @@ void decodeBody(ObjectReader& r, ErrorMessage& m) {
 
 void decodeBody(ObjectReader& r, PickResult& m) {
     m.hit = r.boolean("hit");
+    if (r.has("view")) m.view = viewNameField(r, "view");
     if (!m.hit) return;
     m.position = r.vec3("position", -MAX_REAL, MAX_REAL);
     const json& voxel = detail::readArray(r.require("voxel"), "voxel", 3, 3);

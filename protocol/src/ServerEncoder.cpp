@@ -5,6 +5,7 @@
 
 #include "CommonCodec.h"
 #include "JsonText.h"
+#include "ViewCodec.h"
 
 namespace obscura::protocol {
 namespace {
@@ -70,6 +71,7 @@ void encodeBody(const ErrorMessage& m, json& j) {
 
 void encodeBody(const PickResult& m, json& j) {
     j["hit"] = m.hit;
+    if (!m.view.empty()) j["view"] = m.view;
     if (!m.hit) return;
     j["position"] = m.position;
     j["voxel"] = m.voxel;

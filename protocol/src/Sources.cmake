@@ -18,4 +18,5 @@ target_sources(obscura_protocol PRIVATE
     src/ServerDecoder.cpp
     src/ServerEncoder.cpp
     src/UploadChunkFrame.cpp
+    src/ViewCodec.cpp
 )

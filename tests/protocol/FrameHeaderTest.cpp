@@ -119,10 +119,43 @@ TEST(FrameHeader, SkipsFieldsAppendedByLaterHeaders) {
     auto r = decodeFrame(bytes);
     ASSERT_TRUE(r) << r.error().message;
     EXPECT_EQ(r->header.headerSize, 56);
+    EXPECT_EQ(r->header.viewId, 0xEEEE);  // bytes 48-49 are view_id now
     EXPECT_EQ((std::vector<std::uint8_t>(r->payload.begin(), r->payload.end())),
               (std::vector<std::uint8_t>{1, 2, 3}));
     // Truncated inside the declared extension.
     EXPECT_FALSE(decodeFrameHeader(std::span(bytes.data(), 50)));
+}
+
+TEST(FrameHeader, ViewIdTravelsInTheFiftyTwoByteHeader) {
+    FrameHeader h = sampleHeader();
+    h.headerSize = FRAME_HEADER_VIEWS_SIZE;
+    h.viewId = 0x0203;
+    const auto bytes = frame(h, 5);
+    ASSERT_EQ(bytes.size(), 52u + 5u);
+    EXPECT_EQ(bytes[6], 52);
+    EXPECT_EQ(bytes[48], 0x03);
+    EXPECT_EQ(bytes[49], 0x02);
+    auto r = decodeFrame(bytes);
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->header.viewId, 0x0203);
+    EXPECT_EQ(r->payload.size(), 5u);
+    // Truncated between the v1 fields and view_id.
+    EXPECT_FALSE(decodeFrameHeader(std::span(bytes.data(), 50)));
+}
+
+TEST(FrameHeader, OldLayoutHasNoViewIdAndAnOldDecoderSkipsIt) {
+    FrameHeader h = sampleHeader();
+    h.viewId = 7;  // ignored: headerSize 48 has no room for it
+    EXPECT_EQ(encodeFrameHeader(h).size(), 48u);
+    auto r = decodeFrameHeader(encodeFrameHeader(h));
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->viewId, 0);
+    // A 52-byte header read by the v1 field list: the payload still starts
+    // at header_size (what a decoder that predates view_id does).
+    h.headerSize = FRAME_HEADER_VIEWS_SIZE;
+    const auto bytes = frame(h, 3);
+    EXPECT_EQ(bytes[6] | (bytes[7] << 8), 52);
+    EXPECT_EQ(bytes.size() - (bytes[6] | (bytes[7] << 8)), 3u);
 }
 
 TEST(FrameHeader, RejectsZeroDims) {

@@ -79,6 +79,57 @@ std::vector<ClientMessage> clientSamples() {
     s.push_back(SearchStudies{28, "orthanc", "DOE^J*", "PAT-0042", "CT", "20240101-20241231"});
     s.push_back(SearchStudies{29, "pacs.main", "", "", "", ""});
     s.push_back(OpenSeries{30, "orthanc", "1.2.826.0.1.3680043.2.1125.1", "1.2.840.10008.0.5"});
+    // Slice views and measurements.
+    s.push_back(Hello{33, 1, 1, "web", {"views"}});
+    s.push_back(Pick{34, 10, 20, "axial"});
+    s.push_back(FrameAck{35, 7, 2});
+    SetView oblique{36, "obl-1", SliceKind::Oblique};
+    oblique.center = Vec3{1.5, -20, 33.25};
+    oblique.normal = Vec3{0.2, 0.3, -1};
+    oblique.up = Vec3{0, -1, 0};
+    oblique.fov = 180.5;
+    oblique.slabMm = 12.5;
+    oblique.slabMode = SlabMode::Mip;
+    oblique.window = 350;
+    oblique.level = 40.5;
+    oblique.interpolation = Interpolation::Nearest;
+    oblique.width = 320;
+    oblique.height = 200;
+    oblique.link = false;
+    s.push_back(oblique);
+    s.push_back(SetView{37, "axial", SliceKind::Axial});
+    s.push_back(RemoveView{38, "obl-1"});
+    s.push_back(Measure{39,
+                        MeasureKind::Distance,
+                        {Vec3{1, 2, 3}, ViewPixel{"axial", 10.5, 20}},
+                        std::nullopt,
+                        Interpolation::Trilinear,
+                        "d1"});
+    s.push_back(Measure{40,
+                        MeasureKind::Angle,
+                        {Vec3{1, 0, 0}, Vec3{0, 0, 0}, Vec3{0, 1, 0}},
+                        std::nullopt,
+                        Interpolation::Trilinear,
+                        ""});
+    s.push_back(Measure{
+        41, MeasureKind::Value, {Vec3{4, 5, 6}}, std::nullopt, Interpolation::Nearest, "v"});
+    s.push_back(Measure{42,
+                        MeasureKind::Region,
+                        {},
+                        MeasureRegion{RegionShape::Sphere, {1, 2, 3}, 7.5, {}, std::nullopt},
+                        Interpolation::Trilinear,
+                        "r1"});
+    s.push_back(
+        Measure{43,
+                MeasureKind::Region,
+                {},
+                MeasureRegion{RegionShape::Box,
+                              {0, 0, 0},
+                              0,
+                              {5, 6, 7},
+                              std::array<Vec3, 3>{Vec3{1, 1, 0}, Vec3{-1, 1, 0}, Vec3{0, 0, 1}}},
+                Interpolation::Trilinear,
+                "box"});
     return s;
 }
 
@@ -135,6 +186,67 @@ std::vector<ServerMessage> serverSamples() {
                      {"1.2.826.0.1.3680043.2.1125.1.3", "SEG", "", 0}}};
     s.push_back(Studies{26, {study, PacsStudy{"2.25.1", "", "", "", {}}}});
     s.push_back(Studies{27, {}});
+    // Slice views and measurements.
+    s.push_back(PickResult{30, true, {1.5, -2.5, 30}, {3, 4, 5}, -12.25, "axial"});
+    ViewStateMessage view;
+    view.seq = 31;
+    view.view = "axial";
+    view.viewId = 3;
+    view.kind = SliceKind::Oblique;
+    view.center = {1, 2, 3};
+    view.normal = {0, 0.6, -0.8};
+    view.up = {0, -0.8, -0.6};
+    view.fov = 240.5;
+    view.width = 320;
+    view.height = 240;
+    view.slabMm = 10;
+    view.slabMode = SlabMode::MinIp;
+    view.slabSamples = 11;
+    view.window = 400;
+    view.level = 40;
+    view.link = false;
+    view.labels = {"R", "L", "AS", "PI"};
+    view.cube = {1, 0, 0, 0, -0.8, -0.6, 0, 0.6, -0.8};
+    view.topLeft = {-120, -90, 10};
+    view.stepX = {0.75, 0, 0};
+    view.stepY = {0, 0.6, 0.45};
+    view.referenceLines = {{"coronal", {0, 120.5}, {320, 120.5}}};
+    s.push_back(view);
+    s.push_back(ViewRemoved{32, "axial"});
+    Measurement distance;
+    distance.seq = 33;
+    distance.id = "d1";
+    distance.points = {{0, 0, 0}, {3, 4, 0}};
+    distance.distanceMm = 5;
+    s.push_back(distance);
+    Measurement value;
+    value.seq = 34;
+    value.kind = MeasureKind::Value;
+    value.points = {{1, 2, 3}};
+    value.value = -1000;
+    value.voxel = std::array<std::uint32_t, 3>{1, 2, 3};
+    value.index = Vec3{1.25, 2, 3};
+    value.unit = "HU";
+    s.push_back(value);
+    Measurement region;
+    region.seq = 35;
+    region.id = "r1";
+    region.kind = MeasureKind::Region;
+    region.count = 27;
+    region.nonFinite = 0;
+    region.mean = 40.5;
+    region.min = -3;
+    region.max = 90;
+    region.stddev = 12.5;
+    region.volumeMm3 = 27;
+    region.unit = "HU";
+    s.push_back(region);
+    Measurement angle;
+    angle.seq = 36;
+    angle.kind = MeasureKind::Angle;
+    angle.points = {{1, 0, 0}, {0, 0, 0}, {0, 1, 0}};
+    angle.angleDegrees = 90;
+    s.push_back(angle);
     return s;
 }
 

@@ -200,12 +200,12 @@ TEST(ProtocolSchema, TypesAndRangesMatchTheClientDecoder) {
 }
 
 // Keeps only what the schema requires, plus the members that select between
-// alternatives (pose, light kind, TF domain, a pick hit), so decoding fills in
-// every default.
+// alternatives (pose, light kind, TF domain, a pick hit, a measurement's
+// points or region), so decoding fills in every default.
 json minimal(const json& doc, const json& def) {
     json out = json::object();
-    std::set<std::string> keep = {"type",   "eye",      "orbit", "kind",
-                                  "domain", "position", "voxel", "value"};
+    std::set<std::string> keep = {"type",     "eye",   "orbit", "kind",   "domain",
+                                  "position", "voxel", "value", "points", "region"};
     for (const json& r : def.value("required", json::array())) keep.insert(r);
     for (auto it = doc.begin(); it != doc.end(); ++it)
         if (keep.count(it.key())) out[it.key()] = it.value();
@@ -305,11 +305,13 @@ TEST(ProtocolSchema, FrameHeaderLayoutMatchesTheEncoder) {
     h.checksum = 0x51525354;
     h.payloadSize = 0x00616263;
     h.passCount = 0x0703;
+    h.headerSize = FRAME_HEADER_VIEWS_SIZE;
+    h.viewId = 0x0804;
     const auto bytes = encodeFrameHeader(h);
     const std::map<std::string, std::uint64_t> expected = {
         {"magic", 0x4653424F},  // "OBSF" read little-endian
         {"version", PROTOCOL_VERSION},
-        {"header_size", FRAME_HEADER_SIZE},
+        {"header_size", FRAME_HEADER_VIEWS_SIZE},
         {"frame_id", h.frameId},
         {"input_seq", h.inputSeq},
         {"width", h.width},
@@ -321,8 +323,9 @@ TEST(ProtocolSchema, FrameHeaderLayoutMatchesTheEncoder) {
         {"encode_us", h.encodeUs},
         {"checksum", h.checksum},
         {"payload_size", h.payloadSize},
-        {"pass_count", h.passCount}};
-    expectLayout(schema()["x-binary"]["frameHeader"], bytes, expected, FRAME_HEADER_SIZE);
+        {"pass_count", h.passCount},
+        {"view_id", h.viewId}};
+    expectLayout(schema()["x-binary"]["frameHeader"], bytes, expected, FRAME_HEADER_VIEWS_SIZE);
 }
 
 TEST(ProtocolSchema, UploadChunkLayoutMatchesTheEncoder) {

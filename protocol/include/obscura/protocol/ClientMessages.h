@@ -5,6 +5,7 @@
 // new TYPE, never an edit of an old one, so older peers keep working.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -24,6 +25,9 @@ struct Hello {
     std::uint32_t protocolVersion = PROTOCOL_VERSION;
     std::uint32_t minProtocolVersion = MIN_PROTOCOL_VERSION;
     std::string client;  // free-form name/version, for logs
+    // Optional behaviours the client opts in to, e.g. "views" (slice views
+    // and 52-byte frame headers, PROTOCOL.md "Slice views").
+    std::vector<std::string> capabilities = {};
     bool operator==(const Hello&) const = default;
 };
 
@@ -174,6 +178,9 @@ struct Pick {
     std::uint32_t seq = 0;
     std::uint32_t x = 0;  // pixel of the current viewport, origin top-left
     std::uint32_t y = 0;
+    // A slice view's name (set_view): x, y are pixels of that view, and the
+    // pick moves the linked views. "" = the 3D view.
+    std::string view = {};
     bool operator==(const Pick&) const = default;
 };
 
@@ -188,6 +195,7 @@ struct FrameAck {
     static constexpr std::string_view TYPE = "frame_ack";
     std::uint32_t seq = 0;
     std::uint32_t frameId = 0;
+    std::uint32_t viewId = 0;  // the frame header's view_id: 0 the 3D view, else a slice view
     bool operator==(const FrameAck&) const = default;
 };
 
@@ -279,11 +287,77 @@ struct ClientBye {
     bool operator==(const ClientBye&) const = default;
 };
 
-using ClientMessage = std::variant<Hello, Auth, ListDatasets, OpenDataset, UploadBegin, UploadChunk,
-                                   UploadEnd, SetCamera, SetLight, SetTransferFunction, SetMethod,
-                                   SetViewport, SetQuality, RequestStill, Screenshot, Pick,
-                                   GetStats, FrameAck, JoinSession, CancelTask, ClientBye, AddMesh,
-                                   RemoveMesh, CreateShare, RevokeShare, SearchStudies, OpenSeries>;
+// --- Slice views and measurements (PROTOCOL.md "Slice views") -------------
+
+// Creates or changes a slice view of the open dataset, in patient space
+// (LPS, mm). Absent geometry keeps the view's current value (a new view:
+// through the volume centre, the kind's standard orientation, a field of
+// view holding the whole volume, the dataset's value range as window).
+struct SetView {
+    static constexpr std::string_view TYPE = "set_view";
+    std::uint32_t seq = 0;
+    std::string view;  // 1..32 of [a-z0-9_-]
+    SliceKind kind = SliceKind::Axial;
+    std::optional<Vec3> center = {};  // image centre, patient mm
+    std::optional<Vec3> normal = {};  // towards the viewer
+    std::optional<Vec3> up = {};      // image up; not parallel to normal
+    std::optional<double> fov = {};   // image height, mm; width follows width/height
+    double slabMm = 0.0;
+    SlabMode slabMode = SlabMode::Average;
+    std::optional<double> window = {};  // data units, > 0
+    std::optional<double> level = {};
+    Interpolation interpolation = Interpolation::Trilinear;
+    std::uint32_t width = 256;
+    std::uint32_t height = 256;
+    bool link = true;  // picks in other views move this one
+    bool operator==(const SetView&) const = default;
+};
+
+struct RemoveView {
+    static constexpr std::string_view TYPE = "remove_view";
+    std::uint32_t seq = 0;
+    std::string view;
+    bool operator==(const RemoveView&) const = default;
+};
+
+// A point of a measurement: patient mm, or a pixel of a slice view (mapped
+// by that view's pixel_to_patient).
+struct ViewPixel {
+    std::string view;
+    double x = 0.0;  // continuous pixel coordinates, origin top-left
+    double y = 0.0;
+    bool operator==(const ViewPixel&) const = default;
+};
+using MeasurePoint = std::variant<Vec3, ViewPixel>;
+
+struct MeasureRegion {
+    RegionShape shape = RegionShape::Sphere;
+    Vec3 center{0.0, 0.0, 0.0};
+    double radius = 0.0;                      // sphere, mm
+    Vec3 halfSize{0.0, 0.0, 0.0};             // box, mm along each axis
+    std::optional<std::array<Vec3, 3>> axes;  // box edges; absent: patient axes
+    bool operator==(const MeasureRegion&) const = default;
+};
+
+// Answered by `measurement`. Points: distance 2, angle 3 (a, vertex, b),
+// value 1, region none (it takes `region`).
+struct Measure {
+    static constexpr std::string_view TYPE = "measure";
+    std::uint32_t seq = 0;
+    MeasureKind kind = MeasureKind::Distance;
+    std::vector<MeasurePoint> points;
+    std::optional<MeasureRegion> region;
+    Interpolation interpolation = Interpolation::Trilinear;  // value
+    std::string id = {};                                     // echoed, for the client's list
+    bool operator==(const Measure&) const = default;
+};
+
+using ClientMessage =
+    std::variant<Hello, Auth, ListDatasets, OpenDataset, UploadBegin, UploadChunk, UploadEnd,
+                 SetCamera, SetLight, SetTransferFunction, SetMethod, SetViewport, SetQuality,
+                 RequestStill, Screenshot, Pick, GetStats, FrameAck, JoinSession, CancelTask,
+                 ClientBye, AddMesh, RemoveMesh, CreateShare, RevokeShare, SearchStudies,
+                 OpenSeries, SetView, RemoveView, Measure>;
 
 // The seq of any client message.
 inline std::uint32_t seqOf(const ClientMessage& message) {

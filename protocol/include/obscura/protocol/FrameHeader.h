@@ -19,6 +19,9 @@ inline constexpr std::array<std::uint8_t, 4> FRAME_MAGIC{'O', 'B', 'S', 'F'};
 // Size of the version-1 header; a header may declare more (headerSize) for
 // fields appended later, which older decoders skip.
 inline constexpr std::size_t FRAME_HEADER_SIZE = 48;
+// With `view_id` appended (frames of slice views, sessions that sent the
+// "views" capability): the largest header this version writes.
+inline constexpr std::size_t FRAME_HEADER_VIEWS_SIZE = 52;
 
 enum FrameFlags : std::uint8_t {
     FRAME_INTERACTIVE = 1u << 0,  // reduced quality while the user interacts
@@ -43,12 +46,15 @@ struct FrameHeader {
     std::uint32_t checksum = 0;  // CRC-32 of the decoded RGBA8 pixels (Crc32.h)
     std::uint32_t payloadSize = 0;
     std::uint16_t passCount = 0;  // progressive: passes planned, 0 if unknown
+    // headerSize >= 52: the slice view the frame shows (0 = the 3D view).
+    std::uint16_t viewId = 0;
     bool operator==(const FrameHeader&) const = default;
 };
 
 // The header bytes, for writing header and a shared payload buffer without a
-// copy. Uses header.headerSize only to write it; always emits the v1 layout.
-std::array<std::uint8_t, FRAME_HEADER_SIZE> encodeFrameHeader(const FrameHeader& header);
+// copy: the 48-byte layout, or the 52-byte one with view_id when
+// header.headerSize is at least 52.
+std::vector<std::uint8_t> encodeFrameHeader(const FrameHeader& header);
 
 // Header and payload in one buffer; sets payloadSize from the payload.
 std::vector<std::uint8_t> encodeFrame(FrameHeader header, std::span<const std::uint8_t> payload);

@@ -20,7 +20,8 @@ struct Limits {
     std::uint32_t maxInputBurst = 480;             // messages allowed above the rate at once
     std::uint32_t maxSessions = 16;                // concurrent sessions per server
     std::uint32_t maxViewersPerSession = 8;        // join_session viewers per session
-    std::uint32_t maxFramesInFlight = 2;           // frames sent but not acknowledged
+    std::uint32_t maxFramesInFlight = 2;           // frames sent but not acknowledged (per view)
+    std::uint32_t maxViews = 8;                    // slice views per session (set_view)
     std::uint32_t idleTimeoutSeconds = 300;  // no input for this long closes a session; 0: never
 
     // A frame payload may not exceed the raw RGBA size of the largest viewport

@@ -2,6 +2,7 @@
 // Messages a server sends (PROTOCOL.md "Server messages"). Replies carry the
 // seq of the input they answer; unsolicited messages have no seq. Rendered
 // frames are binary (FrameHeader.h), not listed here.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -111,6 +112,9 @@ struct PickResult {
     Vec3 position{0.0, 0.0, 0.0};                 // world space
     std::array<std::uint32_t, 3> voxel{0, 0, 0};  // index into the dataset
     double value = 0.0;                           // scalar at the voxel, data units
+    // The pick's slice view ("" = the 3D view); `position` is then in
+    // patient mm (LPS) and `value` trilinear at it.
+    std::string view = {};
     bool operator==(const PickResult&) const = default;
 };
 
@@ -205,10 +209,78 @@ struct ServerBye {
     bool operator==(const ServerBye&) const = default;
 };
 
+// --- Slice views and measurements (PROTOCOL.md "Slice views") -------------
+
+// Where another slice view's plane cuts this view, in this view's pixels.
+struct ReferenceLine {
+    std::string view;
+    std::array<double, 2> from{0.0, 0.0};
+    std::array<double, 2> to{0.0, 0.0};
+    bool operator==(const ReferenceLine&) const = default;
+};
+
+// A slice view's effective geometry and overlay data: after each set_view
+// (seq of it) and after a pick moved it (seq of the pick). Frames of the
+// view carry `view_id` in their header.
+struct ViewStateMessage {
+    static constexpr std::string_view TYPE = "view_state";
+    std::uint32_t seq = 0;
+    std::string view;
+    std::uint32_t viewId = 1;  // 1..65535
+    SliceKind kind = SliceKind::Axial;
+    Vec3 center{0.0, 0.0, 0.0};
+    Vec3 normal{0.0, 0.0, -1.0};
+    Vec3 up{0.0, -1.0, 0.0};
+    double fov = 1.0;  // image height, mm
+    std::uint32_t width = 1;
+    std::uint32_t height = 1;
+    double slabMm = 0.0;
+    SlabMode slabMode = SlabMode::Average;
+    std::uint32_t slabSamples = 1;
+    double window = 1.0;
+    double level = 0.0;
+    bool link = true;
+    // Patient directions of the image edges, e.g. "R", "L", "A", "P", "AS".
+    std::array<std::string, 4> labels;                      // left, right, top, bottom
+    std::array<double, 9> cube{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major, patient -> screen
+    Vec3 topLeft{0.0, 0.0, 0.0};                            // patient mm of pixel coordinate (0, 0)
+    Vec3 stepX{1.0, 0.0, 0.0};                              // mm per pixel to the right
+    Vec3 stepY{0.0, 1.0, 0.0};                              // mm per pixel down
+    std::vector<ReferenceLine> referenceLines;
+    bool operator==(const ViewStateMessage&) const = default;
+};
+
+struct ViewRemoved {
+    static constexpr std::string_view TYPE = "view_removed";
+    std::uint32_t seq = 0;
+    std::string view;
+    bool operator==(const ViewRemoved&) const = default;
+};
+
+// Answer to measure, in patient mm and data units; the members of its kind.
+struct Measurement {
+    static constexpr std::string_view TYPE = "measurement";
+    std::uint32_t seq = 0;
+    std::string id;
+    MeasureKind kind = MeasureKind::Distance;
+    std::vector<Vec3> points;  // the measured points in patient mm (pixels mapped)
+    std::optional<double> distanceMm;
+    std::optional<double> angleDegrees;
+    std::optional<double> value;                        // value
+    std::optional<std::array<std::uint32_t, 3>> voxel;  // value: the voxel holding the point
+    std::optional<Vec3> index;                          // value: continuous voxel index
+    std::optional<std::uint64_t> count;                 // region: voxels included
+    std::optional<std::uint64_t> nonFinite;             // region: NaN/Inf voxels left out
+    std::optional<double> mean, min, max, stddev;       // region; absent when count is 0
+    std::optional<double> volumeMm3;                    // region
+    std::string unit;                                   // "HU" for a rescaled CT, else ""
+    bool operator==(const Measurement&) const = default;
+};
+
 using ServerMessage =
     std::variant<Welcome, AuthOk, Datasets, DatasetOpened, UploadAccepted, UploadComplete, Progress,
                  ErrorMessage, PickResult, Stats, SessionJoined, ServerBye, MeshAdded, ShareCreated,
-                 ShareRevoked, ViewerEvent, Studies>;
+                 ShareRevoked, ViewerEvent, Studies, ViewStateMessage, ViewRemoved, Measurement>;
 
 inline std::string_view typeOf(const ServerMessage& message) {
     return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::TYPE; }, message);

@@ -28,6 +28,12 @@ enum class TfDomain { Normalized, Data };
 enum class Encoding : std::uint8_t { Raw = 0, Jpeg = 1, Png = 2 };
 enum class SessionRole { Viewer };
 enum class ViewerChange { Joined, Left };
+// Slice views and measurements (PROTOCOL.md "Slice views").
+enum class SliceKind { Axial, Coronal, Sagittal, Oblique };
+enum class SlabMode { Mip, MinIp, Average };
+enum class Interpolation { Trilinear, Nearest };
+enum class MeasureKind { Distance, Angle, Region, Value };
+enum class RegionShape { Sphere, Box };
 
 // Wire names of each enumeration: one table per enum, used by encoders,
 // decoders, the schema consistency test and PROTOCOL.md.
@@ -53,6 +59,18 @@ OBSCURA_PROTOCOL_ENUM_NAMES(Encoding, 3, {Encoding::Raw, "raw"}, {Encoding::Jpeg
 OBSCURA_PROTOCOL_ENUM_NAMES(SessionRole, 1, {SessionRole::Viewer, "viewer"})
 OBSCURA_PROTOCOL_ENUM_NAMES(ViewerChange, 2, {ViewerChange::Joined, "joined"},
                             {ViewerChange::Left, "left"})
+OBSCURA_PROTOCOL_ENUM_NAMES(SliceKind, 4, {SliceKind::Axial, "axial"},
+                            {SliceKind::Coronal, "coronal"}, {SliceKind::Sagittal, "sagittal"},
+                            {SliceKind::Oblique, "oblique"})
+OBSCURA_PROTOCOL_ENUM_NAMES(SlabMode, 3, {SlabMode::Mip, "mip"}, {SlabMode::MinIp, "minip"},
+                            {SlabMode::Average, "average"})
+OBSCURA_PROTOCOL_ENUM_NAMES(Interpolation, 2, {Interpolation::Trilinear, "trilinear"},
+                            {Interpolation::Nearest, "nearest"})
+OBSCURA_PROTOCOL_ENUM_NAMES(MeasureKind, 4, {MeasureKind::Distance, "distance"},
+                            {MeasureKind::Angle, "angle"}, {MeasureKind::Region, "region"},
+                            {MeasureKind::Value, "value"})
+OBSCURA_PROTOCOL_ENUM_NAMES(RegionShape, 2, {RegionShape::Sphere, "sphere"},
+                            {RegionShape::Box, "box"})
 #undef OBSCURA_PROTOCOL_ENUM_NAMES
 
 template <typename E>
