@@ -25,6 +25,9 @@ void applyServiceConfig(const nlohmann::json& config, ServerOptions& options) {
     s.uploadTtlSeconds = j.value("upload_ttl_s", s.uploadTtlSeconds);
     s.maxSharesPerSession = j.value("max_shares_per_session", s.maxSharesPerSession);
     s.maxStillPixels = j.value("max_still_pixels", s.maxStillPixels);
+    s.maxSliceSidePx = j.value("max_slice_side_px", s.maxSliceSidePx);
+    s.maxSlabSamples = j.value("max_slab_samples", s.maxSlabSamples);
+    s.maxSliceSamples = j.value("max_slice_samples", s.maxSliceSamples);
 }
 
 Status applyGpuBudgetConfig(const nlohmann::json& config, ServerOptions& options) {

@@ -1,6 +1,8 @@
 // The session's handlers for connection-level and feature messages: hello,
 // stats, cancel, bye, and the doors to uploads, sharing, pick and the PACS
 // (their work lives in the files of each feature).
+#include <algorithm>
+
 #include <spdlog/spdlog.h>
 
 #include "obscura/protocol/Handshake.h"
@@ -20,6 +22,8 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::Hello& m) {
     caps.features.push_back("upload");
     caps.features.push_back("pick");
     caps.features.push_back("shared_sessions");
+    caps.features.push_back("views");
+    caps.features.push_back("measure");
     if (mContext.pacs)
         for (std::string& f : mContext.pacs->features()) caps.features.push_back(f);
     auto welcome = protocol::makeWelcome(m, caps, mSessionId, "obscura-server");
@@ -31,6 +35,9 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::Hello& m) {
     // Without a token, hello is all it takes to be admitted.
     if (mAuthorized && !admit()) return;
     mGreeted = true;
+    mViewsEnabled = std::find(m.capabilities.begin(), m.capabilities.end(), "views") !=
+                    m.capabilities.end();
+    mSliceViews = SliceViewSet(sliceViewLimits());
     spdlog::info("session {}: hello from '{}'", mSessionId, protocol::clipForEcho(m.client, 64));
     sendMessage(*welcome);
 }
@@ -40,6 +47,7 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::ListDatasets&) {
 }
 
 void WebSocketSession::on(std::uint32_t seq, const protocol::FrameAck& m) {
+    if (m.viewId != 0) return ackSliceFrame(seq, m.viewId, m.frameId);  // ViewHandlers.cpp
     clientAck(seq, m.frameId);
 }
 

@@ -353,6 +353,7 @@ void WebSocketSession::showDataset(std::uint32_t seq, const LoadedDataset& loade
     if (tf) s.transferFunction = std::move(*tf);
     s.camera = Camera::orbit(30.0f, 20.0f, 2.6f, boundingRadius(*s.volume));
     mHasDataset = true;
+    dropSliceViews(seq);
     sendMessage(protocol::DatasetOpened{seq, loaded.info});
     submitState(std::max(seq, mLastSeq));
 }
@@ -387,7 +388,8 @@ void WebSocketSession::clientAck(std::uint32_t seq, std::uint32_t frameId) {
     mContext.renderService.acknowledge(mClientId, frameId);
 }
 
-void WebSocketSession::releaseFrame(std::uint32_t frameId) {
+void WebSocketSession::releaseFrame(std::uint32_t frameId, std::uint16_t viewId) {
+    if (viewId != 0) return mSliceViews.release(viewId, frameId);
     mContext.renderService.release(mClientId, frameId);
 }
 
@@ -483,6 +485,7 @@ void WebSocketSession::on(std::uint32_t, const protocol::RevokeShare& m) {
 
 void WebSocketSession::on(std::uint32_t, const protocol::Pick& m) {
     if (!mHasDataset) return sendError(m.seq, ErrorCode::BadState, "no dataset open");
+    if (!m.view.empty()) return pickOnView(m);  // ViewHandlers.cpp
     if (m.x >= static_cast<std::uint32_t>(mState.viewport.x))
         return sendError(m.seq, ErrorCode::OutOfRange, "x must be below the viewport width", "x");
     if (m.y >= static_cast<std::uint32_t>(mState.viewport.y))
@@ -518,7 +521,7 @@ void WebSocketSession::sendError(std::optional<std::uint32_t> seq, ErrorCode cod
 
 void WebSocketSession::enqueue(Outgoing out) {
     if (mClosing) {
-        if (out.binary) releaseFrame(out.frameId);
+        if (out.binary) releaseFrame(out.frameId, out.viewId);
         return;
     }
     const std::uint64_t cap = mContext.service.maxSendQueueBytes;
@@ -532,7 +535,7 @@ void WebSocketSession::enqueue(Outgoing out) {
                          "send queue over max_send_queue_bytes: the peer does not read");
     if (out.binary) {
         mQueuedFrameBytes += size;
-        mHighestSentFrame = std::max(mHighestSentFrame, out.frameId);
+        if (out.viewId == 0) mHighestSentFrame = std::max(mHighestSentFrame, out.frameId);
     } else {
         mQueuedTextBytes += size;
     }
@@ -549,7 +552,7 @@ void WebSocketSession::dropWaitingFrames() {
             continue;
         }
         mQueuedFrameBytes -= it->size();
-        releaseFrame(it->frameId);
+        releaseFrame(it->frameId, it->viewId);
         it = mQueue.erase(it);
         ++dropped;
     }

@@ -162,3 +162,23 @@ add_test(NAME BoundedLoopsGLTest.PickFromAHugeDistanceAnswersAndTheServerStillSt
         --gtest_filter=BoundedLoopsGLTest.PickFromAHugeDistanceAnswersAndTheServerStillStops)
 set_tests_properties(BoundedLoopsGLTest.PickFromAHugeDistanceAnswersAndTheServerStillStops
     PROPERTIES TIMEOUT 120)
+
+# Slice views, linked picking and measurements (issue 19, PROTOCOL.md 4.3):
+# CT_pitch.nii.gz from the shared data and the demo phantom, against the MPR
+# golden and the CPU renderer.
+add_executable(obscura_slice_view_tests server/SliceViewGLTest.cpp server/ServerProcess.cpp
+    support/GoldenImage.cpp)
+target_link_libraries(obscura_slice_view_tests PRIVATE obscura_client obscura_server
+    obscura_warnings GTest::gtest_main obscura::oiio)
+target_include_directories(obscura_slice_view_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(obscura_slice_view_tests PRIVATE
+    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>"
+    OBSCURA_DATA_DIR="${OBSCURA_DATA_DIR}"
+    OBSCURA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(obscura_slice_view_tests obscura-server)
+foreach(test ViewsStreamTheirOwnFramesAndTheAxialMatchesTheGolden LinkedPickMovesTheOtherViews
+        MeasurementsInPatientSpace HostileRequestsAreRefusedAndWorkStaysBounded)
+    add_test(NAME SliceViewGLTest.${test}
+        COMMAND obscura_slice_view_tests --gtest_filter=SliceViewGLTest.${test})
+    set_tests_properties(SliceViewGLTest.${test} PROPERTIES TIMEOUT 180)
+endforeach()

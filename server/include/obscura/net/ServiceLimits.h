@@ -40,6 +40,12 @@ struct ServiceLimits {
     // Pixels of one still or screenshot (its viewport); a larger one is
     // refused with too_large. A session has one still waiting at most.
     std::uint64_t maxStillPixels = std::uint64_t{8192} * 8192;
+    // Slice views (set_view, docs/mpr.md): pixels per side, samples along a
+    // slab's normal, and pixels x slab samples of one slice (about 20 ns of
+    // CPU each: 2^25 is under a second).
+    std::uint32_t maxSliceSidePx = 4096;
+    std::uint32_t maxSlabSamples = 512;
+    std::uint64_t maxSliceSamples = std::uint64_t{1} << 25;
 };
 
 }  // namespace obscura

@@ -28,6 +28,7 @@
 #include "obscura/protocol/ServerMessages.h"
 #include "obscura/session/FrameSink.h"
 #include "obscura/session/SessionContext.h"
+#include "obscura/session/SliceViewSet.h"
 #include "obscura/session/ViewState.h"
 
 namespace obscura {
@@ -57,6 +58,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
         std::shared_ptr<const std::string> text;  // one of the two
         FrameBytes binary;
         std::uint32_t frameId = 0;  // binary: the window slot it holds
+        std::uint16_t viewId = 0;   // binary: 0 the 3D view's window, else a slice view's
         std::size_t size() const { return text ? text->size() : binary->size(); }
     };
 
@@ -143,7 +145,7 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     void clientAck(std::uint32_t seq, std::uint32_t frameId);
     // A frame that will never reach the client (dropped here, or closing)
     // gives back its window slot.
-    void releaseFrame(std::uint32_t frameId);
+    void releaseFrame(std::uint32_t frameId, std::uint16_t viewId = 0);
     // Drops the frames queued behind the one being written, freeing their
     // window slots: they are stale once the queue is over its byte cap.
     void dropWaitingFrames();
@@ -188,6 +190,30 @@ class WebSocketSession : public std::enable_shared_from_this<WebSocketSession>, 
     std::uint64_t mUploadProgressStep = 0;  // last progress tenth sent
     std::uint64_t mUploadReserved = 0;      // quota bytes the upload in progress holds
     bool mViewer = false;                   // joined another session: only watches it
+
+    // --- Slice views and measurements (issue 19; ViewHandlers.cpp,
+    // MeasureHandlers.cpp, docs/mpr.md) ---
+    void on(std::uint32_t seq, const protocol::SetView& m);
+    void on(std::uint32_t seq, const protocol::RemoveView& m);
+    void on(std::uint32_t seq, const protocol::Measure& m);
+    SliceViewLimits sliceViewLimits() const;
+    // set_view etc. need the "views" capability and a dataset; true: refused.
+    bool refuseWithoutViews(std::uint32_t seq);
+    // view_state of every slice view (`first` first), answering seq.
+    void sendViewStates(std::uint32_t seq, const std::string& first);
+    // A new dataset removes every slice view (view_removed for each).
+    void dropSliceViews(std::uint32_t seq);
+    void pickOnView(const protocol::Pick& m);
+    void ackSliceFrame(std::uint32_t seq, std::uint32_t viewId, std::uint32_t frameId);
+    // Starts the slice renders that are due on the blocking pool.
+    void pumpSliceViews();
+    void sliceFrameDone(const SliceJob& job, Result<FrameBytes> bytes);
+    bool resolveMeasurePoints(const protocol::Measure& m, std::vector<glm::dvec3>& points);
+    void measureRegion(std::uint32_t seq, const protocol::Measure& m, protocol::Measurement out);
+    SliceViewSet mSliceViews;
+    bool mViewsEnabled = false;  // hello asked for "views"
+    std::uint32_t mSliceRendersRunning = 0;
+    bool mMeasuring = false;  // a region measurement is on the pool
 };
 
 }  // namespace obscura
