@@ -19,6 +19,7 @@ import {readSettings} from './settings.js';
 import {StatsOverlay} from './statsOverlay.js';
 import {TfEditor} from './tfEditor.js';
 import {Uploader} from './upload.js';
+import {SliceViews} from './sliceViews.js';
 import {Viewer} from './viewer.js';
 
 const SEND_ORDER = ['viewport', 'quality', 'method', 'tf', 'light', 'camera'];
@@ -72,6 +73,8 @@ class App {
             onPick: (x, y) => this.pick(x, y),
         });
 
+        // Axial, coronal and sagittal slice views beside the 3D view (sliceViews.js).
+        this.slices = new SliceViews($('slices'), this.connection, this.notices);
         this.wireConnection();
         this.wireViewer();
         this.wirePage();
@@ -299,6 +302,7 @@ class App {
         });
         c.addEventListener('frame', (e) => {
             const {buffer, epoch} = e.detail;
+            if (this.slices.handleFrame(buffer, epoch)) return;  // a slice view's frame
             // An ack belongs to the socket the frame came on.
             this.viewer.handleFrame(
                 buffer, (id) => c.epoch === epoch && c.send(messages.frameAck(id)), epoch);

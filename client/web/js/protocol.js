@@ -6,6 +6,8 @@
 export const PROTOCOL_VERSION = 1;
 export const MIN_PROTOCOL_VERSION = 1;
 export const FRAME_HEADER_SIZE = 48;
+// With view_id (frames of slice views, PROTOCOL.md 4.3).
+export const FRAME_HEADER_VIEWS_SIZE = 52;
 export const UPLOAD_HEADER_SIZE = 32;
 
 export const FrameFlags = Object.freeze({
@@ -83,6 +85,7 @@ export function parseFrame(buffer, limits = DEFAULT_LIMITS) {
         checksum: v.getUint32(36, true),
         payloadSize: v.getUint32(40, true),
         passCount: v.getUint16(44, true),
+        viewId: headerSize >= FRAME_HEADER_VIEWS_SIZE ? v.getUint16(48, true) : 0,
     };
     const maxViewport = limits.max_viewport ?? DEFAULT_LIMITS.max_viewport;
     const maxPixels = limits.max_pixels ?? DEFAULT_LIMITS.max_pixels;
@@ -157,7 +160,8 @@ export const messages = {
         type: 'hello',
         protocol_version: PROTOCOL_VERSION,
         min_protocol_version: MIN_PROTOCOL_VERSION,
-        client
+        client,
+        capabilities: ['views'],
     }),
     auth: (token) => ({type: 'auth', token}),
     listDatasets: () => ({type: 'list_datasets'}),
@@ -171,7 +175,9 @@ export const messages = {
     requestStill: () => ({type: 'request_still'}),
     screenshot: () => ({type: 'screenshot'}),
     getStats: () => ({type: 'get_stats'}),
-    frameAck: (frameId) => ({type: 'frame_ack', frame_id: frameId}),
+    frameAck: (frameId, viewId = 0) =>
+        (viewId ? {type: 'frame_ack', frame_id: frameId, view_id: viewId}
+                : {type: 'frame_ack', frame_id: frameId}),
     cancelTask: (taskId) => ({type: 'cancel_task', task_id: taskId}),
     uploadBegin: (name, fileName, totalSize, sha256) =>
         ({type: 'upload_begin', name, file_name: fileName, total_size: totalSize, sha256}),
@@ -183,7 +189,11 @@ export const messages = {
         ({type: 'join_session', share_token: shareToken, role: 'viewer'}),
     createShare: () => ({type: 'create_share'}),
     revokeShare: (shareToken) => ({type: 'revoke_share', share_token: shareToken}),
-    pick: (x, y) => ({type: 'pick', x, y}),
+    pick: (x, y, view = '') => (view ? {type: 'pick', x, y, view} : {type: 'pick', x, y}),
+    // Slice views and measurements (PROTOCOL.md 4.3).
+    setView: (view) => ({type: 'set_view', ...view}),
+    removeView: (view) => ({type: 'remove_view', view}),
+    measure: (kind, points, id) => ({type: 'measure', kind, points, id}),
 };
 
 // Messages that change what is rendered: their seq is what frames reflect.
