@@ -106,7 +106,8 @@ bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
             const auto& l = json.at("limits");
             limits.maxSessions = l.value("max_sessions", limits.maxSessions);
             limits.maxFramesInFlight = l.value("max_frames_in_flight", limits.maxFramesInFlight);
-            limits.maxViews = std::min<std::uint32_t>(l.value("max_views", limits.maxViews), 0xFFFF);
+            limits.maxViews =
+                std::min<std::uint32_t>(l.value("max_views", limits.maxViews), 0xFFFF);
             limits.maxMessageBytes = l.value("max_message_bytes", limits.maxMessageBytes);
             limits.maxViewport = l.value("max_viewport", limits.maxViewport);
             limits.maxUploadBytes = l.value("max_upload_bytes", limits.maxUploadBytes);

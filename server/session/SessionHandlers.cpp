@@ -35,8 +35,8 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::Hello& m) {
     // Without a token, hello is all it takes to be admitted.
     if (mAuthorized && !admit()) return;
     mGreeted = true;
-    mViewsEnabled = std::find(m.capabilities.begin(), m.capabilities.end(), "views") !=
-                    m.capabilities.end();
+    mViewsEnabled =
+        std::find(m.capabilities.begin(), m.capabilities.end(), "views") != m.capabilities.end();
     mSliceViews = SliceViewSet(sliceViewLimits());
     spdlog::info("session {}: hello from '{}'", mSessionId, protocol::clipForEcho(m.client, 64));
     sendMessage(*welcome);
