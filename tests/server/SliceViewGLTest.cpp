@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
@@ -165,6 +166,9 @@ TEST_F(SliceViewGLTest, ViewsStreamTheirOwnFramesAndTheAxialMatchesTheGolden) {
         EXPECT_TRUE(h.flags & p::FRAME_FINAL);
         ASSERT_TRUE(h.flags & p::FRAME_CHECKSUM);
         EXPECT_TRUE(p::checksumMatches(h, frames.front().payload));
+        // For the record (docs/mpr.md), not a timed assertion.
+        std::printf("slice view %u: %ux%u render %u us encode %u us\n", id, h.width, h.height,
+                    h.renderUs, h.encodeUs);
     }
     // The 3D view keeps its 48-byte header.
     EXPECT_EQ(r.frames3d.front().header.headerSize, p::FRAME_HEADER_SIZE);
