@@ -27,6 +27,9 @@ void applyServiceConfig(const nlohmann::json& config, ServerOptions& options) {
     s.maxStillPixels = j.value("max_still_pixels", s.maxStillPixels);
     options.render.maxPixelSamplesPerSecond =
         j.value("max_pixel_samples_per_s", options.render.maxPixelSamplesPerSecond);
+    s.maxSliceSidePx = j.value("max_slice_side_px", s.maxSliceSidePx);
+    s.maxSlabSamples = j.value("max_slab_samples", s.maxSlabSamples);
+    s.maxSliceSamples = j.value("max_slice_samples", s.maxSliceSamples);
 }
 
 Status applyGpuBudgetConfig(const nlohmann::json& config, ServerOptions& options) {
