@@ -57,7 +57,7 @@ add_subdirectory(server)
 add_subdirectory(client)
 
 if(OBSCURA_SANITIZE AND OBSCURA_SANITIZE_SCOPE STREQUAL "service")
-    foreach(target obscura_protocol obscura_service obscura_pacs)
+    foreach(target obscura_protocol obscura_net obscura_service obscura_pacs)
         target_compile_options(${target} PRIVATE ${OBSCURA_SANITIZE_FLAGS})
     endforeach()
     get_target_property(loaderSources obscura_server SOURCES)

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ServiceConfig.h"
-#include "obscura/net/Server.h"
+#include "obscura/session/Server.h"
 
 namespace {
 

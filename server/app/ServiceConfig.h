@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "obscura/net/Server.h"
+#include "obscura/session/Server.h"
 
 namespace obscura {
 

@@ -8,9 +8,9 @@
 #include <boost/asio/dispatch.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "obscura/net/HttpServer.h"
 #include "obscura/net/OriginPolicy.h"
-#include "obscura/net/Server.h"
-#include "obscura/session/WebSocketSession.h"
+#include "obscura/protocol/DecodeError.h"
 
 namespace obscura {
 
@@ -71,7 +71,7 @@ std::string_view mimeType(std::string_view path) {
     return "application/octet-stream";
 }
 
-HttpSession::HttpSession(AnyStream&& stream, Server& server,
+HttpSession::HttpSession(AnyStream&& stream, HttpServer& server,
                          std::unique_ptr<ConnectionLimiter::Ticket> ticket)
     : mStream(std::move(stream)), mServer(server), mTicket(std::move(ticket)) {}
 
@@ -81,7 +81,7 @@ void HttpSession::run() {
         if (tls == nullptr) return self->doRead();
         beast::get_lowest_layer(self->mStream)
             .expires_after(
-                std::chrono::seconds(self->mServer.serviceLimits().httpRequestTimeoutSeconds));
+                std::chrono::seconds(self->mServer.options().service.httpRequestTimeoutSeconds));
         tls->async_handshake(net::ssl::stream_base::server,
                              beast::bind_front_handler(&HttpSession::onHandshake, self));
     });
@@ -101,7 +101,7 @@ void HttpSession::doRead() {
     // Headers and body together must arrive in time: a client trickling a
     // byte at a time (slowloris) is cut off.
     beast::get_lowest_layer(mStream).expires_after(
-        std::chrono::seconds(mServer.serviceLimits().httpRequestTimeoutSeconds));
+        std::chrono::seconds(mServer.options().service.httpRequestTimeoutSeconds));
     http::async_read(mStream, mBuffer, *mParser,
                      beast::bind_front_handler(&HttpSession::onRead, shared_from_this()));
 }
@@ -115,8 +115,8 @@ void HttpSession::write(std::shared_ptr<Response> response) {
 }
 
 bool HttpSession::metricsAuthorized(const Request& request) const {
-    const std::string& token = mServer.sessionContext().authToken;
-    if (!mServer.serviceLimits().metricsRequireToken || token.empty()) return true;
+    const std::string& token = mServer.options().authToken;
+    if (!mServer.options().service.metricsRequireToken || token.empty()) return true;
     const auto header = request.find(http::field::authorization);
     if (header == request.end()) return false;
     const std::string expected = "Bearer " + token;
@@ -133,8 +133,8 @@ void HttpSession::upgrade(Request request) {
     const beast::string_view hostHeader = request[http::field::host];
     const std::string_view host(hostHeader.data(), hostHeader.size());
     if (!originAllowed(originValue, host, mStream.tls() != nullptr,
-                       mServer.serviceLimits().allowedOrigins)) {
-        ++mServer.sessionContext().metrics.originsRefused;
+                       mServer.options().service.allowedOrigins)) {
+        ++mServer.metrics().originsRefused;
         spdlog::warn("refused a WebSocket upgrade from origin '{}'",
                      protocol::clipForEcho(*originValue, 100));
         auto res = std::make_shared<http::response<http::string_body>>(http::status::forbidden,
@@ -146,10 +146,7 @@ void HttpSession::upgrade(Request request) {
         res->prepare_payload();
         return write(res);
     }
-    auto session = std::make_shared<WebSocketSession>(std::move(mStream), mServer.sessionContext(),
-                                                      std::move(mTicket));
-    mServer.addSession(session);
-    session->run(std::move(request));
+    mServer.hooks().onWebSocket(std::move(mStream), std::move(request), std::move(mTicket));
 }
 
 bool HttpSession::serveFile(const Request& request, const std::string& file) {
@@ -206,14 +203,15 @@ void HttpSession::onRead(beast::error_code ec, std::size_t) {
         return send(http::status::method_not_allowed, "text/plain", "GET only\n");
     const std::string target(request.target());
     const std::string path = target.substr(0, target.find('?'));
-    if (path == "/health") return send(http::status::ok, "application/json", mServer.healthJson());
+    if (path == "/health")
+        return send(http::status::ok, "application/json", mServer.hooks().healthJson());
     if (path == "/metrics") {
         if (!metricsAuthorized(request))
             return send(http::status::unauthorized, "text/plain",
                         "/metrics needs Authorization: Bearer <token>\n");
-        return send(http::status::ok, "text/plain; version=0.0.4", mServer.metricsText());
+        return send(http::status::ok, "text/plain; version=0.0.4", mServer.hooks().metricsText());
     }
-    const std::string root = mServer.webRoot().string();
+    const std::string root = mServer.options().webRoot.string();
     if (auto file = resolveStaticPath(root, target); file && serveFile(request, *file)) return;
     if (path == "/" || path == "/index.html")
         return send(http::status::ok, "text/html; charset=utf-8", PLACEHOLDER_PAGE);

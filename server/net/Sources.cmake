@@ -1,19 +1,22 @@
-# The network service (HTTP + WebSocket, sessions, render thread, encoders):
-# its own library so the render core stays free of Boost and libjpeg.
+# The network layer (HTTP + WebSocket connections, connection caps, TLS): its
+# own library, knowing nothing of sessions; the session layer below
+# (obscura_service) links it, never the other way round. It links the core
+# only for the metrics' structure-cache gauge (obscura/util).
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
-pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
-add_library(obscura_service STATIC)
-target_include_directories(obscura_service PUBLIC include PRIVATE .)
-target_link_libraries(obscura_service PUBLIC obscura_server Boost::headers Threads::Threads
-    OpenSSL::SSL OpenSSL::Crypto
-    PRIVATE obscura_warnings PkgConfig::TURBOJPEG obscura::oiio)
-target_compile_definitions(obscura_service PUBLIC BOOST_ASIO_NO_DEPRECATED)
-target_sources(obscura_service PRIVATE
+add_library(obscura_net STATIC)
+target_include_directories(obscura_net PUBLIC include PRIVATE .)
+target_link_libraries(obscura_net PUBLIC obscura_protocol obscura_server Boost::headers
+    Threads::Threads OpenSSL::SSL OpenSSL::Crypto spdlog::spdlog
+    PRIVATE obscura_warnings)
+target_compile_definitions(obscura_net PUBLIC BOOST_ASIO_NO_DEPRECATED)
+target_sources(obscura_net PRIVATE
     net/ConnectionLimiter.cpp
+    net/HttpServer.cpp
     net/HttpSession.cpp
     net/OriginPolicy.cpp
-    net/Server.cpp
+    net/OutgoingQueue.cpp
     net/ServerMetrics.cpp
     net/UploadReceiver.cpp
+    net/WebSocketConnection.cpp
 )

@@ -7,7 +7,7 @@
 
 #include "obscura/pacs/PacsService.h"
 #include "obscura/render/Scene.h"
-#include "obscura/session/WebSocketSession.h"
+#include "obscura/session/Session.h"
 #include "obscura/util/TaskId.h"
 #include "obscura/volume/VolumeLoader.h"
 
@@ -57,7 +57,7 @@ void runPacsTask(pacs::PacsService& service, std::uint32_t taskId, Work&& work, 
 
 // Tells the session (if still there) that its PACS request failed on the
 // server; deliverMessage posts to its strand.
-void reportPacsFailure(const std::weak_ptr<WebSocketSession>& weak, std::uint32_t seq) {
+void reportPacsFailure(const std::weak_ptr<Session>& weak, std::uint32_t seq) {
     auto self = weak.lock();
     if (!self) return;
     protocol::ErrorMessage error;
@@ -95,7 +95,7 @@ SeriesOutcome loadSeries(const std::filesystem::path& dir, const protocol::OpenS
 
 }  // namespace
 
-bool WebSocketSession::refuseWithoutPacs(std::uint32_t seq, const std::string& node) {
+bool Session::refuseWithoutPacs(std::uint32_t seq, const std::string& node) {
     if (!mContext.pacs || !mContext.pacs->enabled()) {
         sendError(seq, ErrorCode::Unsupported, "no PACS nodes are configured on this server");
         return true;
@@ -107,7 +107,7 @@ bool WebSocketSession::refuseWithoutPacs(std::uint32_t seq, const std::string& n
     return false;
 }
 
-void WebSocketSession::on(std::uint32_t, const protocol::SearchStudies& m) {
+void Session::on(std::uint32_t, const protocol::SearchStudies& m) {
     if (refuseWithoutPacs(m.seq, m.pacs)) return;
     pacs::PacsService& service = *mContext.pacs;
     const std::uint32_t taskId = nextTaskId();
@@ -118,7 +118,7 @@ void WebSocketSession::on(std::uint32_t, const protocol::SearchStudies& m) {
     spdlog::info("session {}: search_studies on pacs {}", mSessionId, m.pacs);
     const pacs::StudyQuery query{m.patientName, m.patientId, m.modality, m.studyDate};
     net::post(mContext.blockingPool, [weak = weak_from_this(), &service, m, query, taskId, cancel,
-                                      executor = mWs.get_executor()] {
+                                      executor = mExecutor] {
         runPacsTask(
             service, taskId,
             [&] {
@@ -126,7 +126,7 @@ void WebSocketSession::on(std::uint32_t, const protocol::SearchStudies& m) {
                 service.endTask(taskId);
                 net::post(executor, [weak, seq = m.seq, found = std::move(found)]() mutable {
                     auto self = weak.lock();
-                    if (!self || self->mClosing) return;
+                    if (!self || self->closing()) return;
                     if (!found)
                         return self->sendError(seq, errorCodeFor(found.error().kind),
                                                describe(found.error()), "pacs");
@@ -137,7 +137,7 @@ void WebSocketSession::on(std::uint32_t, const protocol::SearchStudies& m) {
     });
 }
 
-void WebSocketSession::on(std::uint32_t, const protocol::OpenSeries& m) {
+void Session::on(std::uint32_t, const protocol::OpenSeries& m) {
     if (refuseWithoutPacs(m.seq, m.pacs)) return;
     pacs::PacsService& service = *mContext.pacs;
     const std::uint32_t taskId = nextTaskId();
@@ -152,7 +152,7 @@ void WebSocketSession::on(std::uint32_t, const protocol::OpenSeries& m) {
     started.message = "retrieving";
     sendMessage(started);
     net::post(mContext.blockingPool, [weak = weak_from_this(), &service, m, taskId, cancel,
-                                      executor = mWs.get_executor()] {
+                                      executor = mExecutor] {
         pacs::RetrieveHooks hooks;
         hooks.cancel = cancel.get();
         // Progress at each whole percent; a session that went away cancels.
@@ -184,7 +184,7 @@ void WebSocketSession::on(std::uint32_t, const protocol::OpenSeries& m) {
                 service.endTask(taskId);
                 net::post(executor, [weak, m, taskId, outcome = std::move(outcome)]() mutable {
                     auto self = weak.lock();
-                    if (!self || self->mClosing) return;
+                    if (!self || self->closing()) return;
                     self->finishSeries(m, taskId, std::move(outcome.dataset), outcome.pacsError,
                                        outcome.loadError, outcome.cancelled);
                 });
@@ -193,10 +193,10 @@ void WebSocketSession::on(std::uint32_t, const protocol::OpenSeries& m) {
     });
 }
 
-void WebSocketSession::finishSeries(const protocol::OpenSeries& m, std::uint32_t taskId,
-                                    std::optional<LoadedDataset> loaded,
-                                    const std::optional<pacs::PacsError>& pacsError,
-                                    const std::string& loadError, bool cancelled) {
+void Session::finishSeries(const protocol::OpenSeries& m, std::uint32_t taskId,
+                           std::optional<LoadedDataset> loaded,
+                           const std::optional<pacs::PacsError>& pacsError,
+                           const std::string& loadError, bool cancelled) {
     if (cancelled) {
         protocol::Progress p;
         p.seq = m.seq;
@@ -213,7 +213,7 @@ void WebSocketSession::finishSeries(const protocol::OpenSeries& m, std::uint32_t
     showDataset(m.seq, *loaded, nullptr, 0);
 }
 
-bool WebSocketSession::cancelPacsTask(std::uint32_t taskId) {
+bool Session::cancelPacsTask(std::uint32_t taskId) {
     return mContext.pacs && mContext.pacs->cancelTask(mClientId, taskId);
 }
 

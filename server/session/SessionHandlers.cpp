@@ -1,18 +1,17 @@
-// The session's handlers for connection-level and feature messages: hello,
-// stats, cancel, bye, and the doors to uploads, sharing, pick and the PACS
-// (their work lives in the files of each feature).
+// The session's handlers for connection-level messages: hello, frame_ack,
+// stats, cancel and bye. Each feature's handlers live in its own file.
 #include <spdlog/spdlog.h>
 
 #include "obscura/protocol/Handshake.h"
 #include "obscura/protocol/ServerCodec.h"
-#include "obscura/session/WebSocketSession.h"
+#include "obscura/session/Session.h"
 
 namespace obscura {
 
-namespace websocket = boost::beast::websocket;
+using CloseCode = Connection::CloseCode;
 using protocol::ErrorCode;
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::Hello& m) {
+void Session::on(std::uint32_t seq, const protocol::Hello& m) {
     if (mGreeted) return sendError(seq, ErrorCode::BadState, "hello sent twice");
     protocol::Capabilities caps;
     caps.methods = mContext.renderService.methods();
@@ -26,7 +25,7 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::Hello& m) {
     if (welcome) welcome->authRequired = !mContext.authToken.empty();
     if (!welcome) {
         sendError(seq, welcome.error().code, welcome.error().message, welcome.error().field);
-        return closeWith(websocket::close_code::policy_error, "unsupported version");
+        return closeWith(CloseCode::policy_error, "unsupported version");
     }
     // Without a token, hello is all it takes to be admitted.
     if (mAuthorized && !admit()) return;
@@ -35,15 +34,11 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::Hello& m) {
     sendMessage(*welcome);
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::ListDatasets&) {
-    listDatasets(seq);
-}
-
-void WebSocketSession::on(std::uint32_t seq, const protocol::FrameAck& m) {
+void Session::on(std::uint32_t seq, const protocol::FrameAck& m) {
     clientAck(seq, m.frameId);
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::GetStats&) {
+void Session::on(std::uint32_t seq, const protocol::GetStats&) {
     const ServerMetrics& x = mContext.metrics;
     protocol::Stats stats;
     stats.seq = seq;
@@ -61,12 +56,10 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::GetStats&) {
     sendMessage(stats);
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::CancelTask& m) {
+void Session::on(std::uint32_t seq, const protocol::CancelTask& m) {
     if (mUpload && mUpload->id() == m.taskId) {
         // Cancelling an upload in progress frees its quota at once.
-        mUpload.reset();
-        mContext.catalog.releaseUploadBytes(mSessionId, mUploadReserved);
-        mUploadReserved = 0;
+        abandonUpload();
         return;
     }
     if (mContext.renderService.cancelTask(mClientId, m.taskId) || cancelPacsTask(m.taskId)) return;
@@ -74,8 +67,8 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::CancelTask& m) {
               "no running task " + std::to_string(m.taskId) + " for this session", "task_id");
 }
 
-void WebSocketSession::on(std::uint32_t, const protocol::ClientBye&) {
-    closeWith(websocket::close_code::normal, "client_bye");
+void Session::on(std::uint32_t, const protocol::ClientBye&) {
+    closeWith(CloseCode::normal, "client_bye");
 }
 
 }  // namespace obscura

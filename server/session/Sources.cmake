@@ -1,14 +1,28 @@
+# The service (sessions, render thread, encoders) and the server that wires
+# it to the network layer: its own library so the render core stays free of
+# Boost and libjpeg.
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+add_library(obscura_service STATIC)
+target_include_directories(obscura_service PUBLIC include PRIVATE .)
+target_link_libraries(obscura_service PUBLIC obscura_net obscura_server
+    PRIVATE obscura_warnings PkgConfig::TURBOJPEG obscura::oiio)
 target_sources(obscura_service PRIVATE
     session/DatasetCatalog.cpp
+    session/DatasetHandlers.cpp
     session/FrameScheduler.cpp
     session/PacsHandlers.cpp
     session/PickRay.cpp
     session/ProtocolMapping.cpp
     session/RandomToken.cpp
     session/RenderService.cpp
+    session/Server.cpp
+    session/Session.cpp
+    session/SessionAdmission.cpp
+    session/SessionFrames.cpp
     session/SessionHandlers.cpp
     session/SessionTimings.cpp
+    session/ShareHandlers.cpp
     session/ShareRegistry.cpp
     session/StateHandlers.cpp
-    session/WebSocketSession.cpp
+    session/UploadHandlers.cpp
 )

@@ -1,17 +1,19 @@
 // The session's view-state handlers: each edit is checked once, through the
 // one protocol-to-domain mapping (ProtocolMapping.h), becomes the session's
 // state and goes to the render service, which draws the newest state only.
+// Pick reads the state.
 #include <algorithm>
 
 #include "obscura/protocol/ParameterValidation.h"
+#include "obscura/session/PickRay.h"
 #include "obscura/session/ProtocolMapping.h"
-#include "obscura/session/WebSocketSession.h"
+#include "obscura/session/Session.h"
 
 namespace obscura {
 
 using protocol::ErrorCode;
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::SetCamera& m) {
+void Session::on(std::uint32_t seq, const protocol::SetCamera& m) {
     Camera camera = cameraFrom(m);
     if (Status st = camera.validate(); !st)
         return sendError(seq, ErrorCode::BadValue, st.message(), "eye");
@@ -19,12 +21,12 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::SetCamera& m) {
     submitState(seq);
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::SetLight& m) {
+void Session::on(std::uint32_t seq, const protocol::SetLight& m) {
     mState.light = m;
     submitState(seq);
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::SetTransferFunction& m) {
+void Session::on(std::uint32_t seq, const protocol::SetTransferFunction& m) {
     const bool data = m.domain == protocol::TfDomain::Data;
     if (data && !mHasDataset)
         return sendError(seq, ErrorCode::BadState, "domain data needs an open dataset", "domain");
@@ -35,7 +37,7 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::SetTransferFunction
     submitState(seq);
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::SetMethod& m) {
+void Session::on(std::uint32_t seq, const protocol::SetMethod& m) {
     auto valid = protocol::validateSetMethod(mContext.renderService.methods(), m);
     if (!valid)
         return sendError(seq, valid.error().code, valid.error().message, valid.error().field);
@@ -46,25 +48,25 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::SetMethod& m) {
     submitState(seq);
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::SetViewport& m) {
+void Session::on(std::uint32_t seq, const protocol::SetViewport& m) {
     mState.viewport = {static_cast<int>(m.width), static_cast<int>(m.height)};
     submitState(seq);
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::SetQuality& m) {
+void Session::on(std::uint32_t seq, const protocol::SetQuality& m) {
     mState.quality = m;
     submitState(seq);
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::RequestStill&) {
+void Session::on(std::uint32_t seq, const protocol::RequestStill&) {
     requestStill(seq, false);
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::Screenshot&) {
+void Session::on(std::uint32_t seq, const protocol::Screenshot&) {
     requestStill(seq, true);
 }
 
-void WebSocketSession::requestStill(std::uint32_t seq, bool screenshot) {
+void Session::requestStill(std::uint32_t seq, bool screenshot) {
     if (!mHasDataset) return sendError(seq, ErrorCode::BadState, "no dataset open");
     const auto pixels = static_cast<std::uint64_t>(mState.viewport.x) *
                         static_cast<std::uint64_t>(mState.viewport.y);
@@ -77,12 +79,32 @@ void WebSocketSession::requestStill(std::uint32_t seq, bool screenshot) {
         sendError(seq, ErrorCode::BadState, "a still is waiting already: one at a time");
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::RemoveMesh& m) {
+void Session::on(std::uint32_t seq, const protocol::RemoveMesh& m) {
     const auto before = mState.meshes.size();
     std::erase_if(mState.meshes, [&](const MeshInstance& x) { return x.name == m.name; });
     if (mState.meshes.size() == before)
         return sendError(seq, ErrorCode::NotFound, "no mesh '" + m.name + "'", "name");
     submitState(seq);
+}
+
+void Session::on(std::uint32_t, const protocol::Pick& m) {
+    if (!mHasDataset) return sendError(m.seq, ErrorCode::BadState, "no dataset open");
+    if (m.x >= static_cast<std::uint32_t>(mState.viewport.x))
+        return sendError(m.seq, ErrorCode::OutOfRange, "x must be below the viewport width", "x");
+    if (m.y >= static_cast<std::uint32_t>(mState.viewport.y))
+        return sendError(m.seq, ErrorCode::OutOfRange, "y must be below the viewport height", "y");
+    // One ray on the CPU: microseconds even for large volumes, so it runs
+    // right here on the strand.
+    const auto hit = pickRay(mState, {static_cast<int>(m.x), static_cast<int>(m.y)});
+    protocol::PickResult result;
+    result.seq = m.seq;
+    result.hit = hit.has_value();
+    if (hit) {
+        result.position = {hit->world.x, hit->world.y, hit->world.z};
+        result.voxel = hit->voxel;
+        result.value = hit->value;
+    }
+    sendMessage(result);
 }
 
 }  // namespace obscura

@@ -162,3 +162,16 @@ add_test(NAME BoundedLoopsGLTest.PickFromAHugeDistanceAnswersAndTheServerStillSt
         --gtest_filter=BoundedLoopsGLTest.PickFromAHugeDistanceAnswersAndTheServerStillStops)
 set_tests_properties(BoundedLoopsGLTest.PickFromAHugeDistanceAnswersAndTheServerStillStops
     PROPERTIES TIMEOUT 120)
+
+# A real Session on Beast's in-memory stream, failing at every operation in
+# turn (issue 16): in process, with a RenderService on llvmpipe.
+add_executable(obscura_session_stream_tests server/SessionStreamGLTest.cpp)
+target_link_libraries(obscura_session_stream_tests PRIVATE obscura_service obscura_warnings
+    GTest::gtest_main)
+foreach(test ScriptCompletesOnAStreamThatNeverFails FailureAtEveryOperationEndsTheSessionCleanly
+        FailureAtEveryWriteOfSplitFramesEndsTheSessionCleanly
+        PeerVanishingMidWriteIsSurvived PeerVanishingMidFrameIsSurvived)
+    add_test(NAME SessionStreamGLTest.${test}
+        COMMAND obscura_session_stream_tests --gtest_filter=SessionStreamGLTest.${test})
+    set_tests_properties(SessionStreamGLTest.${test} PROPERTIES TIMEOUT 600)
+endforeach()

@@ -1,6 +1,6 @@
 #pragma once
 // One HTTP(S) connection: answers GET requests and hands WebSocket upgrades
-// to a WebSocketSession. With TLS the handshake comes first.
+// to the server's onWebSocket hook. With TLS the handshake comes first.
 #include <memory>
 #include <optional>
 
@@ -12,13 +12,13 @@
 
 namespace obscura {
 
-class Server;
+class HttpServer;
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
   public:
     // `ticket`: this connection's place under the connection caps; it moves
-    // to the WebSocketSession on an upgrade.
-    HttpSession(AnyStream&& stream, Server& server,
+    // on with the stream on an upgrade.
+    HttpSession(AnyStream&& stream, HttpServer& server,
                 std::unique_ptr<ConnectionLimiter::Ticket> ticket);
     void run();
 
@@ -37,7 +37,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
     AnyStream mStream;
     boost::beast::flat_buffer mBuffer;
-    Server& mServer;
+    HttpServer& mServer;
     std::unique_ptr<ConnectionLimiter::Ticket> mTicket;
     std::optional<boost::beast::http::request_parser<boost::beast::http::string_body>> mParser;
     std::shared_ptr<void> mResponse;  // kept alive until the write completes

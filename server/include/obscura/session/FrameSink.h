@@ -1,7 +1,7 @@
 #pragma once
 // What the render service sees of a session: a way to hand over encoded
 // frames and messages. (Its flow-control window lives in the render
-// service's FrameScheduler.) Implemented by WebSocketSession.
+// service's FrameScheduler.) Implemented by Session.
 #include <cstdint>
 #include <memory>
 #include <string>

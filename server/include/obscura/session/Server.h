@@ -1,24 +1,20 @@
 #pragma once
-// The render server: one TCP port with HTTP (GET /health, /metrics, static
-// files of the web client) and WebSocket upgrades for the protocol. Asio runs
-// on a small thread pool; each connection has its own strand.
-#include <atomic>
+// The render server: the HttpServer (net/) with a protocol Session behind
+// every WebSocket it upgrades, and what the sessions share: the render
+// service (GL context), the dataset catalog, the PACS and a pool for
+// blocking work. It wires the two layers: net/ never sees a session.
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/signal_set.hpp>
-#include <boost/asio/ssl/context.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/thread_pool.hpp>
 
-#include "obscura/net/ConnectionLimiter.h"
+#include "obscura/net/HttpServer.h"
 #include "obscura/net/ServerMetrics.h"
 #include "obscura/net/ServiceLimits.h"
 #include "obscura/pacs/PacsConfig.h"
@@ -31,7 +27,7 @@
 
 namespace obscura {
 
-class WebSocketSession;
+class Session;
 
 struct ServerOptions {
     std::string host = "127.0.0.1";
@@ -72,28 +68,25 @@ class Server {
     // no new connections, frames already encoded are sent, every session
     // gets `bye {reason: "shutdown"}` and a close frame, and run() returns
     // once all sessions are gone (or after shutdownGrace).
-    void run();
+    void run() { mHttp.run(); }
     // Thread-safe; starts the graceful shutdown.
-    void stop();
-    std::uint16_t port() const { return mPort; }
-    bool tls() const { return mTls != nullptr; }
-
-    // Called by connections.
-    void addSession(const std::shared_ptr<WebSocketSession>& session);
-    std::string healthJson() const;
-    std::string metricsText() const;
-    const std::filesystem::path& webRoot() const { return mOptions.webRoot; }
-    const ServiceLimits& serviceLimits() const { return mOptions.service; }
-    SessionContext& sessionContext() { return *mContext; }
+    void stop() { mHttp.stop(); }
+    std::uint16_t port() const { return mHttp.port(); }
+    bool tls() const { return mHttp.tls(); }
 
   private:
-    class Listener;
-    void beginShutdown();
-    Status loadTls();
-    void awaitSessionsGone(std::chrono::steady_clock::time_point deadline);
+    // HttpServer's hooks.
+    void startSession(AnyStream&& stream, HttpServerHooks::Request request,
+                      std::unique_ptr<ConnectionLimiter::Ticket> ticket);
+    void closeSessions();
+    bool sessionsOpen();
+    std::string healthJson() const;
+    std::string metricsText() const;
+    HttpServerHooks hooks();
     // Every minute: uploads older than upload_ttl_s are removed.
     void scheduleUploadExpiry();
     static RenderServiceOptions renderOptions(const ServerOptions& options);
+    static HttpServerOptions httpOptions(const ServerOptions& options);
 
     ServerOptions mOptions;
     ServerMetrics mMetrics;
@@ -102,20 +95,13 @@ class Server {
     RenderService mRender;
     std::unique_ptr<pacs::PacsService> mPacs;
     std::unique_ptr<SessionContext> mContext;
-    std::shared_ptr<Listener> mListener;
-    std::uint16_t mPort = 0;
     std::mutex mSessionsMutex;
-    std::vector<std::weak_ptr<WebSocketSession>> mSessions;
-    std::shared_ptr<ConnectionLimiter> mConnections;
-    // Destroyed before everything above (only its own I/O objects below go
-    // first): its pending handlers own the sessions,
+    std::vector<std::weak_ptr<Session>> mSessions;
+    // Destroyed before everything above (only the timer below goes first):
+    // its I/O handlers own the connections and through them the sessions,
     // whose destructors still use the render service and the context.
-    boost::asio::io_context mIo;
-    std::unique_ptr<boost::asio::ssl::context> mTls;  // null: plain TCP
-    std::unique_ptr<boost::asio::signal_set> mSignals;
-    std::unique_ptr<boost::asio::steady_timer> mShutdownTimer;
+    HttpServer mHttp;
     std::unique_ptr<boost::asio::steady_timer> mExpiryTimer;
-    std::atomic<bool> mStopRequested{false};
     bool mOwnsUploadDir = false;  // a temporary directory to remove at exit
 };
 

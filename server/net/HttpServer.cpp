@@ -1,8 +1,7 @@
-#include "obscura/net/Server.h"
+#include "obscura/net/HttpServer.h"
 
-#include <unistd.h>
-
-#include <algorithm>
+#include <thread>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 #include <boost/asio/ip/tcp.hpp>
@@ -11,10 +10,8 @@
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
-#include <nlohmann/json.hpp>
 
 #include "obscura/net/HttpSession.h"
-#include "obscura/session/WebSocketSession.h"
 
 namespace obscura {
 
@@ -22,9 +19,9 @@ namespace beast = boost::beast;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
 
-class Server::Listener : public std::enable_shared_from_this<Listener> {
+class HttpServer::Listener : public std::enable_shared_from_this<Listener> {
   public:
-    Listener(net::io_context& io, Server& server)
+    Listener(net::io_context& io, HttpServer& server)
         : mIo(io), mAcceptor(io), mBackoff(io), mServer(server) {}
 
     Status open(const tcp::endpoint& endpoint) {
@@ -91,59 +88,22 @@ class Server::Listener : public std::enable_shared_from_this<Listener> {
     net::io_context& mIo;
     tcp::acceptor mAcceptor;
     net::steady_timer mBackoff;
-    Server& mServer;
+    HttpServer& mServer;
 };
 
-RenderServiceOptions Server::renderOptions(const ServerOptions& options) {
-    RenderServiceOptions render = options.render;
-    // The window the render thread enforces is the one welcome announces.
-    render.maxFramesInFlight = options.limits.maxFramesInFlight;
-    return render;
-}
-
-namespace {
-
-std::filesystem::path makeUploadDir(const std::filesystem::path& configured) {
-    if (!configured.empty()) return configured;
-    return std::filesystem::temp_directory_path() /
-           ("obscura-uploads-" + std::to_string(::getpid()));
-}
-
-}  // namespace
-
-Server::Server(ServerOptions options)
+HttpServer::HttpServer(HttpServerOptions options, ServerMetrics& metrics, HttpServerHooks hooks)
     : mOptions(std::move(options)),
-      mCatalog(mOptions.dataDir, makeUploadDir(mOptions.uploadDir), mOptions.limits.maxVolumeBytes),
-      mRender(renderOptions(mOptions), mMetrics),
+      mMetrics(metrics),
+      mHooks(std::move(hooks)),
       mConnections(std::make_shared<ConnectionLimiter>(mOptions.service.maxConnections,
                                                        mOptions.service.maxConnectionsPerAddress)),
-      mIo(mOptions.ioThreads) {
-    mOwnsUploadDir = mOptions.uploadDir.empty();
-    mContext =
-        std::make_unique<SessionContext>(mRender, mCatalog, mMetrics, mBlockingPool,
-                                         mOptions.limits, mOptions.service, mOptions.authToken);
-    mPacs = std::make_unique<pacs::PacsService>(mOptions.pacs, mCatalog.uploadDir() / "pacs");
-    mContext->pacs = mPacs.get();
-}
+      mIo(mOptions.ioThreads) {}
 
-Server::~Server() {
-    // run() has returned (or never ran): nothing runs on mIo any more.
+HttpServer::~HttpServer() {
     mListener.reset();
-    mRender.stop();
-    // Loads in progress finish; what they post to mIo is dropped with it.
-    mPacs->cancelAll();
-    mBlockingPool.join();
-    if (mOwnsUploadDir) {
-        std::error_code ec;
-        std::filesystem::remove_all(mCatalog.uploadDir(), ec);
-    }
 }
 
-Status Server::start() {
-    if (Status st = mRender.start(); !st) return st;
-    spdlog::info("GPU: {}", mRender.gpuDescription());
-    if (Status st = mCatalog.prepareUploadDir(); !st) return st;
-    if (Status st = mPacs->prepareCache(); !st) return st;
+Status HttpServer::start() {
     if (Status st = loadTls(); !st) return st;
     beast::error_code ec;
     const auto address = net::ip::make_address(mOptions.host, ec);
@@ -160,26 +120,11 @@ Status Server::start() {
         beginShutdown();
     });
     mListener->run();
-    scheduleUploadExpiry();
     spdlog::info("listening on {}:{}", mOptions.host, mPort);
     return {};
 }
 
-void Server::scheduleUploadExpiry() {
-    if (!mExpiryTimer) mExpiryTimer = std::make_unique<net::steady_timer>(mIo);
-    mExpiryTimer->expires_after(std::chrono::seconds(
-        std::clamp<std::uint32_t>(mOptions.service.uploadTtlSeconds / 4, 1, 60)));
-    mExpiryTimer->async_wait([this](beast::error_code ec) {
-        if (ec || mStopRequested) return;
-        // Removing files blocks: on the pool, never on an I/O thread.
-        net::post(mBlockingPool, [this] {
-            mCatalog.expireUploads(std::chrono::seconds(mOptions.service.uploadTtlSeconds));
-        });
-        scheduleUploadExpiry();
-    });
-}
-
-Status Server::loadTls() {
+Status HttpServer::loadTls() {
     if (mOptions.tlsCert.empty() && mOptions.tlsKey.empty()) return {};
     if (mOptions.tlsCert.empty() || mOptions.tlsKey.empty())
         return makeError("TLS needs both a certificate (tls_cert) and a key (tls_key)");
@@ -218,7 +163,7 @@ void runCatchingExceptions(net::io_context& io) {
 
 }  // namespace
 
-void Server::run() {
+void HttpServer::run() {
     std::vector<std::thread> threads;
     for (int i = 1; i < mOptions.ioThreads; ++i)
         threads.emplace_back([this] { runCatchingExceptions(mIo); });
@@ -226,41 +171,24 @@ void Server::run() {
     for (auto& t : threads) t.join();
 }
 
-void Server::stop() {
+void HttpServer::stop() {
     net::post(mIo, [this] { beginShutdown(); });
 }
 
-void Server::beginShutdown() {
+void HttpServer::beginShutdown() {
     if (mStopRequested.exchange(true)) return;
-    mContext->shuttingDown = true;
     if (mSignals) {
         beast::error_code ec;
         mSignals->cancel(ec);
     }
     if (mListener) mListener->close();
-    if (mExpiryTimer) mExpiryTimer->cancel();
-    // Frames being rendered or encoded are finished and handed to their
-    // sessions first (they queue ahead of the bye below).
-    mRender.stop();
-    std::vector<std::shared_ptr<WebSocketSession>> open;
-    {
-        std::lock_guard lock(mSessionsMutex);
-        for (auto& weak : mSessions)
-            if (auto s = weak.lock()) open.push_back(std::move(s));
-    }
-    spdlog::info("closing {} session(s)", open.size());
-    for (auto& s : open) s->shutdown("shutdown");
-    open.clear();
+    // The layer above closes its sessions, each with a bye.
+    if (mHooks.onShutdown) mHooks.onShutdown();
     awaitSessionsGone(std::chrono::steady_clock::now() + mOptions.shutdownGrace);
 }
 
-void Server::awaitSessionsGone(std::chrono::steady_clock::time_point deadline) {
-    bool alive = false;
-    {
-        std::lock_guard lock(mSessionsMutex);
-        std::erase_if(mSessions, [](const auto& weak) { return weak.expired(); });
-        alive = !mSessions.empty();
-    }
+void HttpServer::awaitSessionsGone(std::chrono::steady_clock::time_point deadline) {
+    const bool alive = mHooks.sessionsOpen && mHooks.sessionsOpen();
     if (!alive || std::chrono::steady_clock::now() >= deadline) {
         if (alive) spdlog::warn("shutdown: sessions still open after the grace period");
         // HTTP keep-alive connections would hold run() up: stop outright.
@@ -271,24 +199,6 @@ void Server::awaitSessionsGone(std::chrono::steady_clock::time_point deadline) {
     mShutdownTimer->expires_after(std::chrono::milliseconds(20));
     mShutdownTimer->async_wait(
         [this, deadline](beast::error_code) { awaitSessionsGone(deadline); });
-}
-
-void Server::addSession(const std::shared_ptr<WebSocketSession>& session) {
-    std::lock_guard lock(mSessionsMutex);
-    std::erase_if(mSessions, [](const auto& weak) { return weak.expired(); });
-    mSessions.push_back(session);
-}
-
-std::string Server::healthJson() const {
-    nlohmann::json health{{"ok", true},
-                          {"gpu", mRender.gpuDescription()},
-                          {"sessions", mMetrics.sessions.load()},
-                          {"protocol_version", protocol::PROTOCOL_VERSION}};
-    return health.dump() + "\n";
-}
-
-std::string Server::metricsText() const {
-    return mMetrics.prometheusText() + mRender.sessionMetricsText();
 }
 
 }  // namespace obscura

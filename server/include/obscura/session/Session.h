@@ -1,0 +1,189 @@
+#pragma once
+// One client's protocol session over a Connection: what its messages mean.
+// Every input passes the rate limit, the sequence check, the greeting and
+// authentication, then the handler table sends it to the on() overload of
+// its type. The session's state (dataset, view, upload, role) lives here;
+// the bytes on the wire are the Connection's. Handlers run on the
+// connection's strand; exceptions from them are caught here and never leave
+// the session.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include <boost/asio/any_io_executor.hpp>
+
+#include "obscura/net/Connection.h"
+#include "obscura/net/UploadReceiver.h"
+#include "obscura/protocol/ClientMessages.h"
+#include "obscura/protocol/RateLimiter.h"
+#include "obscura/protocol/SequenceChecker.h"
+#include "obscura/protocol/ServerMessages.h"
+#include "obscura/session/FrameSink.h"
+#include "obscura/session/SessionContext.h"
+#include "obscura/session/ViewState.h"
+
+namespace obscura {
+
+class Session : public std::enable_shared_from_this<Session>,
+                public ConnectionHandler,
+                public FrameSink {
+  public:
+    // The connection owns the session (start() hands it over); the session
+    // only watches the connection.
+    Session(const std::shared_ptr<Connection>& connection, SessionContext& context);
+    ~Session() override;
+
+    // Thread-safe: sends bye {reason} and closes.
+    void shutdown(std::string reason);
+
+    // ConnectionHandler (the connection's strand).
+    void onOpen() override;
+    void onText(std::string_view text) override;
+    void onBinary(std::span<const std::uint8_t> bytes) override;
+    void onMessageTooBig() override;
+    void onFrameDropped(std::uint32_t frameId) override;
+    void onClosed() override;
+
+    // FrameSink (any thread; posts to the strand).
+    void deliverFrame(std::uint32_t frameId, FrameBytes bytes) override;
+    void deliverProgressiveFrame(std::uint32_t frameId, FrameBytes bytes,
+                                 protocol::Progress progress) override;
+    std::string sessionId() const override { return mSessionId; }
+    void watchedSessionEnded(std::string reason) override;
+    void deliverMessage(protocol::ServerMessage message) override;
+
+  private:
+    // --- The input path (Session.cpp) -------------------------------------
+    // Every input, valid or not, passes the rate limiter before it is even
+    // decoded; false: refused (the first refusal of a run is answered, a
+    // run longer than max_input_burst closes the connection).
+    bool admitInputRate();
+    void handleText(std::string_view text);
+    void handleBinary(std::span<const std::uint8_t> bytes);
+    // The checks every decoded input goes through before its handler. Only
+    // input that passes them counts as activity for the idle timeout.
+    void acceptInput(const protocol::ClientMessage& message);
+    void handleMessage(const protocol::ClientMessage& message);
+
+    // --- Handlers: the table from message type to handler -----------------
+    // One overload of on() per client message type; a type without its own
+    // overload is answered `unsupported`. A feature adds its overloads as
+    // one block below, defined in its own .cpp file.
+    template <typename M>
+    void on(std::uint32_t seq, const M&) {
+        sendError(seq, protocol::ErrorCode::Unsupported,
+                  std::string(M::TYPE) + " is not supported by this server");
+    }
+    // Connection-level messages (SessionHandlers.cpp).
+    void on(std::uint32_t seq, const protocol::Hello& m);
+    void on(std::uint32_t seq, const protocol::FrameAck& m);
+    void on(std::uint32_t seq, const protocol::GetStats& m);
+    void on(std::uint32_t seq, const protocol::CancelTask& m);
+    void on(std::uint32_t seq, const protocol::ClientBye& m);
+    // Authentication (SessionAdmission.cpp).
+    void on(std::uint32_t seq, const protocol::Auth& m);
+    // Datasets and meshes, loaded on the blocking pool (DatasetHandlers.cpp).
+    void on(std::uint32_t seq, const protocol::ListDatasets& m);
+    void on(std::uint32_t seq, const protocol::OpenDataset& m);
+    void on(std::uint32_t seq, const protocol::AddMesh& m);
+    // Uploads (UploadHandlers.cpp).
+    void on(std::uint32_t seq, const protocol::UploadBegin& m);
+    void on(std::uint32_t seq, const protocol::UploadChunk& m);
+    void on(std::uint32_t seq, const protocol::UploadEnd& m);
+    // Shared sessions (ShareHandlers.cpp).
+    void on(std::uint32_t seq, const protocol::JoinSession& m);
+    void on(std::uint32_t seq, const protocol::CreateShare& m);
+    void on(std::uint32_t seq, const protocol::RevokeShare& m);
+    // The view state (StateHandlers.cpp): each edit is checked, becomes the
+    // session's state and goes to the render service; pick reads it.
+    void on(std::uint32_t seq, const protocol::SetCamera& m);
+    void on(std::uint32_t seq, const protocol::SetLight& m);
+    void on(std::uint32_t seq, const protocol::SetTransferFunction& m);
+    void on(std::uint32_t seq, const protocol::SetMethod& m);
+    void on(std::uint32_t seq, const protocol::SetViewport& m);
+    void on(std::uint32_t seq, const protocol::SetQuality& m);
+    void on(std::uint32_t seq, const protocol::RequestStill& m);
+    void on(std::uint32_t seq, const protocol::Screenshot& m);
+    void on(std::uint32_t seq, const protocol::RemoveMesh& m);
+    void on(std::uint32_t seq, const protocol::Pick& m);
+    // The PACS (PacsHandlers.cpp).
+    void on(std::uint32_t seq, const protocol::SearchStudies& m);
+    void on(std::uint32_t seq, const protocol::OpenSeries& m);
+    // --- End of the handler table -----------------------------------------
+
+    // --- Sending and closing (Session.cpp) --------------------------------
+    void sendMessage(const protocol::ServerMessage& message);
+    void sendError(std::optional<std::uint32_t> seq, protocol::ErrorCode code, std::string message,
+                   std::string field = {});
+    // A normal or going-away close says bye {reason} first.
+    void closeWith(Connection::CloseCode code, std::string reason);
+    // The connection is gone or closing: nothing more goes out.
+    bool closing() const;
+
+    // --- Admission (SessionAdmission.cpp) ---------------------------------
+    // After hello (no token) or auth_ok: takes a session slot and registers
+    // with the render service. False: the server is full (closed).
+    bool admit();
+    bool refuseUnauthorized(const protocol::ClientMessage& message);
+    // A viewer may only send frame_ack, get_stats and bye.
+    bool refuseIfViewer(const protocol::ClientMessage& message);
+    // Closes a connection that has not been admitted within auth_timeout_s.
+    void armAdmissionDeadline();
+    void armIdleTimer();
+
+    // --- Frames, blocking work, the render service (SessionFrames.cpp) ----
+    // Runs `work` on the blocking pool; an exception there becomes an error
+    // answering `seq`.
+    void runBlocking(std::uint32_t seq, std::function<void()> work);
+    // A dataset (and its labels, or null) becomes the session's: default
+    // transfer function and camera, dataset_opened, a first frame.
+    void showDataset(std::uint32_t seq, const LoadedDataset& loaded,
+                     std::shared_ptr<const Volume> labels, std::uint64_t labelsId);
+    void submitState(std::uint32_t seq);
+    // frame_ack from the client: only ids that were sent (else bad_value).
+    void clientAck(std::uint32_t seq, std::uint32_t frameId);
+    void sendFrame(std::uint32_t frameId, const FrameBytes& bytes);
+    // A frame that will never reach the client gives back its window slot.
+    void releaseFrame(std::uint32_t frameId);
+    // request_still and screenshot: within max_still_pixels, one waiting at a time.
+    void requestStill(std::uint32_t seq, bool screenshot);
+
+    // --- Uploads and the PACS (UploadHandlers.cpp, PacsHandlers.cpp) ------
+    void abandonUpload();
+    bool refuseWithoutPacs(std::uint32_t seq, const std::string& node);
+    void finishSeries(const protocol::OpenSeries& m, std::uint32_t taskId,
+                      std::optional<LoadedDataset> loaded,
+                      const std::optional<pacs::PacsError>& pacsError, const std::string& loadError,
+                      bool cancelled);
+    bool cancelPacsTask(std::uint32_t taskId);
+
+    std::weak_ptr<Connection> mConnection;
+    boost::asio::any_io_executor mExecutor;  // the connection's strand
+    SessionContext& mContext;
+    std::string mSessionId;
+    std::string mPeer;
+    bool mClosing = false;
+    bool mPending = false;     // counted in metrics.connectionsPending
+    bool mRegistered = false;  // admitted: holds a slot and a render client
+    bool mGreeted = false;
+    bool mAuthorized = false;  // no token configured, or auth_ok sent
+    int mAuthFailures = 0;
+    bool mViewer = false;  // joined another session: only watches it
+    std::uint64_t mClientId = 0;
+    protocol::SequenceChecker mSeq;
+    protocol::RateLimiter mRate;
+    std::uint32_t mRateRefusals = 0;  // consecutive inputs over the rate
+    std::uint32_t mLastSeq = 0;
+    std::uint32_t mHighestSentFrame = 0;  // frame_ack may not name more
+    ViewState mState;
+    bool mHasDataset = false;
+    std::unique_ptr<UploadReceiver> mUpload;
+    std::uint64_t mUploadProgressStep = 0;  // last progress tenth sent
+    std::uint64_t mUploadReserved = 0;      // quota bytes the upload in progress holds
+};
+
+}  // namespace obscura

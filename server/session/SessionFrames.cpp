@@ -1,0 +1,116 @@
+// The session's side of the render service: its state goes in, frames and
+// messages come back from other threads and are posted to the strand, and
+// every frame that will never reach the client gives its window slot back.
+// Also the blocking pool, where loading happens off the strand.
+#include <algorithm>
+
+#include <spdlog/spdlog.h>
+#include <boost/asio/post.hpp>
+
+#include "obscura/render/Scene.h"
+#include "obscura/session/Session.h"
+
+namespace obscura {
+
+namespace net = boost::asio;
+using protocol::ErrorCode;
+
+namespace {
+
+std::string defaultPresetFor(const Volume& volume) {
+    if (volume.name.find("cornell") != std::string::npos) return "cornell";
+    if (volume.modality == "CT") return "ct-bone";
+    if (volume.modality == "MR") return "mri-brain";
+    return "generic";
+}
+
+float boundingRadius(const Volume& volume) {
+    Scene scene;
+    scene.volume = std::shared_ptr<const Volume>(&volume, [](const Volume*) {});
+    return scene.boundingRadius();
+}
+
+}  // namespace
+
+void Session::runBlocking(std::uint32_t seq, std::function<void()> work) {
+    net::post(mContext.blockingPool, [self = shared_from_this(), seq, work = std::move(work)] {
+        // A pool thread must never see an exception (std::terminate would end
+        // every session): it becomes this session's error.
+        try {
+            work();
+        } catch (const std::exception& e) {
+            spdlog::error("session {}: blocking work failed: {}", self->mSessionId, e.what());
+            net::post(self->mExecutor, [self, seq] {
+                self->sendError(seq, ErrorCode::Internal,
+                                "the server could not finish this request (out of memory?)");
+            });
+        }
+    });
+}
+
+void Session::showDataset(std::uint32_t seq, const LoadedDataset& loaded,
+                          std::shared_ptr<const Volume> labels, std::uint64_t labelsId) {
+    auto& s = mState;
+    s.volume = loaded.volume;
+    s.volumeId = loaded.volumeId;
+    s.labels = std::move(labels);
+    s.labelsId = labelsId;
+    auto tf = TransferFunction::load(defaultPresetFor(*s.volume), s.volume->valueRange());
+    if (tf) s.transferFunction = std::move(*tf);
+    s.camera = Camera::orbit(30.0f, 20.0f, 2.6f, boundingRadius(*s.volume));
+    mHasDataset = true;
+    sendMessage(protocol::DatasetOpened{seq, loaded.info});
+    submitState(std::max(seq, mLastSeq));
+}
+
+void Session::submitState(std::uint32_t seq) {
+    if (!mHasDataset) return;
+    mContext.renderService.update(mClientId, mState, seq);
+}
+
+void Session::clientAck(std::uint32_t seq, std::uint32_t frameId) {
+    // An ack for a frame never sent would open the window for frames the
+    // client has not read: flow control would be the client's to switch off.
+    if (frameId == 0 || frameId > mHighestSentFrame)
+        return sendError(seq, ErrorCode::BadValue, "frame_id was never sent", "frame_id");
+    mContext.renderService.acknowledge(mClientId, frameId);
+}
+
+void Session::releaseFrame(std::uint32_t frameId) {
+    mContext.renderService.release(mClientId, frameId);
+}
+
+void Session::sendFrame(std::uint32_t frameId, const FrameBytes& bytes) {
+    auto connection = mConnection.lock();
+    if (!bytes || closing() || !connection) return releaseFrame(frameId);
+    mHighestSentFrame = std::max(mHighestSentFrame, frameId);
+    connection->sendFrame(frameId, bytes);
+}
+
+void Session::deliverFrame(std::uint32_t frameId, FrameBytes bytes) {
+    net::post(mExecutor, [self = shared_from_this(), frameId, bytes = std::move(bytes)] {
+        self->sendFrame(frameId, bytes);
+    });
+}
+
+void Session::deliverProgressiveFrame(std::uint32_t frameId, FrameBytes bytes,
+                                      protocol::Progress progress) {
+    net::post(mExecutor, [self = shared_from_this(), frameId, bytes = std::move(bytes),
+                          progress = std::move(progress)] {
+        // The frame's sample count and error go out just before it.
+        if (bytes && !self->closing()) self->sendMessage(progress);
+        self->sendFrame(frameId, bytes);
+    });
+}
+
+void Session::deliverMessage(protocol::ServerMessage message) {
+    net::post(mExecutor, [self = shared_from_this(), message = std::move(message)] {
+        if (!self->closing()) self->sendMessage(message);
+    });
+}
+
+void Session::watchedSessionEnded(std::string reason) {
+    shutdown(std::move(reason));
+}
+
+}  // namespace obscura
