@@ -1,5 +1,5 @@
 
-# The server library: GPU context, volumes, rendering. Apps link it.
+# The render core: GPU context, volumes, rendering; no sockets. Apps link it.
 add_library(obscura_server STATIC)
 target_include_directories(obscura_server PUBLIC include PRIVATE .)
 target_link_libraries(obscura_server

@@ -17,9 +17,10 @@ include(unit/LoaderFuzz.cmake)
 gtest_discover_tests(obscura_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # Access rules of the network service (origins, connection caps, share
-# tokens, upload quotas): CPU only, but they live in obscura_service.
+# tokens, upload quotas, the send queue): CPU only, but they live in
+# obscura_net and obscura_service.
 add_executable(obscura_access_tests unit/AccessControlTest.cpp unit/ServiceConfigTest.cpp
-    ${CMAKE_SOURCE_DIR}/server/app/ServiceConfig.cpp)
+    unit/OutgoingQueueTest.cpp ${CMAKE_SOURCE_DIR}/server/app/ServiceConfig.cpp)
 target_link_libraries(obscura_access_tests PRIVATE obscura_service obscura_warnings
     GTest::gtest_main)
 target_include_directories(obscura_access_tests PRIVATE ${CMAKE_SOURCE_DIR}/server/app)

@@ -4,7 +4,7 @@
 
 namespace obscura {
 
-OutgoingQueue::Push OutgoingQueue::push(Message message, std::vector<std::uint32_t>& dropped) {
+OutgoingQueue::Push OutgoingQueue::push(Message message, std::vector<FrameSlot>& dropped) {
     const std::uint64_t size = message.size();
     if (mTextBytes + mFrameBytes + size > mCap) dropWaitingFrames(dropped);
     if (!message.binary && mTextBytes + size > mCap) return Push::OverCap;
@@ -13,7 +13,7 @@ OutgoingQueue::Push OutgoingQueue::push(Message message, std::vector<std::uint32
     return Push::Queued;
 }
 
-void OutgoingQueue::dropWaitingFrames(std::vector<std::uint32_t>& dropped) {
+void OutgoingQueue::dropWaitingFrames(std::vector<FrameSlot>& dropped) {
     if (mQueue.size() <= 1) return;  // the front is being written
     for (auto it = mQueue.begin() + 1; it != mQueue.end();) {
         if (!it->binary) {
@@ -21,7 +21,7 @@ void OutgoingQueue::dropWaitingFrames(std::vector<std::uint32_t>& dropped) {
             continue;
         }
         mFrameBytes -= it->size();
-        dropped.push_back(it->frameId);
+        dropped.push_back(it->slot);
         it = mQueue.erase(it);
     }
 }

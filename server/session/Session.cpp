@@ -92,8 +92,9 @@ void Session::onMessageTooBig() {
     closeWith(CloseCode::too_big, "message too large");
 }
 
-void Session::onFrameDropped(std::uint32_t frameId) {
-    releaseFrame(frameId);
+// The slot is the frame id: the render service's window.
+void Session::onFrameDropped(FrameSlot slot) {
+    releaseFrame(static_cast<std::uint32_t>(slot));
 }
 
 void Session::onClosed() {

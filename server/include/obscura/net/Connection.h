@@ -31,8 +31,8 @@ class Connection {
     // closes the connection (the peer does not read); a frame may be dropped
     // as stale instead, which the handler learns from onFrameDropped().
     virtual void sendText(std::shared_ptr<const std::string> text) = 0;
-    // `frameId`: the flow-control window slot the frame holds.
-    virtual void sendFrame(std::uint32_t frameId, SharedBytes bytes) = 0;
+    // `slot`: the flow-control window slot the frame holds.
+    virtual void sendFrame(FrameSlot slot, SharedBytes bytes) = 0;
     // Starts the close handshake with `reason` (clipped to 120 bytes). A
     // normal or going-away close first sends what is queued; any other code
     // (the peer broke the rules) drops the frames not yet started. Nothing
@@ -63,7 +63,7 @@ class ConnectionHandler {
     virtual void onMessageTooBig() = 0;
     // A frame given to sendFrame() will never reach the peer (dropped as
     // stale, or the connection closing): its window slot reopens.
-    virtual void onFrameDropped(std::uint32_t frameId) = 0;
+    virtual void onFrameDropped(FrameSlot slot) = 0;
     // Once: the connection closes (either side asked, the send queue
     // overflowed, or the stream failed). Nothing more is read; only queued
     // output may still go out.

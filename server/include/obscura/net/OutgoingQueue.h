@@ -14,25 +14,28 @@
 namespace obscura {
 
 using SharedBytes = std::shared_ptr<const std::vector<std::uint8_t>>;
+// The flow-control window slot a frame holds, opaque to the connection: it
+// only hands it back when the frame will never be sent.
+using FrameSlot = std::uint64_t;
 
 class OutgoingQueue {
   public:
     struct Message {
         std::shared_ptr<const std::string> text;  // one of the two
         SharedBytes binary;
-        std::uint32_t frameId = 0;  // binary: the window slot it holds
+        FrameSlot slot = 0;  // binary: the window slot it holds
         std::size_t size() const { return text ? text->size() : binary->size(); }
     };
     enum class Push { Queued, OverCap };
 
     explicit OutgoingQueue(std::uint64_t capBytes) : mCap(capBytes) {}
 
-    // Frames dropped to make room are appended to `dropped` (their ids).
+    // Frames dropped to make room are appended to `dropped` (their slots).
     // OverCap: text that does not fit even without the waiting frames; it
     // was not queued.
-    Push push(Message message, std::vector<std::uint32_t>& dropped);
+    Push push(Message message, std::vector<FrameSlot>& dropped);
     // Drops every frame behind the front (which may be being written).
-    void dropWaitingFrames(std::vector<std::uint32_t>& dropped);
+    void dropWaitingFrames(std::vector<FrameSlot>& dropped);
 
     bool empty() const { return mQueue.empty(); }
     std::size_t size() const { return mQueue.size(); }

@@ -49,7 +49,7 @@ class WebSocketConnection : public Connection,
     void start(std::shared_ptr<ConnectionHandler> handler, std::optional<Request> request);
 
     void sendText(std::shared_ptr<const std::string> text) override;
-    void sendFrame(std::uint32_t frameId, SharedBytes bytes) override;
+    void sendFrame(FrameSlot slot, SharedBytes bytes) override;
     void close(CloseCode code, std::string reason) override;
     bool closing() const override { return mClosing; }
     void armTimer(Timer timer, std::chrono::seconds after, std::function<void()> expired) override;
@@ -66,7 +66,7 @@ class WebSocketConnection : public Connection,
     void doWrite();
     void onWrite(boost::beast::error_code ec, std::size_t bytes);
     void dropWaitingFrames();
-    void releaseFrames(const std::vector<std::uint32_t>& frameIds);
+    void releaseFrames(const std::vector<FrameSlot>& slots);
     void startClose();
     void markClosed();
     // A failed read or write ends the connection: the socket is closed so

@@ -87,17 +87,17 @@ void WebSocketConnection<Stream>::sendText(std::shared_ptr<const std::string> te
 }
 
 template <typename Stream>
-void WebSocketConnection<Stream>::sendFrame(std::uint32_t frameId, SharedBytes bytes) {
-    enqueue({nullptr, std::move(bytes), frameId});
+void WebSocketConnection<Stream>::sendFrame(FrameSlot slot, SharedBytes bytes) {
+    enqueue({nullptr, std::move(bytes), slot});
 }
 
 template <typename Stream>
 void WebSocketConnection<Stream>::enqueue(OutgoingQueue::Message message) {
     if (mClosing) {
-        if (message.binary) releaseFrames({message.frameId});
+        if (message.binary) releaseFrames({message.slot});
         return;
     }
-    std::vector<std::uint32_t> dropped;
+    std::vector<FrameSlot> dropped;
     const auto pushed = mQueue.push(std::move(message), dropped);
     mMetrics.framesDropped += dropped.size();
     mMetrics.framesDroppedQueue += dropped.size();
@@ -110,7 +110,7 @@ void WebSocketConnection<Stream>::enqueue(OutgoingQueue::Message message) {
 
 template <typename Stream>
 void WebSocketConnection<Stream>::dropWaitingFrames() {
-    std::vector<std::uint32_t> dropped;
+    std::vector<FrameSlot> dropped;
     mQueue.dropWaitingFrames(dropped);
     mMetrics.framesDropped += dropped.size();
     mMetrics.framesDroppedQueue += dropped.size();
@@ -118,8 +118,8 @@ void WebSocketConnection<Stream>::dropWaitingFrames() {
 }
 
 template <typename Stream>
-void WebSocketConnection<Stream>::releaseFrames(const std::vector<std::uint32_t>& frameIds) {
-    for (std::uint32_t id : frameIds) mHandler->onFrameDropped(id);
+void WebSocketConnection<Stream>::releaseFrames(const std::vector<FrameSlot>& slots) {
+    for (FrameSlot slot : slots) mHandler->onFrameDropped(slot);
 }
 
 template <typename Stream>

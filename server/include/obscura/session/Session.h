@@ -45,7 +45,7 @@ class Session : public std::enable_shared_from_this<Session>,
     void onText(std::string_view text) override;
     void onBinary(std::span<const std::uint8_t> bytes) override;
     void onMessageTooBig() override;
-    void onFrameDropped(std::uint32_t frameId) override;
+    void onFrameDropped(FrameSlot slot) override;
     void onClosed() override;
 
     // FrameSink (any thread; posts to the strand).
