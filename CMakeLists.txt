@@ -57,10 +57,10 @@ add_subdirectory(server)
 add_subdirectory(client)
 
 if(OBSCURA_SANITIZE AND OBSCURA_SANITIZE_SCOPE STREQUAL "service")
-    foreach(target obscura_protocol obscura_net obscura_service obscura_pacs)
+    foreach(target obscura_protocol obscura_net obscura_server obscura_pacs)
         target_compile_options(${target} PRIVATE ${OBSCURA_SANITIZE_FLAGS})
     endforeach()
-    get_target_property(loaderSources obscura_server SOURCES)
+    get_target_property(loaderSources obscura_render SOURCES)
     list(FILTER loaderSources INCLUDE REGEX "^volume/")
     list(TRANSFORM loaderSources PREPEND "${CMAKE_SOURCE_DIR}/server/")
     set_source_files_properties(${loaderSources} DIRECTORY server

@@ -1,13 +1,13 @@
 
 # The render core: GPU context, volumes, rendering; no sockets. Apps link it.
-add_library(obscura_server STATIC)
-target_include_directories(obscura_server PUBLIC include PRIVATE .)
-target_link_libraries(obscura_server
+add_library(obscura_render STATIC)
+target_include_directories(obscura_render PUBLIC include PRIVATE .)
+target_link_libraries(obscura_render
     PUBLIC obscura_protocol glm::glm OpenGL::OpenGL OpenGL::EGL nlohmann_json::nlohmann_json
            spdlog::spdlog
     PRIVATE obscura_warnings ZLIB::ZLIB obscura::oiio obscura::zstd ${DCMTK_LIBRARIES})
-target_include_directories(obscura_server SYSTEM PRIVATE ${DCMTK_INCLUDE_DIRS})
-target_compile_definitions(obscura_server PUBLIC GL_GLEXT_PROTOTYPES)
+target_include_directories(obscura_render SYSTEM PRIVATE ${DCMTK_INCLUDE_DIRS})
+target_compile_definitions(obscura_render PUBLIC GL_GLEXT_PROTOTYPES)
 
 # Each area lists its own sources.
 include(volume/Sources.cmake)

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Test tiers (STYLE.md 13): *Test needs only the CPU, *GLTest needs a GL context.
 add_executable(obscura_unit_tests)
-target_link_libraries(obscura_unit_tests PRIVATE obscura_server obscura_warnings GTest::gtest_main
+target_link_libraries(obscura_unit_tests PRIVATE obscura_render obscura_warnings GTest::gtest_main
     ZLIB::ZLIB ${DCMTK_LIBRARIES} obscura::oiio)
 target_compile_definitions(obscura_unit_tests PRIVATE
     OBSCURA_DATA_DIR="${OBSCURA_DATA_DIR}"
@@ -18,17 +18,17 @@ gtest_discover_tests(obscura_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 
 # Access rules of the network service (origins, connection caps, share
 # tokens, upload quotas, the send queue): CPU only, but they live in
-# obscura_net and obscura_service.
+# obscura_net and obscura_server.
 add_executable(obscura_access_tests unit/AccessControlTest.cpp unit/ServiceConfigTest.cpp
     unit/OutgoingQueueTest.cpp ${CMAKE_SOURCE_DIR}/server/app/ServiceConfig.cpp)
-target_link_libraries(obscura_access_tests PRIVATE obscura_service obscura_warnings
+target_link_libraries(obscura_access_tests PRIVATE obscura_server obscura_warnings
     GTest::gtest_main)
 target_include_directories(obscura_access_tests PRIVATE ${CMAKE_SOURCE_DIR}/server/app)
 gtest_discover_tests(obscura_access_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # The render scheduler's rules on simulated time: CPU only.
 add_executable(obscura_scheduler_tests unit/FrameSchedulerTest.cpp)
-target_link_libraries(obscura_scheduler_tests PRIVATE obscura_service obscura_warnings
+target_link_libraries(obscura_scheduler_tests PRIVATE obscura_server obscura_warnings
     GTest::gtest_main)
 gtest_discover_tests(obscura_scheduler_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 

@@ -1,1 +1,1 @@
-target_sources(obscura_service PRIVATE encode/EncoderPool.cpp encode/FrameEncoder.cpp)
+target_sources(obscura_server PRIVATE encode/EncoderPool.cpp encode/FrameEncoder.cpp)

@@ -1,4 +1,4 @@
-target_sources(obscura_server PRIVATE
+target_sources(obscura_render PRIVATE
     gpu/EglContext.cpp
     gpu/GlAllocation.cpp
     gpu/GlDebug.cpp

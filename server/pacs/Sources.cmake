@@ -19,4 +19,4 @@ target_sources(obscura_pacs PRIVATE
     pacs/QidoJson.cpp
 )
 # The sessions answer search_studies and open_series through PacsService.
-target_link_libraries(obscura_service PUBLIC obscura_pacs)
+target_link_libraries(obscura_server PUBLIC obscura_pacs)

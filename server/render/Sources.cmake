@@ -1,4 +1,4 @@
-target_sources(obscura_server PRIVATE
+target_sources(obscura_render PRIVATE
     render/BrickGrid.cpp
     render/Camera.cpp
     render/FrameTarget.cpp
@@ -66,7 +66,7 @@ target_sources(obscura_server PRIVATE
     render/measure/Measurement.cpp
     render/measure/RegionStatistics.cpp
 )
-target_include_directories(obscura_server PRIVATE ${CMAKE_SOURCE_DIR}/shaders)
+target_include_directories(obscura_render PRIVATE ${CMAKE_SOURCE_DIR}/shaders)
 
 set(OBSCURA_SHADER_FILES
     common_bindings.glsl
@@ -103,8 +103,8 @@ set(OBSCURA_SHADER_FILES
     mesh_surface.frag
     mesh_composite.glsl
 )
-obscura_embed_files(TARGET obscura_server NAME embeddedShaders
+obscura_embed_files(TARGET obscura_render NAME embeddedShaders
     BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})
-obscura_embed_files(TARGET obscura_server NAME embeddedPresets
+obscura_embed_files(TARGET obscura_render NAME embeddedPresets
     BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/render/presets
     FILES ct-bone.json ct-soft-tissue.json generic.json mri-brain.json cornell.json)

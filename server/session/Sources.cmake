@@ -2,11 +2,11 @@
 # it to the network layer: its own library so the render core stays free of
 # Boost and libjpeg.
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
-add_library(obscura_service STATIC)
-target_include_directories(obscura_service PUBLIC include PRIVATE .)
-target_link_libraries(obscura_service PUBLIC obscura_net obscura_server
+add_library(obscura_server STATIC)
+target_include_directories(obscura_server PUBLIC include PRIVATE .)
+target_link_libraries(obscura_server PUBLIC obscura_net obscura_render
     PRIVATE obscura_warnings PkgConfig::TURBOJPEG obscura::oiio)
-target_sources(obscura_service PRIVATE
+target_sources(obscura_server PRIVATE
     session/DatasetCatalog.cpp
     session/DatasetHandlers.cpp
     session/FrameScheduler.cpp

@@ -1,4 +1,4 @@
-target_sources(obscura_server PRIVATE
+target_sources(obscura_render PRIVATE
     util/BackgroundJobs.cpp
     util/StructureCacheGauge.cpp
 )

@@ -1,4 +1,4 @@
-target_sources(obscura_server PRIVATE
+target_sources(obscura_render PRIVATE
     volume/Base64.cpp
     volume/DemoVolumes.cpp
     volume/StressVolumes.cpp

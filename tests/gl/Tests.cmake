@@ -1,6 +1,6 @@
 # GL tier: needs a context (llvmpipe in CI).
 add_executable(obscura_gl_tests)
-target_link_libraries(obscura_gl_tests PRIVATE obscura_server obscura_warnings GTest::gtest
+target_link_libraries(obscura_gl_tests PRIVATE obscura_render obscura_warnings GTest::gtest
     obscura::oiio)
 target_compile_definitions(obscura_gl_tests PRIVATE
     OBSCURA_DATA_DIR="${OBSCURA_DATA_DIR}"

@@ -35,11 +35,11 @@ endforeach()
 
 # Session features (progressive streaming, pick, shared sessions) and
 # obscura-cli against a real server; PickGLTest reads the demo phantom from
-# obscura_server to check pick values.
+# obscura_render to check pick values.
 add_executable(obscura_session_tests server/ProgressiveGLTest.cpp server/PickGLTest.cpp
     server/SharedSessionGLTest.cpp server/CliGLTest.cpp server/FairnessGLTest.cpp
     server/ServerProcess.cpp)
-target_link_libraries(obscura_session_tests PRIVATE obscura_client obscura_server obscura_warnings
+target_link_libraries(obscura_session_tests PRIVATE obscura_client obscura_render obscura_warnings
     GTest::gtest_main obscura::oiio)
 target_compile_definitions(obscura_session_tests PRIVATE
     OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>"
@@ -166,7 +166,7 @@ set_tests_properties(BoundedLoopsGLTest.PickFromAHugeDistanceAnswersAndTheServer
 # A real Session on Beast's in-memory stream, failing at every operation in
 # turn (issue 16): in process, with a RenderService on llvmpipe.
 add_executable(obscura_session_stream_tests server/SessionStreamGLTest.cpp)
-target_link_libraries(obscura_session_stream_tests PRIVATE obscura_service obscura_warnings
+target_link_libraries(obscura_session_stream_tests PRIVATE obscura_server obscura_warnings
     GTest::gtest_main)
 foreach(test ScriptCompletesOnAStreamThatNeverFails FailureAtEveryOperationEndsTheSessionCleanly
         FailureAtEveryWriteOfSplitFramesEndsTheSessionCleanly
