@@ -6,7 +6,7 @@
 
 #include "obscura/render/Measurement.h"
 #include "obscura/render/RegionStatistics.h"
-#include "obscura/session/WebSocketSession.h"
+#include "obscura/session/Session.h"
 
 namespace obscura {
 
@@ -41,8 +41,7 @@ void putStats(protocol::Measurement& out, const RegionStats& s) {
 }  // namespace
 
 // Pixel points of slice views become patient points; false: refused (sent).
-bool WebSocketSession::resolveMeasurePoints(const protocol::Measure& m,
-                                            std::vector<glm::dvec3>& points) {
+bool Session::resolveMeasurePoints(const protocol::Measure& m, std::vector<glm::dvec3>& points) {
     for (std::size_t i = 0; i < m.points.size(); ++i) {
         const std::string field = "points[" + std::to_string(i) + "]";
         if (const auto* p = std::get_if<protocol::Vec3>(&m.points[i])) {
@@ -71,7 +70,7 @@ bool WebSocketSession::resolveMeasurePoints(const protocol::Measure& m,
     return true;
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::Measure& m) {
+void Session::on(std::uint32_t seq, const protocol::Measure& m) {
     if (!mHasDataset) return sendError(seq, ErrorCode::BadState, "no dataset open");
     std::vector<glm::dvec3> points;
     if (!resolveMeasurePoints(m, points)) return;
@@ -113,8 +112,8 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::Measure& m) {
     }
 }
 
-void WebSocketSession::measureRegion(std::uint32_t seq, const protocol::Measure& m,
-                                     protocol::Measurement out) {
+void Session::measureRegion(std::uint32_t seq, const protocol::Measure& m,
+                            protocol::Measurement out) {
     if (mMeasuring) return sendError(seq, ErrorCode::BadState, "a region measurement is running");
     mMeasuring = true;
     net::post(mContext.blockingPool, [self = shared_from_this(), seq, volume = mState.volume,
@@ -128,10 +127,9 @@ void WebSocketSession::measureRegion(std::uint32_t seq, const protocol::Measure&
             stats = makeError(std::string("region statistics failed: ") + e.what());
         }
         if (stats) putStats(out, *stats);
-        net::post(self->mWs.get_executor(), [self, seq, out = std::move(out),
-                                             stats = std::move(stats)] {
+        net::post(self->mExecutor, [self, seq, out = std::move(out), stats = std::move(stats)] {
             self->mMeasuring = false;
-            if (self->mClosing) return;
+            if (self->closing()) return;
             if (!stats) {
                 const bool tooLarge =
                     stats.message().find("voxels, more than") != std::string::npos;

@@ -2,7 +2,7 @@
 // client shows (web, native, CLI keep none of their own). Each goes out in
 // set_tf's shape, so a client applies one by sending it back.
 #include "obscura/render/TfPresetLibrary.h"
-#include "obscura/session/WebSocketSession.h"
+#include "obscura/session/Session.h"
 
 namespace obscura {
 
@@ -21,7 +21,7 @@ protocol::TfPreset toProtocol(const TfPresetInfo& preset) {
 
 }  // namespace
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::ListPresets&) {
+void Session::on(std::uint32_t seq, const protocol::ListPresets&) {
     auto presets = builtInPresets();
     if (!presets) return sendError(seq, protocol::ErrorCode::Internal, presets.message());
     protocol::Presets reply{seq, {}};

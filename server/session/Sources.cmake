@@ -1,5 +1,14 @@
-target_sources(obscura_service PRIVATE
+# The service (sessions, render thread, encoders) and the server that wires
+# it to the network layer: its own library so the render core stays free of
+# Boost and libjpeg.
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+add_library(obscura_server STATIC)
+target_include_directories(obscura_server PUBLIC include PRIVATE .)
+target_link_libraries(obscura_server PUBLIC obscura_net obscura_render
+    PRIVATE obscura_warnings PkgConfig::TURBOJPEG obscura::oiio)
+target_sources(obscura_server PRIVATE
     session/DatasetCatalog.cpp
+    session/DatasetHandlers.cpp
     session/FrameScheduler.cpp
     session/MeasureHandlers.cpp
     session/PacsHandlers.cpp
@@ -8,13 +17,18 @@ target_sources(obscura_service PRIVATE
     session/ProtocolMapping.cpp
     session/RandomToken.cpp
     session/RenderService.cpp
+    session/Server.cpp
+    session/Session.cpp
+    session/SessionAdmission.cpp
+    session/SessionFrames.cpp
     session/SessionHandlers.cpp
     session/SessionTimings.cpp
+    session/ShareHandlers.cpp
     session/SlicePlanner.cpp
     session/ShareRegistry.cpp
     session/SliceFrame.cpp
     session/SliceViewSet.cpp
     session/StateHandlers.cpp
+    session/UploadHandlers.cpp
     session/ViewHandlers.cpp
-    session/WebSocketSession.cpp
 )

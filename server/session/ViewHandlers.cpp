@@ -9,8 +9,8 @@
 
 #include "obscura/render/LinkedViews.h"
 #include "obscura/render/Measurement.h"
+#include "obscura/session/Session.h"
 #include "obscura/session/SliceFrame.h"
-#include "obscura/session/WebSocketSession.h"
 
 namespace obscura {
 
@@ -23,7 +23,7 @@ constexpr std::uint32_t MAX_SLICE_RENDERS = 2;
 
 }  // namespace
 
-SliceViewLimits WebSocketSession::sliceViewLimits() const {
+SliceViewLimits Session::sliceViewLimits() const {
     SliceViewLimits limits;
     limits.maxViews = mContext.limits.maxViews;
     limits.maxFramesInFlight = std::max<std::uint32_t>(1, mContext.limits.maxFramesInFlight);
@@ -33,7 +33,7 @@ SliceViewLimits WebSocketSession::sliceViewLimits() const {
     return limits;
 }
 
-bool WebSocketSession::refuseWithoutViews(std::uint32_t seq) {
+bool Session::refuseWithoutViews(std::uint32_t seq) {
     if (!mViewsEnabled) {
         sendError(seq, ErrorCode::BadState,
                   "slice views need the \"views\" capability in hello.capabilities");
@@ -46,7 +46,7 @@ bool WebSocketSession::refuseWithoutViews(std::uint32_t seq) {
     return false;
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::SetView& m) {
+void Session::on(std::uint32_t seq, const protocol::SetView& m) {
     if (refuseWithoutViews(seq)) return;
     auto view = mSliceViews.apply(m, *mState.volume);
     if (!view) return sendError(seq, view.error().code, view.error().message, view.error().field);
@@ -56,7 +56,7 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::SetView& m) {
     pumpSliceViews();
 }
 
-void WebSocketSession::on(std::uint32_t seq, const protocol::RemoveView& m) {
+void Session::on(std::uint32_t seq, const protocol::RemoveView& m) {
     if (refuseWithoutViews(seq)) return;
     if (!mSliceViews.remove(m.view))
         return sendError(seq, ErrorCode::NotFound, "no slice view '" + m.view + "'", "view");
@@ -64,18 +64,18 @@ void WebSocketSession::on(std::uint32_t seq, const protocol::RemoveView& m) {
     sendViewStates(seq, "");
 }
 
-void WebSocketSession::sendViewStates(std::uint32_t seq, const std::string& first) {
+void Session::sendViewStates(std::uint32_t seq, const std::string& first) {
     if (const SliceView* v = mSliceViews.find(first)) sendMessage(mSliceViews.stateOf(*v, seq));
     for (const SliceView& v : mSliceViews.views())
         if (v.name != first) sendMessage(mSliceViews.stateOf(v, seq));
 }
 
-void WebSocketSession::dropSliceViews(std::uint32_t seq) {
+void Session::dropSliceViews(std::uint32_t seq) {
     for (const SliceView& v : mSliceViews.views()) sendMessage(protocol::ViewRemoved{seq, v.name});
     mSliceViews.clear();
 }
 
-void WebSocketSession::pickOnView(const protocol::Pick& m) {
+void Session::pickOnView(const protocol::Pick& m) {
     if (refuseWithoutViews(m.seq)) return;
     const SliceView* view = mSliceViews.find(m.view);
     if (!view)
@@ -109,16 +109,15 @@ void WebSocketSession::pickOnView(const protocol::Pick& m) {
     pumpSliceViews();
 }
 
-void WebSocketSession::ackSliceFrame(std::uint32_t seq, std::uint32_t viewId,
-                                     std::uint32_t frameId) {
+void Session::ackSliceFrame(std::uint32_t seq, std::uint32_t viewId, std::uint32_t frameId) {
     if (viewId > 0xFFFF || !mSliceViews.acknowledge(static_cast<std::uint16_t>(viewId), frameId))
         return sendError(seq, ErrorCode::BadValue, "frame_id was never sent for that view_id",
                          "frame_id");
     pumpSliceViews();
 }
 
-void WebSocketSession::pumpSliceViews() {
-    if (mClosing || !mState.volume) return;
+void Session::pumpSliceViews() {
+    if (closing() || !mState.volume) return;
     const SliceLimits limits = sliceViewLimits().slice;
     const protocol::Encoding encoding = mState.quality.encoding;
     const int jpegQuality = static_cast<int>(mState.quality.jpegQuality);
@@ -128,7 +127,7 @@ void WebSocketSession::pumpSliceViews() {
         ++mSliceRendersRunning;
         net::post(mContext.blockingPool,
                   [weak = weak_from_this(), volume = mState.volume, job = *job, encoding,
-                   jpegQuality, limits, executor = mWs.get_executor()] {
+                   jpegQuality, limits, executor = mExecutor] {
                       // No exception may leave a pool thread: it becomes the job's error.
                       Result<FrameBytes> bytes = makeError("not rendered");
                       try {
@@ -143,17 +142,17 @@ void WebSocketSession::pumpSliceViews() {
     }
 }
 
-void WebSocketSession::sliceFrameDone(const SliceJob& job, Result<FrameBytes> bytes) {
+void Session::sliceFrameDone(const SliceJob& job, Result<FrameBytes> bytes) {
     --mSliceRendersRunning;
     // A view removed (or a dataset replaced) while rendering: the frame is stale.
     const bool live = mSliceViews.findById(job.viewId) != nullptr;
-    const bool send = live && bytes && !mClosing;
+    const bool send = live && bytes && !closing();
     if (live && !bytes) {
         spdlog::warn("session {}: slice view {}: {}", mSessionId, job.viewId, bytes.message());
         sendError(job.inputSeq, ErrorCode::Internal, "the slice view could not be rendered");
     }
     mSliceViews.finished(job.viewId, job.frameId, send);
-    if (send) enqueue(Outgoing{nullptr, *bytes, job.frameId, job.viewId});
+    if (send) sendFrame(job.frameId, *bytes, static_cast<std::uint16_t>(job.viewId));
     pumpSliceViews();
 }
 

@@ -43,11 +43,11 @@ endforeach()
 
 # Session features (progressive streaming, pick, shared sessions) and
 # obscura-cli against a real server; PickGLTest reads the demo phantom from
-# obscura_server to check pick values.
+# obscura_render to check pick values.
 add_executable(obscura_session_tests server/ProgressiveGLTest.cpp server/PickGLTest.cpp
     server/SharedSessionGLTest.cpp server/CliGLTest.cpp server/FairnessGLTest.cpp
     server/SliceGLTest.cpp server/ServerProcess.cpp)
-target_link_libraries(obscura_session_tests PRIVATE obscura_client obscura_server obscura_warnings
+target_link_libraries(obscura_session_tests PRIVATE obscura_client obscura_render obscura_warnings
     GTest::gtest_main obscura::oiio)
 target_compile_definitions(obscura_session_tests PRIVATE
     OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>"
@@ -179,7 +179,7 @@ set_tests_properties(BoundedLoopsGLTest.PickFromAHugeDistanceAnswersAndTheServer
 # golden and the CPU renderer.
 add_executable(obscura_slice_view_tests server/SliceViewGLTest.cpp server/ServerProcess.cpp
     support/GoldenImage.cpp)
-target_link_libraries(obscura_slice_view_tests PRIVATE obscura_client obscura_server
+target_link_libraries(obscura_slice_view_tests PRIVATE obscura_client obscura_render
     obscura_warnings GTest::gtest_main obscura::oiio)
 target_include_directories(obscura_slice_view_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(obscura_slice_view_tests PRIVATE
@@ -192,4 +192,17 @@ foreach(test ViewsStreamTheirOwnFramesAndTheAxialMatchesTheGolden LinkedPickMove
     add_test(NAME SliceViewGLTest.${test}
         COMMAND obscura_slice_view_tests --gtest_filter=SliceViewGLTest.${test})
     set_tests_properties(SliceViewGLTest.${test} PROPERTIES TIMEOUT 180)
+endforeach()
+
+# A real Session on Beast's in-memory stream, failing at every operation in
+# turn (issue 16): in process, with a RenderService on llvmpipe.
+add_executable(obscura_session_stream_tests server/SessionStreamGLTest.cpp)
+target_link_libraries(obscura_session_stream_tests PRIVATE obscura_server obscura_warnings
+    GTest::gtest_main)
+foreach(test ScriptCompletesOnAStreamThatNeverFails FailureAtEveryOperationEndsTheSessionCleanly
+        FailureAtEveryWriteOfSplitFramesEndsTheSessionCleanly
+        PeerVanishingMidWriteIsSurvived PeerVanishingMidFrameIsSurvived)
+    add_test(NAME SessionStreamGLTest.${test}
+        COMMAND obscura_session_stream_tests --gtest_filter=SessionStreamGLTest.${test})
+    set_tests_properties(SessionStreamGLTest.${test} PROPERTIES TIMEOUT 600)
 endforeach()
