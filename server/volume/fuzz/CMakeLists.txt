@@ -11,7 +11,8 @@ include(${OBSCURA_ROOT}/cmake/Dependencies.cmake)
 
 set(VOLUME ${OBSCURA_ROOT}/server/volume)
 add_library(obscura_loaders STATIC
-    ${VOLUME}/Base64.cpp ${VOLUME}/DemoVolumes.cpp ${VOLUME}/StressVolumes.cpp
+    ${VOLUME}/Base64.cpp ${VOLUME}/ChestCtPhantom.cpp ${VOLUME}/DemoVolumes.cpp
+    ${VOLUME}/StressVolumes.cpp
     ${VOLUME}/DicomLoader.cpp ${VOLUME}/Inflate.cpp ${VOLUME}/LoaderSupport.cpp
     ${VOLUME}/MetaImageLoader.cpp ${VOLUME}/NiftiLoader.cpp ${VOLUME}/NrrdLoader.cpp
     ${VOLUME}/RawLoader.cpp ${VOLUME}/TiffLoader.cpp ${VOLUME}/Volume.cpp
