@@ -158,7 +158,8 @@ FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
             }
             continue;
         }
-        const bool better = !best || *kind < bestKind || (*kind == bestKind && s.used < best->used);
+        const bool better =
+            !best || *kind < bestKind || (*kind == bestKind && precedes(s, *kind, *best));
         if (better) {
             best = &s;
             bestId = id;
@@ -170,6 +171,17 @@ FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
     mVirtualTime = std::max(mVirtualTime, best->used);
     choice.work = take(bestId, *best, bestKind);
     return choice;
+}
+
+bool FrameScheduler::precedes(const Session& a, WorkKind kind, const Session& b) {
+    // Within a class a frame begun goes on first: slicing lets the more
+    // urgent classes in between, not every frame of its own class (which
+    // would make a cheap interactive frame that needed two slices wait for
+    // every other session's frame in between).
+    const bool aGoesOn = a.continuation && a.continuation->kind == kind;
+    const bool bGoesOn = b.continuation && b.continuation->kind == kind;
+    if (aGoesOn != bGoesOn) return aGoesOn;
+    return a.used < b.used;
 }
 
 WorkItem FrameScheduler::take(std::uint64_t id, Session& s, WorkKind kind) {

@@ -535,5 +535,30 @@ TEST(FrameSchedulerTest, PixelSampleCapHoldsASessionToItsRate) {
     EXPECT_TRUE(drawn);
 }
 
+// Within its class a frame begun goes on first: a light session's
+// interactive frame that needed two slices does not wait for the other
+// sessions' interactive frames between its slices (which made the light
+// client of the fairness bench 5x slower with 4 heavy neighbours).
+TEST(FrameSchedulerTest, FrameInSlicesGoesOnBeforeNewFramesOfItsClass) {
+    FrameScheduler s({milliseconds(1000), 8});
+    for (std::uint64_t id : {1, 2, 3}) s.addSession(id);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    auto item = runOne(s, now, {}, SLICE);  // 1's first slice
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 1u);
+    // The others want frames too and have used less.
+    s.update(2, 1, now);
+    s.update(3, 1, now);
+    item = s.next(now).work;
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 1u);
+    EXPECT_EQ(item->slice, 1u);
+    s.finished(*item, milliseconds(1), PLAIN, now);
+    item = s.next(now).work;
+    ASSERT_TRUE(item);
+    EXPECT_NE(item->session, 1u);
+}
+
 }  // namespace
 }  // namespace obscura

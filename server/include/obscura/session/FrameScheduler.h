@@ -23,9 +23,10 @@
 //    every other user wait, and sessions of equal cost keep theirs.
 //
 // 5. Slices: a long frame is drawn as a sequence of bounded slices (bands
-//    of rows), each a turn of its own, so interactive frames of others come
-//    between them. A frame once begun is finished, except a final frame or
-//    refinement pass whose state a new input replaced: that one is dropped.
+//    of rows), each a turn of its own, so work of a more urgent class
+//    (interactive frames of others before a still) comes between them;
+//    within its class a frame begun goes on before new ones. A frame once begun is finished, except
+//    a final frame or refinement pass whose state a new input replaced: that one is dropped.
 //
 // 6. Cap: a session may draw at most `maxPixelSamplesPerSecond` (a token
 //    bucket holding one second's worth): one over it waits, whatever the
@@ -180,6 +181,8 @@ class FrameScheduler {
     std::optional<WorkKind> wantedFresh(Session& s, Clock::time_point now,
                                         std::optional<Clock::time_point>& wakeAt) const;
     WorkItem take(std::uint64_t id, Session& s, WorkKind kind);
+    // Whether `a` goes before `b`, both wanting work of class `kind`.
+    static bool precedes(const Session& a, WorkKind kind, const Session& b);
     // After an interactive frame that took `used` and ended at `now`:
     // admission's new factor.
     void adjustScale(std::uint64_t id, Session& s, Clock::duration used, Clock::time_point now);
