@@ -22,16 +22,10 @@ using detail::indexPath;
 using detail::json;
 using detail::MAX_COORDINATE;
 using detail::ObjectReader;
+using detail::requireNonZero;
+using detail::vectorLength;
 
 constexpr std::uint32_t MAX_WIRE_VERSION = 0xFFFF;  // frame headers carry it in 16 bits
-
-double length(const Vec3& v) {
-    return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-}
-
-void requireNonZero(const Vec3& v, const std::string& path) {
-    if (length(v) < 1e-9) fail(ErrorCode::BadValue, path, "must not be the zero vector");
-}
 
 bool isLowerHex(const std::string& s) {
     for (const char c : s)
@@ -122,12 +116,10 @@ void decodeBody(ObjectReader& r, SetCamera& m) {
         look.up = r.vec3("up", -MAX_COORDINATE, MAX_COORDINATE, look.up);
         const Vec3 view{look.target[0] - look.eye[0], look.target[1] - look.eye[1],
                         look.target[2] - look.eye[2]};
-        if (length(view) < 1e-9) fail(ErrorCode::BadValue, "target", "must differ from eye");
+        if (vectorLength(view) < 1e-9) fail(ErrorCode::BadValue, "target", "must differ from eye");
         requireNonZero(look.up, "up");
-        const Vec3 cross{view[1] * look.up[2] - view[2] * look.up[1],
-                         view[2] * look.up[0] - view[0] * look.up[2],
-                         view[0] * look.up[1] - view[1] * look.up[0]};
-        if (length(cross) < 1e-9 * length(view) * length(look.up))
+        const Vec3 cross = detail::crossProduct(view, look.up);
+        if (vectorLength(cross) < 1e-9 * vectorLength(view) * vectorLength(look.up))
             fail(ErrorCode::BadValue, "up", "must not be parallel to the view direction");
         m.pose = look;
     }

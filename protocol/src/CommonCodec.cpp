@@ -1,5 +1,7 @@
 #include "CommonCodec.h"
 
+#include <cmath>
+
 #include <limits>
 
 #include "obscura/protocol/ViewFields.h"
@@ -130,6 +132,18 @@ Limits decodeLimits(ObjectReader& r) {
     l.maxViews = r.u32("max_views", 0, MAX_VIEW_ID, d.maxViews);
     r.finish();
     return l;
+}
+
+double vectorLength(const Vec3& v) {
+    return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+Vec3 crossProduct(const Vec3& a, const Vec3& b) {
+    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+void requireNonZero(const Vec3& v, const std::string& path) {
+    if (vectorLength(v) < 1e-9) fail(ErrorCode::BadValue, path, "must not be the zero vector");
 }
 
 }  // namespace obscura::protocol::detail

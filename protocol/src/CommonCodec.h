@@ -25,6 +25,12 @@ void encodeTransferFunction(TfDomain domain, const std::vector<TfPoint>& points,
                             nlohmann::json& out);
 void decodeTransferFunction(ObjectReader& reader, TfDomain& domain, std::vector<TfPoint>& points);
 
+// Vector checks of the decoders (camera, slice-view normals and axes).
+double vectorLength(const Vec3& v);
+Vec3 crossProduct(const Vec3& a, const Vec3& b);
+// bad_value at `path` for a vector shorter than 1e-9.
+void requireNonZero(const Vec3& v, const std::string& path);
+
 template <typename E>
 std::string enumName(E value) {
     return std::string(toString(value));

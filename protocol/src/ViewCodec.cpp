@@ -11,27 +11,21 @@
 namespace obscura::protocol {
 namespace {
 
+using detail::crossProduct;
 using detail::fail;
 using detail::indexPath;
 using detail::json;
 using detail::MAX_COORDINATE;
 using detail::ObjectReader;
+using detail::vectorLength;
 
 constexpr double MAX_REAL = std::numeric_limits<double>::max();
 constexpr std::uint64_t MAX_U64 = std::numeric_limits<std::uint64_t>::max();
 
-double norm(const Vec3& v) {
-    return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-}
-
-Vec3 cross(const Vec3& a, const Vec3& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-
 // A direction: finite, within MAX_COORDINATE, not the zero vector.
 Vec3 direction(ObjectReader& r, std::string_view key) {
     const Vec3 v = r.vec3(key, -MAX_COORDINATE, MAX_COORDINATE);
-    if (norm(v) < 1e-9) fail(ErrorCode::BadValue, r.path(key), "must not be the zero vector");
+    detail::requireNonZero(v, r.path(key));
     return v;
 }
 
@@ -86,12 +80,12 @@ MeasureRegion decodeRegion(ObjectReader& r) {
         for (std::size_t i = 0; i < 3; ++i) {
             const std::string path = indexPath(r.path("axes"), i);
             a[i] = detail::readNumbers<3>(list[i], path, -MAX_COORDINATE, MAX_COORDINATE);
-            if (norm(a[i]) < 1e-9) fail(ErrorCode::BadValue, path, "must not be the zero vector");
+            detail::requireNonZero(a[i], path);
         }
         const double volume = std::abs(a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
                                        a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
                                        a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]));
-        if (volume < 1e-6 * norm(a[0]) * norm(a[1]) * norm(a[2]))
+        if (volume < 1e-6 * vectorLength(a[0]) * vectorLength(a[1]) * vectorLength(a[2]))
             fail(ErrorCode::BadValue, r.path("axes"), "must be linearly independent");
         region.axes = a;
     }
@@ -136,7 +130,9 @@ void decodeBody(ObjectReader& r, SetView& m) {
     if (r.has("center")) m.center = r.vec3("center", -MAX_COORDINATE, MAX_COORDINATE);
     if (r.has("normal")) m.normal = direction(r, "normal");
     if (r.has("up")) m.up = direction(r, "up");
-    if (m.normal && m.up && norm(cross(*m.normal, *m.up)) < 1e-6 * norm(*m.normal) * norm(*m.up))
+    if (m.normal && m.up &&
+        vectorLength(crossProduct(*m.normal, *m.up)) <
+            1e-6 * vectorLength(*m.normal) * vectorLength(*m.up))
         fail(ErrorCode::BadValue, "up", "must not be parallel to normal");
     if (r.has("fov")) {
         m.fov = r.number("fov", 0.0, MAX_FOV_MM);
