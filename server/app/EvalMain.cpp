@@ -38,10 +38,8 @@ int main(int argc, char** argv) {
     app.add_option("--device", device, "EGL device");
     int frameTimeoutMs = 10000;
     addFrameTimeoutOption(app, frameTimeoutMs);
-    std::string lhistCache = Renderer::defaultLhistCacheDirectory().string();
-    app.add_option("--lhist-cache", lhistCache,
-                   "Directory caching the lhist method's preprocessing ('none': do not cache)")
-        ->capture_default_str();
+    std::string lhistCache;
+    addLhistCacheOption(app, lhistCache);
     CLI11_PARSE(app, argc, argv);
 
     std::stringstream list(methods);
@@ -71,8 +69,7 @@ int main(int argc, char** argv) {
     RenderLimits limits;
     limits.frameTimeout = std::chrono::milliseconds(frameTimeoutMs);
     Renderer renderer(std::size_t{2} << 30, limits);
-    renderer.useLhistCacheDirectory(lhistCache == "none" ? std::filesystem::path()
-                                                         : std::filesystem::path(lhistCache));
+    renderer.setBackgroundServices(offlineBackgroundServices(lhistCache));
     EvalRunner runner(renderer, options);
     std::vector<EvalSceneResult> results;
     int failures = 0;

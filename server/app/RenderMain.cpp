@@ -115,10 +115,8 @@ int main(int argc, char** argv) {
     options.addTo(app);
     std::string output;
     app.add_option("--out", output, "Output image (.png, .jpg, .tif, .exr)")->required();
-    std::string lhistCache = Renderer::defaultLhistCacheDirectory().string();
-    app.add_option("--lhist-cache", lhistCache,
-                   "Directory caching the lhist method's preprocessing ('none': do not cache)")
-        ->capture_default_str();
+    std::string lhistCache;
+    addLhistCacheOption(app, lhistCache);
     int samples = 0;
     app.add_option("--samples", samples,
                    "Progressive methods: samples per pixel to accumulate (sets the method's "
@@ -152,8 +150,7 @@ int main(int argc, char** argv) {
     RenderLimits limits;
     limits.frameTimeout = std::chrono::milliseconds(frameTimeoutMs);
     Renderer renderer(std::size_t{2} << 30, limits);
-    renderer.useLhistCacheDirectory(lhistCache == "none" ? std::filesystem::path()
-                                                         : std::filesystem::path(lhistCache));
+    renderer.setBackgroundServices(offlineBackgroundServices(lhistCache));
     auto frame = renderUntilFinished(renderer, *scene, targetSe);
     if (!frame) {
         std::fprintf(stderr, "obscura-render: %s\n", frame.message().c_str());

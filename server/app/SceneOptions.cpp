@@ -202,4 +202,19 @@ void addFrameTimeoutOption(CLI::App& app, int& frameTimeoutMs) {
         ->check(CLI::Range(1, 3600000));
 }
 
+void addLhistCacheOption(CLI::App& app, std::string& directory) {
+    directory = defaultServiceCacheDirectory("lhist").string();
+    app.add_option("--lhist-cache", directory,
+                   "Directory caching the lhist method's preprocessing ('none': do not cache)")
+        ->capture_default_str();
+}
+
+std::shared_ptr<BackgroundServices> offlineBackgroundServices(const std::string& lhistCache) {
+    BackgroundServiceOptions options;
+    options.logProgress = true;
+    options.cacheDirectories["lhist"] =
+        lhistCache == "none" ? std::filesystem::path() : std::filesystem::path(lhistCache);
+    return BackgroundServices::create(options);
+}
+
 }  // namespace obscura

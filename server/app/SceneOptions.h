@@ -1,11 +1,13 @@
 #pragma once
 // Command-line options shared by obscura-render and obscura-bench, and how
 // they become a Scene.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "obscura/render/BackgroundTasks.h"
 #include "obscura/render/Scene.h"
 #include "obscura/util/Result.h"
 
@@ -45,5 +47,11 @@ Result<Scene> buildScene(const SceneOptions& options);
 
 // --frame-timeout-ms for the offline tools (obscura-render, obscura-eval).
 void addFrameTimeoutOption(CLI::App& app, int& frameTimeoutMs);
+
+// --lhist-cache for the offline tools; then the services it configures:
+// synchronous preprocessing with progress on stderr, cached in that
+// directory ('none': memory only).
+void addLhistCacheOption(CLI::App& app, std::string& directory);
+std::shared_ptr<BackgroundServices> offlineBackgroundServices(const std::string& lhistCache);
 
 }  // namespace obscura

@@ -89,17 +89,17 @@ bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
             }
             options.render.renderLimits.frameTimeout = std::chrono::milliseconds(ms);
         }
-        if (json.contains("lhist_cache_dir"))
-            options.render.lhistCacheDirectory = json.at("lhist_cache_dir").get<std::string>();
         // Background jobs and the lhist disk cache (docs/server.md).
-        auto& render = options.render;
-        render.maxBackgroundJobs = json.value("max_background_jobs", render.maxBackgroundJobs);
-        render.maxQueuedJobs = json.value("max_queued_jobs", render.maxQueuedJobs);
+        auto& background = options.render.background;
+        if (json.contains("lhist_cache_dir"))
+            background.cacheDirectories["lhist"] = json.at("lhist_cache_dir").get<std::string>();
+        background.jobs.workers = json.value("max_background_jobs", background.jobs.workers);
+        background.jobs.maxQueued = json.value("max_queued_jobs", background.jobs.maxQueued);
         const std::uint64_t cacheMb =
-            json.value("lhist_cache_max_mb", render.lhistCacheMaxBytes >> 20);
-        render.lhistCacheMaxBytes = cacheMb << 20;
-        if (render.maxBackgroundJobs < 1 || render.maxBackgroundJobs > 64 ||
-            render.maxQueuedJobs > 1024 || cacheMb > (std::uint64_t{1} << 30)) {
+            json.value("lhist_cache_max_mb", background.cacheMaxBytes >> 20);
+        background.cacheMaxBytes = cacheMb << 20;
+        if (background.jobs.workers < 1 || background.jobs.workers > 64 ||
+            background.jobs.maxQueued > 1024 || cacheMb > (std::uint64_t{1} << 30)) {
             std::fprintf(stderr,
                          "obscura-server: --config %s: max_background_jobs must be 1..64, "
                          "max_queued_jobs 0..1024, lhist_cache_max_mb 0..2^30\n",
@@ -180,7 +180,8 @@ int main(int argc, char** argv) {
                    "Directory for uploaded datasets (default: a temporary one per run)");
     app.add_option("--lhist-cache", lhistCache,
                    "Directory caching the lhist method's preprocessing (default "
-                   "$XDG_CACHE_HOME/obscura/lhist or ~/.cache/obscura/lhist)");
+                   "$XDG_CACHE_HOME/obscura/lhist or ~/.cache/obscura/lhist; 'none': do not "
+                   "cache)");
     app.add_option("--idle-timeout", idleTimeout,
                    "Close sessions without input for this many seconds (300; 0: never)")
         ->check(CLI::Range(0LL, 4294967295LL));
@@ -210,7 +211,9 @@ int main(int argc, char** argv) {
         options.authToken = *token;
     }
     if (!uploadDir.empty()) options.uploadDir = uploadDir;
-    if (!lhistCache.empty()) options.render.lhistCacheDirectory = lhistCache;
+    if (!lhistCache.empty())
+        options.render.background.cacheDirectories["lhist"] =
+            lhistCache == "none" ? std::filesystem::path() : std::filesystem::path(lhistCache);
     if (!tlsCert.empty()) options.tlsCert = tlsCert;
     if (!tlsKey.empty()) options.tlsKey = tlsKey;
     if (idleTimeout >= 0)

@@ -7,7 +7,6 @@
 #include "render/GradientVolume.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
-#include "render/lhist/LhistStore.h"
 
 namespace obscura {
 
@@ -108,29 +107,6 @@ std::shared_ptr<OccupancyGrid> RenderContext::occupancyGrid() {
         });
     noteUse(key, (*result)->memoryBytes());
     return *result;
-}
-
-Result<LhistAvailability> RenderContext::clusteredHistograms(const LhistParameters& parameters) {
-    LhistStore* store = mLhistStore;
-    if (store == nullptr) {
-        // One synchronous, memory-only store for every renderer without one.
-        static LhistStore fallback([] {
-            LhistStoreOptions options;
-            options.logProgress = true;
-            return options;
-        }());
-        store = &fallback;
-    }
-    auto answer = store->request(mScene.volume, parameters, mLhistRequester);
-    if (!answer) return answer.error();
-    if (answer->ready) return answer;
-    // Pending or failed, the method draws the same fallback, so frames keep
-    // coming after a cancel_task; only the render service, which tells the
-    // client, sees `failed` (in pendingTask()).
-    mPendingLhist = *answer;
-    LhistAvailability forMethod = *answer;
-    forMethod.failed = false;
-    return forMethod;
 }
 
 void RenderContext::drawFullscreenTriangle() {

@@ -8,7 +8,6 @@
 #include "obscura/gpu/PixelReadback.h"
 #include "obscura/render/FrameTarget.h"
 #include "obscura/render/MeshSource.h"
-#include "render/lhist/LhistStore.h"
 
 namespace obscura {
 
@@ -26,17 +25,6 @@ Renderer::Renderer(std::size_t cacheBudgetBytes, RenderLimits limits)
 }
 
 Renderer::~Renderer() = default;
-
-void Renderer::useLhistCacheDirectory(const std::filesystem::path& directory) {
-    LhistStoreOptions options;
-    options.cacheDirectory = directory;
-    options.logProgress = true;
-    mLhistStore = std::make_shared<LhistStore>(std::move(options));
-}
-
-std::filesystem::path Renderer::defaultLhistCacheDirectory() {
-    return LhistStore::defaultCacheDirectory();
-}
 
 const RenderMethod* Renderer::findMethod(std::string_view name) const {
     for (const auto& m : mMethods)
@@ -106,7 +94,7 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
 
     if (Status s = mTarget->resize(scene.viewport.x, scene.viewport.y); !s) return s.error();
     RenderContext context(scene, mCache, mPrograms);
-    context.setLhistStore(mLhistStore.get(), requester);
+    context.setBackgroundServices(mServices.get(), requester);
     GpuTimer timer;
     const auto renderStart = std::chrono::steady_clock::now();
     clearGlErrors();

@@ -1,4 +1,5 @@
 target_sources(obscura_render PRIVATE
+    render/BackgroundServices.cpp
     render/BrickGrid.cpp
     render/Camera.cpp
     render/FrameTarget.cpp
@@ -54,6 +55,7 @@ target_sources(obscura_render PRIVATE
     render/lhist/ClusteredHistograms.cpp
     render/lhist/CodewordNeighbours.cpp
     render/lhist/HistogramPacking.cpp
+    render/lhist/LhistAccess.cpp
     render/lhist/LhistCache.cpp
     render/lhist/LhistPreprocess.cpp
     render/lhist/LhistStore.cpp

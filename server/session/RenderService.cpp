@@ -14,7 +14,6 @@
 #include "obscura/render/Renderer.h"
 #include "obscura/session/ProtocolMapping.h"
 #include "obscura/session/SlicePlanner.h"
-#include "render/lhist/LhistStore.h"
 
 namespace obscura {
 
@@ -41,7 +40,7 @@ struct RenderService::Client {
         std::string shareToken;        // the token it joined with
     };
 
-    std::uint64_t id = 0;  // the requester of its background work (LhistStore)
+    std::uint64_t id = 0;  // the requester of its background work (BackgroundTaskSource)
     std::weak_ptr<FrameSink> sink;
     // The state of the scheduler's newest version for this client, and when
     // it arrived.
@@ -58,16 +57,17 @@ struct RenderService::Client {
     std::uint64_t watching = 0;
     std::shared_ptr<const EncodedFrame> lastFrame;
     std::uint64_t nextSerial = 1;
-    // The lhist preprocessing task its frames wait for (0: none), the input
-    // that started the wait, when its progress was last sent, the last task
-    // whose failure this client was told about, the task it cancelled last,
-    // and whether it was told that the job queue refused its request.
-    std::uint32_t lhistTask = 0;
-    std::uint32_t lhistSeq = 0;
-    Clock::time_point lhistReported{};
-    std::uint32_t lhistFailureReported = 0;
-    std::uint32_t lhistCancelled = 0;
-    bool lhistRefusalReported = false;
+    // The background task its frames wait for (0: none) and its source, the
+    // input that started the wait, when its progress was last sent, the last
+    // task whose failure this client was told about, the task it cancelled
+    // last, and whether it was told that the job queue refused its request.
+    std::uint32_t waitTask = 0;
+    BackgroundTaskSource* waitSource = nullptr;
+    std::uint32_t waitSeq = 0;
+    Clock::time_point waitReported{};
+    std::uint32_t failureReported = 0;
+    std::uint32_t cancelledTask = 0;
+    bool refusalReported = false;
     // Render thread only: the frame being drawn in slices, and the cost
     // model that sizes them.
     std::unique_ptr<SlicedFrame> sliced;
@@ -107,7 +107,7 @@ struct RenderService::Outcome {
     bool rendered = false;
     bool progressive = false;  // the method reported a sample count
     bool converged = false;
-    std::optional<LhistAvailability> pendingTask;  // the frame's lhist wait
+    std::optional<PendingTask> pendingTask;  // the frame's background wait
 };
 
 struct RenderService::Job {
@@ -133,21 +133,17 @@ RenderService::RenderService(RenderServiceOptions options, ServerMetrics& metric
       mScheduler({std::chrono::milliseconds(mOptions.idleMs), mOptions.maxFramesInFlight,
                   std::chrono::milliseconds(mOptions.interactiveBudgetMs), 0.25,
                   mOptions.maxPixelSamplesPerSecond}) {
-    LhistStoreOptions lhist;
-    lhist.background = true;
+    BackgroundServiceOptions background = mOptions.background;
+    background.background = true;
     // Leave a core to the render thread (llvmpipe renders on the CPU).
-    lhist.threads = static_cast<int>(std::max(2u, std::thread::hardware_concurrency()) - 1);
-    lhist.cacheDirectory = mOptions.lhistCacheDirectory.empty()
-                               ? LhistStore::defaultCacheDirectory()
-                               : mOptions.lhistCacheDirectory;
-    lhist.cacheMaxBytes = mOptions.lhistCacheMaxBytes;
-    lhist.jobs.workers = mOptions.maxBackgroundJobs;
-    lhist.jobs.maxQueued = mOptions.maxQueuedJobs;
-    lhist.jobs.onCountsChanged = [&metrics = mMetrics](std::size_t queued, std::size_t running) {
+    background.threadsPerJob =
+        static_cast<int>(std::max(2u, std::thread::hardware_concurrency()) - 1);
+    background.jobs.onCountsChanged = [&metrics = mMetrics](std::size_t queued,
+                                                            std::size_t running) {
         metrics.backgroundJobsQueued = queued;
         metrics.backgroundJobsRunning = running;
     };
-    mLhistStore = std::make_shared<LhistStore>(std::move(lhist));
+    mServices = BackgroundServices::create(background);
 }
 
 RenderService::~RenderService() {
@@ -208,7 +204,7 @@ void RenderService::removeClient(std::uint64_t client) {
         }
     }
     // Its background work stops unless another session waits for it too.
-    mLhistStore->release(client);
+    mServices->releaseAll(client);
     mClients.erase(it);
     mScheduler.removeSession(client);
 }
@@ -327,31 +323,33 @@ bool RenderService::cancelTask(std::uint64_t client, std::uint32_t taskId) {
     {
         std::lock_guard lock(mMutex);
         auto it = mClients.find(client);
-        if (it == mClients.end() || taskId == 0 || it->second->lhistTask != taskId) return false;
+        if (it == mClients.end() || taskId == 0 || it->second->waitTask != taskId) return false;
+        BackgroundTaskSource* source = it->second->waitSource;
         // This session stops waiting; the job stops unless others wait.
-        if (!mLhistStore->cancel(taskId, client)) return false;
-        it->second->lhistCancelled = taskId;  // the loop reports it at once
+        if (source == nullptr || !source->cancel(taskId, client)) return false;
+        it->second->cancelledTask = taskId;  // the loop reports it at once
         ++mWakeCount;
     }
     mWake.notify_all();
-    spdlog::info("lhist task {}: a client cancelled its wait", taskId);
+    spdlog::info("background task {}: a client cancelled its wait", taskId);
     return true;
 }
 
-void RenderService::noteLhistWait(Client& c, const std::optional<LhistAvailability>& pending,
-                                  std::uint32_t seq, SinkRefs& keep) {
-    if (!pending) {
+void RenderService::noteTaskWait(Client& c, const std::optional<PendingTask>& pending,
+                                 std::uint32_t seq, SinkRefs& keep) {
+    if (!pending || pending->source == nullptr) {
         // Ready, or another method now: it waits for no job any more.
-        c.lhistTask = 0;
-        c.lhistRefusalReported = false;
-        mLhistStore->release(c.id);
+        c.waitTask = 0;
+        c.waitSource = nullptr;
+        c.refusalReported = false;
+        mServices->releaseAll(c.id);
         return;
     }
     if (pending->refused) {
         // The job queue is full: nothing started; a later frame asks again.
-        c.lhistTask = 0;
-        if (c.lhistRefusalReported) return;
-        c.lhistRefusalReported = true;
+        c.waitTask = 0;
+        if (c.refusalReported) return;
+        c.refusalReported = true;
         auto sink = c.sink.lock();
         if (!sink) return;
         protocol::ErrorMessage error;
@@ -362,21 +360,23 @@ void RenderService::noteLhistWait(Client& c, const std::optional<LhistAvailabili
         keep.push_back(std::move(sink));
         return;
     }
-    c.lhistRefusalReported = false;
+    c.refusalReported = false;
     if (!pending->failed) {
-        if (c.lhistTask != pending->taskId) {
-            c.lhistTask = pending->taskId;
-            c.lhistSeq = seq;
-            c.lhistReported = {};  // report at once
-            c.lhistCancelled = 0;  // waits again, maybe for a job it left before
+        if (c.waitTask != pending->taskId || c.waitSource != pending->source) {
+            c.waitTask = pending->taskId;
+            c.waitSource = pending->source;
+            c.waitSeq = seq;
+            c.waitReported = {};  // report at once
+            c.cancelledTask = 0;  // waits again, maybe for a job it left before
             ++mWakeCount;
         }
         return;
     }
     // Cancelled or failed before this client heard of it: tell it once.
-    c.lhistTask = 0;
-    if (c.lhistFailureReported == pending->taskId) return;
-    c.lhistFailureReported = pending->taskId;
+    c.waitTask = 0;
+    c.waitSource = pending->source;  // what tellViewersTaskEnded asks
+    if (c.failureReported == pending->taskId) return;
+    c.failureReported = pending->taskId;
     tellViewersTaskEnded(c, pending->taskId, keep);
     auto sink = c.sink.lock();
     if (!sink) return;
@@ -405,86 +405,89 @@ void RenderService::deliverToViewers(Client& c, const protocol::Progress& progre
 
 void RenderService::tellViewersTaskEnded(Client& c, std::uint32_t taskId, SinkRefs& keep) {
     if (c.viewers.empty()) return;
-    // The owner gets an error that invites it to change an lhist parameter;
+    // The owner gets an error that invites it to change a method parameter;
     // a viewer cannot, so it learns of the end as progress instead:
     // fraction 1 (no more progress comes) and what happened.
     // The job may run on for other sessions after this one cancelled.
-    const auto status = mLhistStore->task(taskId);
-    const bool cancelled = taskId == c.lhistCancelled ||
-                           (status && status->state == LhistTaskStatus::State::Cancelled);
+    if (c.waitSource == nullptr) return;
+    const std::string kind(c.waitSource->taskKind());
+    const auto status = c.waitSource->taskStatus(taskId);
+    const bool cancelled =
+        taskId == c.cancelledTask || (status && status->state == BackgroundTaskState::Cancelled);
     protocol::Progress progress;
     progress.taskId = taskId;
     progress.fraction = 1.0;
-    progress.message = cancelled ? std::string("lhist preprocessing: cancelled")
-                       : status
-                           ? status->message
-                           : std::string("lhist preprocessing ended");  // an old task, forgotten
+    progress.message = cancelled ? kind + ": cancelled"
+                       : status  ? status->message
+                                 : kind + " ended";  // an old task, forgotten
     progress.message += "; frames use the method's plain shading";
     deliverToViewers(c, progress, keep);
 }
 
-void RenderService::pollLhistTask(Client& c, FrameSink& sink, Clock::time_point now,
-                                  std::optional<Clock::time_point>& nextDeadline, SinkRefs& keep) {
+void RenderService::pollBackgroundTask(Client& c, FrameSink& sink, Clock::time_point now,
+                                       std::optional<Clock::time_point>& nextDeadline,
+                                       SinkRefs& keep) {
     constexpr auto PERIOD = std::chrono::milliseconds(250);
-    if (c.lhistTask == c.lhistCancelled) {
+    if (c.waitTask == c.cancelledTask) {
         // cancel_task: this session's wait ended, whatever the job does.
         protocol::ErrorMessage error;
-        error.seq = c.lhistSeq;
+        error.seq = c.waitSeq;
         error.code = protocol::ErrorCode::BadState;
         error.message =
-            LhistStore::cancelledMessage(c.lhistTask) + "; frames use the method's plain shading";
+            c.waitSource->cancelledMessage(c.waitTask) + "; frames use the method's plain shading";
         sink.deliverMessage(error);
-        tellViewersTaskEnded(c, c.lhistTask, keep);
-        c.lhistFailureReported = c.lhistTask;
-        c.lhistTask = 0;
+        tellViewersTaskEnded(c, c.waitTask, keep);
+        c.failureReported = c.waitTask;
+        c.waitTask = 0;
         return;
     }
-    auto status = mLhistStore->task(c.lhistTask);
-    const bool running = status && status->state == LhistTaskStatus::State::Running;
-    if (running && now < c.lhistReported + PERIOD) {
-        const auto due = c.lhistReported + PERIOD;
+    const std::string kind(c.waitSource->taskKind());
+    auto status = c.waitSource->taskStatus(c.waitTask);
+    const bool running = status && status->state == BackgroundTaskState::Running;
+    if (running && now < c.waitReported + PERIOD) {
+        const auto due = c.waitReported + PERIOD;
         if (!nextDeadline || due < *nextDeadline) nextDeadline = due;
         return;
     }
-    c.lhistReported = now;
+    c.waitReported = now;
     if (!status) {
-        c.lhistTask = 0;
+        c.waitTask = 0;
         return;
     }
     protocol::Progress progress;
-    progress.seq = c.lhistSeq;
-    progress.taskId = c.lhistTask;
+    progress.seq = c.waitSeq;
+    progress.taskId = c.waitTask;
     switch (status->state) {
-        case LhistTaskStatus::State::Running:
+        case BackgroundTaskState::Running:
             progress.fraction = std::clamp(status->fraction, 0.0, 0.999);
-            progress.message = "lhist preprocessing: " + status->message;
+            progress.message = kind + ": " + status->message;
             sink.deliverMessage(progress);
             deliverToViewers(c, progress, keep);
             if (!nextDeadline || now + PERIOD < *nextDeadline) nextDeadline = now + PERIOD;
             return;
-        case LhistTaskStatus::State::Done:
+        case BackgroundTaskState::Done:
             progress.fraction = 1.0;
-            progress.message = "lhist preprocessing: done";
+            progress.message = kind + ": done";
             sink.deliverMessage(progress);
             deliverToViewers(c, progress, keep);
             // Draw the state again, now with the preprocessing.
             mScheduler.redrawFinal(c.id);
             break;
-        case LhistTaskStatus::State::Failed:
-        case LhistTaskStatus::State::Cancelled: {
+        case BackgroundTaskState::Failed:
+        case BackgroundTaskState::Cancelled: {
             protocol::ErrorMessage error;
-            error.seq = c.lhistSeq;
-            error.code = status->state == LhistTaskStatus::State::Cancelled
+            error.seq = c.waitSeq;
+            error.code = status->state == BackgroundTaskState::Cancelled
                              ? protocol::ErrorCode::BadState
                              : protocol::ErrorCode::Internal;
             error.message = status->message + "; frames use the method's plain shading";
             sink.deliverMessage(error);
-            tellViewersTaskEnded(c, c.lhistTask, keep);
-            c.lhistFailureReported = c.lhistTask;
+            tellViewersTaskEnded(c, c.waitTask, keep);
+            c.failureReported = c.waitTask;
             break;
         }
     }
-    c.lhistTask = 0;
+    c.waitTask = 0;
 }
 
 std::optional<protocol::SessionStats> RenderService::sessionStats(std::uint64_t client) const {
@@ -585,7 +588,7 @@ void RenderService::renderLoop(std::promise<Status>* started) {
         }
         mRenderer->renderer =
             std::make_unique<Renderer>(mOptions.cacheBudgetBytes, mOptions.renderLimits);
-        mRenderer->renderer->setLhistStore(mLhistStore);
+        mRenderer->renderer->setBackgroundServices(mServices);
         const int sliceMs = mOptions.sliceBudgetMs != 0
                                 ? std::max(mOptions.sliceBudgetMs, 0)
                                 : (mRenderer->renderer->softwareRasteriser() ? 30 : 8);
@@ -636,11 +639,11 @@ void RenderService::pollClients(Clock::time_point now,
         Client& c = *client;
         // Viewers whose window reopened catch up with the latest frame.
         feedViewers(c, keep);
-        if (c.lhistTask == 0) continue;
+        if (c.waitTask == 0 || c.waitSource == nullptr) continue;
         auto sink = c.sink.lock();
         if (!sink) continue;
         keep.push_back(sink);
-        pollLhistTask(c, *sink, now, nextDeadline, keep);
+        pollBackgroundTask(c, *sink, now, nextDeadline, keep);
     }
 }
 
@@ -692,7 +695,7 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
     client->timings.sliceUs.add(clampedMicros(end - start));
     if (outcome.partial && client->sliced) client->sliced->renderTime += end - start;
     if (outcome.rendered && !outcome.partial) {
-        noteLhistWait(*client, outcome.pendingTask, request.seq, keep);
+        noteTaskWait(*client, outcome.pendingTask, request.seq, keep);
         client->timings.renderUs.add(clampedMicros(end - start + outcome.earlierSlices));
         ++client->timings.framesRendered;
     }

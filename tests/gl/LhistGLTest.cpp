@@ -17,6 +17,7 @@
 #include "obscura/render/StructureKey.h"
 #include "obscura/volume/DemoVolumes.h"
 #include "render/TransferFunctionTexture.h"
+#include "render/lhist/LhistAccess.h"
 #include "render/lhist/LhistPreprocess.h"
 #include "render/lhist/LhistStore.h"
 #include "render/lhist/LhistTable.h"
@@ -144,7 +145,7 @@ TEST(LhistGLTest, TransferFunctionChangeRebuildsOnlyTheTable) {
     auto preprocessed = [&] {
         ProgramCache programs;
         RenderContext context(scene, sharedRenderer().cache(), programs);
-        auto available = context.clusteredHistograms(parameters);
+        auto available = lhistPreprocessing(context, parameters);
         EXPECT_TRUE(available && available->ready);
         return available ? available->ready : nullptr;
     };
@@ -497,10 +498,10 @@ TEST(LhistGLTest, PhaseFunctionBrightensABacklitHomogeneousMedium) {
 // A background store: the first frame is Phong (the fallback) and names
 // the task; once the task is done, lhist.
 TEST(LhistGLTest, PendingPreprocessingDrawsPhong) {
-    LhistStoreOptions options;
+    BackgroundServiceOptions options;
     options.background = true;
-    auto store = std::make_shared<LhistStore>(options);
-    sharedRenderer().setLhistStore(store);
+    options.cacheDirectories["lhist"] = std::filesystem::path();  // memory only
+    sharedRenderer().setBackgroundServices(BackgroundServices::create(options));
     auto volume = std::make_shared<const Volume>(makeSheppLoganPhantom(24));
     Scene scene = smallScene(volume, 32);
     setParameter(scene, "radius=3");  // a key no other test computed
@@ -516,7 +517,10 @@ TEST(LhistGLTest, PendingPreprocessingDrawsPhong) {
     setParameter(phong, "ambient=1");
     setParameter(phong, "diffuse=0");
     const Frame plain = renderOk(phong);
-    EXPECT_TRUE(pending->pendingTask.has_value());
+    ASSERT_TRUE(pending->pendingTask.has_value());
+    ASSERT_NE(pending->pendingTask->source, nullptr);
+    EXPECT_EQ(pending->pendingTask->source->taskKind(), "lhist preprocessing");
+    EXPECT_NE(pending->pendingTask->taskId, 0u);
     EXPECT_LE(compareFrames(*pending, plain).meanAbs, 0.01);
 
     Result<Frame> done = makeError("not rendered");
@@ -526,7 +530,7 @@ TEST(LhistGLTest, PendingPreprocessingDrawsPhong) {
         if (!done->pendingTask) break;
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    sharedRenderer().setLhistStore(nullptr);
+    sharedRenderer().setBackgroundServices(nullptr);
     ASSERT_FALSE(done->pendingTask.has_value());
     EXPECT_GT(compareFrames(*done, plain).meanAbs, 0.5);
 }

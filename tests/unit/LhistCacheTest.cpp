@@ -189,7 +189,7 @@ TEST(LhistStore, BackgroundRunsOneJobPerKeyForManyCallersAndCancels) {
     for (std::uint32_t id : ids)
         if (id != 0) {
             EXPECT_EQ(id, ids[0] != 0 ? ids[0] : id);
-            EXPECT_EQ(store.task(id)->state, LhistTaskStatus::State::Done);
+            EXPECT_EQ(store.taskStatus(id)->state, BackgroundTaskState::Done);
         }
 
     // A big job, cancelled by its only requester: the task ends Cancelled
@@ -204,10 +204,10 @@ TEST(LhistStore, BackgroundRunsOneJobPerKeyForManyCallersAndCancels) {
     ASSERT_FALSE(pending->ready);
     EXPECT_TRUE(store.cancel(pending->taskId, 0));
     const auto cancelled = std::chrono::steady_clock::now();
-    while (store.task(pending->taskId)->state == LhistTaskStatus::State::Running &&
+    while (store.taskStatus(pending->taskId)->state == BackgroundTaskState::Running &&
            std::chrono::steady_clock::now() - cancelled < 30s)
         std::this_thread::sleep_for(10ms);
-    EXPECT_EQ(store.task(pending->taskId)->state, LhistTaskStatus::State::Cancelled);
+    EXPECT_EQ(store.taskStatus(pending->taskId)->state, BackgroundTaskState::Cancelled);
     EXPECT_LT(std::chrono::steady_clock::now() - cancelled, 10s);
     auto after = store.request(big, slow);
     ASSERT_TRUE(after);
@@ -226,12 +226,12 @@ LhistParameters slowParameters() {
     return slow;
 }
 
-LhistTaskStatus::State endState(const LhistStore& store, std::uint32_t taskId) {
+BackgroundTaskState endState(const LhistStore& store, std::uint32_t taskId) {
     const auto deadline = std::chrono::steady_clock::now() + 30s;
-    while (store.task(taskId)->state == LhistTaskStatus::State::Running &&
+    while (store.taskStatus(taskId)->state == BackgroundTaskState::Running &&
            std::chrono::steady_clock::now() < deadline)
         std::this_thread::sleep_for(10ms);
-    return store.task(taskId)->state;
+    return store.taskStatus(taskId)->state;
 }
 
 TEST(LhistStore, ACancelHoldsOnlyForItsRequesterAndTheKeyStartsAgain) {
@@ -250,21 +250,21 @@ TEST(LhistStore, ACancelHoldsOnlyForItsRequesterAndTheKeyStartsAgain) {
     EXPECT_FALSE(store.cancel(first->taskId, 3));  // 3 waits for nothing
     EXPECT_TRUE(store.cancel(first->taskId, 1));
     // Requester 2 still waits: the job runs on, and 1 is told "cancelled".
-    EXPECT_EQ(store.task(first->taskId)->state, LhistTaskStatus::State::Running);
+    EXPECT_EQ(store.taskStatus(first->taskId)->state, BackgroundTaskState::Running);
     auto declined = store.request(big, slow, 1);
     ASSERT_TRUE(declined);
     EXPECT_TRUE(declined->failed);
     EXPECT_NE(declined->message.find("cancelled"), std::string::npos);
-    EXPECT_EQ(store.task(first->taskId)->state, LhistTaskStatus::State::Running);
+    EXPECT_EQ(store.taskStatus(first->taskId)->state, BackgroundTaskState::Running);
     // The last one goes: the job stops, and the key can be started again,
     // by anyone (by 1 once it asked for something else in between).
     store.release(2);
-    EXPECT_EQ(endState(store, first->taskId), LhistTaskStatus::State::Cancelled);
+    EXPECT_EQ(endState(store, first->taskId), BackgroundTaskState::Cancelled);
     auto again = store.request(big, slow, 2);
     ASSERT_TRUE(again);
     EXPECT_FALSE(again->failed) << again->message;
     EXPECT_NE(again->taskId, first->taskId);
-    EXPECT_EQ(store.task(again->taskId)->state, LhistTaskStatus::State::Running);
+    EXPECT_EQ(store.taskStatus(again->taskId)->state, BackgroundTaskState::Running);
     store.release(1);
     auto byOne = store.request(big, slow, 1);
     ASSERT_TRUE(byOne);
@@ -291,7 +291,7 @@ TEST(LhistStore, ARequesterWaitsForOneJobAndAFullQueueRefuses) {
     // Requester 1 moves on to b: nobody waits for a any more.
     auto second = store.request(big, b, 1);
     ASSERT_TRUE(second && !second->failed);
-    EXPECT_EQ(endState(store, first->taskId), LhistTaskStatus::State::Cancelled);
+    EXPECT_EQ(endState(store, first->taskId), BackgroundTaskState::Cancelled);
     // b runs (or waits for the worker a leaves); c fills the queue; a
     // fourth key finds no room and is refused, with nothing started.
     auto third = store.request(big, c, 2);
@@ -309,8 +309,8 @@ TEST(LhistStore, ARequesterWaitsForOneJobAndAFullQueueRefuses) {
     store.release(1);
     store.release(2);
     store.release(3);
-    EXPECT_EQ(endState(store, second->taskId), LhistTaskStatus::State::Cancelled);
-    EXPECT_EQ(endState(store, third->taskId), LhistTaskStatus::State::Cancelled);
+    EXPECT_EQ(endState(store, second->taskId), BackgroundTaskState::Cancelled);
+    EXPECT_EQ(endState(store, third->taskId), BackgroundTaskState::Cancelled);
     EXPECT_EQ(store.jobCounts().running + store.jobCounts().queued, 0u);
 }
 

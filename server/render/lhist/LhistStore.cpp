@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
 
 #include "obscura/render/Scene.h"
@@ -15,8 +14,13 @@ namespace {
 
 constexpr std::size_t FAILURES_KEPT = 16;
 
-LhistTaskStatus toTaskStatus(const JobStatus& job) {
-    LhistTaskStatus status;
+std::string cancelledText(std::uint32_t taskId) {
+    return "lhist preprocessing (task " + std::to_string(taskId) +
+           ") was cancelled; change an lhist parameter (or the method) to start it again";
+}
+
+BackgroundTaskStatus toTaskStatus(const JobStatus& job) {
+    BackgroundTaskStatus status;
     status.taskId = job.id;
     status.fraction = job.fraction;
     status.message = job.message;
@@ -27,14 +31,14 @@ LhistTaskStatus toTaskStatus(const JobStatus& job) {
         case JobStatus::State::Running:
             break;
         case JobStatus::State::Done:
-            status.state = LhistTaskStatus::State::Done;
+            status.state = BackgroundTaskState::Done;
             break;
         case JobStatus::State::Failed:
-            status.state = LhistTaskStatus::State::Failed;
+            status.state = BackgroundTaskState::Failed;
             break;
         case JobStatus::State::Cancelled:
-            status.state = LhistTaskStatus::State::Cancelled;
-            status.message = LhistStore::cancelledMessage(job.id);
+            status.state = BackgroundTaskState::Cancelled;
+            status.message = cancelledText(job.id);
             break;
     }
     return status;
@@ -42,9 +46,8 @@ LhistTaskStatus toTaskStatus(const JobStatus& job) {
 
 }  // namespace
 
-std::string LhistStore::cancelledMessage(std::uint32_t taskId) {
-    return "lhist preprocessing (task " + std::to_string(taskId) +
-           ") was cancelled; change an lhist parameter (or the method) to start it again";
+std::string LhistStore::cancelledMessage(std::uint32_t taskId) const {
+    return cancelledText(taskId);
 }
 
 LhistStore::LhistStore(LhistStoreOptions options) : mOptions(std::move(options)) {
@@ -57,11 +60,7 @@ LhistStore::~LhistStore() {
 }
 
 std::filesystem::path LhistStore::defaultCacheDirectory() {
-    if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg != nullptr && *xdg != '\0')
-        return std::filesystem::path(xdg) / "obscura" / "lhist";
-    if (const char* home = std::getenv("HOME"); home != nullptr && *home != '\0')
-        return std::filesystem::path(home) / ".cache" / "obscura" / "lhist";
-    return {};
+    return defaultServiceCacheDirectory("lhist");
 }
 
 std::uint64_t LhistStore::fingerprintOf(const std::shared_ptr<const Volume>& volume) {
@@ -100,8 +99,8 @@ void LhistStore::rememberFailure(const std::string& key, std::uint32_t taskId,
                                  std::string message) {
     // mMutex held.
     std::erase_if(mFailed, [&](const auto& entry) { return entry.first == key; });
-    LhistTaskStatus status;
-    status.state = LhistTaskStatus::State::Failed;
+    BackgroundTaskStatus status;
+    status.state = BackgroundTaskState::Failed;
     status.taskId = taskId;
     status.message = std::move(message);
     mFailed.emplace_front(key, std::move(status));
@@ -162,7 +161,7 @@ std::optional<LhistAvailability> LhistStore::knownAnswer(const std::string& key,
         answer.fraction = 1.0;
         return answer;
     }
-    auto failedAs = [&](const LhistTaskStatus& s) {
+    auto failedAs = [&](const BackgroundTaskStatus& s) {
         waitFor(requester, 0);
         answer.taskId = s.taskId;
         answer.fraction = s.fraction;
@@ -172,7 +171,7 @@ std::optional<LhistAvailability> LhistStore::knownAnswer(const std::string& key,
     };
     if (auto d = mDeclined.find(requester); d != mDeclined.end()) {
         if (d->second.key == key) {
-            LhistTaskStatus s;
+            BackgroundTaskStatus s;
             s.taskId = d->second.taskId;
             s.message = cancelledMessage(d->second.taskId);
             return failedAs(s);
@@ -303,7 +302,7 @@ Result<std::shared_ptr<const ClusteredHistograms>> LhistStore::produce(
     return keep(std::move(*computed));
 }
 
-std::optional<LhistTaskStatus> LhistStore::task(std::uint32_t taskId) const {
+std::optional<BackgroundTaskStatus> LhistStore::taskStatus(std::uint32_t taskId) const {
     std::lock_guard lock(mMutex);
     if (mJobs)
         if (auto job = mJobs->status(taskId)) return toTaskStatus(*job);

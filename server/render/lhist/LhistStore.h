@@ -27,7 +27,7 @@
 #include <optional>
 #include <string>
 
-#include "obscura/render/RenderContext.h"
+#include "obscura/render/BackgroundTasks.h"
 #include "obscura/util/BackgroundJobs.h"
 #include "obscura/util/Result.h"
 #include "obscura/volume/Volume.h"
@@ -47,25 +47,26 @@ struct LhistStoreOptions {
     bool logProgress = false;       // progress lines on stderr
 };
 
-struct LhistTaskStatus {
-    enum class State { Running, Done, Failed, Cancelled };
-    State state = State::Running;
+// The preprocessing as a frame sees it: ready, or not (the method then
+// draws its fallback): the background task computing it, or one that was
+// cancelled or failed (`failed`, with the reason in `message`), or refused.
+struct LhistAvailability {
+    std::shared_ptr<const ClusteredHistograms> ready;  // null while pending
     std::uint32_t taskId = 0;
     double fraction = 0.0;
-    std::string message;  // stage while running, the reason once failed
+    std::string message;
+    bool failed = false;
+    bool refused = false;  // with `failed`: the job queue was full, nothing started
 };
 
-class LhistStore {
+class LhistStore final : public BackgroundTaskSource {
   public:
-    using Requester = BackgroundJobs::Owner;
-
     explicit LhistStore(LhistStoreOptions options);
-    ~LhistStore();  // cancels running jobs and waits for them
+    ~LhistStore() override;  // cancels running jobs and waits for them
     LhistStore(const LhistStore&) = delete;
     LhistStore& operator=(const LhistStore&) = delete;
 
-    // $XDG_CACHE_HOME/obscura/lhist, else ~/.cache/obscura/lhist, else
-    // empty (no disk cache).
+    // defaultServiceCacheDirectory("lhist").
     static std::filesystem::path defaultCacheDirectory();
 
     const LhistStoreOptions& options() const { return mOptions; }
@@ -74,15 +75,15 @@ class LhistStore {
     // failed or refused task is a successful answer with `ready` null.
     Result<LhistAvailability> request(const std::shared_ptr<const Volume>& volume,
                                       const LhistParameters& parameters, Requester requester = 0);
-    std::optional<LhistTaskStatus> task(std::uint32_t taskId) const;
+    std::string_view taskKind() const override { return "lhist preprocessing"; }
+    std::optional<BackgroundTaskStatus> taskStatus(std::uint32_t taskId) const override;
     // `requester` stops waiting for task `taskId` (the job stops when no one
     // else waits) and declines its key until it asks for another. False
     // when it was not waiting for that task, or the task has ended.
-    bool cancel(std::uint32_t taskId, Requester requester);
+    bool cancel(std::uint32_t taskId, Requester requester) override;
     // `requester` waits for nothing and declines nothing any more.
-    void release(Requester requester);
-    // What a requester that cancelled task `taskId` is told.
-    static std::string cancelledMessage(std::uint32_t taskId);
+    void release(Requester requester) override;
+    std::string cancelledMessage(std::uint32_t taskId) const override;
 
     struct Counters {
         int computed = 0;  // jobs that ran the preprocessing to the end
@@ -129,10 +130,10 @@ class LhistStore {
     LhistStoreOptions mOptions;
     mutable std::mutex mMutex;
     std::list<std::pair<std::string, std::shared_ptr<const ClusteredHistograms>>>
-        mReady;                                                  // LRU, newest first
-    std::list<std::pair<std::string, LhistTaskStatus>> mFailed;  // newest first, a few
-    std::map<Requester, std::uint32_t> mWaiting;                 // requester -> task id
-    std::map<Requester, Declined> mDeclined;                     // cancelled, per requester
+        mReady;                                                       // LRU, newest first
+    std::list<std::pair<std::string, BackgroundTaskStatus>> mFailed;  // newest first, a few
+    std::map<Requester, std::uint32_t> mWaiting;                      // requester -> task id
+    std::map<Requester, Declined> mDeclined;                          // cancelled, per requester
     std::map<const Volume*, std::pair<std::weak_ptr<const Volume>, std::uint64_t>> mFingerprints;
     Counters mCounters;
     // Last: destroyed (stopped, workers joined) first, while the rest is

@@ -8,6 +8,7 @@
 #include "render/RaycastPass.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
+#include "render/lhist/LhistAccess.h"
 #include "render/lhist/LhistTable.h"
 #include "render/methods/LhistShading.h"
 
@@ -111,7 +112,7 @@ LhistParameters LhistMethod::preprocessingParameters(const ParameterValues& valu
 Status LhistMethod::render(RenderContext& context, FrameTarget& target) {
     const ParameterValues& v = context.scene().parameters;
     const LhistParameters parameters = preprocessingParameters(v);
-    auto available = context.clusteredHistograms(parameters);
+    auto available = lhistPreprocessing(context, parameters);
     if (!available) return available.error();
     if (available->failed) return makeError("lhist preprocessing: " + available->message);
     if (!available->ready) {

@@ -11,7 +11,7 @@ namespace obscura {
 // `lhist`: dynamic ambient occlusion and colour bleeding from clustered
 // local histograms (ropinski2008, docs/methods/lhist.md).
 // The TF-independent preprocessing (cluster ids per voxel and a codebook)
-// comes from RenderContext::clusteredHistograms; a TF change recomputes only
+// comes from lhistPreprocessing (render/lhist/LhistAccess.h); a TF change recomputes only
 // the per-cluster table of E_env and O_env. While the preprocessing runs in
 // the background the method draws plain Blinn-Phong.
 class LhistMethod final : public RenderMethod {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "obscura/gpu/GlProgram.h"
+#include "obscura/render/BackgroundTasks.h"
 #include "obscura/render/Scene.h"
 #include "obscura/render/StructureCache.h"
 #include "obscura/render/StructureKey.h"
@@ -23,23 +24,6 @@ class GradientVolume;
 class BrickGrid;
 class OccupancyGrid;
 class TransferFunctionTexture;
-class LhistStore;
-struct ClusteredHistograms;
-struct LhistParameters;
-
-// The lhist preprocessing as a frame sees it (render/lhist/LhistStore.h):
-// ready, or not (the method then draws its fallback): the background task
-// computing it, or one that was cancelled or failed (`failed`, with the
-// reason in `message`; set only in RenderContext::pendingTask(), for the
-// render service: the method draws the fallback either way).
-struct LhistAvailability {
-    std::shared_ptr<const ClusteredHistograms> ready;  // null while pending
-    std::uint32_t taskId = 0;
-    double fraction = 0.0;
-    std::string message;
-    bool failed = false;
-    bool refused = false;  // with `failed`: the job queue was full, nothing started
-};
 
 struct StructureUse {
     std::string key;
@@ -79,20 +63,19 @@ class RenderContext {
     std::shared_ptr<TransferFunctionTexture> voxelStepTransferFunctionTexture();
     std::shared_ptr<OccupancyGrid> occupancyGrid();
 
-    // The TF-independent lhist preprocessing of the scene's volume. In the
-    // server it runs in the background: until it is done, `ready` is null
-    // and the task's progress is filled in, and the frame records it as
-    // pendingTask() for the render service. Without a store set (CLI tools,
-    // GL tests) it is computed here, synchronously, progress on stderr.
-    // Fails only for invalid parameters.
-    Result<LhistAvailability> clusteredHistograms(const LhistParameters& parameters);
-    const std::optional<LhistAvailability>& pendingTask() const { return mPendingLhist; }
-    // `requester` (a session) is who waits for a background job this frame
-    // starts or joins (LhistStore::request).
-    void setLhistStore(LhistStore* store, std::uint64_t requester = 0) {
-        mLhistStore = store;
-        mLhistRequester = requester;
+    // The process's shared background services (null: none; methods fall
+    // back to synchronous work) and the session the frame is for: who waits
+    // for the background work it starts or joins.
+    void setBackgroundServices(const BackgroundServices* services, std::uint64_t requester) {
+        mServices = services;
+        mRequester = requester;
     }
+    const BackgroundServices* backgroundServices() const { return mServices; }
+    std::uint64_t requester() const { return mRequester; }
+    // A method that drew its fallback while its preprocessing runs (or after
+    // it failed) records the task, for the render service (Frame::pendingTask).
+    void notePendingTask(PendingTask task) { mPendingTask = std::move(task); }
+    const std::optional<PendingTask>& pendingTask() const { return mPendingTask; }
 
     // A viewport-sized scratch structure built by T::create(width, height),
     // cached per size (so interactive and full resolution frames keep one
@@ -141,9 +124,9 @@ class RenderContext {
     std::map<std::string, double> mStats;
     std::shared_ptr<const std::vector<float>> mStandardError;
     GlVertexArray mEmptyVao;
-    LhistStore* mLhistStore = nullptr;
-    std::uint64_t mLhistRequester = 0;
-    std::optional<LhistAvailability> mPendingLhist;
+    const BackgroundServices* mServices = nullptr;
+    std::uint64_t mRequester = 0;
+    std::optional<PendingTask> mPendingTask;
 };
 
 }  // namespace obscura

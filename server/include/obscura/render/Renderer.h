@@ -2,7 +2,6 @@
 // Renders a Scene with the scene's method into pixels. GL thread only; the
 // context must be current when it is created, used and destroyed.
 #include <cstdint>
-#include <filesystem>
 #include <map>
 #include <memory>
 #include <optional>
@@ -32,9 +31,9 @@ struct Frame {
     // channel (linear, top row first), from the last completed batch count;
     // null before two batches and for other methods.
     std::shared_ptr<const std::vector<float>> standardError;
-    // Set when the method waited on background lhist preprocessing (and drew
-    // its fallback): the task to report and to re-render once it is done.
-    std::optional<LhistAvailability> pendingTask;
+    // Set when the method waited on background preprocessing (and drew its
+    // fallback): the task to report and to re-render once it is done.
+    std::optional<PendingTask> pendingTask;
 };
 
 class FrameTarget;
@@ -51,7 +50,7 @@ class Renderer {
     // Validates the scene (viewport, camera, light, settings, method and its
     // parameters) and renders it. Missing parameters take their defaults.
     // `requester` is the session the frame is for: it is who waits for a
-    // background lhist job the frame starts or joins (LhistStore::request).
+    // background job the frame starts or joins (BackgroundTaskSource).
     Result<Frame> render(const Scene& scene, std::uint64_t requester = 0);
 
     const RenderMethod* findMethod(std::string_view name) const;
@@ -59,14 +58,12 @@ class Renderer {
     StructureCache& cache() { return mCache; }
     // llvmpipe, softpipe or SwiftShader: the GL work runs on the CPU.
     bool softwareRasteriser() const { return mSoftwareRasteriser; }
-    // Where the lhist method gets its preprocessing (shared, thread-safe);
-    // without one it is computed synchronously in memory.
-    void setLhistStore(std::shared_ptr<LhistStore> store) { mLhistStore = std::move(store); }
-    // For command-line tools: synchronous lhist preprocessing with progress
-    // lines on stderr, cached on disk in `directory` (empty: memory only).
-    void useLhistCacheDirectory(const std::filesystem::path& directory);
-    // $XDG_CACHE_HOME/obscura/lhist, else ~/.cache/obscura/lhist.
-    static std::filesystem::path defaultLhistCacheDirectory();
+    // Where methods get their preprocessing (BackgroundServices::create;
+    // shared, thread-safe); without them it is computed synchronously in
+    // memory.
+    void setBackgroundServices(std::shared_ptr<BackgroundServices> services) {
+        mServices = std::move(services);
+    }
 
     // Checks a scene without rendering; returns the parameters completed with
     // defaults on success.
@@ -80,7 +77,7 @@ class Renderer {
     bool mSoftwareRasteriser = false;
     std::unique_ptr<FrameTarget> mTarget;
     std::unique_ptr<PixelReadback> mReadback;
-    std::shared_ptr<LhistStore> mLhistStore;
+    std::shared_ptr<BackgroundServices> mServices;
 };
 
 }  // namespace obscura

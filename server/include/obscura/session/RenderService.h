@@ -9,14 +9,13 @@
 // Progressive methods (those whose frames report "samples") keep refining
 // an idle session, one bounded pass per turn, until converged
 // (PROTOCOL.md "Progressive frames"). Viewers of a session (join_session)
-// get copies of its frames, each within its own window, and of its lhist
-// task progress.
+// get copies of its frames, each within its own window, and of its
+// background task progress.
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
-#include <filesystem>
 #include <future>
 #include <map>
 #include <memory>
@@ -33,6 +32,7 @@
 #include "obscura/net/ServerMetrics.h"
 #include "obscura/protocol/ErrorCode.h"
 #include "obscura/protocol/Expected.h"
+#include "obscura/render/BackgroundTasks.h"
 #include "obscura/render/RenderLimits.h"
 #include "obscura/session/FrameScheduler.h"
 #include "obscura/session/FrameSink.h"
@@ -66,23 +66,23 @@ struct RenderServiceOptions {
     // this many samples.
     double progressiveTargetError = 0.01;
     std::uint64_t progressiveMaxSamples = 1024;
-    // The lhist method's preprocessing cache (render/lhist/LhistStore.h);
-    // empty: LhistStore::defaultCacheDirectory().
-    std::filesystem::path lhistCacheDirectory;
-    std::uint64_t lhistCacheMaxBytes = std::uint64_t{2048} << 20;  // 0: no cap
-    // Background preprocessing (obscura/util/BackgroundJobs.h): jobs running
-    // at once (a quarter of the cores, at least one) and waiting for a
-    // worker; requests beyond them are refused (too_large).
-    int maxBackgroundJobs = defaultBackgroundJobs();
-    std::size_t maxQueuedJobs = 4;
+    // The methods' background preprocessing (obscura/render/BackgroundTasks.h):
+    // its disk caches (config `lhist_cache_dir`, `lhist_cache_max_mb`), jobs
+    // running at once (`max_background_jobs`: a quarter of the cores, at
+    // least one) and waiting for a worker (`max_queued_jobs`); requests
+    // beyond them are refused (too_large). The service runs it in the
+    // background, a core short of all for each job.
+    BackgroundServiceOptions background = defaultBackground();
 
-    static int defaultBackgroundJobs() {
-        return static_cast<int>(std::max(1u, std::thread::hardware_concurrency() / 4));
+    static BackgroundServiceOptions defaultBackground() {
+        BackgroundServiceOptions options;
+        options.jobs.workers =
+            static_cast<int>(std::max(1u, std::thread::hardware_concurrency() / 4));
+        options.jobs.maxQueued = 4;
+        return options;
     }
 };
 
-class LhistStore;
-struct LhistAvailability;
 struct Scene;
 struct Frame;
 
@@ -114,8 +114,8 @@ class RenderService {
     // Frame `frameId` will never reach the client (dropped, or the session
     // is closing): its slot opens.
     void release(std::uint64_t client, std::uint32_t frameId);
-    // cancel_task: this client stops waiting for the lhist preprocessing
-    // task `taskId` its frames wait for; the job stops unless another
+    // cancel_task: this client stops waiting for the background task
+    // `taskId` its frames wait for (a method's preprocessing); the job stops unless another
     // session waits for it too. False when the client waits for no such
     // task (not_found). The client then gets an error and frames with the
     // method's fallback shading, until it asks for other parameters.
@@ -152,7 +152,7 @@ class RenderService {
     // session, whose destructor calls removeClient() (and takes mMutex).
     using SinkRefs = std::vector<std::shared_ptr<FrameSink>>;
     void renderLoop(std::promise<Status>* started);
-    // mMutex held: viewers' catch-up frames and lhist task progress.
+    // mMutex held: viewers' catch-up frames and background task progress.
     void pollClients(Clock::time_point now, std::optional<Clock::time_point>& nextDeadline,
                      SinkRefs& keep);
     // mMutex held on entry and exit (released while rendering): draws the
@@ -178,15 +178,15 @@ class RenderService {
     // mMutex held: sends the latest frame to the viewers that lack it and
     // have room in their window.
     void feedViewers(Client& client, SinkRefs& keep);
-    // mMutex held: progress of the lhist task `client` waits for (about 4
-    // per second, to it and its viewers), and a fresh final frame once it
-    // is done.
-    void pollLhistTask(Client& client, FrameSink& sink, Clock::time_point now,
-                       std::optional<Clock::time_point>& nextDeadline, SinkRefs& keep);
-    // mMutex held: after a frame, whether it waited on (or found failed) an
-    // lhist task.
-    void noteLhistWait(Client& client, const std::optional<LhistAvailability>& pending,
-                       std::uint32_t seq, SinkRefs& keep);
+    // mMutex held: progress of the background task `client` waits for
+    // (about 4 per second, to it and its viewers), and a fresh final frame
+    // once it is done.
+    void pollBackgroundTask(Client& client, FrameSink& sink, Clock::time_point now,
+                            std::optional<Clock::time_point>& nextDeadline, SinkRefs& keep);
+    // mMutex held: after a frame, whether it waited on (or found failed) a
+    // background task.
+    void noteTaskWait(Client& client, const std::optional<PendingTask>& pending, std::uint32_t seq,
+                      SinkRefs& keep);
     // mMutex held: tells the owner how many viewers it has now.
     void tellOwnerViewers(Client& owner, protocol::ViewerChange change, SinkRefs& keep);
     // mMutex held: a copy of the owner's task progress for each viewer.
@@ -211,9 +211,9 @@ class RenderService {
     std::unique_ptr<EncoderPool> mEncoders;
     std::thread mRenderThread;
     class RendererHolder;
-    std::unique_ptr<RendererHolder> mRenderer;  // render thread only
-    std::chrono::nanoseconds mSliceBudget{0};   // set when the render thread starts
-    std::shared_ptr<LhistStore> mLhistStore;    // thread-safe, shared by all sessions
+    std::unique_ptr<RendererHolder> mRenderer;      // render thread only
+    std::chrono::nanoseconds mSliceBudget{0};       // set when the render thread starts
+    std::shared_ptr<BackgroundServices> mServices;  // thread-safe, shared by all sessions
 };
 
 }  // namespace obscura
