@@ -13,10 +13,13 @@ namespace obscura {
 
 namespace {
 
-// Lowers the calling thread's CPU priority. On Linux the nice value is per
-// thread (sched(7)), and raising it needs no privilege.
-void lowerThisThreadsPriority(int nice) {
-    if (setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), nice) != 0)
+// Lowers the calling thread's CPU priority by `steps` nice levels. On Linux
+// the nice value is per thread (sched(7)), and raising it needs no privilege.
+void lowerThisThreadsPriority(int steps) {
+    const auto thread = static_cast<id_t>(gettid());
+    errno = 0;
+    const int nice = getpriority(PRIO_PROCESS, thread);
+    if (errno == 0 && setpriority(PRIO_PROCESS, thread, std::min(19, nice + steps)) != 0)
         spdlog::warn("encode: background worker keeps its priority: {}", std::strerror(errno));
 }
 

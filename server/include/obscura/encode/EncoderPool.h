@@ -11,9 +11,9 @@
 // others only the rest (final frames, stills, refinement passes: PNGs of up
 // to 67 MP that take seconds). So a user who moves never waits behind
 // another's large still in the queue; and the background workers run at a
-// lower CPU priority (nice +10: on Linux a thread's own), so that on a host
-// whose cores also rasterise (llvmpipe) they take the time that interactive
-// rendering and encoding leave.
+// lower CPU priority (nice +10 relative to the server's: on Linux a thread's own), so that on a
+// host whose cores also rasterise (llvmpipe) they take the time that interactive rendering and
+// encoding leave.
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -33,7 +33,7 @@ class EncoderPool {
     using Work = std::function<void(FrameEncoder&)>;
 
     static constexpr int URGENT = 0;            // the priority of urgent jobs
-    static constexpr int BACKGROUND_NICE = 10;  // of background workers
+    static constexpr int BACKGROUND_NICE = 10;  // added to background workers' nice value
 
     explicit EncoderPool(int workers);
     ~EncoderPool();
