@@ -13,12 +13,13 @@ layout(binding = BINDING_VAO_AO) uniform sampler2D uAoIn;
 layout(binding = IMAGE_VAO_OUT, rgba32f) uniform writeonly image2D uAoOut;
 
 uniform ivec2 uSize;
+uniform ivec2 uRows;  // GL rows: the first and the count (a band of the frame, or all)
 uniform int uRadius;         // pixels; 0 copies
 uniform float uDepthSigma;   // mm
 
 void main() {
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(pixel, uSize))) return;
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + ivec2(0, uRows.x);
+    if (pixel.x >= uSize.x || pixel.y >= min(uRows.x + uRows.y, uSize.y)) return;
     vec4 centre = texelFetch(uAoIn, pixel, 0);
     if (centre.a == 0.0 || uRadius == 0) {
         imageStore(uAoOut, pixel, centre);

@@ -12,13 +12,14 @@ layout(binding = BINDING_VAO_AO) uniform sampler2D uAo;
 layout(binding = IMAGE_VAO_OUT, rgba8) uniform writeonly image2D uTarget;
 
 uniform ivec2 uSize;
+uniform ivec2 uRows;  // GL rows: the first and the count (a band of the frame, or all)
 uniform vec4 uBackground;
 uniform float uStrength;  // 0: no AO, 1: full
 uniform int uOutputAo;
 
 void main() {
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(pixel, uSize))) return;
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy) + ivec2(0, uRows.x);
+    if (pixel.x >= uSize.x || pixel.y >= min(uRows.x + uRows.y, uSize.y)) return;
     vec4 colour = texelFetch(uColor, pixel, 0);
     vec4 ao = texelFetch(uAo, pixel, 0);
     float visibility = ao.a != 0.0 ? mix(1.0, ao.r, uStrength) : 1.0;

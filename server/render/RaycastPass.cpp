@@ -76,11 +76,10 @@ void readRayCounters(RenderContext& context, const GlBuffer& counters) {
 // count from the bottom) and turns the scissor test off again on exit.
 class BandScissor {
   public:
-    BandScissor(const Scene& scene, const FrameTarget& target) : mOn(!scene.rows.whole()) {
+    BandScissor(const RowBand& rows, const FrameTarget& target) : mOn(!rows.whole()) {
         if (!mOn) return;
         glEnable(GL_SCISSOR_TEST);
-        glScissor(0, target.height() - scene.rows.end, target.width(),
-                  scene.rows.end - scene.rows.begin);
+        glScissor(0, target.height() - rows.end, target.width(), rows.end - rows.begin);
     }
     ~BandScissor() {
         if (mOn) glDisable(GL_SCISSOR_TEST);
@@ -117,7 +116,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
         defines.insert(defines.end(), extension->defines.begin(), extension->defines.end());
     // A band of the frame draws (and clears) only its rows: each pixel is
     // its own ray, so the bands put together are the whole frame.
-    const BandScissor band(scene, target);
+    const BandScissor band(extension && extension->rows ? *extension->rows : scene.rows, target);
     // Scene meshes, unless the extension composites them itself (vao/vct):
     // depth-correct compositing, no AO (docs/meshes.md).
     std::shared_ptr<MeshSurfaceBuffers> meshes;

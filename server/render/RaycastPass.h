@@ -4,6 +4,7 @@
 // termination, optional Blinn-Phong. Other methods reuse it for primary rays.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "obscura/render/FrameTarget.h"
@@ -52,6 +53,9 @@ std::vector<StructureDeclaration> raycastStructures(RaycastShading shading);
 struct RaycastExtension {
     std::vector<ShaderDefine> defines;
     std::function<void(const GlProgram&)> bind;
+    // The rows to draw, where not the scene's (Scene::rows): a pass that
+    // filters its output across rows (vao's blur) draws a band's apron too.
+    std::optional<RowBand> rows;
 };
 
 Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading shading,

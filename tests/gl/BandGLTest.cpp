@@ -71,8 +71,34 @@ INSTANTIATE_TEST_SUITE_P(Methods, BandGLTest,
                          ::testing::Values("emission-absorption", "phong", "lightvol", "dsat3d",
                                            "lhist"));
 
+// vao and vct blur their AO buffer across rows: a band also casts the rays
+// of the blur's apron (more ray iterations than the whole frame), and its
+// pixels are still exactly the whole frame's.
+class ApronBandGLTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ApronBandGLTest, BandsWithTheBlursApronAreTheWholeFrame) {
+    Scene scene = makeScene(phantom(), "generic", GetParam(), 64);
+    scene.viewport = {72, 61};
+    scene.settings.countRaySamples = true;
+    test::setParameter(scene, "blurRadius=3");
+    // The screen buffers hold another view first (as after another session's
+    // frame): a band whose blur read rows it did not cast would show it.
+    Scene other = scene;
+    other.camera = Camera::orbit(120.0f, -40.0f, 2.0f, scene.boundingRadius());
+    renderOk(other);
+    const Frame banded = renderInBands(scene, {1, 20, 17, 23});
+    const Frame whole = renderOk(scene);
+    ASSERT_EQ(banded.rgba.size(), whole.rgba.size());
+    EXPECT_EQ(std::memcmp(banded.rgba.data(), whole.rgba.data(), whole.rgba.size()), 0)
+        << GetParam() << ": the bands differ from the whole frame";
+    EXPECT_GT(test::countForeground(whole), 200);
+    EXPECT_GT(banded.stats.at("rayIterations"), whole.stats.at("rayIterations"));
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, ApronBandGLTest, ::testing::Values("vao", "vct"));
+
 TEST(BandGLTest, MethodsWithScreenSpacePassesRefuseABand) {
-    for (const char* method : {"vao", "vom", "mdos", "reference-ao"}) {
+    for (const char* method : {"vom", "mdos", "reference-ao"}) {
         Scene scene = makeScene(phantom(), "generic", method, 32);
         scene.rows = {0, 8};
         auto band = sharedRenderer().render(scene);

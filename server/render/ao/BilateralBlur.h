@@ -8,7 +8,11 @@
 
 namespace obscura {
 
+// Writes GL rows [firstRow, firstRow + rowCount) of `output` (rowCount 0:
+// all), reading `radius` rows beyond them, so a band of the frame (Scene::rows)
+// needs its input only that far past the band.
 Status bilateralBlur(ProgramCache& programs, const GlTexture& input, const GlTexture& output,
-                     int width, int height, int radius, float depthSigma);
+                     int width, int height, int radius, float depthSigma, int firstRow = 0,
+                     int rowCount = 0);
 
 }  // namespace obscura

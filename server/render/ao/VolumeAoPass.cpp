@@ -46,13 +46,16 @@ const StructureDeclaration& aoBuffersDeclaration() {
     return d;
 }
 
+// GL rows [firstRow, firstRow + rowCount) of the target.
 Status composite(ProgramCache& programs, AoScreenBuffers& buffers, const GlTexture& ao,
-                 FrameTarget& target, const Scene& scene, const VolumeAoSettings& s) {
+                 FrameTarget& target, const Scene& scene, const VolumeAoSettings& s, int firstRow,
+                 int rowCount) {
     auto program = programs.get({{GL_COMPUTE_SHADER, "vao_composite.comp"}});
     if (!program) return program.error();
     const GlProgram& p = **program;
     p.use();
     glProgramUniform2i(p.id(), p.uniform("uSize"), target.width(), target.height());
+    glProgramUniform2i(p.id(), p.uniform("uRows"), firstRow, rowCount);
     p.set("uBackground", scene.settings.background);
     p.set("uStrength", static_cast<float>(s.strength));
     p.set("uOutputAo", s.outputAo ? 1 : 0);
@@ -62,7 +65,7 @@ Status composite(ProgramCache& programs, AoScreenBuffers& buffers, const GlTextu
     glBindTextureUnit(BINDING_VAO_AO, ao.id());
     glBindImageTexture(IMAGE_VAO_OUT, target.color().id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
     glDispatchCompute((static_cast<GLuint>(target.width()) + 7) / 8,
-                      (static_cast<GLuint>(target.height()) + 7) / 8, 1);
+                      (static_cast<GLuint>(rowCount) + 7) / 8, 1);
     // The frame is read back (or encoded) from the target next.
     glMemoryBarrier(GL_ALL_BARRIER_BITS);
     glBindImageTexture(IMAGE_VAO_OUT, 0, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
@@ -283,6 +286,17 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
         p.set("uAoMeshOffset", static_cast<float>((1.5 * s.factor + 0.5) * maxSpacing));
         if (hasMeshes) bindMeshSurfaces(p, scene, **meshes);
     };
+    // A band of the frame (Scene::rows): every pass but the blur is per
+    // pixel, so the ray cast draws the band and the blur's apron, and the
+    // blur and the composite the band alone (bit-identical to the whole).
+    const int height = target.height();
+    const RowBand& band = scene.rows;
+    const int apron = std::max(s.blurRadius, 0);
+    if (!band.whole())
+        extension.rows =
+            RowBand{std::max(0, band.begin - apron), std::min(height, band.end + apron)};
+    const int firstGlRow = band.whole() ? 0 : height - band.end;  // GL rows count from the bottom
+    const int glRows = band.whole() ? height : band.end - band.begin;
     const RaycastShading shading = s.phong ? RaycastShading::Phong : RaycastShading::None;
     if (Status st =
             drawRaycast(context, (*buffers)->color(), shading, PhongParameters{}, &extension);
@@ -302,13 +316,14 @@ Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoS
     const GlTexture* ao = &(*buffers)->raw();
     if (s.blurRadius > 0) {
         if (Status st = bilateralBlur(context.programs(), (*buffers)->raw(), (*buffers)->blurred(),
-                                      target.width(), target.height(), s.blurRadius,
-                                      static_cast<float>(s.blurDepthVoxels * minSpacing));
+                                      target.width(), height, s.blurRadius,
+                                      static_cast<float>(s.blurDepthVoxels * minSpacing),
+                                      firstGlRow, glRows);
             !st)
             return st;
         ao = &(*buffers)->blurred();
     }
-    return composite(context.programs(), **buffers, *ao, target, scene, s);
+    return composite(context.programs(), **buffers, *ao, target, scene, s, firstGlRow, glRows);
 }
 
 }  // namespace obscura

@@ -17,6 +17,8 @@ class VctMethod final : public RenderMethod {
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
     bool drawsMeshes() const override { return true; }
+    // Per-pixel passes and a blur whose apron the band draws (VolumeAoPass).
+    bool supportsTiles() const override { return true; }
     Status render(RenderContext& context, FrameTarget& target) override;
 };
 
