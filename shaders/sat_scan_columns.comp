@@ -15,6 +15,10 @@ uniform int uAxis;  // 1: y, 2: z
 layout(binding = IMAGE_SAT, r32ui) uniform restrict uimage3D uSat;
 #else
 layout(binding = IMAGE_VOM_SAT, rg32ui) uniform restrict uimage2D uSat;
+// A band of the image, rows [uFirstRow, uDims.y): the scan starts there, and
+// the row below it reads as zero, so box sums inside the band are exact
+// (modulo 2^32, whatever the origin) without the rows outside.
+uniform int uFirstRow;
 #endif
 
 void main() {
@@ -31,7 +35,8 @@ void main() {
     }
 #else
     uvec2 running = uvec2(0u);
-    for (int y = 0; y < uDims.y; ++y) {
+    if (uFirstRow > 0) imageStore(uSat, ivec2(x, uFirstRow - 1), uvec4(0u));
+    for (int y = uFirstRow; y < uDims.y; ++y) {
         ivec2 c = ivec2(x, y);
         running += imageLoad(uSat, c).xy;
         imageStore(uSat, c, uvec4(running, 0u, 0u));

@@ -36,11 +36,12 @@ uvec2 loadSource(int x) {
 void storeSum(int x, uvec2 v) { imageStore(uSat, lineCoord(x), uvec4(v.x, 0u, 0u, 0u)); }
 #else
 layout(binding = IMAGE_VOM_SAT, rg32ui) uniform restrict uimage2D uSat;
+uniform int uFirstRow;  // a band of the image: its first row (0: all)
 #ifdef SAT_SEQUENTIAL_ROWS
 uniform int uRows;
-ivec2 lineCoord(int x) { return ivec2(x, gl_GlobalInvocationID.x); }
+ivec2 lineCoord(int x) { return ivec2(x, int(gl_GlobalInvocationID.x) + uFirstRow); }
 #else
-ivec2 lineCoord(int x) { return ivec2(x, gl_WorkGroupID.x); }
+ivec2 lineCoord(int x) { return ivec2(x, int(gl_WorkGroupID.x) + uFirstRow); }
 #endif
 uvec2 loadSource(int x) { return imageLoad(uSat, lineCoord(x)).xy; }
 void storeSum(int x, uvec2 v) { imageStore(uSat, lineCoord(x), uvec4(v, 0u, 0u)); }

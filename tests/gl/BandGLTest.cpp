@@ -71,16 +71,22 @@ INSTANTIATE_TEST_SUITE_P(Methods, BandGLTest,
                          ::testing::Values("emission-absorption", "phong", "lightvol", "dsat3d",
                                            "lhist"));
 
-// vao and vct blur their AO buffer across rows: a band also casts the rays
-// of the blur's apron (more ray iterations than the whole frame), and its
-// pixels are still exactly the whole frame's.
-class ApronBandGLTest : public ::testing::TestWithParam<const char*> {};
+// vao and vct blur their AO buffer across rows, vom sums regions of the
+// depth map around each pixel: a band also casts the rays of that apron
+// (more ray iterations than the whole frame), and its pixels are still
+// exactly the whole frame's.
+struct ApronCase {
+    const char* method;
+    const char* parameter;  // one that reaches across rows
+};
 
-TEST_P(ApronBandGLTest, BandsWithTheBlursApronAreTheWholeFrame) {
-    Scene scene = makeScene(phantom(), "generic", GetParam(), 64);
+class ApronBandGLTest : public ::testing::TestWithParam<ApronCase> {};
+
+TEST_P(ApronBandGLTest, BandsWithTheirApronAreTheWholeFrame) {
+    Scene scene = makeScene(phantom(), "generic", GetParam().method, 64);
     scene.viewport = {72, 61};
     scene.settings.countRaySamples = true;
-    test::setParameter(scene, "blurRadius=3");
+    test::setParameter(scene, GetParam().parameter);
     // The screen buffers hold another view first (as after another session's
     // frame): a band whose blur read rows it did not cast would show it.
     Scene other = scene;
@@ -90,15 +96,18 @@ TEST_P(ApronBandGLTest, BandsWithTheBlursApronAreTheWholeFrame) {
     const Frame whole = renderOk(scene);
     ASSERT_EQ(banded.rgba.size(), whole.rgba.size());
     EXPECT_EQ(std::memcmp(banded.rgba.data(), whole.rgba.data(), whole.rgba.size()), 0)
-        << GetParam() << ": the bands differ from the whole frame";
+        << GetParam().method << ": the bands differ from the whole frame";
     EXPECT_GT(test::countForeground(whole), 200);
     EXPECT_GT(banded.stats.at("rayIterations"), whole.stats.at("rayIterations"));
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, ApronBandGLTest, ::testing::Values("vao", "vct"));
+INSTANTIATE_TEST_SUITE_P(Methods, ApronBandGLTest,
+                         ::testing::Values(ApronCase{"vao", "blurRadius=3"},
+                                           ApronCase{"vct", "blurRadius=3"},
+                                           ApronCase{"vom", "haloSize=9"}));
 
 TEST(BandGLTest, MethodsWithScreenSpacePassesRefuseABand) {
-    for (const char* method : {"vom", "mdos", "reference-ao"}) {
+    for (const char* method : {"slices", "dos", "mdos", "reference-ao"}) {
         Scene scene = makeScene(phantom(), "generic", method, 32);
         scene.rows = {0, 8};
         auto band = sharedRenderer().render(scene);

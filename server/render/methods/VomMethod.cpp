@@ -197,13 +197,29 @@ Status VomMethod::render(RenderContext& context, FrameTarget& target) {
             p.set("uVomStructure", structure);
         }
     };
+    // A band of the frame (Scene::rows): the shading reads regions of up to
+    // `region` or `haloSize` pixels around each pixel, so the ray cast and
+    // the SATs cover the band and that apron, and the shading the band
+    // alone; integer SATs make the band's box sums the whole frame's exactly.
+    const int height = target.height();
+    const RowBand& band = scene.rows;
+    const int apron = static_cast<int>(std::max(v.number("region"), v.number("haloSize"))) + 1;
+    RowBand cast;  // whole
+    if (!band.whole()) {
+        cast = {std::max(0, band.begin - apron), std::min(height, band.end + apron)};
+        extension.rows = cast;
+    }
     const RaycastShading shading =
         v.number("lighting") == 1.0 ? RaycastShading::Phong : RaycastShading::None;
     if (Status s = drawRaycast(context, sat.color(), shading, PhongParameters{}, &extension); !s)
         return s;
     glBindImageTexture(IMAGE_VOM_RAY_DEPTH, 0, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32UI);
     if (labels) glBindTextureUnit(BINDING_VOM_LABELS, 0);
-    if (Status s = sat.build(context.programs()); !s) return s;
+    // GL rows count from the bottom.
+    const int satFirst = cast.whole() ? 0 : height - cast.end;
+    const int satRows = cast.whole() ? height : cast.end - cast.begin;
+    if (Status s = sat.build(context.programs(), ScanSchedule::Auto, satFirst, satRows); !s)
+        return s;
 
     auto program = context.programs().get(
         {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "vom_shade.frag"}});
@@ -226,7 +242,12 @@ Status VomMethod::render(RenderContext& context, FrameTarget& target) {
     p.use();
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
+    if (!band.whole()) {
+        glEnable(GL_SCISSOR_TEST);
+        glScissor(0, height - band.end, target.width(), band.end - band.begin);
+    }
     context.drawFullscreenTriangle();
+    glDisable(GL_SCISSOR_TEST);
     glUseProgram(0);
     return {};
 }

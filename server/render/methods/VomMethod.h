@@ -16,6 +16,8 @@ class VomMethod final : public RenderMethod {
     }
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
+    // Per-pixel passes and region sums whose apron the band draws.
+    bool supportsTiles() const override { return true; }
     Status render(RenderContext& context, FrameTarget& target) override;
 };
 

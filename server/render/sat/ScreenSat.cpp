@@ -31,7 +31,11 @@ Result<std::shared_ptr<ScreenSat>> ScreenSat::create(int width, int height) {
     return result;
 }
 
-Status ScreenSat::build(ProgramCache& programs, ScanSchedule schedule) {
+Status ScreenSat::build(ProgramCache& programs, ScanSchedule schedule, int firstRow, int rowCount) {
+    if (rowCount <= 0 || firstRow < 0 || firstRow + rowCount > mHeight) {
+        firstRow = 0;
+        rowCount = mHeight;
+    }
     const bool sequential = resolveSchedule(schedule) == ScanSchedule::Sequential;
     std::vector<ShaderDefine> rowDefines;
     if (sequential) rowDefines.push_back({"SAT_SEQUENTIAL_ROWS", "1"});
@@ -45,15 +49,17 @@ Status ScreenSat::build(ProgramCache& programs, ScanSchedule schedule) {
     glBindImageTexture(IMAGE_VOM_SAT, mSat.id(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RG32UI);
     (*rows)->use();
     (*rows)->set("uLength", mWidth);
+    (*rows)->set("uFirstRow", firstRow);
     if (sequential) {
-        (*rows)->set("uRows", mHeight);
-        glDispatchCompute((static_cast<GLuint>(mHeight) + COLUMN_GROUP - 1) / COLUMN_GROUP, 1, 1);
+        (*rows)->set("uRows", rowCount);
+        glDispatchCompute((static_cast<GLuint>(rowCount) + COLUMN_GROUP - 1) / COLUMN_GROUP, 1, 1);
     } else {
-        glDispatchCompute(static_cast<GLuint>(mHeight), 1, 1);
+        glDispatchCompute(static_cast<GLuint>(rowCount), 1, 1);
     }
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     (*columns)->use();
-    (*columns)->set("uDims", glm::ivec3(mWidth, mHeight, 1));
+    (*columns)->set("uDims", glm::ivec3(mWidth, firstRow + rowCount, 1));
+    (*columns)->set("uFirstRow", firstRow);
     (*columns)->set("uAxis", 1);
     glDispatchCompute((static_cast<GLuint>(mWidth) + COLUMN_GROUP - 1) / COLUMN_GROUP, 1, 1);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);

@@ -19,7 +19,11 @@ class ScreenSat : public GpuStructure {
     static Result<std::shared_ptr<ScreenSat>> create(int width, int height);
 
     // Scans the depth/count image written by the ray cast into its SAT.
-    Status build(ProgramCache& programs, ScanSchedule schedule = ScanSchedule::Auto);
+    // Scans GL rows [firstRow, firstRow + rowCount) (rowCount 0: all), the
+    // row below them zeroed: box sums within them are exact, as over the
+    // whole image (a band of the frame, Scene::rows).
+    Status build(ProgramCache& programs, ScanSchedule schedule = ScanSchedule::Auto,
+                 int firstRow = 0, int rowCount = 0);
 
     FrameTarget& color() { return mColor; }
     const GlTexture& sat() const { return mSat; }            // RG32UI
