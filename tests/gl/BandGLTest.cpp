@@ -3,6 +3,7 @@
 // method that says it can draw them, so the server may slice a long frame
 // without changing a pixel; the others refuse a band.
 #include <cstring>
+#include <string_view>
 
 #include <gtest/gtest.h>
 
@@ -62,14 +63,16 @@ TEST_P(BandGLTest, BandsPutTogetherAreTheWholeFrame) {
     EXPECT_EQ(std::memcmp(banded.rgba.data(), whole.rgba.data(), whole.rgba.size()), 0)
         << GetParam() << ": the bands differ from the whole frame";
     EXPECT_GT(test::countForeground(whole), 200);  // not an empty picture
-    // Each band marched only its own rows' rays: together, the frame's.
+    // Each band marched only its own rows' rays: together, the frame's
+    // (`slices` casts no rays: it composites view-aligned slices).
+    if (std::string_view(GetParam()) == "slices") return;
     EXPECT_GT(whole.stats.at("rayIterations"), 0.0);
     EXPECT_EQ(banded.stats.at("rayIterations"), whole.stats.at("rayIterations"));
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, BandGLTest,
                          ::testing::Values("emission-absorption", "phong", "lightvol", "dsat3d",
-                                           "lhist"));
+                                           "lhist", "slices"));
 
 // vao and vct blur their AO buffer across rows, vom sums regions of the
 // depth map around each pixel: a band also casts the rays of that apron
@@ -107,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(Methods, ApronBandGLTest,
                                            ApronCase{"vom", "haloSize=9"}));
 
 TEST(BandGLTest, MethodsWithScreenSpacePassesRefuseABand) {
-    for (const char* method : {"slices", "dos", "mdos", "reference-ao"}) {
+    for (const char* method : {"dos", "mdos", "reference-ao"}) {
         Scene scene = makeScene(phantom(), "generic", method, 32);
         scene.rows = {0, 8};
         auto band = sharedRenderer().render(scene);

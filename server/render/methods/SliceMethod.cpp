@@ -330,6 +330,13 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const float tanHalfFov = std::tan(glm::radians(camera.fovYDegrees) * 0.5f);
     const GlProgram& f = **finalProgram;
     double tapSum = 0.0;
+    // A band of the frame (`slices` only, supportsTiles): every clear and draw
+    // confined to its rows (GL rows count from the bottom).
+    const RowBand& band = scene.rows;
+    if (!band.whole()) {
+        glEnable(GL_SCISSOR_TEST);
+        glScissor(0, height - band.end, width, band.end - band.begin);
+    }
     const Status drawn = drawPasses(context, target, passes, [&](int pass, const auto& output) {
         const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
         glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 0, zero);
@@ -360,6 +367,7 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
         glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
         context.drawFullscreenTriangle();
     });
+    glDisable(GL_SCISSOR_TEST);
     glBindTextureUnit(BINDING_SLICE_COLOR, 0);
     glBindTextureUnit(BINDING_SLICE_OCCLUSION, 0);
     glUseProgram(0);

@@ -22,6 +22,10 @@ class SliceMethod final : public RenderMethod {
     std::string_view description() const override;
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
+    // `slices` composites each pixel on its own, so it draws bands of rows;
+    // dos and mdos spread occlusion across the image slice after slice, so a
+    // band would need every row.
+    bool supportsTiles() const override { return mShading == SliceShading::Plain; }
     Status render(RenderContext& context, FrameTarget& target) override;
 
   private:
