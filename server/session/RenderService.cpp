@@ -68,6 +68,9 @@ struct RenderService::Client {
     std::uint32_t failureReported = 0;
     std::uint32_t cancelledTask = 0;
     bool refusalReported = false;
+    // Render thread only: progressive frames sent since the accumulation
+    // began (their `pass`).
+    std::uint16_t progressiveSent = 0;
     // Render thread only: the frame being drawn in slices, and the cost
     // model that sizes them.
     std::unique_ptr<SlicedFrame> sliced;
@@ -880,6 +883,29 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     ++mMetrics.framesRendered;
     mMetrics.renderTime.add(static_cast<std::uint64_t>(frame->wallMs * 1000.0));
 
+    // A progressive method reports how far its accumulation got.
+    const auto& stats = frame->stats;
+    const auto samples = stats.find("samples");
+    if (!request.interactive() && !request.still() && samples != stats.end()) {
+        outcome.progressive = true;
+        // The worst pixel decides: a mean over the image is dominated by
+        // empty background that never varies.
+        const auto error = stats.find("standard_error_max");
+        const auto methodDone = stats.find("converged");
+        const auto count = static_cast<std::uint64_t>(samples->second);
+        outcome.converged =
+            (methodDone != stats.end() && methodDone->second >= 1.0) ||
+            count >= mOptions.progressiveMaxSamples ||
+            (error != stats.end() && error->second <= mOptions.progressiveTargetError);
+        // A pass in the middle of a batch drawn in bands (some rows one batch
+        // ahead) is kept back, but for the first of an accumulation: a 4096^2
+        // reference sent after each band paid a full readback and PNG per band.
+        const auto complete = stats.find("batchComplete");
+        const bool midBatch = complete != stats.end() && complete->second == 0.0;
+        if (request.pass == 0) client->progressiveSent = 0;
+        if (request.pass > 0 && midBatch && !outcome.converged) return outcome;
+    }
+
     std::optional<std::uint32_t> frameId;
     {
         std::lock_guard lock(mMutex);
@@ -900,24 +926,14 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     h.flags = request.interactive() ? protocol::FRAME_INTERACTIVE : protocol::FRAME_FINAL;
     if (request.screenshot) h.flags |= protocol::FRAME_SCREENSHOT;
 
-    // A progressive method reports how far its accumulation got.
-    const auto& stats = frame->stats;
-    const auto samples = stats.find("samples");
-    if (!request.interactive() && !request.still() && samples != stats.end()) {
-        outcome.progressive = true;
-        // The worst pixel decides: a mean over the image is dominated by
-        // empty background that never varies.
+    if (outcome.progressive) {
         const auto error = stats.find("standard_error_max");
-        const auto methodDone = stats.find("converged");
         const auto count = static_cast<std::uint64_t>(samples->second);
-        outcome.converged =
-            (methodDone != stats.end() && methodDone->second >= 1.0) ||
-            count >= mOptions.progressiveMaxSamples ||
-            (error != stats.end() && error->second <= mOptions.progressiveTargetError);
         h.flags = protocol::FRAME_PROGRESSIVE;
         if (outcome.converged) h.flags |= protocol::FRAME_FINAL;
-        h.pass = request.pass;
-        h.passCount = outcome.converged ? static_cast<std::uint16_t>(request.pass + 1) : 0;
+        // Passes count the frames sent (PROTOCOL.md "Progressive frames").
+        h.pass = client->progressiveSent++;
+        h.passCount = outcome.converged ? client->progressiveSent : std::uint16_t{0};
         protocol::Progress progress;
         progress.taskId = 0;
         progress.message = outcome.converged ? "converged" : "refining";

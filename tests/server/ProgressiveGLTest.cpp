@@ -66,6 +66,30 @@ std::vector<Pass> passesUntilFinal(Client& c, std::uint32_t seq, int maxFrames =
 
 class ProgressiveGLTest : public test::ServerFixture {};
 
+// A batch too costly for one frame is drawn in bands of rows on successive
+// turns (stepsPerFrame); the frames in the middle of a batch are kept back,
+// but for the first one: the client gets one frame per completed batch.
+TEST_F(ProgressiveGLTest, ABatchDrawnInBandsIsSentOnceComplete) {
+    auto c = test::openSmallPhantom(*server);
+    p::SetMethod method = referenceAo(4, 12);
+    method.parameters["stepsPerFrame"] = 65536;  // the minimum: about 12 bands at 64^2
+    c->send(method);
+    const std::uint32_t seq = c->send(test::orbit(30.0));
+    const auto passes = passesUntilFinal(*c, seq);
+    ASSERT_GE(passes.size(), 2u);
+    // The first band of the first batch, then the three batches.
+    EXPECT_LE(passes.size(), 4u) << "frames in the middle of a batch were sent";
+    for (std::size_t i = 0; i < passes.size(); ++i) {
+        EXPECT_EQ(passes[i].header.pass, i);
+        if (i == 0) continue;
+        ASSERT_TRUE(passes[i].progress.samples && passes[i - 1].progress.samples);
+        EXPECT_GT(*passes[i].progress.samples, *passes[i - 1].progress.samples) << "pass " << i;
+    }
+    EXPECT_EQ(passes.back().progress.samples.value_or(0), 12u);
+    EXPECT_TRUE(passes.back().header.flags & p::FRAME_FINAL);
+    EXPECT_EQ(passes.back().header.passCount, passes.size());
+}
+
 TEST_F(ProgressiveGLTest, RefinesUntilConvergedThenRestartsOnCameraChange) {
     auto c = test::openSmallPhantom(*server);
     c->send(referenceAo(4, 24));

@@ -46,6 +46,8 @@ class ProgressiveAccumulator : public GpuStructure {
     Band nextBand(int bandsWanted);
     // After drawing nextBand(): the batch is complete once its last band is in.
     void finishBand();
+    // No band of a batch drawn yet: every row has the same number of samples.
+    bool batchComplete() const { return mBandCursor == 0; }
 
     // Float readback of the images, bottom row first (GL order). GL thread;
     // waits for the GPU.

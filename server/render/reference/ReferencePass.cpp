@@ -209,6 +209,7 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
     context.setStat("samples", static_cast<double>(accumulator->samples()));
     context.setStat("batches", accumulator->batches());
     context.setStat("bands", bands);
+    context.setStat("batchComplete", !accumulate || accumulator->batchComplete() ? 1.0 : 0.0);
     context.setStat("converged", accumulator->samples() >= setup.targetSamples ? 1.0 : 0.0);
     if (accumulator->batches() >= 2) {
         const ConvergenceEstimate e = accumulator->convergence();
