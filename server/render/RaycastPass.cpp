@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "obscura/render/SampleCount.h"
+#include "render/BandScissor.h"
 #include "render/BrickGrid.h"
 #include "render/CoreStructures.h"
 #include "render/GradientVolume.h"
@@ -71,26 +72,6 @@ void readRayCounters(RenderContext& context, const GlBuffer& counters) {
     context.setStat("rayIterationsMax", counts[1]);
     context.setStat("raySampleBound", static_cast<double>(maxRaySamples(context)));
 }
-
-// Confines the draws to the scene's band of rows (Scene::rows; GL rows
-// count from the bottom) and turns the scissor test off again on exit.
-class BandScissor {
-  public:
-    BandScissor(const Scene& scene, const FrameTarget& target) : mOn(!scene.rows.whole()) {
-        if (!mOn) return;
-        glEnable(GL_SCISSOR_TEST);
-        glScissor(0, target.height() - scene.rows.end, target.width(),
-                  scene.rows.end - scene.rows.begin);
-    }
-    ~BandScissor() {
-        if (mOn) glDisable(GL_SCISSOR_TEST);
-    }
-    BandScissor(const BandScissor&) = delete;
-    BandScissor& operator=(const BandScissor&) = delete;
-
-  private:
-    bool mOn;
-};
 
 }  // namespace
 

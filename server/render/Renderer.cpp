@@ -9,6 +9,7 @@
 #include "obscura/render/FrameTarget.h"
 #include "obscura/render/MeshSource.h"
 #include "render/lhist/LhistStore.h"
+#include "render/overlay/PlaneOutlinePass.h"
 
 namespace obscura {
 
@@ -81,6 +82,8 @@ Result<ParameterValues> Renderer::validate(const Scene& scene) const {
             return makeError("Renderer::render(): method '" + scene.method +
                              "' does not draw meshes (vao, vct, phong and emission-absorption do)");
     }
+    if (Status s = validatePlaneOutlines(scene.planeOutlines); !s)
+        return makeError("Renderer::render(): " + s.message());
     ParameterValues values = ParameterValues::defaults(method->parameters());
     for (const auto& [name, value] : scene.parameters.all()) {
         if (Status s = values.set(method->parameters(), name, value); !s)
@@ -112,6 +115,8 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
     clearGlErrors();
     timer.begin();
     Status status = method->render(context, *mTarget);
+    // Overlays go over whatever the method drew (docs/mpr.md section 10).
+    if (status && !scene.planeOutlines.empty()) status = drawPlaneOutlines(context, *mTarget);
     timer.end();
     // The readback below waits for the frame anyway, so waiting here costs
     // nothing and gives the CPU-side span of the GL work. Bounded: a GPU

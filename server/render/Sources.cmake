@@ -44,6 +44,7 @@ target_sources(obscura_render PRIVATE
     render/ao/TriangleMesh.cpp
     render/mesh/MeshRasterPass.cpp
     render/mesh/MeshSource.cpp
+    render/overlay/PlaneOutlinePass.cpp
     render/sat/DensitySat.cpp
     render/sat/DensitySatCpu.cpp
     render/sat/ScreenSat.cpp
@@ -60,6 +61,7 @@ target_sources(obscura_render PRIVATE
     render/lhist/LocalHistograms.cpp
     render/lhist/VectorQuantiser.cpp
     render/slice/LinkedViews.cpp
+    render/slice/PlaneOutline.cpp
     render/slice/OrientationLabels.cpp
     render/slice/SliceRenderer.cpp
     render/slice/ViewPlane.cpp
@@ -103,6 +105,8 @@ set(OBSCURA_SHADER_FILES
     mesh_surface.vert
     mesh_surface.frag
     mesh_composite.glsl
+    outline_quad.vert
+    outline_occluded.frag
 )
 obscura_embed_files(TARGET obscura_render NAME embeddedShaders
     BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})

@@ -31,5 +31,6 @@ target_sources(obscura_gl_tests PRIVATE
     gl/EvalRunnerGLTest.cpp
     gl/BoundedLoopsGLTest.cpp
     gl/ArtifactGLTest.cpp
+    gl/PlaneOutlineGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -51,6 +51,15 @@ struct MeshInstance {
     float opacity = 1.0f;  // scales the surface's alpha and its occlusion
 };
 
+// A closed outline drawn over the frame after the method (docs/mpr.md
+// section 10): a slice view's plane clipped to the volume box. Vertices in
+// the volume's local frame (mm, index axes, origin at the box centre, as
+// MeshInstance::transform), in order around the polygon.
+struct PlaneOutline {
+    std::vector<glm::vec3> polygon;
+    glm::vec3 colour{1.0f};
+};
+
 // Rows [begin, end) of the viewport, top row 0. A frame can be drawn as a
 // sequence of such bands (RenderMethod::supportsTiles), so that no single
 // draw holds the GPU for long; an empty band (the default) is the whole
@@ -73,6 +82,9 @@ struct Scene {
     glm::ivec2 viewport{512, 512};
     RowBand rows;  // the part of the viewport to draw; whole() by default
     std::vector<MeshInstance> meshes;
+    // Drawn by the renderer after any method, depth-aware against the
+    // volume (render/overlay/PlaneOutlinePass.h); empty: nothing drawn.
+    std::vector<PlaneOutline> planeOutlines;
     // Structure ids per voxel for vom's structure selection (uint8/uint16,
     // the volume's dims; obscura/volume/LabelVolume.h); null when none.
     std::shared_ptr<const Volume> labels;
