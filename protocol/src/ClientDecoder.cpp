@@ -168,7 +168,9 @@ void decodeBody(ObjectReader& r, SetQuality& m) {
 }
 
 void decodeBody(ObjectReader&, RequestStill&) {}
-void decodeBody(ObjectReader&, Screenshot&) {}
+void decodeBody(ObjectReader& r, Screenshot& m) {
+    m.annotate = r.boolean("annotate", false);
+}
 void decodeBody(ObjectReader&, GetStats&) {}
 
 void decodeBody(ObjectReader& r, Pick& m) {
@@ -254,6 +256,10 @@ void decodeBody(ObjectReader& r, OpenSeries& m) {
 }
 
 void decodeBody(ObjectReader&, ListPresets&) {}
+
+void decodeBody(ObjectReader& r, SetOverlays& m) {
+    m.slicePlanes = r.boolean("slice_planes", false);
+}
 
 void decodeBody(ObjectReader& r, ClientBye& m) {
     m.reason = r.string("reason", true, "");

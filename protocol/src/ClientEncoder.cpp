@@ -96,7 +96,13 @@ void encodeBody(const SetQuality& m, json& j) {
 }
 
 void encodeBody(const RequestStill&, json&) {}
-void encodeBody(const Screenshot&, json&) {}
+void encodeBody(const Screenshot& m, json& j) {
+    if (m.annotate) j["annotate"] = true;
+}
+
+void encodeBody(const SetOverlays& m, json& j) {
+    j["slice_planes"] = m.slicePlanes;
+}
 void encodeBody(const GetStats&, json&) {}
 
 void encodeBody(const Pick& m, json& j) {

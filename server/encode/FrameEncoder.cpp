@@ -79,4 +79,40 @@ Result<std::vector<std::uint8_t>> encodePng(std::span<const std::uint8_t> rgba, 
     return bytes;
 }
 
+Result<std::vector<std::uint8_t>> decodePng(std::span<const std::uint8_t> png, int width,
+                                            int height) {
+    // A temporary file, as encodePng: the file path works with every
+    // OpenImageIO build.
+    static std::atomic<unsigned> counter{0};
+    const std::filesystem::path path =
+        std::filesystem::temp_directory_path() /
+        ("obscura-read-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".png");
+    {
+        std::ofstream out(path, std::ios::binary);
+        out.write(reinterpret_cast<const char*>(png.data()),
+                  static_cast<std::streamsize>(png.size()));
+    }
+    std::vector<std::uint8_t> rgba;
+    std::string error;
+    auto input = OIIO::ImageInput::open(path.string());
+    if (!input) {
+        error = "decodePng(): not a PNG";
+    } else {
+        const OIIO::ImageSpec& spec = input->spec();
+        if (spec.width != width || spec.height != height || spec.nchannels != 4) {
+            error = "decodePng(): not a " + std::to_string(width) + "x" + std::to_string(height) +
+                    " RGBA image";
+        } else {
+            rgba.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4);
+            if (!input->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, rgba.data()))
+                error = "decodePng(): " + input->geterror();
+        }
+        input->close();
+    }
+    std::error_code ignored;
+    std::filesystem::remove(path, ignored);
+    if (!error.empty()) return makeError(error);
+    return rgba;
+}
+
 }  // namespace obscura

@@ -45,6 +45,8 @@ target_sources(obscura_render PRIVATE
     render/mesh/MeshRasterPass.cpp
     render/mesh/MeshSource.cpp
     render/overlay/PlaneOutlinePass.cpp
+    render/annotate/BitmapFont.cpp
+    render/annotate/ScreenshotAnnotation.cpp
     render/sat/DensitySat.cpp
     render/sat/DensitySatCpu.cpp
     render/sat/ScreenSat.cpp

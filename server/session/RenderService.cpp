@@ -822,6 +822,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     scene.light = lightFrom(state.light, state.camera);
     scene.method = state.method;
     scene.meshes = state.meshes;
+    scene.planeOutlines = state.planeOutlines;
     if (const RenderMethod* method = mRenderer->renderer->findMethod(state.method)) {
         for (const auto& [name, value] : state.parameters.items())
             if (Status st = scene.parameters.setFromJson(method->parameters(), name, value); !st)

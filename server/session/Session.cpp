@@ -94,6 +94,7 @@ void Session::onMessageTooBig() {
 
 // The slot is the frame id: the render service's window.
 void Session::onFrameDropped(FrameSlot slot) {
+    if (slot & ANNOTATED_COPY_SLOT) return;  // holds no window slot
     releaseFrame(static_cast<std::uint32_t>(slot & 0xFFFFFFFFu),
                  static_cast<std::uint16_t>(slot >> 32));
 }

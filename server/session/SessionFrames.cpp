@@ -83,6 +83,7 @@ void Session::sendFrame(std::uint32_t frameId, const FrameBytes& bytes, std::uin
     if (viewId == 0) mHighestSentFrame = std::max(mHighestSentFrame, frameId);
     // The slot names the window: the view in the high half, the frame in the low.
     connection->sendFrame(FrameSlot{viewId} << 32 | frameId, bytes);
+    if (viewId == 0 && mPendingAnnotation) annotateScreenshot(bytes);  // AnnotationHandlers.cpp
 }
 
 void Session::deliverFrame(std::uint32_t frameId, FrameBytes bytes) {

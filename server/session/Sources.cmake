@@ -10,7 +10,9 @@ target_sources(obscura_server PRIVATE
     session/DatasetCatalog.cpp
     session/DatasetHandlers.cpp
     session/FrameScheduler.cpp
+    session/AnnotationHandlers.cpp
     session/MeasureHandlers.cpp
+    session/OverlayHandlers.cpp
     session/PacsHandlers.cpp
     session/PickRay.cpp
     session/PresetHandlers.cpp

@@ -62,21 +62,28 @@ void Session::on(std::uint32_t seq, const protocol::RequestStill&) {
     requestStill(seq, false);
 }
 
-void Session::on(std::uint32_t seq, const protocol::Screenshot&) {
-    requestStill(seq, true);
+void Session::on(std::uint32_t seq, const protocol::Screenshot& m) {
+    if (requestStill(seq, true) && m.annotate) armAnnotation(seq);  // AnnotationHandlers.cpp
 }
 
-void Session::requestStill(std::uint32_t seq, bool screenshot) {
-    if (!mHasDataset) return sendError(seq, ErrorCode::BadState, "no dataset open");
+bool Session::requestStill(std::uint32_t seq, bool screenshot) {
+    if (!mHasDataset) {
+        sendError(seq, ErrorCode::BadState, "no dataset open");
+        return false;
+    }
     const auto pixels = static_cast<std::uint64_t>(mState.viewport.x) *
                         static_cast<std::uint64_t>(mState.viewport.y);
-    if (pixels > mContext.service.maxStillPixels)
-        return sendError(seq, ErrorCode::TooLarge,
-                         "a still of " + std::to_string(pixels) +
-                             " pixels is over max_still_pixels (" +
-                             std::to_string(mContext.service.maxStillPixels) + ")");
-    if (!mContext.renderService.requestStill(mClientId, seq, screenshot))
+    if (pixels > mContext.service.maxStillPixels) {
+        sendError(seq, ErrorCode::TooLarge,
+                  "a still of " + std::to_string(pixels) + " pixels is over max_still_pixels (" +
+                      std::to_string(mContext.service.maxStillPixels) + ")");
+        return false;
+    }
+    if (!mContext.renderService.requestStill(mClientId, seq, screenshot)) {
         sendError(seq, ErrorCode::BadState, "a still is waiting already: one at a time");
+        return false;
+    }
+    return true;
 }
 
 void Session::on(std::uint32_t seq, const protocol::RemoveMesh& m) {

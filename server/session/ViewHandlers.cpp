@@ -68,11 +68,13 @@ void Session::sendViewStates(std::uint32_t seq, const std::string& first) {
     if (const SliceView* v = mSliceViews.find(first)) sendMessage(mSliceViews.stateOf(*v, seq));
     for (const SliceView& v : mSliceViews.views())
         if (v.name != first) sendMessage(mSliceViews.stateOf(v, seq));
+    refreshPlaneOutlines(seq);  // the 3D view's outlines follow the views
 }
 
 void Session::dropSliceViews(std::uint32_t seq) {
     for (const SliceView& v : mSliceViews.views()) sendMessage(protocol::ViewRemoved{seq, v.name});
     mSliceViews.clear();
+    mState.planeOutlines.clear();  // the caller submits the new dataset's state
 }
 
 void Session::pickOnView(const protocol::Pick& m) {

@@ -579,6 +579,27 @@ TEST(ClientMessageDecoder, BodylessMessagesDecode) {
     EXPECT_TRUE(std::holds_alternative<GetStats>(clientOk(R"({"type":"get_stats","seq":1})")));
 }
 
+TEST(ClientMessageDecoder, ScreenshotAnnotateIsAnOptionalBool) {
+    EXPECT_FALSE(std::get<Screenshot>(clientOk(R"({"type":"screenshot","seq":1})")).annotate);
+    EXPECT_TRUE(std::get<Screenshot>(clientOk(R"({"type":"screenshot","seq":1,"annotate":true})"))
+                    .annotate);
+    EXPECT_CLIENT_REFUSED(R"({"type":"screenshot","seq":1,"annotate":1})", E::BadValue, "annotate");
+    EXPECT_CLIENT_REFUSED(R"({"type":"screenshot","seq":1,"annotate":"yes"})", E::BadValue,
+                          "annotate");
+}
+
+TEST(ClientMessageDecoder, SetOverlaysSlicePlanesIsAnOptionalBoolOffByDefault) {
+    EXPECT_FALSE(std::get<SetOverlays>(clientOk(R"({"type":"set_overlays","seq":1})")).slicePlanes);
+    EXPECT_TRUE(
+        std::get<SetOverlays>(clientOk(R"({"type":"set_overlays","seq":1,"slice_planes":true})"))
+            .slicePlanes);
+    EXPECT_CLIENT_REFUSED(R"({"type":"set_overlays","seq":1,"slice_planes":"on"})", E::BadValue,
+                          "slice_planes");
+    EXPECT_CLIENT_REFUSED(R"({"type":"set_overlays","seq":1,"slice_planes":[true]})", E::BadValue,
+                          "slice_planes");
+    EXPECT_CLIENT_REFUSED(R"({"type":"set_overlays","slice_planes":true})", E::MissingField, "seq");
+}
+
 TEST(ClientMessageDecoder, AddMeshDefaultsAndReadsItsTransform) {
     const auto plain = std::get<AddMesh>(
         clientOk(R"({"type":"add_mesh","seq":1,"name":"a","source":"demo:plate"})"));

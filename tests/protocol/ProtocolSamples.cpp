@@ -59,6 +59,7 @@ std::vector<ClientMessage> clientSamples() {
     s.push_back(SetQuality{16, 0.25, 2.0, Encoding::Png, 95});
     s.push_back(RequestStill{17});
     s.push_back(Screenshot{18});
+    s.push_back(Screenshot{18, true});
     s.push_back(Pick{19, 640, 360});
     s.push_back(GetStats{20});
     s.push_back(FrameAck{21, 99});
@@ -131,6 +132,7 @@ std::vector<ClientMessage> clientSamples() {
                               std::array<Vec3, 3>{Vec3{1, 1, 0}, Vec3{-1, 1, 0}, Vec3{0, 0, 1}}},
                 Interpolation::Trilinear,
                 "box"});
+    s.push_back(SetOverlays{44, true});
     return s;
 }
 
@@ -171,8 +173,9 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(PickResult{10, true, {0.1, -0.2, 0.3}, {12, 34, 56}, 1234.5});
     s.push_back(PickResult{11, false, {}, {}, 0});
     s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3, std::nullopt});
-    s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3,
-                      SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 3000, 8000, 9500, 77, 4, 1.25}});
+    s.push_back(Stats{
+        12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3,
+        SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 3000, 8000, 9500, 77, 4, 1.25}});
     s.push_back(SessionJoined{13, "session-42", SessionRole::Viewer, 2});
     s.push_back(ServerBye{"idle_timeout"});
     s.push_back(MeshAdded{25, "screw", 128});

@@ -55,7 +55,7 @@ TEST(ClientMessageRoundTrip, DefaultConstructedMessagesSurvive) {
     const ClientMessage defaults[] = {Hello{},       ListDatasets{}, SetCamera{},    SetLight{},
                                       SetViewport{}, SetQuality{},   RequestStill{}, Screenshot{},
                                       Pick{},        GetStats{},     FrameAck{},     CancelTask{},
-                                      ClientBye{}};
+                                      ClientBye{},   SetOverlays{}};
     for (const ClientMessage& message : defaults) {
         auto decoded = decodeClientMessage(encodeClientMessage(message));
         ASSERT_TRUE(decoded) << typeOf(message) << ": " << decoded.error().message;

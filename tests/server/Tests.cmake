@@ -206,3 +206,21 @@ foreach(test ScriptCompletesOnAStreamThatNeverFails FailureAtEveryOperationEndsT
         COMMAND obscura_session_stream_tests --gtest_filter=SessionStreamGLTest.${test})
     set_tests_properties(SessionStreamGLTest.${test} PROPERTIES TIMEOUT 600)
 endforeach()
+
+# Slice planes in the 3D view and annotated screenshots (issue 19,
+# set_overlays and screenshot {annotate}, docs/mpr.md sections 10-11).
+add_executable(obscura_overlay_tests server/SlicePlanesGLTest.cpp
+    server/AnnotatedScreenshotGLTest.cpp server/ServerProcess.cpp)
+target_link_libraries(obscura_overlay_tests PRIVATE obscura_client obscura_warnings
+    GTest::gtest_main nlohmann_json::nlohmann_json obscura::oiio)
+target_include_directories(obscura_overlay_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(obscura_overlay_tests PRIVATE
+    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>"
+    OBSCURA_DATA_DIR="${OBSCURA_DATA_DIR}")
+add_dependencies(obscura_overlay_tests obscura-server)
+foreach(test SlicePlanesGLTest.PlanesAreOffByDefaultAndFollowTheViews
+        SlicePlanesGLTest.SlicedScreenshotHasThePixelsOfAWholeOne
+        AnnotatedScreenshotGLTest.TheChecksummedStillIsUnchangedAndTheCopyDiffersAtTheEdges)
+    add_test(NAME ${test} COMMAND obscura_overlay_tests --gtest_filter=${test})
+    set_tests_properties(${test} PROPERTIES TIMEOUT 180)
+endforeach()

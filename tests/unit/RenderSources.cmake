@@ -17,6 +17,7 @@ target_sources(obscura_unit_tests PRIVATE
     unit/LinkedViewsTest.cpp
     unit/MeasurementTest.cpp
     unit/OrientationLabelsTest.cpp
+    unit/ScreenshotAnnotationTest.cpp
     unit/RegionStatisticsTest.cpp
     unit/SliceGoldenTest.cpp
     unit/SliceRendererTest.cpp

@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import {createHash} from 'node:crypto';
 import {test} from 'node:test';
 
-import {buildUploadChunk, crc32, FrameFlags, parseFrame, ProtocolError, toBase64} from '../../client/web/js/protocol.js';
+import {buildUploadChunk, crc32, FrameFlags, messages, parseFrame, ProtocolError, toBase64} from '../../client/web/js/protocol.js';
 import {sha256HexOfBytes} from '../../client/web/js/sha256.js';
 
 function frame({
@@ -117,4 +117,15 @@ test('crc32, base64 and the fallback sha256 match their references', () => {
             sha256HexOfBytes(bytes), createHash('sha256').update(bytes).digest('hex'),
             `length ${n}`);
     }
+});
+
+test('set_overlays, screenshot {annotate} and the annotated flag (PROTOCOL.md 4.1, 5)', () => {
+    assert.deepEqual(messages.setOverlays(true), {type: 'set_overlays', slice_planes: true});
+    assert.deepEqual(messages.setOverlays(false), {type: 'set_overlays', slice_planes: false});
+    assert.deepEqual(messages.screenshot(), {type: 'screenshot'});
+    assert.deepEqual(messages.screenshot(true), {type: 'screenshot', annotate: true});
+    assert.equal(FrameFlags.ANNOTATED, 32);
+    const flags = FrameFlags.FINAL | FrameFlags.SCREENSHOT | FrameFlags.ANNOTATED;
+    const {header} = parseFrame(frame({encoding: 2, flags, payload: new Uint8Array(5)}));
+    assert.equal(header.flags & FrameFlags.ANNOTATED, FrameFlags.ANNOTATED);
 });

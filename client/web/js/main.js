@@ -23,6 +23,7 @@ import {TfEditor} from './tfEditor.js';
 import {Uploader} from './upload.js';
 import {SliceViews} from './sliceViews.js';
 import {Viewer} from './viewer.js';
+import {ViewOverlays} from './viewOverlays.js';
 
 const SEND_ORDER = ['viewport', 'quality', 'method', 'tf', 'light', 'camera'];
 const STATS_POLL_MS = 2000;
@@ -50,7 +51,7 @@ class App {
         this.uploader = new Uploader(this.connection);
         this.screenshot = new Screenshot({
             request: () => this.dataset && this.connection.isReady &&
-                this.connection.send(messages.screenshot()),
+                this.connection.send(messages.screenshot(this.overlays.annotate)),
             onSaved: (s) => this.notices.note(`Screenshot saved: ${s.fileName}`),
             onError: (text) => this.notices.error(text),
         });
@@ -78,6 +79,8 @@ class App {
 
         // Axial, coronal and sagittal slice views beside the 3D view (sliceViews.js).
         this.slices = new SliceViews($('slices'), this.connection, this.notices);
+        // Planes in the 3D view, annotated screenshots (viewOverlays.js).
+        this.overlays = new ViewOverlays($('shot'), this.connection, this.notices);
         this.wireConnection();
         this.wireViewer();
         this.wirePage();
@@ -343,6 +346,7 @@ class App {
         c.addEventListener('frame', (e) => {
             const {buffer, epoch} = e.detail;
             if (this.slices.handleFrame(buffer, epoch)) return;  // a slice view's frame
+            if (this.overlays.handleFrame(buffer)) return;       // an annotated screenshot copy
             // An ack belongs to the socket the frame came on.
             this.viewer.handleFrame(
                 buffer, (id) => c.epoch === epoch && c.send(messages.frameAck(id)), epoch);

@@ -16,6 +16,7 @@ export const FrameFlags = Object.freeze({
     PROGRESSIVE: 1 << 2,
     CHECKSUM: 1 << 3,
     SCREENSHOT: 1 << 4,
+    ANNOTATED: 1 << 5,  // screenshot {annotate}: the annotated copy, no checksum
 });
 
 export const ENCODINGS = Object.freeze(['raw', 'jpeg', 'png']);
@@ -174,7 +175,8 @@ export const messages = {
     setMethod: (name, parameters) => ({type: 'set_method', name, parameters}),
     setQuality: (quality) => ({type: 'set_quality', ...quality}),
     requestStill: () => ({type: 'request_still'}),
-    screenshot: () => ({type: 'screenshot'}),
+    screenshot: (annotate = false) =>
+        (annotate ? {type: 'screenshot', annotate: true} : {type: 'screenshot'}),
     getStats: () => ({type: 'get_stats'}),
     frameAck: (frameId, viewId = 0) =>
         (viewId ? {type: 'frame_ack', frame_id: frameId, view_id: viewId}
@@ -195,11 +197,14 @@ export const messages = {
     setView: (view) => ({type: 'set_view', ...view}),
     removeView: (view) => ({type: 'remove_view', view}),
     measure: (kind, points, id) => ({type: 'measure', kind, points, id}),
+    // The 3D view's overlays (docs/mpr.md section 10).
+    setOverlays: (slicePlanes) => ({type: 'set_overlays', slice_planes: !!slicePlanes}),
 };
 
 // Messages that change what is rendered: their seq is what frames reflect.
 export const RENDER_INPUTS = new Set([
-    'set_viewport', 'set_camera', 'set_light', 'set_tf', 'set_method', 'set_quality', 'open_dataset'
+    'set_viewport', 'set_camera', 'set_light', 'set_tf', 'set_method', 'set_quality', 'open_dataset',
+    'set_overlays'
 ]);
 
 // Human-readable text of an error message.

@@ -167,9 +167,13 @@ struct RequestStill {
 };
 
 // Renders a final-quality lossless frame: PNG with the pixel checksum.
+// `annotate`: a second frame follows with the same id, flag `annotated`,
+// the same pixels with burned-in annotations (orientation, scale, method,
+// preset); the first frame, which carries the checksum, is never changed.
 struct Screenshot {
     static constexpr std::string_view TYPE = "screenshot";
     std::uint32_t seq = 0;
+    bool annotate = false;
     bool operator==(const Screenshot&) const = default;
 };
 
@@ -359,12 +363,22 @@ struct Measure {
     bool operator==(const Measure&) const = default;
 };
 
+// What the 3D view draws over the volume (docs/mpr.md section 10).
+// `slice_planes`: each slice view's plane, clipped to the volume box, as an
+// outline in the view's colour. Off until a client turns it on.
+struct SetOverlays {
+    static constexpr std::string_view TYPE = "set_overlays";
+    std::uint32_t seq = 0;
+    bool slicePlanes = false;
+    bool operator==(const SetOverlays&) const = default;
+};
+
 using ClientMessage =
     std::variant<Hello, Auth, ListDatasets, OpenDataset, UploadBegin, UploadChunk, UploadEnd,
                  SetCamera, SetLight, SetTransferFunction, SetMethod, SetViewport, SetQuality,
                  RequestStill, Screenshot, Pick, GetStats, FrameAck, JoinSession, CancelTask,
                  ClientBye, AddMesh, RemoveMesh, CreateShare, RevokeShare, SearchStudies,
-                 OpenSeries, ListPresets, SetView, RemoveView, Measure>;
+                 OpenSeries, ListPresets, SetView, RemoveView, Measure, SetOverlays>;
 
 // The seq of any client message.
 inline std::uint32_t seqOf(const ClientMessage& message) {

@@ -32,5 +32,9 @@ class FrameEncoder {
 // PNG through OpenImageIO (RGBA8).
 Result<std::vector<std::uint8_t>> encodePng(std::span<const std::uint8_t> rgba, int width,
                                             int height);
+// A PNG this server wrote back to RGBA8 pixels (top row first), for the
+// annotated copy of a screenshot; fails unless it is exactly width x height.
+Result<std::vector<std::uint8_t>> decodePng(std::span<const std::uint8_t> png, int width,
+                                            int height);
 
 }  // namespace obscura

@@ -22,12 +22,18 @@
 #include "obscura/protocol/RateLimiter.h"
 #include "obscura/protocol/SequenceChecker.h"
 #include "obscura/protocol/ServerMessages.h"
+#include "obscura/render/ScreenshotAnnotation.h"
 #include "obscura/session/FrameSink.h"
 #include "obscura/session/SessionContext.h"
 #include "obscura/session/SliceViewSet.h"
 #include "obscura/session/ViewState.h"
 
 namespace obscura {
+
+// The slot of a screenshot's annotated copy (AnnotationHandlers.cpp): it
+// shares the screenshot's frame id and holds no flow-control window slot,
+// so dropping it gives nothing back.
+inline constexpr FrameSlot ANNOTATED_COPY_SLOT = FrameSlot{1} << 63;
 
 class Session : public std::enable_shared_from_this<Session>,
                 public ConnectionHandler,
@@ -122,6 +128,9 @@ class Session : public std::enable_shared_from_this<Session>,
     void on(std::uint32_t seq, const protocol::SetView& m);
     void on(std::uint32_t seq, const protocol::RemoveView& m);
     void on(std::uint32_t seq, const protocol::Measure& m);
+    // Overlays of the 3D view: slice planes (issue 19; OverlayHandlers.cpp,
+    // docs/mpr.md section 10).
+    void on(std::uint32_t seq, const protocol::SetOverlays& m);
     // --- End of the handler table -----------------------------------------
 
     // --- Sending and closing (Session.cpp) --------------------------------
@@ -159,8 +168,9 @@ class Session : public std::enable_shared_from_this<Session>,
     void sendFrame(std::uint32_t frameId, const FrameBytes& bytes, std::uint16_t viewId = 0);
     // A frame that will never reach the client gives back its window slot.
     void releaseFrame(std::uint32_t frameId, std::uint16_t viewId = 0);
-    // request_still and screenshot: within max_still_pixels, one waiting at a time.
-    void requestStill(std::uint32_t seq, bool screenshot);
+    // request_still and screenshot: within max_still_pixels, one waiting at
+    // a time. False: refused (the error is sent).
+    bool requestStill(std::uint32_t seq, bool screenshot);
 
     // --- Uploads and the PACS (UploadHandlers.cpp, PacsHandlers.cpp) ------
     void abandonUpload();
@@ -214,6 +224,24 @@ class Session : public std::enable_shared_from_this<Session>,
     bool mViewsEnabled = false;  // hello asked for "views"
     std::uint32_t mSliceRendersRunning = 0;
     bool mMeasuring = false;  // a region measurement is on the pool
+
+    // --- Slice planes in the 3D view (OverlayHandlers.cpp) ----------------
+    // Recomputes mState.planeOutlines from the slice views; a change goes
+    // to the render service as a new state answering seq.
+    void refreshPlaneOutlines(std::uint32_t seq);
+    bool mSlicePlanes = false;  // set_overlays slice_planes
+
+    // --- Annotated screenshots (AnnotationHandlers.cpp) -------------------
+    // screenshot {annotate}: what to write on it, from the state it asked
+    // for; the screenshot frame answering `seq`, once sent, gets an
+    // annotated copy made on the blocking pool and sent after it.
+    void armAnnotation(std::uint32_t seq);
+    void annotateScreenshot(const FrameBytes& bytes);
+    struct PendingAnnotation {
+        std::uint32_t seq = 0;
+        ScreenshotAnnotations annotations;
+    };
+    std::optional<PendingAnnotation> mPendingAnnotation;
 };
 
 }  // namespace obscura

@@ -32,6 +32,9 @@ struct ViewState {
     glm::ivec2 viewport{512, 512};
     protocol::SetQuality quality;
     std::vector<MeshInstance> meshes;  // add_mesh / remove_mesh (docs/meshes.md)
+    // The slice views' planes in the 3D view, while set_overlays has
+    // slice_planes on (OverlayHandlers.cpp); empty otherwise.
+    std::vector<PlaneOutline> planeOutlines;
 };
 
 }  // namespace obscura
