@@ -4,6 +4,7 @@
 
 #include "obscura/render/RenderContext.h"
 #include "obscura/volume/LabelVolume.h"
+#include "render/BandScissor.h"
 #include "render/CoreStructures.h"
 #include "render/LabelTexture.h"
 #include "render/RaycastPass.h"
@@ -242,12 +243,10 @@ Status VomMethod::render(RenderContext& context, FrameTarget& target) {
     p.use();
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
-    if (!band.whole()) {
-        glEnable(GL_SCISSOR_TEST);
-        glScissor(0, height - band.end, target.width(), band.end - band.begin);
+    {
+        const BandScissor scissor(band, target);
+        context.drawFullscreenTriangle();
     }
-    context.drawFullscreenTriangle();
-    glDisable(GL_SCISSOR_TEST);
     glUseProgram(0);
     return {};
 }
