@@ -64,7 +64,25 @@ std::size_t pointCount(MeasureKind kind) {
     }
 }
 
-MeasureRegion decodeRegion(ObjectReader& r) {
+// A region given by the measure's two points: only its shape and, for a
+// box, its depth along the view's normal (the server resolves the rest).
+MeasureRegion decodeRegionFromPoints(ObjectReader& r) {
+    MeasureRegion region;
+    region.shape = r.enumeration<RegionShape>("shape");
+    region.fromPoints = true;
+    // Geometry twice would be ambiguous: the points win only when alone.
+    for (const char* key : {"center", "radius", "half_size", "axes"})
+        if (r.has(key)) fail(ErrorCode::BadValue, r.path(key), "not with two points");
+    if (r.has("depth_mm")) {
+        if (region.shape != RegionShape::Box)
+            fail(ErrorCode::BadValue, r.path("depth_mm"), "is for a box");
+        region.depthMm = r.number("depth_mm", 0.0, MAX_REGION_MM);
+    }
+    return region;
+}
+
+MeasureRegion decodeRegion(ObjectReader& r, bool fromPoints) {
+    if (fromPoints) return decodeRegionFromPoints(r);
     MeasureRegion region;
     region.shape = r.enumeration<RegionShape>("shape");
     region.center = r.vec3("center", -MAX_COORDINATE, MAX_COORDINATE);
@@ -164,13 +182,18 @@ void decodeBody(ObjectReader& r, Measure& m) {
     const json* points = r.find("points");
     if (want > 0 && !points) fail(ErrorCode::MissingField, "points", "is required");
     if (points) {
-        const json& list = detail::readArray(*points, "points", want, want);
+        // A region takes none (its `region` says all) or two (centre and rim,
+        // or opposite box corners).
+        const bool region = m.kind == MeasureKind::Region;
+        const json& list = detail::readArray(*points, "points", want, region ? 2 : want);
+        if (region && list.size() == 1)
+            fail(ErrorCode::BadValue, "points", "a region takes 0 or 2 points");
         for (std::size_t i = 0; i < list.size(); ++i)
             m.points.push_back(decodePoint(r, list[i], indexPath("points", i)));
     }
     if (m.kind == MeasureKind::Region) {
         ObjectReader region = r.object("region");
-        m.region = decodeRegion(region);
+        m.region = decodeRegion(region, m.points.size() == 2);
         region.finish();
     } else if (r.has("region")) {
         fail(ErrorCode::BadValue, "region", "is only for kind region");
@@ -211,10 +234,14 @@ void encodeBody(const Measure& m, json& j) {
     }
     if (m.region) {
         const MeasureRegion& g = *m.region;
-        json region = {{"shape", detail::enumName(g.shape)}, {"center", g.center}};
-        if (g.shape == RegionShape::Sphere) {
+        json region = {{"shape", detail::enumName(g.shape)}};
+        if (g.fromPoints) {
+            if (g.depthMm) region["depth_mm"] = *g.depthMm;
+        } else if (g.shape == RegionShape::Sphere) {
+            region["center"] = g.center;
             region["radius"] = g.radius;
         } else {
+            region["center"] = g.center;
             region["half_size"] = g.halfSize;
             if (g.axes) region["axes"] = *g.axes;
         }

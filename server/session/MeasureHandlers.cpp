@@ -2,8 +2,12 @@
 // distances, angles and values at once on the strand (microseconds), region
 // statistics on the blocking pool, one at a time per session (a region may
 // visit up to 67 M voxels).
+#include <algorithm>
+#include <cmath>
+
 #include <boost/asio/post.hpp>
 
+#include "obscura/protocol/ViewFields.h"
 #include "obscura/render/Measurement.h"
 #include "obscura/render/RegionStatistics.h"
 #include "obscura/session/Session.h"
@@ -36,6 +40,64 @@ void putStats(protocol::Measurement& out, const RegionStats& s) {
     out.min = s.min;
     out.max = s.max;
     out.stddev = s.stddev;
+}
+
+// The sphere of a centre and a rim point: the radius is their distance.
+Result<protocol::MeasureRegion> sphereFromPoints(const glm::dvec3& centre, const glm::dvec3& rim) {
+    const double radius = glm::length(rim - centre);
+    if (!(radius > 0.0)) return makeError("the rim point is the centre");
+    if (radius > protocol::MAX_REGION_MM) return makeError("the sphere is too large");
+    protocol::MeasureRegion region;
+    region.shape = protocol::RegionShape::Sphere;
+    region.center = {centre.x, centre.y, centre.z};
+    region.radius = radius;
+    return region;
+}
+
+// The box of two opposite corners clicked on one slice view: its edges run
+// along the image's right, up and normal, it spans the corners in the plane
+// and `depth` mm along the normal, centred on the plane.
+protocol::MeasureRegion boxOnView(const SliceGeometry& view, const glm::dvec3& a,
+                                  const glm::dvec3& b, double depth) {
+    const glm::dvec3 d = b - a;
+    const glm::dvec3 centre = 0.5 * (a + b);
+    protocol::MeasureRegion region;
+    region.shape = protocol::RegionShape::Box;
+    region.center = {centre.x, centre.y, centre.z};
+    region.halfSize = {0.5 * std::abs(glm::dot(d, view.right())),
+                       0.5 * std::abs(glm::dot(d, view.up())), 0.5 * depth};
+    const auto vec = [](const glm::dvec3& v) { return protocol::Vec3{v.x, v.y, v.z}; };
+    region.axes =
+        std::array<protocol::Vec3, 3>{vec(view.right()), vec(view.up()), vec(view.normal())};
+    return region;
+}
+
+// A region given by two points (PROTOCOL.md "measure") in its centre and
+// size form. Box corners must be pixels of one slice view, whose axes the
+// box takes.
+Result<protocol::MeasureRegion> regionFromPoints(const protocol::Measure& m,
+                                                 const std::vector<glm::dvec3>& points,
+                                                 SliceViewSet& views, int maxSidePx,
+                                                 const glm::dvec3& spacing) {
+    if (m.region->shape == protocol::RegionShape::Sphere)
+        return sphereFromPoints(points[0], points[1]);
+    const auto* a = std::get_if<protocol::ViewPixel>(&m.points[0]);
+    const auto* b = std::get_if<protocol::ViewPixel>(&m.points[1]);
+    if (!a || !b || a->view != b->view)
+        return makeError("a box takes two pixels of one slice view");
+    const SliceView* view = views.find(a->view);
+    if (!view) return makeError("no slice view '" + a->view + "'");
+    auto slice = SliceGeometry::of(view->request.plane, maxSidePx);
+    if (!slice) return makeError(slice.message());
+    // Default depth: the slab the view shows, else one voxel (the coarsest
+    // spacing) so that a thin slice still holds a layer of voxel centres.
+    const double depth = m.region->depthMm.value_or(
+        view->request.slabMm > 0.0 ? view->request.slabMm
+                                   : std::max({spacing.x, spacing.y, spacing.z}));
+    protocol::MeasureRegion region = boxOnView(*slice, points[0], points[1], depth);
+    if (std::max(region.halfSize[0], region.halfSize[1]) > protocol::MAX_REGION_MM)
+        return makeError("the box is too large");
+    return region;
 }
 
 }  // namespace
@@ -107,8 +169,15 @@ void Session::on(std::uint32_t seq, const protocol::Measure& m) {
             out.index = protocol::Vec3{v->index.x, v->index.y, v->index.z};
             return sendMessage(out);
         }
-        case protocol::MeasureKind::Region:
-            return measureRegion(seq, m, std::move(out));
+        case protocol::MeasureKind::Region: {
+            if (!m.region->fromPoints) return measureRegion(seq, m, std::move(out));
+            auto region = regionFromPoints(
+                m, points, mSliceViews, sliceViewLimits().slice.maxSidePx, mState.volume->spacing);
+            if (!region) return sendError(seq, ErrorCode::BadValue, region.message(), "points");
+            protocol::Measure resolved = m;
+            resolved.region = *region;
+            return measureRegion(seq, resolved, std::move(out));
+        }
     }
 }
 

@@ -114,12 +114,13 @@ std::vector<ClientMessage> clientSamples() {
                         ""});
     s.push_back(Measure{
         41, MeasureKind::Value, {Vec3{4, 5, 6}}, std::nullopt, Interpolation::Nearest, "v"});
-    s.push_back(Measure{42,
-                        MeasureKind::Region,
-                        {},
-                        MeasureRegion{RegionShape::Sphere, {1, 2, 3}, 7.5, {}, std::nullopt},
-                        Interpolation::Trilinear,
-                        "r1"});
+    s.push_back(Measure{
+        42,
+        MeasureKind::Region,
+        {},
+        MeasureRegion{RegionShape::Sphere, {1, 2, 3}, 7.5, {}, std::nullopt, false, std::nullopt},
+        Interpolation::Trilinear,
+        "r1"});
     s.push_back(
         Measure{43,
                 MeasureKind::Region,
@@ -128,9 +129,31 @@ std::vector<ClientMessage> clientSamples() {
                               {0, 0, 0},
                               0,
                               {5, 6, 7},
-                              std::array<Vec3, 3>{Vec3{1, 1, 0}, Vec3{-1, 1, 0}, Vec3{0, 0, 1}}},
+                              std::array<Vec3, 3>{Vec3{1, 1, 0}, Vec3{-1, 1, 0}, Vec3{0, 0, 1}},
+                              false,
+                              std::nullopt},
                 Interpolation::Trilinear,
                 "box"});
+    // A box drawn on a slice view: two corner pixels and a depth.
+    MeasureRegion drawn;
+    drawn.shape = RegionShape::Box;
+    drawn.fromPoints = true;
+    drawn.depthMm = 2.5;
+    s.push_back(Measure{44,
+                        MeasureKind::Region,
+                        {ViewPixel{"axial", 10, 20}, ViewPixel{"axial", 30.5, 41}},
+                        drawn,
+                        Interpolation::Trilinear,
+                        "b2"});
+    MeasureRegion sphere;
+    sphere.shape = RegionShape::Sphere;
+    sphere.fromPoints = true;
+    s.push_back(Measure{45,
+                        MeasureKind::Region,
+                        {ViewPixel{"coronal", 10, 20}, Vec3{1, 2, 3}},
+                        sphere,
+                        Interpolation::Trilinear,
+                        "s2"});
     return s;
 }
 
@@ -171,8 +194,9 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(PickResult{10, true, {0.1, -0.2, 0.3}, {12, 34, 56}, 1234.5});
     s.push_back(PickResult{11, false, {}, {}, 0});
     s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3, std::nullopt});
-    s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3,
-                      SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 3000, 8000, 9500, 77, 4, 1.25}});
+    s.push_back(Stats{
+        12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3,
+        SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 3000, 8000, 9500, 77, 4, 1.25}});
     s.push_back(SessionJoined{13, "session-42", SessionRole::Viewer, 2});
     s.push_back(ServerBye{"idle_timeout"});
     s.push_back(MeshAdded{25, "screw", 128});

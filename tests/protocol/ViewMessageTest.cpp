@@ -141,6 +141,37 @@ TEST(MeasureDecoder, RegionsAreBounded) {
         E::BadValue, "points");
 }
 
+TEST(MeasureDecoder, RegionsFromTwoPoints) {
+    const auto s = std::get<Measure>(
+        clientOk(measure(R"("kind":"region","points":[{"view":"ax","x":10,"y":20},)"
+                         R"({"view":"ax","x":14,"y":20}],"region":{"shape":"sphere"})")));
+    ASSERT_TRUE(s.region);
+    EXPECT_TRUE(s.region->fromPoints);
+    EXPECT_EQ(s.points.size(), 2u);
+    const auto b = std::get<Measure>(
+        clientOk(measure(R"("kind":"region","points":[[0,0,0],{"view":"ax","x":1,"y":2}],)"
+                         R"("region":{"shape":"box","depth_mm":2.5})")));
+    ASSERT_TRUE(b.region && b.region->depthMm);
+    EXPECT_EQ(*b.region->depthMm, 2.5);
+    const auto noDepth = std::get<Measure>(clientOk(
+        measure(R"("kind":"region","points":[[0,0,0],[1,1,0]],"region":{"shape":"box"})")));
+    EXPECT_FALSE(noDepth.region->depthMm);
+    const std::string two = R"("kind":"region","points":[[0,0,0],[1,0,0]],)";
+    EXPECT_CLIENT_REFUSED(measure(two + R"("region":{"shape":"sphere","radius":1})"), E::BadValue,
+                          "region.radius");
+    EXPECT_CLIENT_REFUSED(measure(two + R"("region":{"shape":"box","center":[0,0,0]})"),
+                          E::BadValue, "region.center");
+    EXPECT_CLIENT_REFUSED(measure(two + R"("region":{"shape":"sphere","depth_mm":1})"), E::BadValue,
+                          "region.depth_mm");
+    EXPECT_CLIENT_REFUSED(measure(two + R"("region":{"shape":"box","depth_mm":-1})"), E::OutOfRange,
+                          "region.depth_mm");
+    EXPECT_CLIENT_REFUSED(measure(two + R"("region":{"shape":"box","depth_mm":1e7})"),
+                          E::OutOfRange, "region.depth_mm");
+    EXPECT_CLIENT_REFUSED(
+        measure(R"("kind":"region","points":[[0,0,0],[1,0,0],[2,0,0]],"region":{"shape":"box"})"),
+        E::TooLarge, "points");
+}
+
 TEST(ViewMembers, HelloPickAndFrameAck) {
     const auto h = std::get<Hello>(
         clientOk(R"({"type":"hello","seq":1,"protocol_version":1,"capabilities":["views","x"]})"));

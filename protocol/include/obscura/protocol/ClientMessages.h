@@ -343,11 +343,17 @@ struct MeasureRegion {
     double radius = 0.0;                      // sphere, mm
     Vec3 halfSize{0.0, 0.0, 0.0};             // box, mm along each axis
     std::optional<std::array<Vec3, 3>> axes;  // box edges; absent: patient axes
+    // Region drawn on a slice view: set when the measure's two points give
+    // the region (sphere: centre and rim; box: opposite corners on one
+    // view), and center/radius/halfSize/axes are unused. depthMm: the box's
+    // extent along the view's normal; absent: the view's slab (or a voxel).
+    bool fromPoints = false;
+    std::optional<double> depthMm;
     bool operator==(const MeasureRegion&) const = default;
 };
 
 // Answered by `measurement`. Points: distance 2, angle 3 (a, vertex, b),
-// value 1, region none (it takes `region`).
+// value 1, region none (it takes `region`) or 2 (region.fromPoints).
 struct Measure {
     static constexpr std::string_view TYPE = "measure";
     std::uint32_t seq = 0;
