@@ -1,8 +1,10 @@
 // Slice views in the web client (issue 19), in Chromium against a real
 // obscura-server: the axial, coronal and sagittal panes show server frames
 // with the orientation labels of view_state, window/level edits re-render
-// them, a click on one view moves the others (linked picking), and the
-// distance and angle tools list the server's measurements.
+// them, a click on one view moves the others (linked picking), the
+// distance and angle tools list the server's measurements, and the value,
+// sphere and box tools list the server's values and region statistics,
+// checked against the lattice of the phantom's voxel centres.
 
 import assert from 'node:assert/strict';
 import {after, before, test} from 'node:test';
@@ -144,5 +146,150 @@ test('distance and angle tools list the server measurements', async () => {
     await angle.first().waitFor({timeout: 30000});
     const degrees = Number(/angle ([0-9.]+)/.exec(await angle.first().textContent())?.[1]);
     assert.ok(Math.abs(degrees - 90) < 0.5, `angle ${degrees}`);
+    assert.deepEqual(pageErrors, []);
+});
+
+// Measurements sent by the page, captured from the connection.
+async function captureMeasurements() {
+    await page.evaluate(() => {
+        window.__measurements = [];
+        window.obscura.connection.addEventListener(
+            'measurement', (e) => window.__measurements.push(e.detail.message));
+    });
+}
+
+// The CSS pixel of the axial pane that shows patient point (x, y) on its
+// plane (the pane is drawn 1:1; axial: step_x along +x, step_y along +y).
+async function axialPixelOf(x, y) {
+    const map = await page.evaluate(() => window.obscura.slices.states.get('axial').pixel_to_patient);
+    return [(x - map.top_left[0]) / map.step_x[0], (y - map.top_left[1]) / map.step_y[1]];
+}
+
+// Voxel centres of demo:phantom:32 (1 mm spacing, identity direction, grid
+// origin `origin`) inside a region, by the server's rule: the closed region
+// with a tolerance of 1e-9 of its size (docs/mpr.md section 6).
+function latticeCount(origin, inside) {
+    let n = 0;
+    for (let k = 0; k < 32; ++k)
+        for (let j = 0; j < 32; ++j)
+            for (let i = 0; i < 32; ++i)
+                if (inside([origin[0] + i, origin[1] + j, origin[2] + k])) ++n;
+    return n;
+}
+
+const statsOf = (text) => {
+    const m = /mean (-?[0-9.]+) (.+?), min (-?[0-9.]+), max (-?[0-9.]+), SD ([0-9.]+), (\d+) voxels/.exec(
+        text);
+    assert.ok(m, `no statistics in "${text}"`);
+    return {mean: Number(m[1]), unit: m[2], min: Number(m[3]), max: Number(m[4]), sd: Number(m[5]),
+            count: Number(m[6])};
+};
+
+// Inside the phantom's brain, away from its inner structures, the grey is
+// skull + brain = (1.0 - 0.8) * 255 = 51 (Kak & Slaney's table, modified
+// levels): normalised (0.3, -0.4) on the axial plane through the centre.
+const BRAIN = 51;
+let origin = null;
+
+// The region tests need a volume of known geometry: open the 32^3 phantom
+// and wait for the axial view's state for it.
+async function openPhantom() {
+    await page.evaluate(() => {
+        const c = window.obscura.connection;
+        window.__opened = false;
+        window.__axialState = false;
+        c.addEventListener('dataset_opened', () => (window.__opened = true));
+        c.addEventListener('view_state', (e) => {
+            if (window.__opened && e.detail.message.view === 'axial') window.__axialState = true;
+        });
+        window.obscura.open('demo:phantom:32');
+    });
+    await page.waitForFunction(() => window.__axialState, null, {timeout: 60000, polling: 50});
+}
+
+test('the value tool lists the value at a clicked point with its voxel', async () => {
+    await openPhantom();
+    await captureMeasurements();
+    await page.selectOption('select[name=slice-tool]', 'value');
+    const before = await page.locator('.measurements li[data-kind=value]').count();
+    await clickPane('axial', 96, 96);
+    const item = page.locator('.measurements li[data-kind=value]').nth(before);
+    await item.waitFor({timeout: 30000});
+    const text = await item.textContent();
+    const m = await page.evaluate(() => window.__measurements.at(-1));
+    assert.equal(m.kind, 'value');
+    // The page shows the server's value, voxel and unit (synthetic: data units).
+    assert.match(text, new RegExp(`value ${m.value.toFixed(1)} data units at voxel \\(${
+                                      m.voxel.join(', ')}\\)`));
+    // The centre of the phantom is brain.
+    assert.ok(Math.abs(m.value - BRAIN) < 0.5, `value at the centre ${m.value}`);
+    // The grid origin: patient point minus its continuous index (1 mm voxels).
+    origin = m.points[0].map((p, i) => p - m.index[i]);
+    assert.ok(origin.every((o) => Math.abs(o) < 1e-6), `phantom origin ${origin}`);
+});
+
+test('the sphere tool: centre and rim clicks give the voxels within the radius', async () => {
+    const z = await page.evaluate(() => window.obscura.slices.states.get('axial').center[2]);
+    const target = [16 * 1.3 - 0.5, 16 * 0.6 - 0.5];  // normalised (0.3, -0.4)
+    const [u, v] = await axialPixelOf(...target);
+    await page.selectOption('select[name=slice-tool]', 'sphere');
+    await clickPane('axial', u, v);
+    await clickPane('axial', u + 14, v);  // 14 pixels of 1/6 mm: r = 2.33 mm
+    const item = page.locator('.measurements li[data-tool=sphere]');
+    await item.first().waitFor({timeout: 30000});
+    const stats = statsOf(await item.first().textContent());
+    const m = await page.evaluate(() => window.__measurements.at(-1));
+    const [c, rim] = m.points;
+    assert.ok(Math.abs(c[2] - z) < 1e-9, 'the centre is on the axial plane');
+    const r = Math.hypot(rim[0] - c[0], rim[1] - c[1], rim[2] - c[2]);
+    assert.ok(Math.abs(r - 14 / 6) < 0.2, `radius ${r} mm`);
+    const tol = 1e-9 * r;
+    const expected = latticeCount(
+        origin, (p) => Math.hypot(p[0] - c[0], p[1] - c[1], p[2] - c[2]) <= r + tol);
+    assert.equal(stats.count, expected);
+    assert.equal(m.count, expected);
+    assert.ok(expected > 20, `${expected} voxels`);
+    // A uniform part of the brain: every voxel is 51.
+    assert.deepEqual([stats.mean, stats.min, stats.max, stats.sd], [BRAIN, BRAIN, BRAIN, 0]);
+    // The finished circle is drawn on the overlay at its rim.
+    const drawn = await page.evaluate(([x, y]) => {
+        const o = document.querySelector('.slice-pane[data-view=axial] .slice-overlay');
+        const d = o.getContext('2d').getImageData(Math.round(x) - 2, Math.round(y) - 2, 5, 5).data;
+        let n = 0;
+        for (let i = 3; i < d.length; i += 4) n += d[i] > 0 ? 1 : 0;
+        return n;
+    }, [u + 14, v]);
+    assert.ok(drawn > 0, 'the sphere is drawn on the axial overlay');
+});
+
+test('the box tool: two corners on the slice, one voxel deep by default', async () => {
+    const target = [16 * 1.3 - 0.5, 16 * 0.6 - 0.5];
+    const [u, v] = await axialPixelOf(...target);
+    await page.selectOption('select[name=slice-tool]', 'box');
+    await clickPane('axial', u - 13, v - 9);
+    await clickPane('axial', u + 11, v + 16);
+    const item = page.locator('.measurements li[data-tool=box]');
+    await item.first().waitFor({timeout: 30000});
+    const stats = statsOf(await item.first().textContent());
+    const m = await page.evaluate(() => window.__measurements.at(-1));
+    const [a, b] = m.points;
+    const zc = 0.5 * (a[2] + b[2]);
+    const half = [Math.abs(b[0] - a[0]) / 2, Math.abs(b[1] - a[1]) / 2, 0.5];  // 1 mm deep
+    const mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), zc];
+    const tol = 1e-9 * Math.max(...half);
+    const expected = latticeCount(
+        origin, (p) => p.every((x, i) => Math.abs(x - mid[i]) <= half[i] + tol));
+    assert.equal(stats.count, expected);
+    // Columns of voxel centres in the rectangle (4 mm x 4.2 mm), two planes
+    // deep: the axial plane lies halfway between voxel planes 15 and 16.
+    assert.ok(expected >= 2 * 4 * 4, `${expected} voxels`);
+    assert.deepEqual([stats.mean, stats.min, stats.max, stats.sd], [BRAIN, BRAIN, BRAIN, 0]);
+    // A depth typed in the panel is sent and used: 3 mm holds 4 planes.
+    await page.fill('input[name=slice-box-depth]', '3');
+    await clickPane('axial', u - 13, v - 9);
+    await clickPane('axial', u + 11, v + 16);
+    await item.nth(1).waitFor({timeout: 30000});
+    assert.equal(statsOf(await item.nth(1).textContent()).count, 2 * expected);
+    await page.fill('input[name=slice-box-depth]', '');
     assert.deepEqual(pageErrors, []);
 });

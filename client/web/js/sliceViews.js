@@ -3,7 +3,8 @@
 // view_id; this module draws those frames, acknowledges them per view,
 // overlays the orientation labels and reference lines of view_state, sends
 // window/level and slab edits (set_view), clicks as linked picks, and hosts
-// the measurement tool. No geometry is computed here: view_state carries it.
+// the measurement tool (which draws its shapes on the overlays). No
+// geometry is computed here: view_state carries it.
 
 import {el, field} from './dom.js';
 import {MeasurementTool} from './measurements.js';
@@ -33,7 +34,10 @@ export class SliceViews {
         const grid = el('div', {class: 'slice-grid'});
         for (const name of VIEWS) grid.append(this.buildPane(name));
         root.append(grid);
-        this.tool = new MeasurementTool(root, connection, {onPending: () => this.drawOverlays()});
+        this.tool = new MeasurementTool(root, connection, {
+            onPending: () => this.drawOverlays(),
+            viewKey: (view) => this.sliceKey(view),
+        });
         connection.addEventListener('welcome', () => this.forget());
         connection.addEventListener('dataset_opened', (e) => this.open(e.detail.message.dataset));
         connection.addEventListener('view_state', (e) => this.onState(e.detail.message));
@@ -68,6 +72,10 @@ export class SliceViews {
         }
         box.append(el('span', {class: 'slice-name'}, name));
         overlay.addEventListener('click', (e) => this.click(name, e));
+        overlay.addEventListener('mousemove', (e) => {
+            const p = this.pixelOf(name, e);
+            if (p) this.tool.setHover(p);
+        });
         this.panes.set(name, {canvas, overlay, labels, box, frames: 0});
         return box;
     }
@@ -156,17 +164,30 @@ export class SliceViews {
         }
     }
 
-    // Image pixel of a click on a pane (the canvas may be drawn scaled).
-    click(name, e) {
+    // Image pixel of a mouse event on a pane (the canvas may be drawn scaled).
+    pixelOf(name, e) {
         const s = this.states.get(name);
-        if (!s) return;
+        if (!s) return null;
         const rect = e.currentTarget.getBoundingClientRect();
         const x = Math.min(s.width - 1e-3, Math.max(0, (e.clientX - rect.left) * s.width / rect.width));
         const y = Math.min(s.height - 1e-3, Math.max(0, (e.clientY - rect.top) * s.height / rect.height));
+        return {view: name, x, y};
+    }
+
+    click(name, e) {
+        const p = this.pixelOf(name, e);
+        if (!p) return;
         if (this.tool.tool === 'pick')
-            this.connection.send(messages.pick(Math.floor(x), Math.floor(y), name));
+            this.connection.send(messages.pick(Math.floor(p.x), Math.floor(p.y), name));
         else
-            this.tool.addPoint({view: name, x, y});
+            this.tool.addPoint(p);
+    }
+
+    // The slice a view shows (its plane and zoom): measured shapes stay on
+    // the slice they were drawn on and hide when a pick moves the view.
+    sliceKey(name) {
+        const s = this.states.get(name);
+        return s ? JSON.stringify([s.center, s.normal, s.up, s.fov, s.width, s.height]) : '';
     }
 
     // Reference lines of the other views and the measurement clicks so far:
@@ -186,9 +207,7 @@ export class SliceViews {
                 ctx.lineTo(line.to[0] * sx, line.to[1] * sy);
                 ctx.stroke();
             }
-            ctx.fillStyle = '#ff0';
-            for (const p of this.tool.pending)
-                if (p.view === name) ctx.fillRect(p.x * sx - 2, p.y * sy - 2, 4, 4);
+            this.tool.draw(ctx, name, sx, sy);
         }
     }
 }
