@@ -100,6 +100,9 @@ void decodeBody(ObjectReader& r, Datasets& m) {
 void decodeBody(ObjectReader& r, DatasetOpened& m) {
     m.dataset = decodeDataset(r, "dataset");
     m.preset = r.string("preset", true, "");
+    if (r.has("patient_to_world"))
+        m.patientToWorld = detail::readNumbers<9>(r.require("patient_to_world"), "patient_to_world",
+                                                  -1.0 - 1e-6, 1.0 + 1e-6);
 }
 
 void decodeBody(ObjectReader& r, UploadAccepted& m) {

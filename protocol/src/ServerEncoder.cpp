@@ -43,6 +43,7 @@ void encodeBody(const Datasets& m, json& j) {
 void encodeBody(const DatasetOpened& m, json& j) {
     j["dataset"] = detail::encodeDatasetInfo(m.dataset);
     if (!m.preset.empty()) j["preset"] = m.preset;
+    if (m.patientToWorld) j["patient_to_world"] = *m.patientToWorld;
 }
 
 void encodeBody(const UploadAccepted& m, json& j) {

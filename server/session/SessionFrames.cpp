@@ -3,9 +3,12 @@
 // every frame that will never reach the client gives its window slot back.
 // Also the blocking pool, where loading happens off the strand.
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 #include <spdlog/spdlog.h>
 #include <boost/asio/post.hpp>
+#include <glm/glm.hpp>
 
 #include "obscura/render/Scene.h"
 #include "obscura/render/TfPresetLibrary.h"
@@ -22,6 +25,31 @@ float boundingRadius(const Volume& volume) {
     Scene scene;
     scene.volume = std::shared_ptr<const Volume>(&volume, [](const Volume*) {});
     return scene.boundingRadius();
+}
+
+// Where patient directions point in the 3D view's world frame (the client's
+// orientation cube): world = volumeToWorld * local and patient = direction *
+// local, so world = volumeToWorld * direction^-1 * patient. Made orthonormal
+// (Gram-Schmidt) so a sheared header still gives a rotation.
+std::array<double, 9> patientToWorld(const Volume& volume) {
+    Scene scene;
+    scene.volume = std::shared_ptr<const Volume>(&volume, [](const Volume*) {});
+    const glm::dmat3 d = volume.direction;
+    const bool invertible = std::abs(glm::determinant(d)) > 1e-12;
+    glm::dmat3 m = glm::dmat3(scene.volumeToWorld()) * (invertible ? glm::inverse(d) : d);
+    glm::dvec3 a = m[0], b = m[1], c = m[2];
+    if (glm::length(a) < 1e-9) return {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    a = glm::normalize(a);
+    b -= glm::dot(b, a) * a;
+    if (glm::length(b) < 1e-9) return {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    b = glm::normalize(b);
+    c = glm::cross(a, b) * (glm::dot(glm::cross(a, b), c) < 0.0 ? -1.0 : 1.0);
+    m = glm::dmat3(a, b, c);
+    std::array<double, 9> out{};
+    for (int row = 0; row < 3; ++row)
+        for (int col = 0; col < 3; ++col)
+            out[static_cast<std::size_t>(row * 3 + col)] = m[col][row];
+    return out;
 }
 
 }  // namespace
@@ -55,7 +83,8 @@ void Session::showDataset(std::uint32_t seq, const LoadedDataset& loaded,
     s.camera = Camera::orbit(30.0f, 20.0f, 2.6f, boundingRadius(*s.volume));
     mHasDataset = true;
     dropSliceViews(seq);
-    sendMessage(protocol::DatasetOpened{seq, loaded.info, tf ? preset : std::string()});
+    sendMessage(protocol::DatasetOpened{seq, loaded.info, tf ? preset : std::string(),
+                                        patientToWorld(*s.volume)});
     submitState(std::max(seq, mLastSeq));
 }
 

@@ -212,6 +212,8 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(Studies{26, {study, PacsStudy{"2.25.1", "", "", "", {}}}});
     s.push_back(Studies{27, {}});
     s.push_back(DatasetOpened{30, headOpened, "ct-bone"});
+    s.push_back(
+        DatasetOpened{31, headOpened, "", std::array<double, 9>{1, 0, 0, 0, 0, 1, 0, -1, 0}});
     TfPreset bone{"ct-bone-hu",
                   "CT bone (HU)",
                   "CT",

@@ -220,5 +220,19 @@ TEST(ViewServerMessages, ViewStateAndMeasurementAreChecked) {
         E::OutOfRange, "angle_degrees");
 }
 
+TEST(ViewServerMessages, DatasetOpenedPatientToWorldIsARotationsNumbers) {
+    const std::string head =
+        R"({"type":"dataset_opened","seq":1,"dataset":{"id":"a","dims":[1,1,1],"type":"uint8"})";
+    const auto m = decodeServerMessage(head + R"(,"patient_to_world":[1,0,0,0,0,1,0,-1,0]})");
+    ASSERT_TRUE(m);
+    const auto& opened = std::get<DatasetOpened>(m->message);
+    ASSERT_TRUE(opened.patientToWorld);
+    EXPECT_EQ((*opened.patientToWorld)[5], 1.0);
+    EXPECT_FALSE(std::get<DatasetOpened>(decodeServerMessage(head + "}")->message).patientToWorld);
+    EXPECT_FALSE(decodeServerMessage(head + R"(,"patient_to_world":[1,0,0,0,1,0,0,0]})"));
+    EXPECT_FALSE(decodeServerMessage(head + R"(,"patient_to_world":[2,0,0,0,1,0,0,0,1]})"));
+    EXPECT_FALSE(decodeServerMessage(head + R"(,"patient_to_world":"I"})"));
+}
+
 }  // namespace
 }  // namespace obscura::protocol

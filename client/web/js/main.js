@@ -12,6 +12,7 @@ import {FIRST_VIEW_METHOD, loadLastSession, saveLastSession} from './lastSession
 import {LightWidget} from './lightWidget.js';
 import {MethodPanel} from './methodPanel.js';
 import {Notices} from './notices.js';
+import {OrientationCube} from './orientationCube.js';
 import {ProgressBar} from './progressBar.js';
 import {DEFAULT_LIMITS, describeError, messages} from './protocol.js';
 import {QualityPanel} from './qualityPanel.js';
@@ -78,6 +79,8 @@ class App {
 
         // Axial, coronal and sagittal slice views beside the 3D view (sliceViews.js).
         this.slices = new SliceViews($('slices'), this.connection, this.notices);
+        // The 3D view's orientation cube and edge labels (orientationCube.js).
+        this.orientation = new OrientationCube($('stage'), this.camera, this.connection);
         this.wireConnection();
         this.wireViewer();
         this.wirePage();

@@ -63,6 +63,9 @@ struct DatasetOpened {
     // The preset (a `presets` name) the server applied to the dataset, so a
     // client shows the transfer function it sees; empty: none or unknown.
     std::string preset = {};  // (defaulted: DatasetOpened{seq, info} stays complete)
+    // Orientation cube and labels of the 3D view: row-major rotation taking a
+    // patient (LPS) direction into the 3D view's world frame (set_camera's).
+    std::optional<std::array<double, 9>> patientToWorld = {};
     bool operator==(const DatasetOpened&) const = default;
 };
 
