@@ -12,6 +12,7 @@ pkg_check_modules(NATIVE_PNG REQUIRED IMPORTED_TARGET libpng)
 add_library(obscura_native_core STATIC
     FrameImage.cpp
     OrbitCamera.cpp
+    OrientationCube.cpp
     Script.cpp
     ScriptRunner.cpp
     SixDofMapping.cpp
@@ -23,6 +24,7 @@ target_link_libraries(obscura_native_core PUBLIC obscura_client obscura_protocol
 add_executable(obscura-client
     ControlPanel.cpp
     FrameTexture.cpp
+    OrientationOverlay.cpp
     RemoteSession.cpp
     SpaceMouseInput.cpp
     ViewerApp.cpp

@@ -209,6 +209,7 @@ void RemoteSession::handle(client::Incoming item) {
     } else if (auto* opened = std::get_if<p::DatasetOpened>(&message)) {
         mView.dataset = opened->dataset;
         mView.datasetPreset = opened->preset;
+        mView.patientToWorld = opened->patientToWorld;
         ++mView.datasetGeneration;
         mView.progress.reset();
     } else if (auto* presets = std::get_if<p::Presets>(&message)) {

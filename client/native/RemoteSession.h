@@ -4,6 +4,7 @@
 // publishes the latest decoded frame and the session state. The UI thread
 // only ever takes a mutex for a copy or a queue push, so it never waits on
 // the socket (PROTOCOL.md flow control: the UI acks a frame once shown).
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -48,7 +49,9 @@ struct SessionView {
     std::optional<protocol::DatasetInfo> dataset;  // the open one
     std::uint32_t datasetGeneration = 0;           // +1 per dataset_opened
     std::string datasetPreset;                     // the preset the server applied to it
-    std::vector<protocol::TfPreset> presets;       // the server's (list_presets)
+    // Patient (LPS) -> the 3D view's world frame, row-major (orientation cube).
+    std::optional<std::array<double, 9>> patientToWorld;
+    std::vector<protocol::TfPreset> presets;  // the server's (list_presets)
     std::optional<protocol::Stats> serverStats;
     std::optional<protocol::Progress> progress;
     std::vector<std::string> errors;  // newest last, at most 8

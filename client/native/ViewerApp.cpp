@@ -13,6 +13,7 @@
 #include "ControlPanel.h"
 #include "FrameTexture.h"
 #include "OrbitCamera.h"
+#include "OrientationOverlay.h"
 #include "RemoteSession.h"
 #include "SpaceMouseInput.h"
 #include "ViewerStats.h"
@@ -327,6 +328,7 @@ class Viewer {
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
+        drawOrientation(view, area);
         if (mPanelVisible) {
             const std::string sixDofStatus =
                 mSpaceMouse ? mSpaceMouse->status() : std::string("USB input off (--no-usb)");
@@ -350,6 +352,20 @@ class Viewer {
             if (!written) std::fprintf(stderr, "obscura-client: %s\n", written.error().c_str());
         }
         glfwSwapBuffers(mWindow);
+    }
+
+    // The orientation cube and edge labels over the image (not in the
+    // screenshot readback, which is taken before ImGui draws).
+    void drawOrientation(const SessionView& view, const PixelRect& area) {
+        if (!view.dataset) return;
+        const Mat3d patientToWorld = view.patientToWorld.value_or(IDENTITY3);
+        const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
+        const float sx = scale.x > 0.0f ? scale.x : 1.0f;
+        const float sy = scale.y > 0.0f ? scale.y : 1.0f;
+        drawOrientationOverlay(*ImGui::GetBackgroundDrawList(), static_cast<float>(area.x) / sx,
+                               static_cast<float>(area.y) / sy, static_cast<float>(area.width) / sx,
+                               static_cast<float>(area.height) / sy,
+                               screenFromPatient(orbitBasis(mCamera.orbit()), patientToWorld));
     }
 
     // The readback happens after the image is drawn and before the panel,
