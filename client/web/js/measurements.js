@@ -51,6 +51,18 @@ export class MeasurementTool {
         root.append(el('label', {}, 'Tool ', this.mode), field('Box depth mm', this.depth),
                     this.list);
         connection.addEventListener('measurement', (e) => this.onResult(e.detail.message));
+        // A refused measurement (shown by the page's notices) leaves no shape.
+        connection.addEventListener('error', (e) => {
+            for (const [id, shape] of this.shapes)
+                if (!shape.done && shape.seq === e.detail.message?.seq) this.shapes.delete(id);
+            this.onPending();
+        });
+    }
+
+    // A new dataset: its views show other slices.
+    forgetShapes() {
+        this.shapes.clear();
+        this.reset();
     }
 
     get tool() { return this.mode.value; }
@@ -70,8 +82,8 @@ export class MeasurementTool {
         if (this.pending.length >= need) {
             const id = `m${++this.count}`;
             const depth = this.depth.value === '' ? NaN : Number(this.depth.value);
-            this.connection.send(measureMessage(this.tool, this.pending, id, depth));
-            this.shapes.set(id, {tool: this.tool, points: this.pending,
+            const seq = this.connection.send(measureMessage(this.tool, this.pending, id, depth));
+            this.shapes.set(id, {tool: this.tool, points: this.pending, seq,
                                  key: this.viewKey(point.view), done: false});
             this.pending = [];
         }

@@ -93,7 +93,7 @@ export class SliceViews {
             this.window.value = String(range[1] - range[0]);
             this.level.value = String(0.5 * (range[0] + range[1]));
         }
-        this.tool.reset();
+        this.tool.forgetShapes();
         this.sendViews();
     }
 
