@@ -349,6 +349,57 @@ TEST_F(SliceViewGLTest, MeasurementsInPatientSpace) {
         measure(p::Measure{0, p::MeasureKind::Region, {}, box, p::Interpolation::Trilinear, ""});
     ASSERT_TRUE(rb && rb->count);
     EXPECT_EQ(*rb->count, 27u);
+
+    // Regions drawn on the axial view (two pixel points): the server's
+    // statistics equal the library's for the region the points give.
+    p::MeasureRegion drawnSphere;
+    drawnSphere.shape = p::RegionShape::Sphere;
+    drawnSphere.fromPoints = true;
+    auto ds = measure(p::Measure{0,
+                                 p::MeasureKind::Region,
+                                 {p::ViewPixel{"axial", 32, 32}, p::ViewPixel{"axial", 32, 40}},
+                                 drawnSphere,
+                                 p::Interpolation::Trilinear,
+                                 "s"});
+    ASSERT_TRUE(ds && ds->count && ds->mean && ds->points.size() == 2);
+    const glm::dvec3 centre(ds->points[0][0], ds->points[0][1], ds->points[0][2]);
+    const glm::dvec3 rim(ds->points[1][0], ds->points[1][1], ds->points[1][2]);
+    EXPECT_NEAR(glm::length(rim - centre), 8.0 * mmPerPixel, 1e-9);
+    auto libSphere = regionStatistics(phantom, SphereRegion{centre, glm::length(rim - centre)});
+    ASSERT_TRUE(libSphere.ok());
+    EXPECT_EQ(*ds->count, libSphere->count);
+    EXPECT_DOUBLE_EQ(*ds->mean, libSphere->mean);
+    // A box from two corners lies along the view (right +x, up -y, normal
+    // -z), one voxel (1 mm) deep by default, or depth_mm.
+    p::MeasureRegion drawnBox;
+    drawnBox.shape = p::RegionShape::Box;
+    drawnBox.fromPoints = true;
+    const p::Measure boxOnAxial{0,
+                                p::MeasureKind::Region,
+                                {p::ViewPixel{"axial", 20, 22}, p::ViewPixel{"axial", 31, 40}},
+                                drawnBox,
+                                p::Interpolation::Trilinear,
+                                "b"};
+    auto db = measure(boxOnAxial);
+    ASSERT_TRUE(db && db->count && db->mean && db->points.size() == 2);
+    const glm::dvec3 c0(db->points[0][0], db->points[0][1], db->points[0][2]);
+    const glm::dvec3 c1(db->points[1][0], db->points[1][1], db->points[1][2]);
+    const glm::dmat3 axes(glm::dvec3(1, 0, 0), glm::dvec3(0, -1, 0), glm::dvec3(0, 0, -1));
+    const auto libBox = [&](double depth) {
+        const glm::dvec3 half(0.5 * std::abs(c1.x - c0.x), 0.5 * std::abs(c1.y - c0.y),
+                              0.5 * depth);
+        return regionStatistics(phantom, BoxRegion{0.5 * (c0 + c1), half, axes});
+    };
+    ASSERT_TRUE(libBox(1.0).ok());
+    EXPECT_EQ(*db->count, libBox(1.0)->count);
+    EXPECT_GT(*db->count, 0u);
+    EXPECT_DOUBLE_EQ(*db->mean, libBox(1.0)->mean);
+    p::Measure deeper = boxOnAxial;
+    deeper.region->depthMm = 5.0;
+    auto dd = measure(deeper);
+    ASSERT_TRUE(dd && dd->count);
+    EXPECT_EQ(*dd->count, libBox(5.0)->count);
+    EXPECT_GT(*dd->count, *db->count);
 }
 
 std::optional<p::ErrorMessage> refusal(Client& c, p::ClientMessage m) {
@@ -413,6 +464,26 @@ TEST_F(SliceViewGLTest, HostileRequestsAreRefusedAndWorkStaysBounded) {
                              p::Interpolation::Trilinear,
                              ""},
                   p::ErrorCode::OutOfRange, "points[0]");
+    // Regions from two points: a box needs two pixels of one view, a sphere
+    // a rim apart from its centre.
+    p::MeasureRegion fromPoints;
+    fromPoints.shape = p::RegionShape::Box;
+    fromPoints.fromPoints = true;
+    expectRefused(p::Measure{0,
+                             p::MeasureKind::Region,
+                             {p::Vec3{0, 0, 0}, p::Vec3{5, 5, 0}},
+                             fromPoints,
+                             p::Interpolation::Trilinear,
+                             ""},
+                  p::ErrorCode::BadValue, "points");
+    fromPoints.shape = p::RegionShape::Sphere;
+    expectRefused(p::Measure{0,
+                             p::MeasureKind::Region,
+                             {p::Vec3{1, 2, 3}, p::Vec3{1, 2, 3}},
+                             fromPoints,
+                             p::Interpolation::Trilinear,
+                             ""},
+                  p::ErrorCode::BadValue, "points");
     // Bad vectors never get past the decoder.
     c->sendText(R"({"type":"set_view","seq":500,"view":"v","kind":"oblique","normal":[0,0,0]})");
     Received bad = collect(*c, [](const Received& x) { return x.errorFor(500).has_value(); });

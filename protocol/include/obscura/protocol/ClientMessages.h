@@ -347,8 +347,8 @@ struct MeasureRegion {
     // the region (sphere: centre and rim; box: opposite corners on one
     // view), and center/radius/halfSize/axes are unused. depthMm: the box's
     // extent along the view's normal; absent: the view's slab (or a voxel).
-    bool fromPoints = false;
-    std::optional<double> depthMm;
+    bool fromPoints = false;  // (defaulted: the five-member form stays complete)
+    std::optional<double> depthMm = {};
     bool operator==(const MeasureRegion&) const = default;
 };
 
