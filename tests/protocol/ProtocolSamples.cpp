@@ -115,12 +115,13 @@ std::vector<ClientMessage> clientSamples() {
                         ""});
     s.push_back(Measure{
         41, MeasureKind::Value, {Vec3{4, 5, 6}}, std::nullopt, Interpolation::Nearest, "v"});
-    s.push_back(Measure{42,
-                        MeasureKind::Region,
-                        {},
-                        MeasureRegion{RegionShape::Sphere, {1, 2, 3}, 7.5, {}, std::nullopt},
-                        Interpolation::Trilinear,
-                        "r1"});
+    s.push_back(Measure{
+        42,
+        MeasureKind::Region,
+        {},
+        MeasureRegion{RegionShape::Sphere, {1, 2, 3}, 7.5, {}, std::nullopt, false, std::nullopt},
+        Interpolation::Trilinear,
+        "r1"});
     s.push_back(
         Measure{43,
                 MeasureKind::Region,
@@ -129,10 +130,32 @@ std::vector<ClientMessage> clientSamples() {
                               {0, 0, 0},
                               0,
                               {5, 6, 7},
-                              std::array<Vec3, 3>{Vec3{1, 1, 0}, Vec3{-1, 1, 0}, Vec3{0, 0, 1}}},
+                              std::array<Vec3, 3>{Vec3{1, 1, 0}, Vec3{-1, 1, 0}, Vec3{0, 0, 1}},
+                              false,
+                              std::nullopt},
                 Interpolation::Trilinear,
                 "box"});
-    s.push_back(SetOverlays{44, true});
+    // A box drawn on a slice view: two corner pixels and a depth.
+    MeasureRegion drawn;
+    drawn.shape = RegionShape::Box;
+    drawn.fromPoints = true;
+    drawn.depthMm = 2.5;
+    s.push_back(Measure{44,
+                        MeasureKind::Region,
+                        {ViewPixel{"axial", 10, 20}, ViewPixel{"axial", 30.5, 41}},
+                        drawn,
+                        Interpolation::Trilinear,
+                        "b2"});
+    MeasureRegion sphere;
+    sphere.shape = RegionShape::Sphere;
+    sphere.fromPoints = true;
+    s.push_back(Measure{45,
+                        MeasureKind::Region,
+                        {ViewPixel{"coronal", 10, 20}, Vec3{1, 2, 3}},
+                        sphere,
+                        Interpolation::Trilinear,
+                        "s2"});
+    s.push_back(SetOverlays{46, true});
     return s;
 }
 
@@ -191,6 +214,8 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(Studies{26, {study, PacsStudy{"2.25.1", "", "", "", {}}}});
     s.push_back(Studies{27, {}});
     s.push_back(DatasetOpened{30, headOpened, "ct-bone"});
+    s.push_back(
+        DatasetOpened{31, headOpened, "", std::array<double, 9>{1, 0, 0, 0, 0, 1, 0, -1, 0}});
     TfPreset bone{"ct-bone-hu",
                   "CT bone (HU)",
                   "CT",

@@ -141,6 +141,37 @@ TEST(MeasureDecoder, RegionsAreBounded) {
         E::BadValue, "points");
 }
 
+TEST(MeasureDecoder, RegionsFromTwoPoints) {
+    const auto s = std::get<Measure>(
+        clientOk(measure(R"("kind":"region","points":[{"view":"ax","x":10,"y":20},)"
+                         R"({"view":"ax","x":14,"y":20}],"region":{"shape":"sphere"})")));
+    ASSERT_TRUE(s.region);
+    EXPECT_TRUE(s.region->fromPoints);
+    EXPECT_EQ(s.points.size(), 2u);
+    const auto b = std::get<Measure>(
+        clientOk(measure(R"("kind":"region","points":[[0,0,0],{"view":"ax","x":1,"y":2}],)"
+                         R"("region":{"shape":"box","depth_mm":2.5})")));
+    ASSERT_TRUE(b.region && b.region->depthMm);
+    EXPECT_EQ(*b.region->depthMm, 2.5);
+    const auto noDepth = std::get<Measure>(clientOk(
+        measure(R"("kind":"region","points":[[0,0,0],[1,1,0]],"region":{"shape":"box"})")));
+    EXPECT_FALSE(noDepth.region->depthMm);
+    const std::string two = R"("kind":"region","points":[[0,0,0],[1,0,0]],)";
+    EXPECT_CLIENT_REFUSED(measure(two + R"("region":{"shape":"sphere","radius":1})"), E::BadValue,
+                          "region.radius");
+    EXPECT_CLIENT_REFUSED(measure(two + R"("region":{"shape":"box","center":[0,0,0]})"),
+                          E::BadValue, "region.center");
+    EXPECT_CLIENT_REFUSED(measure(two + R"("region":{"shape":"sphere","depth_mm":1})"), E::BadValue,
+                          "region.depth_mm");
+    EXPECT_CLIENT_REFUSED(measure(two + R"("region":{"shape":"box","depth_mm":-1})"), E::OutOfRange,
+                          "region.depth_mm");
+    EXPECT_CLIENT_REFUSED(measure(two + R"("region":{"shape":"box","depth_mm":1e7})"),
+                          E::OutOfRange, "region.depth_mm");
+    EXPECT_CLIENT_REFUSED(
+        measure(R"("kind":"region","points":[[0,0,0],[1,0,0],[2,0,0]],"region":{"shape":"box"})"),
+        E::TooLarge, "points");
+}
+
 TEST(ViewMembers, HelloPickAndFrameAck) {
     const auto h = std::get<Hello>(
         clientOk(R"({"type":"hello","seq":1,"protocol_version":1,"capabilities":["views","x"]})"));
@@ -187,6 +218,20 @@ TEST(ViewServerMessages, ViewStateAndMeasurementAreChecked) {
     EXPECT_SERVER_REFUSED(
         R"({"type":"measurement","seq":1,"kind":"angle","points":[],"angle_degrees":181})",
         E::OutOfRange, "angle_degrees");
+}
+
+TEST(ViewServerMessages, DatasetOpenedPatientToWorldIsARotationsNumbers) {
+    const std::string head =
+        R"({"type":"dataset_opened","seq":1,"dataset":{"id":"a","dims":[1,1,1],"type":"uint8"})";
+    const auto m = decodeServerMessage(head + R"(,"patient_to_world":[1,0,0,0,0,1,0,-1,0]})");
+    ASSERT_TRUE(m);
+    const auto& opened = std::get<DatasetOpened>(m->message);
+    ASSERT_TRUE(opened.patientToWorld);
+    EXPECT_EQ((*opened.patientToWorld)[5], 1.0);
+    EXPECT_FALSE(std::get<DatasetOpened>(decodeServerMessage(head + "}")->message).patientToWorld);
+    EXPECT_FALSE(decodeServerMessage(head + R"(,"patient_to_world":[1,0,0,0,1,0,0,0]})"));
+    EXPECT_FALSE(decodeServerMessage(head + R"(,"patient_to_world":[2,0,0,0,1,0,0,0,1]})"));
+    EXPECT_FALSE(decodeServerMessage(head + R"(,"patient_to_world":"I"})"));
 }
 
 }  // namespace
