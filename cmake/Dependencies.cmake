@@ -17,3 +17,7 @@ add_library(obscura::oiio ALIAS PkgConfig::OIIO)
 # zstd: the bricked pyramid cache of large volumes (docs/large-volumes.md).
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 add_library(obscura::zstd ALIAS PkgConfig::ZSTD)
+# FFmpeg: H.264 video frames (server/encode/VideoEncoder, the CLI's decoder;
+# docs/streaming.md). Debian's libavcodec carries libx264 and h264_nvenc.
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavutil libswscale)
+add_library(obscura::libav ALIAS PkgConfig::LIBAV)

@@ -32,6 +32,13 @@ target_link_libraries(obscura_scheduler_tests PRIVATE obscura_server obscura_war
     GTest::gtest_main)
 gtest_discover_tests(obscura_scheduler_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 
+# H.264 frames: encoder (server) against decoder (client), and the encoder
+# pool's per-session order: CPU only.
+add_executable(obscura_video_tests unit/VideoEncoderTest.cpp)
+target_link_libraries(obscura_video_tests PRIVATE obscura_server obscura_client obscura_warnings
+    GTest::gtest_main)
+gtest_discover_tests(obscura_video_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
 include(gl/Tests.cmake)
 
 # Protocol tier: decoder/encoder tests, no GL, no server.

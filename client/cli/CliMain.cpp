@@ -10,6 +10,7 @@
 #include "FairnessBench.h"
 #include "LatencyBench.h"
 #include "ScriptRunner.h"
+#include "StreamBench.h"
 #include "obscura/client/Client.h"
 
 int main(int argc, char** argv) {
@@ -35,7 +36,12 @@ int main(int argc, char** argv) {
                   << connected.error() << "\n";
         return 1;
     }
-    auto welcome = client.handshake();
+    // This client decodes every encoding (h264 through libavcodec).
+    obscura::protocol::Hello hello;
+    hello.client = "obscura-cli";
+    hello.encodings = {obscura::protocol::Encoding::H264, obscura::protocol::Encoding::Jpeg,
+                       obscura::protocol::Encoding::Png, obscura::protocol::Encoding::Raw};
+    auto welcome = client.handshake(hello);
     if (!welcome) {
         std::cerr << "handshake refused: " << welcome.error().message << "\n";
         return 1;
@@ -46,6 +52,8 @@ int main(int argc, char** argv) {
     if (options->fairness) {
         ok = cli::runFairnessBench(client, server, options->benchOptions, options->fairnessOptions,
                                    std::cout);
+    } else if (options->bench && !options->benchOptions.encoding.empty()) {
+        ok = cli::runStreamBench(client, server, options->benchOptions, std::cout);
     } else if (options->bench) {
         ok = cli::runLatencyBench(client, options->benchOptions, std::cout);
     } else {

@@ -67,6 +67,19 @@ bool apply(CliOptions& o, const std::string& arg, const std::string& v) {
         b.frames = integer(v, 1, 100000);
     } else if (arg == "--size") {
         b.size = integer(v, 1, 8192);
+    } else if (arg == "--encoding") {
+        b.encoding = v;
+    } else if (arg == "--viewport") {
+        const auto x = v.find('x');
+        if (x == std::string::npos) throw std::invalid_argument(v);
+        b.width = integer(v.substr(0, x), 1, 8192);
+        b.height = integer(v.substr(x + 1), 1, 8192);
+    } else if (arg == "--jpeg-quality") {
+        b.jpegQuality = integer(v, 1, 100);
+    } else if (arg == "--degrees-per-frame") {
+        b.degreesPerFrame = number(v, 0.0, 90.0);
+    } else if (arg == "--orbit-distance") {
+        b.orbitDistance = number(v, 1e-3, 1e6);
     } else if (arg == "--dataset") {
         b.dataset = v;
     } else if (arg == "--method") {
@@ -129,6 +142,8 @@ const char* cliUsage() {
     return "usage: obscura-cli --url ws://HOST:PORT[/PATH] --script FILE [--out DIR]\n"
            "       obscura-cli --url ws://HOST:PORT --bench [--frames N] [--size S]"
            " [--dataset ID] [--method NAME] [--max-seconds S] [--frame-timeout S]\n"
+           "                   [--encoding jpeg|png|h264 [--viewport WxH] [--jpeg-quality Q]"
+           " [--degrees-per-frame D] [--orbit-distance R]]\n"
            "                   [--neighbours N [--heavy-dataset ID] [--heavy-method NAME]"
            " [--heavy-param K=V]... [--heavy-size S]\n"
            "                    [--heavy-still-quality Q] [--heavy-interactive-scale F]"

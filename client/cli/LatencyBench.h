@@ -21,6 +21,14 @@ struct BenchOptions {
     int warmup = 5;
     int maxSeconds = 60;           // a measurement ends this long after it began, frames or not
     int frameTimeoutSeconds = 60;  // how long one set_camera may wait for its frame
+    // The stream bench (--encoding, StreamBench.h): a viewport other than
+    // size x size (0: size), the orbit's step and distance.
+    std::string encoding;
+    int width = 0, height = 0;
+    double degreesPerFrame = 1.0;
+    double orbitDistance = 2.6 * 128.0;
+    int viewportWidth() const { return width > 0 ? width : size; }
+    int viewportHeight() const { return height > 0 ? height : size; }
 };
 
 // One measurement's samples, in milliseconds.

@@ -68,6 +68,8 @@ const char* extensionOf(p::Encoding e) {
             return ".png";
         case p::Encoding::Raw:
             return ".rgba";
+        case p::Encoding::H264:
+            return ".h264";  // one Annex-B access unit
     }
     return ".bin";
 }

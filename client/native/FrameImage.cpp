@@ -43,6 +43,10 @@ protocol::Expected<RgbaImage, std::string> decodeFrameImage(const protocol::Fram
         case protocol::Encoding::Png:
             image = decodePng(payload);
             break;
+        case protocol::Encoding::H264:
+            // Not a picture on its own: a stream needs client::VideoDecoder.
+            image = std::string("decodeFrameImage(): h264 frames need the stream's decoder");
+            break;
     }
     if (!image.ok()) return image;
     if (image->width != static_cast<int>(header.width) ||

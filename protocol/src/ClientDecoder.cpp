@@ -2,6 +2,7 @@
 // field tables of PROTOCOL.md "Client messages".
 #include "obscura/protocol/ClientCodec.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -44,6 +45,18 @@ void decodeBody(ObjectReader& r, Hello& m) {
         for (std::size_t i = 0; i < list.size(); ++i)
             m.capabilities.push_back(detail::readString(list[i], indexPath("capabilities", i),
                                                         MAX_CAPABILITY_CHARS, false));
+    }
+    // Names this version does not know are skipped: a newer client may list
+    // codecs an older server cannot send.
+    if (const json* encodings = r.find("encodings")) {
+        const json& list = detail::readArray(*encodings, "encodings", 0, MAX_HELLO_CAPABILITIES);
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            const std::string name =
+                detail::readString(list[i], indexPath("encodings", i), MAX_CAPABILITY_CHARS, false);
+            const auto e = enumFromString<Encoding>(name);
+            if (e && std::find(m.encodings.begin(), m.encodings.end(), *e) == m.encodings.end())
+                m.encodings.push_back(*e);
+        }
     }
 }
 
@@ -254,6 +267,7 @@ void decodeBody(ObjectReader& r, OpenSeries& m) {
 }
 
 void decodeBody(ObjectReader&, ListPresets&) {}
+void decodeBody(ObjectReader&, RequestKeyframe&) {}
 
 void decodeBody(ObjectReader& r, ClientBye& m) {
     m.reason = r.string("reason", true, "");

@@ -19,6 +19,11 @@ void encodeBody(const Hello& m, json& j) {
     j["min_protocol_version"] = m.minProtocolVersion;
     j["client"] = m.client;
     if (!m.capabilities.empty()) j["capabilities"] = m.capabilities;
+    if (!m.encodings.empty()) {
+        json encodings = json::array();
+        for (Encoding e : m.encodings) encodings.push_back(enumName(e));
+        j["encodings"] = std::move(encodings);
+    }
 }
 
 void encodeBody(const Auth& m, json& j) {
@@ -152,6 +157,7 @@ void encodeBody(const OpenSeries& m, json& j) {
 }
 
 void encodeBody(const ListPresets&, json&) {}
+void encodeBody(const RequestKeyframe&, json&) {}
 
 void encodeBody(const ClientBye& m, json& j) {
     j["reason"] = m.reason;

@@ -96,7 +96,7 @@ Expected<FrameHeader> decodeFrameHeader(std::span<const std::uint8_t> bytes, con
     }
     if (r.failed()) return error(ErrorCode::Internal, "", "reader overran a checked size");
 
-    if (encoding > static_cast<std::uint8_t>(Encoding::Png))
+    if (encoding > static_cast<std::uint8_t>(Encoding::H264))
         return error(ErrorCode::BadValue, "encoding",
                      "unknown encoding " + std::to_string(encoding));
     h.encoding = static_cast<Encoding>(encoding);
@@ -114,7 +114,7 @@ Expected<FrameHeader> decodeFrameHeader(std::span<const std::uint8_t> bytes, con
     if (h.encoding == Encoding::Raw && h.payloadSize != pixels * 4)
         return error(ErrorCode::BadValue, "payload_size",
                      "raw payload must be width*height*4 bytes");
-    if ((h.flags & FRAME_CHECKSUM) && h.encoding == Encoding::Jpeg)
+    if ((h.flags & FRAME_CHECKSUM) && isLossy(h.encoding))
         return error(ErrorCode::BadValue, "flags", "a lossy frame cannot carry a pixel checksum");
     if (h.passCount > 0 && h.pass >= h.passCount)
         return error(ErrorCode::BadValue, "pass", "pass must be below pass_count");

@@ -32,6 +32,9 @@ Result<std::vector<std::uint8_t>> FrameEncoder::encode(std::span<const std::uint
             return encodePng(rgba, width, height);
         case protocol::Encoding::Jpeg:
             return encodeJpeg(rgba, width, height, jpegQuality);
+        case protocol::Encoding::H264:
+            // A stream, not a picture: the session's VideoStream encodes it.
+            return makeError("FrameEncoder::encode(): h264 needs the session's VideoStream");
     }
     return makeError("FrameEncoder::encode(): unknown encoding");
 }

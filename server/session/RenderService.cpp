@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "obscura/encode/FrameEncoder.h"
+#include "obscura/encode/VideoStream.h"
 #include "obscura/protocol/Crc32.h"
 #include "obscura/protocol/FrameHeader.h"
 #include "obscura/render/Renderer.h"
@@ -39,6 +40,7 @@ struct RenderService::Client {
         std::weak_ptr<FrameSink> sink;
         std::uint64_t sentSerial = 0;  // the last EncodedFrame it was sent
         std::string shareToken;        // the token it joined with
+        bool awaitsKeyframe = true;    // h264: skips delta frames until an IDR
     };
 
     std::uint64_t id = 0;  // the requester of its background work (LhistStore)
@@ -72,6 +74,8 @@ struct RenderService::Client {
     // model that sizes them.
     std::unique_ptr<SlicedFrame> sliced;
     SliceCost sliceCost;
+    // Its h264 stream (encode workers only, one job at a time; VideoStream.h).
+    VideoStream video;
 };
 
 // What the loop asks renderOne for, decided under the lock.
@@ -266,6 +270,7 @@ protocol::Expected<std::uint32_t, protocol::ErrorCode> RenderService::addViewer(
     if (!owner || owner->watching != 0) return protocol::ErrorCode::NotFound;
     if (owner->viewers.size() >= maxViewers) return protocol::ErrorCode::TooLarge;
     owner->viewers.push_back({viewer, self->second->sink, 0, shareToken});
+    owner->video.requestKeyframe();  // the viewer's stream starts there
     self->second->watching = ownerId;
     tellOwnerViewers(*owner, protocol::ViewerChange::Joined, keep);
     feedViewers(*owner, keep);
@@ -279,6 +284,16 @@ void RenderService::feedViewers(Client& client, SinkRefs& keep) {
         if (viewer.sentSerial >= frame.serial) continue;
         auto sink = viewer.sink.lock();
         if (!sink) continue;
+        if (frame.header.encoding == protocol::Encoding::H264) {
+            // A skipped access unit breaks the chain until the next keyframe.
+            const bool key = frame.header.flags & protocol::FRAME_KEYFRAME;
+            if (viewer.sentSerial + 1 != frame.serial && !key) viewer.awaitsKeyframe = true;
+            if (viewer.awaitsKeyframe && !key) {
+                client.video.requestKeyframe();
+                continue;
+            }
+            viewer.awaitsKeyframe = false;
+        }
         keep.push_back(sink);
         // A viewer behind gets only the newest frame once its window opens.
         const std::optional<std::uint32_t> frameId = mScheduler.reserveFrame(viewer.clientId);
@@ -565,9 +580,27 @@ void RenderService::release(std::uint64_t client, std::uint32_t frameId) {
     {
         std::lock_guard lock(mMutex);
         mScheduler.release(client, frameId);
+        markStreamBroken(client);
         ++mWakeCount;
     }
     mWake.notify_all();
+}
+
+void RenderService::requestKeyframe(std::uint64_t client) {
+    std::lock_guard lock(mMutex);
+    markStreamBroken(client);
+}
+
+void RenderService::markStreamBroken(std::uint64_t client) {
+    auto it = mClients.find(client);
+    if (it == mClients.end()) return;
+    // A viewer's frames are copies of its owner's stream: the owner's
+    // encoder restarts it, and the viewer waits for that keyframe.
+    auto owner = mClients.find(it->second->watching);
+    if (owner == mClients.end()) return it->second->video.requestKeyframe();
+    for (auto& viewer : owner->second->viewers)
+        if (viewer.clientId == client) viewer.awaitsKeyframe = true;
+    owner->second->video.requestKeyframe();
 }
 
 void RenderService::renderLoop(std::promise<Status>* started) {
@@ -894,6 +927,9 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     h.width = static_cast<std::uint32_t>(frame->width);
     h.height = static_cast<std::uint32_t>(frame->height);
     h.encoding = request.screenshot ? protocol::Encoding::Png : state.quality.encoding;
+    // Video is for motion: the idle still is lossless (PROTOCOL.md 5.1).
+    if (h.encoding == protocol::Encoding::H264 && !request.interactive())
+        h.encoding = protocol::Encoding::Png;
     h.flags = request.interactive() ? protocol::FRAME_INTERACTIVE : protocol::FRAME_FINAL;
     if (request.screenshot) h.flags |= protocol::FRAME_SCREENSHOT;
 
@@ -936,6 +972,13 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     return outcome;
 }
 
+Result<std::vector<std::uint8_t>> RenderService::encodeVideo(Job& job) {
+    auto packet = job.client->video.encode(job.frame.rgba, job.frame.width, job.frame.height);
+    if (!packet) return packet.error();
+    if (packet->keyframe) job.header.flags |= protocol::FRAME_KEYFRAME;
+    return std::move(packet->bytes);
+}
+
 void RenderService::encodeJob(Job& job, FrameEncoder& encoder) {
     auto sink = job.client->sink.lock();
     if (!sink) return;
@@ -946,14 +989,16 @@ void RenderService::encodeJob(Job& job, FrameEncoder& encoder) {
         const auto start = Clock::now();
         const auto& f = job.frame;
         auto payload =
-            encoder.encode(f.rgba, f.width, f.height, job.header.encoding, job.jpegQuality);
+            job.header.encoding == protocol::Encoding::H264
+                ? encodeVideo(job)
+                : encoder.encode(f.rgba, f.width, f.height, job.header.encoding, job.jpegQuality);
         const auto us =
             std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count();
         if (payload) {
             mMetrics.encodeTime.add(static_cast<std::uint64_t>(us));
             job.header.encodeUs = static_cast<std::uint32_t>(us);
             encodeUs = job.header.encodeUs;
-            if (job.header.encoding != protocol::Encoding::Jpeg) {
+            if (!protocol::isLossy(job.header.encoding)) {
                 job.header.flags |= protocol::FRAME_CHECKSUM;
                 job.header.checksum = protocol::crc32(f.rgba);
             }

@@ -18,6 +18,7 @@ void Session::on(std::uint32_t seq, const protocol::Hello& m) {
     protocol::Capabilities caps;
     caps.methods = mContext.renderService.methods();
     caps.limits = mContext.limits;
+    caps.encodings = serverEncodings();
     caps.features.push_back("upload");
     caps.features.push_back("pick");
     caps.features.push_back("shared_sessions");
@@ -38,6 +39,7 @@ void Session::on(std::uint32_t seq, const protocol::Hello& m) {
     mViewsEnabled =
         std::find(m.capabilities.begin(), m.capabilities.end(), "views") != m.capabilities.end();
     mSliceViews = SliceViewSet(sliceViewLimits());
+    mClientEncodings = m.encodings;
     spdlog::info("session {}: hello from '{}'", mSessionId, protocol::clipForEcho(m.client, 64));
     sendMessage(*welcome);
 }

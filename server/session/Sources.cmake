@@ -30,5 +30,6 @@ target_sources(obscura_server PRIVATE
     session/SliceViewSet.cpp
     session/StateHandlers.cpp
     session/UploadHandlers.cpp
+    session/VideoHandlers.cpp
     session/ViewHandlers.cpp
 )

@@ -54,6 +54,7 @@ void Session::on(std::uint32_t seq, const protocol::SetViewport& m) {
 }
 
 void Session::on(std::uint32_t seq, const protocol::SetQuality& m) {
+    if (refuseEncoding(seq, m.encoding)) return;  // VideoHandlers.cpp
     mState.quality = m;
     submitState(seq);
 }

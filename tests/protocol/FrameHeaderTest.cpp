@@ -181,7 +181,7 @@ TEST(FrameHeader, RejectsHugeDims) {
 
 TEST(FrameHeader, RejectsUnknownEncoding) {
     auto bytes = frame(sampleHeader(), 0);
-    bytes[24] = 3;
+    bytes[24] = 4;  // 3 is h264
     auto r = decodeFrameHeader(bytes);
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().field, "encoding");

@@ -131,6 +131,10 @@ std::vector<ClientMessage> clientSamples() {
                               std::array<Vec3, 3>{Vec3{1, 1, 0}, Vec3{-1, 1, 0}, Vec3{0, 0, 1}}},
                 Interpolation::Trilinear,
                 "box"});
+    // Video: the encodings a client decodes, h264 frames, keyframe requests.
+    s.push_back(Hello{44, 1, 1, "web", {}, {Encoding::H264, Encoding::Jpeg, Encoding::Png}});
+    s.push_back(SetQuality{45, 1.0, 1.0, Encoding::H264, 80});
+    s.push_back(RequestKeyframe{46});
     return s;
 }
 
@@ -138,7 +142,7 @@ std::vector<ServerMessage> serverSamples() {
     std::vector<ServerMessage> s;
     Capabilities caps;
     caps.methods = sampleMethods();
-    caps.encodings = {Encoding::Jpeg, Encoding::Png};
+    caps.encodings = {Encoding::Jpeg, Encoding::Png, Encoding::H264};
     caps.limits.maxViewport = 4096;
     caps.limits.maxPixels = 4096ull * 4096ull;
     caps.limits.idleTimeoutSeconds = 60;
@@ -171,8 +175,9 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(PickResult{10, true, {0.1, -0.2, 0.3}, {12, 34, 56}, 1234.5});
     s.push_back(PickResult{11, false, {}, {}, 0});
     s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3, std::nullopt});
-    s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3,
-                      SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 3000, 8000, 9500, 77, 4, 1.25}});
+    s.push_back(Stats{
+        12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3,
+        SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 3000, 8000, 9500, 77, 4, 1.25}});
     s.push_back(SessionJoined{13, "session-42", SessionRole::Viewer, 2});
     s.push_back(ServerBye{"idle_timeout"});
     s.push_back(MeshAdded{25, "screw", 128});

@@ -20,6 +20,7 @@ target_sources(obscura_protocol_tests PRIVATE
     protocol/SchemaSubsetValidator.cpp
     protocol/ServerMessageDecoderTest.cpp
     protocol/UploadChunkFrameTest.cpp
+    protocol/VideoMessageTest.cpp
     protocol/ViewMessageTest.cpp
 )
 gtest_discover_tests(obscura_protocol_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

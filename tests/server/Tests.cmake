@@ -73,6 +73,21 @@ foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
     set_tests_properties(${test} PROPERTIES TIMEOUT 120)
 endforeach()
 
+# H.264 frames over the protocol (PROTOCOL.md 5.1), decoded by the client library.
+add_executable(obscura_video_session_tests server/VideoSessionGLTest.cpp server/ServerProcess.cpp)
+target_link_libraries(obscura_video_session_tests PRIVATE obscura_client obscura_warnings
+    GTest::gtest_main)
+target_compile_definitions(obscura_video_session_tests PRIVATE
+    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
+add_dependencies(obscura_video_session_tests obscura-server)
+foreach(test AClientThatDecodesH264GetsAKeyframeFirstThenADecodableStream
+        TheIdleStillIsLosslessPng RequestKeyframeMakesTheNextFrameAnIdr
+        AClientThatDidNotListH264IsRefusedIt)
+    add_test(NAME VideoSessionGLTest.${test}
+        COMMAND obscura_video_session_tests --gtest_filter=VideoSessionGLTest.${test})
+    set_tests_properties(VideoSessionGLTest.${test} PROPERTIES TIMEOUT 120)
+endforeach()
+
 # vom structure selection with a label volume over the protocol.
 add_executable(obscura_vom_labels_session_tests server/VomLabelsSessionGLTest.cpp
     server/ServerProcess.cpp)

@@ -28,6 +28,10 @@ struct Hello {
     // Optional behaviours the client opts in to, e.g. "views" (slice views
     // and 52-byte frame headers, PROTOCOL.md "Slice views").
     std::vector<std::string> capabilities = {};
+    // The frame encodings the client decodes (PROTOCOL.md "Video"); empty:
+    // an older client, which decodes raw, jpeg and png. The server sends h264
+    // only to a client that lists it.
+    std::vector<Encoding> encodings = {};
     bool operator==(const Hello&) const = default;
 };
 
@@ -359,12 +363,20 @@ struct Measure {
     bool operator==(const Measure&) const = default;
 };
 
+// Video (PROTOCOL.md "Video"): the client lost its decoder's reference (a
+// decode error, a frame it could not use); the next video frame is an IDR.
+struct RequestKeyframe {
+    static constexpr std::string_view TYPE = "request_keyframe";
+    std::uint32_t seq = 0;
+    bool operator==(const RequestKeyframe&) const = default;
+};
+
 using ClientMessage =
     std::variant<Hello, Auth, ListDatasets, OpenDataset, UploadBegin, UploadChunk, UploadEnd,
                  SetCamera, SetLight, SetTransferFunction, SetMethod, SetViewport, SetQuality,
                  RequestStill, Screenshot, Pick, GetStats, FrameAck, JoinSession, CancelTask,
                  ClientBye, AddMesh, RemoveMesh, CreateShare, RevokeShare, SearchStudies,
-                 OpenSeries, ListPresets, SetView, RemoveView, Measure>;
+                 OpenSeries, ListPresets, SetView, RemoveView, Measure, RequestKeyframe>;
 
 // The seq of any client message.
 inline std::uint32_t seqOf(const ClientMessage& message) {

@@ -29,6 +29,7 @@ enum FrameFlags : std::uint8_t {
     FRAME_PROGRESSIVE = 1u << 2,  // one pass of a refinement; more may follow
     FRAME_CHECKSUM = 1u << 3,     // `checksum` holds the pixel CRC-32
     FRAME_SCREENSHOT = 1u << 4,   // the answer to a `screenshot`
+    FRAME_KEYFRAME = 1u << 5,     // video: an IDR access unit, decodable on its own
 };
 
 struct FrameHeader {

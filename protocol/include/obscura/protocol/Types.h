@@ -24,8 +24,9 @@ enum class LightSpace { World, Camera };
 // range, or raw data values.
 enum class TfDomain { Normalized, Data };
 // Frame payload encodings. The numeric values are the `encoding` byte of the
-// binary frame header and never change.
-enum class Encoding : std::uint8_t { Raw = 0, Jpeg = 1, Png = 2 };
+// binary frame header and never change. H264 is a video stream: Annex-B
+// access units that depend on the frames before them (PROTOCOL.md "Video").
+enum class Encoding : std::uint8_t { Raw = 0, Jpeg = 1, Png = 2, H264 = 3 };
 enum class SessionRole { Viewer };
 enum class ViewerChange { Joined, Left };
 // Slice views and measurements (PROTOCOL.md "Slice views").
@@ -54,8 +55,8 @@ OBSCURA_PROTOCOL_ENUM_NAMES(LightSpace, 2, {LightSpace::World, "world"},
                             {LightSpace::Camera, "camera"})
 OBSCURA_PROTOCOL_ENUM_NAMES(TfDomain, 2, {TfDomain::Normalized, "normalized"},
                             {TfDomain::Data, "data"})
-OBSCURA_PROTOCOL_ENUM_NAMES(Encoding, 3, {Encoding::Raw, "raw"}, {Encoding::Jpeg, "jpeg"},
-                            {Encoding::Png, "png"})
+OBSCURA_PROTOCOL_ENUM_NAMES(Encoding, 4, {Encoding::Raw, "raw"}, {Encoding::Jpeg, "jpeg"},
+                            {Encoding::Png, "png"}, {Encoding::H264, "h264"})
 OBSCURA_PROTOCOL_ENUM_NAMES(SessionRole, 1, {SessionRole::Viewer, "viewer"})
 OBSCURA_PROTOCOL_ENUM_NAMES(ViewerChange, 2, {ViewerChange::Joined, "joined"},
                             {ViewerChange::Left, "left"})
@@ -72,6 +73,11 @@ OBSCURA_PROTOCOL_ENUM_NAMES(MeasureKind, 4, {MeasureKind::Distance, "distance"},
 OBSCURA_PROTOCOL_ENUM_NAMES(RegionShape, 2, {RegionShape::Sphere, "sphere"},
                             {RegionShape::Box, "box"})
 #undef OBSCURA_PROTOCOL_ENUM_NAMES
+
+// Whether decoded pixels differ from the rendered ones (no pixel checksum).
+constexpr bool isLossy(Encoding e) {
+    return e == Encoding::Jpeg || e == Encoding::H264;
+}
 
 template <typename E>
 constexpr std::string_view toString(E value) {

@@ -114,6 +114,8 @@ class RenderService {
     // Frame `frameId` will never reach the client (dropped, or the session
     // is closing): its slot opens.
     void release(std::uint64_t client, std::uint32_t frameId);
+    // Video (request_keyframe): the client's next h264 frame is an IDR.
+    void requestKeyframe(std::uint64_t client);
     // cancel_task: this client stops waiting for the lhist preprocessing
     // task `taskId` its frames wait for; the job stops unless another
     // session waits for it too. False when the client waits for no such
@@ -160,6 +162,10 @@ class RenderService {
     void renderChosen(const WorkItem& item, std::unique_lock<std::mutex>& lock, SinkRefs& keep);
     // An encoder worker: encodes and delivers one rendered frame.
     void encodeJob(Job& job, FrameEncoder& encoder);
+    // Video (PROTOCOL.md 5.1): the job's frame through its client's stream;
+    // and, mMutex held, a lost frame or a keyframe request restarting it.
+    Result<std::vector<std::uint8_t>> encodeVideo(Job& job);
+    void markStreamBroken(std::uint64_t client);
     Outcome renderOne(const std::shared_ptr<Client>& client, const Request& request,
                       const ViewState& state, const WorkItem& item);
     // Render thread: the next slice of the item's frame (FrameScheduler.h

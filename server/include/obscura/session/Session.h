@@ -122,6 +122,12 @@ class Session : public std::enable_shared_from_this<Session>,
     void on(std::uint32_t seq, const protocol::SetView& m);
     void on(std::uint32_t seq, const protocol::RemoveView& m);
     void on(std::uint32_t seq, const protocol::Measure& m);
+    // Video streaming (issue 20; VideoHandlers.cpp, PROTOCOL.md 5.1): the
+    // encodings offered in welcome, the client's in hello, request_keyframe,
+    // and set_quality's check that the client decodes what it asks for.
+    void on(std::uint32_t seq, const protocol::RequestKeyframe& m);
+    static std::vector<protocol::Encoding> serverEncodings();
+    bool refuseEncoding(std::uint32_t seq, protocol::Encoding encoding);
     // --- End of the handler table -----------------------------------------
 
     // --- Sending and closing (Session.cpp) --------------------------------
@@ -211,7 +217,8 @@ class Session : public std::enable_shared_from_this<Session>,
     bool resolveMeasurePoints(const protocol::Measure& m, std::vector<glm::dvec3>& points);
     void measureRegion(std::uint32_t seq, const protocol::Measure& m, protocol::Measurement out);
     SliceViewSet mSliceViews;
-    bool mViewsEnabled = false;  // hello asked for "views"
+    bool mViewsEnabled = false;                        // hello asked for "views"
+    std::vector<protocol::Encoding> mClientEncodings;  // hello.encodings (video)
     std::uint32_t mSliceRendersRunning = 0;
     bool mMeasuring = false;  // a region measurement is on the pool
 };

@@ -1,0 +1,196 @@
+#include "StreamBench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "FrameImage.h"
+#include "Percentile.h"
+#include "Ssim.h"
+#include "obscura/client/VideoDecoder.h"
+
+namespace obscura::cli {
+
+namespace p = protocol;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+namespace {
+
+// Decodes every frame of one session in arrival order (h264 is a stream).
+class FrameDecoder {
+  public:
+    protocol::Expected<client::RgbaImage, std::string> decode(const client::ReceivedFrame& f) {
+        const auto& h = f.header;
+        if (h.encoding != p::Encoding::H264) return native::decodeFrameImage(h, f.payload);
+        return mVideo.decode(f.payload, (h.flags & p::FRAME_KEYFRAME) != 0,
+                             static_cast<int>(h.width), static_cast<int>(h.height));
+    }
+
+  private:
+    client::VideoDecoder mVideo;
+};
+
+// Viewport, method and quality before the dataset: opening it then draws
+// exactly one interactive frame, in either session (the same jitter seed).
+bool openSession(client::Client& c, const BenchOptions& o, p::Encoding encoding) {
+    p::SetMethod method;
+    method.name = o.method;
+    c.send(method);
+    c.send(p::SetViewport{0, static_cast<std::uint32_t>(o.viewportWidth()),
+                          static_cast<std::uint32_t>(o.viewportHeight())});
+    p::SetQuality quality;
+    quality.interactiveScale = 1.0;
+    quality.encoding = encoding;
+    quality.jpegQuality = static_cast<std::uint32_t>(o.jpegQuality);
+    c.send(quality);
+    c.send(p::OpenDataset{0, o.dataset});
+    return c.waitMessage("dataset_opened", 120s).has_value();
+}
+
+// Frames until one is final (the session is idle), each decoded by `decoder`.
+bool settle(client::Client& c, FrameDecoder* decoder, std::chrono::seconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+        auto frame = c.waitFrame(
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
+        if (!frame) return false;
+        c.send(p::FrameAck{0, frame->header.frameId});
+        if (decoder) (void)decoder->decode(*frame);
+        if (frame->header.flags & p::FRAME_FINAL) return true;
+    }
+    return false;
+}
+
+p::SetCamera cameraAt(const BenchOptions& o, int step) {
+    p::SetCamera camera;
+    camera.pose = p::Orbit{
+        std::fmod(o.degreesPerFrame * step, 360.0), 20.0, o.orbitDistance, {0.0, 0.0, 0.0}};
+    return camera;
+}
+
+// The frame reflecting `seq`; earlier ones are acked and shown to `seen`.
+template <typename Seen>
+std::optional<client::ReceivedFrame> frameFor(client::Client& c, std::uint32_t seq,
+                                              std::chrono::seconds timeout, Seen&& seen) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+        auto frame = c.waitFrame(
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
+        if (!frame) return std::nullopt;
+        c.send(p::FrameAck{0, frame->header.frameId});
+        if (frame->header.inputSeq >= seq) return frame;
+        seen(*frame);
+    }
+    return std::nullopt;
+}
+
+double msBetween(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+struct Measured {
+    std::vector<client::ReceivedFrame> frames;  // the measured steps' frames, for SSIM
+    std::vector<double> latency, encode, decode;
+    double bytes = 0.0;
+};
+
+bool measure(client::Client& c, const BenchOptions& o, Measured& m, std::ostream& out) {
+    FrameDecoder decoder;
+    const auto timeout = std::chrono::seconds(o.frameTimeoutSeconds);
+    if (!settle(c, &decoder, timeout)) return false;
+    for (int i = 0; i < o.warmup + o.frames; ++i) {
+        const auto sent = Clock::now();
+        const std::uint32_t seq = c.send(cameraAt(o, i));
+        auto frame = frameFor(c, seq, timeout, [&](const client::ReceivedFrame& f) {
+            (void)decoder.decode(f);  // keeps a stream's decoder in step
+        });
+        const auto received = Clock::now();
+        if (!frame) {
+            out << "stream bench: no frame for step " << i << "\n";
+            return false;
+        }
+        auto image = decoder.decode(*frame);
+        const auto decoded = Clock::now();
+        if (!image) {
+            out << "stream bench: step " << i << " does not decode: " << image.error() << "\n";
+            return false;
+        }
+        if (i < o.warmup) continue;
+        m.latency.push_back(msBetween(sent, received));
+        m.decode.push_back(msBetween(received, decoded));
+        m.encode.push_back(frame->header.encodeUs / 1000.0);
+        m.bytes += static_cast<double>(frame->payload.size() + frame->header.headerSize);
+        m.frames.push_back(std::move(*frame));
+    }
+    return true;
+}
+
+// The same states raw in `ref`; mean SSIM of each decoded frame against its twin.
+std::optional<double> compare(client::Client& ref, const BenchOptions& o, const Measured& m,
+                              std::ostream& out) {
+    const auto timeout = std::chrono::seconds(o.frameTimeoutSeconds);
+    if (!settle(ref, nullptr, timeout)) return std::nullopt;
+    FrameDecoder decoder;  // the measured frames again, in order, from the stream's start
+    double sum = 0.0;
+    std::size_t next = 0;
+    for (int i = 0; i < o.warmup + o.frames; ++i) {
+        auto raw = frameFor(ref, ref.send(cameraAt(o, i)), timeout, [](const auto&) {});
+        if (!raw || raw->header.encoding != p::Encoding::Raw) {
+            out << "stream bench: no raw reference for step " << i << "\n";
+            return std::nullopt;
+        }
+        if (i < o.warmup) continue;
+        const auto& frame = m.frames[next++];
+        auto image = decoder.decode(frame);
+        if (!image || image->width != static_cast<int>(raw->header.width) ||
+            image->height != static_cast<int>(raw->header.height)) {
+            out << "stream bench: step " << i << " and its reference differ in size\n";
+            return std::nullopt;
+        }
+        sum += ssimRgba(image->rgba, raw->payload, image->width, image->height);
+    }
+    return sum / static_cast<double>(std::max<std::size_t>(1, next));
+}
+
+}  // namespace
+
+bool runStreamBench(client::Client& c, const Endpoint& endpoint, const BenchOptions& o,
+                    std::ostream& out) {
+    const auto encoding = p::enumFromString<p::Encoding>(o.encoding);
+    if (!encoding) {
+        out << "stream bench: unknown encoding " << o.encoding << "\n";
+        return false;
+    }
+    client::Client ref;
+    if (!ref.connect(endpoint.host, endpoint.port, endpoint.path) || !ref.handshake()) {
+        out << "stream bench: the reference session does not connect\n";
+        return false;
+    }
+    if (!openSession(c, o, *encoding) || !openSession(ref, o, p::Encoding::Raw)) {
+        out << "stream bench: could not open " << o.dataset << "\n";
+        return false;
+    }
+    Measured m;
+    if (!measure(c, o, m, out)) return false;
+    const auto ssim = compare(ref, o, m, out);
+    ref.close();
+    if (!ssim) return false;
+    const double n = static_cast<double>(m.latency.size());
+    out << std::fixed << std::setprecision(2) << "stream bench: " << o.dataset << ", method "
+        << o.method << ", " << o.viewportWidth() << "x" << o.viewportHeight() << ", "
+        << o.degreesPerFrame << " degrees per frame, " << m.latency.size() << " frames\n";
+    out << "stream encoding=" << o.encoding << std::setprecision(0)
+        << " bytes_per_frame=" << (n > 0 ? m.bytes / n : 0.0) << std::setprecision(2)
+        << " encode_ms=" << percentile(m.encode, 0.5) << " decode_ms=" << percentile(m.decode, 0.5)
+        << " latency_median_ms=" << percentile(m.latency, 0.5)
+        << " latency_p95_ms=" << percentile(m.latency, 0.95) << std::setprecision(4)
+        << " ssim=" << *ssim << "\n";
+    return true;
+}
+
+}  // namespace obscura::cli

@@ -1,0 +1,29 @@
+#include "obscura/encode/VideoStream.h"
+
+namespace obscura {
+
+Result<VideoPacket> VideoStream::encode(std::span<const std::uint8_t> rgba, int width, int height) {
+    std::lock_guard lock(mMutex);
+    if (!mEncoder || mEncoder->width() != width || mEncoder->height() != height) {
+        mEncoder.reset();
+        auto opened = VideoEncoder::open(width, height, mSettings);
+        if (!opened) return opened.error();
+        mEncoder = std::move(*opened);
+    }
+    // Cleared before the encode: a request arriving during it asks for the
+    // frame after this one, which is the first the requester can use.
+    const bool keyframe = mKeyframeWanted.exchange(false);
+    auto packet = mEncoder->encode(rgba, keyframe);
+    if (!packet) {
+        mEncoder.reset();
+        mKeyframeWanted = true;
+    }
+    return packet;
+}
+
+std::string VideoStream::codecName() const {
+    std::lock_guard lock(mMutex);
+    return mEncoder ? mEncoder->codecName() : std::string();
+}
+
+}  // namespace obscura

@@ -1,0 +1,159 @@
+// H.264 frames against a real obscura-server on loopback (PROTOCOL.md
+// section 5.1): a client that lists h264 in hello gets it offered in
+// welcome, receives a keyframe first and a stream it decodes, with the idle
+// still in PNG; request_keyframe brings an IDR; a client that did not list
+// h264 is refused it.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "ServerFixture.h"
+#include "SessionTestSupport.h"
+#include "obscura/client/VideoDecoder.h"
+
+namespace obscura {
+namespace {
+
+using namespace std::chrono_literals;
+using client::Client;
+using client::ReceivedFrame;
+namespace p = protocol;
+using test::SESSION_TIMEOUT;
+
+class VideoSessionGLTest : public test::ServerFixture {};
+
+// hello with h264 among the encodings, the phantom open, h264 chosen.
+std::unique_ptr<Client> openVideoSession(const test::ServerProcess& server) {
+    auto c = test::connectTo(server);
+    p::Hello hello;
+    hello.encodings = {p::Encoding::H264, p::Encoding::Jpeg, p::Encoding::Png};
+    auto welcome = c->handshake(hello);
+    EXPECT_TRUE(welcome.ok());
+    if (welcome.ok()) {
+        const auto& offered = welcome->capabilities.encodings;
+        EXPECT_NE(std::find(offered.begin(), offered.end(), p::Encoding::H264), offered.end());
+    }
+    c->send(p::OpenDataset{0, "demo:phantom:32"});
+    EXPECT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    c->send(p::SetViewport{0, 96, 72});
+    p::SetQuality quality;
+    quality.interactiveScale = 0.5;  // 48x36
+    quality.encoding = p::Encoding::H264;
+    c->send(quality);
+    return c;
+}
+
+// Every h264 frame a client receives, in order, through one decoder.
+struct StreamWatch {
+    client::VideoDecoder decoder;
+    int frames = 0;
+    int deltas = 0;
+    bool firstWasKeyframe = false;
+    std::string error;  // the first decode failure
+    std::vector<std::uint8_t> lastImage;
+
+    void see(const ReceivedFrame& f) {
+        if (f.header.encoding != p::Encoding::H264) return;
+        const bool key = f.header.flags & p::FRAME_KEYFRAME;
+        if (frames++ == 0) firstWasKeyframe = key;
+        if (!key) ++deltas;
+        auto image = decoder.decode(f.payload, key, static_cast<int>(f.header.width),
+                                    static_cast<int>(f.header.height));
+        if (!image && error.empty()) error = image.error();
+        if (image) lastImage = std::move(image->rgba);
+    }
+};
+
+// The interactive frame reflecting `seq` (acking every frame on the way,
+// each shown to `watch` when given).
+std::optional<ReceivedFrame> interactiveFor(Client& c, std::uint32_t seq,
+                                            StreamWatch* watch = nullptr) {
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    while (std::chrono::steady_clock::now() < deadline) {
+        auto frame = test::nextAckedFrame(c);
+        if (!frame) return std::nullopt;
+        if (watch) watch->see(*frame);
+        if (frame->header.inputSeq >= seq && (frame->header.flags & p::FRAME_INTERACTIVE))
+            return frame;
+    }
+    return std::nullopt;
+}
+
+bool nonBlank(const std::vector<std::uint8_t>& rgba) {
+    for (std::size_t i = 0; i + 4 < rgba.size(); i += 4)
+        if (rgba[i] != rgba[0] || rgba[i + 1] != rgba[1] || rgba[i + 2] != rgba[2]) return true;
+    return false;
+}
+
+TEST_F(VideoSessionGLTest, AClientThatDecodesH264GetsAKeyframeFirstThenADecodableStream) {
+    auto c = openVideoSession(*server);
+    StreamWatch watch;
+    for (int i = 0; i < 6; ++i) {
+        const std::uint32_t seq = c->send(test::orbit(10.0 * i));
+        auto frame = interactiveFor(*c, seq, &watch);
+        ASSERT_TRUE(frame) << "step " << i;
+        const auto& h = frame->header;
+        ASSERT_EQ(h.encoding, p::Encoding::H264) << "step " << i;
+        EXPECT_FALSE(h.flags & p::FRAME_CHECKSUM);
+        EXPECT_EQ(h.width, 48u);
+        EXPECT_EQ(h.height, 36u);
+        EXPECT_EQ(watch.error, "") << "step " << i;
+        EXPECT_TRUE(nonBlank(watch.lastImage)) << "step " << i;
+    }
+    EXPECT_TRUE(watch.firstWasKeyframe) << "the stream starts with an IDR";
+    EXPECT_GT(watch.deltas, 0) << "later frames are delta frames, not all IDRs";
+}
+
+TEST_F(VideoSessionGLTest, TheIdleStillIsLosslessPng) {
+    auto c = openVideoSession(*server);
+    const std::uint32_t seq = c->send(test::orbit(25.0));
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    std::optional<ReceivedFrame> final;
+    while (!final && std::chrono::steady_clock::now() < deadline) {
+        auto frame = test::nextAckedFrame(*c);
+        ASSERT_TRUE(frame);
+        if (frame->header.inputSeq >= seq && (frame->header.flags & p::FRAME_FINAL))
+            final = std::move(frame);
+    }
+    ASSERT_TRUE(final);
+    EXPECT_EQ(final->header.encoding, p::Encoding::Png);
+    EXPECT_TRUE(final->header.flags & p::FRAME_CHECKSUM);
+    EXPECT_EQ(final->header.width, 96u);
+}
+
+TEST_F(VideoSessionGLTest, RequestKeyframeMakesTheNextFrameAnIdr) {
+    auto c = openVideoSession(*server);
+    for (int i = 0; i < 3; ++i) ASSERT_TRUE(interactiveFor(*c, c->send(test::orbit(5.0 * i))));
+    auto delta = interactiveFor(*c, c->send(test::orbit(20.0)));
+    ASSERT_TRUE(delta);
+    EXPECT_FALSE(delta->header.flags & p::FRAME_KEYFRAME);
+    c->send(p::RequestKeyframe{});
+    auto key = interactiveFor(*c, c->send(test::orbit(30.0)));
+    ASSERT_TRUE(key);
+    EXPECT_TRUE(key->header.flags & p::FRAME_KEYFRAME);
+    // A decoder that saw nothing before it can start there.
+    client::VideoDecoder fresh;
+    EXPECT_TRUE(fresh.decode(key->payload, true, static_cast<int>(key->header.width),
+                             static_cast<int>(key->header.height)));
+}
+
+TEST_F(VideoSessionGLTest, AClientThatDidNotListH264IsRefusedIt) {
+    auto c = test::openSmallPhantom(*server);  // hello without encodings
+    p::SetQuality quality;
+    quality.encoding = p::Encoding::H264;
+    const std::uint32_t seq = c->send(quality);
+    auto error = test::nextError(*c);
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->seq, seq);
+    EXPECT_EQ(error->code, p::ErrorCode::BadValue);
+    EXPECT_EQ(error->field, "encoding");
+    // Its frames stay JPEG.
+    auto frame = interactiveFor(*c, c->send(test::orbit(40.0)));
+    ASSERT_TRUE(frame);
+    EXPECT_EQ(frame->header.encoding, p::Encoding::Jpeg);
+}
+
+}  // namespace
+}  // namespace obscura
