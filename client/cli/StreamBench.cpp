@@ -52,8 +52,10 @@ bool openSession(client::Client& c, const BenchOptions& o, p::Encoding encoding)
     return c.waitMessage("dataset_opened", 120s).has_value();
 }
 
-// Frames until one is final (the session is idle), each decoded by `decoder`.
-bool settle(client::Client& c, FrameDecoder* decoder, std::chrono::seconds timeout) {
+// Frames until one is final (the session is idle), each decoded by `decoder`
+// and shown to `seen`.
+template <typename Seen>
+bool settle(client::Client& c, FrameDecoder* decoder, std::chrono::seconds timeout, Seen&& seen) {
     const auto deadline = Clock::now() + timeout;
     while (Clock::now() < deadline) {
         auto frame = c.waitFrame(
@@ -61,6 +63,7 @@ bool settle(client::Client& c, FrameDecoder* decoder, std::chrono::seconds timeo
         if (!frame) return false;
         c.send(p::FrameAck{0, frame->header.frameId});
         if (decoder) (void)decoder->decode(*frame);
+        seen(*frame);
         if (frame->header.flags & p::FRAME_FINAL) return true;
     }
     return false;
@@ -94,7 +97,10 @@ double msBetween(Clock::time_point a, Clock::time_point b) {
 }
 
 struct Measured {
-    std::vector<client::ReceivedFrame> frames;  // the measured steps' frames, for SSIM
+    // For SSIM: the measured steps' frames, or for a stream (h264) every
+    // frame from its start, since a delta frame decodes only after the rest.
+    std::vector<client::ReceivedFrame> frames;
+    std::vector<std::uint32_t> measuredIds;
     std::vector<double> latency, encode, decode;
     double bytes = 0.0;
 };
@@ -102,12 +108,17 @@ struct Measured {
 bool measure(client::Client& c, const BenchOptions& o, Measured& m, std::ostream& out) {
     FrameDecoder decoder;
     const auto timeout = std::chrono::seconds(o.frameTimeoutSeconds);
-    if (!settle(c, &decoder, timeout)) return false;
+    const bool stream = o.encoding == "h264";
+    const auto keep = [&](const client::ReceivedFrame& f) {
+        if (stream && f.header.encoding == p::Encoding::H264) m.frames.push_back(f);
+    };
+    if (!settle(c, &decoder, timeout, keep)) return false;
     for (int i = 0; i < o.warmup + o.frames; ++i) {
         const auto sent = Clock::now();
         const std::uint32_t seq = c.send(cameraAt(o, i));
         auto frame = frameFor(c, seq, timeout, [&](const client::ReceivedFrame& f) {
             (void)decoder.decode(f);  // keeps a stream's decoder in step
+            keep(f);
         });
         const auto received = Clock::now();
         if (!frame) {
@@ -120,12 +131,13 @@ bool measure(client::Client& c, const BenchOptions& o, Measured& m, std::ostream
             out << "stream bench: step " << i << " does not decode: " << image.error() << "\n";
             return false;
         }
+        if (stream || i >= o.warmup) m.frames.push_back(*frame);
         if (i < o.warmup) continue;
+        m.measuredIds.push_back(frame->header.frameId);
         m.latency.push_back(msBetween(sent, received));
         m.decode.push_back(msBetween(received, decoded));
         m.encode.push_back(frame->header.encodeUs / 1000.0);
         m.bytes += static_cast<double>(frame->payload.size() + frame->header.headerSize);
-        m.frames.push_back(std::move(*frame));
     }
     return true;
 }
@@ -134,10 +146,10 @@ bool measure(client::Client& c, const BenchOptions& o, Measured& m, std::ostream
 std::optional<double> compare(client::Client& ref, const BenchOptions& o, const Measured& m,
                               std::ostream& out) {
     const auto timeout = std::chrono::seconds(o.frameTimeoutSeconds);
-    if (!settle(ref, nullptr, timeout)) return std::nullopt;
-    FrameDecoder decoder;  // the measured frames again, in order, from the stream's start
+    if (!settle(ref, nullptr, timeout, [](const auto&) {})) return std::nullopt;
+    FrameDecoder decoder;  // the kept frames again, in order, from the stream's start
     double sum = 0.0;
-    std::size_t next = 0;
+    std::size_t next = 0, compared = 0;
     for (int i = 0; i < o.warmup + o.frames; ++i) {
         auto raw = frameFor(ref, ref.send(cameraAt(o, i)), timeout, [](const auto&) {});
         if (!raw || raw->header.encoding != p::Encoding::Raw) {
@@ -145,8 +157,13 @@ std::optional<double> compare(client::Client& ref, const BenchOptions& o, const 
             return std::nullopt;
         }
         if (i < o.warmup) continue;
-        const auto& frame = m.frames[next++];
-        auto image = decoder.decode(frame);
+        // Up to the measured frame of this step (a stream's earlier frames decode first).
+        if (next >= m.frames.size() || compared >= m.measuredIds.size()) return std::nullopt;
+        const std::uint32_t id = m.measuredIds[compared++];
+        auto image = decoder.decode(m.frames[next]);
+        while (m.frames[next].header.frameId != id && next + 1 < m.frames.size())
+            image = decoder.decode(m.frames[++next]);
+        ++next;
         if (!image || image->width != static_cast<int>(raw->header.width) ||
             image->height != static_cast<int>(raw->header.height)) {
             out << "stream bench: step " << i << " and its reference differ in size\n";
@@ -154,7 +171,7 @@ std::optional<double> compare(client::Client& ref, const BenchOptions& o, const 
         }
         sum += ssimRgba(image->rgba, raw->payload, image->width, image->height);
     }
-    return sum / static_cast<double>(std::max<std::size_t>(1, next));
+    return sum / static_cast<double>(std::max<std::size_t>(1, compared));
 }
 
 }  // namespace

@@ -33,12 +33,12 @@ bool setOption(AVCodecContext* c, const char* name, const char* value) {
     return av_opt_set(c->priv_data, name, value, 0) >= 0;
 }
 
-// The bitrate cap, unless set: 0.2 bits per pixel at the VBV's frame rate,
+// The bitrate cap, unless set: 0.3 bits per pixel at the VBV's frame rate,
 // at least 2 Mbit/s (small pictures need more bits per pixel: a 48x36
 // frame would get 180-byte keyframes, a grey blur).
 std::int64_t maxBitrate(int width, int height, const VideoSettings& s) {
     if (s.maxBitrateKbps > 0) return std::int64_t{s.maxBitrateKbps} * 1000;
-    const auto perPixel = static_cast<std::int64_t>(0.2 * width * height * std::max(1, s.fps));
+    const auto perPixel = static_cast<std::int64_t>(0.3 * width * height * std::max(1, s.fps));
     return std::max<std::int64_t>(perPixel, 2'000'000);
 }
 

@@ -103,7 +103,7 @@ TEST(VideoEncoder, DecodesBackWithinThePsnrBoundAtAnOddSize) {
         ASSERT_TRUE(image) << image.error();
         ASSERT_EQ(image->width, w);
         ASSERT_EQ(image->height, h);
-        // crf 26 on a smooth image: measured about 40 dB.
+        // crf 23 on a smooth image: measured about 40 dB.
         EXPECT_GT(psnrRgb(frame, image->rgba), 34.0) << "frame " << t;
     }
 }

@@ -10,6 +10,6 @@ add_test(NAME WebClientCodecTest
 add_test(NAME WebClientBrowserGLTest
     COMMAND ${CMAKE_COMMAND} -E env OBSCURA_SERVER_BINARY=$<TARGET_FILE:obscura-server>
         sh ${OBSCURA_WEB_TEST_DIR}/run-node-test.sh client.test.js auth.test.js firstRun.test.js
-            slices.test.js)
+            slices.test.js video.test.js)
 set_tests_properties(WebClientCodecTest WebClientBrowserGLTest PROPERTIES
     SKIP_RETURN_CODE 77 TIMEOUT 600)

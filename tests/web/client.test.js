@@ -168,7 +168,8 @@ test('window/level narrows the transfer function', async () => {
 test('every offered encoding decodes (raw via ImageData, jpeg, png)', async () => {
     const encodings =
         await page.$$eval('select[name=encoding] option', (o) => o.map((x) => x.value));
-    assert.deepEqual([...encodings].sort(), ['jpeg', 'png', 'raw']);
+    // h264 too: Chromium on 127.0.0.1 decodes it with WebCodecs (video.test.js).
+    assert.deepEqual([...encodings].sort(), ['h264', 'jpeg', 'png', 'raw']);
     for (const encoding of ['raw', 'jpeg', 'png']) {
         const seq = await lastSeq(page);
         await page.selectOption('select[name=encoding]', encoding);

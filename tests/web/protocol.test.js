@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import {createHash} from 'node:crypto';
 import {test} from 'node:test';
 
-import {buildUploadChunk, crc32, FrameFlags, parseFrame, ProtocolError, toBase64} from '../../client/web/js/protocol.js';
+import {buildUploadChunk, crc32, FrameFlags, messages, parseFrame, ProtocolError, toBase64} from '../../client/web/js/protocol.js';
 import {sha256HexOfBytes} from '../../client/web/js/sha256.js';
 
 function frame({
@@ -91,6 +91,20 @@ test('frames the spec tells decoders to refuse are refused', () => {
     refuses(frame({width: 3}), 'payload_size');        // raw size mismatch
     refuses(frame({encoding: 1, flags: FrameFlags.CHECKSUM}), 'flags');
     assert.throws(() => parseFrame(new ArrayBuffer(20)), ProtocolError);
+});
+
+test('h264 frames: encoding 3, the keyframe flag, no checksum; hello lists encodings', () => {
+    const {header} = parseFrame(frame({encoding: 3, flags: FrameFlags.INTERACTIVE | FrameFlags.KEYFRAME}));
+    assert.equal(header.encoding, 'h264');
+    assert.equal(FrameFlags.KEYFRAME, 32);
+    assert.ok(header.flags & FrameFlags.KEYFRAME);
+    assert.throws(() => parseFrame(frame({encoding: 3, flags: FrameFlags.CHECKSUM})),
+                  (e) => e instanceof ProtocolError && e.field === 'flags');
+    assert.throws(() => parseFrame(frame({encoding: 4})),
+                  (e) => e instanceof ProtocolError && e.field === 'encoding');
+    assert.deepEqual(messages.hello('w', ['h264', 'jpeg']).encodings, ['h264', 'jpeg']);
+    assert.equal('encodings' in messages.hello('w'), false, 'an older hello has none');
+    assert.deepEqual(messages.requestKeyframe(), {type: 'request_keyframe'});
 });
 
 test('upload chunk header layout', () => {

@@ -11,6 +11,7 @@ export class Connection extends EventTarget {
     // url: ws(s) URL of /ws. token(): returns the auth token or '' (may prompt).
     constructor(url, {token = () => '', minBackoffMs = 500, maxBackoffMs = 15000} = {}) {
         super();
+        this.encodings = [];  // hello.encodings: set before connect() (video support)
         this.url = url;
         this.token = token;
         this.minBackoffMs = minBackoffMs;
@@ -46,7 +47,7 @@ export class Connection extends EventTarget {
             this.setState('handshake');
             this.seq = 0;
             this.sendTimes.clear();
-            this.send(messages.hello(CLIENT_NAME));
+            this.send(messages.hello(CLIENT_NAME, this.encodings));
         };
         ws.onmessage = (event) => this.onMessage(event.data);
         ws.onclose = (event) => {

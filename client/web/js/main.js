@@ -22,6 +22,7 @@ import {StatsOverlay} from './statsOverlay.js';
 import {TfEditor} from './tfEditor.js';
 import {Uploader} from './upload.js';
 import {SliceViews} from './sliceViews.js';
+import {h264Supported} from './videoStream.js';
 import {Viewer} from './viewer.js';
 
 const SEND_ORDER = ['viewport', 'quality', 'method', 'tf', 'light', 'camera'];
@@ -82,7 +83,12 @@ class App {
         this.wireViewer();
         this.wirePage();
         this.sizeViewport();
-        this.connection.connect();
+        // hello lists h264 only where WebCodecs decodes it (a secure context).
+        h264Supported().then((video) => {
+            this.h264 = video;
+            this.connection.encodings = video ? ['h264', 'jpeg', 'png', 'raw'] : [];
+            this.connection.connect();
+        });
         setInterval(
             () => this.connection.isReady && !document.hidden &&
                 this.connection.send(messages.getStats()),
@@ -229,7 +235,8 @@ class App {
             this.methods.setMethods(caps.methods);
             this.presetsOffered = Array.isArray(caps.features) && caps.features.includes('presets');
             if (!this.methodPicked) this.pickFirstMethod();
-            this.quality.setEncodings(caps.encodings);
+            // Without WebCodecs h264 is not offered: the panel falls back to jpeg.
+            this.quality.setEncodings((caps.encodings || []).filter((x) => x !== 'h264' || this.h264));
             this.datasetPanel.setUploadSupported(
                 Array.isArray(caps.features) && caps.features.includes('upload'));
             $('server-name').textContent = e.detail.welcome.server || '';
@@ -371,6 +378,9 @@ class App {
 
     wireViewer() {
         const v = this.viewer;
+        v.onNeedKeyframe = () =>
+            this.connection.isReady && this.connection.send(messages.requestKeyframe());
+        this.stats.video = v.video;
         v.addEventListener('frameheader', (e) => {
             const {header, payload, receivedAt} = e.detail;
             this.stats.frameReceived(receivedAt);

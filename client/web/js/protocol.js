@@ -16,9 +16,10 @@ export const FrameFlags = Object.freeze({
     PROGRESSIVE: 1 << 2,
     CHECKSUM: 1 << 3,
     SCREENSHOT: 1 << 4,
+    KEYFRAME: 1 << 5,  // h264: an IDR access unit (PROTOCOL.md 5.1)
 });
 
-export const ENCODINGS = Object.freeze(['raw', 'jpeg', 'png']);
+export const ENCODINGS = Object.freeze(['raw', 'jpeg', 'png', 'h264']);
 const MIME_OF_ENCODING = {
     jpeg: 'image/jpeg',
     png: 'image/png'
@@ -105,8 +106,10 @@ export function parseFrame(buffer, limits = DEFAULT_LIMITS) {
     if (header.encoding === 'raw' && header.payloadSize !== header.width * header.height * 4)
         throw new ProtocolError(
             'bad_value', 'raw payload is not width*height*4 bytes', 'payload_size');
-    if (header.encoding === 'jpeg' && header.flags & FrameFlags.CHECKSUM)
-        throw new ProtocolError('bad_value', 'checksum flag on a jpeg frame', 'flags');
+    if ((header.encoding === 'jpeg' || header.encoding === 'h264') &&
+        header.flags & FrameFlags.CHECKSUM)
+        throw new ProtocolError(
+            'bad_value', `checksum flag on a ${header.encoding} frame`, 'flags');
     return {header, payload: new Uint8Array(buffer, headerSize, header.payloadSize)};
 }
 
@@ -156,13 +159,16 @@ export function toBase64(bytes) {
 
 // Control-message builders. seq is filled in by the connection when sending.
 export const messages = {
-    hello: (client) => ({
+    // encodings: what this page decodes; absent, the server assumes raw, jpeg, png.
+    hello: (client, encodings = []) => ({
         type: 'hello',
         protocol_version: PROTOCOL_VERSION,
         min_protocol_version: MIN_PROTOCOL_VERSION,
         client,
         capabilities: ['views'],
+        ...(encodings.length ? {encodings} : {}),
     }),
+    requestKeyframe: () => ({type: 'request_keyframe'}),
     auth: (token) => ({type: 'auth', token}),
     listDatasets: () => ({type: 'list_datasets'}),
     listPresets: () => ({type: 'list_presets'}),

@@ -17,6 +17,9 @@ export class QualityPanel {
             ...initial
         };
         const s = this.state;
+        // The encoding asked for (URL or select): kept while an encoding list
+        // without it is shown (before welcome), chosen once it is offered.
+        this.wantedEncoding = s.encoding;
         this.scale = slider({
             label: 'Interactive scale',
             min: 0.05,
@@ -65,12 +68,14 @@ export class QualityPanel {
         const encodings = Array.isArray(list) && list.length ? list : ['jpeg'];
         this.encoding.replaceChildren(
             ...encodings.map((e) => el('option', {value: e, text: e.toUpperCase()})));
-        if (!encodings.includes(this.state.encoding)) this.state.encoding = encodings[0];
+        if (encodings.includes(this.wantedEncoding)) this.state.encoding = this.wantedEncoding;
+        else if (!encodings.includes(this.state.encoding)) this.state.encoding = encodings[0];
         this.encoding.value = this.state.encoding;
     }
 
     set(partial) {
         Object.assign(this.state, partial);
+        if (partial.encoding) this.wantedEncoding = partial.encoding;
         for (const c of Object.values(this.controls)) {
             c.classList.remove('refused');
             c.removeAttribute('aria-invalid');

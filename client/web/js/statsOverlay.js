@@ -41,6 +41,7 @@ export class StatsOverlay {
         this.framesShown = 0;
         this.encoding = '';
         this.kind = '';
+        this.video = null;  // the viewer's VideoStream: bitrate and decode time
         setInterval(() => this.render(), 250);
     }
 
@@ -81,6 +82,10 @@ export class StatsOverlay {
             `bytes    ${
                 Number.isFinite(this.bytes) ? (this.bytes / 1024).toFixed(1) + ' KiB' : '–'}`,
             `frame    ${this.frameSize} ${this.encoding} ${this.kind}`,
+            ...(this.video && Number.isFinite(this.video.decodeMs) ? [
+                `codec    h264 (WebCodecs)  ${n(this.video.bitrate() / 1e6, 2)} Mbit/s`,
+                `decode   ${n(this.video.decodeMs)} ms`,
+            ] : []),
             `dropped  ${this.droppedLocal} here, ${this.droppedServer} server`,
             `frames   ${this.framesShown}`,
         ].join('\n');

@@ -5,6 +5,7 @@
 // picture to show, so the canvas is never silently blank.
 
 import {FrameFlags, mimeOfEncoding, parseFrame} from './protocol.js';
+import {AwaitingKeyframe, VideoStream} from './videoStream.js';
 
 export class Viewer extends EventTarget {
     constructor(canvas, statusElement) {
@@ -17,6 +18,9 @@ export class Viewer extends EventTarget {
         this.last = null;      // header of the picture on the canvas
         this.hasPicture = false;
         this.limits = undefined;
+        // h264 frames (videoStream.js); onNeedKeyframe sends request_keyframe.
+        this.onNeedKeyframe = null;
+        this.video = new VideoStream(() => this.onNeedKeyframe?.());
         this.setStatus('Connecting…');
     }
 
@@ -51,6 +55,7 @@ export class Viewer extends EventTarget {
         this.epoch = epoch;
         this.lastShownId = 0;
         this.last = null;
+        this.video.reset();
     }
 
     // A frame message from the connection of `epoch`. ack(frameId) is called
@@ -75,6 +80,10 @@ export class Viewer extends EventTarget {
             image = await this.decode(header, payload);
         } catch (e) {
             ack(header.frameId);
+            if (e instanceof AwaitingKeyframe) {
+                this.dispatchEvent(new CustomEvent('framedropped', {detail: {header}}));
+                return;
+            }
             this.dispatchEvent(new CustomEvent('frameerror', {
                 detail: {
                     message:
@@ -95,7 +104,7 @@ export class Viewer extends EventTarget {
             this.dispatchEvent(new CustomEvent('framedropped', {detail: {header}}));
             return;
         }
-        this.draw(image);
+        this.draw(image, header);
         image.close?.();
         this.lastShownId = header.frameId;
         this.last = header;
@@ -107,6 +116,7 @@ export class Viewer extends EventTarget {
     }
 
     async decode(header, payload) {
+        if (header.encoding === 'h264') return this.video.decode(header, payload);
         if (header.encoding === 'raw') {
             const pixels =
                 new Uint8ClampedArray(payload.buffer, payload.byteOffset, payload.byteLength);
@@ -116,12 +126,15 @@ export class Viewer extends EventTarget {
         return createImageBitmap(blob);
     }
 
-    draw(image) {
+    // The header's width x height of the image: a video frame's coded
+    // picture may be padded beyond it (PROTOCOL.md 5.1).
+    draw(image, header) {
         const {width, height} = this.canvas;
+        const sw = header.width, sh = header.height;
         // Interactive frames come at interactive_scale: smooth the upscale.
-        this.ctx.imageSmoothingEnabled = image.width !== width || image.height !== height;
+        this.ctx.imageSmoothingEnabled = sw !== width || sh !== height;
         this.ctx.imageSmoothingQuality = 'high';
-        this.ctx.drawImage(image, 0, 0, width, height);
+        this.ctx.drawImage(image, 0, 0, sw, sh, 0, 0, width, height);
     }
 
     // Whether the picture on the canvas is a final frame reflecting input seq.

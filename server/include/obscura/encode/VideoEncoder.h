@@ -19,8 +19,8 @@ namespace obscura {
 struct VideoSettings {
     // "auto": h264_nvenc if it opens, else libx264; or one of the two names.
     std::string codec = "auto";
-    int crf = 26;                     // libx264 constant rate factor (lower: better, bigger)
-    int maxBitrateKbps = 0;           // the cap; 0: 0.2 bits per pixel at `fps`, >= 2 Mbit/s
+    int crf = 23;                     // libx264 constant rate factor (lower: better, bigger)
+    int maxBitrateKbps = 0;           // the cap; 0: 0.3 bits per pixel at `fps`, >= 2 Mbit/s
     int fps = 30;                     // the rate the VBV is sized for
     std::string preset = "veryfast";  // libx264 preset
 };
