@@ -166,7 +166,13 @@ std::optional<double> compare(client::Client& ref, const BenchOptions& o, const 
         ++next;
         if (!image || image->width != static_cast<int>(raw->header.width) ||
             image->height != static_cast<int>(raw->header.height)) {
-            out << "stream bench: step " << i << " and its reference differ in size\n";
+            out << "stream bench: step " << i << ": "
+                << (image ? "decoded " + std::to_string(image->width) + "x" +
+                                std::to_string(image->height) + ", reference " +
+                                std::to_string(raw->header.width) + "x" +
+                                std::to_string(raw->header.height)
+                          : image.error())
+                << "\n";
             return std::nullopt;
         }
         sum += ssimRgba(image->rgba, raw->payload, image->width, image->height);
@@ -194,6 +200,11 @@ bool runStreamBench(client::Client& c, const Endpoint& endpoint, const BenchOpti
     }
     Measured m;
     if (!measure(c, o, m, out)) return false;
+    // The measured session's idle still must be done: while it renders, the
+    // scheduler would count the reference as a second busy session and may
+    // lower its interactive scale (FrameScheduler's admission).
+    const auto ignore = [](const client::ReceivedFrame&) {};
+    if (!settle(c, nullptr, std::chrono::seconds(o.frameTimeoutSeconds), ignore)) return false;
     const auto ssim = compare(ref, o, m, out);
     ref.close();
     if (!ssim) return false;
