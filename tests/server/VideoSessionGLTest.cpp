@@ -25,12 +25,18 @@ using test::SESSION_TIMEOUT;
 class VideoSessionGLTest : public test::ServerFixture {};
 
 // hello with h264 among the encodings, the phantom open, h264 chosen.
-std::unique_ptr<Client> openVideoSession(const test::ServerProcess& server) {
-    auto c = test::connectTo(server);
+p::Hello videoHello() {
     p::Hello hello;
     hello.encodings = {p::Encoding::H264, p::Encoding::Jpeg, p::Encoding::Png};
-    auto welcome = c->handshake(hello);
+    return hello;
+}
+
+std::unique_ptr<Client> openVideoSession(const test::ServerProcess& server,
+                                         std::string* sessionId = nullptr) {
+    auto c = test::connectTo(server);
+    auto welcome = c->handshake(videoHello());
     EXPECT_TRUE(welcome.ok());
+    if (welcome.ok() && sessionId) *sessionId = welcome->sessionId;
     if (welcome.ok()) {
         const auto& offered = welcome->capabilities.encodings;
         EXPECT_NE(std::find(offered.begin(), offered.end(), p::Encoding::H264), offered.end());
@@ -153,6 +159,32 @@ TEST_F(VideoSessionGLTest, AClientThatDidNotListH264IsRefusedIt) {
     auto frame = interactiveFor(*c, c->send(test::orbit(40.0)));
     ASSERT_TRUE(frame);
     EXPECT_EQ(frame->header.encoding, p::Encoding::Jpeg);
+}
+
+TEST_F(VideoSessionGLTest, AViewerJoiningMidStreamStartsAtAKeyframe) {
+    std::string id;
+    auto owner = openVideoSession(*server, &id);
+    StreamWatch ownerWatch;
+    for (int i = 0; i < 3; ++i)
+        ASSERT_TRUE(interactiveFor(*owner, owner->send(test::orbit(8.0 * i)), &ownerWatch));
+    ASSERT_GT(ownerWatch.deltas, 0) << "the owner's stream is past its first IDR";
+    const std::string token = test::shareToken(*owner);
+    auto viewer = test::connectTo(*server);
+    ASSERT_TRUE(viewer->handshake(videoHello()).ok());
+    viewer->send(p::JoinSession{0, token, p::SessionRole::Viewer});
+    ASSERT_TRUE(viewer->waitMessage("session_joined", SESSION_TIMEOUT));
+    StreamWatch watch;
+    for (int i = 0; i < 6 && watch.frames < 3; ++i) {
+        ASSERT_TRUE(interactiveFor(*owner, owner->send(test::orbit(40.0 + 8.0 * i))));
+        while (auto frame = viewer->waitFrame(400ms)) {
+            viewer->send(p::FrameAck{0, frame->header.frameId});
+            watch.see(*frame);
+        }
+    }
+    ASSERT_GE(watch.frames, 2) << "the viewer gets the owner's h264 frames";
+    EXPECT_TRUE(watch.firstWasKeyframe) << "a viewer's stream starts at an IDR";
+    EXPECT_EQ(watch.error, "");
+    EXPECT_TRUE(nonBlank(watch.lastImage));
 }
 
 }  // namespace
