@@ -156,6 +156,10 @@ std::vector<ClientMessage> clientSamples() {
                         Interpolation::Trilinear,
                         "s2"});
     s.push_back(SetOverlays{46, true});
+    // Video: the encodings a client decodes, h264 frames, keyframe requests.
+    s.push_back(Hello{47, 1, 1, "web", {}, {Encoding::H264, Encoding::Jpeg, Encoding::Png}});
+    s.push_back(SetQuality{48, 1.0, 1.0, Encoding::H264, 80});
+    s.push_back(RequestKeyframe{49});
     return s;
 }
 
@@ -163,7 +167,7 @@ std::vector<ServerMessage> serverSamples() {
     std::vector<ServerMessage> s;
     Capabilities caps;
     caps.methods = sampleMethods();
-    caps.encodings = {Encoding::Jpeg, Encoding::Png};
+    caps.encodings = {Encoding::Jpeg, Encoding::Png, Encoding::H264};
     caps.limits.maxViewport = 4096;
     caps.limits.maxPixels = 4096ull * 4096ull;
     caps.limits.idleTimeoutSeconds = 60;

@@ -93,6 +93,20 @@ test('frames the spec tells decoders to refuse are refused', () => {
     assert.throws(() => parseFrame(new ArrayBuffer(20)), ProtocolError);
 });
 
+test('h264 frames: encoding 3, the keyframe flag, no checksum; hello lists encodings', () => {
+    const {header} = parseFrame(frame({encoding: 3, flags: FrameFlags.INTERACTIVE | FrameFlags.KEYFRAME}));
+    assert.equal(header.encoding, 'h264');
+    assert.equal(FrameFlags.KEYFRAME, 32);
+    assert.ok(header.flags & FrameFlags.KEYFRAME);
+    assert.throws(() => parseFrame(frame({encoding: 3, flags: FrameFlags.CHECKSUM})),
+                  (e) => e instanceof ProtocolError && e.field === 'flags');
+    assert.throws(() => parseFrame(frame({encoding: 4})),
+                  (e) => e instanceof ProtocolError && e.field === 'encoding');
+    assert.deepEqual(messages.hello('w', ['h264', 'jpeg']).encodings, ['h264', 'jpeg']);
+    assert.equal('encodings' in messages.hello('w'), false, 'an older hello has none');
+    assert.deepEqual(messages.requestKeyframe(), {type: 'request_keyframe'});
+});
+
 test('upload chunk header layout', () => {
     const data = Uint8Array.from([0xaa, 0xbb, 0xcc]);
     const buf = new Uint8Array(buildUploadChunk(11, 7, 2 ** 33 + 5, data));

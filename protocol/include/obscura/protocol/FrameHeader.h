@@ -30,6 +30,7 @@ enum FrameFlags : std::uint8_t {
     FRAME_CHECKSUM = 1u << 3,     // `checksum` holds the pixel CRC-32
     FRAME_SCREENSHOT = 1u << 4,   // the answer to a `screenshot`
     FRAME_ANNOTATED = 1u << 5,    // screenshot {annotate}: the annotated copy, no checksum
+    FRAME_KEYFRAME = 1u << 6,     // video: an IDR access unit, decodable on its own
 };
 
 struct FrameHeader {
