@@ -85,7 +85,7 @@ test('a drag streams h264 and the canvas shows the newest input', async () => {
     assert.ok(video.length >= 3, `h264 frames shown: ${JSON.stringify(log.shown)}`);
     assert.equal(await page.evaluate(() => window.obscura.viewer.video.firstWasKeyframe), true,
                  'the session\'s stream started with a keyframe');
-    assert.ok(video.some((f) => !(f.flags & (1 << 5))), 'delta frames decode too');
+    assert.ok(video.some((f) => !(f.flags & (1 << 6))), 'delta frames decode too');  // keyframe flag
     assert.equal(log.shown.at(-1).encoding, 'png', 'the idle still is lossless');
 
     const shown = {width: still.width, height: still.height, data: lastVideo.data};

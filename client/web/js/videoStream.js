@@ -6,6 +6,8 @@
 // frames until it comes. WebCodecs needs a secure context (https or
 // localhost); elsewhere h264Supported() is false and the page stays on JPEG.
 
+import {FrameFlags} from './protocol.js';
+
 // High profile, level 4.0: covers libx264's output up to 2048x1024 at 30 Hz.
 export const H264_CODEC = 'avc1.640028';
 const CONFIG = {codec: H264_CODEC, optimizeForLatency: true};
@@ -40,7 +42,7 @@ export class VideoStream {
     // Resolves with a VideoFrame (the caller closes it); its visible part is
     // the header's width x height (the coded picture may be padded).
     decode(header, payload) {
-        const key = (header.flags & (1 << 5)) !== 0;
+        const key = (header.flags & FrameFlags.KEYFRAME) !== 0;
         if (this.firstWasKeyframe === null) this.firstWasKeyframe = key;
         this.noteBytes(payload.byteLength);
         if (key) this.awaitsKeyframe = false;
