@@ -3,6 +3,7 @@
 // method that says it can draw them, so the server may slice a long frame
 // without changing a pixel; the others refuse a band.
 #include <cstring>
+#include <string>
 #include <string_view>
 
 #include <gtest/gtest.h>
@@ -107,7 +108,8 @@ TEST_P(ApronBandGLTest, BandsWithTheirApronAreTheWholeFrame) {
 INSTANTIATE_TEST_SUITE_P(Methods, ApronBandGLTest,
                          ::testing::Values(ApronCase{"vao", "blurRadius=3"},
                                            ApronCase{"vct", "blurRadius=3"},
-                                           ApronCase{"vom", "haloSize=9"}));
+                                           ApronCase{"vom", "haloSize=9"}),
+                         [](const auto& info) { return std::string(info.param.method); });
 
 TEST(BandGLTest, MethodsWithScreenSpacePassesRefuseABand) {
     for (const char* method : {"dos", "mdos", "reference-ao"}) {
