@@ -126,5 +126,30 @@ TEST(SliceGLTest, LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels) {
     EXPECT_EQ(server.stop(), 0);
 }
 
+// A screenshot asked for while the final frame is still being drawn in
+// slices is drawn once that frame is done, and answered.
+TEST(SliceGLTest, AScreenshotAskedDuringASlicedFinalFrameIsAnswered) {
+    TempConfig sliced(nlohmann::json{{"slice_budget_ms", SLICE_BUDGET_MS}});
+    ServerProcess server({"--config", sliced.path()});
+    ASSERT_TRUE(server.ok());
+    auto c = openLargeViewport(server);
+    const std::uint32_t moved = c->send(test::orbit(50.0));
+    // The interactive frame of the move, then the final one begins (after
+    // the idle time) and takes a few dozen slices at this size.
+    bool interactive = false;
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    while (!interactive && std::chrono::steady_clock::now() < deadline) {
+        auto frame = test::nextAckedFrame(*c, 1s);
+        interactive = frame && frame->header.inputSeq >= moved &&
+                      (frame->header.flags & p::FRAME_INTERACTIVE);
+    }
+    ASSERT_TRUE(interactive);
+    std::this_thread::sleep_for(300ms);
+    const ScreenshotRun run = takeScreenshot(*c, nullptr);
+    ASSERT_TRUE(run.screenshot) << "the screenshot was never answered";
+    EXPECT_EQ(run.screenshot->header.width, 1024u);
+    EXPECT_EQ(server.stop(), 0);
+}
+
 }  // namespace
 }  // namespace obscura

@@ -68,7 +68,8 @@ foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
         CliGLTest.BenchRefusesTooManyNeighboursAndBadHeavyValues
         FairnessGLTest.LightClientIsServedBetweenHeavySlices
         FairnessCapGLTest.PixelSampleCapHoldsASessionToItsRate
-        SliceGLTest.LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels)
+        SliceGLTest.LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels
+        SliceGLTest.AScreenshotAskedDuringASlicedFinalFrameIsAnswered)
     add_test(NAME ${test} COMMAND obscura_session_tests --gtest_filter=${test})
     set_tests_properties(${test} PROPERTIES TIMEOUT 120)
 endforeach()
