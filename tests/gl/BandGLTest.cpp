@@ -105,11 +105,16 @@ TEST_P(ApronBandGLTest, BandsWithTheirApronAreTheWholeFrame) {
     EXPECT_GT(banded.stats.at("rayIterations"), whole.stats.at("rayIterations"));
 }
 
+std::string apronCaseName(const ::testing::TestParamInfo<ApronCase>& test) {
+    return test.param.method;
+}
+
 INSTANTIATE_TEST_SUITE_P(Methods, ApronBandGLTest,
                          ::testing::Values(ApronCase{"vao", "blurRadius=3"},
                                            ApronCase{"vct", "blurRadius=3"},
                                            ApronCase{"vom", "haloSize=9"}),
-                         [](const auto& info) { return std::string(info.param.method); });
+                         apronCaseName);
+});
 
 TEST(BandGLTest, MethodsWithScreenSpacePassesRefuseABand) {
     for (const char* method : {"dos", "mdos", "reference-ao"}) {
