@@ -114,7 +114,6 @@ INSTANTIATE_TEST_SUITE_P(Methods, ApronBandGLTest,
                                            ApronCase{"vct", "blurRadius=3"},
                                            ApronCase{"vom", "haloSize=9"}),
                          apronCaseName);
-});
 
 TEST(BandGLTest, MethodsWithScreenSpacePassesRefuseABand) {
     for (const char* method : {"dos", "mdos", "reference-ao"}) {
