@@ -140,9 +140,7 @@ std::optional<WorkKind> FrameScheduler::wantedFresh(
 FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
     Choice choice;
     std::set<std::uint64_t> active;
-    std::uint64_t bestId = 0;
-    Session* best = nullptr;
-    WorkKind bestKind = WorkKind::Refinement;
+    std::vector<Candidate> candidates;
     for (auto& [id, s] : mSessions) {
         const std::optional<WorkKind> kind = wanted(s, now, choice.wakeAt);
         if (!kind) continue;
@@ -158,30 +156,51 @@ FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
             }
             continue;
         }
-        const bool better =
-            !best || *kind < bestKind || (*kind == bestKind && precedes(s, *kind, *best));
-        if (better) {
-            best = &s;
-            bestId = id;
-            bestKind = *kind;
-        }
+        candidates.push_back({id, &s, *kind});
     }
     mActive = std::move(active);
+    const Candidate* best = choose(candidates);
     if (!best) return choice;
-    mVirtualTime = std::max(mVirtualTime, best->used);
-    choice.work = take(bestId, *best, bestKind);
+    mVirtualTime = std::max(mVirtualTime, best->session->used);
+    choice.work = take(best->id, *best->session, best->kind);
     return choice;
 }
 
-bool FrameScheduler::precedes(const Session& a, WorkKind kind, const Session& b) {
-    // Within a class a frame begun goes on first: slicing lets the more
-    // urgent classes in between, not every frame of its own class (which
-    // would make a cheap interactive frame that needed two slices wait for
-    // every other session's frame in between).
-    const bool aGoesOn = a.continuation && a.continuation->kind == kind;
-    const bool bGoesOn = b.continuation && b.continuation->kind == kind;
-    if (aGoesOn != bGoesOn) return aGoesOn;
-    return a.used < b.used;
+const FrameScheduler::Candidate* FrameScheduler::choose(
+    const std::vector<Candidate>& candidates) const {
+    // The most urgent class first. Within it a frame begun goes on first:
+    // slicing lets the more urgent classes in between, not every frame of
+    // its own class (which would make a cheap interactive frame that needed
+    // two slices wait for every other session's frame in between). A short
+    // interactive frame of a session that used less cuts in all the same: it
+    // delays the begun frame by about a slice, where waiting would cost it
+    // the whole long frame. Otherwise the session that used least goes.
+    const Candidate* begun = nullptr;
+    const Candidate* fresh = nullptr;
+    const Candidate* shortFresh = nullptr;
+    auto less = [](const Candidate* a, const Candidate& b) {
+        return !a || b.kind < a->kind || (b.kind == a->kind && b.session->used < a->session->used);
+    };
+    for (const Candidate& c : candidates) {
+        const bool goesOn = c.session->continuation && c.session->continuation->kind == c.kind;
+        if (goesOn && less(begun, c)) begun = &c;
+        if (!goesOn && less(fresh, c)) fresh = &c;
+        if (!goesOn && c.kind == WorkKind::Interactive && drawsShortFrames(*c.session) &&
+            less(shortFresh, c))
+            shortFresh = &c;
+    }
+    if (!begun) return fresh;
+    if (fresh && fresh->kind < begun->kind) return fresh;
+    if (!fresh || fresh->kind > begun->kind) return begun;
+    if (shortFresh && shortFresh->kind == begun->kind &&
+        shortFresh->session->used < begun->session->used)
+        return shortFresh;
+    return begun;
+}
+
+bool FrameScheduler::drawsShortFrames(const Session& s) const {
+    return mSliceBudget > Clock::duration::zero() && s.lastInteractiveCost > Clock::duration{} &&
+           s.lastInteractiveCost <= 2 * mSliceBudget;
 }
 
 WorkItem FrameScheduler::take(std::uint64_t id, Session& s, WorkKind kind) {

@@ -596,6 +596,10 @@ void RenderService::renderLoop(std::promise<Status>* started) {
                                 ? std::max(mOptions.sliceBudgetMs, 0)
                                 : (mRenderer->renderer->softwareRasteriser() ? 30 : 8);
         mSliceBudget = std::chrono::milliseconds(sliceMs);
+        {
+            std::lock_guard lock(mMutex);
+            mScheduler.setSliceBudget(mSliceBudget);
+        }
         mMetrics.structureCache.publish(mRenderer->renderer->cache().stats());  // the budget
         mGpuDescription = mRenderer->context.describe();
         for (const auto& method : mRenderer->renderer->methods())

@@ -560,5 +560,39 @@ TEST(FrameSchedulerTest, FrameInSlicesGoesOnBeforeNewFramesOfItsClass) {
     EXPECT_NE(item->session, 1u);
 }
 
+// ... but a short interactive frame of a session that used less cuts in
+// between the slices of another's interactive frame; a long one does not.
+TEST(FrameSchedulerTest, AShortInteractiveFrameCutsInBetweenAnothersSlices) {
+    FrameScheduler s({milliseconds(1000), 8});
+    s.setSliceBudget(milliseconds(30));
+    for (std::uint64_t id : {1, 2, 3}) s.addSession(id);
+    auto now = Clock::now();
+    // 2 draws 20 ms interactive frames, 3 draws 500 ms ones (its last).
+    s.update(2, 1, now);
+    runOne(s, now, {{2, milliseconds(20)}});
+    s.update(3, 1, now);
+    runOne(s, now, {{3, milliseconds(500)}});
+    // 1 begins a long interactive frame in slices.
+    s.update(1, 1, now);
+    auto item = runOne(s, now, {{1, milliseconds(30)}}, SLICE);
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 1u);
+    s.update(3, 2, now);  // long frames: waits for 1's frame
+    item = s.next(now).work;
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 1u) << "a long frame cut in";
+    s.finished(*item, milliseconds(30), SLICE, now);
+    s.update(2, 2, now);  // a short frame: goes before 1's next slice
+    item = s.next(now).work;
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 2u) << "the short frame waited for the whole long one";
+    EXPECT_EQ(item->slice, 0u);
+    s.finished(*item, milliseconds(20), PLAIN, now);
+    item = s.next(now).work;
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 1u);
+    EXPECT_EQ(item->slice, 2u);
+}
+
 }  // namespace
 }  // namespace obscura

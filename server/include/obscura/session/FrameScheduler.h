@@ -25,8 +25,11 @@
 // 5. Slices: a long frame is drawn as a sequence of bounded slices (bands
 //    of rows), each a turn of its own, so work of a more urgent class
 //    (interactive frames of others before a still) comes between them;
-//    within its class a frame begun goes on before new ones. A frame once begun is finished, except
-//    a final frame or refinement pass whose state a new input replaced: that one is dropped.
+//    within its class a frame begun goes on before new ones, but for a
+//    short interactive frame (the session's last took at most two slice
+//    budgets) of a session that used less, which cuts in between the slices
+//    of another's. A frame once begun is finished, except a final frame or
+//    refinement pass whose state a new input replaced: that one is dropped.
 //
 // 6. Cap: a session may draw at most `maxPixelSamplesPerSecond` (a token
 //    bucket holding one second's worth): one over it waits, whatever the
@@ -42,6 +45,7 @@
 #include <optional>
 #include <set>
 #include <utility>
+#include <vector>
 
 namespace obscura {
 
@@ -92,6 +96,10 @@ class FrameScheduler {
     using Clock = std::chrono::steady_clock;
 
     explicit FrameScheduler(SchedulerOptions options = {}) : mOptions(options) {}
+
+    // The render time of one slice (known once the render thread knows its
+    // GPU); 0: frames are not sliced, and no frame cuts in (rule 5).
+    void setSliceBudget(Clock::duration budget) { mSliceBudget = budget; }
 
     void addSession(std::uint64_t session);
     void removeSession(std::uint64_t session);
@@ -181,8 +189,15 @@ class FrameScheduler {
     std::optional<WorkKind> wantedFresh(Session& s, Clock::time_point now,
                                         std::optional<Clock::time_point>& wakeAt) const;
     WorkItem take(std::uint64_t id, Session& s, WorkKind kind);
-    // Whether `a` goes before `b`, both wanting work of class `kind`.
-    static bool precedes(const Session& a, WorkKind kind, const Session& b);
+    struct Candidate {
+        std::uint64_t id = 0;
+        Session* session = nullptr;
+        WorkKind kind = WorkKind::Interactive;
+    };
+    // The work to draw next among the sessions that want some (rule 5).
+    const Candidate* choose(const std::vector<Candidate>& candidates) const;
+    // Its interactive frames are short: the last took at most two slices.
+    bool drawsShortFrames(const Session& s) const;
     // After an interactive frame that took `used` and ended at `now`:
     // admission's new factor.
     void adjustScale(std::uint64_t id, Session& s, Clock::duration used, Clock::time_point now);
@@ -192,6 +207,7 @@ class FrameScheduler {
                                                        Clock::time_point since) const;
 
     SchedulerOptions mOptions;
+    Clock::duration mSliceBudget{};
     std::map<std::uint64_t, Session> mSessions;
     std::set<std::uint64_t> mActive;  // sessions that wanted work at the last next()
     double mVirtualTime = 0.0;        // charge of the work taken last (never decreases)
