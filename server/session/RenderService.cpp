@@ -75,10 +75,6 @@ struct RenderService::Client {
     // model that sizes them.
     std::unique_ptr<SlicedFrame> sliced;
     SliceCost sliceCost;
-    // Render thread only: nanoseconds per AO-ray step of its reference
-    // methods' turns (a running average; 0 until measured), which bounds
-    // their steps per turn to the slice budget (boundReferenceTurn).
-    double referenceNsPerStep = 0.0;
 };
 
 // What the loop asks renderOne for, decided under the lock.
@@ -716,36 +712,6 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
                         end);
 }
 
-void RenderService::boundReferenceTurn(const Client& client, Scene& scene) const {
-    // Reference methods draw a costly batch in bands of rows, one per turn,
-    // within `stepsPerFrame` AO-ray steps; the server lowers that to what its
-    // slice budget allows at the session's measured speed, so their turns are
-    // slices too (FrameScheduler.h rule 5).
-    constexpr std::string_view STEPS = "stepsPerFrame";
-    const RenderMethod* method = mRenderer->renderer->findMethod(scene.method);
-    if (method == nullptr || client.referenceNsPerStep <= 0.0 || mSliceBudget.count() <= 0) return;
-    const auto& schema = method->parameters();
-    const auto spec = std::find_if(schema.begin(), schema.end(),
-                                   [&](const ParameterSpec& p) { return p.name == STEPS; });
-    if (spec == schema.end() || spec->defaultValue.empty()) return;
-    const auto chosen = scene.parameters.all().find(STEPS);
-    const double asked = chosen != scene.parameters.all().end() && !chosen->second.empty()
-                             ? chosen->second.front()
-                             : spec->defaultValue.front();
-    const double fits = static_cast<double>(mSliceBudget.count()) / client.referenceNsPerStep;
-    const double steps = std::floor(std::clamp(fits, spec->min, std::max(spec->min, asked)));
-    if (Status s = scene.parameters.set(schema, STEPS, {steps}); !s)
-        spdlog::warn("stepsPerFrame: {}", s.message());
-}
-
-void RenderService::noteReferenceTurn(Client& client, const Frame& frame) {
-    const auto steps = frame.stats.find("stepsThisFrame");
-    if (steps == frame.stats.end() || steps->second <= 0.0 || frame.wallMs <= 0.0) return;
-    const double ns = frame.wallMs * 1e6 / steps->second;
-    client.referenceNsPerStep =
-        client.referenceNsPerStep > 0.0 ? 0.7 * client.referenceNsPerStep + 0.3 * ns : ns;
-}
-
 bool RenderService::continuesSlices(const Client& client, const WorkItem& item) const {
     const SlicedFrame* sliced = client.sliced.get();
     return sliced != nullptr && sliced->kind == item.kind && sliced->version == item.version;
@@ -894,9 +860,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         scene.settings.stepVoxels = finalStep;
     }
     scene.viewport = size;
-    boundReferenceTurn(*client, scene);
     auto frame = drawSlice(*client, scene, request, state, item, outcome);
-    if (frame) noteReferenceTurn(*client, *frame);
     mMetrics.gpuMemoryBytes = mRenderer->renderer->cache().totalBytes();
     mMetrics.structureCache.publish(mRenderer->renderer->cache().stats());
     if (!frame) {

@@ -209,10 +209,6 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
     context.setStat("samples", static_cast<double>(accumulator->samples()));
     context.setStat("batches", accumulator->batches());
     context.setStat("bands", bands);
-    // The AO-ray steps this frame took (its band's share of the batch): the
-    // server's measure of a reference turn's cost.
-    context.setStat("stepsThisFrame",
-                    static_cast<double>(steps) / static_cast<double>(std::max(bands, 1)));
     context.setStat("batchComplete", !accumulate || accumulator->batchComplete() ? 1.0 : 0.0);
     context.setStat("converged", accumulator->samples() >= setup.targetSamples ? 1.0 : 0.0);
     if (accumulator->batches() >= 2) {

@@ -170,10 +170,6 @@ class RenderService {
     // pixel-samples drawn now), else a frame of height 0.
     Result<Frame> drawSlice(Client& client, Scene& scene, const Request& request,
                             const ViewState& state, const WorkItem& item, Outcome& outcome);
-    // Render thread: a reference method's steps per turn lowered to fit the
-    // slice budget at the client's measured speed, and that speed noted.
-    void boundReferenceTurn(const Client& client, Scene& scene) const;
-    void noteReferenceTurn(Client& client, const Frame& frame);
     // Whether the client's frame in slices is the one `item` continues.
     bool continuesSlices(const Client& client, const WorkItem& item) const;
     // Render thread, unlocked: an exception of that client's frame becomes an
