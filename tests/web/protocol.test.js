@@ -96,7 +96,7 @@ test('frames the spec tells decoders to refuse are refused', () => {
 test('h264 frames: encoding 3, the keyframe flag, no checksum; hello lists encodings', () => {
     const {header} = parseFrame(frame({encoding: 3, flags: FrameFlags.INTERACTIVE | FrameFlags.KEYFRAME}));
     assert.equal(header.encoding, 'h264');
-    assert.equal(FrameFlags.KEYFRAME, 32);
+    assert.equal(FrameFlags.KEYFRAME, 64);  // bit 6 (bit 5 is annotated)
     assert.ok(header.flags & FrameFlags.KEYFRAME);
     assert.throws(() => parseFrame(frame({encoding: 3, flags: FrameFlags.CHECKSUM})),
                   (e) => e instanceof ProtocolError && e.field === 'flags');
