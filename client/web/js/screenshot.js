@@ -4,6 +4,24 @@
 
 import {FrameFlags} from './protocol.js';
 
+// The file name of a screenshot taken now: obscura-<time>-<w>x<h><suffix>.png.
+export function screenshotFileName(header, suffix = '') {
+    const stamp = new Date().toISOString().replace(/[:.]/g, '-');
+    return `obscura-${stamp}-${header.width}x${header.height}${suffix}.png`;
+}
+
+// Saves PNG bytes as a download named `fileName`.
+export function downloadPng(bytes, fileName) {
+    const url = URL.createObjectURL(new Blob([bytes], {type: 'image/png'}));
+    const a = document.createElement('a');
+    a.href = url;
+    a.download = fileName;
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(url), 10000);
+}
+
 export class Screenshot {
     constructor({request, onSaved, onError}) {
         this.request = request;
@@ -28,16 +46,8 @@ export class Screenshot {
         }
         this.pending = false;
         const bytes = payload.slice();
-        const stamp = new Date().toISOString().replace(/[:.]/g, '-');
-        const fileName = `obscura-${stamp}-${header.width}x${header.height}.png`;
-        const url = URL.createObjectURL(new Blob([bytes], {type: 'image/png'}));
-        const a = document.createElement('a');
-        a.href = url;
-        a.download = fileName;
-        document.body.append(a);
-        a.click();
-        a.remove();
-        setTimeout(() => URL.revokeObjectURL(url), 10000);
+        const fileName = screenshotFileName(header);
+        downloadPng(bytes, fileName);
         this.last = {
             frameId: header.frameId,
             width: header.width,

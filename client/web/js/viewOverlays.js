@@ -8,6 +8,7 @@
 // with the checksum is saved as before (screenshot.js).
 
 import {FrameFlags, messages, parseFrame} from './protocol.js';
+import {downloadPng, screenshotFileName} from './screenshot.js';
 
 export class ViewOverlays {
     constructor(before, connection, notices) {
@@ -52,16 +53,8 @@ export class ViewOverlays {
         }
         const {header, payload} = parsed;
         if (!(header.flags & FrameFlags.ANNOTATED) || header.viewId !== 0) return false;
-        const stamp = new Date().toISOString().replace(/[:.]/g, '-');
-        const fileName = `obscura-${stamp}-${header.width}x${header.height}-annotated.png`;
-        const url = URL.createObjectURL(new Blob([payload.slice()], {type: 'image/png'}));
-        const a = document.createElement('a');
-        a.href = url;
-        a.download = fileName;
-        document.body.append(a);
-        a.click();
-        a.remove();
-        setTimeout(() => URL.revokeObjectURL(url), 10000);
+        const fileName = screenshotFileName(header, '-annotated');
+        downloadPng(payload.slice(), fileName);
         this.notices.note(`Annotated screenshot saved: ${fileName}`);
         return true;
     }
