@@ -922,24 +922,15 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     mMetrics.renderTime.add(static_cast<std::uint64_t>(frame->wallMs * 1000.0));
 
     // A progressive method reports how far its accumulation got.
-    const auto& stats = frame->stats;
-    const auto samples = stats.find("samples");
-    if (!request.interactive() && !request.still() && samples != stats.end()) {
-        outcome.progressive = true;
-        // The worst pixel decides: a mean over the image is dominated by
-        // empty background that never varies.
-        const auto error = stats.find("standard_error_max");
-        const auto methodDone = stats.find("converged");
-        const auto count = static_cast<std::uint64_t>(samples->second);
-        outcome.converged =
-            (methodDone != stats.end() && methodDone->second >= 1.0) ||
-            count >= mOptions.progressiveMaxSamples ||
-            (error != stats.end() && error->second <= mOptions.progressiveTargetError);
+    const std::optional<protocol::Progress> progress =
+        request.interactive() || request.still() ? std::nullopt
+                                                 : progressiveProgress(frame->stats, outcome);
+    if (progress) {
         // A pass in the middle of a batch drawn in bands (some rows one batch
         // ahead) is kept back, but for the first of an accumulation: a 4096^2
         // reference sent after each band paid a full readback and PNG per band.
-        const auto complete = stats.find("batchComplete");
-        const bool midBatch = complete != stats.end() && complete->second == 0.0;
+        const auto complete = frame->stats.find("batchComplete");
+        const bool midBatch = complete != frame->stats.end() && complete->second == 0.0;
         if (request.pass == 0) client->progressiveSent = 0;
         if (request.pass > 0 && midBatch && !outcome.converged) return outcome;
     }
@@ -967,23 +958,12 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     h.flags = request.interactive() ? protocol::FRAME_INTERACTIVE : protocol::FRAME_FINAL;
     if (request.screenshot) h.flags |= protocol::FRAME_SCREENSHOT;
 
-    if (outcome.progressive) {
-        const auto error = stats.find("standard_error_max");
-        const auto count = static_cast<std::uint64_t>(samples->second);
+    if (progress) {
         h.flags = protocol::FRAME_PROGRESSIVE;
         if (outcome.converged) h.flags |= protocol::FRAME_FINAL;
         // Passes count the frames sent (PROTOCOL.md "Progressive frames").
         h.pass = client->progressiveSent++;
         h.passCount = outcome.converged ? client->progressiveSent : std::uint16_t{0};
-        protocol::Progress progress;
-        progress.taskId = 0;
-        progress.message = outcome.converged ? "converged" : "refining";
-        progress.samples = count;
-        if (error != stats.end()) progress.standardError = error->second;
-        const double cap =
-            static_cast<double>(std::max<std::uint64_t>(mOptions.progressiveMaxSamples, 1));
-        progress.fraction =
-            outcome.converged ? 1.0 : std::min(1.0, static_cast<double>(count) / cap);
         job->progress = progress;
     }
     h.renderUs = static_cast<std::uint32_t>(std::max(frame->gpuMs, frame->wallMs) * 1000.0);
@@ -994,6 +974,30 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     mEncoders->submit(client->id, static_cast<int>(request.kind),
                       [this, job](FrameEncoder& encoder) { encodeJob(*job, encoder); });
     return outcome;
+}
+
+std::optional<protocol::Progress> RenderService::progressiveProgress(
+    const std::map<std::string, double>& stats, Outcome& outcome) const {
+    const auto samples = stats.find("samples");
+    if (samples == stats.end()) return std::nullopt;  // not a progressive method
+    outcome.progressive = true;
+    // The worst pixel decides: a mean over the image is dominated by empty
+    // background that never varies.
+    const auto error = stats.find("standard_error_max");
+    const auto methodDone = stats.find("converged");
+    const auto count = static_cast<std::uint64_t>(samples->second);
+    outcome.converged = (methodDone != stats.end() && methodDone->second >= 1.0) ||
+                        count >= mOptions.progressiveMaxSamples ||
+                        (error != stats.end() && error->second <= mOptions.progressiveTargetError);
+    protocol::Progress progress;
+    progress.taskId = 0;
+    progress.message = outcome.converged ? "converged" : "refining";
+    progress.samples = count;
+    if (error != stats.end()) progress.standardError = error->second;
+    const double cap =
+        static_cast<double>(std::max<std::uint64_t>(mOptions.progressiveMaxSamples, 1));
+    progress.fraction = outcome.converged ? 1.0 : std::min(1.0, static_cast<double>(count) / cap);
+    return progress;
 }
 
 Result<std::vector<std::uint8_t>> RenderService::encodeVideo(Job& job) {

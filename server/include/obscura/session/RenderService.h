@@ -176,6 +176,11 @@ class RenderService {
     // pixel-samples drawn now), else a frame of height 0.
     Result<Frame> drawSlice(Client& client, Scene& scene, const Request& request,
                             const ViewState& state, const WorkItem& item, Outcome& outcome);
+    // A full-quality frame of a progressive method (its stats report
+    // "samples"): whether it converged (in `outcome`) and the progress sent
+    // before it; nothing for other methods.
+    std::optional<protocol::Progress> progressiveProgress(
+        const std::map<std::string, double>& stats, Outcome& outcome) const;
     // Whether the client's frame in slices is the one `item` continues.
     bool continuesSlices(const Client& client, const WorkItem& item) const;
     // Render thread, unlocked: an exception of that client's frame becomes an
