@@ -5,6 +5,7 @@
 #include "common_bindings.glsl"
 #include "common_ray.glsl"
 #include "common_shading.glsl"
+#include "common_bspline.glsl"
 
 #ifdef SHADING_PHONG
 // rgb = gradient + 0.5, a = stored scalar (see gradient_build.comp)
@@ -139,7 +140,7 @@ void main() {
                 tRecheck = tExit;
             }
             vec3 p = ray.origin + t * ray.direction;
-            vec4 s = texture(uVolume, p);
+            vec4 s = textureVolume(uVolume, p);  // scalar, or gradient and scalar
 #ifdef SHADING_PHONG
             float f = s.a * uValueScale + uValueBias;
 #else

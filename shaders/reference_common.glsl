@@ -12,6 +12,8 @@
 // (uSamplesPerBatch); batches are averaged with Welford's update, so the
 // spread between batches gives an honest standard error of the pixel mean.
 
+#include "common_bspline.glsl"
+
 layout(binding = BINDING_VOLUME) uniform sampler3D uVolume;
 layout(binding = BINDING_TRANSFER_FUNCTION) uniform sampler1D uTransferFunction;
 layout(binding = BINDING_OCCUPANCY) uniform usampler3D uOccupancy;
@@ -53,7 +55,9 @@ float rand01(inout uint state) {
 }
 
 // --- The TF-applied volume.
-float scalarAt(vec3 p) { return texture(uVolume, p).r * uValueScale + uValueBias; }
+// Reconstructed as the method's `reconstruction` parameter selects
+// (common_bspline.glsl), on primary and secondary rays alike.
+float scalarAt(vec3 p) { return textureVolume(uVolume, p).r * uValueScale + uValueBias; }
 
 float tableCoord(float f) { return (clamp(f, 0.0, 1.0) * (uTfSize - 1.0) + 0.5) / uTfSize; }
 

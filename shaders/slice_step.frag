@@ -19,6 +19,7 @@
 // rings (moire); shifted per pixel they give noise the passes average.
 #include "common_bindings.glsl"
 #include "common_ray.glsl"
+#include "common_bspline.glsl"
 
 #define MAX_KERNEL_TAPS 81
 
@@ -73,7 +74,7 @@ void main() {
     float lightAlpha = 0.0;
     if (t >= ray.tNear && t <= ray.tFar) {
         vec3 p = ray.origin + t * ray.direction;
-        c = transfer(texture(uVolume, p).r * uValueScale + uValueBias);
+        c = transfer(textureVolume(uVolume, p).r * uValueScale + uValueBias);
         float transparency = max(1.0 - c.a, 0.0);
         c.a = 1.0 - pow(transparency, 1.0 / cosine);
         lightAlpha = 1.0 - pow(transparency, uLightPathScale);

@@ -17,8 +17,8 @@ void brickRange(const Volume& volume, glm::ivec3 grid, int zBegin, int zEnd,
         for (int by = 0; by < grid.y; ++by)
             for (int bx = 0; bx < grid.x; ++bx) {
                 const glm::ivec3 b(bx, by, bz);
-                const glm::ivec3 lo = glm::max(b * BRICK_SIZE - 1, glm::ivec3(0));
-                const glm::ivec3 hi = glm::min((b + 1) * BRICK_SIZE + 1, d);  // exclusive
+                const glm::ivec3 lo = glm::max(b * BRICK_SIZE - BRICK_APRON, glm::ivec3(0));
+                const glm::ivec3 hi = glm::min((b + 1) * BRICK_SIZE + BRICK_APRON, d);  // exclusive
                 T mn = data[0], mx = data[0];
                 bool first = true;
                 for (int z = lo.z; z < hi.z; ++z)

@@ -1,7 +1,7 @@
 #pragma once
-// Min/max of f per brick of voxels (with a one-voxel apron so trilinear
-// samples near a brick face are covered), TF-independent; and per TF the
-// occupancy grid derived from it for empty-space skipping.
+// Min/max of f per brick of voxels (with an apron so samples near a brick
+// face are covered), TF-independent; and per TF the occupancy grid derived
+// from it for empty-space skipping.
 #include <memory>
 #include <vector>
 
@@ -15,6 +15,11 @@
 namespace obscura {
 
 inline constexpr int BRICK_SIZE = 8;
+// Voxels beyond each brick face in its min/max: a sample inside the brick
+// reads voxels up to one away (trilinear) or two (cubic B-spline,
+// shaders/common_bspline.glsl). A wider apron only marks more bricks
+// occupied, whose samples still contribute nothing: the images are the same.
+inline constexpr int BRICK_APRON = 2;
 
 class BrickGrid : public GpuStructure {
   public:

@@ -9,6 +9,7 @@
 #include "render/CoreStructures.h"
 #include "render/GradientVolume.h"
 #include "render/PassAccumulation.h"
+#include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
@@ -94,6 +95,8 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     std::vector<ShaderDefine> defines;
     if (lit) defines.push_back({"SHADING_PHONG", "1"});
     if (scene.settings.countRaySamples) defines.push_back({"RAYCAST_COUNT_SAMPLES", "1"});
+    for (ShaderDefine& d : reconstructionDefines(reconstructionOf(scene.parameters), *scene.volume))
+        defines.push_back(std::move(d));
     if (extension)
         defines.insert(defines.end(), extension->defines.begin(), extension->defines.end());
     // A band of the frame draws (and clears) only its rows: each pixel is

@@ -8,6 +8,7 @@ target_sources(obscura_render PRIVATE
     render/Light.cpp
     render/MethodParameters.cpp
     render/RaycastPass.cpp
+    render/Reconstruction.cpp
     render/RenderContext.cpp
     render/RenderMethod.cpp
     render/Renderer.cpp
@@ -79,6 +80,7 @@ set(OBSCURA_SHADER_FILES
     common_bindings.glsl
     common_ray.glsl
     common_shading.glsl
+    common_bspline.glsl
     fullscreen.vert
     gradient_build.comp
     raycast.frag

@@ -37,5 +37,19 @@ TEST(BrickGrid, MinMaxIncludesTheApron) {
     EXPECT_FLOAT_EQ(grid->minMax()[1].x, 0.0f);
 }
 
+// A cubic B-spline sample inside a brick reads voxels up to two beyond its
+// faces (shaders/common_bspline.glsl): voxel 9 is the second voxel of brick
+// 1, so brick 0 must see it (with the former one-voxel apron it did not).
+TEST(BrickGrid, MinMaxCoversTheBsplineSupport) {
+    Volume v(glm::ivec3(24, 8, 8), ScalarType::UInt8);
+    v.setValue(9, 4, 4, 255.0);
+    v.invalidateCache();
+    const auto grid = BrickGrid::build(v);
+    ASSERT_EQ(grid->gridDims(), glm::ivec3(3, 1, 1));
+    EXPECT_FLOAT_EQ(grid->minMax()[0].y, 1.0f);
+    EXPECT_FLOAT_EQ(grid->minMax()[1].y, 1.0f);
+    EXPECT_FLOAT_EQ(grid->minMax()[2].y, 0.0f);  // voxel 9 is 7 voxels before brick 2
+}
+
 }  // namespace
 }  // namespace obscura

@@ -1,12 +1,13 @@
 #include "render/methods/EmissionAbsorptionMethod.h"
 
 #include "render/RaycastPass.h"
+#include "render/Reconstruction.h"
 
 namespace obscura {
 
 const std::vector<ParameterSpec>& EmissionAbsorptionMethod::parameters() const {
-    static const std::vector<ParameterSpec> none;
-    return none;
+    static const std::vector<ParameterSpec> schema = {reconstructionParameter()};
+    return schema;
 }
 
 std::vector<StructureDeclaration> EmissionAbsorptionMethod::structures() const {

@@ -8,6 +8,7 @@
 #include "obscura/render/StructureKey.h"
 #include "render/CoreStructures.h"
 #include "render/RaycastPass.h"
+#include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
@@ -239,6 +240,7 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
          {0.04},
          {},
          "Gradient magnitude above which the specular term is fully on"},
+        reconstructionParameter(),
     };
     return schema;
 }

@@ -2,6 +2,7 @@
 
 #include "obscura/render/RenderContext.h"
 #include "render/RaycastPass.h"
+#include "render/Reconstruction.h"
 
 namespace obscura {
 
@@ -32,6 +33,7 @@ const std::vector<ParameterSpec>& PhongMethod::parameters() const {
          {1.0},
          {},
          "Jittered passes averaged per frame (ray starts stratified over the step)"},
+        reconstructionParameter(),
     };
     return schema;
 }

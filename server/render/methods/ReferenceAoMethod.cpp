@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "obscura/render/RenderContext.h"
+#include "render/Reconstruction.h"
 
 namespace obscura {
 
@@ -80,6 +81,7 @@ const std::vector<ParameterSpec>& ReferenceAoMethod::parameters() const {
          {4096.0},
          {},
          "Directions per pixel after which accumulation stops (raising it continues)"},
+        reconstructionParameter(),
     };
     return schema;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "obscura/render/RenderContext.h"
+#include "render/Reconstruction.h"
 
 namespace obscura {
 
@@ -46,6 +47,7 @@ const std::vector<ParameterSpec>& ReferenceLightMethod::parameters() const {
          {1024.0},
          {},
          "Shadow rays per pixel after which accumulation stops (raising it continues)"},
+        reconstructionParameter(),
     };
     return schema;
 }

@@ -12,6 +12,7 @@
 #include "render/CoreStructures.h"
 #include "render/PassAccumulation.h"
 #include "render/RaycastPass.h"
+#include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
@@ -128,6 +129,7 @@ const std::vector<ParameterSpec>& occlusionSchema() {
          "Largest tap spacing in pixels: where the kernel spans fewer pixels than kernelTaps "
          "times this along an axis, neighbouring taps are merged (weighted centre, summed "
          "weight) to one per spacing, down to one fetch (0: always every tap)"},
+        reconstructionParameter(),
     };
     return schema;
 }
@@ -182,8 +184,10 @@ std::vector<StructureDeclaration> SliceMethod::structures() const {
 Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const Scene& scene = context.scene();
     const ParameterValues& v = scene.parameters;
+    const std::vector<ShaderDefine> defines =
+        reconstructionDefines(reconstructionOf(v), *scene.volume);
     auto program = context.programs().get(
-        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "slice_step.frag"}});
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "slice_step.frag"}}, defines);
     if (!program) return program.error();
     auto finalProgram = context.programs().get(
         {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "slice_final.frag"}});

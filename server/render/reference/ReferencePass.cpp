@@ -7,6 +7,7 @@
 #include "obscura/render/StructureKey.h"
 #include "render/BrickGrid.h"
 #include "render/RaycastPass.h"
+#include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
@@ -116,8 +117,11 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
                            const ReferencePassSetup& setup,
                            const std::function<void(const GlProgram&)>& setUniforms) {
     const Scene& scene = context.scene();
+    const std::vector<ShaderDefine> defines =
+        reconstructionDefines(reconstructionOf(scene.parameters), *scene.volume);
     auto program = context.programs().get(
-        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, setup.fragmentShader}});
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, setup.fragmentShader}},
+        defines);
     if (!program) return program.error();
     const GlProgram& p = **program;
 

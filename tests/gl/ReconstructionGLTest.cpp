@@ -1,0 +1,59 @@
+// The `reconstruction` parameter (shaders/common_bspline.glsl,
+// docs/methods/baselines.md "Reconstruction"): wiring, and the invariant
+// empty-space skipping relies on (a cubic B-spline sample reads voxels two
+// beyond its brick, BrickGrid's apron).
+#include <gtest/gtest.h>
+
+#include "GlTestSupport.h"
+#include "obscura/volume/DemoVolumes.h"
+
+namespace obscura {
+namespace {
+
+using test::compareFrames;
+using test::makeScene;
+using test::renderOk;
+using test::setParameter;
+
+std::shared_ptr<const Volume> phantom() {
+    static auto volume = std::make_shared<const Volume>(makeSheppLoganPhantom(64));
+    return volume;
+}
+
+// The thick-axis variant is trilinear where no axis is thick (the phantom's
+// voxels are cubes), while the full B-spline changes the image.
+TEST(ReconstructionGLTest, ThickAxisVariantIsTrilinearOnIsotropicData) {
+    for (const char* method : {"emission-absorption", "phong"}) {
+        Scene scene = makeScene(phantom(), "generic", method);
+        const Frame trilinear = renderOk(scene);
+        setParameter(scene, "reconstruction=bspline-thick");
+        EXPECT_EQ(compareFrames(trilinear, renderOk(scene), 0).maxAbs, 0) << method;
+        setParameter(scene, "reconstruction=bspline");
+        EXPECT_GT(compareFrames(trilinear, renderOk(scene), 0).maxAbs, 8) << method;
+    }
+}
+
+// One plane of voxels at z = 22 (brick 2 of 8 voxels); the camera looks
+// down -z, so rays cross brick 3 first. A B-spline sample at z < 24.5 (texel
+// units) in brick 3 still reads voxel 22, and the TF makes even that faint
+// value visible (red), so a brick grid that saw only one voxel beyond each
+// face (brick 3 empty) skipped it: the red layer went missing.
+TEST(ReconstructionGLTest, SkippingKeepsTheBsplineImage) {
+    const auto slab = test::volumeFrom(
+        glm::ivec3(32), [](int, int, int z) { return z == 22 ? 255.0 : 0.0; }, "plane-z22");
+    auto tf = TransferFunction::fromPoints({{0.0, {1.0f, 0.0f, 0.0f, 0.0f}},
+                                            {0.004, {1.0f, 0.0f, 0.0f, 0.6f}},
+                                            {0.3, {0.0f, 1.0f, 0.0f, 1.0f}},
+                                            {1.0, {0.0f, 1.0f, 0.0f, 1.0f}}});
+    ASSERT_TRUE(tf);
+    Scene scene = test::topDownScene(slab, "emission-absorption", *tf, 32);
+    setParameter(scene, "reconstruction=bspline");
+    const Frame skipping = renderOk(scene);
+    scene.settings.emptySpaceSkipping = false;
+    const Frame marching = renderOk(scene);
+    EXPECT_LE(compareFrames(skipping, marching, 1).maxAbs, 1);
+    EXPECT_GT(test::countForeground(marching), 900);
+}
+
+}  // namespace
+}  // namespace obscura
