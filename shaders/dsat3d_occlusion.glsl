@@ -12,14 +12,15 @@
 // over a path of one voxel or of r (opacityOver; Dsat3dMethod.cpp).
 layout(binding = BINDING_AO_TRANSFER_FUNCTION) uniform sampler1D uAoOpacity;
 uniform ivec3 uSatDims;
-uniform int uAoRadius;          // octant edge r, voxels
+uniform ivec3 uAoRadius;        // octant edge per axis, voxels (cubes in mm: octantShape)
 uniform float uSatQuantMax;     // 255 or 65535: quantised value of texel 1.0
-uniform float uInvOctantVoxels; // 1 / r^3
+uniform float uInvOctantVoxels; // 1 / (r_x r_y r_z)
 uniform float uAoMinDark;       // Eq. 13 "minimum dark"
 uniform float uAoStrength;      // k
 uniform vec3 uAoColor;          // vicinity colour of Eq. 14
 uniform int uAoNormalWeighted;  // 1: weight octants facing the outward normal
 uniform int uAoSubtract;        // 1: Eq. 14 F = RC - dark * colour; 0: F = RC (1 - dark * colour)
+uniform int uAoLerpAxis;        // axis whose octant faces follow p continuously, -1: none
 
 // Opacity(D) of Eq. 12: the TF's opacity per voxel, optionally over a path
 // of r voxels through the octant's mean density, 1 - (1 - a)^r (an
@@ -79,28 +80,64 @@ vec4 aoOpacity4(vec4 f) {
     return vec4(aoOpacity(f.x), aoOpacity(f.y), aoOpacity(f.z), aoOpacity(f.w));
 }
 
-float dsat3dOcclusion(vec3 p) {
-    ivec3 c = clamp(ivec3(floor(p * vec3(uSatDims) - 0.5)), ivec3(-1), uSatDims - 1);
+// The 8 octant sums of lattice centre c (the octants split between voxels
+// c and c + 1 per axis) and their voxel counts inside the volume: outside is
+// empty space, not density 0 (which a TF may make opaque), so each octant's
+// mean is over its inside part and its opacity is weighted by that share.
+struct Dsat3dOctants {
+    vec4 sumBelow;  // octants with z below the split, xy order as dsat3dSlab
+    vec4 sumAbove;
+    vec4 insideBelow;
+    vec4 insideAbove;
+};
+
+Dsat3dOctants dsat3dOctants(ivec3 c) {
     gLatticeLo = max(c - uAoRadius, ivec3(-1));
     gLatticeMid = c;
     gLatticeHi = min(c + uAoRadius, uSatDims - 1);
     uvec4 mid = dsat3dSlab(c.z);
-    uvec4 sumBelow = mid - dsat3dSlab(gLatticeLo.z);  // octants with z below c
-    uvec4 sumAbove = dsat3dSlab(gLatticeHi.z) - mid;
-
-    // Voxels of each octant inside the volume: outside is empty space, not
-    // density 0 (which a TF may make opaque), so each octant's mean is over
-    // its inside part and its opacity is weighted by that share.
+    Dsat3dOctants o;
+    o.sumBelow = vec4(mid - dsat3dSlab(gLatticeLo.z));  // exact mod 2^32, then to float
+    o.sumAbove = vec4(dsat3dSlab(gLatticeHi.z) - mid);
     vec3 below = vec3(c - gLatticeLo);
     vec3 above = vec3(gLatticeHi - c);
     vec4 xy = vec4(below.x * below.y, above.x * below.y, below.x * above.y, above.x * above.y);
-    vec4 insideBelow = xy * below.z;
-    vec4 insideAbove = xy * above.z;
-    vec4 meanBelow = vec4(sumBelow) / max(insideBelow * uSatQuantMax, vec4(1.0));
-    vec4 meanAbove = vec4(sumAbove) / max(insideAbove * uSatQuantMax, vec4(1.0));
-    vec4 occBelow = insideBelow * uInvOctantVoxels *
+    o.insideBelow = xy * below.z;
+    o.insideAbove = xy * above.z;
+    return o;
+}
+
+// Along the thick axis of anisotropic data (uAoLerpAxis >= 0) the split
+// follows p continuously: the octants of the two lattice centres around p
+// are blended linearly, which is the box sum of the piecewise-constant
+// density over octants with fractional faces. Snapped to whole voxels
+// (2.4 mm slices: a quarter of a 4-voxel octant per step), the occlusion
+// jumps at every slice and draws stripes and blocks on surfaces.
+float dsat3dOcclusion(vec3 p) {
+    vec3 x = p * vec3(uSatDims);
+    ivec3 c = clamp(ivec3(floor(x - 0.5)), ivec3(-1), uSatDims - 1);
+    Dsat3dOctants o;
+    if (uAoLerpAxis < 0) {
+        o = dsat3dOctants(c);
+    } else {
+        ivec3 e = ivec3(equal(ivec3(0, 1, 2), ivec3(uAoLerpAxis)));
+        float xa = dot(x, vec3(e));
+        // The split between voxels k - 1 and k lies at texel coordinate k.
+        ivec3 c0 = clamp(c * (1 - e) + e * (int(floor(xa)) - 1), ivec3(-1), uSatDims - 1);
+        ivec3 c1 = min(c0 + e, uSatDims - 1);
+        float f = clamp(xa - floor(xa), 0.0, 1.0);
+        Dsat3dOctants o0 = dsat3dOctants(c0);
+        Dsat3dOctants o1 = dsat3dOctants(c1);
+        o.sumBelow = mix(o0.sumBelow, o1.sumBelow, f);
+        o.sumAbove = mix(o0.sumAbove, o1.sumAbove, f);
+        o.insideBelow = mix(o0.insideBelow, o1.insideBelow, f);
+        o.insideAbove = mix(o0.insideAbove, o1.insideAbove, f);
+    }
+    vec4 meanBelow = o.sumBelow / max(o.insideBelow * uSatQuantMax, vec4(1.0));
+    vec4 meanAbove = o.sumAbove / max(o.insideAbove * uSatQuantMax, vec4(1.0));
+    vec4 occBelow = o.insideBelow * uInvOctantVoxels *
                     aoOpacity4(meanBelow * uValueScale + uValueBias);
-    vec4 occAbove = insideAbove * uInvOctantVoxels *
+    vec4 occAbove = o.insideAbove * uInvOctantVoxels *
                     aoOpacity4(meanAbove * uValueScale + uValueBias);
 
     vec4 wBelow = vec4(1.0);

@@ -6,6 +6,7 @@
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/StructureKey.h"
 #include "render/RaycastPass.h"
+#include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
@@ -58,6 +59,19 @@ class OctantOpacityTable final : public GpuStructure {
     GlTexture mTexture;
 };
 
+// Octant edge per axis in voxels: r voxels of the smallest spacing, so the
+// octants are cubes in mm (fewer voxels along thick slices), or r voxels on
+// every axis (`voxelEdges`, the paper's form).
+glm::ivec3 octantEdges(const Volume& volume, int radius, bool voxelEdges) {
+    if (voxelEdges) return glm::ivec3(radius);
+    const glm::dvec3 s = volume.spacing;
+    const double smallest = std::min({s.x, s.y, s.z});
+    glm::ivec3 edges;
+    for (int k = 0; k < 3; ++k)
+        edges[k] = std::max(1, static_cast<int>(std::lround(radius * smallest / s[k])));
+    return edges;
+}
+
 }  // namespace
 
 const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
@@ -68,8 +82,26 @@ const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
          static_cast<double>(DensitySat::MAX_EXACT_EDGE),
          {12.0},
          {},
-         "Octant edge r in voxels (the cube of 8 octants spans 2r); at most 40 keeps 16-bit box "
-         "sums exact in 32 bits"},
+         "Octant edge r in voxels of the smallest spacing (the cube of 8 octants spans 2r); at "
+         "most 40 keeps 16-bit box sums exact in 32 bits"},
+        {"octantShape",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"isotropic", "voxels"},
+         "Octant edges of one length in mm (r voxels of the smallest spacing, fewer voxels along "
+         "thick slices, as reference-ao's radius), or r voxels on every axis (the paper; on "
+         "anisotropic data the octants reach several times further along thick slices)"},
+        {"octantFaces",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"continuous", "voxel"},
+         "Along the thick axis of anisotropic data, octant faces that follow the shaded point "
+         "continuously (two lattices blended: 54 table fetches instead of 27), or snapped to "
+         "voxel faces (the paper; steps at every slice)"},
         {"strength", ParameterType::Float, 0.0, 1.0, {1.0}, {}, "k: darkening at full occlusion"},
         {"minDark",
          ParameterType::Float,
@@ -125,6 +157,7 @@ const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
          {"emission", "phong"},
          "Composite unshaded TF colour (the reference's optical model) or Blinn-Phong with the "
          "phong method's defaults"},
+        reconstructionParameter(),
     };
     return schema;
 }
@@ -174,7 +207,8 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
         });
     if (!aoOpacity) return aoOpacity.error();
     context.noteUse(tfKey, (*aoOpacity)->memoryBytes());
-    const double boxVoxels = static_cast<double>(radius) * radius * radius;
+    const glm::ivec3 edges = octantEdges(*scene.volume, radius, v.number("octantShape") == 1.0);
+    const double boxVoxels = static_cast<double>(edges.x) * edges.y * edges.z;
     const std::vector<double> colour = v.components("color");
     RaycastExtension extension;
     extension.defines = {{"SHADING_DSAT3D", "1"}};
@@ -187,7 +221,7 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
         p.set("uValueScale", (*scalar)->valueScale());
         p.set("uValueBias", (*scalar)->valueBias());
         p.set("uSatDims", (*sat)->dims());
-        p.set("uAoRadius", radius);
+        p.set("uAoRadius", edges);
         p.set("uSatQuantMax", (*sat)->quantMax());
         p.set("uInvOctantVoxels", static_cast<float>(1.0 / boxVoxels));
         p.set("uAoMinDark", static_cast<float>(std::min(v.number("minDark"), 0.95)));
@@ -196,6 +230,7 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
                                     static_cast<float>(colour[2])));
         p.set("uAoNormalWeighted", v.number("octants") == 1.0 ? 1 : 0);
         p.set("uAoSubtract", v.number("combine") == 1.0 ? 1 : 0);
+        p.set("uAoLerpAxis", v.number("octantFaces") == 0.0 ? thickAxis(*scene.volume) : -1);
         p.set("uFirstHitThreshold", static_cast<float>(v.number("threshold")));
     };
     const RaycastShading shading =
