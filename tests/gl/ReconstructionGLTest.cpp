@@ -37,13 +37,19 @@ TEST(ReconstructionGLTest, ThickAxisVariantIsTrilinearOnIsotropicData) {
 // down -z, so rays cross brick 3 first. A B-spline sample at z < 24.5 (texel
 // units) in brick 3 still reads voxel 22, and the TF makes even that faint
 // value visible (red), so a brick grid that saw only one voxel beyond each
-// face (brick 3 empty) skipped it: the red layer went missing.
+// face (brick 3 empty) skipped it: the red layer went missing (maxAbs 94).
 TEST(ReconstructionGLTest, SkippingKeepsTheBsplineImage) {
     const auto slab = test::volumeFrom(
         glm::ivec3(32), [](int, int, int z) { return z == 22 ? 255.0 : 0.0; }, "plane-z22");
+    // Red only for f below 0.02 (what brick 3 sees of voxel 22: at most
+    // 1/48), green from 0.03: a missing red layer shows over the green.
+    // (Transparent up to f = 0.001: empty bricks must stay empty, the
+    // occupancy test also reads the table entry above a brick's maximum.)
     auto tf = TransferFunction::fromPoints({{0.0, {1.0f, 0.0f, 0.0f, 0.0f}},
-                                            {0.004, {1.0f, 0.0f, 0.0f, 0.6f}},
-                                            {0.3, {0.0f, 1.0f, 0.0f, 1.0f}},
+                                            {0.001, {1.0f, 0.0f, 0.0f, 0.0f}},
+                                            {0.003, {1.0f, 0.0f, 0.0f, 0.6f}},
+                                            {0.02, {1.0f, 0.0f, 0.0f, 0.6f}},
+                                            {0.03, {0.0f, 1.0f, 0.0f, 1.0f}},
                                             {1.0, {0.0f, 1.0f, 0.0f, 1.0f}}});
     ASSERT_TRUE(tf);
     Scene scene = test::topDownScene(slab, "emission-absorption", *tf, 32);
