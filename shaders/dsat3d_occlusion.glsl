@@ -20,7 +20,6 @@ uniform float uAoStrength;      // k
 uniform vec3 uAoColor;          // vicinity colour of Eq. 14
 uniform int uAoNormalWeighted;  // 1: weight octants facing the outward normal
 uniform int uAoSubtract;        // 1: Eq. 14 F = RC - dark * colour; 0: F = RC (1 - dark * colour)
-uniform int uAoLerpAxis;        // axis whose octant faces follow p continuously, -1: none
 
 // Opacity(D) of Eq. 12: the TF's opacity per voxel, optionally over a path
 // of r voxels through the octant's mean density, 1 - (1 - a)^r (an
@@ -107,7 +106,8 @@ Dsat3dOctants dsat3dOctants(ivec3 c) {
     return o;
 }
 
-// Along the thick axis of anisotropic data (uAoLerpAxis >= 0) the split
+// Along the thick axis of anisotropic data (DSAT3D_LERP_AXIS, a shader
+// variant: llvmpipe runs both sides of a branch on a uniform) the split
 // follows p continuously: the octants of the two lattice centres around p
 // are blended linearly, which is the box sum of the piecewise-constant
 // density over octants with fractional faces. Snapped to whole voxels
@@ -117,10 +117,11 @@ float dsat3dOcclusion(vec3 p) {
     vec3 x = p * vec3(uSatDims);
     ivec3 c = clamp(ivec3(floor(x - 0.5)), ivec3(-1), uSatDims - 1);
     Dsat3dOctants o;
-    if (uAoLerpAxis < 0) {
-        o = dsat3dOctants(c);
-    } else {
-        ivec3 e = ivec3(equal(ivec3(0, 1, 2), ivec3(uAoLerpAxis)));
+#ifndef DSAT3D_LERP_AXIS
+    o = dsat3dOctants(c);
+#else
+    {
+        ivec3 e = ivec3(equal(ivec3(0, 1, 2), ivec3(DSAT3D_LERP_AXIS)));
         float xa = dot(x, vec3(e));
         // The split between voxels k - 1 and k lies at texel coordinate k.
         ivec3 c0 = clamp(c * (1 - e) + e * (int(floor(xa)) - 1), ivec3(-1), uSatDims - 1);
@@ -133,6 +134,7 @@ float dsat3dOcclusion(vec3 p) {
         o.insideBelow = mix(o0.insideBelow, o1.insideBelow, f);
         o.insideAbove = mix(o0.insideAbove, o1.insideAbove, f);
     }
+#endif
     vec4 meanBelow = o.sumBelow / max(o.insideBelow * uSatQuantMax, vec4(1.0));
     vec4 meanAbove = o.sumAbove / max(o.insideAbove * uSatQuantMax, vec4(1.0));
     vec4 occBelow = o.insideBelow * uInvOctantVoxels *

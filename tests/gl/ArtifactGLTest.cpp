@@ -6,7 +6,9 @@
 // 2-16 px band-pass of the display luma over the pixels the reference
 // covers, relative to the converged reference-light's own. Terraces, rings
 // and speckle the reference lacks raise it; 1 is the reference's own
-// structure (its faint slice terraces included).
+// structure (its faint slice terraces included). dsat3d is an AO method: its
+// case compares with reference-ao by FLIP (the band ratio does not separate
+// its fix, docs/methods/dsat3d.md).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -15,6 +17,7 @@
 #include "GlTestSupport.h"
 #include "obscura/eval/Banding.h"
 #include "obscura/eval/DisplayImage.h"
+#include "obscura/eval/Flip.h"
 #include "obscura/volume/VolumeLoader.h"
 
 namespace obscura::test {
@@ -77,6 +80,43 @@ double defaultBandRatio(const std::string& method) {
     return ratio;
 }
 
+// reference-ao as the evaluation's AO scene (radius 12 voxels of the
+// smallest spacing, hemisphere, first hit at 0.5) at 64 samples per pixel,
+// AO_SIZE^2, rendered until finished, once.
+constexpr int AO_SIZE = 128;
+
+Scene ctPitchAoScene(const std::string& method) {
+    Scene scene = makeScene(ctPitch(), "ct-bone", method, AO_SIZE);
+    scene.settings.frameIndex = 0;
+    return scene;
+}
+
+const Frame& referenceAo() {
+    static const Frame frame = [] {
+        Scene scene = ctPitchAoScene("reference-ao");
+        scene.settings.stepVoxels = 0.25f;
+        setParameter(scene, "radius=12");
+        setParameter(scene, "domain=hemisphere");
+        setParameter(scene, "samplesPerFrame=16");
+        setParameter(scene, "samples=64");
+        Frame last;
+        for (int i = 0; i < 4 * AO_SIZE; ++i) {
+            last = renderOk(scene);
+            const auto done = last.stats.find("converged");
+            if (last.rgba.empty() || (done != last.stats.end() && done->second >= 1.0)) break;
+        }
+        return last;
+    }();
+    return frame;
+}
+
+// Mean FLIP (67 pixels per degree) of `frame` against reference-ao.
+double aoFlip(const Frame& frame) {
+    const Frame& ref = referenceAo();
+    return meanFlip(displayImage(ImageView{ref.width, ref.height, ref.rgba.data()}),
+                    displayImage(ImageView{frame.width, frame.height, frame.rgba.data()}));
+}
+
 #define REQUIRE_CT_PITCH()                                                       \
     do {                                                                         \
         if (!ctPitch()) GTEST_SKIP() << "no CT_pitch.nii.gz in the data folder"; \
@@ -95,6 +135,29 @@ double defaultBandRatio(const std::string& method) {
 TEST(ArtifactGLTest, LightvolShadowBandsStayNearTheReference) {
     REQUIRE_CT_PITCH();
     EXPECT_LT(defaultBandRatio("lightvol"), 1.08);
+}
+
+// dsat3d's octants were r voxels on every axis (28.8 mm deep along
+// CT_pitch's slices against 9.7 mm across, reference-ao's radius) and split
+// at the voxel face nearest the shaded point: dark patches with staircase
+// edges over the lower skull and a step per slice. Octants that are cubes
+// in mm with faces that follow the point along the thick axis
+// (docs/methods/dsat3d.md "Blotches") bring it closer to reference-ao. The
+// band ratio cannot tell the two apart (1.218 against 1.207 at 256^2: the
+// blotches left are the method's own and tens of pixels wide), so this
+// asserts FLIP, which sees the patches.
+TEST(ArtifactGLTest, Dsat3dOctantsFollowTheSpacing) {
+    if (!ctPitch()) GTEST_SKIP() << "no CT_pitch.nii.gz in the data folder";
+    ASSERT_FALSE(referenceAo().rgba.empty());
+    ASSERT_EQ(referenceAo().stats.at("converged"), 1.0);
+    const double flip = aoFlip(renderOk(ctPitchAoScene("dsat3d")));
+    Scene old = ctPitchAoScene("dsat3d");
+    setParameter(old, "octantShape=voxels");
+    setParameter(old, "octantFaces=voxel");
+    const double flipOld = aoFlip(renderOk(old));
+    std::printf("dsat3d on CT_pitch %dx%d against reference-ao: FLIP %.4f (voxel octants %.4f)\n",
+                AO_SIZE, AO_SIZE, flip, flipOld);
+    EXPECT_LT(flip, 0.345);  // 0.327 now, 0.364 with voxel octants (the previous code)
 }
 
 }  // namespace obscura::test

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/StructureKey.h"
@@ -212,6 +213,8 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     const std::vector<double> colour = v.components("color");
     RaycastExtension extension;
     extension.defines = {{"SHADING_DSAT3D", "1"}};
+    const int lerpAxis = v.number("octantFaces") == 0.0 ? thickAxis(*scene.volume) : -1;
+    if (lerpAxis >= 0) extension.defines.push_back({"DSAT3D_LERP_AXIS", std::to_string(lerpAxis)});
     extension.bind = [&](const GlProgram& p) {
         glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY,
                            GL_R32UI);
@@ -230,7 +233,6 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
                                     static_cast<float>(colour[2])));
         p.set("uAoNormalWeighted", v.number("octants") == 1.0 ? 1 : 0);
         p.set("uAoSubtract", v.number("combine") == 1.0 ? 1 : 0);
-        p.set("uAoLerpAxis", v.number("octantFaces") == 0.0 ? thickAxis(*scene.volume) : -1);
         p.set("uFirstHitThreshold", static_cast<float>(v.number("threshold")));
     };
     const RaycastShading shading =
