@@ -20,7 +20,7 @@ target_link_libraries(obscura-server PRIVATE obscura_server CLI11::CLI11 obscura
 target_compile_definitions(obscura-server PRIVATE
     OBSCURA_DEFAULT_WEB_ROOT="${CMAKE_SOURCE_DIR}/client/web")
 
-add_executable(obscura-lhist LhistPreprocessMain.cpp)
+add_executable(obscura-lhist LhistPreprocessMain.cpp LhistEq2Benchmark.cpp)
 target_link_libraries(obscura-lhist PRIVATE obscura_app_support obscura_warnings)
 target_include_directories(obscura-lhist PRIVATE ${CMAKE_SOURCE_DIR}/server)
 

@@ -9,6 +9,7 @@
 #include <sys/resource.h>
 #include <CLI/CLI.hpp>
 
+#include "LhistEq2Benchmark.h"
 #include "SceneOptions.h"
 #include "obscura/render/Scene.h"
 #include "render/lhist/LhistCache.h"
@@ -34,6 +35,12 @@ int main(int argc, char** argv) {
     app.add_option("--seed", parameters.seed, "Training subset seed")->capture_default_str();
     app.add_option("--threads", threads, "Worker threads (0: all cores)")->capture_default_str();
     app.add_option("--cache", cacheDir, "Store the result in this cache directory");
+    bool gpuEq2 = false;
+    std::string device;
+    app.add_flag("--gpu-eq2", gpuEq2,
+                 "Instead: time the local histograms (Eq. 2, packed) of every voxel on the CPU "
+                 "and with the compute shader, and compare them");
+    app.add_option("--device", device, "EGL device for --gpu-eq2");
     CLI11_PARSE(app, argc, argv);
 
     auto volume = loadSceneVolume(volumeSpec);
@@ -41,6 +48,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "obscura-lhist: %s\n", volume.message().c_str());
         return 2;
     }
+    if (gpuEq2) return runLhistEq2Benchmark(*volume, parameters, threads, device);
     const auto start = std::chrono::steady_clock::now();
     std::string lastStage;
     LhistPreprocessStats stats;

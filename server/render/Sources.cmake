@@ -64,6 +64,7 @@ target_sources(obscura_render PRIVATE
     render/lhist/LhistPreprocess.cpp
     render/lhist/LhistStore.cpp
     render/lhist/LocalHistograms.cpp
+    render/lhist/LocalHistogramsGpu.cpp
     render/lhist/VectorQuantiser.cpp
     render/slice/LinkedViews.cpp
     render/slice/PlaneOutline.cpp
@@ -106,6 +107,7 @@ set(OBSCURA_SHADER_FILES
     vao_composite.comp
     mesh_voxelise.comp
     lhist_shade.glsl
+    lhist_histograms.comp
     reference_bleed_environment.glsl
     mesh_merge.comp
     mesh_surface.vert

@@ -16,6 +16,7 @@ target_sources(obscura_gl_tests PRIVATE
     support/GoldenImage.cpp
     gl/ShaderGLTest.cpp
     gl/RaycastGLTest.cpp
+    gl/LhistGpuGLTest.cpp
     gl/ReconstructionGLTest.cpp
     gl/BandGLTest.cpp
     gl/ReferenceGLTest.cpp
