@@ -117,7 +117,25 @@ float dsat3dOcclusion(vec3 p) {
     vec3 x = p * vec3(uSatDims);
     ivec3 c = clamp(ivec3(floor(x - 0.5)), ivec3(-1), uSatDims - 1);
     Dsat3dOctants o;
-#ifndef DSAT3D_LERP_AXIS
+#if defined(DSAT3D_LERP_ALL)
+    // Every axis (octantFaces=continuous-all): the 8 lattice centres around
+    // p blended trilinearly, 8 x 27 fetches.
+    {
+        ivec3 c0 = ivec3(floor(x)) - 1;
+        vec3 f = clamp(x - floor(x), 0.0, 1.0);
+        o = Dsat3dOctants(vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0));
+        for (int i = 0; i < 8; ++i) {
+            ivec3 d = ivec3(i & 1, (i >> 1) & 1, i >> 2);
+            vec3 t = mix(1.0 - f, f, vec3(d));
+            float w = t.x * t.y * t.z;
+            Dsat3dOctants n = dsat3dOctants(clamp(c0 + d, ivec3(-1), uSatDims - 1));
+            o.sumBelow += w * n.sumBelow;
+            o.sumAbove += w * n.sumAbove;
+            o.insideBelow += w * n.insideBelow;
+            o.insideAbove += w * n.insideAbove;
+        }
+    }
+#elif !defined(DSAT3D_LERP_AXIS)
     o = dsat3dOctants(c);
 #else
     {

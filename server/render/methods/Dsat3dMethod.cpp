@@ -99,10 +99,11 @@ const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
          0.0,
          0.0,
          {0.0},
-         {"continuous", "voxel"},
+         {"continuous", "voxel", "continuous-all"},
          "Along the thick axis of anisotropic data, octant faces that follow the shaded point "
          "continuously (two lattices blended: 54 table fetches instead of 27), or snapped to "
-         "voxel faces (the paper; steps at every slice)"},
+         "voxel faces (the paper; steps at every slice), or continuous on every axis (8 "
+         "lattices: 216 fetches)"},
         {"strength", ParameterType::Float, 0.0, 1.0, {1.0}, {}, "k: darkening at full occlusion"},
         {"minDark",
          ParameterType::Float,
@@ -214,7 +215,10 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     RaycastExtension extension;
     extension.defines = {{"SHADING_DSAT3D", "1"}};
     const int lerpAxis = v.number("octantFaces") == 0.0 ? thickAxis(*scene.volume) : -1;
-    if (lerpAxis >= 0) extension.defines.push_back({"DSAT3D_LERP_AXIS", std::to_string(lerpAxis)});
+    if (v.number("octantFaces") == 2.0)
+        extension.defines.push_back({"DSAT3D_LERP_ALL", "1"});
+    else if (lerpAxis >= 0)
+        extension.defines.push_back({"DSAT3D_LERP_AXIS", std::to_string(lerpAxis)});
     extension.bind = [&](const GlProgram& p) {
         glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY,
                            GL_R32UI);
