@@ -4,6 +4,9 @@
 // beyond its brick, BrickGrid's apron).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
+
 #include "GlTestSupport.h"
 #include "obscura/volume/DemoVolumes.h"
 
@@ -31,6 +34,36 @@ TEST(ReconstructionGLTest, ThickAxisVariantIsTrilinearOnIsotropicData) {
         setParameter(scene, "reconstruction=bspline");
         EXPECT_GT(compareFrames(trilinear, renderOk(scene), 0).maxAbs, 8) << method;
     }
+}
+
+// The cubic B-spline reproduces linear functions (its shifted weights sum
+// to 1 and their first moment is the position), so on a ramp along x it
+// equals the trilinear lookup away from the clamped faces. A fetch placed
+// off by a fraction of a texel (the weights' ratio) shifts the ramp by
+// several codes per column.
+TEST(ReconstructionGLTest, BsplineReproducesALinearRamp) {
+    const auto ramp = test::volumeFrom(
+        glm::ivec3(32), [](int x, int, int) { return 8.0 * x; }, "ramp-x");
+    auto tf = TransferFunction::fromPoints(
+        {{0.0, {0.0f, 0.0f, 0.0f, 0.05f}}, {1.0, {1.0f, 1.0f, 1.0f, 0.05f}}});
+    ASSERT_TRUE(tf);
+    Scene scene = test::topDownScene(ramp, "emission-absorption", *tf, 32);
+    const Frame trilinear = renderOk(scene);
+    setParameter(scene, "reconstruction=bspline");
+    const Frame bspline = renderOk(scene);
+    ASSERT_EQ(trilinear.rgba.size(), bspline.rgba.size());
+    int worst = 0;
+    int columnsCompared = 0;
+    for (int y = 2; y < 30; ++y)
+        for (int x = 3; x < 29; ++x) {  // two voxels and a half away from the x faces
+            const std::size_t i = (static_cast<std::size_t>(y) * 32 + x) * 4;
+            worst = std::max(worst, std::abs(trilinear.rgba[i] - bspline.rgba[i]));
+            ++columnsCompared;
+        }
+    EXPECT_GT(columnsCompared, 0);
+    EXPECT_LE(worst, 1);
+    // The ramp is there: the image rises across x.
+    EXPECT_GT(trilinear.rgba[(16 * 32 + 28) * 4], trilinear.rgba[(16 * 32 + 3) * 4] + 20);
 }
 
 // One plane of voxels at z = 22 (brick 2 of 8 voxels); the camera looks
