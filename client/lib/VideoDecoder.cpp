@@ -50,10 +50,19 @@ VideoDecoder::VideoDecoder() : mImpl(std::make_unique<Impl>()) {
 
 VideoDecoder::~VideoDecoder() = default;
 
+bool VideoDecoder::opened() const {
+    return mImpl->codec && mImpl->frame && mImpl->packet;
+}
+
+bool VideoDecoder::available() {
+    static const bool opens = VideoDecoder().opened();
+    return opens;
+}
+
 protocol::Expected<RgbaImage, std::string> VideoDecoder::decode(
     std::span<const std::uint8_t> accessUnit, bool keyframe, int width, int height) {
     Impl& d = *mImpl;
-    if (!d.codec || !d.frame || !d.packet) return std::string("no H.264 decoder in libavcodec");
+    if (!opened()) return std::string("no H.264 decoder in libavcodec");
     if (mAwaitsKeyframe && !keyframe) return std::string("a delta frame before a keyframe");
     if (accessUnit.empty() || width < 1 || height < 1) return std::string("empty frame");
     if (av_new_packet(d.packet.get(), static_cast<int>(accessUnit.size())) < 0)

@@ -16,7 +16,8 @@ add_library(obscura_native_core STATIC
     Script.cpp
     ScriptRunner.cpp
     SixDofMapping.cpp
-    SpaceMouseReport.cpp)
+    SpaceMouseReport.cpp
+    StreamDecoder.cpp)
 target_include_directories(obscura_native_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(obscura_native_core PUBLIC obscura_client obscura_protocol
     PRIVATE obscura_warnings PkgConfig::NATIVE_PNG)

@@ -5,6 +5,7 @@
 
 #include <imgui.h>
 
+#include "StreamDecoder.h"
 #include "obscura/protocol/ParameterValidation.h"
 
 namespace obscura::native {
@@ -83,7 +84,11 @@ void ControlPanel::drawStats(const SessionView& view, const ViewerStats& stats) 
     const std::uint64_t serverDropped = view.serverStats ? view.serverStats->framesDropped : 0;
     ImGui::Text("%.1f fps   latency %.1f ms (last %.1f)", view.receiveFps, stats.latencyMs,
                 stats.lastLatencyMs);
-    ImGui::Text("render %.2f ms   encode %.2f ms", stats.renderMs, stats.encodeMs);
+    ImGui::Text("render %.2f ms   encode %.2f ms   decode %.2f ms", stats.renderMs, stats.encodeMs,
+                stats.decodeMs);
+    ImGui::Text("codec %s   %.2f Mbit/s   keyframes asked %llu", stats.codec.c_str(),
+                view.receiveBitsPerSecond / 1e6,
+                static_cast<unsigned long long>(view.keyframeRequests));
     ImGui::Text("%.1f KiB/frame   %ux%u %s", stats.bytesPerFrame / 1024.0, stats.width,
                 stats.height, (stats.flags & p::FRAME_FINAL) ? "final" : "interactive");
     ImGui::Text("frames %llu shown, dropped %llu here / %llu server",
@@ -237,6 +242,9 @@ void ControlPanel::drawQuality(const SessionView& view, const Send& send) {
     const std::string current(p::toString(mQuality.encoding));
     if (ImGui::BeginCombo("encoding", current.c_str())) {
         for (p::Encoding encoding : view.welcome->capabilities.encodings) {
+            // Only what this client decodes too (h264 needs libavcodec's decoder).
+            if (usableEncoding(encoding, view.welcome->capabilities.encodings) != encoding)
+                continue;
             const std::string name(p::toString(encoding));
             if (ImGui::Selectable(name.c_str(), encoding == mQuality.encoding)) {
                 mQuality.encoding = encoding;

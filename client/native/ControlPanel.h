@@ -32,6 +32,8 @@ class ControlPanel {
                       float height, const Send& send);
 
     const protocol::SetQuality& quality() const { return mQuality; }
+    // The startup fallback (StreamDecoder.h usableEncoding).
+    void setEncoding(protocol::Encoding encoding) { mQuality.encoding = encoding; }
 
   private:
     void drawStats(const SessionView& view, const ViewerStats& stats);

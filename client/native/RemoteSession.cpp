@@ -73,6 +73,7 @@ SessionView RemoteSession::view() const {
     std::lock_guard lock(mMutex);
     SessionView view = mView;
     view.receiveFps = mReceiveRate.fps(Clock::now());
+    view.receiveBitsPerSecond = mBitRate.bitsPerSecond(Clock::now());
     return view;
 }
 
@@ -101,6 +102,7 @@ bool RemoteSession::connectAndHandshake() {
     } else {
         p::Hello hello;
         hello.client = "obscura-client (native)";
+        hello.encodings = decodableEncodings();
         auto answer = mClient->handshake(hello);
         if (answer)
             welcome = *answer;
@@ -153,18 +155,26 @@ void RemoteSession::flushOutgoing() {
 
 void RemoteSession::handle(client::Incoming item) {
     if (auto* received = std::get_if<client::ReceivedFrame>(&item)) {
-        // Decoding happens here, off the UI thread.
-        auto image = decodeFrameImage(received->header, received->payload);
-        if (!image) {
-            recordError(image.error());
-            // Still ack it, or a bad frame would stall flow control.
+        // Decoding happens here, off the UI thread, in arrival order (h264).
+        auto image = mDecoder.decode(received->header, received->payload);
+        if (mDecoder.takeKeyframeRequest()) mClient->send(p::RequestKeyframe{});
+        {
+            std::lock_guard lock(mMutex);
+            mView.keyframeRequests = mDecoder.keyframeRequests();
+            mBitRate.frameReceived(Clock::now(), received->payload.size());
+        }
+        if (!image || !image->has_value()) {
+            if (!image) recordError(image.error());
+            // Still ack it, or a bad (or skipped) frame would stall flow control.
             mClient->send(p::FrameAck{0, received->header.frameId});
             return;
         }
         DisplayFrame frame;
         frame.header = received->header;
-        frame.image = std::move(*image);
+        frame.image = std::move(**image);
         frame.payloadBytes = received->payload.size();
+        frame.decodeMs = mDecoder.lastDecodeMs();
+        frame.codec = mDecoder.lastCodec();
         // Latency: from the newest input this frame reflects, counted once.
         const std::uint32_t inputSeq = received->header.inputSeq;
         if (inputSeq > mLastTimedSeq) {

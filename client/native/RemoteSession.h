@@ -17,8 +17,10 @@
 #include <thread>
 #include <vector>
 
+#include "BitRate.h"
 #include "FrameImage.h"
 #include "FrameRate.h"
+#include "StreamDecoder.h"
 #include "obscura/protocol/ClientMessages.h"
 #include "obscura/protocol/ServerMessages.h"
 
@@ -28,6 +30,8 @@ struct DisplayFrame {
     protocol::FrameHeader header;
     RgbaImage image;
     std::size_t payloadBytes = 0;
+    double decodeMs = 0.0;  // on the network thread (StreamDecoder)
+    std::string codec;      // what decoded it: "h264 (libavcodec)", "jpeg", ...
     // When the input this frame first reflects was sent; empty when the
     // frame reflects no new input (a refinement, a re-send).
     std::optional<std::chrono::steady_clock::time_point> inputSentAt;
@@ -58,7 +62,9 @@ struct SessionView {
     std::uint64_t framesReceived = 0;
     std::uint64_t framesDropped = 0;  // decoded but replaced before shown
     std::uint64_t bytesReceived = 0;
-    double receiveFps = 0.0;  // frames received per second (FrameRate.h)
+    double receiveFps = 0.0;             // frames received per second (FrameRate.h)
+    double receiveBitsPerSecond = 0.0;   // of frame payloads (BitRate.h)
+    std::uint64_t keyframeRequests = 0;  // request_keyframe sent (a broken h264 stream)
 };
 
 class RemoteSession {
@@ -106,9 +112,11 @@ class RemoteSession {
     std::uint64_t mQueuedInputs = 0;
     std::uint64_t mFlushedInputs = 0;  // of mQueuedInputs, those already sent
     FrameRate mReceiveRate;
+    BitRate mBitRate;
 
     // Network thread only.
     std::unique_ptr<client::Client> mClient;
+    StreamDecoder mDecoder;
     std::map<std::uint32_t, std::chrono::steady_clock::time_point> mInputSentAt;
     std::uint32_t mLastInputSeq = 0;
     std::uint32_t mLastTimedSeq = 0;

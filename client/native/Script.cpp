@@ -31,6 +31,7 @@ constexpr VerbSpec VERBS[] = {
      "quality KEY=VALUE ... (encoding, jpeg_quality, interactive_scale, "
      "still_quality)"},
     {"wait_final", 0, 1, "wait_final [TIMEOUT_SECONDS]"},
+    {"wait_frame", 0, 1, "wait_frame [TIMEOUT_SECONDS]"},
     {"save", 1, 1, "save FILE.png"},
     {"screenshot", 1, 1, "screenshot FILE.png"},
     {"sleep", 1, 1, "sleep MILLISECONDS"},
@@ -46,7 +47,7 @@ bool isNumber(const std::string& word) {
 // Which arguments must be numbers, per verb (all, or none).
 bool numericArgs(std::string_view verb) {
     return verb == "viewport" || verb == "orbit" || verb == "pan" || verb == "zoom" ||
-           verb == "light" || verb == "sleep" || verb == "wait_final";
+           verb == "light" || verb == "sleep" || verb == "wait_final" || verb == "wait_frame";
 }
 
 }  // namespace

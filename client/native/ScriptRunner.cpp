@@ -7,6 +7,7 @@
 
 #include "FrameImage.h"
 #include "OrbitCamera.h"
+#include "StreamDecoder.h"
 #include "obscura/client/Client.h"
 #include "obscura/protocol/ParameterValidation.h"
 
@@ -69,6 +70,7 @@ class ScriptRunner {
                         ": " + connected.error());
         p::Hello hello;
         hello.client = "obscura-client (headless)";
+        hello.encodings = decodableEncodings();
         auto welcome = mClient->handshake(hello, mTimeout);
         if (!welcome) return fail("handshake refused: " + welcome.error().message);
         mWelcome = *welcome;
@@ -84,6 +86,10 @@ class ScriptRunner {
     bool handle(client::Incoming item) {
         if (auto* frame = std::get_if<client::ReceivedFrame>(&item)) {
             mClient->send(p::FrameAck{0, frame->header.frameId});
+            // Every frame, in order: an h264 frame decodes only after its
+            // predecessors. A failure surfaces if the frame is saved.
+            mLastImage = mDecoder.decode(frame->header, frame->payload);
+            if (mDecoder.takeKeyframeRequest()) mClient->send(p::RequestKeyframe{});
             mLastFrame = std::move(*frame);
             return true;
         }
@@ -244,6 +250,14 @@ class ScriptRunner {
                 },
                 "a final frame reflecting seq " + std::to_string(mLastInputSeq), timeout);
         }
+        if (c.verb == "wait_frame") {
+            const auto timeout =
+                a.empty() ? mTimeout
+                          : std::chrono::milliseconds(static_cast<long>(number(a[0]) * 1000.0));
+            return pumpUntil(
+                [&] { return mLastFrame && mLastFrame->header.inputSeq >= mLastInputSeq; },
+                "a frame reflecting seq " + std::to_string(mLastInputSeq), timeout);
+        }
         if (c.verb == "save") {
             if (!mLastFrame) return fail("no frame received yet (use wait_final first)");
             return saveFrame(*mLastFrame, a[0]);
@@ -266,11 +280,12 @@ class ScriptRunner {
             if (!pumpUntil([&] { return mStats.has_value(); }, "stats")) return false;
             std::printf(
                 "stats: fps %.1f, frames rendered %llu sent %llu dropped %llu, render %.2f ms, "
-                "encode %.2f ms\n",
+                "encode %.2f ms, keyframes asked %llu\n",
                 mStats->fps, static_cast<unsigned long long>(mStats->framesRendered),
                 static_cast<unsigned long long>(mStats->framesSent),
                 static_cast<unsigned long long>(mStats->framesDropped), mStats->renderUs / 1000.0,
-                mStats->encodeUs / 1000.0);
+                mStats->encodeUs / 1000.0,
+                static_cast<unsigned long long>(mDecoder.keyframeRequests()));
             return true;
         }
         return fail("command not implemented");
@@ -283,8 +298,11 @@ class ScriptRunner {
             const std::string value = arg.substr(eq + 1);
             if (key == "encoding") {
                 auto encoding = p::enumFromString<p::Encoding>(value);
-                if (!encoding) return fail("encoding is jpeg, png or raw");
-                mQuality.encoding = *encoding;
+                if (!encoding) return fail("encoding is jpeg, png, raw or h264");
+                mQuality.encoding = usableEncoding(*encoding, mWelcome.capabilities.encodings);
+                if (mQuality.encoding != *encoding)
+                    std::printf("%s is not possible here, using %s\n", value.c_str(),
+                                std::string(p::toString(mQuality.encoding)).c_str());
             } else if (key == "jpeg_quality") {
                 mQuality.jpegQuality = static_cast<std::uint32_t>(number(value));
             } else if (key == "interactive_scale") {
@@ -300,14 +318,21 @@ class ScriptRunner {
     }
 
     bool saveFrame(const client::ReceivedFrame& frame, const std::string& path) {
-        auto image = decodeFrameImage(frame.header, frame.payload);
-        if (!image) return fail(image.error());
-        auto written = writePng(path, *image);
+        if (!mLastImage) return fail("no frame decoded yet");
+        const auto& decoded = *mLastImage;
+        if (!decoded) return fail(decoded.error());
+        if (!decoded->has_value())
+            return fail("frame " + std::to_string(frame.header.frameId) +
+                        " was skipped: the h264 stream waits for a keyframe");
+        auto written = writePng(path, **decoded);
         if (!written) return fail(written.error());
-        std::printf(
-            "saved frame %u (%ux%u, %s%s) to %s\n", frame.header.frameId, frame.header.width,
-            frame.header.height, std::string(p::toString(frame.header.encoding)).c_str(),
-            (frame.header.flags & p::FRAME_CHECKSUM) ? ", checksum verified" : "", path.c_str());
+        const bool keyframe = frame.header.flags & p::FRAME_KEYFRAME;
+        std::printf("saved frame %u (%ux%u, %s%s%s, decoded by %s in %.2f ms) to %s\n",
+                    frame.header.frameId, frame.header.width, frame.header.height,
+                    std::string(p::toString(frame.header.encoding)).c_str(),
+                    (frame.header.flags & p::FRAME_CHECKSUM) ? ", checksum verified" : "",
+                    keyframe ? ", keyframe" : "", mDecoder.lastCodec().c_str(),
+                    mDecoder.lastDecodeMs(), path.c_str());
         return true;
     }
 
@@ -318,6 +343,9 @@ class ScriptRunner {
     std::optional<p::DatasetInfo> mDataset;
     std::optional<std::vector<p::TfPreset>> mPresets;
     std::optional<client::ReceivedFrame> mLastFrame;
+    // mLastFrame's picture (empty: skipped until a keyframe), or why not.
+    std::optional<p::Expected<std::optional<RgbaImage>, std::string>> mLastImage;
+    StreamDecoder mDecoder;
     std::optional<p::Stats> mStats;
     OrbitCamera mCamera;
     p::SetQuality mQuality;

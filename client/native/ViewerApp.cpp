@@ -16,6 +16,7 @@
 #include "OrientationOverlay.h"
 #include "RemoteSession.h"
 #include "SpaceMouseInput.h"
+#include "StreamDecoder.h"
 #include "ViewerStats.h"
 
 namespace obscura::native {
@@ -236,6 +237,14 @@ class Viewer {
         }
         if (!mStarted) {
             mStarted = true;
+            const p::Encoding wanted = mPanel.quality().encoding;
+            const p::Encoding usable = usableEncoding(wanted, view.welcome->capabilities.encodings);
+            if (usable != wanted) {
+                std::fprintf(stderr, "obscura-client: %s is not possible here, using %s\n",
+                             std::string(p::toString(wanted)).c_str(),
+                             std::string(p::toString(usable)).c_str());
+                mPanel.setEncoding(usable);
+            }
             mSession->send(mPanel.quality());
             if (!mOptions.method.empty()) mSession->send(p::SetMethod{0, mOptions.method, {}});
             mSession->send(p::OpenDataset{0, mOptions.dataset});
@@ -277,7 +286,7 @@ class Viewer {
 
     void showFrame(DisplayFrame frame, Clock::time_point now) {
         mTexture.upload(frame.image);
-        mStats.frameShown(frame.header, frame.payloadBytes, now);
+        mStats.frameShown(frame.header, frame.payloadBytes, frame.decodeMs, frame.codec, now);
         if (frame.inputSentAt)
             mStats.latencyMeasured(
                 std::chrono::duration<double, std::milli>(now - *frame.inputSentAt).count());
@@ -303,12 +312,13 @@ class Viewer {
             std::fprintf(stderr,
                          "obscura-client: frame %u input_seq %u %ux%u flags 0x%x checksum "
                          "0x%08x current %d "
-                         "queued %llu/%llu, image area %dx%d\n",
+                         "queued %llu/%llu, image area %dx%d, codec %s decode %.2f ms\n",
                          frame.header.frameId, frame.header.inputSeq, frame.header.width,
                          frame.header.height, frame.header.flags, frame.header.checksum,
                          frame.current ? 1 : 0, static_cast<unsigned long long>(frame.queuedInputs),
                          static_cast<unsigned long long>(mSession->queuedInputs()),
-                         imageArea().width, imageArea().height);
+                         imageArea().width, imageArea().height, frame.codec.c_str(),
+                         frame.decodeMs);
     }
 
     void step(Clock::time_point now, double dt) {

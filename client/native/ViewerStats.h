@@ -5,6 +5,7 @@
 // frames received, not shown.
 #include <chrono>
 #include <cstdint>
+#include <string>
 
 #include "obscura/protocol/FrameHeader.h"
 
@@ -15,8 +16,10 @@ class ViewerStats {
     using Clock = std::chrono::steady_clock;
 
     void frameShown(const protocol::FrameHeader& header, std::size_t payloadBytes,
-                    Clock::time_point) {
+                    double frameDecodeMs, const std::string& frameCodec, Clock::time_point) {
         renderMs = smooth(renderMs, header.renderUs / 1000.0);
+        decodeMs = smooth(decodeMs, frameDecodeMs);
+        codec = frameCodec;
         encodeMs = smooth(encodeMs, header.encodeUs / 1000.0);
         bytesPerFrame = smooth(bytesPerFrame, static_cast<double>(payloadBytes));
         width = header.width;
@@ -33,6 +36,8 @@ class ViewerStats {
     double lastLatencyMs = 0.0;
     double renderMs = 0.0;
     double encodeMs = 0.0;
+    double decodeMs = 0.0;  // here, on the network thread
+    std::string codec;      // of the frame shown
     double bytesPerFrame = 0.0;
     std::uint32_t width = 0;
     std::uint32_t height = 0;

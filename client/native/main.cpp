@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
     app.add_option("--port", viewer.port, "Server port (8080)");
     app.add_option("--dataset", viewer.dataset, "Dataset to open (demo:phantom)");
     app.add_option("--size", size, "Image area WIDTHxHEIGHT in pixels (512x512)");
-    app.add_option("--encoding", encoding, "Frame encoding: jpeg, png or raw (jpeg)");
+    app.add_option("--encoding", encoding, "Frame encoding: jpeg, png, raw or h264 (jpeg)");
     app.add_option("--jpeg-quality", viewer.quality.jpegQuality, "1..100 (85)")
         ->check(CLI::Range(1, 100));
     app.add_option("--method", viewer.method, "Rendering method (server default)");
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
     }
     auto chosen = p::enumFromString<p::Encoding>(encoding);
     if (!chosen) {
-        std::fprintf(stderr, "obscura-client: --encoding is jpeg, png or raw\n");
+        std::fprintf(stderr, "obscura-client: --encoding is jpeg, png, raw or h264\n");
         return 1;
     }
     viewer.quality.encoding = *chosen;

@@ -22,6 +22,7 @@
 #include "FrameImage.h"
 #include "OrbitCamera.h"
 #include "ServerProcess.h"
+#include "StreamDecoder.h"
 #include "obscura/client/Client.h"
 #include "obscura/protocol/Crc32.h"
 
@@ -552,6 +553,126 @@ TEST_F(NativeClientGLTest, HeadlessScriptTakesTheServersPresets) {
         << log;
     EXPECT_EQ(log.find("script line 3 (tf)"), std::string::npos) << "grey-ramp refused:\n" << log;
     fs::remove_all(dir);
+}
+
+// The same orbit as h264 and as raw frames (one session each, same inputs in
+// the same order): the client decodes the h264 stream itself, in order, and
+// each saved interactive frame matches the raw render of that state within
+// the video coder's loss. Measured here at 128x128: PSNR 36.6-37.2 dB, mean
+// 1.3 levels, max 51 (the raw frames' own jitter included).
+std::string orbitScript(const fs::path& dir, const std::string& encoding) {
+    std::string script = "viewport " + std::to_string(SIZE) + " " + std::to_string(SIZE) +
+                         "\nquality encoding=" + encoding + " interactive_scale=1\nopen " +
+                         DATASET + "\n";
+    for (int step = 0; step < 4; ++step)
+        script += "orbit 15 0\nwait_frame\nsave " +
+                  (dir / (encoding + "-" + std::to_string(step) + ".png")).string() + "\n";
+    return script + "stats\n";
+}
+
+TEST_F(NativeClientGLTest, HeadlessScriptDecodesH264WithinItsErrorOfTheRawRender) {
+    const fs::path dir = workDir("headless-h264");
+    const fs::path rawDir = dir / "raw";
+    const fs::path videoDir = dir / "video";
+    fs::create_directories(rawDir);
+    fs::create_directories(videoDir);
+    ASSERT_EQ(runHeadless(rawDir, orbitScript(dir, "raw"), server->port()), 0)
+        << readFile(rawDir / "client.log");
+    ASSERT_EQ(runHeadless(videoDir, orbitScript(dir, "h264"), server->port()), 0)
+        << readFile(videoDir / "client.log");
+    const std::string log = readFile(videoDir / "client.log");
+    // Every saved frame came as h264 and was decoded here.
+    int decodedHere = 0;
+    for (auto at = log.find("h264, decoded by h264 (libavcodec)"); at != std::string::npos;
+         at = log.find("h264, decoded by h264 (libavcodec)", at + 1))
+        ++decodedHere;
+    EXPECT_EQ(decodedHere, 4) << log;
+    EXPECT_NE(readFile(rawDir / "client.log").find("raw, checksum verified"), std::string::npos);
+    EXPECT_NE(log.find("keyframes asked 0"), std::string::npos) << "an intact stream:\n" << log;
+    for (int step = 0; step < 4; ++step) {
+        const std::string name = "-" + std::to_string(step) + ".png";
+        auto decoded = readPng(dir / ("h264" + name));
+        auto raw = readPng(dir / ("raw" + name));
+        ASSERT_TRUE(decoded.ok() && raw.ok()) << log;
+        ASSERT_EQ(decoded->width, SIZE);
+        ASSERT_EQ(raw->width, SIZE);
+        EXPECT_GT(litPixels(*raw), SIZE * SIZE / 20);
+        const Difference d = compareRgb(*decoded, *raw);
+        std::printf("step %d: PSNR %.1f dB, mean %.2f, max %d\n", step, d.psnr, d.meanAbs,
+                    d.maxChannel);
+        EXPECT_GE(d.psnr, 30.0) << "step " << step << " mean " << d.meanAbs;
+        EXPECT_LE(d.meanAbs, 3.0) << "step " << step;
+    }
+    fs::remove_all(dir);
+}
+
+// h264 frames of a real server fed to StreamDecoder with their ids changed:
+// a hole in the ids before a delta frame (a frame the server dropped) makes
+// it skip delta frames and ask for a keyframe once, and the next keyframe
+// restores the picture.
+TEST_F(NativeClientGLTest, StreamDecoderAsksForAKeyframeAfterAGapAndRecovers) {
+    client::Client c;
+    ASSERT_TRUE(c.connect("127.0.0.1", server->port(), "/ws").ok());
+    p::Hello hello;
+    hello.encodings = decodableEncodings();
+    ASSERT_TRUE(c.handshake(hello).ok());
+    p::SetQuality quality;
+    quality.encoding = p::Encoding::H264;
+    c.send(p::SetViewport{0, 64, 64});
+    c.send(quality);
+    c.send(p::OpenDataset{0, DATASET});
+    auto opened = c.waitMessage("dataset_opened", 60s);
+    ASSERT_TRUE(opened);
+    OrbitCamera camera = OrbitCamera::home(std::get<p::DatasetOpened>(*opened).dataset);
+    std::vector<client::ReceivedFrame> frames;  // h264 only, in order
+    for (int step = 0; step < 12 && frames.size() < 4; ++step) {
+        CameraMotion motion;
+        motion.azimuthDegrees = 10.0;
+        camera.apply(motion);
+        const std::uint32_t seq = c.send(camera.toMessage());
+        const auto deadline = std::chrono::steady_clock::now() + 30s;
+        while (std::chrono::steady_clock::now() < deadline) {
+            auto frame = c.waitFrame(30s);
+            ASSERT_TRUE(frame);
+            c.send(p::FrameAck{0, frame->header.frameId});
+            if (frame->header.encoding == p::Encoding::H264) frames.push_back(*frame);
+            if (frame->header.inputSeq >= seq) break;
+        }
+    }
+    ASSERT_GE(frames.size(), 4u);
+    ASSERT_TRUE(frames[0].header.flags & p::FRAME_KEYFRAME);
+    ASSERT_FALSE(frames[1].header.flags & p::FRAME_KEYFRAME);
+    ASSERT_FALSE(frames[3].header.flags & p::FRAME_KEYFRAME);
+    StreamDecoder decoder;
+    std::uint32_t id = 1;
+    auto feed = [&](client::ReceivedFrame f, std::uint32_t frameId) {
+        f.header.frameId = frameId;
+        return decoder.decode(f.header, f.payload);
+    };
+    auto first = feed(frames[0], id);
+    ASSERT_TRUE(first.ok() && first->has_value()) << (first.ok() ? "" : first.error());
+    EXPECT_EQ(decoder.lastCodec(), "h264 (libavcodec)");
+    auto second = feed(frames[1], ++id);
+    ASSERT_TRUE(second.ok() && second->has_value());
+    EXPECT_FALSE(decoder.takeKeyframeRequest()) << "an intact stream asks nothing";
+    // Frame id + 2: one frame never arrived.
+    id += 2;
+    auto afterGap = feed(frames[3], id);
+    ASSERT_TRUE(afterGap.ok());
+    EXPECT_FALSE(afterGap->has_value()) << "a delta frame after a hole is skipped";
+    EXPECT_TRUE(decoder.takeKeyframeRequest());
+    auto stillWaiting = feed(frames[2], ++id);
+    EXPECT_TRUE(stillWaiting.ok() && !stillWaiting->has_value());
+    EXPECT_FALSE(decoder.takeKeyframeRequest()) << "asked once per loss";
+    auto key = feed(frames[0], ++id);
+    ASSERT_TRUE(key.ok() && key->has_value()) << "the keyframe restores the stream";
+    EXPECT_EQ(litPixels(**first), litPixels(**key));
+    // A keyframe that does not decode: an error, and a new request.
+    client::ReceivedFrame broken = frames[0];
+    broken.payload.assign(64, 0x55);
+    auto bad = feed(broken, ++id);
+    EXPECT_FALSE(bad.ok());
+    EXPECT_TRUE(decoder.takeKeyframeRequest());
 }
 
 TEST_F(NativeClientGLTest, HeadlessScriptRefusesABadScriptBeforeConnecting) {

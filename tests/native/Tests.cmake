@@ -4,7 +4,7 @@
 # Xvfb they start themselves and are skipped (exit 77) only without Xvfb.
 add_executable(obscura_native_unit_tests native/SpaceMouseReportTest.cpp native/FrameRateTest.cpp
     native/SixDofMappingTest.cpp native/ScriptTest.cpp native/UdevRulesTest.cpp
-    native/OrientationCubeTest.cpp)
+    native/OrientationCubeTest.cpp native/BitRateTest.cpp)
 target_link_libraries(obscura_native_unit_tests PRIVATE obscura_native_core obscura_warnings
     GTest::gtest_main)
 target_compile_definitions(obscura_native_unit_tests PRIVATE
@@ -25,7 +25,9 @@ foreach(test WindowShowsTheServersFrameExactlyWithPng WindowShowsTheServersFrame
         WindowMouseDragAndKeysDriveTheCamera
         HeadlessScriptSavesDecodableFrames HeadlessScriptFailsOnAServerError
         HeadlessScriptTakesTheServersPresets
-        HeadlessScriptRefusesABadScriptBeforeConnecting)
+        HeadlessScriptRefusesABadScriptBeforeConnecting
+        HeadlessScriptDecodesH264WithinItsErrorOfTheRawRender
+        StreamDecoderAsksForAKeyframeAfterAGapAndRecovers)
     add_test(NAME NativeClientGLTest.${test}
         COMMAND obscura_native_client_tests --gtest_filter=NativeClientGLTest.${test})
     set_tests_properties(NativeClientGLTest.${test} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)

@@ -26,6 +26,11 @@ class VideoDecoder {
                                                       bool keyframe, int width, int height);
     // Whether the decoder needs a keyframe before it can show anything.
     bool awaitsKeyframe() const { return mAwaitsKeyframe; }
+    // Whether libavcodec's H.264 decoder opened (FFmpeg may be built without).
+    bool opened() const;
+    // Whether a decoder opens in this process: a client lists h264 in its
+    // hello only then (PROTOCOL.md 5.1). Tried once.
+    static bool available();
 
   private:
     struct Impl;
