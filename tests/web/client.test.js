@@ -181,6 +181,9 @@ test('every offered encoding decodes (raw via ImageData, jpeg, png)', async () =
     assert.match(stats, /latency\s+\d+(\.\d)? ms/, stats);
     assert.match(stats, /render\s+\d+(\.\d)? ms/, stats);
     assert.match(stats, /frame\s+128×128 png final/, stats);
+    // Codec, bit rate and decode time for every encoding, not only h264.
+    assert.match(stats, /codec\s+png \(createImageBitmap\)\s+\d+\.\d\d Mbit\/s/, stats);
+    assert.match(stats, /decode\s+\d+(\.\d)? ms/, stats);
 });
 
 test('a server error is displayed to the user', async () => {

@@ -7,7 +7,7 @@ import {test} from 'node:test';
 
 import {loadLastSession, saveLastSession} from '../../client/web/js/lastSession.js';
 import {editorPresets} from '../../client/web/js/serverPresets.js';
-import {frameRate} from '../../client/web/js/statsOverlay.js';
+import {bitRate, codecName, frameRate} from '../../client/web/js/statsOverlay.js';
 
 test('fps is the rate of frames received, slow streams included', () => {
     const sixty = Array.from({length: 120}, (_, i) => (i * 1000) / 60);
@@ -22,6 +22,16 @@ test('fps is the rate of frames received, slow streams included', () => {
     assert.equal(frameRate(sixty, 4500), 0);
     assert.equal(frameRate([], 0), 0);
     assert.equal(frameRate([5], 6), 0);
+});
+
+test('the bit rate counts every encoding\'s frames and stops with them', () => {
+    // 30 frames a second of 10 000 bytes: 2.4 Mbit/s.
+    const frames = Array.from({length: 61}, (_, i) => [(i * 1000) / 30, 10000]);
+    assert.ok(Math.abs(bitRate(frames, 2000) - 2.44e6) < 0.01e6, `${bitRate(frames, 2000)}`);
+    assert.ok(Number.isNaN(bitRate(frames, 4100)), 'no frames for 2 s: no figure');
+    assert.ok(Number.isNaN(bitRate([[0, 5]], 1)));
+    assert.equal(codecName('h264'), 'h264 (WebCodecs)');
+    assert.equal(codecName('jpeg'), 'jpeg (createImageBitmap)');
 });
 
 test('server presets map to the editor with their window and sRGB colours', () => {

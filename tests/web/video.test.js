@@ -49,6 +49,8 @@ test('a drag streams h264 and the canvas shows the newest input', async () => {
     // Every shown frame's header, and the canvas right after the last h264 one.
     await page.evaluate(() => {
         window.videoLog = {shown: [], errors: [], lastVideo: null};
+        const s = window.obscura.stats;
+        if (s.element.hidden) s.toggle();
         const v = window.obscura.viewer;
         v.addEventListener('frameshown', (e) => {
             const h = e.detail.header;
@@ -57,6 +59,8 @@ test('a drag streams h264 and the canvas shows the newest input', async () => {
             const c = document.getElementById('view');
             window.videoLog.lastVideo = {
                 seq: h.inputSeq,
+                // The page's own frameshown handler ran first: the overlay shows this frame.
+                stats: window.obscura.stats.element.textContent,
                 data: Array.from(c.getContext('2d').getImageData(0, 0, c.width, c.height).data)
             };
         });
@@ -97,12 +101,9 @@ test('a drag streams h264 and the canvas shows the newest input', async () => {
     assert.ok(toStill < 10, `video frame vs still of the same input: ${toStill}`);
     assert.ok(toBefore > 2 * toStill, `vs the picture before the drag ${toBefore}, ` +
                                           `vs the still ${toStill}`);
-    const stats = await page.evaluate(() => {
-        const s = window.obscura.stats;
-        if (s.element.hidden) s.toggle();
-        return s.element.textContent;
-    });
-    assert.match(stats, /codec\s+h264/, stats);
+    // While an h264 frame was on the canvas.
+    const stats = lastVideo.stats;
+    assert.match(stats, /codec\s+h264 \(WebCodecs\)\s+\d+\.\d\d Mbit\/s/, stats);
     assert.match(stats, /decode\s+\d+(\.\d)? ms/, stats);
     assert.deepEqual(pageErrors, []);
 });

@@ -387,17 +387,16 @@ class App {
         const v = this.viewer;
         v.onNeedKeyframe = () =>
             this.connection.isReady && this.connection.send(messages.requestKeyframe());
-        this.stats.video = v.video;
         v.addEventListener('frameheader', (e) => {
             const {header, payload, receivedAt} = e.detail;
-            this.stats.frameReceived(receivedAt);
+            this.stats.frameReceived(receivedAt, payload.byteLength);
             this.screenshot.consume(header, payload);
             this.progress.frame(header, (header.flags & 4) !== 0, (header.flags & 2) !== 0);
         });
         v.addEventListener('frameshown', (e) => {
-            const {header, shownAt} = e.detail;
+            const {header, shownAt, decodeMs} = e.detail;
             const sentAt = this.connection.takeSendTime(header.inputSeq);
-            this.stats.frameShown(header, sentAt === undefined ? NaN : shownAt - sentAt);
+            this.stats.frameShown(header, sentAt === undefined ? NaN : shownAt - sentAt, decodeMs);
         });
         v.addEventListener('framedropped', () => this.stats.frameDropped());
         v.addEventListener('frameerror', (e) => {

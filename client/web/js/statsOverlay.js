@@ -1,8 +1,11 @@
 // Stats overlay over the canvas: fps (the rate of frames received), input-to-frame latency
 // (send time of the input a frame reflects to the moment it is shown),
-// server render and encode ms (frame header), bytes per frame, and dropped
-// frames (dropped here after decoding out of order, plus the server's
-// frames_dropped counter from get_stats).
+// server render and encode ms (frame header), the codec of the frame shown
+// with the bit rate of the frames received over the last two seconds (every
+// encoding, not only video), the decode time here (the same wall time for
+// every codec: WebCodecs for h264, createImageBitmap otherwise), bytes per
+// frame, and dropped frames (dropped here after decoding out of order, plus
+// the server's frames_dropped counter from get_stats).
 
 import {el} from './dom.js';
 
@@ -15,6 +18,7 @@ const WINDOW_MS = 5000;
 const MAX_TIMES = 240;
 const IDLE_MS = 2000;
 const IDLE_FACTOR = 2;
+const BITRATE_WINDOW_MS = 2000;
 
 export function frameRate(times, now) {
     const n = times.length;
@@ -24,6 +28,24 @@ export function frameRate(times, now) {
     const mean = span / (n - 1);
     if (now - times[n - 1] > Math.max(IDLE_MS, IDLE_FACTOR * mean)) return 0;
     return (1000 * (n - 1)) / span;
+}
+
+// Bits per second of frames [time, bytes] over their span up to `now` (at
+// least the last two frames); NaN before two frames or once they stopped.
+export function bitRate(frames, now) {
+    if (frames.length < 2) return NaN;
+    const last = frames.at(-1)[0];
+    if (now - last > BITRATE_WINDOW_MS) return NaN;
+    const span = Math.max(now, last) - frames[0][0];
+    const total = frames.reduce((sum, [, bytes]) => sum + bytes, 0);
+    return span > 0 ? (8000 * total) / span : NaN;
+}
+
+// What decoded a frame of this encoding on this page.
+export function codecName(encoding) {
+    if (encoding === 'h264') return 'h264 (WebCodecs)';
+    if (encoding === 'raw') return 'raw (ImageData)';
+    return encoding ? `${encoding} (createImageBitmap)` : '–';
 }
 
 export class StatsOverlay {
@@ -41,20 +63,26 @@ export class StatsOverlay {
         this.framesShown = 0;
         this.encoding = '';
         this.kind = '';
-        this.video = null;  // the viewer's VideoStream: bitrate and decode time
+        this.receivedBytes = [];  // [time, payload bytes] of the last BITRATE_WINDOW_MS
+        this.decodeMs = NaN;      // of the frame shown
         setInterval(() => this.render(), 250);
     }
 
     // Every frame that arrives, shown or not (its header parsed).
-    frameReceived(receivedAt) {
+    frameReceived(receivedAt, payloadBytes = 0) {
         const t = this.receivedTimes;
         t.push(receivedAt);
         while (t.length > MAX_TIMES || (t.length > 2 && t[0] < receivedAt - WINDOW_MS)) t.shift();
+        const b = this.receivedBytes;
+        b.push([receivedAt, payloadBytes]);
+        while (b.length > MAX_TIMES || (b.length > 2 && b[0][0] < receivedAt - BITRATE_WINDOW_MS))
+            b.shift();
         this.render();  // at once: a frame still decoding has arrived
     }
 
-    frameShown(header, latencyMs) {
+    frameShown(header, latencyMs, decodeMs = NaN) {
         ++this.framesShown;
+        this.decodeMs = decodeMs;
         if (Number.isFinite(latencyMs)) this.latencyMs = latencyMs;
         this.renderMs = header.renderUs / 1000;
         this.encodeMs = header.encodeUs / 1000;
@@ -82,10 +110,9 @@ export class StatsOverlay {
             `bytes    ${
                 Number.isFinite(this.bytes) ? (this.bytes / 1024).toFixed(1) + ' KiB' : '–'}`,
             `frame    ${this.frameSize} ${this.encoding} ${this.kind}`,
-            ...(this.video && Number.isFinite(this.video.decodeMs) ? [
-                `codec    h264 (WebCodecs)  ${n(this.video.bitrate() / 1e6, 2)} Mbit/s`,
-                `decode   ${n(this.video.decodeMs)} ms`,
-            ] : []),
+            `codec    ${codecName(this.encoding)}  ${
+                n(bitRate(this.receivedBytes, performance.now()) / 1e6, 2)} Mbit/s`,
+            `decode   ${n(this.decodeMs)} ms`,
             `dropped  ${this.droppedLocal} here, ${this.droppedServer} server`,
             `frames   ${this.framesShown}`,
         ].join('\n');

@@ -34,7 +34,6 @@ export class VideoStream {
         this.awaitsKeyframe = true;
         this.asked = false;
         this.decodeMs = NaN;  // of the newest frame
-        this.bytes = [];      // [time, size] of recent frames, for the bitrate
         this.firstWasKeyframe = null;  // of this session's stream (the server starts with one)
         this.decoded = 0;
     }
@@ -44,7 +43,6 @@ export class VideoStream {
     decode(header, payload) {
         const key = (header.flags & FrameFlags.KEYFRAME) !== 0;
         if (this.firstWasKeyframe === null) this.firstWasKeyframe = key;
-        this.noteBytes(payload.byteLength);
         if (key) this.awaitsKeyframe = false;
         if (this.awaitsKeyframe) {
             this.askForKeyframe();
@@ -103,19 +101,5 @@ export class VideoStream {
         this.fail(new AwaitingKeyframe('new session'));
         this.asked = false;
         this.firstWasKeyframe = null;
-    }
-
-    noteBytes(size) {
-        const now = performance.now();
-        this.bytes.push([now, size]);
-        while (this.bytes.length > 2 && this.bytes[0][0] < now - 2000) this.bytes.shift();
-    }
-
-    // Bits per second over the last two seconds of frames.
-    bitrate(now = performance.now()) {
-        if (this.bytes.length < 2) return NaN;
-        const span = Math.max(now, this.bytes.at(-1)[0]) - this.bytes[0][0];
-        const total = this.bytes.reduce((s, [, n]) => s + n, 0);
-        return span > 0 ? (8000 * total) / span : NaN;
     }
 }

@@ -76,8 +76,11 @@ export class Viewer extends EventTarget {
         const {header, payload} = frame;
         this.dispatchEvent(new CustomEvent('frameheader', {detail: {header, payload, receivedAt}}));
         let image;
+        let decodeMs = NaN;
         try {
+            const decodeStart = performance.now();
             image = await this.decode(header, payload);
+            decodeMs = performance.now() - decodeStart;
         } catch (e) {
             ack(header.frameId);
             if (e instanceof AwaitingKeyframe) {
@@ -112,7 +115,8 @@ export class Viewer extends EventTarget {
         this.setStatus('');
         ack(header.frameId);
         this.dispatchEvent(new CustomEvent(
-            'frameshown', {detail: {header, payload, receivedAt, shownAt: performance.now()}}));
+            'frameshown',
+            {detail: {header, payload, receivedAt, decodeMs, shownAt: performance.now()}}));
     }
 
     async decode(header, payload) {
