@@ -1,7 +1,10 @@
 #include "ServiceConfig.h"
 
+#include <algorithm>
+#include <array>
 #include <filesystem>
 #include <fstream>
+#include <string_view>
 
 namespace obscura {
 
@@ -41,6 +44,66 @@ Status applyGpuBudgetConfig(const nlohmann::json& config, ServerOptions& options
         value.get<std::uint64_t>() > MAX_MB)
         return makeError("gpu_memory_budget_mb must be an integer in 16..1048576");
     options.render.cacheBudgetBytes = static_cast<std::size_t>(value.get<std::uint64_t>() << 20);
+    return {};
+}
+
+namespace {
+
+// An integer key in [lo, hi] (or 0 where `zeroMeansAuto`): booleans,
+// fractions, strings and huge numbers are refused, not coerced.
+Status readInt(const nlohmann::json& config, const char* key, int lo, int hi, bool zeroMeansAuto,
+               int& out) {
+    if (!config.contains(key)) return {};
+    const auto& v = config.at(key);
+    const bool integer = v.is_number_integer();
+    const std::int64_t n = integer ? v.get<std::int64_t>() : 0;
+    if (!integer || !((n >= lo && n <= hi) || (zeroMeansAuto && n == 0)))
+        return makeError(std::string(key) + " must be an integer in " + std::to_string(lo) + ".." +
+                         std::to_string(hi) + (zeroMeansAuto ? " (or 0: automatic)" : ""));
+    out = static_cast<int>(n);
+    return {};
+}
+
+// One of `choices`.
+template <std::size_t N>
+Status readChoice(const nlohmann::json& config, const char* key,
+                  const std::array<std::string_view, N>& choices, std::string& out) {
+    if (!config.contains(key)) return {};
+    const auto& v = config.at(key);
+    const bool known = v.is_string() && std::find(choices.begin(), choices.end(),
+                                                  v.get<std::string>()) != choices.end();
+    if (!known) {
+        std::string list;
+        for (auto c : choices) list += (list.empty() ? "" : ", ") + std::string(c);
+        return makeError(std::string(key) + " must be one of " + list);
+    }
+    out = v.get<std::string>();
+    return {};
+}
+
+// libx264's presets fast enough for interactive frames; slower ones take
+// hundreds of milliseconds a frame at 1080p on the CPU.
+constexpr std::array<std::string_view, 6> VIDEO_PRESETS = {"ultrafast", "superfast", "veryfast",
+                                                           "faster",    "fast",      "medium"};
+constexpr std::array<std::string_view, 3> VIDEO_ENCODERS = {"auto", "libx264", "h264_nvenc"};
+
+}  // namespace
+
+Status applyVideoConfig(const nlohmann::json& config, ServerOptions& options) {
+    VideoSettings v = options.render.video;
+    for (Status step :
+         {readInt(config, "video_bitrate_kbps", 100, 200000, true, v.bitrateKbps),
+          readInt(config, "video_max_bitrate_kbps", 100, 400000, true, v.maxBitrateKbps),
+          readInt(config, "video_keyframe_interval", 1, 3600, false, v.keyframeInterval),
+          readInt(config, "video_crf", 0, 51, false, v.crf),
+          readChoice(config, "video_preset", VIDEO_PRESETS, v.preset),
+          readChoice(config, "video_encoder", VIDEO_ENCODERS, v.codec)})
+        if (!step) return step;
+    if (v.bitrateKbps > 0 && v.maxBitrateKbps > 0 && v.bitrateKbps > v.maxBitrateKbps)
+        return makeError("video_bitrate_kbps (" + std::to_string(v.bitrateKbps) +
+                         ") must not exceed video_max_bitrate_kbps (" +
+                         std::to_string(v.maxBitrateKbps) + ")");
+    options.render.video = std::move(v);
     return {};
 }
 

@@ -19,6 +19,13 @@ void applyServiceConfig(const nlohmann::json& config, ServerOptions& options);
 // 16..1048576 or of the wrong type.
 Status applyGpuBudgetConfig(const nlohmann::json& config, ServerOptions& options);
 
+// Applies the H.264 encoder keys (video_bitrate_kbps, video_max_bitrate_kbps,
+// video_keyframe_interval, video_crf, video_preset, video_encoder;
+// docs/server.md) to options.render.video. Fails, naming the key and its
+// range, on a value of the wrong type or outside its range, and leaves
+// `options` unchanged then.
+Status applyVideoConfig(const nlohmann::json& config, ServerOptions& options);
+
 // The token in `path`: its first line without surrounding white space. The
 // file keeps the token off command lines and environments (visible in
 // /proc). Refuses an empty token, and a file others can read (a warning

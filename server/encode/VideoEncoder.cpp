@@ -53,8 +53,11 @@ libav::CodecContext makeContext(const AVCodec* codec, int width, int height,
     c->framerate = AVRational{std::max(1, s.fps), 1};
     c->max_b_frames = 0;  // every access unit shows at once, in order
     // IDRs come on request (join, loss, size change); this is the backstop.
-    c->gop_size = 10 * std::max(1, s.fps);
+    c->gop_size = std::max(1, s.keyframeInterval);
     c->rc_max_rate = maxBitrate(width, height, s);
+    // Never above the cap: a target over it would only fill the VBV.
+    if (s.bitrateKbps > 0)
+        c->bit_rate = std::min<std::int64_t>(std::int64_t{s.bitrateKbps} * 1000, c->rc_max_rate);
     // Four frames of the cap (133 ms at 30 Hz): a burst queues no more than
     // that, yet a keyframe after delta frames still gets the bits it needs
     // (with two frames' worth, x264 starved IDRs to a blur).
@@ -78,8 +81,18 @@ libav::CodecContext openX264(int width, int height, const VideoSettings& s) {
     c->thread_count = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
     setOption(c.get(), "preset", s.preset.c_str());
     setOption(c.get(), "tune", "zerolatency");
-    setOption(c.get(), "crf", std::to_string(s.crf).c_str());
+    // A target bitrate makes it ABR; otherwise CRF under the VBV cap.
+    if (s.bitrateKbps <= 0) setOption(c.get(), "crf", std::to_string(s.crf).c_str());
     if (avcodec_open2(c.get(), codec, nullptr) < 0) return nullptr;
+    static std::once_flag told;
+    std::call_once(told, [&] {
+        spdlog::info(
+            "video: libx264 preset {}, {}, cap {} kbit/s, a keyframe at least every {} frames",
+            s.preset,
+            s.bitrateKbps > 0 ? std::to_string(c->bit_rate / 1000) + " kbit/s average"
+                              : "crf " + std::to_string(s.crf),
+            c->rc_max_rate / 1000, c->gop_size);
+    });
     return c;
 }
 
@@ -88,7 +101,7 @@ libav::CodecContext openNvenc(int width, int height, const VideoSettings& s) {
     if (codec == nullptr) return nullptr;
     auto c = makeContext(codec, width, height, s);
     if (!c) return c;
-    c->bit_rate = c->rc_max_rate / 2;
+    if (c->bit_rate <= 0) c->bit_rate = c->rc_max_rate / 2;
     setOption(c.get(), "preset", "p2");
     setOption(c.get(), "tune", "ull");
     setOption(c.get(), "zerolatency", "1");
@@ -103,15 +116,22 @@ libav::CodecContext openCodec(int width, int height, const VideoSettings& s) {
     // libav's own log is for its command-line tools: our errors are Results.
     static std::once_flag quiet;
     std::call_once(quiet, [] { av_log_set_level(AV_LOG_FATAL); });
-    const bool tryNvenc = s.codec == "h264_nvenc" || (s.codec == "auto" && gNvencState >= 0);
+    const bool tryNvenc = (s.codec == "h264_nvenc" || s.codec == "auto") && gNvencState >= 0;
     if (tryNvenc) {
         if (auto c = openNvenc(width, height, s)) {
             gNvencState = 1;
             return c;
         }
-        if (gNvencState.exchange(-1) == 0)
-            spdlog::info("video: h264_nvenc is not available here; encoding with libx264");
-        if (s.codec == "h264_nvenc") return nullptr;
+        // Asked for by name, its absence is worth a warning; on "auto" it is
+        // the usual case (data-centre GPUs have no NVENC).
+        if (gNvencState.exchange(-1) == 0) {
+            if (s.codec == "h264_nvenc")
+                spdlog::warn(
+                    "video: video_encoder h264_nvenc does not open here (no NVENC on "
+                    "this GPU or in this FFmpeg); falling back to libx264");
+            else
+                spdlog::info("video: h264_nvenc is not available here; encoding with libx264");
+        }
     }
     return openX264(width, height, s);
 }

@@ -31,6 +31,9 @@ struct RenderService::EncodedFrame {
     protocol::FrameHeader header;
     std::vector<std::uint8_t> payload;
     std::optional<protocol::Progress> progress;
+    // An h264 frame's JPEG copy, for viewers that do not decode h264.
+    std::optional<protocol::FrameHeader> jpegHeader;
+    std::vector<std::uint8_t> jpegPayload;
 };
 
 struct RenderService::Client {
@@ -40,6 +43,7 @@ struct RenderService::Client {
         std::uint64_t sentSerial = 0;  // the last EncodedFrame it was sent
         std::string shareToken;        // the token it joined with
         bool awaitsKeyframe = true;    // h264: skips delta frames until an IDR
+        bool decodesVideo = false;     // h264 in its hello.encodings; else JPEG copies
     };
 
     std::uint64_t id = 0;  // the requester of its background work (BackgroundTaskSource)
@@ -184,6 +188,7 @@ std::uint64_t RenderService::addClient(std::weak_ptr<FrameSink> sink) {
     auto client = std::make_shared<Client>();
     client->id = id;
     client->sink = std::move(sink);
+    client->video.configure(mOptions.video);
     mClients.emplace(id, std::move(client));
     mScheduler.addSession(id);
     return id;
@@ -250,7 +255,7 @@ std::uint32_t RenderService::revokeShare(std::uint64_t ownerId, const std::strin
 
 protocol::Expected<std::uint32_t, protocol::ErrorCode> RenderService::addViewer(
     const std::string& sessionId, std::uint64_t viewer, std::uint32_t maxViewers,
-    const std::string& shareToken) {
+    const std::string& shareToken, bool decodesVideo) {
     SinkRefs keep;
     std::lock_guard lock(mMutex);
     auto self = mClients.find(viewer);
@@ -268,8 +273,8 @@ protocol::Expected<std::uint32_t, protocol::ErrorCode> RenderService::addViewer(
     }
     if (!owner || owner->watching != 0) return protocol::ErrorCode::NotFound;
     if (owner->viewers.size() >= maxViewers) return protocol::ErrorCode::TooLarge;
-    owner->viewers.push_back({viewer, self->second->sink, 0, shareToken});
-    owner->video.requestKeyframe();  // the viewer's stream starts there
+    owner->viewers.push_back({viewer, self->second->sink, 0, shareToken, true, decodesVideo});
+    if (decodesVideo) owner->video.requestKeyframe();  // the viewer's stream starts there
     self->second->watching = ownerId;
     tellOwnerViewers(*owner, protocol::ViewerChange::Joined, keep);
     feedViewers(*owner, keep);
@@ -283,7 +288,10 @@ void RenderService::feedViewers(Client& client, SinkRefs& keep) {
         if (viewer.sentSerial >= frame.serial) continue;
         auto sink = viewer.sink.lock();
         if (!sink) continue;
-        if (frame.header.encoding == protocol::Encoding::H264) {
+        const bool jpegCopy =
+            frame.header.encoding == protocol::Encoding::H264 && !viewer.decodesVideo;
+        if (jpegCopy && !frame.jpegHeader) continue;  // encoded before it joined
+        if (frame.header.encoding == protocol::Encoding::H264 && !jpegCopy) {
             // A skipped access unit breaks the chain until the next keyframe.
             const bool key = frame.header.flags & protocol::FRAME_KEYFRAME;
             if (viewer.sentSerial + 1 != frame.serial && !key) viewer.awaitsKeyframe = true;
@@ -297,10 +305,10 @@ void RenderService::feedViewers(Client& client, SinkRefs& keep) {
         // A viewer behind gets only the newest frame once its window opens.
         const std::optional<std::uint32_t> frameId = mScheduler.reserveFrame(viewer.clientId);
         if (!frameId) continue;
-        protocol::FrameHeader header = frame.header;
+        protocol::FrameHeader header = jpegCopy ? *frame.jpegHeader : frame.header;
         header.frameId = *frameId;
         auto bytes = std::make_shared<const std::vector<std::uint8_t>>(
-            protocol::encodeFrame(header, frame.payload));
+            protocol::encodeFrame(header, jpegCopy ? frame.jpegPayload : frame.payload));
         viewer.sentSerial = frame.serial;
         if (frame.progress) {
             protocol::Progress progress = *frame.progress;
@@ -1007,6 +1015,34 @@ Result<std::vector<std::uint8_t>> RenderService::encodeVideo(Job& job) {
     return std::move(packet->bytes);
 }
 
+// A viewer without h264 must not get the owner's video: it gets the same
+// picture as JPEG, encoded only while such a viewer watches.
+void RenderService::addJpegCopy(const Job& job, FrameEncoder& encoder, EncodedFrame& kept) {
+    if (job.header.encoding != protocol::Encoding::H264) return;
+    {
+        std::lock_guard lock(mMutex);
+        const auto& viewers = job.client->viewers;
+        if (std::none_of(viewers.begin(), viewers.end(),
+                         [](const Client::Viewer& v) { return !v.decodesVideo; }))
+            return;
+    }
+    const auto start = Clock::now();
+    const auto& f = job.frame;
+    auto jpeg =
+        encoder.encode(f.rgba, f.width, f.height, protocol::Encoding::Jpeg, job.jpegQuality);
+    if (!jpeg) {
+        spdlog::warn("jpeg copy for viewers failed: {}", jpeg.message());
+        return;
+    }
+    protocol::FrameHeader h = job.header;
+    h.encoding = protocol::Encoding::Jpeg;
+    h.flags &= static_cast<std::uint8_t>(~protocol::FRAME_KEYFRAME);
+    h.encodeUs = static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
+    kept.jpegHeader = h;
+    kept.jpegPayload = std::move(*jpeg);
+}
+
 void RenderService::encodeJob(Job& job, FrameEncoder& encoder) {
     auto sink = job.client->sink.lock();
     if (!sink) return;
@@ -1036,6 +1072,7 @@ void RenderService::encodeJob(Job& job, FrameEncoder& encoder) {
             kept->header = job.header;
             kept->payload = std::move(*payload);
             kept->progress = job.progress;
+            addJpegCopy(job, encoder, *kept);
         } else {
             spdlog::warn("encode failed: {}", payload.message());
         }

@@ -1,6 +1,8 @@
 // Shared sessions (PROTOCOL.md "Shared sessions"): an owner creates and
 // revokes share tokens; a session without a dataset joins another with one
 // and from then on only watches it.
+#include <algorithm>
+
 #include <spdlog/spdlog.h>
 
 #include "obscura/session/Session.h"
@@ -19,8 +21,11 @@ void Session::on(std::uint32_t, const protocol::JoinSession& m) {
     if (!owner || *owner == mSessionId)
         return sendError(m.seq, ErrorCode::NotFound, "no live share token like that",
                          "share_token");
+    // A viewer decodes h264 only if its own hello listed it.
+    const bool video = std::find(mClientEncodings.begin(), mClientEncodings.end(),
+                                 protocol::Encoding::H264) != mClientEncodings.end();
     auto joined = mContext.renderService.addViewer(
-        *owner, mClientId, mContext.limits.maxViewersPerSession, m.shareToken);
+        *owner, mClientId, mContext.limits.maxViewersPerSession, m.shareToken, video);
     if (!joined) {
         const bool full = joined.error() == ErrorCode::TooLarge;
         return sendError(

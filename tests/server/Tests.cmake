@@ -83,7 +83,9 @@ target_compile_definitions(obscura_video_session_tests PRIVATE
 add_dependencies(obscura_video_session_tests obscura-server)
 foreach(test AClientThatDecodesH264GetsAKeyframeFirstThenADecodableStream
         TheIdleStillIsLosslessPng RequestKeyframeMakesTheNextFrameAnIdr
-        AClientThatDidNotListH264IsRefusedIt AViewerJoiningMidStreamStartsAtAKeyframe)
+        AClientThatDidNotListH264IsRefusedIt AViewerJoiningMidStreamStartsAtAKeyframe
+        AViewerWithoutH264GetsJpegCopiesOfTheOwnersVideo
+        ConfigKeyframeIntervalAndEncoderReachTheSessionsStream)
     add_test(NAME VideoSessionGLTest.${test}
         COMMAND obscura_video_session_tests --gtest_filter=VideoSessionGLTest.${test})
     set_tests_properties(VideoSessionGLTest.${test} PROPERTIES TIMEOUT 120)

@@ -6,6 +6,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -185,6 +189,73 @@ TEST_F(VideoSessionGLTest, AViewerJoiningMidStreamStartsAtAKeyframe) {
     EXPECT_TRUE(watch.firstWasKeyframe) << "a viewer's stream starts at an IDR";
     EXPECT_EQ(watch.error, "");
     EXPECT_TRUE(nonBlank(watch.lastImage));
+}
+
+// The config's video_* keys reach each session's encoder: with
+// video_keyframe_interval 3 the stream has an IDR every third frame, unasked;
+// video_encoder h264_nvenc falls back to libx264 here (no NVENC) and streams.
+TEST_F(VideoSessionGLTest, ConfigKeyframeIntervalAndEncoderReachTheSessionsStream) {
+    const std::string config =
+        ::testing::TempDir() + "video-config-" + std::to_string(::getpid()) + ".json";
+    {
+        std::ofstream out(config);
+        out << R"({"video_keyframe_interval": 3, "video_encoder": "h264_nvenc"})";
+    }
+    test::ServerProcess configured({"--config", config});
+    ASSERT_TRUE(configured.ok());
+    auto c = openVideoSession(configured);
+    std::vector<int> keyframes;
+    StreamWatch watch;
+    for (int i = 0; i < 7; ++i) {
+        auto frame = interactiveFor(*c, c->send(test::orbit(6.0 * i)), &watch);
+        ASSERT_TRUE(frame) << "step " << i;
+        ASSERT_EQ(frame->header.encoding, p::Encoding::H264);
+    }
+    EXPECT_EQ(watch.error, "");
+    ASSERT_GE(watch.frames, 7);
+    EXPECT_GE(watch.frames - watch.deltas, 3) << "an IDR every 3 frames of " << watch.frames;
+    EXPECT_GT(watch.deltas, 0);
+    c.reset();
+    EXPECT_EQ(configured.stop(), 0);
+    std::remove(config.c_str());
+}
+
+// A viewer whose own hello did not list h264 never gets video: it gets a
+// JPEG copy of each of the owner's interactive frames (the same input, the
+// same size), while the owner's stream stays h264.
+TEST_F(VideoSessionGLTest, AViewerWithoutH264GetsJpegCopiesOfTheOwnersVideo) {
+    auto owner = openVideoSession(*server);
+    ASSERT_TRUE(interactiveFor(*owner, owner->send(test::orbit(5.0))));
+    const std::string token = test::shareToken(*owner);
+    auto viewer = test::connectTo(*server);
+    ASSERT_TRUE(viewer->handshake().ok());  // hello without encodings: raw, jpeg, png
+    viewer->send(p::JoinSession{0, token, p::SessionRole::Viewer});
+    ASSERT_TRUE(viewer->waitMessage("session_joined", SESSION_TIMEOUT));
+    int ownerVideo = 0;
+    int viewerJpeg = 0;
+    std::vector<p::Encoding> viewerEncodings;
+    for (int i = 0; i < 6 && viewerJpeg < 3; ++i) {
+        auto frame = interactiveFor(*owner, owner->send(test::orbit(20.0 + 8.0 * i)));
+        ASSERT_TRUE(frame);
+        if (frame->header.encoding == p::Encoding::H264) ++ownerVideo;
+        while (auto seen = viewer->waitFrame(400ms)) {
+            viewer->send(p::FrameAck{0, seen->header.frameId});
+            viewerEncodings.push_back(seen->header.encoding);
+            if (seen->header.encoding != p::Encoding::Jpeg) continue;
+            EXPECT_TRUE(seen->header.flags & p::FRAME_INTERACTIVE);
+            EXPECT_FALSE(seen->header.flags & p::FRAME_KEYFRAME);
+            EXPECT_EQ(seen->header.width, 48u);
+            auto image = client::decodeJpeg(seen->payload);
+            ASSERT_TRUE(image) << image.error();
+            EXPECT_EQ(image->width, 48);
+            EXPECT_TRUE(nonBlank(image->rgba));
+            ++viewerJpeg;
+        }
+    }
+    EXPECT_GE(ownerVideo, 3) << "the owner's stream stays h264";
+    EXPECT_GE(viewerJpeg, 2) << "the viewer gets the interactive frames as JPEG";
+    EXPECT_EQ(std::count(viewerEncodings.begin(), viewerEncodings.end(), p::Encoding::H264), 0)
+        << "no h264 to a viewer that did not list it";
 }
 
 }  // namespace

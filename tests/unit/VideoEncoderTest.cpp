@@ -153,6 +153,43 @@ TEST(VideoStream, KeyframeOnRequestAndWhenTheSizeChanges) {
     EXPECT_FALSE(stream.encode(std::vector<std::uint8_t>(10), 64, 48));
 }
 
+// video_keyframe_interval reaches the encoder: an IDR every N frames unasked.
+TEST(VideoEncoder, KeyframeIntervalFromTheSettings) {
+    VideoSettings settings;
+    settings.keyframeInterval = 4;
+    auto encoder = VideoEncoder::open(96, 64, settings);
+    ASSERT_TRUE(encoder) << encoder.message();
+    std::vector<int> keyframes;
+    for (int t = 0; t < 10; ++t) {
+        auto packet = (*encoder)->encode(syntheticFrame(96, 64, t), false);
+        ASSERT_TRUE(packet) << packet.message();
+        if (packet->keyframe) keyframes.push_back(t);
+    }
+    EXPECT_EQ(keyframes, (std::vector<int>{0, 4, 8}));
+}
+
+// video_bitrate_kbps makes libx264 aim at an average: a low target gives
+// smaller frames than a high one on the same pictures (CRF would ignore it).
+TEST(VideoEncoder, TargetBitrateFromTheSettings) {
+    auto streamBytes = [](int kbps) {
+        VideoSettings settings;
+        settings.bitrateKbps = kbps;
+        settings.maxBitrateKbps = 20000;
+        auto encoder = VideoEncoder::open(320, 240, settings);
+        EXPECT_TRUE(encoder) << encoder.message();
+        std::size_t bytes = 0;
+        for (int t = 0; t < 20 && encoder; ++t) {
+            auto packet = (*encoder)->encode(syntheticFrame(320, 240, t), false);
+            EXPECT_TRUE(packet);
+            if (packet && t > 0) bytes += packet->bytes.size();  // deltas, after the IDR
+        }
+        return bytes;
+    };
+    const std::size_t low = streamBytes(150);
+    const std::size_t high = streamBytes(15000);
+    EXPECT_LT(2 * low, high) << "150 kbit/s " << low << " bytes, 15 Mbit/s " << high;
+}
+
 TEST(VideoStream, EncodeTimeAtTheBenchSize) {
     // Not a speed test (docs/streaming.md has the bench): the stream must
     // keep up with interactive frames at 1070x859 without failing.

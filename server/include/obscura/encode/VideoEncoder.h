@@ -2,7 +2,7 @@
 // One H.264 encoder of a fixed size, through FFmpeg's libavcodec: NVENC
 // (h264_nvenc) when the GPU has it, else libx264 on the CPU. Low-latency
 // settings: no B-frames, zero-latency tuning (no lookahead, one access unit
-// out per picture in), a VBV of two frames' worth of the rate cap, IDR on
+// out per picture in), a VBV of four frames' worth of the rate cap, IDR on
 // request. Output is Annex-B with SPS/PPS in-band at every IDR, the form
 // WebCodecs takes without an avcC description (PROTOCOL.md section 5.1).
 // Not thread-safe: VideoStream serialises its use.
@@ -16,12 +16,17 @@
 
 namespace obscura {
 
+// The server config's video_* keys (docs/server.md; checked there).
 struct VideoSettings {
-    // "auto": h264_nvenc if it opens, else libx264; or one of the two names.
+    // "auto" and "h264_nvenc": h264_nvenc if it opens (looked for once per
+    // process, logged), else libx264; "libx264": the CPU only.
     std::string codec = "auto";
-    int crf = 23;                     // libx264 constant rate factor (lower: better, bigger)
-    int maxBitrateKbps = 0;           // the cap; 0: 0.3 bits per pixel at `fps`, >= 2 Mbit/s
-    int fps = 30;                     // the rate the VBV is sized for
+    int crf = 23;            // libx264 constant rate factor (lower: better, bigger)
+    int bitrateKbps = 0;     // average target; 0: quality-driven (CRF) under the cap
+    int maxBitrateKbps = 0;  // the cap; 0: 0.3 bits per pixel at `fps`, >= 2 Mbit/s
+    int fps = 30;            // the rate the VBV is sized for
+    // An IDR at least every this many frames; more come on request.
+    int keyframeInterval = 300;
     std::string preset = "veryfast";  // libx264 preset
 };
 

@@ -21,6 +21,12 @@ class VideoStream {
   public:
     explicit VideoStream(VideoSettings settings = {}) : mSettings(std::move(settings)) {}
 
+    // The settings the next encoder opens with (the server config's).
+    void configure(VideoSettings settings) {
+        std::lock_guard lock(mMutex);
+        mSettings = std::move(settings);
+    }
+
     // Any thread: a viewer joined, a frame was lost, or the client asked.
     void requestKeyframe() { mKeyframeWanted = true; }
 

@@ -28,6 +28,7 @@
 #include <nlohmann/json.hpp>
 
 #include "obscura/encode/EncoderPool.h"
+#include "obscura/encode/VideoEncoder.h"
 #include "obscura/gpu/EglContext.h"
 #include "obscura/net/ServerMetrics.h"
 #include "obscura/protocol/ErrorCode.h"
@@ -73,6 +74,8 @@ struct RenderServiceOptions {
     // beyond them are refused (too_large). The service runs it in the
     // background, a core short of all for each job.
     BackgroundServiceOptions background = defaultBackground();
+    // Each session's H.264 encoder (config video_*, docs/server.md).
+    VideoSettings video;
 
     static BackgroundServiceOptions defaultBackground() {
         BackgroundServiceOptions options;
@@ -133,10 +136,12 @@ class RenderService {
     // `shareToken`: it gets copies of that session's frames from now on (the
     // latest one at once), and the owner gets a viewer_event. Returns the
     // number of viewers; fails with not_found (no such session, or it is
-    // itself a viewer) or too_large (already `maxViewers`).
+    // itself a viewer) or too_large (already `maxViewers`). A viewer that
+    // does not decode h264 (its hello.encodings) gets a JPEG copy of each of
+    // the owner's h264 frames instead.
     protocol::Expected<std::uint32_t, protocol::ErrorCode> addViewer(
         const std::string& sessionId, std::uint64_t viewer, std::uint32_t maxViewers,
-        const std::string& shareToken = {});
+        const std::string& shareToken = {}, bool decodesVideo = false);
     // Ends the viewers of `owner` that joined with `shareToken` (their
     // sessions close with "share_revoked"); returns how many.
     std::uint32_t revokeShare(std::uint64_t owner, const std::string& shareToken);
@@ -162,6 +167,8 @@ class RenderService {
     void renderChosen(const WorkItem& item, std::unique_lock<std::mutex>& lock, SinkRefs& keep);
     // An encoder worker: encodes and delivers one rendered frame.
     void encodeJob(Job& job, FrameEncoder& encoder);
+    // An h264 frame's JPEG copy in `kept`, while a viewer without h264 watches.
+    void addJpegCopy(const Job& job, FrameEncoder& encoder, EncodedFrame& kept);
     // Video (PROTOCOL.md 5.1): the job's frame through its client's stream;
     // and, mMutex held, a lost frame or a keyframe request restarting it.
     Result<std::vector<std::uint8_t>> encodeVideo(Job& job);
