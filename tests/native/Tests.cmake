@@ -4,7 +4,7 @@
 # Xvfb they start themselves and are skipped (exit 77) only without Xvfb.
 add_executable(obscura_native_unit_tests native/SpaceMouseReportTest.cpp native/FrameRateTest.cpp
     native/SixDofMappingTest.cpp native/ScriptTest.cpp native/UdevRulesTest.cpp
-    native/OrientationCubeTest.cpp native/BitRateTest.cpp)
+    native/OrientationCubeTest.cpp native/BitRateTest.cpp native/StreamDecoderTest.cpp)
 target_link_libraries(obscura_native_unit_tests PRIVATE obscura_native_core obscura_warnings
     GTest::gtest_main)
 target_compile_definitions(obscura_native_unit_tests PRIVATE
