@@ -326,6 +326,23 @@ TEST_F(NativeClientGLTest, WindowShowsTheServersFrameWithinJpegError) {
     fs::remove_all(dir);
 }
 
+// --encoding h264: the window lists h264 in its hello, shows the interactive
+// frames decoded by libavcodec, then the lossless still, exactly.
+TEST_F(NativeClientGLTest, WindowShowsH264FramesThenTheLosslessStill) {
+    skipWithoutXvfb();
+    const fs::path dir = workDir("window-h264");
+    const WindowShot window = windowScreenshot(server->port(), "h264", dir);
+    ASSERT_EQ(window.image.width, SIZE);
+    EXPECT_EQ(window.log.find("is not possible here"), std::string::npos) << window.log;
+    EXPECT_NE(window.log.find("codec h264 (libavcodec)"), std::string::npos)
+        << "no h264 frame shown:\n"
+        << window.log;
+    const auto checksum = shownChecksum(window.log);
+    ASSERT_TRUE(checksum.has_value()) << window.log;
+    EXPECT_EQ(p::crc32(window.image.rgba), *checksum) << "the still after the video frames";
+    fs::remove_all(dir);
+}
+
 // One "frame ..." line of the client's --verbose log.
 struct ShownFrame {
     unsigned id = 0;

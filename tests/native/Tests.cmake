@@ -27,7 +27,8 @@ foreach(test WindowShowsTheServersFrameExactlyWithPng WindowShowsTheServersFrame
         HeadlessScriptTakesTheServersPresets
         HeadlessScriptRefusesABadScriptBeforeConnecting
         HeadlessScriptDecodesH264WithinItsErrorOfTheRawRender
-        StreamDecoderAsksForAKeyframeAfterAGapAndRecovers)
+        StreamDecoderAsksForAKeyframeAfterAGapAndRecovers
+        WindowShowsH264FramesThenTheLosslessStill)
     add_test(NAME NativeClientGLTest.${test}
         COMMAND obscura_native_client_tests --gtest_filter=NativeClientGLTest.${test})
     set_tests_properties(NativeClientGLTest.${test} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
