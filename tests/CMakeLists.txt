@@ -29,6 +29,7 @@ gtest_discover_tests(obscura_access_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOU
 # The render scheduler's rules on simulated time, the slice planner and the
 # encoder pool's lanes: CPU only.
 add_executable(obscura_scheduler_tests unit/FrameSchedulerTest.cpp unit/SlicePlannerTest.cpp
+    unit/LinkAdaptationTest.cpp
     unit/EncoderPoolTest.cpp)
 target_link_libraries(obscura_scheduler_tests PRIVATE obscura_server obscura_warnings
     GTest::gtest_main)

@@ -180,6 +180,20 @@ void decodeBody(ObjectReader& r, Stats& m) {
         t.framesRendered = s.unsignedInt("frames_rendered", 0, MAX_U64, 0);
         t.framesDropped = s.unsignedInt("frames_dropped", 0, MAX_U64, 0);
         t.renderSeconds = s.number("render_seconds", 0.0, 1e12, 0.0);
+        if (s.has("link")) {
+            ObjectReader k = s.object("link");
+            LinkStats& l = t.link.emplace();
+            l.rttMs = k.number("rtt_ms", 0.0, 1e9, 0.0);
+            l.rttMinMs = k.number("rtt_min_ms", 0.0, 1e9, 0.0);
+            l.deliveryKbps = k.number("delivery_kbps", 0.0, 1e12, 0.0);
+            l.latencyEstimateMs = k.number("latency_estimate_ms", 0.0, 1e9, 0.0);
+            l.targetLatencyMs = k.number("target_latency_ms", 0.0, 1e9, 0.0);
+            l.level = k.u32("level", 0, 1000, 0);
+            l.scaleFactor = k.number("scale_factor", 0.0, 1.0, 1.0);
+            l.jpegQuality = k.u32("jpeg_quality", 0, 100, 0);
+            l.videoKbps = k.u32("video_kbps", 0, 0xFFFFFFFFu, 0);
+            l.changes = k.unsignedInt("changes", 0, MAX_U64, 0);
+        }
     }
 }
 

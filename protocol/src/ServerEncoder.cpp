@@ -100,6 +100,18 @@ void encodeBody(const Stats& m, json& j) {
         {"slice_p50_us", t.sliceP50Us},          {"slice_p95_us", t.sliceP95Us},
         {"slice_max_us", t.sliceMaxUs},          {"frames_rendered", t.framesRendered},
         {"frames_dropped", t.framesDropped},     {"render_seconds", t.renderSeconds}};
+    if (!t.link) return;
+    const LinkStats& l = *t.link;
+    j["session"]["link"] = {{"rtt_ms", l.rttMs},
+                            {"rtt_min_ms", l.rttMinMs},
+                            {"delivery_kbps", l.deliveryKbps},
+                            {"latency_estimate_ms", l.latencyEstimateMs},
+                            {"target_latency_ms", l.targetLatencyMs},
+                            {"level", l.level},
+                            {"scale_factor", l.scaleFactor},
+                            {"jpeg_quality", l.jpegQuality},
+                            {"video_kbps", l.videoKbps},
+                            {"changes", l.changes}};
 }
 
 void encodeBody(const SessionJoined& m, json& j) {

@@ -18,7 +18,7 @@ namespace {
 // --config FILE: JSON with any of host, port, data, web_root, idle_ms,
 // io_threads, device, gpu_memory_budget_mb, auth_token, upload_dir, lhist_cache_dir,
 // lhist_cache_max_mb, max_background_jobs, max_queued_jobs, idle_timeout_s, tls_cert, tls_key,
-// frame_timeout_ms,
+// frame_timeout_ms, target_latency_ms,
 // max_upload_bytes and a "limits" object (max_sessions, max_frames_in_flight,
 // max_message_bytes, max_viewport, max_upload_bytes, max_upload_chunk_bytes, max_volume_bytes,
 // idle_timeout_s, max_input_rate, max_input_burst), auth_token_file,
@@ -54,6 +54,16 @@ bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
             std::fprintf(stderr,
                          "obscura-server: slice_budget_ms must be -1 (never slice), 0 (default) "
                          "or 1 to 10000\n");
+            return false;
+        }
+        // Link adaptation (docs/streaming.md "Adaptation"); 0 turns it off.
+        options.render.targetLatencyMs =
+            json.value("target_latency_ms", options.render.targetLatencyMs);
+        if (!(options.render.targetLatencyMs == 0.0 ||
+              (options.render.targetLatencyMs >= 20.0 &&
+               options.render.targetLatencyMs <= 10000.0))) {
+            std::fprintf(stderr,
+                         "obscura-server: target_latency_ms must be 0 (off) or 20 to 10000\n");
             return false;
         }
         if (options.render.encodeWorkers < 0 || options.render.encodeWorkers > 64) {

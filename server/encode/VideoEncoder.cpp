@@ -134,6 +134,9 @@ struct VideoEncoder::Impl {
     libav::Packet packet;
     libav::Sws sws;
     std::int64_t pts = 0;
+    std::int64_t maxRate = 0;  // the cap the encoder opened with
+    int fps = 30;
+    double rateFactor = 1.0;
 };
 
 VideoEncoder::VideoEncoder(std::unique_ptr<Impl> impl, int width, int height, std::string name)
@@ -166,9 +169,30 @@ Result<std::unique_ptr<VideoEncoder>> VideoEncoder::open(int width, int height,
     impl->sws.reset(sws_getContext(width, height, AV_PIX_FMT_RGBA, width, height,
                                    AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr));
     if (!impl->sws) return makeError("VideoEncoder::open(): no RGBA to YUV converter");
+    impl->maxRate = impl->codec->rc_max_rate;
+    impl->fps = std::max(1, settings.fps);
     std::string name = impl->codec->codec->name;
     return std::unique_ptr<VideoEncoder>(
         new VideoEncoder(std::move(impl), width, height, std::move(name)));
+}
+
+void VideoEncoder::setBitrateFactor(double factor) {
+    factor = std::clamp(factor, 0.01, 1.0);
+    if (factor == mImpl->rateFactor) return;
+    mImpl->rateFactor = factor;
+    // libavcodec's libx264 wrapper compares these with x264's at every
+    // frame and reconfigures the rate control when they differ (NVENC
+    // ignores the change: its rate stays the cap it opened with).
+    AVCodecContext* c = mImpl->codec.get();
+    c->rc_max_rate = std::max<std::int64_t>(
+        MIN_ADAPTED_BITRATE,
+        static_cast<std::int64_t>(static_cast<double>(mImpl->maxRate) * factor));
+    c->rc_buffer_size = static_cast<int>(4 * c->rc_max_rate / mImpl->fps);
+    if (c->bit_rate > 0) c->bit_rate = c->rc_max_rate / 2;
+}
+
+std::int64_t VideoEncoder::bitrateCap() const {
+    return mImpl->codec->rc_max_rate;
 }
 
 Result<VideoPacket> VideoEncoder::encode(std::span<const std::uint8_t> rgba, bool forceKeyframe) {

@@ -13,6 +13,8 @@
 #include "obscura/protocol/Crc32.h"
 #include "obscura/protocol/FrameHeader.h"
 #include "obscura/render/Renderer.h"
+#include "obscura/session/LinkAdaptation.h"
+#include "obscura/session/LinkEstimator.h"
 #include "obscura/session/ProtocolMapping.h"
 #include "obscura/session/SlicePlanner.h"
 
@@ -79,6 +81,9 @@ struct RenderService::Client {
     SliceCost sliceCost;
     // Its h264 stream (encode workers only, one job at a time; VideoStream.h).
     VideoStream video;
+    // Its link as acks show it, and the quality chosen for it.
+    LinkEstimator link;
+    LinkAdaptation adaptation;
 };
 
 // What the loop asks renderOne for, decided under the lock.
@@ -86,6 +91,7 @@ struct RenderService::Request {
     WorkKind kind = WorkKind::Interactive;  // the encoder pool's priority
     Clock::time_point stateAt{};            // when the drawn state arrived
     double admissionScale = 1.0;            // the scheduler's factor on the interactive scale
+    LinkChoice link;                        // the link adaptation's, when the frame began
     bool screenshot = false;
     std::uint32_t seq = 0;
     std::uint16_t pass = 0;
@@ -123,6 +129,7 @@ struct RenderService::Job {
     protocol::FrameHeader header;
     Frame frame;
     int jpegQuality = 85;
+    double videoBitrateFactor = 1.0;
     std::optional<protocol::Progress> progress;
     bool interactive = false;
     Clock::time_point stateAt{};  // interactive: latency runs from here
@@ -184,6 +191,7 @@ std::uint64_t RenderService::addClient(std::weak_ptr<FrameSink> sink) {
     auto client = std::make_shared<Client>();
     client->id = id;
     client->sink = std::move(sink);
+    client->adaptation = LinkAdaptation(mOptions.targetLatencyMs);
     mClients.emplace(id, std::move(client));
     mScheduler.addSession(id);
     return id;
@@ -512,8 +520,29 @@ std::optional<protocol::SessionStats> RenderService::sessionStats(std::uint64_t 
     std::lock_guard lock(mMutex);
     auto it = mClients.find(client);
     if (it == mClients.end()) return std::nullopt;
-    return it->second->timings.summary(mScheduler.framesBlocked(client),
-                                       mScheduler.usedSeconds(client));
+    protocol::SessionStats stats = it->second->timings.summary(mScheduler.framesBlocked(client),
+                                                               mScheduler.usedSeconds(client));
+    stats.link = linkStats(*it->second);
+    return stats;
+}
+
+protocol::LinkStats RenderService::linkStats(const Client& c) {
+    const LinkEstimator::Estimates e = c.link.estimates();
+    const LinkChoice& choice = c.adaptation.choice();
+    protocol::LinkStats s;
+    s.rttMs = e.rttSmoothedMs;
+    s.rttMinMs = e.rttMinMs;
+    s.deliveryKbps = e.deliveryBitsPerSecond / 1000.0;
+    s.latencyEstimateMs = c.adaptation.latencyEstimateMs();
+    s.targetLatencyMs = c.adaptation.targetMs();
+    s.level = static_cast<std::uint32_t>(choice.level);
+    s.scaleFactor = choice.scaleFactor;
+    const auto clientQuality =
+        c.state ? static_cast<int>(c.state->quality.jpegQuality) : choice.jpegQualityCap;
+    s.jpegQuality = static_cast<std::uint32_t>(std::min(clientQuality, choice.jpegQualityCap));
+    s.videoKbps = c.video.bitrateKbps();
+    s.changes = c.adaptation.changes();
+    return s;
 }
 
 std::string RenderService::sessionMetricsText() const {
@@ -525,7 +554,7 @@ std::string RenderService::sessionMetricsText() const {
         const char* help;
         std::string samples;
     };
-    std::array<Family, 6> families{{
+    std::array<Family, 11> families{{
         {"obscura_session_latency_us",
          "gauge",
          "Input to frame handed over (recent interactive frames)",
@@ -544,6 +573,17 @@ std::string RenderService::sessionMetricsText() const {
          "counter",
          "Render time charged by the fair scheduler",
          {}},
+        {"obscura_session_rtt_ms", "gauge", "Frame-to-ack delay, smoothed", {}},
+        {"obscura_session_rtt_min_ms", "gauge", "Frame-to-ack delay, least of 10 s", {}},
+        {"obscura_session_delivery_kbps", "gauge", "Delivery rate from frame acks", {}},
+        {"obscura_session_link_level",
+         "gauge",
+         "Link adaptation level (0: the client's own quality)",
+         {}},
+        {"obscura_session_latency_estimate_ms",
+         "gauge",
+         "Input to frame shown, as the link adaptation estimates it",
+         {}},
     }};
     {
         std::lock_guard lock(mMutex);
@@ -560,10 +600,17 @@ std::string RenderService::sessionMetricsText() const {
             quantiles(families[1], s.queueWaitP50Us, s.queueWaitP95Us);
             quantiles(families[2], s.renderP50Us, s.renderP95Us);
             quantiles(families[3], s.encodeP50Us, s.encodeP95Us);
-            families[4].samples += std::string(families[4].name) + label + "} " +
-                                   std::to_string(s.framesDropped) + "\n";
-            families[5].samples += std::string(families[5].name) + label + "} " +
-                                   std::to_string(s.renderSeconds) + "\n";
+            const auto value = [&](Family& f, const auto v) {
+                f.samples += std::string(f.name) + label + "} " + std::to_string(v) + "\n";
+            };
+            value(families[4], s.framesDropped);
+            value(families[5], s.renderSeconds);
+            const protocol::LinkStats link = linkStats(*client);
+            value(families[6], link.rttMs);
+            value(families[7], link.rttMinMs);
+            value(families[8], link.deliveryKbps);
+            value(families[9], link.level);
+            value(families[10], link.latencyEstimateMs);
         }
     }
     std::string out;
@@ -577,9 +624,21 @@ void RenderService::acknowledge(std::uint64_t client, std::uint32_t frameId) {
     {
         std::lock_guard lock(mMutex);
         mScheduler.acknowledge(client, frameId);
+        if (auto it = mClients.find(client); it != mClients.end()) {
+            Client& c = *it->second;
+            const auto now = Clock::now();
+            if (auto sample = c.link.onAck(frameId, now))
+                c.adaptation.update(*sample, c.link.estimates(), now);
+        }
         ++mWakeCount;
     }
     mWake.notify_all();
+}
+
+void RenderService::noteRoundTrip(std::uint64_t client, std::chrono::microseconds rtt) {
+    std::lock_guard lock(mMutex);
+    if (auto it = mClients.find(client); it != mClients.end())
+        it->second->link.onRoundTrip(rtt, Clock::now());
 }
 
 void RenderService::release(std::uint64_t client, std::uint32_t frameId) {
@@ -712,6 +771,7 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
         request.pass = item.pass;
         request.stateAt = client->stateAt;
         request.admissionScale = item.scale;
+        request.link = client->adaptation.choice();
     }
     const auto start = Clock::now();
     if (request.interactive() && item.slice == 0)
@@ -886,7 +946,8 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     glm::ivec2 size = state.viewport;
     if (request.interactive()) {
         // Under load the scheduler may lower a heavy session's scale further.
-        const double scale = state.quality.interactiveScale * request.admissionScale;
+        const double scale =
+            state.quality.interactiveScale * request.admissionScale * request.link.scaleFactor;
         size.x = std::max(1, static_cast<int>(std::lround(size.x * scale)));
         size.y = std::max(1, static_cast<int>(std::lround(size.y * scale)));
         scene.settings.stepVoxels = std::min(4.0f, finalStep * 2.0f);
@@ -967,7 +1028,12 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         job->progress = progress;
     }
     h.renderUs = static_cast<std::uint32_t>(std::max(frame->gpuMs, frame->wallMs) * 1000.0);
+    // The link's cap binds interactive frames only: a final frame is one
+    // frame, worth its bytes.
     job->jpegQuality = static_cast<int>(state.quality.jpegQuality);
+    if (request.interactive())
+        job->jpegQuality = std::min(job->jpegQuality, request.link.jpegQualityCap);
+    job->videoBitrateFactor = request.link.videoBitrateFactor;
     job->interactive = request.interactive();
     job->stateAt = request.stateAt;
     job->frame = std::move(*frame);
@@ -1001,7 +1067,8 @@ std::optional<protocol::Progress> RenderService::progressiveProgress(
 }
 
 Result<std::vector<std::uint8_t>> RenderService::encodeVideo(Job& job) {
-    auto packet = job.client->video.encode(job.frame.rgba, job.frame.width, job.frame.height);
+    auto packet = job.client->video.encode(job.frame.rgba, job.frame.width, job.frame.height,
+                                           job.videoBitrateFactor);
     if (!packet) return packet.error();
     if (packet->keyframe) job.header.flags |= protocol::FRAME_KEYFRAME;
     return std::move(packet->bytes);
@@ -1056,6 +1123,9 @@ void RenderService::encodeJob(Job& job, FrameEncoder& encoder) {
     if (!kept) return;
     c.timings.encodeUs.add(encodeUs);
     if (job.interactive) c.timings.latencyUs.add(clampedMicros(delivered - job.stateAt));
+    c.link.onSent(job.frameId, kept->payload.size() + kept->header.headerSize, delivered,
+                  job.interactive ? delivered - job.stateAt : Clock::duration::zero(),
+                  job.interactive);
     kept->serial = c.nextSerial++;
     c.lastFrame = std::move(kept);
     feedViewers(c, keep);

@@ -102,6 +102,9 @@ void Server::startSession(AnyStream&& stream, HttpServerHooks::Request request,
     ConnectionOptions options;
     options.maxMessageBytes = mOptions.limits.maxMessageBytes;
     options.maxSendQueueBytes = mOptions.service.maxSendQueueBytes;
+    // The link adaptation's round trip (LinkEstimator.h): a ping a second
+    // costs about 20 bytes each way.
+    options.rttPingInterval = std::chrono::seconds(1);
     auto connection = std::make_shared<WebSocketConnection<AnyStream>>(std::move(stream), options,
                                                                        mMetrics, std::move(ticket));
     auto session = std::make_shared<Session>(connection, *mContext);

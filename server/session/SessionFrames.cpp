@@ -101,6 +101,10 @@ void Session::clientAck(std::uint32_t seq, std::uint32_t frameId) {
     mContext.renderService.acknowledge(mClientId, frameId);
 }
 
+void Session::onRoundTrip(std::chrono::microseconds rtt) {
+    mContext.renderService.noteRoundTrip(mClientId, rtt);
+}
+
 void Session::releaseFrame(std::uint32_t frameId, std::uint16_t viewId) {
     if (viewId != 0) return mSliceViews.release(viewId, frameId);
     mContext.renderService.release(mClientId, frameId);

@@ -10,6 +10,8 @@ target_sources(obscura_server PRIVATE
     session/DatasetCatalog.cpp
     session/DatasetHandlers.cpp
     session/FrameScheduler.cpp
+    session/LinkAdaptation.cpp
+    session/LinkEstimator.cpp
     session/AnnotationHandlers.cpp
     session/MeasureHandlers.cpp
     session/OverlayHandlers.cpp

@@ -124,6 +124,22 @@ struct PickResult {
     bool operator==(const PickResult&) const = default;
 };
 
+// The server's estimate of a session's link and what it chose for it
+// (docs/streaming.md "Adaptation"), in `stats.session.link`.
+struct LinkStats {
+    double rttMs = 0.0;              // smoothed frame-to-ack delay
+    double rttMinMs = 0.0;           // its minimum over the last 10 s
+    double deliveryKbps = 0.0;       // delivery rate (a lower bound while the link idles)
+    double latencyEstimateMs = 0.0;  // input to frame shown, as the server estimates it
+    double targetLatencyMs = 0.0;    // config target_latency_ms; 0: adaptation off
+    std::uint32_t level = 0;         // 0: the client's own quality, higher: fewer bytes
+    double scaleFactor = 1.0;        // on the client's interactive_scale
+    std::uint32_t jpegQuality = 0;   // the interactive JPEG quality now used
+    std::uint32_t videoKbps = 0;     // the video bitrate cap now used (0: no video yet)
+    std::uint64_t changes = 0;       // level changes so far
+    bool operator==(const LinkStats&) const = default;
+};
+
 // The asking session's own figures in `stats` (the server's scheduler,
 // docs/server.md "Many users"): percentiles over its recent frames, in µs.
 struct SessionStats {
@@ -142,6 +158,7 @@ struct SessionStats {
     std::uint64_t framesRendered = 0;
     std::uint64_t framesDropped = 0;  // states never drawn: the window was full
     double renderSeconds = 0.0;       // render time charged to it (fair share)
+    std::optional<LinkStats> link;
     bool operator==(const SessionStats&) const = default;
 };
 

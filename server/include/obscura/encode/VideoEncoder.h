@@ -45,6 +45,13 @@ class VideoEncoder {
     // a keyframe.
     Result<VideoPacket> encode(std::span<const std::uint8_t> rgba, bool forceKeyframe);
 
+    // The link adaptation's share of the opened cap (LinkAdaptation.h),
+    // in (0, 1]; never below MIN_ADAPTED_BITRATE. Takes effect at the next
+    // frame, without a keyframe.
+    void setBitrateFactor(double factor);
+    std::int64_t bitrateCap() const;  // bits per second now
+    static constexpr std::int64_t MIN_ADAPTED_BITRATE = 150'000;
+
     int width() const { return mWidth; }
     int height() const { return mHeight; }
     const std::string& codecName() const { return mCodecName; }

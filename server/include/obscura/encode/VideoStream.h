@@ -26,14 +26,19 @@ class VideoStream {
 
     // Encode worker. A failure leaves no encoder behind: the next frame
     // opens a new one and starts with a keyframe.
-    Result<VideoPacket> encode(std::span<const std::uint8_t> rgba, int width, int height);
+    // bitrateFactor: the link adaptation's share of the encoder's cap.
+    Result<VideoPacket> encode(std::span<const std::uint8_t> rgba, int width, int height,
+                               double bitrateFactor = 1.0);
 
     // The codec in use ("libx264", "h264_nvenc"), empty before the first frame.
     std::string codecName() const;
+    // The bitrate cap in use, in kbit/s (0 before the first frame).
+    std::uint32_t bitrateKbps() const;
 
   private:
     VideoSettings mSettings;
     std::atomic<bool> mKeyframeWanted{true};
+    std::atomic<std::uint32_t> mBitrateKbps{0};  // read without the encode's lock
     mutable std::mutex mMutex;
     std::unique_ptr<VideoEncoder> mEncoder;
 };

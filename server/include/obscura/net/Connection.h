@@ -64,6 +64,9 @@ class ConnectionHandler {
     // A frame given to sendFrame() will never reach the peer (dropped as
     // stale, or the connection closing): its window slot reopens.
     virtual void onFrameDropped(FrameSlot slot) = 0;
+    // The connection's round-trip ping came back after `rtt` (only when
+    // ConnectionOptions::rttPingInterval is set).
+    virtual void onRoundTrip(std::chrono::microseconds rtt) { (void)rtt; }
     // Once: the connection closes (either side asked, the send queue
     // overflowed, or the stream failed). Nothing more is read; only queued
     // output may still go out.

@@ -31,6 +31,9 @@ struct ConnectionOptions {
     std::uint64_t maxMessageBytes = 0;    // a longer message: onMessageTooBig()
     std::uint64_t maxSendQueueBytes = 0;  // OutgoingQueue's cap
     std::chrono::seconds closeGrace{5};   // for a peer that does not read the close
+    // Round-trip pings (RFC 6455 ping/pong, which every browser answers by
+    // itself) this often; the handler gets each pong's round trip. 0: none.
+    std::chrono::milliseconds rttPingInterval{0};
 };
 
 template <typename Stream>
@@ -74,6 +77,10 @@ class WebSocketConnection : public Connection,
     void fail(boost::beast::error_code ec, const char* what);
     void closeSocket();
     boost::asio::steady_timer& timer(Timer which);
+    // The round-trip pings: one outstanding at a time, its pong timed.
+    void schedulePing();
+    void sendPing();
+    void onControl(boost::beast::websocket::frame_type kind, boost::beast::string_view payload);
 
     boost::beast::websocket::stream<Stream> mWs;
     ConnectionOptions mOptions;
@@ -85,6 +92,8 @@ class WebSocketConnection : public Connection,
     boost::asio::steady_timer mDeadline;
     boost::asio::steady_timer mIdle;
     boost::asio::steady_timer mCloseGrace;
+    boost::asio::steady_timer mPingTimer;
+    std::optional<std::chrono::steady_clock::time_point> mPingSentAt;
     boost::beast::websocket::close_reason mCloseReason;
     bool mClosing = false;
     bool mClosed = false;  // onClosed() was called

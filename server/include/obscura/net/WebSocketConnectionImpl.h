@@ -21,7 +21,8 @@ WebSocketConnection<Stream>::WebSocketConnection(Stream&& stream, ConnectionOpti
       mQueue(options.maxSendQueueBytes),
       mDeadline(mWs.get_executor()),
       mIdle(mWs.get_executor()),
-      mCloseGrace(mWs.get_executor()) {
+      mCloseGrace(mWs.get_executor()),
+      mPingTimer(mWs.get_executor()) {
     auto& lowest = boost::beast::get_lowest_layer(mWs);
     if constexpr (requires { lowest.socket(); }) {
         boost::beast::error_code ec;
@@ -56,7 +57,55 @@ template <typename Stream>
 void WebSocketConnection<Stream>::onAccept(boost::beast::error_code ec) {
     if (ec) return fail(ec, "accept");
     mHandler->onOpen();
-    if (!mClosing) doRead();
+    if (mClosing) return;
+    doRead();
+    if (mOptions.rttPingInterval.count() > 0) {
+        mWs.control_callback(
+            [weak = this->weak_from_this()](boost::beast::websocket::frame_type kind,
+                                            boost::beast::string_view payload) {
+                if (auto self = weak.lock()) self->onControl(kind, payload);
+            });
+        schedulePing();
+    }
+}
+
+// The ping's payload, so the pong of a ping Beast sends on its own
+// (keep-alive) is not taken for ours.
+inline constexpr std::string_view RTT_PING_PAYLOAD = "obscura-rtt";
+
+template <typename Stream>
+void WebSocketConnection<Stream>::schedulePing() {
+    mPingTimer.expires_after(mOptions.rttPingInterval);
+    mPingTimer.async_wait([weak = this->weak_from_this()](boost::beast::error_code ec) {
+        auto self = weak.lock();
+        if (ec || !self || self->mClosing) return;
+        self->sendPing();
+    });
+}
+
+template <typename Stream>
+void WebSocketConnection<Stream>::sendPing() {
+    // Beast queues a ping behind a message being written, between its
+    // fragments: what it measures is the path, plus the socket's backlog.
+    mPingSentAt = std::chrono::steady_clock::now();
+    const boost::beast::websocket::ping_data payload(RTT_PING_PAYLOAD.data(),
+                                                     RTT_PING_PAYLOAD.size());
+    mWs.async_ping(payload, [self = this->shared_from_this()](boost::beast::error_code ec) {
+        if (ec) self->mPingSentAt.reset();
+    });
+}
+
+template <typename Stream>
+void WebSocketConnection<Stream>::onControl(boost::beast::websocket::frame_type kind,
+                                            boost::beast::string_view payload) {
+    if (kind != boost::beast::websocket::frame_type::pong || !mPingSentAt ||
+        std::string_view(payload.data(), payload.size()) != RTT_PING_PAYLOAD)
+        return;
+    const auto rtt = std::chrono::steady_clock::now() - *mPingSentAt;
+    mPingSentAt.reset();
+    if (mClosing) return;
+    mHandler->onRoundTrip(std::chrono::duration_cast<std::chrono::microseconds>(rtt));
+    schedulePing();
 }
 
 template <typename Stream>
@@ -150,6 +199,7 @@ void WebSocketConnection<Stream>::close(CloseCode code, std::string reason) {
     mClosing = true;
     mDeadline.cancel();
     mIdle.cancel();
+    mPingTimer.cancel();
     // A peer that reads nothing would hold the close (and its slot) forever.
     mCloseGrace.expires_after(mOptions.closeGrace);
     mCloseGrace.async_wait([weak = this->weak_from_this()](boost::beast::error_code ec) {
@@ -193,6 +243,7 @@ void WebSocketConnection<Stream>::fail(boost::beast::error_code ec, const char* 
     mCloseStarted = true;  // no close handshake on a broken stream
     mDeadline.cancel();
     mIdle.cancel();
+    mPingTimer.cancel();
     mCloseGrace.cancel();
     closeSocket();
     markClosed();

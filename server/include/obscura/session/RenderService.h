@@ -60,6 +60,10 @@ struct RenderServiceOptions {
     // six 4096^2 frames of 1000 samples a ray per second.
     double maxPixelSamplesPerSecond = 1e11;
     std::size_t cacheBudgetBytes = std::size_t{1} << 30;
+    // config `target_latency_ms`: the input-to-frame latency each session's
+    // link adaptation keeps interactive frames under (LinkAdaptation.h);
+    // 0: off, frames always at the client's own quality.
+    double targetLatencyMs = 150.0;
     RenderLimits renderLimits;  // frameTimeout: config `frame_timeout_ms`
     // Progressive refinement stops once the largest per-pixel standard
     // error (RGB in [0,1]; 0.01 is 2.5 8-bit levels) is below this, or at
@@ -124,6 +128,9 @@ class RenderService {
     bool cancelTask(std::uint64_t client, std::uint32_t taskId);
 
     // The client's own recent timings (get_stats); nothing for an unknown client.
+    // Any thread: a round trip of the session's connection (its ping),
+    // for the link estimate.
+    void noteRoundTrip(std::uint64_t client, std::chrono::microseconds rtt);
     std::optional<protocol::SessionStats> sessionStats(std::uint64_t client) const;
     // Per-session series for /metrics (Prometheus text), labelled by the
     // numeric client id (never the session id, which admits viewers).
@@ -179,6 +186,8 @@ class RenderService {
     // A full-quality frame of a progressive method (its stats report
     // "samples"): whether it converged (in `outcome`) and the progress sent
     // before it; nothing for other methods.
+    // The link estimate and adaptation choice of a session (under mMutex).
+    static protocol::LinkStats linkStats(const Client& c);
     std::optional<protocol::Progress> progressiveProgress(
         const std::map<std::string, double>& stats, Outcome& outcome) const;
     // Whether the client's frame in slices is the one `item` continues.

@@ -53,6 +53,7 @@ class Session : public std::enable_shared_from_this<Session>,
     void onBinary(std::span<const std::uint8_t> bytes) override;
     void onMessageTooBig() override;
     void onFrameDropped(FrameSlot slot) override;
+    void onRoundTrip(std::chrono::microseconds rtt) override;
     void onClosed() override;
 
     // FrameSink (any thread; posts to the strand).

@@ -1,0 +1,79 @@
+#include "obscura/session/LinkEstimator.h"
+
+#include <algorithm>
+
+namespace obscura {
+
+namespace {
+
+double millis(LinkEstimator::Clock::duration d) {
+    return std::chrono::duration<double, std::milli>(d).count();
+}
+
+}  // namespace
+
+void LinkEstimator::onSent(std::uint32_t frameId, std::size_t bytes, Clock::time_point at,
+                           Clock::duration serverLatency, bool interactive) {
+    // Back from idle: the gap was the server's, not the link's, so the next
+    // delivery sample starts now (BBR's restart from an application limit).
+    const bool alone = mInFlight.empty();
+    if (alone) mDeliveredTime = at;
+    if (mInFlight.size() >= MAX_IN_FLIGHT) mInFlight.pop_front();  // never acked
+    mInFlight.push_back(
+        {frameId, bytes, at, serverLatency, interactive, alone, mDelivered, mDeliveredTime});
+}
+
+std::optional<LinkEstimator::AckSample> LinkEstimator::onAck(std::uint32_t frameId,
+                                                             Clock::time_point at) {
+    std::optional<Sent> newest;
+    while (!mInFlight.empty() && mInFlight.front().frameId <= frameId) {
+        mDelivered += mInFlight.front().bytes;
+        newest = mInFlight.front();
+        mInFlight.pop_front();
+    }
+    if (!newest) return std::nullopt;
+    mDeliveredTime = at;
+    const Clock::duration delay = std::max(at - newest->sentAt, Clock::duration::zero());
+    const double delayMs = millis(delay);
+    mEstimates.rttSmoothedMs =
+        mEstimates.samples == 0
+            ? delayMs
+            : mEstimates.rttSmoothedMs + (delayMs - mEstimates.rttSmoothedMs) / 8.0;
+    addMinimum(at, delayMs);
+    const double interval = millis(at - newest->deliveredTimeAtSend) / 1000.0;
+    if (interval > 0.0) {
+        const auto bytes = static_cast<double>(mDelivered - newest->deliveredAtSend);
+        addRate(at, bytes * 8.0 / interval);
+    }
+    // The transit sample, only where the transit stands clear of the
+    // minimum's own noise (a few ms of scheduling either side).
+    const double transitMs = delayMs - mEstimates.rttMinMs;
+    const bool pinged = mLastPing && *mLastPing >= at - RTT_WINDOW;
+    if (newest->alone && pinged && transitMs >= 5.0 && transitMs >= 0.2 * delayMs)
+        addRate(at, static_cast<double>(newest->bytes) * 8.0 / (transitMs / 1000.0));
+    ++mEstimates.samples;
+    return AckSample{newest->sentAt, delay, newest->serverLatency, newest->bytes,
+                     newest->interactive};
+}
+
+void LinkEstimator::onRoundTrip(Clock::duration rtt, Clock::time_point at) {
+    mLastPing = at;
+    addMinimum(at, std::max(0.0, millis(rtt)));
+}
+
+void LinkEstimator::addMinimum(Clock::time_point at, double ms) {
+    // A monotone deque: the front is the minimum of the window.
+    while (!mRtts.empty() && mRtts.back().value >= ms) mRtts.pop_back();
+    mRtts.push_back({at, ms});
+    while (mRtts.front().at < at - RTT_WINDOW) mRtts.pop_front();
+    mEstimates.rttMinMs = mRtts.front().value;
+}
+
+void LinkEstimator::addRate(Clock::time_point at, double bitsPerSecond) {
+    while (!mRates.empty() && mRates.back().value <= bitsPerSecond) mRates.pop_back();
+    mRates.push_back({at, bitsPerSecond});
+    while (mRates.front().at < at - RATE_WINDOW) mRates.pop_front();
+    mEstimates.deliveryBitsPerSecond = mRates.front().value;
+}
+
+}  // namespace obscura

@@ -1,0 +1,173 @@
+// The link estimator and the adaptation it drives, on synthetic timelines:
+// a link is a rate and a round trip, and each frame's ack comes back when
+// a frame of that size would have crossed it.
+#include <gtest/gtest.h>
+
+#include "obscura/session/LinkAdaptation.h"
+#include "obscura/session/LinkEstimator.h"
+
+namespace obscura {
+namespace {
+
+using Clock = LinkEstimator::Clock;
+using namespace std::chrono_literals;
+
+struct SimulatedLink {
+    double bitsPerSecond;
+    Clock::duration rtt;
+    // Frames cross one after another: a frame waits for the one before.
+    Clock::time_point linkFreeAt{};
+
+    Clock::time_point ackAt(Clock::time_point sent, std::size_t bytes) {
+        const auto start = std::max(sent, linkFreeAt);
+        const auto transit = std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(static_cast<double>(bytes) * 8.0 / bitsPerSecond));
+        linkFreeAt = start + transit;
+        return linkFreeAt + rtt;
+    }
+};
+
+TEST(LinkEstimatorTest, BackToBackFramesMeasureTheLinkRateAndItsRoundTrip) {
+    LinkEstimator estimator;
+    SimulatedLink link{10e6, 40ms};
+    Clock::time_point t{};
+    // Two frames in flight at a time (the scheduler's window), 100 KB each:
+    // the link is the bottleneck, as when a user drags on a slow link.
+    std::uint32_t id = 1;
+    std::vector<std::pair<std::uint32_t, Clock::time_point>> acks;
+    for (int i = 0; i < 40; ++i, ++id) {
+        if (acks.size() >= 2) {
+            t = std::max(t, acks.front().second);
+            estimator.onAck(acks.front().first, acks.front().second);
+            acks.erase(acks.begin());
+        }
+        estimator.onSent(id, 100'000, t, 20ms, true);
+        acks.push_back({id, link.ackAt(t, 100'000)});
+    }
+    const auto e = estimator.estimates();
+    EXPECT_NEAR(e.deliveryBitsPerSecond, 10e6, 1e6);
+    // The smallest ack delay is a whole frame's transit (80 ms) plus the trip.
+    EXPECT_NEAR(e.rttMinMs, 120.0, 5.0);
+    EXPECT_GT(e.samples, 30u);
+}
+
+TEST(LinkEstimatorTest, AcksAreCumulativeAndUnknownFramesAreIgnored) {
+    LinkEstimator estimator;
+    Clock::time_point t{};
+    estimator.onSent(1, 1000, t, 0ms, true);
+    estimator.onSent(2, 1000, t + 1ms, 0ms, false);
+    EXPECT_FALSE(estimator.onAck(0, t).has_value());  // older than any frame sent
+    const auto sample = estimator.onAck(2, t + 11ms);
+    ASSERT_TRUE(sample.has_value());
+    EXPECT_FALSE(sample->interactive);  // the newest frame the ack covers
+    EXPECT_EQ(sample->ackDelay, 10ms);
+    EXPECT_FALSE(estimator.onAck(2, t + 12ms).has_value());  // nothing left to cover
+    EXPECT_EQ(estimator.estimates().samples, 1u);
+}
+
+TEST(LinkEstimatorTest, RemembersABoundedNumberOfUnackedFrames) {
+    LinkEstimator estimator;
+    Clock::time_point t{};
+    for (std::uint32_t id = 1; id <= 1000; ++id) estimator.onSent(id, 10, t, 0ms, true);
+    // The oldest were forgotten; an ack for them covers nothing.
+    EXPECT_FALSE(estimator.onAck(10, t + 1ms).has_value());
+    EXPECT_TRUE(estimator.onAck(1000, t + 1ms).has_value());
+}
+
+// A closed loop: each input waits for the previous frame, as the stream
+// bench does. Frame bytes follow the adaptation's level.
+struct Loop {
+    LinkEstimator estimator;
+    LinkAdaptation adaptation;
+    SimulatedLink link;
+    Clock::time_point t{};
+    std::uint32_t id = 1;
+    double lastLatencyMs = 0.0;
+
+    Loop(double targetMs, double bitsPerSecond, Clock::duration rtt)
+        : adaptation(targetMs), link{bitsPerSecond, rtt} {}
+
+    std::size_t bytesAt(const LinkChoice& c) const {
+        // 200 KB at level 0; JPEG bytes fall about 0.7x a level.
+        const double quality = c.jpegQualityCap >= 100 ? 1.0 : c.jpegQualityCap / 100.0;
+        return static_cast<std::size_t>(200'000.0 * quality * c.scaleFactor * c.scaleFactor);
+    }
+
+    void step(Clock::duration server = 20ms) {
+        // The connection's ping, on the idle link between frames.
+        estimator.onRoundTrip(link.rtt, t);
+        const auto input = t;
+        const auto sent = input + server;
+        const std::size_t bytes = bytesAt(adaptation.choice());
+        estimator.onSent(id, bytes, sent, server, true);
+        const auto ack = link.ackAt(sent, bytes);
+        auto sample = estimator.onAck(id++, ack);
+        adaptation.update(*sample, estimator.estimates(), ack);
+        // What the user saw: input to arrival (the ack's trip back is not theirs).
+        lastLatencyMs =
+            std::chrono::duration<double, std::milli>(ack - link.rtt / 2 - input).count();
+        t = ack;
+    }
+};
+
+TEST(LinkEstimatorTest, OneFrameAtATimeMeasuresTheRateFromTransitsOverThePingsRoundTrip) {
+    Loop loop(0.0, 10e6, 40ms);
+    for (int i = 0; i < 20; ++i) loop.step();
+    const auto e = loop.estimator.estimates();
+    EXPECT_NEAR(e.rttMinMs, 40.0, 1.0);
+    EXPECT_NEAR(e.deliveryBitsPerSecond, 10e6, 0.5e6);
+    EXPECT_NEAR(e.rttSmoothedMs, 200.0, 5.0);  // 160 ms of transit and the trip
+}
+
+TEST(LinkAdaptationTest, ASlowLinkLowersTheLevelUntilTheLatencyMeetsTheTarget) {
+    Loop loop(150.0, 10e6, 40ms);  // 200 KB takes 160 ms on 10 Mbit/s
+    loop.step();
+    EXPECT_GT(loop.lastLatencyMs, 150.0);
+    for (int i = 0; i < 60; ++i) loop.step();
+    EXPECT_GT(loop.adaptation.choice().level, 0);
+    EXPECT_LT(loop.lastLatencyMs, 150.0);
+    EXPECT_LT(loop.adaptation.choice().jpegQualityCap, 100);
+}
+
+TEST(LinkAdaptationTest, AFastLinkKeepsTheClientsQuality) {
+    Loop loop(150.0, 1e9, 1ms);
+    for (int i = 0; i < 60; ++i) loop.step();
+    EXPECT_EQ(loop.adaptation.choice(), LinkAdaptation::level(0));
+    EXPECT_EQ(loop.adaptation.changes(), 0u);
+}
+
+TEST(LinkAdaptationTest, ASlowRenderIsNoReasonToSendFewerBytes) {
+    // 400 ms on the server, fast link: the latency is over the target, but
+    // fewer bytes would not shorten it.
+    Loop loop(150.0, 1e9, 1ms);
+    for (int i = 0; i < 30; ++i) loop.step(400ms);
+    EXPECT_EQ(loop.adaptation.choice().level, 0);
+}
+
+TEST(LinkAdaptationTest, ComesBackUpWhenTheLinkRecovers) {
+    Loop loop(150.0, 5e6, 40ms);
+    for (int i = 0; i < 60; ++i) loop.step();
+    const int low = loop.adaptation.choice().level;
+    ASSERT_GT(low, 0);
+    loop.link.bitsPerSecond = 1e9;
+    for (int i = 0; i < 400; ++i) loop.step();
+    EXPECT_EQ(loop.adaptation.choice().level, 0);
+}
+
+TEST(LinkAdaptationTest, DoesNotOscillateOnASteadyLink) {
+    Loop loop(150.0, 10e6, 40ms);
+    for (int i = 0; i < 40; ++i) loop.step();
+    const auto settled = loop.adaptation.changes();
+    for (int i = 0; i < 200; ++i) loop.step();
+    // At most one probe up and back down per few seconds of frames.
+    EXPECT_LE(loop.adaptation.changes() - settled, 8u);
+}
+
+TEST(LinkAdaptationTest, OffMeansLevelZero) {
+    Loop loop(0.0, 1e6, 80ms);
+    for (int i = 0; i < 30; ++i) loop.step();
+    EXPECT_EQ(loop.adaptation.choice().level, 0);
+}
+
+}  // namespace
+}  // namespace obscura
