@@ -23,6 +23,9 @@ PACKAGES=(
     # browser tests (Playwright drives Debian's chromium; no browser download)
     # and the native client's window tests under a virtual X server
     chromium xvfb xauth
+    # shaped-link tests (tests/net): network namespaces, tc tbf, nftables loss,
+    # and the delay relay's interpreter
+    iproute2 nftables python3
     # libFuzzer runtime for the protocol fuzz smoke test (clang -fsanitize=fuzzer)
     libclang-rt-14-dev
 )

@@ -74,3 +74,10 @@ include(server/Tests.cmake)
 include(pacs/Tests.cmake)
 include(native/Tests.cmake)
 include(web/Tests.cmake)
+# The link estimate and adaptation across shaped links (network namespaces,
+# tc tbf, nftables loss, a delay relay; needs root: skipped otherwise).
+add_test(NAME ShapedLinkTest.EstimatesAndAdaptsToTheLink
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/net/shaped_link_test.sh
+            $<TARGET_FILE:obscura-server> $<TARGET_FILE:obscura-cli>)
+set_tests_properties(ShapedLinkTest.EstimatesAndAdaptsToTheLink PROPERTIES
+    TIMEOUT 400 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

@@ -53,7 +53,8 @@ int main(int argc, char** argv) {
         ok = cli::runFairnessBench(client, server, options->benchOptions, options->fairnessOptions,
                                    std::cout);
     } else if (options->bench && !options->benchOptions.encoding.empty()) {
-        ok = cli::runStreamBench(client, server, options->benchOptions, std::cout);
+        ok = cli::runStreamBench(client, options->referenceServer.value_or(server),
+                                 options->benchOptions, std::cout);
     } else if (options->bench) {
         ok = cli::runLatencyBench(client, options->benchOptions, std::cout);
     } else {

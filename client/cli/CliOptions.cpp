@@ -59,6 +59,10 @@ bool apply(CliOptions& o, const std::string& arg, const std::string& v) {
         auto url = parseUrl(v);
         if (!url) throw std::invalid_argument(v);
         o.server = *url;
+    } else if (arg == "--reference-url") {
+        auto url = parseUrl(v);
+        if (!url) throw std::invalid_argument(v);
+        o.referenceServer = *url;
     } else if (arg == "--script") {
         o.script = v;
     } else if (arg == "--out") {
@@ -143,7 +147,7 @@ const char* cliUsage() {
            "       obscura-cli --url ws://HOST:PORT --bench [--frames N] [--size S]"
            " [--dataset ID] [--method NAME] [--max-seconds S] [--frame-timeout S]\n"
            "                   [--encoding jpeg|png|h264 [--viewport WxH] [--jpeg-quality Q]"
-           " [--degrees-per-frame D] [--orbit-distance R]]\n"
+           " [--degrees-per-frame D] [--orbit-distance R] [--reference-url URL]]\n"
            "                   [--neighbours N [--heavy-dataset ID] [--heavy-method NAME]"
            " [--heavy-param K=V]... [--heavy-size S]\n"
            "                    [--heavy-still-quality Q] [--heavy-interactive-scale F]"

@@ -12,6 +12,9 @@ namespace obscura::cli {
 
 struct CliOptions {
     Endpoint server;
+    // --reference-url: where the stream bench's raw reference session
+    // connects (an unshaped path to the same server); default: --url.
+    std::optional<Endpoint> referenceServer;
     std::string script;
     std::filesystem::path outDir;
     bool bench = false;

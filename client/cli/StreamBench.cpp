@@ -92,6 +92,38 @@ std::optional<client::ReceivedFrame> frameFor(client::Client& c, std::uint32_t s
     return std::nullopt;
 }
 
+// `image` at width x height by bilinear filtering: a frame the server's link
+// adaptation sent smaller is compared as the client shows it, stretched.
+std::vector<std::uint8_t> resized(const client::RgbaImage& image, int width, int height) {
+    if (image.width == width && image.height == height) return image.rgba;
+    std::vector<std::uint8_t> out(static_cast<std::size_t>(width) * height * 4);
+    const double sx = static_cast<double>(image.width) / width;
+    const double sy = static_cast<double>(image.height) / height;
+    const auto at = [&](int x, int y, int c) {
+        x = std::clamp(x, 0, image.width - 1);
+        y = std::clamp(y, 0, image.height - 1);
+        return static_cast<double>(
+            image.rgba[(static_cast<std::size_t>(y) * image.width + x) * 4 + c]);
+    };
+    for (int y = 0; y < height; ++y) {
+        const double fy = (y + 0.5) * sy - 0.5;
+        const int y0 = static_cast<int>(std::floor(fy));
+        const double wy = fy - y0;
+        for (int x = 0; x < width; ++x) {
+            const double fx = (x + 0.5) * sx - 0.5;
+            const int x0 = static_cast<int>(std::floor(fx));
+            const double wx = fx - x0;
+            for (int c = 0; c < 4; ++c) {
+                const double top = at(x0, y0, c) * (1 - wx) + at(x0 + 1, y0, c) * wx;
+                const double bottom = at(x0, y0 + 1, c) * (1 - wx) + at(x0 + 1, y0 + 1, c) * wx;
+                out[(static_cast<std::size_t>(y) * width + x) * 4 + c] =
+                    static_cast<std::uint8_t>(std::lround(top * (1 - wy) + bottom * wy));
+            }
+        }
+    }
+    return out;
+}
+
 double msBetween(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
 }
@@ -103,6 +135,7 @@ struct Measured {
     std::vector<std::uint32_t> measuredIds;
     std::vector<double> latency, encode, decode;
     double bytes = 0.0;
+    int scaled = 0;  // measured frames smaller than the viewport (link adaptation)
 };
 
 bool measure(client::Client& c, const BenchOptions& o, Measured& m, std::ostream& out) {
@@ -143,7 +176,7 @@ bool measure(client::Client& c, const BenchOptions& o, Measured& m, std::ostream
 }
 
 // The same states raw in `ref`; mean SSIM of each decoded frame against its twin.
-std::optional<double> compare(client::Client& ref, const BenchOptions& o, const Measured& m,
+std::optional<double> compare(client::Client& ref, const BenchOptions& o, Measured& m,
                               std::ostream& out) {
     const auto timeout = std::chrono::seconds(o.frameTimeoutSeconds);
     if (!settle(ref, nullptr, timeout, [](const auto&) {})) return std::nullopt;
@@ -164,20 +197,34 @@ std::optional<double> compare(client::Client& ref, const BenchOptions& o, const 
         while (m.frames[next].header.frameId != id && next + 1 < m.frames.size())
             image = decoder.decode(m.frames[++next]);
         ++next;
-        if (!image || image->width != static_cast<int>(raw->header.width) ||
-            image->height != static_cast<int>(raw->header.height)) {
-            out << "stream bench: step " << i << ": "
-                << (image ? "decoded " + std::to_string(image->width) + "x" +
-                                std::to_string(image->height) + ", reference " +
-                                std::to_string(raw->header.width) + "x" +
-                                std::to_string(raw->header.height)
-                          : image.error())
-                << "\n";
+        if (!image) {
+            out << "stream bench: step " << i << ": " << image.error() << "\n";
             return std::nullopt;
         }
-        sum += ssimRgba(image->rgba, raw->payload, image->width, image->height);
+        const int w = static_cast<int>(raw->header.width);
+        const int h = static_cast<int>(raw->header.height);
+        if (image->width != w || image->height != h) ++m.scaled;
+        sum += ssimRgba(resized(*image, w, h), raw->payload, w, h);
     }
     return sum / static_cast<double>(std::max<std::size_t>(1, compared));
+}
+
+// The server's estimate of this session's link and its choice (stats.session.link).
+void printLink(client::Client& c, std::ostream& out) {
+    const std::uint32_t seq = c.send(p::GetStats{});
+    const auto reply = c.waitMessage("stats", 10s);
+    const auto* stats = reply ? std::get_if<p::Stats>(&*reply) : nullptr;
+    if (!stats || stats->seq != seq || !stats->session || !stats->session->link) {
+        out << "stream bench: no link estimate in stats\n";
+        return;
+    }
+    const p::LinkStats& l = *stats->session->link;
+    out << std::fixed << std::setprecision(1) << "link rtt_min_ms=" << l.rttMinMs
+        << " rtt_ms=" << l.rttMs << " delivery_kbps=" << l.deliveryKbps
+        << " latency_estimate_ms=" << l.latencyEstimateMs << " level=" << l.level
+        << " scale_factor=" << std::setprecision(2) << l.scaleFactor
+        << " jpeg_quality=" << l.jpegQuality << " video_kbps=" << l.videoKbps
+        << " changes=" << l.changes << "\n";
 }
 
 }  // namespace
@@ -205,9 +252,12 @@ bool runStreamBench(client::Client& c, const Endpoint& endpoint, const BenchOpti
     // lower its interactive scale (FrameScheduler's admission).
     const auto ignore = [](const client::ReceivedFrame&) {};
     if (!settle(c, nullptr, std::chrono::seconds(o.frameTimeoutSeconds), ignore)) return false;
+    printLink(c, out);
     const auto ssim = compare(ref, o, m, out);
     ref.close();
     if (!ssim) return false;
+    if (m.scaled > 0)
+        out << "stream bench: " << m.scaled << " frames were sent smaller (link adaptation)\n";
     const double n = static_cast<double>(m.latency.size());
     out << std::fixed << std::setprecision(2) << "stream bench: " << o.dataset << ", method "
         << o.method << ", " << o.viewportWidth() << "x" << o.viewportHeight() << ", "

@@ -1,6 +1,7 @@
 #include "obscura/session/LinkEstimator.h"
 
 #include <algorithm>
+#include <vector>
 
 namespace obscura {
 
@@ -50,7 +51,9 @@ std::optional<LinkEstimator::AckSample> LinkEstimator::onAck(std::uint32_t frame
     const double transitMs = delayMs - mEstimates.rttMinMs;
     const bool pinged = mLastPing && *mLastPing >= at - RTT_WINDOW;
     if (newest->alone && pinged && transitMs >= 5.0 && transitMs >= 0.2 * delayMs)
-        addRate(at, static_cast<double>(newest->bytes) * 8.0 / (transitMs / 1000.0));
+        addTransitRate(static_cast<double>(newest->bytes) * 8.0 / (transitMs / 1000.0));
+    mEstimates.deliveryBitsPerSecond =
+        std::max(mRates.empty() ? 0.0 : mRates.front().value, transitMedian());
     ++mEstimates.samples;
     return AckSample{newest->sentAt, delay, newest->serverLatency, newest->bytes,
                      newest->interactive};
@@ -73,7 +76,19 @@ void LinkEstimator::addRate(Clock::time_point at, double bitsPerSecond) {
     while (!mRates.empty() && mRates.back().value <= bitsPerSecond) mRates.pop_back();
     mRates.push_back({at, bitsPerSecond});
     while (mRates.front().at < at - RATE_WINDOW) mRates.pop_front();
-    mEstimates.deliveryBitsPerSecond = mRates.front().value;
+}
+
+void LinkEstimator::addTransitRate(double bitsPerSecond) {
+    if (mTransitRates.size() >= TRANSIT_SAMPLES) mTransitRates.pop_front();
+    mTransitRates.push_back(bitsPerSecond);
+}
+
+double LinkEstimator::transitMedian() const {
+    if (mTransitRates.empty()) return 0.0;
+    std::vector<double> sorted(mTransitRates.begin(), mTransitRates.end());
+    const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+    std::nth_element(sorted.begin(), middle, sorted.end());
+    return *middle;
 }
 
 }  // namespace obscura

@@ -627,8 +627,20 @@ void RenderService::acknowledge(std::uint64_t client, std::uint32_t frameId) {
         if (auto it = mClients.find(client); it != mClients.end()) {
             Client& c = *it->second;
             const auto now = Clock::now();
-            if (auto sample = c.link.onAck(frameId, now))
-                c.adaptation.update(*sample, c.link.estimates(), now);
+            if (auto sample = c.link.onAck(frameId, now)) {
+                const auto e = c.link.estimates();
+                if (c.adaptation.update(*sample, e, now))
+                    spdlog::info(
+                        "session {}: link level {} (latency {:.0f} ms, rtt {:.1f} ms, "
+                        "{:.0f} kbit/s)",
+                        client, c.adaptation.choice().level, c.adaptation.latencyEstimateMs(),
+                        e.rttMinMs, e.deliveryBitsPerSecond / 1000.0);
+                spdlog::debug(
+                    "link {}: frame {} {} B, ack after {} us, rate {:.0f} kbit/s", client, frameId,
+                    sample->bytes,
+                    std::chrono::duration_cast<std::chrono::microseconds>(sample->ackDelay).count(),
+                    e.deliveryBitsPerSecond / 1000.0);
+            }
         }
         ++mWakeCount;
     }
@@ -771,7 +783,10 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
         request.pass = item.pass;
         request.stateAt = client->stateAt;
         request.admissionScale = item.scale;
-        request.link = client->adaptation.choice();
+        // A client that asked for lossless interactive frames (raw, PNG)
+        // gets exactly those pixels: adaptation shrinks lossy streams only.
+        if (protocol::isLossy(client->state->quality.encoding))
+            request.link = client->adaptation.choice();
     }
     const auto start = Clock::now();
     if (request.interactive() && item.slice == 0)

@@ -5,6 +5,8 @@
 // JPEG quality first, then a smaller interactive scale, with the video
 // bitrate cap lowered in step. The client's own set_quality is the ceiling:
 // level 0 is exactly what it asked for, and adaptation never raises it.
+// Lossless interactive frames (raw, PNG) are never adapted: a client that
+// asks for them wants those exact pixels.
 //
 // Driven by each acked interactive frame's estimated latency (its time on
 // the server, plus its ack delay less half the minimum round trip, which is

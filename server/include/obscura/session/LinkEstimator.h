@@ -14,9 +14,13 @@
 // link (a closed loop), bytes acked per interval never see a full pipe.
 // That sample is taken only for a frame sent alone (no wait behind
 // another) while pings keep the minimum honest (an ack delay always holds
-// some transit of its own).
+// some transit of its own), and the median of the last TRANSIT_SAMPLES is
+// used: a link's burst allowance and the socket buffers make single
+// transits short, which a maximum would keep. The estimate is the larger
+// of the two.
 // Acks are cumulative, as the scheduler's window is. Not thread-safe: the render
 // service calls it under its lock.
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -50,6 +54,7 @@ class LinkEstimator {
     static constexpr std::size_t MAX_IN_FLIGHT = 64;  // frames remembered unacked
     static constexpr auto RTT_WINDOW = std::chrono::seconds(10);
     static constexpr auto RATE_WINDOW = std::chrono::seconds(2);
+    static constexpr std::size_t TRANSIT_SAMPLES = 15;
 
     void onSent(std::uint32_t frameId, std::size_t bytes, Clock::time_point at,
                 Clock::duration serverLatency, bool interactive);
@@ -81,13 +86,16 @@ class LinkEstimator {
 
     void addMinimum(Clock::time_point at, double ms);
     void addRate(Clock::time_point at, double bitsPerSecond);
+    void addTransitRate(double bitsPerSecond);
+    double transitMedian() const;
 
     std::deque<Sent> mInFlight;
     std::uint64_t mDelivered = 0;  // bytes acked in all
     Clock::time_point mDeliveredTime{};
     std::optional<Clock::time_point> mLastPing;
-    std::deque<Timed> mRtts;   // ascending values from front (monotone deque: min)
-    std::deque<Timed> mRates;  // descending values from front (monotone deque: max)
+    std::deque<Timed> mRtts;           // ascending values from front (monotone deque: min)
+    std::deque<Timed> mRates;          // descending values from front (monotone deque: max)
+    std::deque<double> mTransitRates;  // the newest TRANSIT_SAMPLES transit samples
     Estimates mEstimates;
 };
 
