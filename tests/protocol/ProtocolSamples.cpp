@@ -202,7 +202,13 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3, std::nullopt});
     s.push_back(Stats{
         12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3,
-        SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 3000, 8000, 9500, 77, 4, 1.25}});
+        SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 3000, 8000, 9500, 77, 4, 1.25,
+                     std::nullopt}});
+    // With the link estimate (docs/streaming.md "Adaptation").
+    s.push_back(Stats{12, 30.0, 10, 10, 0, 5000, 30000, 1500, 0, 1,
+                      SessionStats{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 0, 0.5,
+                                   LinkStats{67.5, 40.25, 9851.5, 120.0, 150.0, 3, 0.85, 50,
+                                             2100, 4}}});
     s.push_back(SessionJoined{13, "session-42", SessionRole::Viewer, 2});
     s.push_back(ServerBye{"idle_timeout"});
     s.push_back(MeshAdded{25, "screw", 128});

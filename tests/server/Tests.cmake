@@ -240,3 +240,17 @@ foreach(test SlicePlanesGLTest.PlanesAreOffByDefaultAndFollowTheViews
     add_test(NAME ${test} COMMAND obscura_overlay_tests --gtest_filter=${test})
     set_tests_properties(${test} PROPERTIES TIMEOUT 180)
 endforeach()
+
+# The link estimate in get_stats, over a real socket (issue 20; shaped links:
+# tests/net/shaped_link_test.sh).
+add_executable(obscura_link_stats_tests server/LinkStatsGLTest.cpp server/ServerProcess.cpp)
+target_link_libraries(obscura_link_stats_tests PRIVATE obscura_client obscura_warnings
+    GTest::gtest_main)
+target_compile_definitions(obscura_link_stats_tests PRIVATE
+    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
+add_dependencies(obscura_link_stats_tests obscura-server)
+add_test(NAME LinkStatsGLTest.GetStatsReportsTheLinkEstimateAndTheChoice
+    COMMAND obscura_link_stats_tests
+            --gtest_filter=LinkStatsGLTest.GetStatsReportsTheLinkEstimateAndTheChoice)
+set_tests_properties(LinkStatsGLTest.GetStatsReportsTheLinkEstimateAndTheChoice PROPERTIES
+    TIMEOUT 120)
