@@ -7,7 +7,7 @@ import {test} from 'node:test';
 
 import {loadLastSession, saveLastSession} from '../../client/web/js/lastSession.js';
 import {editorPresets} from '../../client/web/js/serverPresets.js';
-import {frameRate} from '../../client/web/js/statsOverlay.js';
+import {frameRate, linkLines} from '../../client/web/js/statsOverlay.js';
 
 test('fps is the rate of frames received, slow streams included', () => {
     const sixty = Array.from({length: 120}, (_, i) => (i * 1000) / 60);
@@ -22,6 +22,15 @@ test('fps is the rate of frames received, slow streams included', () => {
     assert.equal(frameRate(sixty, 4500), 0);
     assert.equal(frameRate([], 0), 0);
     assert.equal(frameRate([5], 6), 0);
+});
+
+test('the link estimate shows its round trip, rate and adaptation level', () => {
+    assert.deepEqual(linkLines(null), []);
+    const lines = linkLines({rtt_min_ms: 40.25, delivery_kbps: 9851.5, level: 3,
+                             scale_factor: 0.85, jpeg_quality: 50});
+    assert.equal(lines.length, 2);
+    assert.match(lines[0], /rtt 40\.3 ms +9\.85 Mbit\/s/);
+    assert.match(lines[1], /level 3 +scale 0\.85 +q 50/);
 });
 
 test('server presets map to the editor with their window and sRGB colours', () => {

@@ -2,7 +2,8 @@
 // (send time of the input a frame reflects to the moment it is shown),
 // server render and encode ms (frame header), bytes per frame, and dropped
 // frames (dropped here after decoding out of order, plus the server's
-// frames_dropped counter from get_stats).
+// frames_dropped counter from get_stats), and the server's estimate of the
+// link with what its adaptation chose (get_stats' session.link).
 
 import {el} from './dom.js';
 
@@ -26,6 +27,21 @@ export function frameRate(times, now) {
     return (1000 * (n - 1)) / span;
 }
 
+const fixed = (v, d = 1) => (Number.isFinite(v) ? v.toFixed(d) : '–');
+
+// The overlay's lines for get_stats' session.link (none without one): the
+// path's round trip, the delivery rate, and the adaptation's level, scale
+// and JPEG quality (docs/streaming.md "Adaptation").
+export function linkLines(link) {
+    if (!link) return [];
+    const rate = Number(link.delivery_kbps) / 1000;
+    return [
+        `link     rtt ${fixed(Number(link.rtt_min_ms))} ms  ${fixed(rate, 2)} Mbit/s`,
+        `adapt    level ${Number(link.level) || 0}  scale ${
+            fixed(Number(link.scale_factor ?? 1), 2)}  q ${Number(link.jpeg_quality) || '–'}`,
+    ];
+}
+
 export class StatsOverlay {
     constructor(container) {
         this.element = el('pre', {class: 'stats', 'aria-live': 'off', 'aria-label': 'Statistics'});
@@ -42,6 +58,7 @@ export class StatsOverlay {
         this.encoding = '';
         this.kind = '';
         this.video = null;  // the viewer's VideoStream: bitrate and decode time
+        this.link = null;   // stats.session.link: the server's link estimate
         setInterval(() => this.render(), 250);
     }
 
@@ -67,7 +84,10 @@ export class StatsOverlay {
 
     frameDropped() { ++this.droppedLocal; }
 
-    serverStats(stats) { this.droppedServer = Number(stats.frames_dropped) || 0; }
+    serverStats(stats) {
+        this.droppedServer = Number(stats.frames_dropped) || 0;
+        this.link = (stats.session && stats.session.link) || null;
+    }
 
     fps(now = performance.now()) { return frameRate(this.receivedTimes, now); }
 
@@ -86,6 +106,7 @@ export class StatsOverlay {
                 `codec    h264 (WebCodecs)  ${n(this.video.bitrate() / 1e6, 2)} Mbit/s`,
                 `decode   ${n(this.video.decodeMs)} ms`,
             ] : []),
+            ...linkLines(this.link),
             `dropped  ${this.droppedLocal} here, ${this.droppedServer} server`,
             `frames   ${this.framesShown}`,
         ].join('\n');
