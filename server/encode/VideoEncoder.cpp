@@ -181,8 +181,9 @@ void VideoEncoder::setBitrateFactor(double factor) {
     if (factor == mImpl->rateFactor) return;
     mImpl->rateFactor = factor;
     // libavcodec's libx264 wrapper compares these with x264's at every
-    // frame and reconfigures the rate control when they differ (NVENC
-    // ignores the change: its rate stays the cap it opened with).
+    // frame and reconfigures the rate control when they differ. FFmpeg's
+    // NVENC wrapper does the same where the driver supports a dynamic
+    // bitrate; untested here (no GPU with NVENC was lent).
     AVCodecContext* c = mImpl->codec.get();
     c->rc_max_rate = std::max<std::int64_t>(
         MIN_ADAPTED_BITRATE,
