@@ -620,28 +620,33 @@ std::string RenderService::sessionMetricsText() const {
     return out;
 }
 
+namespace {
+
+// A frame ack, for the link estimate and the adaptation it drives.
+void noteAck(std::uint64_t client, LinkEstimator& link, LinkAdaptation& adaptation,
+             std::uint32_t frameId) {
+    const auto now = std::chrono::steady_clock::now();
+    const auto sample = link.onAck(frameId, now);
+    if (!sample) return;
+    const auto e = link.estimates();
+    if (adaptation.update(*sample, e, now))
+        spdlog::info("session {}: link level {} (latency {:.0f} ms, rtt {:.1f} ms, {:.0f} kbit/s)",
+                     client, adaptation.choice().level, adaptation.latencyEstimateMs(), e.rttMinMs,
+                     e.deliveryBitsPerSecond / 1000.0);
+    spdlog::debug("link {}: frame {} {} B, ack after {} us, rate {:.0f} kbit/s", client, frameId,
+                  sample->bytes,
+                  std::chrono::duration_cast<std::chrono::microseconds>(sample->ackDelay).count(),
+                  e.deliveryBitsPerSecond / 1000.0);
+}
+
+}  // namespace
+
 void RenderService::acknowledge(std::uint64_t client, std::uint32_t frameId) {
     {
         std::lock_guard lock(mMutex);
         mScheduler.acknowledge(client, frameId);
-        if (auto it = mClients.find(client); it != mClients.end()) {
-            Client& c = *it->second;
-            const auto now = Clock::now();
-            if (auto sample = c.link.onAck(frameId, now)) {
-                const auto e = c.link.estimates();
-                if (c.adaptation.update(*sample, e, now))
-                    spdlog::info(
-                        "session {}: link level {} (latency {:.0f} ms, rtt {:.1f} ms, "
-                        "{:.0f} kbit/s)",
-                        client, c.adaptation.choice().level, c.adaptation.latencyEstimateMs(),
-                        e.rttMinMs, e.deliveryBitsPerSecond / 1000.0);
-                spdlog::debug(
-                    "link {}: frame {} {} B, ack after {} us, rate {:.0f} kbit/s", client, frameId,
-                    sample->bytes,
-                    std::chrono::duration_cast<std::chrono::microseconds>(sample->ackDelay).count(),
-                    e.deliveryBitsPerSecond / 1000.0);
-            }
-        }
+        if (auto it = mClients.find(client); it != mClients.end())
+            noteAck(client, it->second->link, it->second->adaptation, frameId);
         ++mWakeCount;
     }
     mWake.notify_all();
