@@ -5,7 +5,8 @@
 // encoding, not only video), the decode time here (the same wall time for
 // every codec: WebCodecs for h264, createImageBitmap otherwise), bytes per
 // frame, and dropped frames (dropped here after decoding out of order, plus
-// the server's frames_dropped counter from get_stats).
+// the server's frames_dropped counter from get_stats), and the server's
+// estimate of the link with what its adaptation chose (session.link).
 
 import {el} from './dom.js';
 
@@ -48,6 +49,21 @@ export function codecName(encoding) {
     return encoding ? `${encoding} (createImageBitmap)` : '–';
 }
 
+const fixed = (v, d = 1) => (Number.isFinite(v) ? v.toFixed(d) : '–');
+
+// The overlay's lines for get_stats' session.link (none without one): the
+// path's round trip, the delivery rate, and the adaptation's level, scale
+// and JPEG quality (docs/streaming.md "Adaptation").
+export function linkLines(link) {
+    if (!link) return [];
+    const rate = Number(link.delivery_kbps) / 1000;
+    return [
+        `link     rtt ${fixed(Number(link.rtt_min_ms))} ms  ${fixed(rate, 2)} Mbit/s`,
+        `adapt    level ${Number(link.level) || 0}  scale ${
+            fixed(Number(link.scale_factor ?? 1), 2)}  q ${Number(link.jpeg_quality) || '–'}`,
+    ];
+}
+
 export class StatsOverlay {
     constructor(container) {
         this.element = el('pre', {class: 'stats', 'aria-live': 'off', 'aria-label': 'Statistics'});
@@ -65,6 +81,7 @@ export class StatsOverlay {
         this.kind = '';
         this.receivedBytes = [];  // [time, payload bytes] of the last BITRATE_WINDOW_MS
         this.decodeMs = NaN;      // of the frame shown
+        this.link = null;  // stats.session.link: the server's link estimate
         setInterval(() => this.render(), 250);
     }
 
@@ -95,7 +112,10 @@ export class StatsOverlay {
 
     frameDropped() { ++this.droppedLocal; }
 
-    serverStats(stats) { this.droppedServer = Number(stats.frames_dropped) || 0; }
+    serverStats(stats) {
+        this.droppedServer = Number(stats.frames_dropped) || 0;
+        this.link = (stats.session && stats.session.link) || null;
+    }
 
     fps(now = performance.now()) { return frameRate(this.receivedTimes, now); }
 
@@ -113,6 +133,7 @@ export class StatsOverlay {
             `codec    ${codecName(this.encoding)}  ${
                 n(bitRate(this.receivedBytes, performance.now()) / 1e6, 2)} Mbit/s`,
             `decode   ${n(this.decodeMs)} ms`,
+        this.link = null;  // stats.session.link: the server's link estimate
             `dropped  ${this.droppedLocal} here, ${this.droppedServer} server`,
             `frames   ${this.framesShown}`,
         ].join('\n');
