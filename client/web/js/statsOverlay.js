@@ -133,7 +133,7 @@ export class StatsOverlay {
             `codec    ${codecName(this.encoding)}  ${
                 n(bitRate(this.receivedBytes, performance.now()) / 1e6, 2)} Mbit/s`,
             `decode   ${n(this.decodeMs)} ms`,
-        this.link = null;  // stats.session.link: the server's link estimate
+            ...linkLines(this.link),
             `dropped  ${this.droppedLocal} here, ${this.droppedServer} server`,
             `frames   ${this.framesShown}`,
         ].join('\n');
