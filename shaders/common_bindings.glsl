@@ -39,3 +39,7 @@
 #define BINDING_MESH_COLOUR 31
 #define BINDING_LHIST_IDS 16
 #define BINDING_LHIST_TABLE 17
+// Bricked volumes (bricked_volume.glsl): atlas, page table, ray feedback.
+#define BINDING_BRICK_ATLAS 5
+#define BINDING_BRICK_PAGES 6
+#define SSBO_BRICK_FEEDBACK 8

@@ -45,6 +45,8 @@ vec4 transfer(float f) {
 #include "vao_ao.glsl"
 // Per-sample (DVR) or first-hit (isosurface) hook of lhist: empty unless SHADING_LHIST.
 #include "lhist_shade.glsl"
+// sampleVolume/brickedTexel of a bricked volume: empty unless VOLUME_BRICKED.
+#include "bricked_volume.glsl"
 #if defined(SHADING_DSAT3D) || defined(VOM_DEPTH) || defined(VAO_FIRST_HIT) || \
     defined(LHIST_ISOSURFACE)
 #define RAYCAST_FIRST_HIT 1
@@ -128,7 +130,11 @@ void main() {
             if (uSkipEmpty != 0 && t >= tRecheck) {
                 vec3 p = ray.origin + t * ray.direction;
                 ivec3 brick = clamp(ivec3(p * uBrickScale), ivec3(0), uBrickGrid - 1);
+#ifdef VOLUME_BRICKED
+                uint dist = brickedEmptyDistance(p);
+#else
                 uint dist = texelFetch(uOccupancy, brick, 0).r;
+#endif
                 float tExit = exitBrickCube(ray, p, max(dist, 1u));
                 if (dist > 0u) {
                     // Stay on the sample lattice t0 + k*step so skipping
@@ -139,7 +145,11 @@ void main() {
                 tRecheck = tExit;
             }
             vec3 p = ray.origin + t * ray.direction;
+#ifdef VOLUME_BRICKED
+            vec4 s = brickedTexel(p);
+#else
             vec4 s = texture(uVolume, p);
+#endif
 #ifdef SHADING_PHONG
             float f = s.a * uValueScale + uValueBias;
 #else

@@ -12,6 +12,7 @@
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
+#include "render/bricks/BrickedRaycast.h"
 #include "render/mesh/MeshRasterPass.h"
 
 namespace obscura {
@@ -75,6 +76,25 @@ void readRayCounters(RenderContext& context, const GlBuffer& counters) {
 
 }  // namespace
 
+void setPhongUniforms(const GlProgram& p, const Scene& scene, const PhongParameters& phong) {
+    const glm::dvec3 spacing = scene.volume->spacing;
+    const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
+    p.set("uInvRelSpacing", glm::vec3(minSpacing / spacing));
+    glm::vec3 toLight = -scene.camera.forward();
+    if (scene.light.type == LightType::Directional)
+        toLight = -glm::normalize(scene.light.direction);
+    if (scene.light.type == LightType::Point)
+        toLight = glm::normalize(scene.light.position - scene.camera.target);
+    p.set("uLightDir", glm::transpose(scene.volumeToWorld()) * toLight);
+    p.set("uLightColor", scene.light.color * scene.light.intensity);
+    p.set("uAmbient", phong.ambient);
+    p.set("uDiffuse", phong.diffuse);
+    p.set("uSpecular", phong.specular);
+    p.set("uShininess", phong.shininess);
+    p.set("uFadeLow", phong.fadeLow);
+    p.set("uFadeHigh", std::max(phong.fadeHigh, phong.fadeLow + 1e-5f));
+}
+
 std::vector<StructureDeclaration> raycastStructures(RaycastShading shading) {
     std::vector<StructureDeclaration> list = {
         core_structures::scalarVolume(),
@@ -91,6 +111,10 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
                    const PhongParameters& phong, const RaycastExtension* extension) {
     const Scene& scene = context.scene();
     const bool lit = shading == RaycastShading::Phong;
+    // A bricked volume draws from its pyramid; methods that extend the pass
+    // and scenes with meshes draw the proxy volume (scene.volume).
+    if (scene.bricked && !extension && scene.meshes.empty())
+        return drawBrickedRaycast(context, target, lit, phong);
     std::vector<ShaderDefine> defines;
     if (lit) defines.push_back({"SHADING_PHONG", "1"});
     if (scene.settings.countRaySamples) defines.push_back({"RAYCAST_COUNT_SAMPLES", "1"});
@@ -140,22 +164,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
 
     if (lit) {
         glBindTextureUnit(BINDING_GRADIENT, gradient->texture().id());
-        const glm::dvec3 spacing = scene.volume->spacing;
-        const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
-        p.set("uInvRelSpacing", glm::vec3(minSpacing / spacing));
-        glm::vec3 toLight = -scene.camera.forward();
-        if (scene.light.type == LightType::Directional)
-            toLight = -glm::normalize(scene.light.direction);
-        if (scene.light.type == LightType::Point)
-            toLight = glm::normalize(scene.light.position - scene.camera.target);
-        p.set("uLightDir", glm::transpose(scene.volumeToWorld()) * toLight);
-        p.set("uLightColor", scene.light.color * scene.light.intensity);
-        p.set("uAmbient", phong.ambient);
-        p.set("uDiffuse", phong.diffuse);
-        p.set("uSpecular", phong.specular);
-        p.set("uShininess", phong.shininess);
-        p.set("uFadeLow", phong.fadeLow);
-        p.set("uFadeHigh", std::max(phong.fadeHigh, phong.fadeLow + 1e-5f));
+        setPhongUniforms(p, scene, phong);
     } else {
         glBindTextureUnit(BINDING_VOLUME, (*scalar)->texture().id());
     }

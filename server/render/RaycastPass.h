@@ -43,6 +43,9 @@ std::int64_t maxRaySamples(const RenderContext& context);
 void setRayUniforms(const GlProgram& program, const RenderContext& context,
                     const FrameTarget& target);
 
+// The Blinn-Phong uniforms of common_shading.glsl (light, material, fade).
+void setPhongUniforms(const GlProgram& program, const Scene& scene, const PhongParameters& phong);
+
 // The structures drawRaycast() builds for a shading mode, for methods'
 // structures() declarations.
 std::vector<StructureDeclaration> raycastStructures(RaycastShading shading);

@@ -6,6 +6,7 @@
 #include "obscura/gpu/GlAllocation.h"
 #include "obscura/gpu/GpuTimer.h"
 #include "obscura/gpu/PixelReadback.h"
+#include "obscura/render/BrickedVolume.h"
 #include "obscura/render/FrameTarget.h"
 #include "obscura/render/MeshSource.h"
 #include "render/overlay/PlaneOutlinePass.h"
@@ -148,6 +149,10 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
     frame.structures = context.used();
     frame.structureBytes = context.usedBytes();
     frame.stats = context.stats();
+    // A bricked volume drawn by a method that needs it whole: which pyramid
+    // level its proxy (scene.volume) is.
+    if (scene.bricked && frame.stats.count("brickLevel") == 0)
+        frame.stats["proxyLevel"] = scene.bricked->proxyLevel();
     frame.standardError = context.standardError();
     frame.pendingTask = context.pendingTask();
     // GL rows start at the bottom; images and the wire start at the top.

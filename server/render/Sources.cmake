@@ -21,6 +21,15 @@ target_sources(obscura_render PRIVATE
     render/TransferFunctionTexture.cpp
     render/VolumeTexture.cpp
     render/LabelTexture.cpp
+    render/bricks/BrickAddress.cpp
+    render/bricks/BrickAtlas.cpp
+    render/bricks/BrickedRaycast.cpp
+    render/bricks/BrickedVolume.cpp
+    render/bricks/BrickFeedback.cpp
+    render/bricks/BrickLoader.cpp
+    render/bricks/BrickPageTable.cpp
+    render/bricks/BrickPool.cpp
+    render/bricks/BrickSlotLru.cpp
     render/methods/EmissionAbsorptionMethod.cpp
     render/methods/PhongMethod.cpp
     render/methods/ReferenceAoMethod.cpp
@@ -111,6 +120,8 @@ set(OBSCURA_SHADER_FILES
     mesh_composite.glsl
     outline_quad.vert
     outline_occluded.frag
+    bricked_page.glsl
+    bricked_volume.glsl
 )
 obscura_embed_files(TARGET obscura_render NAME embeddedShaders
     BASE_DIR ${CMAKE_SOURCE_DIR}/shaders FILES ${OBSCURA_SHADER_FILES})

@@ -32,5 +32,6 @@ target_sources(obscura_gl_tests PRIVATE
     gl/BoundedLoopsGLTest.cpp
     gl/ArtifactGLTest.cpp
     gl/PlaneOutlineGLTest.cpp
+    gl/BrickedGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -7,6 +7,7 @@ target_sources(obscura_unit_tests PRIVATE
     unit/StructureKeyTest.cpp
     unit/PyramidTest.cpp
     unit/BrickGridTest.cpp
+    unit/BrickSlotLruTest.cpp
     unit/EvalTest.cpp
     unit/FlipTest.cpp
     unit/BandingTest.cpp

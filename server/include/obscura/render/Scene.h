@@ -32,6 +32,9 @@ struct RenderSettings {
     // rayIterations (all rays) and rayIterationsMax (one ray), with the bound
     // raySampleBound every ray keeps to (costs a readback per frame).
     bool countRaySamples = false;
+    // A bricked volume (Scene::bricked) is drawn no finer than this pyramid
+    // level (0: as fine as the image can show and the brick pool holds).
+    int minBrickLevel = 0;
 
     Status validate() const;
 };
@@ -70,8 +73,14 @@ struct RowBand {
     bool whole() const { return end <= begin; }
 };
 
+class BrickedVolume;  // obscura/render/BrickedVolume.h
+
 struct Scene {
     std::shared_ptr<const Volume> volume;
+    // Set for a volume drawn from its brick pyramid (docs/large-volumes.md):
+    // emission-absorption and phong sample the pyramid; `volume` is then a
+    // proxy, a coarser level in one texture, for every other method.
+    std::shared_ptr<BrickedVolume> bricked;
     std::uint64_t volumeId = 0;  // identifies the volume's contents for caches
     TransferFunction transferFunction;
     Camera camera;

@@ -1,0 +1,87 @@
+#include "render/bricks/BrickAtlas.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "obscura/gpu/GlAllocation.h"
+#include "obscura/util/Check.h"
+
+namespace obscura {
+
+namespace {
+
+// Slots per axis for `wanted` slots, each axis at most `maxPerAxis`: fill
+// x, then y, then z, so that at most maxPerAxis^2 - 1 of the wanted slots
+// are lost to the layout (and none while wanted <= maxPerAxis).
+glm::ivec3 slotGrid(std::uint64_t wanted, int maxPerAxis) {
+    const auto cap = static_cast<std::uint64_t>(maxPerAxis);
+    const std::uint64_t x = std::clamp<std::uint64_t>(wanted, 1, cap);
+    const std::uint64_t y = std::clamp<std::uint64_t>(wanted / x, 1, cap);
+    const std::uint64_t z = std::clamp<std::uint64_t>(wanted / (x * y), 1, cap);
+    return {static_cast<int>(x), static_cast<int>(y), static_cast<int>(z)};
+}
+
+}  // namespace
+
+Result<BrickAtlas> BrickAtlas::create(ScalarType type, int brickSize, std::size_t budgetBytes,
+                                      std::uint32_t minSlots) {
+    if (type != ScalarType::UInt8 && type != ScalarType::UInt16 && type != ScalarType::Int16)
+        return makeError("BrickAtlas::create(): bricks are uint8, uint16 or int16");
+    GLint maxSize = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
+    const int maxPerAxis = std::max(1, maxSize / brickSize);
+    const std::size_t slotBytes = static_cast<std::size_t>(brickSize) * brickSize * brickSize *
+                                  (type == ScalarType::UInt8 ? 1 : 2);
+    const std::uint64_t wanted = std::max<std::uint64_t>(budgetBytes / slotBytes, minSlots);
+    BrickAtlas atlas;
+    atlas.mType = type;
+    atlas.mBrickSize = brickSize;
+    atlas.mSlots = slotGrid(wanted, maxPerAxis);
+    if (atlas.slotCount() < minSlots)
+        return makeError("BrickAtlas::create(): " + std::to_string(minSlots) +
+                         " slots exceed GL_MAX_3D_TEXTURE_SIZE " + std::to_string(maxSize));
+    auto texture = allocateTexture3D(type == ScalarType::UInt8 ? GL_R8 : GL_R16, atlas.texels(), 1,
+                                     "BrickAtlas::create()");
+    if (!texture) return texture.error();
+    atlas.mTexture = std::move(*texture);
+    atlas.mBytes = slotBytes * atlas.slotCount();
+    const GLuint id = atlas.mTexture.id();
+    glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(id, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    return atlas;
+}
+
+double BrickAtlas::texelOf(double value) const {
+    return (value + texelOffset()) / texelScale();
+}
+
+void BrickAtlas::upload(std::uint32_t slot, std::span<const std::byte> brick) {
+    OBSCURA_CHECK_LT(slot, slotCount());
+    const std::size_t voxels = static_cast<std::size_t>(mBrickSize) * mBrickSize * mBrickSize;
+    const std::size_t bpv = mType == ScalarType::UInt8 ? 1 : 2;
+    OBSCURA_CHECK_EQ(brick.size(), voxels * bpv);
+    const glm::ivec3 s(static_cast<int>(slot) % mSlots.x,
+                       (static_cast<int>(slot) / mSlots.x) % mSlots.y,
+                       static_cast<int>(slot) / (mSlots.x * mSlots.y));
+    const glm::ivec3 at = s * mBrickSize;
+    const void* data = brick.data();
+    if (mType == ScalarType::Int16) {
+        mScratch.resize(voxels);
+        for (std::size_t i = 0; i < voxels; ++i) {
+            std::int16_t v;
+            std::memcpy(&v, brick.data() + 2 * i, 2);
+            mScratch[i] = static_cast<std::uint16_t>(static_cast<int>(v) + 32768);
+        }
+        data = mScratch.data();
+    }
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTextureSubImage3D(mTexture.id(), 0, at.x, at.y, at.z, mBrickSize, mBrickSize, mBrickSize,
+                        GL_RED, mType == ScalarType::UInt8 ? GL_UNSIGNED_BYTE : GL_UNSIGNED_SHORT,
+                        data);
+}
+
+}  // namespace obscura

@@ -1,0 +1,107 @@
+// Sampling a bricked multi-resolution volume (docs/large-volumes.md,
+// "Rendering bricked volumes"): the page table of the frame's level names
+// the atlas slot of the brick around p; a brick that is not resident falls
+// back to the next coarser level that has it (the coarsest level is always
+// resident). Each brick stores one voxel of its neighbours (the apron), so
+// trilinear filtering inside its slot equals trilinear filtering of the
+// whole level and bricks meet without seams. Bricks the frame wanted but
+// did not find, and resident bricks it used, are recorded as bits for the
+// CPU (ray-guided paging). Empty unless VOLUME_BRICKED.
+#ifdef VOLUME_BRICKED
+#include "bricked_page.glsl"
+
+layout(binding = BINDING_BRICK_ATLAS) uniform sampler3D uBrickAtlas;
+layout(binding = BINDING_BRICK_PAGES) uniform usampler3D uBrickPages;
+// Words [0, uFeedbackWords): bricks wanted but missing; then as many for
+// resident bricks used. Bit i is brick i of the pyramid's index.
+layout(std430, binding = SSBO_BRICK_FEEDBACK) buffer BrickFeedback { uint gBrickBits[]; };
+
+uniform int uBrickLevel;   // the frame's level
+uniform int uBrickLevels;  // levels in the pyramid
+// Level-0 voxels / 2^level per axis: level voxel i averages level-0 voxels
+// [2^level i, 2^level (i + 1)), so a level of odd-sized parents reaches
+// past the volume's end and p maps by this scale, not by its own size.
+uniform vec3 uLevelScale[BRICK_MAX_LEVELS];
+uniform ivec3 uLevelBricks[BRICK_MAX_LEVELS];
+uniform int uLevelPageZ[BRICK_MAX_LEVELS];      // the level's first slice in uBrickPages
+uniform uint uLevelFirstBrick[BRICK_MAX_LEVELS];
+uniform int uBrickInterior;                     // voxels per brick edge without the apron
+uniform int uBrickApron;
+uniform ivec3 uAtlasSlots;                      // slots per atlas axis
+uniform float uSlotSize;                        // voxels per slot edge (brick size)
+uniform vec3 uInvAtlasSize;                     // 1 / atlas texels per axis
+uniform uint uFeedbackWords;
+
+// A ray marks each brick once while it stays in it (neighbouring samples
+// share bricks), which keeps the atomics to about one per brick per ray.
+uint gLastMarked = 0xFFFFFFFFu;
+void brickMark(uint brick, bool missing) {
+    if (brick == gLastMarked) return;
+    gLastMarked = brick;
+    uint word = (brick >> 5u) + (missing ? 0u : uFeedbackWords);
+    if (word < 2u * uFeedbackWords) atomicOr(gBrickBits[word], 1u << (brick & 31u));
+}
+
+// Level voxel position of p (texel units, centres at i + 0.5) and its brick.
+vec3 brickLevelPosition(vec3 p, int level) {
+    return clamp(p, vec3(0.0), vec3(1.0)) * uLevelScale[level];
+}
+ivec3 brickAt(vec3 x, int level) {
+    return clamp(ivec3(floor(x / float(uBrickInterior))), ivec3(0), uLevelBricks[level] - 1);
+}
+uint brickPage(ivec3 b, int level) {
+    return texelFetch(uBrickPages, ivec3(b.xy, b.z + uLevelPageZ[level]), 0).r;
+}
+uint brickIndex(ivec3 b, int level) {
+    ivec3 n = uLevelBricks[level];
+    return uLevelFirstBrick[level] + uint((b.z * n.y + b.y) * n.x + b.x);
+}
+
+// The stored texel value at p (texture coordinates of the whole volume).
+float sampleVolume(vec3 p) {
+    for (int level = uBrickLevel; level < uBrickLevels; ++level) {
+        vec3 x = brickLevelPosition(p, level);
+        ivec3 b = brickAt(x, level);
+        uint page = brickPage(b, level);
+        if ((page & BRICK_PAGE_CONSTANT) != 0u)
+            return float(page & BRICK_PAGE_VALUE_MASK) / 65535.0;
+        if ((page & BRICK_PAGE_RESIDENT) != 0u) {
+            brickMark(brickIndex(b, level), false);
+            uint slot = page & BRICK_PAGE_SLOT_MASK;
+            ivec3 s = ivec3(int(slot) % uAtlasSlots.x, (int(slot) / uAtlasSlots.x) % uAtlasSlots.y,
+                            int(slot) / (uAtlasSlots.x * uAtlasSlots.y));
+            // Inside the slot: x relative to the brick's first stored voxel,
+            // in [apron, apron + interior], so the filter never leaves it.
+            vec3 local = x - vec3(b * uBrickInterior - uBrickApron);
+            return texture(uBrickAtlas, (vec3(s) * uSlotSize + local) * uInvAtlasSize).r;
+        }
+        if (level == uBrickLevel) brickMark(brickIndex(b, level), true);
+    }
+    return 0.0;  // not reached: the coarsest level is resident
+}
+
+// 1 when the frame level's brick around p is empty under the TF (the ray
+// leaps over it), else 0: the contract of the occupancy grid's distance.
+uint brickedEmptyDistance(vec3 p) {
+    ivec3 b = brickAt(brickLevelPosition(p, uBrickLevel), uBrickLevel);
+    return (brickPage(b, uBrickLevel) & BRICK_PAGE_EMPTY) != 0u ? 1u : 0u;
+}
+
+// What raycast.frag reads per sample: the scalar in .r and .a, and for
+// phong the central-difference gradient of f per voxel of the frame's level
+// + 0.5 in .rgb (the layout of gradient_build.comp, computed on the fly:
+// a bricked volume has no gradient volume).
+#ifdef SHADING_PHONG
+uniform vec3 uBrickVoxel;  // one voxel of the frame's level, texture coordinates
+uniform float uGradientScale;  // 0.5 * valueScale
+vec4 brickedTexel(vec3 p) {
+    vec3 h = uBrickVoxel;
+    vec3 g = vec3(sampleVolume(p + vec3(h.x, 0.0, 0.0)) - sampleVolume(p - vec3(h.x, 0.0, 0.0)),
+                  sampleVolume(p + vec3(0.0, h.y, 0.0)) - sampleVolume(p - vec3(0.0, h.y, 0.0)),
+                  sampleVolume(p + vec3(0.0, 0.0, h.z)) - sampleVolume(p - vec3(0.0, 0.0, h.z)));
+    return vec4(g * uGradientScale + 0.5, sampleVolume(p));
+}
+#else
+vec4 brickedTexel(vec3 p) { return vec4(sampleVolume(p)); }
+#endif
+#endif
