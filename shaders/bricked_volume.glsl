@@ -57,27 +57,54 @@ uint brickIndex(ivec3 b, int level) {
     return uLevelFirstBrick[level] + uint((b.z * n.y + b.y) * n.x + b.x);
 }
 
-// The stored texel value at p (texture coordinates of the whole volume).
-float sampleVolume(vec3 p) {
+// Where the samples of the frame-level brick gCachedBrick come from:
+// consecutive samples of a ray mostly share a brick, so the page table is
+// read about once per brick per ray, and every sample costs one texture
+// fetch (branch-free after the lookup: rasterisers that run 8 or 16 lanes
+// together execute both sides of a divergent branch). A texel is
+// texture(atlas, gOffset + p * gScale), or gValue where gConstant.
+ivec3 gCachedBrick = ivec3(-1);
+vec3 gOffset = vec3(0.0);
+vec3 gScale = vec3(0.0);
+float gValue = 0.0;
+bool gConstant = false;
+
+// Frame-level bricks nest in the bricks of every coarser level (an even
+// interior halves exactly), so the level that has brick b0 serves all of it.
+void brickLookup(vec3 p, ivec3 b0) {
+    gCachedBrick = b0;
+    gConstant = true;
+    gValue = 0.0;  // not reached: the coarsest level is resident
     for (int level = uBrickLevel; level < uBrickLevels; ++level) {
-        vec3 x = brickLevelPosition(p, level);
-        ivec3 b = brickAt(x, level);
+        ivec3 b = level == uBrickLevel ? b0 : brickAt(brickLevelPosition(p, level), level);
         uint page = brickPage(b, level);
-        if ((page & BRICK_PAGE_CONSTANT) != 0u)
-            return float(page & BRICK_PAGE_VALUE_MASK) / 65535.0;
+        if ((page & BRICK_PAGE_CONSTANT) != 0u) {
+            gValue = float(page & BRICK_PAGE_VALUE_MASK) / 65535.0;
+            return;
+        }
         if ((page & BRICK_PAGE_RESIDENT) != 0u) {
             brickMark(brickIndex(b, level), false);
             uint slot = page & BRICK_PAGE_SLOT_MASK;
             ivec3 s = ivec3(int(slot) % uAtlasSlots.x, (int(slot) / uAtlasSlots.x) % uAtlasSlots.y,
                             int(slot) / (uAtlasSlots.x * uAtlasSlots.y));
-            // Inside the slot: x relative to the brick's first stored voxel,
-            // in [apron, apron + interior], so the filter never leaves it.
-            vec3 local = x - vec3(b * uBrickInterior - uBrickApron);
-            return texture(uBrickAtlas, (vec3(s) * uSlotSize + local) * uInvAtlasSize).r;
+            // Level position relative to the brick's first stored voxel lies
+            // in [apron, apron + interior]: the filter never leaves the slot.
+            gOffset = (vec3(s) * uSlotSize - vec3(b * uBrickInterior - uBrickApron)) * uInvAtlasSize;
+            gScale = uLevelScale[level] * uInvAtlasSize;
+            gConstant = false;
+            return;
         }
         if (level == uBrickLevel) brickMark(brickIndex(b, level), true);
     }
-    return 0.0;  // not reached: the coarsest level is resident
+}
+
+// The stored texel value at p (texture coordinates of the whole volume).
+float sampleVolume(vec3 p) {
+    vec3 q = clamp(p, vec3(0.0), vec3(1.0));
+    ivec3 b = brickAt(q * uLevelScale[uBrickLevel], uBrickLevel);
+    if (b != gCachedBrick) brickLookup(q, b);
+    float t = texture(uBrickAtlas, gOffset + q * gScale).r;
+    return gConstant ? gValue : t;
 }
 
 // 1 when the frame level's brick around p is empty under the TF (the ray

@@ -11,6 +11,10 @@ target_link_libraries(obscura-render PRIVATE obscura_app_support obscura_warning
 add_executable(obscura-bench BenchMain.cpp)
 target_link_libraries(obscura-bench PRIVATE obscura_app_support obscura_warnings)
 
+# Large volumes: bricked against unbricked (docs/large-volumes.md).
+add_executable(obscura-brickbench BrickBenchMain.cpp)
+target_link_libraries(obscura-brickbench PRIVATE obscura_app_support obscura_warnings)
+
 add_executable(obscura-eval EvalMain.cpp)
 target_link_libraries(obscura-eval PRIVATE obscura_app_support obscura_warnings)
 target_compile_definitions(obscura-eval PRIVATE OBSCURA_DEFAULT_DATA_DIR="${OBSCURA_DATA_DIR}")

@@ -155,7 +155,12 @@ TEST(BrickedGLTest, RampHasNoSeamsAcrossBricksWhileRefining) {
     const Scene scene = brickedScene(plain, brickVolume(*ramp, "ramp"), 1);
     const std::vector<Frame> frames = renderUntilComplete(scene);
     ASSERT_GE(frames.size(), 2u) << "the first frame cannot have had its fine bricks";
-    EXPECT_GT(stat(frames.front(), "bricksMissing"), 0.0);
+    // Coarse to fine: the first frame is the coarsest level (resident), and
+    // finer levels are drawn while some of their bricks are still missing.
+    EXPECT_EQ(stat(frames.front(), "brickLevel"), scene.bricked->levelCount() - 1);
+    double missing = 0.0;
+    for (const Frame& f : frames) missing = std::max(missing, stat(f, "bricksMissing"));
+    EXPECT_GT(missing, 0.0);
     // Every frame, coarse fallbacks and mixed levels included, matches.
     const int coarsest = scene.bricked->levelCount() - 1;
     for (std::size_t i = 0; i + 1 < frames.size(); ++i)

@@ -12,13 +12,16 @@ namespace obscura {
 namespace {
 
 // Slots per axis for `wanted` slots, each axis at most `maxPerAxis`: fill
-// x, then y, then z, so that at most maxPerAxis^2 - 1 of the wanted slots
-// are lost to the layout (and none while wanted <= maxPerAxis).
+// z, then y, then x (at most maxPerAxis^2 - 1 of the wanted slots are lost
+// to the layout, none while wanted <= maxPerAxis). Texels are stored x
+// fastest, so a narrow atlas keeps each slot's slices close in memory: a
+// brick then spans no more address space than a slab of the volume's own
+// texture would.
 glm::ivec3 slotGrid(std::uint64_t wanted, int maxPerAxis) {
     const auto cap = static_cast<std::uint64_t>(maxPerAxis);
-    const std::uint64_t x = std::clamp<std::uint64_t>(wanted, 1, cap);
-    const std::uint64_t y = std::clamp<std::uint64_t>(wanted / x, 1, cap);
-    const std::uint64_t z = std::clamp<std::uint64_t>(wanted / (x * y), 1, cap);
+    const std::uint64_t z = std::clamp<std::uint64_t>(wanted, 1, cap);
+    const std::uint64_t y = std::clamp<std::uint64_t>(wanted / z, 1, cap);
+    const std::uint64_t x = std::clamp<std::uint64_t>(wanted / (z * y), 1, cap);
     return {static_cast<int>(x), static_cast<int>(y), static_cast<int>(z)};
 }
 

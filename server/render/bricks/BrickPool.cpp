@@ -43,6 +43,7 @@ Result<std::shared_ptr<BrickPool>> BrickPool::create(std::shared_ptr<BrickedVolu
     if (!feedback) return feedback.error();
     std::shared_ptr<BrickPool> pool(
         new BrickPool(volume, std::move(*atlas), std::move(*pages), std::move(*feedback), options));
+    pool->mDrawLevel = static_cast<int>(g.levels.size()) - 1;
     // The coarsest level, whatever the TF: what every sample falls back to.
     for (std::uint64_t i = top.firstBrick; i < g.brickCount(); ++i) {
         if (volume->file().record(i).flags & BRICK_CONSTANT) continue;
@@ -171,6 +172,14 @@ glm::vec3 levelScale(const PyramidGeometry& geometry, int level) {
     return glm::vec3(geometry.levels.front().dims) / std::ldexp(1.0f, level);
 }
 
+int BrickPool::drawLevel(int target) {
+    if (target >= mDrawLevel)
+        mDrawLevel = target;
+    else if (mLastComplete)
+        --mDrawLevel;
+    return mDrawLevel;
+}
+
 void BrickPool::bind(const GlProgram& p, int level) const {
     const PyramidGeometry& g = mVolume->geometry();
     glBindTextureUnit(BINDING_BRICK_ATLAS, mAtlas.texture().id());
@@ -207,6 +216,7 @@ BrickFrameReport BrickPool::finishFrame() {
                   [&](std::uint64_t b) { return !mNeeded[b] || mSlotOf[b] != NO_SLOT; });
     mLoader->request(feedback.missing);
     BrickFrameReport report;
+    mLastComplete = feedback.missingTotal == 0;
     report.missing = feedback.missingTotal;
     report.pending = mLoader->pending();
     report.uploaded = mUploadedThisFrame;

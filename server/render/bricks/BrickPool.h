@@ -60,6 +60,12 @@ class BrickPool : public GpuStructure {
     // The finest level at or above `wanted` whose visible bricks all fit
     // the atlas beside the pinned ones (after prepareFrame).
     int fittingLevel(int wanted) const;
+    // The level this frame draws at, coarse to fine towards `target` (a
+    // fittingLevel): a new pool starts at the coarsest level, which is
+    // resident, and steps one level finer after each complete frame, so the
+    // first frames are cheap and every frame is whole; a coarser target is
+    // taken at once.
+    int drawLevel(int target);
     void bind(const GlProgram& program, int level) const;
     void unbind() const;
     BrickFrameReport finishFrame();
@@ -99,6 +105,8 @@ class BrickPool : public GpuStructure {
     std::vector<std::uint64_t> mNeededPerLevel;
     std::string mTfKey;
     std::uint64_t mFrame = 1;
+    int mDrawLevel = 0;
+    bool mLastComplete = false;  // the first frame draws the coarsest level
     std::uint64_t mUploads = 0;
     std::size_t mUploadedThisFrame = 0;
     float mValueScale = 1.0f;

@@ -61,7 +61,7 @@ double minOf(glm::dvec3 v) {
 }
 
 void setStats(RenderContext& context, const BrickPool& pool, int level,
-              const BrickFrameReport& report) {
+              const BrickFrameReport& report, bool atTarget) {
     context.setStat("brickLevel", level);
     context.setStat("bricksMissing", static_cast<double>(report.missing));
     context.setStat("bricksPending", static_cast<double>(report.pending));
@@ -71,7 +71,7 @@ void setStats(RenderContext& context, const BrickPool& pool, int level,
     context.setStat("brickEvictions", static_cast<double>(pool.evictions()));
     // A frame still missing bricks is refined like a progressive one.
     context.setStat("samples", 1);
-    context.setStat("converged", report.complete() ? 1.0 : 0.0);
+    context.setStat("converged", report.complete() && atTarget ? 1.0 : 0.0);
 }
 
 }  // namespace
@@ -116,7 +116,8 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     // Classify under the current TF first: which level fits depends on it.
     auto table = tfTable(context, context.stepRatio(), tfKey);
     if (Status s = bricks.prepareFrame(table->table(), tfKey); !s) return s;
-    const int level = bricks.fittingLevel(wanted);
+    const int goal = bricks.fittingLevel(wanted);
+    const int level = bricks.drawLevel(goal);
     const double stepMm = scene.settings.stepVoxels * minOf(volume.levelSpacing(level));
     if (level != 0) table = tfTable(context, stepMm / level0Mm, tfKey);
 
@@ -157,7 +158,7 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     bricks.unbind();
     if (!drawn) return drawn;
     context.setStat("raycastPasses", passes);
-    setStats(context, bricks, level, report);
+    setStats(context, bricks, level, report, level == goal);
     return {};
 }
 
