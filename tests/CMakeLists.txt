@@ -20,6 +20,7 @@ gtest_discover_tests(obscura_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 # tokens, upload quotas, the send queue): CPU only, but they live in
 # obscura_net and obscura_server.
 add_executable(obscura_access_tests unit/AccessControlTest.cpp unit/ServiceConfigTest.cpp
+    unit/BrickedCatalogTest.cpp
     unit/OutgoingQueueTest.cpp ${CMAKE_SOURCE_DIR}/server/app/ServiceConfig.cpp)
 target_link_libraries(obscura_access_tests PRIVATE obscura_server obscura_warnings
     GTest::gtest_main)

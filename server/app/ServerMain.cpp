@@ -77,6 +77,11 @@ bool applyConfig(const std::string& path, obscura::ServerOptions& options) {
                          budget.message().c_str());
             return false;
         }
+        if (auto bricking = obscura::applyBrickingConfig(json, options); !bricking) {
+            std::fprintf(stderr, "obscura-server: --config %s: %s\n", path.c_str(),
+                         bricking.message().c_str());
+            return false;
+        }
         if (json.contains("tls_cert")) options.tlsCert = json.at("tls_cert").get<std::string>();
         if (json.contains("tls_key")) options.tlsKey = json.at("tls_key").get<std::string>();
         if (json.contains("upload_dir"))

@@ -44,6 +44,23 @@ Status applyGpuBudgetConfig(const nlohmann::json& config, ServerOptions& options
     return {};
 }
 
+Status applyBrickingConfig(const nlohmann::json& config, ServerOptions& options) {
+    std::uint64_t mb = 1024;
+    if (config.contains("bricked_threshold_mb")) {
+        const auto& value = config.at("bricked_threshold_mb");
+        if (!value.is_number_unsigned() || value.get<std::uint64_t>() > (std::uint64_t{1} << 20))
+            return makeError("bricked_threshold_mb must be an integer in 0..1048576");
+        mb = value.get<std::uint64_t>();
+    }
+    options.bricking.thresholdBytes = mb << 20;
+    if (config.contains("pyramid_cache_dir")) {
+        const auto& value = config.at("pyramid_cache_dir");
+        if (!value.is_string()) return makeError("pyramid_cache_dir must be a path");
+        options.bricking.cacheDir = value.get<std::string>();
+    }
+    return {};
+}
+
 Result<std::string> readTokenFile(const std::string& path) {
     std::error_code ec;
     const auto status = std::filesystem::status(path, ec);

@@ -19,6 +19,11 @@ void applyServiceConfig(const nlohmann::json& config, ServerOptions& options);
 // 16..1048576 or of the wrong type.
 Status applyGpuBudgetConfig(const nlohmann::json& config, ServerOptions& options);
 
+// Applies bricked_threshold_mb (0..1048576, default 1024; 0: never) and
+// pyramid_cache_dir: data files above the threshold, or larger than the GPU
+// budget, open bricked (docs/large-volumes.md). Fails on a bad value.
+Status applyBrickingConfig(const nlohmann::json& config, ServerOptions& options);
+
 // The token in `path`: its first line without surrounding white space. The
 // file keeps the token off command lines and environments (visible in
 // /proc). Refuses an empty token, and a file others can read (a warning

@@ -2,13 +2,18 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <cstring>
 #include <exception>
+#include <functional>
 #include <new>
 
 #include <spdlog/spdlog.h>
 
+#include "obscura/bricks/MappedVolumeFile.h"
+#include "obscura/bricks/PyramidCache.h"
 #include "obscura/protocol/DecodeError.h"
+#include "obscura/render/BrickedVolume.h"
 #include "obscura/render/Scene.h"
 #include "obscura/volume/DemoVolumes.h"
 #include "obscura/volume/VolumeLoader.h"
@@ -181,6 +186,8 @@ LoadLimits DatasetCatalog::limitsFor(const std::string& id, const std::string& s
 Result<LoadedDataset> DatasetCatalog::load(const std::string& id, const std::string& source) const {
     // Runs on pool threads: an exception escaping would end the process.
     try {
+        if (!source.starts_with("demo:") && !id.starts_with(UPLOAD_PREFIX))
+            if (auto bricked = loadBricked(id, source)) return std::move(*bricked);
         auto volume = source.starts_with("demo:") ? makeDemoVolume(source)
                                                   : loadVolume(source, limitsFor(id, source));
         if (!volume) return volume.error();
@@ -196,6 +203,55 @@ Result<LoadedDataset> DatasetCatalog::load(const std::string& id, const std::str
         spdlog::error("dataset {}: loading threw: {}", id, e.what());
         return makeError("dataset '" + id + "': internal error while loading it");
     }
+}
+
+std::optional<Result<LoadedDataset>> DatasetCatalog::loadBricked(const std::string& id,
+                                                                 const std::string& source) const {
+    if (mBricking.thresholdBytes == 0) return std::nullopt;
+    std::uint64_t bytes = 0;
+    {
+        // Closed again: openOrBuildPyramid maps it itself when it must build.
+        auto mapped = MappedVolumeFile::open(source);
+        if (!mapped) return std::nullopt;  // not raw/NRRD: the loaders decide
+        const glm::ivec3 d = mapped->dims();
+        bytes = mapped->dataBytes();
+        if (bytes <= mBricking.thresholdBytes &&
+            std::max({d.x, d.y, d.z}) <= mBricking.maxTextureEdge)
+            return std::nullopt;
+    }
+    // Named by a hash of the source path: file names may carry patient data.
+    char name[32];
+    std::snprintf(name, sizeof name, "%016llx.obpyr",
+                  static_cast<unsigned long long>(std::hash<std::string>{}(source)));
+    std::error_code ec;
+    std::filesystem::create_directories(mBricking.cacheDir, ec);
+    spdlog::info("dataset {}: opening bricked ({} MB)", id, bytes >> 20);
+    PyramidBuildOptions build;
+    double reported = -1.0;
+    build.progress = [&](double f) {
+        if (f - reported < 0.1 && f < 1.0) return;
+        reported = f;
+        spdlog::info("dataset {}: pyramid {:.0f}%", id, f * 100.0);
+    };
+    auto cache = openOrBuildPyramid(source, mBricking.cacheDir / name, build);
+    if (!cache) return Result<LoadedDataset>(cache.error());
+    if (!cache->warning.empty()) spdlog::warn("dataset {}: {}", id, cache->warning);
+    auto bricked = std::make_shared<BrickedVolume>(
+        std::make_shared<const PyramidFile>(std::move(cache->file)), mBricking.cpuCacheBytes);
+    auto proxy = bricked->makeProxy(mBricking.maxTextureEdge, mBricking.proxyBytes);
+    if (!proxy) return Result<LoadedDataset>(proxy.error());
+    LoadedDataset loaded;
+    loaded.bricked = bricked;
+    loaded.volume = *proxy;
+    loaded.volumeId = volumeFingerprint(**proxy) ^ bricked->file().header().sourceFingerprint;
+    loaded.info = describeVolume(id, **proxy, HISTOGRAM_BINS);
+    // The dataset is level 0, whatever the proxy's size.
+    const glm::ivec3 dims0 = bricked->geometry().levels.front().dims;
+    loaded.info.dims = {static_cast<std::uint32_t>(dims0.x), static_cast<std::uint32_t>(dims0.y),
+                        static_cast<std::uint32_t>(dims0.z)};
+    const glm::dvec3 spacing0 = bricked->spacing();
+    loaded.info.spacing = {spacing0.x, spacing0.y, spacing0.z};
+    return Result<LoadedDataset>(std::move(loaded));
 }
 
 Result<LoadedDataset> DatasetCatalog::open(const std::string& id, const std::string& requester) {

@@ -858,6 +858,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     Scene scene;
     scene.volume = state.volume;
     scene.volumeId = state.volumeId;
+    scene.bricked = state.bricked;
     scene.labels = state.labels;
     scene.labelsId = state.labelsId;
     scene.transferFunction = state.transferFunction;

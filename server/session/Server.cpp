@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "obscura/protocol/Version.h"
+#include "obscura/render/BackgroundTasks.h"
 
 #include "obscura/net/WebSocketConnection.h"
 #include "obscura/session/Session.h"
@@ -68,6 +69,15 @@ Server::Server(ServerOptions options)
       mRender(renderOptions(mOptions), mMetrics),
       mHttp(httpOptions(mOptions), mMetrics, hooks()) {
     mOwnsUploadDir = mOptions.uploadDir.empty();
+    // Large volumes open bricked; always those larger than the GPU budget.
+    BrickingOptions bricking = mOptions.bricking;
+    if (bricking.thresholdBytes != 0)
+        bricking.thresholdBytes =
+            std::min<std::uint64_t>(bricking.thresholdBytes, mOptions.render.cacheBudgetBytes);
+    if (bricking.cacheDir.empty()) bricking.cacheDir = defaultServiceCacheDirectory("pyramids");
+    if (bricking.cacheDir.empty())
+        bricking.cacheDir = std::filesystem::temp_directory_path() / "obscura-pyramids";
+    mCatalog.setBricking(std::move(bricking));
     mContext =
         std::make_unique<SessionContext>(mRender, mCatalog, mMetrics, mBlockingPool,
                                          mOptions.limits, mOptions.service, mOptions.authToken);

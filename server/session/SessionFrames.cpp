@@ -75,6 +75,7 @@ void Session::showDataset(std::uint32_t seq, const LoadedDataset& loaded,
     auto& s = mState;
     s.volume = loaded.volume;
     s.volumeId = loaded.volumeId;
+    s.bricked = loaded.bricked;
     s.labels = std::move(labels);
     s.labelsId = labelsId;
     const std::string preset = defaultPresetFor(*s.volume);

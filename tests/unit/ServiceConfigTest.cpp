@@ -14,6 +14,20 @@ TEST(ServiceConfig, GpuMemoryBudgetSetsTheCacheBudget) {
     EXPECT_EQ(options.render.cacheBudgetBytes, std::size_t{2048} << 20);
 }
 
+TEST(ServiceConfig, BrickingThresholdAndCacheDirectory) {
+    ServerOptions options;
+    ASSERT_TRUE(applyBrickingConfig(nlohmann::json::object(), options));
+    EXPECT_EQ(options.bricking.thresholdBytes, std::uint64_t{1024} << 20);
+    const auto config =
+        nlohmann::json::parse(R"({"bricked_threshold_mb": 64, "pyramid_cache_dir": "/var/p"})");
+    ASSERT_TRUE(applyBrickingConfig(config, options));
+    EXPECT_EQ(options.bricking.thresholdBytes, std::uint64_t{64} << 20);
+    EXPECT_EQ(options.bricking.cacheDir, "/var/p");
+    for (const char* text : {R"({"bricked_threshold_mb": -1})", R"({"bricked_threshold_mb": "5"})",
+                             R"({"bricked_threshold_mb": 1048577})", R"({"pyramid_cache_dir": 5})"})
+        EXPECT_FALSE(applyBrickingConfig(nlohmann::json::parse(text), options)) << text;
+}
+
 TEST(ServiceConfig, GpuMemoryBudgetAbsentKeepsTheDefault) {
     ServerOptions options;
     const std::size_t before = options.render.cacheBudgetBytes;

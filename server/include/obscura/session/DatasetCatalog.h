@@ -28,10 +28,26 @@ namespace obscura {
 // that open the first entry (the web client without ?dataset=) open it.
 inline constexpr const char* FIRST_VIEW_DATASET = "demo:chest-ct";
 
+class BrickedVolume;  // obscura/render/BrickedVolume.h
+
 struct LoadedDataset {
     std::shared_ptr<const Volume> volume;
     std::uint64_t volumeId = 0;
     protocol::DatasetInfo info;  // with the histogram
+    // Large volumes (docs/large-volumes.md): drawn from their brick pyramid;
+    // `volume` is then the proxy (a coarser level in one texture).
+    std::shared_ptr<BrickedVolume> bricked;
+};
+
+// When data files open bricked (docs/large-volumes.md): raw and NRRD files
+// above the threshold or with an edge above maxTextureEdge. Their pyramid
+// is built in (or opened from) cacheDir when the dataset is first loaded.
+struct BrickingOptions {
+    std::uint64_t thresholdBytes = 0;  // 0: never bricked
+    int maxTextureEdge = 2048;         // GL 4.5's least GL_MAX_3D_TEXTURE_SIZE
+    std::filesystem::path cacheDir;
+    std::size_t proxyBytes = std::size_t{256} << 20;     // the proxy volume's most bytes
+    std::size_t cpuCacheBytes = std::size_t{512} << 20;  // decompressed bricks in RAM
 };
 
 class DatasetCatalog {
@@ -42,6 +58,9 @@ class DatasetCatalog {
     explicit DatasetCatalog(const std::filesystem::path& dataDir,
                             std::filesystem::path uploadDir = {},
                             std::uint64_t maxVolumeBytes = LoadLimits{}.maxBytes);
+
+    // Large data files open bricked (call before the first open).
+    void setBricking(BrickingOptions options) { mBricking = std::move(options); }
 
     // Every entry `requester` may see, with its real dims, type and value
     // range. An entry never opened is loaded once to describe it (blocking;
@@ -98,6 +117,10 @@ class DatasetCatalog {
     std::optional<std::string> sourceOf(const std::string& key) const;
     // Never throws: allocation failures become errors.
     Result<LoadedDataset> load(const std::string& id, const std::string& source) const;
+    // A raw/NRRD data file above the bricking threshold, opened bricked;
+    // nullopt when it is not one (it loads whole).
+    std::optional<Result<LoadedDataset>> loadBricked(const std::string& id,
+                                                     const std::string& source) const;
     // Catalog files may name data files inside dataDir; uploads none.
     LoadLimits limitsFor(const std::string& id, const std::string& source) const;
     // mMutex held: forgets the upload `key` and returns its directory.
@@ -106,6 +129,7 @@ class DatasetCatalog {
     std::filesystem::path mUploadDir;
     std::filesystem::path mDataDir;
     std::uint64_t mMaxVolumeBytes;
+    BrickingOptions mBricking;
     mutable std::mutex mMutex;
     std::map<std::string, std::string> mEntries;  // id -> "demo:..." or file path
     std::map<std::string, LoadedDataset> mLoaded;

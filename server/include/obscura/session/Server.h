@@ -51,6 +51,8 @@ struct ServerOptions {
     std::filesystem::path tlsKey;
     // PACS nodes (docs/pacs.md); the cache defaults to <uploadDir>/pacs.
     ::obscura::pacs::PacsConfig pacs;
+    // Which data files open bricked (docs/large-volumes.md).
+    BrickingOptions bricking;
     // How long a shutdown waits for sessions to finish their close handshakes.
     std::chrono::milliseconds shutdownGrace{2000};
 };

@@ -16,9 +16,13 @@
 
 namespace obscura {
 
+class BrickedVolume;
+
 struct ViewState {
     std::shared_ptr<const Volume> volume;
     std::uint64_t volumeId = 0;
+    // A large dataset's brick pyramid (Scene::bricked); `volume` is its proxy.
+    std::shared_ptr<BrickedVolume> bricked;
     // Label volume opened with the dataset (open_dataset `labels`), or null.
     std::shared_ptr<const Volume> labels;
     std::uint64_t labelsId = 0;
