@@ -99,10 +99,13 @@ void brickLookup(vec3 p, ivec3 b0) {
 }
 
 // The stored texel value at p (texture coordinates of the whole volume).
+uniform vec3 uFrameBrickScale;  // frame level's bricks per unit of p (levelScale / interior)
+uniform ivec3 uFrameLastBrick;  // its brick grid - 1
 float sampleVolume(vec3 p) {
     vec3 q = clamp(p, vec3(0.0), vec3(1.0));
-    ivec3 b = brickAt(q * uLevelScale[uBrickLevel], uBrickLevel);
-    if (b != gCachedBrick) brickLookup(q, b);
+    // q >= 0, so the int conversion is the floor.
+    ivec3 b = min(ivec3(q * uFrameBrickScale), uFrameLastBrick);
+    if (any(notEqual(b, gCachedBrick))) brickLookup(q, b);
     float t = texture(uBrickAtlas, gOffset + q * gScale).r;
     return gConstant ? gValue : t;
 }

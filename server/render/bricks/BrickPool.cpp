@@ -186,6 +186,8 @@ void BrickPool::bind(const GlProgram& p, int level) const {
     glBindTextureUnit(BINDING_BRICK_PAGES, mPages.texture().id());
     mFeedback.bind();
     p.set("uBrickLevel", level);
+    p.set("uFrameBrickScale", levelScale(g, level) / static_cast<float>(g.interior()));
+    p.set("uFrameLastBrick", g.levels[static_cast<std::size_t>(level)].bricks - 1);
     p.set("uBrickLevels", static_cast<int>(g.levels.size()));
     for (std::size_t l = 0; l < g.levels.size(); ++l) {
         const std::string i = "[" + std::to_string(l) + "]";
