@@ -46,3 +46,7 @@
 #define SSBO_LHIST_SHARE_BEGIN 12
 #define SSBO_LHIST_SHARES 13
 #define SSBO_LHIST_OUT 14
+// Bricked volumes (bricked_volume.glsl): atlas, page table, ray feedback.
+#define BINDING_BRICK_ATLAS 5
+#define BINDING_BRICK_PAGES 6
+#define SSBO_BRICK_FEEDBACK 15
