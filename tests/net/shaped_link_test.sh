@@ -9,7 +9,7 @@
 # Checks, for each link: the bench finishes (frames keep coming, through
 # loss too); the server's round-trip estimate is the link's; its delivery
 # rate is near the link's rate (tbf's burst lets small frames through faster:
-# up to 1.75x on 2 Mbit/s, measured 1.35x); and on links too slow for the frames the
+# up to 1.75x on a slow link, measured 1.1x to 1.35x on 2 Mbit/s); and on links too slow for the frames the
 # adaptation lowered the level, while on a fast one it kept level 0.
 # Exit 77 (skipped, with the reason) where namespaces cannot be made.
 set -euo pipefail
@@ -30,6 +30,8 @@ check() {  # check NAME VALUE LO HI
 field() { sed -n "s/.*[ ]$1=\([^ ]*\).*/\1/p" <<<"$2" | tail -1; }
 
 # run NAME RATE_MBIT RTT_MS LOSS_PCT ENCODING -> the bench's output in $out/NAME
+# Emission-absorption: the cheapest method, so that on a slow CI machine the
+# render is still not most of the latency and the link's share is seen.
 run() {
     local name="$1" rate="$2" rtt="$3" loss="$4" encoding="$5"
     set +e
@@ -37,6 +39,7 @@ run() {
         --server "exec '$server' --host 0.0.0.0 --port \$OBSCURA_PORT --log-level warn" \
         -- bash -c "exec '$cli' --url \$SHAPED_URL --reference-url \$DIRECT_URL --bench \
             --encoding $encoding --viewport 1070x859 --jpeg-quality 80 --frames 16 \
+            --method emission-absorption \
             --frame-timeout 60" >"$out/$name" 2>&1
     local status=$?
     set -e
