@@ -36,11 +36,13 @@ uniform uint uSeed;           // random stream of the method
 uniform int uAccumulate;      // 0: converged, only display the mean
 uniform int uSamplesPerBatch; // K
 uniform vec2 uBandRows;       // rows [begin, end) this frame adds a batch to
+uniform vec2 uBandColumns;    // and their columns [begin, end)
 uniform int uMaxSecondarySamples;  // cap on an AO or shadow ray's steps (MAX_RAY_SAMPLES)
 
 // Whether this fragment adds a sample this frame; the others show the mean.
 bool accumulating(ivec2 pixel) {
-    return uAccumulate != 0 && float(pixel.y) >= uBandRows.x && float(pixel.y) < uBandRows.y;
+    return uAccumulate != 0 && float(pixel.y) >= uBandRows.x && float(pixel.y) < uBandRows.y &&
+           float(pixel.x) >= uBandColumns.x && float(pixel.x) < uBandColumns.y;
 }
 
 // --- Random numbers: a Weyl sequence through the PCG hash, seeded per
@@ -188,6 +190,14 @@ Composite marchPrimary(Ray ray, int targets, bool stratified, float fixedLevel,
 // and returns the mean to display. Each fragment owns its pixel, so the
 // read-modify-write needs no atomics.
 vec4 accumulate(ivec2 pixel, vec4 x) {
+    // The first batch starts the images (never cleared: on llvmpipe clearing
+    // two RGBA32F images of 2048² took a third of a second per new camera);
+    // the same values as the update below from zero.
+    if (uBatch == 0u) {
+        imageStore(uMean, pixel, x);
+        imageStore(uM2, pixel, vec4(0.0));
+        return x;
+    }
     vec4 mean = imageLoad(uMean, pixel);
     vec4 delta = x - mean;
     mean += delta / float(uBatch + 1u);

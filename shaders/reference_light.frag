@@ -39,10 +39,7 @@ bool onTarget(int j, vec3 p, vec3 rgb, inout uint rng) {
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
-    if (!accumulating(pixel)) {
-        fragColor = imageLoad(uMean, pixel);
-        return;
-    }
+    if (!accumulating(pixel)) discard;  // ReferencePass scissors to the band
     uint rng = rngSeed(uvec2(pixel), uBatch, uSeed);
     Ray ray = makeRay(gl_FragCoord.xy);
     Composite c = marchPrimary(ray, uSamplesPerBatch, true, 0.0, rng);

@@ -97,6 +97,7 @@ set(OBSCURA_SHADER_FILES
     reference_ao.frag
     reference_common.glsl
     reference_light.frag
+    reference_display.frag
     dsat3d_occlusion.glsl
     sat_box_query.comp
     sat_lookup.glsl

@@ -32,6 +32,7 @@ void FrameScheduler::update(std::uint64_t session, std::uint32_t seq, Clock::tim
     auto it = mSessions.find(session);
     if (it == mSessions.end()) return;
     Session& s = it->second;
+    if (s.version == s.shownVersion) s.unansweredSince = now;
     ++s.version;
     s.seq = seq;
     s.lastUpdate = now;
@@ -159,15 +160,31 @@ FrameScheduler::Choice FrameScheduler::next(Clock::time_point now) {
         candidates.push_back({id, &s, *kind});
     }
     mActive = std::move(active);
-    const Candidate* best = choose(candidates);
+    const Candidate* best = choose(candidates, now);
     if (!best) return choice;
     mVirtualTime = std::max(mVirtualTime, best->session->used);
     choice.work = take(best->id, *best->session, best->kind);
     return choice;
 }
 
-const FrameScheduler::Candidate* FrameScheduler::choose(
-    const std::vector<Candidate>& candidates) const {
+const FrameScheduler::Candidate* FrameScheduler::choose(const std::vector<Candidate>& candidates,
+                                                        Clock::time_point now) const {
+    // Rule 7: long interactive frames that waited their deferral, then
+    // short ones, then everything by rules 2, 3 and 5.
+    const Candidate* overdue = chooseAmong(candidates, [&](const Candidate& c) {
+        return c.kind == WorkKind::Interactive && !answersInputQuickly(*c.session) &&
+               now - c.session->unansweredSince >= mOptions.longFrameDeferral;
+    });
+    if (overdue) return overdue;
+    const Candidate* quick = chooseAmong(candidates, [this](const Candidate& c) {
+        return c.kind == WorkKind::Interactive && answersInputQuickly(*c.session);
+    });
+    return quick ? quick : chooseAmong(candidates, [](const Candidate&) { return true; });
+}
+
+template <typename Admit>
+const FrameScheduler::Candidate* FrameScheduler::chooseAmong(
+    const std::vector<Candidate>& candidates, Admit admit) const {
     // The most urgent class first. Within it a frame begun goes on first:
     // slicing lets the more urgent classes in between, not every frame of
     // its own class (which would make a cheap interactive frame that needed
@@ -182,6 +199,7 @@ const FrameScheduler::Candidate* FrameScheduler::choose(
         return !a || b.kind < a->kind || (b.kind == a->kind && b.session->used < a->session->used);
     };
     for (const Candidate& c : candidates) {
+        if (!admit(c)) continue;
         const bool goesOn = c.session->continuation && c.session->continuation->kind == c.kind;
         if (goesOn && less(begun, c)) begun = &c;
         if (!goesOn && less(fresh, c)) fresh = &c;
@@ -201,6 +219,11 @@ const FrameScheduler::Candidate* FrameScheduler::choose(
 bool FrameScheduler::drawsShortFrames(const Session& s) const {
     return mSliceBudget > Clock::duration::zero() && s.lastInteractiveCost > Clock::duration{} &&
            s.lastInteractiveCost <= 2 * mSliceBudget;
+}
+
+bool FrameScheduler::answersInputQuickly(const Session& s) const {
+    return mSliceBudget > Clock::duration::zero() && s.lastInteractiveCost > Clock::duration{} &&
+           s.lastInteractiveCost <= SHORT_FRAME_SLICES * mSliceBudget;
 }
 
 WorkItem FrameScheduler::take(std::uint64_t id, Session& s, WorkKind kind) {
@@ -252,12 +275,12 @@ void FrameScheduler::finished(const WorkItem& item, Clock::duration used, const 
         s.slicesCost += used;
         return;
     }
-    // The frame's cost is that of all its slices.
+    // The frame's cost is that of all its slices, the input's maybe more.
     used += s.slicesCost;
     s.slicesCost = {};
     if (item.kind == WorkKind::Interactive) {
         s.lastInteractive = now;
-        adjustScale(item.session, s, used, now);
+        adjustScale(item.session, s, std::max<Clock::duration>(used, result.inputCost), now);
     }
     const bool fullQuality = item.kind == WorkKind::Final || item.kind == WorkKind::Refinement;
     // Unless an input arrived meanwhile (which starts over), a progressive

@@ -15,6 +15,7 @@
 #include "obscura/render/Renderer.h"
 #include "obscura/session/LinkAdaptation.h"
 #include "obscura/session/LinkEstimator.h"
+#include "obscura/session/MethodBands.h"
 #include "obscura/session/ProtocolMapping.h"
 #include "obscura/session/SlicePlanner.h"
 
@@ -83,6 +84,9 @@ struct RenderService::Client {
     // model that sizes them.
     std::unique_ptr<SlicedFrame> sliced;
     SliceCost sliceCost;
+    // Render thread only: the cost of a step of a method that bands its own
+    // batches (MethodBands.h), which sizes those bands.
+    SliceCost bandCost;
     // Its h264 stream (encode workers only, one job at a time; VideoStream.h).
     VideoStream video;
     // Its link as acks show it, and the quality chosen for it.
@@ -125,6 +129,7 @@ struct RenderService::Outcome {
     bool progressive = false;  // the method reported a sample count
     bool converged = false;
     std::optional<PendingTask> pendingTask;  // the frame's background wait
+    std::chrono::nanoseconds inputCost{};    // WorkResult::inputCost
 };
 
 struct RenderService::Job {
@@ -829,7 +834,7 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
     }
     mScheduler.finished(item, end - start,
                         {outcome.rendered, outcome.progressive, outcome.converged, outcome.partial,
-                         outcome.pixelSamples},
+                         outcome.pixelSamples, outcome.inputCost},
                         end);
 }
 
@@ -959,6 +964,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         for (const auto& [name, value] : state.parameters.items())
             if (Status st = scene.parameters.setFromJson(method->parameters(), name, value); !st)
                 spdlog::warn("parameter {}: {}", name, st.message());
+        fitBandsToBudget(method->parameters(), scene.parameters, client->bandCost, mSliceBudget);
     }
     // Render thread only (the loop runs one renderOne at a time). Interactive
     // frames change their jitter every frame, so the sampling pattern does not
@@ -1007,6 +1013,9 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         outcome.partial = true;
         return outcome;
     }
+    if (const double steps = bandSteps(frame->stats); steps > 0.0)
+        client->bandCost.add(fromMs(frame->wallMs), steps, 1.0);
+    outcome.inputCost = inputCostOf(frame->stats, fromMs(frame->wallMs));
     outcome.pendingTask = frame->pendingTask;
     ++mMetrics.framesRendered;
     mMetrics.renderTime.add(static_cast<std::uint64_t>(frame->wallMs * 1000.0));
@@ -1066,7 +1075,14 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     job->interactive = request.interactive();
     job->stateAt = request.stateAt;
     job->frame = std::move(*frame);
-    mEncoders->submit(client->id, static_cast<int>(request.kind),
+    // A PNG costs 10 to 100 times a JPEG's encode: lossless interactive
+    // frames go to the background lane with the stills, so they never hold
+    // up another session's JPEG nor, where the GPU is the CPU (llvmpipe),
+    // take the render thread's cores at full priority.
+    const WorkKind lane = request.interactive() && h.encoding == protocol::Encoding::Png
+                              ? WorkKind::Final
+                              : request.kind;
+    mEncoders->submit(client->id, static_cast<int>(lane),
                       [this, job](FrameEncoder& encoder) { encodeJob(*job, encoder); });
     return outcome;
 }

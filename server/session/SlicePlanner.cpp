@@ -23,7 +23,7 @@ int sliceRows(const SliceCost& cost, int width, int rowsLeft, double stepVoxels,
         rows = static_cast<double>(budget.count()) / rowNs;
     }
     rows = std::max(rows, SLICE_MIN_PIXELS / width);
-    if (!(rows < rowsLeft)) return rowsLeft;  // also NaN and infinity
+    if (!(rows * SLICE_TAIL_TOLERANCE < rowsLeft)) return rowsLeft;  // also NaN and infinity
     return std::clamp(static_cast<int>(std::floor(rows)), 1, rowsLeft);
 }
 

@@ -12,6 +12,7 @@ target_sources(obscura_server PRIVATE
     session/FrameScheduler.cpp
     session/LinkAdaptation.cpp
     session/LinkEstimator.cpp
+    session/MethodBands.cpp
     session/AnnotationHandlers.cpp
     session/MeasureHandlers.cpp
     session/OverlayHandlers.cpp

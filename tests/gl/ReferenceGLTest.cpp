@@ -406,6 +406,46 @@ TEST(ReferenceGLTest, BandsSplitWorkWithoutChangingTheResult) {
     EXPECT_EQ(differing, 0);
 }
 
+// More bands than rows split each row into segments (one row of a 2048²
+// reference-ao frame took 300 ms on llvmpipe): still exactly the image of
+// one unsplit frame, and the first frame shows only the segment drawn.
+TEST(ReferenceGLTest, SegmentsOfRowsSplitWorkWithoutChangingTheResult) {
+    static auto phantom = std::make_shared<const Volume>(makeSheppLoganPhantom(32));
+    Scene scene = makeScene(phantom, "generic", "reference-ao", 64);
+    setParameter(scene, "samplesPerFrame=64");
+    setParameter(scene, "stepsPerFrame=65536");  // 64 x 64 x 64 rays x 32 steps: 128 bands
+    const Frame first = renderFrames(scene, 1);
+    EXPECT_EQ(stat(first, "bands"), 128.0);
+    EXPECT_EQ(stat(first, "bandSteps"), 65536.0);
+    // The first segment is the left half of the bottom row (GL order); the
+    // frame's rows start at the top, so it is the left half of the last row.
+    int shown = 0;
+    for (std::size_t i = 3; i < first.rgba.size(); i += 4) shown += first.rgba[i] != 0 ? 1 : 0;
+    const std::size_t lastRow = static_cast<std::size_t>(first.height - 1) * first.width * 4;
+    int shownInSegment = 0;
+    for (int x = 0; x < first.width / 2; ++x)
+        shownInSegment += first.rgba[lastRow + static_cast<std::size_t>(x) * 4 + 3] != 0 ? 1 : 0;
+    EXPECT_EQ(shownInSegment, first.width / 2);  // opaque background: alpha 1 once sampled
+    EXPECT_EQ(shown, shownInSegment) << "pixels outside the first segment showed a sample";
+    for (int frame = 1; frame < 127; ++frame) renderFrames(scene, 1);
+    const Frame banded = renderFrames(scene, 1);
+    EXPECT_EQ(stat(banded, "samples"), 64.0);
+    const std::vector<glm::vec4> bandedMean = accumulatorFor(scene)->readMean();
+
+    auto parameters = sharedRenderer().validate(scene);
+    ASSERT_TRUE(parameters);
+    Scene completed = scene;
+    completed.parameters = *parameters;
+    ReferencePassSetup setup;
+    setup.method = "reference-ao";
+    sharedRenderer().cache().erase(referenceAccumulationKey(completed, setup));
+    setParameter(scene, "stepsPerFrame=268435456");
+    const Frame whole = renderFrames(scene, 1);
+    EXPECT_EQ(stat(whole, "samples"), 64.0);
+    EXPECT_EQ(bandedMean, accumulatorFor(scene)->readMean());
+    EXPECT_EQ(banded.rgba, whole.rgba);
+}
+
 // With nothing to occlude or shadow, both references reduce to the
 // emission-absorption baseline: the primary rays are the same.
 TEST(ReferenceGLTest, UnoccludedReferencesMatchEmissionAbsorption) {

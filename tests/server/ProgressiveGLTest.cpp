@@ -10,6 +10,7 @@
 
 #include "ServerFixture.h"
 #include "SessionTestSupport.h"
+#include "TempConfig.h"
 
 namespace obscura {
 namespace {
@@ -90,7 +91,14 @@ TEST_F(ProgressiveGLTest, ABatchDrawnInBandsIsSentOnceComplete) {
     EXPECT_EQ(passes.back().header.passCount, passes.size());
 }
 
-TEST_F(ProgressiveGLTest, RefinesUntilConvergedThenRestartsOnCameraChange) {
+// Refinement pass by pass; each batch whole (no slice budget, so the
+// render service does not split a batch that outruns one into bands: that
+// is ABatchDrawnInBandsIsSentOnceComplete).
+TEST(ProgressiveWholeBatchGLTest, RefinesUntilConvergedThenRestartsOnCameraChange) {
+    test::TempConfig whole(nlohmann::json{{"slice_budget_ms", -1}});
+    auto server =
+        std::make_unique<test::ServerProcess>(std::vector<std::string>{"--config", whole.path()});
+    ASSERT_TRUE(server->ok());
     auto c = test::openSmallPhantom(*server);
     c->send(referenceAo(4, 24));
     const std::uint32_t seq = c->send(test::orbit(30.0));
@@ -135,6 +143,8 @@ TEST_F(ProgressiveGLTest, RefinesUntilConvergedThenRestartsOnCameraChange) {
     EXPECT_EQ(restarted.front().header.pass, 0u);
     EXPECT_EQ(*restarted.front().progress.samples, 4u);
     EXPECT_EQ(restarted.front().header.inputSeq, moved);
+    c.reset();
+    EXPECT_EQ(server->stop(), 0) << "server did not shut down cleanly";
 }
 
 TEST_F(ProgressiveGLTest, RefinementRespectsTheFlowControlWindow) {

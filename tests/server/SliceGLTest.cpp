@@ -151,5 +151,43 @@ TEST(SliceGLTest, AScreenshotAskedDuringASlicedFinalFrameIsAnswered) {
     EXPECT_EQ(server.stop(), 0);
 }
 
+// A reference method bands its own batches by a count of steps; the render
+// service turns its slice budget into steps from the session's measured
+// cost (MethodBands.h), so refinement of a 256^2 reference-ao keeps to the
+// budget too. With the steps alone (the default stepsPerFrame) a batch of
+// this frame was one band, about 400 ms on llvmpipe.
+TEST(SliceGLTest, ReferenceBandsKeepToTheSliceBudget) {
+    TempConfig sliced(nlohmann::json{{"slice_budget_ms", SLICE_BUDGET_MS}});
+    ServerProcess server({"--config", sliced.path()});
+    ASSERT_TRUE(server.ok());
+    auto c = test::connectTo(server);
+    ASSERT_TRUE(c->handshake().ok());
+    c->send(p::OpenDataset{0, "demo:phantom:64"});
+    ASSERT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    p::SetMethod method;
+    method.name = "reference-ao";
+    method.parameters = {{"samplesPerFrame", 1}, {"samples", 4096}};
+    c->send(method);
+    c->send(p::SetViewport{0, 256, 256});
+    c->send(test::orbit(35.0));
+    int progressive = 0;
+    const auto until = std::chrono::steady_clock::now() + 4s;
+    while (std::chrono::steady_clock::now() < until)
+        if (auto frame = test::nextAckedFrame(*c, 1s);
+            frame && (frame->header.flags & p::FRAME_PROGRESSIVE))
+            ++progressive;
+    c->send(p::GetStats{});
+    auto m = c->waitMessage("stats", SESSION_TIMEOUT);
+    ASSERT_TRUE(m);
+    auto* stats = std::get_if<p::Stats>(&*m);
+    ASSERT_TRUE(stats && stats->session);
+    // The tolerance of LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels:
+    // the first bands are drawn before any cost is known.
+    EXPECT_LE(stats->session->sliceP95Us, 4u * SLICE_BUDGET_MS * 1000u)
+        << "reference bands overran the slice budget";
+    EXPECT_GE(progressive, 2) << "refinement made no progress";
+    EXPECT_EQ(server.stop(), 0);
+}
+
 }  // namespace
 }  // namespace obscura

@@ -53,7 +53,8 @@ target_compile_definitions(obscura_session_tests PRIVATE
     OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>"
     OBSCURA_CLI_BINARY="$<TARGET_FILE:obscura-cli>")
 add_dependencies(obscura_session_tests obscura-server obscura-cli)
-foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
+foreach(test ProgressiveWholeBatchGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
+        ProgressiveGLTest.ABatchDrawnInBandsIsSentOnceComplete
         ProgressiveGLTest.RefinementRespectsTheFlowControlWindow
         ProgressiveGLTest.LongRefinementDoesNotStarveAnotherSession
         PickGLTest.CentrePixelHitsTheSkullFrontAndCornerMisses
@@ -69,7 +70,8 @@ foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
         FairnessGLTest.LightClientIsServedBetweenHeavySlices
         FairnessCapGLTest.PixelSampleCapHoldsASessionToItsRate
         SliceGLTest.LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels
-        SliceGLTest.AScreenshotAskedDuringASlicedFinalFrameIsAnswered)
+        SliceGLTest.AScreenshotAskedDuringASlicedFinalFrameIsAnswered
+        SliceGLTest.ReferenceBandsKeepToTheSliceBudget)
     add_test(NAME ${test} COMMAND obscura_session_tests --gtest_filter=${test})
     set_tests_properties(${test} PROPERTIES TIMEOUT 120)
 endforeach()

@@ -594,5 +594,96 @@ TEST(FrameSchedulerTest, AShortInteractiveFrameCutsInBetweenAnothersSlices) {
     EXPECT_EQ(item->slice, 2u);
 }
 
+// Rule 7: with 4 heavy sessions (300 ms inputs) and a light one (20 ms) all
+// wanting interactive frames, the light one goes first although it has used
+// the most time; equal time would make it wait for all four (the fairness
+// bench's light client at 6x its alone latency).
+TEST(FrameSchedulerTest, ShortInteractiveFramesGoBeforeLongOnes) {
+    FrameScheduler s({milliseconds(1000), 8});
+    s.setSliceBudget(milliseconds(30));
+    const std::uint64_t light = 9;  // after the heavy ones, so ties would go to them
+    for (std::uint64_t id :
+         {std::uint64_t{1}, std::uint64_t{2}, std::uint64_t{3}, std::uint64_t{4}, light})
+        s.addSession(id);
+    auto now = Clock::now();
+    const std::map<std::uint64_t, milliseconds> cost{{1, milliseconds(300)},
+                                                     {2, milliseconds(300)},
+                                                     {3, milliseconds(300)},
+                                                     {4, milliseconds(300)},
+                                                     {light, milliseconds(20)}};
+    for (std::uint64_t id :
+         {std::uint64_t{1}, std::uint64_t{2}, std::uint64_t{3}, std::uint64_t{4}, light}) {
+        s.update(id, 1, now);
+        runOne(s, now, cost);
+    }
+    for (int frame = 2; frame < 12; ++frame) {
+        for (std::uint64_t id :
+             {std::uint64_t{1}, std::uint64_t{2}, std::uint64_t{3}, std::uint64_t{4}, light})
+            s.update(id, static_cast<std::uint32_t>(frame), now);
+        auto item = runOne(s, now, cost);
+        ASSERT_TRUE(item);
+        EXPECT_EQ(item->session, light) << "frame " << frame << ": the light input waited";
+    }
+    EXPECT_GT(s.usedSeconds(light), s.usedSeconds(1));
+}
+
+// The cost rule 7 compares is the input's: a session drawing one 20 ms band
+// of a 1 s batch per frame (WorkResult::inputCost) is not short.
+TEST(FrameSchedulerTest, AnInputsWholeCostDecidesWhetherItIsShort) {
+    FrameScheduler s({milliseconds(1000), 8});
+    s.setSliceBudget(milliseconds(30));
+    s.addSession(1);  // bands of a long batch
+    s.addSession(2);  // short frames of its own
+    auto now = Clock::now();
+    WorkResult band = PLAIN;
+    band.inputCost = std::chrono::seconds(1);
+    s.update(1, 1, now);
+    runOne(s, now, {{1, milliseconds(20)}}, band);
+    s.update(2, 1, now);
+    runOne(s, now, {{2, milliseconds(25)}});
+    for (int i = 0; i < 5; ++i) runOne(s, now, {{2, milliseconds(25)}});  // 2 draws more
+    s.update(1, 2, now);
+    s.update(2, 2, now);
+    auto item = s.next(now).work;
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->session, 2u) << "the band's own 20 ms made its session look short";
+}
+
+// Rule 7 is bounded: two light sessions that always want a frame do not
+// starve a heavy one, even while its input keeps replacing its state.
+TEST(FrameSchedulerTest, ALongInteractiveFrameWaitsAtMostItsDeferral) {
+    SchedulerOptions options{milliseconds(1000), 8};
+    options.longFrameDeferral = milliseconds(250);
+    FrameScheduler s(options);
+    s.setSliceBudget(milliseconds(30));
+    for (std::uint64_t id : {1, 2, 3}) s.addSession(id);
+    auto now = Clock::now();
+    const std::map<std::uint64_t, milliseconds> cost{
+        {1, milliseconds(20)}, {2, milliseconds(20)}, {3, milliseconds(400)}};
+    for (std::uint64_t id : {1, 2, 3}) {
+        s.update(id, 1, now);
+        runOne(s, now, cost);
+    }
+    const auto asked = now;
+    std::uint32_t seq = 2;
+    s.update(3, seq, now);
+    auto lastCamera = now;
+    std::optional<Clock::time_point> heavyDrawn;
+    for (int i = 0; i < 100 && !heavyDrawn; ++i) {
+        s.update(1, seq, now);
+        s.update(2, seq, now);
+        if (now - lastCamera >= milliseconds(100)) {  // the heavy user keeps orbiting
+            s.update(3, ++seq, now);
+            lastCamera = now;
+        }
+        const auto began = now;
+        auto item = runOne(s, now, cost);
+        ASSERT_TRUE(item);
+        if (item->session == 3) heavyDrawn = began;
+    }
+    ASSERT_TRUE(heavyDrawn) << "the heavy session starved";
+    EXPECT_LE(*heavyDrawn - asked, milliseconds(250 + 20));
+}
+
 }  // namespace
 }  // namespace obscura

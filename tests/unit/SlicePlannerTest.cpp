@@ -3,6 +3,7 @@
 
 #include <limits>
 
+#include "obscura/session/MethodBands.h"
 #include "obscura/session/SlicePlanner.h"
 
 namespace obscura {
@@ -61,6 +62,48 @@ TEST(SlicePlannerTest, NonsenseMeasurementsAreIgnored) {
     cost.add(milliseconds(0), 100.0, 1.0);
     cost.add(milliseconds(10), 100.0, 0.0);
     EXPECT_FALSE(cost.nsPerPixelSample());
+}
+
+TEST(SlicePlannerTest, ATailWithinTheToleranceIsDrawnWithTheRest) {
+    SliceCost cost;
+    cost.add(milliseconds(35), 512.0 * 512.0, 0.5);  // the whole frame: 35 ms
+    // 30 ms slices: 438 rows would fit, and the 74 left would cost a turn.
+    EXPECT_EQ(sliceRows(cost, 512, 512, 0.5, milliseconds(30)), 512);
+    // Beyond the tolerance the frame is still cut.
+    EXPECT_EQ(sliceRows(cost, 512, 512, 0.5, milliseconds(20)), 292);
+}
+
+// A reference method's bands (MethodBands.h): steps per frame from the
+// measured time per step, within the parameter's range and the user's value.
+TEST(SlicePlannerTest, MethodBandsFitTheBudget) {
+    SliceCost cost;
+    cost.add(milliseconds(2000), 8388608.0, 1.0);  // a default band took 2 s
+    const auto steps = bandStepsForBudget(cost, 8388608.0, 65536.0, milliseconds(30));
+    ASSERT_TRUE(steps);
+    EXPECT_NEAR(*steps, 8388608.0 * 30.0 / 2000.0, 1.0);
+    // Never more than the user asked for, nor fewer than the parameter's minimum.
+    EXPECT_EQ(*bandStepsForBudget(cost, 100000.0, 65536.0, milliseconds(3000)), 100000.0);
+    EXPECT_EQ(*bandStepsForBudget(cost, 8388608.0, 65536.0, nanoseconds(1)), 65536.0);
+    EXPECT_FALSE(bandStepsForBudget(SliceCost{}, 8388608.0, 65536.0, milliseconds(30)));
+    EXPECT_FALSE(bandStepsForBudget(cost, 8388608.0, 65536.0, nanoseconds(0)));
+
+    const std::vector<ParameterSpec> schema{
+        {"stepsPerFrame", ParameterType::Int, 65536.0, 268435456.0, {8388608.0}, {}, ""}};
+    ParameterValues values;
+    fitBandsToBudget(schema, values, cost, milliseconds(30));
+    EXPECT_NEAR(values.number("stepsPerFrame"), 125829.0, 1.0);
+    // A method without the parameter is left alone.
+    ParameterValues other;
+    fitBandsToBudget({}, other, cost, milliseconds(30));
+    EXPECT_TRUE(other.all().empty());
+}
+
+TEST(SlicePlannerTest, AnInputCostsItsWholeBatch) {
+    EXPECT_EQ(inputCostOf({{"bands", 8.0}}, milliseconds(30)), milliseconds(240));
+    EXPECT_EQ(inputCostOf({}, milliseconds(30)), milliseconds(30));
+    EXPECT_EQ(inputCostOf({{"bands", -3.0}}, milliseconds(30)), milliseconds(30));
+    EXPECT_EQ(bandSteps({{"bandSteps", 4096.0}}), 4096.0);
+    EXPECT_EQ(bandSteps({{"bands", 2.0}}), 0.0);
 }
 
 }  // namespace

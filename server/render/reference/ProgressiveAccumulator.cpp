@@ -14,15 +14,26 @@ std::shared_ptr<ProgressiveAccumulator> ProgressiveAccumulator::create(int width
     result->mWidth = width;
     result->mHeight = height;
     result->mSamplesPerBatch = samplesPerBatch;
-    const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    // Not cleared: the first batch writes every pixel before any is read
+    // (reference_common.glsl accumulate(), reference_display.frag).
     for (GlTexture* texture : {&result->mMean, &result->mM2}) {
         *texture = createTexture(GL_TEXTURE_2D);
         glTextureStorage2D(texture->id(), 1, GL_RGBA32F, width, height);
         glTextureParameteri(texture->id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTextureParameteri(texture->id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        glClearTexImage(texture->id(), 0, GL_RGBA, GL_FLOAT, zero);
     }
     return result;
+}
+
+void ProgressiveAccumulator::restart(int samplesPerBatch) {
+    OBSCURA_CHECK(samplesPerBatch > 0);
+    mSamplesPerBatch = samplesPerBatch;
+    mBatches = 0;
+    mCursorRow = 0;
+    mCursorCol = 0;
+    mBand = {0, 0};
+    mEstimatedAt = 0;
+    mEstimate = {};
 }
 
 std::size_t ProgressiveAccumulator::memoryBytes() const {
@@ -30,14 +41,32 @@ std::size_t ProgressiveAccumulator::memoryBytes() const {
            sizeof(glm::vec4);
 }
 
-ProgressiveAccumulator::Band ProgressiveAccumulator::nextBand(int bandsWanted) {
-    if (mBandCursor == 0) mBands = std::clamp(bandsWanted, 1, mHeight);
-    return {mBandCursor * mHeight / mBands, (mBandCursor + 1) * mHeight / mBands};
+ProgressiveAccumulator::Band ProgressiveAccumulator::nextBand(std::int64_t pixelsWanted) {
+    constexpr double TAIL = 1.25;  // rather a slightly longer band than a sliver after it
+    const std::int64_t wanted = std::max<std::int64_t>(pixelsWanted, MIN_SEGMENT);
+    if (mCursorCol == 0 && wanted >= mWidth) {
+        const std::int64_t left = mHeight - mCursorRow;
+        std::int64_t rows = std::min<std::int64_t>(wanted / mWidth, left);
+        if (static_cast<double>(left) <= TAIL * static_cast<double>(rows)) rows = left;
+        mBand = {mCursorRow, mCursorRow + static_cast<int>(rows), 0, mWidth};
+    } else {
+        const std::int64_t left = mWidth - mCursorCol;
+        std::int64_t cols = std::min(wanted, left);
+        if (static_cast<double>(left) <= TAIL * static_cast<double>(cols)) cols = left;
+        mBand = {mCursorRow, mCursorRow + 1, mCursorCol, mCursorCol + static_cast<int>(cols)};
+    }
+    return mBand;
 }
 
 void ProgressiveAccumulator::finishBand() {
-    if (++mBandCursor < mBands) return;
-    mBandCursor = 0;
+    if (mBand.colEnd < mWidth) {
+        mCursorCol = mBand.colEnd;
+        return;
+    }
+    mCursorCol = 0;
+    mCursorRow = mBand.rowEnd;
+    if (mCursorRow < mHeight) return;
+    mCursorRow = 0;
     ++mBatches;
 }
 

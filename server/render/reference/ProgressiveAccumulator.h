@@ -23,9 +23,13 @@ struct ConvergenceEstimate {
 
 class ProgressiveAccumulator : public GpuStructure {
   public:
-    // Zeroed images of the viewport's size; `samplesPerBatch` samples make one batch.
+    // Images of the viewport's size (the first batch writes them); `samplesPerBatch`
+    // samples make one batch.
     static std::shared_ptr<ProgressiveAccumulator> create(int width, int height,
                                                           int samplesPerBatch);
+
+    // Starts over on the same images: no batch, no band, no estimate.
+    void restart(int samplesPerBatch);
 
     const GlTexture& mean() const { return mMean; }
     const GlTexture& m2() const { return mM2; }
@@ -36,18 +40,28 @@ class ProgressiveAccumulator : public GpuStructure {
     std::uint64_t samples() const {
         return std::uint64_t{mBatches} * static_cast<std::uint64_t>(mSamplesPerBatch);
     }
-    // A batch may be split into horizontal bands drawn on successive frames
-    // so a frame's cost stays bounded (no GPU watchdog). The band count is
-    // fixed when a batch starts, so every pixel of a batch is drawn once.
+    // A batch may be split into bands drawn on successive frames so a
+    // frame's cost stays bounded (no GPU watchdog). Each frame asks for as
+    // many pixels as its budget allows, so bands follow the cost as it
+    // varies over the image (rows through tissue cost ten times empty ones).
+    // A band is whole rows, or a segment of one row (one row of a 2048²
+    // reference-ao frame took 300 ms on llvmpipe): every pixel of a batch is
+    // drawn once, in order, bottom row first.
     struct Band {
         int rowBegin;
         int rowEnd;
+        int colBegin = 0;
+        int colEnd = 0;
+        int pixels() const { return (rowEnd - rowBegin) * (colEnd - colBegin); }
     };
-    Band nextBand(int bandsWanted);
+    // The next band: about `pixelsWanted` pixels (at least MIN_SEGMENT), or
+    // the rest of its row or batch when that is within a quarter more.
+    Band nextBand(std::int64_t pixelsWanted);
+    static constexpr int MIN_SEGMENT = 16;
     // After drawing nextBand(): the batch is complete once its last band is in.
     void finishBand();
-    // No band of a batch drawn yet: every row has the same number of samples.
-    bool batchComplete() const { return mBandCursor == 0; }
+    // No band of a batch drawn yet: every pixel has the same number of samples.
+    bool batchComplete() const { return mCursorRow == 0 && mCursorCol == 0; }
 
     // Float readback of the images, bottom row first (GL order). GL thread;
     // waits for the GPU.
@@ -70,8 +84,10 @@ class ProgressiveAccumulator : public GpuStructure {
     int mHeight = 0;
     int mSamplesPerBatch = 1;
     std::uint32_t mBatches = 0;
-    int mBands = 1;
-    int mBandCursor = 0;
+    // The first pixel of the batch not drawn yet, and the band being drawn.
+    int mCursorRow = 0;
+    int mCursorCol = 0;
+    Band mBand{0, 0};
     std::uint32_t mEstimatedAt = 0;
     ConvergenceEstimate mEstimate;
 };

@@ -54,6 +54,25 @@ std::shared_ptr<ExtinctionTable> extinctionTable(RenderContext& context) {
     return *result;
 }
 
+// Every pixel's mean so far (the method's pass then draws its band over
+// it); pixels from `unsampledFrom` on (that row from its column, the rows
+// above whole) show nothing yet.
+Status drawMean(RenderContext& context, const ProgressiveAccumulator& accumulator,
+                glm::ivec2 unsampledFrom) {
+    auto program = context.programs().get(
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "reference_display.frag"}});
+    if (!program) return program.error();
+    glProgramUniform2i((*program)->id(), (*program)->uniform("uUnsampledFrom"), unsampledFrom.x,
+                       unsampledFrom.y);
+    (*program)->use();
+    glBindTextureUnit(BINDING_REFERENCE_MEAN, accumulator.mean().id());
+    context.drawFullscreenTriangle();
+    glBindTextureUnit(BINDING_REFERENCE_MEAN, 0);
+    // The method's pass then stores into the image this pass sampled.
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    return {};
+}
+
 }  // namespace
 
 ReferencePassSetup referencePassSetup(std::string_view method, std::string_view fragmentShader,
@@ -138,8 +157,12 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
         std::dynamic_pointer_cast<ProgressiveAccumulator>(context.cache().lookup(key));
     if (!accumulator || accumulator->width() != target.width() ||
         accumulator->height() != target.height()) {
-        accumulator =
-            ProgressiveAccumulator::create(target.width(), target.height(), setup.samplesPerBatch);
+        accumulator = recycle(context, target.width(), target.height());
+        if (accumulator)
+            accumulator->restart(setup.samplesPerBatch);
+        else
+            accumulator = ProgressiveAccumulator::create(target.width(), target.height(),
+                                                         setup.samplesPerBatch);
         context.cache().insert(key, accumulator);
     }
     std::erase(mRecentKeys, key);
@@ -163,16 +186,21 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
     p.set("uDims", glm::vec3(scene.volume->dims));
     p.set("uSpacing", glm::vec3(spacing));
     p.set("uAccumulate", accumulate ? 1 : 0);
-    const std::uint64_t steps = static_cast<std::uint64_t>(target.width()) *
-                                static_cast<std::uint64_t>(target.height()) *
-                                static_cast<std::uint64_t>(setup.samplesPerBatch) *
-                                std::max<std::uint64_t>(setup.stepsPerRay, 1);
-    const std::uint64_t budget = std::max<std::uint64_t>(setup.stepsPerFrame, 1);
-    const auto bands = static_cast<int>(std::min<std::uint64_t>(
-        (steps + budget - 1) / budget, static_cast<std::uint64_t>(target.height())));
+    // Steps per pixel by the estimate; a frame draws as many pixels as its
+    // steps allow (stepsPerFrame, which the render service fits to its slice
+    // budget), so a batch takes about `bands` frames.
+    const std::uint64_t stepsPerPixel = static_cast<std::uint64_t>(setup.samplesPerBatch) *
+                                        std::max<std::uint64_t>(setup.stepsPerRay, 1);
+    const std::uint64_t pixels =
+        static_cast<std::uint64_t>(target.width()) * static_cast<std::uint64_t>(target.height());
+    const std::uint64_t pixelsPerFrame =
+        std::max<std::uint64_t>(std::max<std::uint64_t>(setup.stepsPerFrame, 1) / stepsPerPixel, 1);
+    const auto bands = static_cast<double>((pixels + pixelsPerFrame - 1) / pixelsPerFrame);
     const ProgressiveAccumulator::Band band =
-        accumulate ? accumulator->nextBand(bands) : ProgressiveAccumulator::Band{0, 0};
+        accumulate ? accumulator->nextBand(static_cast<std::int64_t>(pixelsPerFrame))
+                   : ProgressiveAccumulator::Band{0, 0};
     p.set("uBandRows", glm::vec2(band.rowBegin, band.rowEnd));
+    p.set("uBandColumns", glm::vec2(band.colBegin, band.colEnd));
     p.set("uSamplesPerBatch", setup.samplesPerBatch);
     p.set("uMaxSecondarySamples", static_cast<int>(MAX_RAY_SAMPLES));
     glProgramUniform1ui(p.id(), p.uniform("uBatch"), accumulator->batches());
@@ -198,13 +226,26 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
                        GL_RGBA32F);
 
     target.bind();
-    p.use();
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
-    context.drawFullscreenTriangle();
+    // Pixels of the first batch not drawn yet have no sample to show.
+    const glm::ivec2 unsampled = accumulator->batches() == 0 && accumulate
+                                     ? glm::ivec2(band.colBegin, band.rowBegin)
+                                     : glm::ivec2(0, target.height());
+    if (Status st = drawMean(context, *accumulator, unsampled); !st) return st;
+    if (accumulate) {
+        glEnable(GL_SCISSOR_TEST);
+        glScissor(band.colBegin, band.rowBegin, band.colEnd - band.colBegin,
+                  band.rowEnd - band.rowBegin);
+        p.use();
+        context.drawFullscreenTriangle();
+        glDisable(GL_SCISSOR_TEST);
+    }
     glUseProgram(0);
-    // The next batch and the readbacks see this batch's image stores.
-    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+    // The next batch, the next frame's display and the readbacks see this
+    // batch's image stores.
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
+                    GL_TEXTURE_FETCH_BARRIER_BIT);
     glBindImageTexture(IMAGE_ACCUM_MEAN, 0, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
     glBindImageTexture(IMAGE_ACCUM_M2, 0, 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
     glBindTextureUnit(BINDING_EXTINCTION, 0);
@@ -213,6 +254,9 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
     context.setStat("samples", static_cast<double>(accumulator->samples()));
     context.setStat("batches", accumulator->batches());
     context.setStat("bands", bands);
+    // The steps this band took by the estimate above: the render service
+    // learns their cost and sizes the next bands to its slice budget.
+    context.setStat("bandSteps", static_cast<double>(stepsPerPixel) * band.pixels());
     context.setStat("batchComplete", !accumulate || accumulator->batchComplete() ? 1.0 : 0.0);
     context.setStat("converged", accumulator->samples() >= setup.targetSamples ? 1.0 : 0.0);
     if (accumulator->batches() >= 2) {
@@ -222,6 +266,17 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
         context.setStandardError(e.pixelStandardError);
     }
     return {};
+}
+
+std::shared_ptr<ProgressiveAccumulator> ReferencePass::recycle(RenderContext& context, int width,
+                                                               int height) {
+    if (mRecentKeys.size() < MAX_KEPT) return nullptr;
+    auto oldest = std::dynamic_pointer_cast<ProgressiveAccumulator>(
+        context.cache().lookup(mRecentKeys.front()));
+    context.cache().erase(mRecentKeys.front());
+    mRecentKeys.pop_front();
+    if (!oldest || oldest->width() != width || oldest->height() != height) return nullptr;
+    return oldest;
 }
 
 }  // namespace obscura

@@ -58,6 +58,12 @@ class ReferencePass {
                 const std::function<void(const GlProgram&)>& setUniforms);
 
   private:
+    // The least recent accumulation's images when MAX_KEPT are kept and
+    // they have the size wanted (its key dropped), for a new accumulation:
+    // allocating two RGBA32F images of 2048² took half a second on llvmpipe,
+    // once per camera move.
+    std::shared_ptr<ProgressiveAccumulator> recycle(RenderContext& context, int width, int height);
+
     // Accumulations this method drew, most recently used last; beyond
     // MAX_KEPT the least recent is dropped from the cache, so a moving
     // camera does not fill the budget with stale images.

@@ -35,6 +35,18 @@
 //    bucket holding one second's worth): one over it waits, whatever the
 //    load, until its credit is back.
 //
+// 7. Short frames first: among interactive frames, those of sessions whose
+//    last input cost at most SHORT_FRAME_SLICES slice budgets go before the
+//    others', whatever their render time so far, so a light viewer waits
+//    about one slice however many heavy ones share the thread. Equal time
+//    (rule 3) would hold it to 1/N of the thread, which a user who orbits
+//    feels as a frame every N slices. Bounded: a long interactive frame
+//    that has waited `longFrameDeferral` since its oldest unanswered input
+//    goes first, so a heavy session gets a frame at least that often
+//    however many light ones there are. The cost of an input is the whole frame's (all its slices,
+//    or the whole batch of a method that spreads one over several frames:
+//    WorkResult::inputCost).
+//
 // A session's state versions live here: update() makes a new version, owed
 // an interactive frame at once, then a final frame once the session has been
 // quiet for `idle`, then refinement passes while its method reports them.
@@ -77,7 +89,14 @@ struct WorkResult {
     bool partial = false;
     // Pixels times ray samples drawn, charged against the session's cap.
     double pixelSamples = 0.0;
+    // The render time the input costs in all, when it is more than this
+    // item's slices (a reference method draws one band of its batch per
+    // frame): rules 4 and 7 compare it. Zero: the frame's own time.
+    std::chrono::nanoseconds inputCost{};
 };
+
+// Rule 7: an input costing at most this many slice budgets is short.
+inline constexpr int SHORT_FRAME_SLICES = 4;
 
 struct SchedulerOptions {
     std::chrono::milliseconds idle{150};  // quiet time before the final frame
@@ -89,6 +108,9 @@ struct SchedulerOptions {
     // Each session's cap on pixels times ray samples drawn per second
     // (config `security.max_pixel_samples_per_s`); 0: no cap.
     double maxPixelSamplesPerSecond = 0.0;
+    // Rule 7's bound: the longest a long interactive frame waits behind
+    // short ones before it competes by render time used.
+    std::chrono::milliseconds longFrameDeferral{250};
 };
 
 class FrameScheduler {
@@ -151,6 +173,9 @@ class FrameScheduler {
         std::uint64_t finalVersion = 0;  // last version drawn at full quality
         std::uint32_t seq = 0;
         Clock::time_point lastUpdate{};
+        // The oldest input not yet drawn at any quality (rule 7's wait):
+        // input that keeps replacing an undrawn state keeps its place.
+        Clock::time_point unansweredSince{};
         // When the last interactive frame ended: the idle period runs from the
         // later of the two, so a render slower than `idle` is not followed by
         // a final frame before the client could react to it.
@@ -194,10 +219,15 @@ class FrameScheduler {
         Session* session = nullptr;
         WorkKind kind = WorkKind::Interactive;
     };
-    // The work to draw next among the sessions that want some (rule 5).
-    const Candidate* choose(const std::vector<Candidate>& candidates) const;
+    // The work to draw next among the sessions that want some (rules 5, 7).
+    const Candidate* choose(const std::vector<Candidate>& candidates, Clock::time_point now) const;
+    // Rule 5 among the candidates that `admit` lets in.
+    template <typename Admit>
+    const Candidate* chooseAmong(const std::vector<Candidate>& candidates, Admit admit) const;
     // Its interactive frames are short: the last took at most two slices.
     bool drawsShortFrames(const Session& s) const;
+    // Rule 7's measure: its last input cost at most SHORT_FRAME_SLICES slices.
+    bool answersInputQuickly(const Session& s) const;
     // After an interactive frame that took `used` and ended at `now`:
     // admission's new factor.
     void adjustScale(std::uint64_t id, Session& s, Clock::duration used, Clock::time_point now);

@@ -32,8 +32,14 @@ inline constexpr double SLICE_PROBE_PIXELS = 65536.0;
 // drawn whole.
 inline constexpr double SLICE_MIN_PIXELS = 16384.0;
 
+// A slice may run over the budget by this factor rather than leave a tail:
+// a 512² phong frame of 35 ms under a 30 ms budget was drawn as 30 ms and
+// then 5 ms, the second paying a whole turn's set-up and readback.
+inline constexpr double SLICE_TAIL_TOLERANCE = 1.25;
+
 // Rows of `width` pixels for the next slice, 1..rowsLeft: as many as fit
-// `budget` by `cost`'s estimate. A budget of zero means no slicing (all rows).
+// `budget` by `cost`'s estimate, or all that are left when they fit within
+// SLICE_TAIL_TOLERANCE of it. A budget of zero means no slicing (all rows).
 int sliceRows(const SliceCost& cost, int width, int rowsLeft, double stepVoxels,
               std::chrono::nanoseconds budget);
 
