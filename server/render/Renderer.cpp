@@ -129,13 +129,16 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
     // Only the band drawn is read back (GL rows count from the bottom).
     const int rowBegin = scene.rows.whole() ? 0 : scene.rows.begin;
     const int rowEnd = scene.rows.whole() ? scene.viewport.y : scene.rows.end;
-    if (Status s = mReadback->start(mTarget->color(), scene.viewport.x, rowEnd - rowBegin,
-                                    scene.viewport.y - rowEnd);
-        !s)
-        return s.error();
-    auto read = mReadback->finish(mLimits.frameTimeout);
-    if (!read) return read.error();
-    std::vector<std::uint8_t> bottomUp = std::move(*read);
+    std::vector<std::uint8_t> bottomUp;
+    if (!context.imageSkipped()) {
+        if (Status s = mReadback->start(mTarget->color(), scene.viewport.x, rowEnd - rowBegin,
+                                        scene.viewport.y - rowEnd);
+            !s)
+            return s.error();
+        auto read = mReadback->finish(mLimits.frameTimeout);
+        if (!read) return read.error();
+        bottomUp = std::move(*read);
+    }
 
     Frame frame;
     frame.width = scene.viewport.x;
@@ -158,7 +161,7 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
     // GL rows start at the bottom; images and the wire start at the top.
     const std::size_t rowBytes = static_cast<std::size_t>(frame.width) * 4;
     frame.rgba.resize(bottomUp.size());
-    for (int y = 0; y < frame.height; ++y)
+    for (int y = 0; !bottomUp.empty() && y < frame.height; ++y)
         std::memcpy(frame.rgba.data() + static_cast<std::size_t>(y) * rowBytes,
                     bottomUp.data() + static_cast<std::size_t>(frame.height - 1 - y) * rowBytes,
                     rowBytes);

@@ -990,6 +990,9 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         scene.settings.stepVoxels = finalStep;
     }
     scene.viewport = size;
+    // Later passes in the middle of a batch are kept back (below): a method
+    // that bands its batches need not draw or read back their image.
+    scene.imageOnBatchEnd = !request.interactive() && !request.still() && request.pass > 0;
     auto frame = drawSlice(*client, scene, request, state, item, outcome);
     mMetrics.gpuMemoryBytes = mRenderer->renderer->cache().totalBytes();
     mMetrics.structureCache.publish(mRenderer->renderer->cache().stats());
@@ -1033,6 +1036,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         if (request.pass == 0) client->progressiveSent = 0;
         if (request.pass > 0 && midBatch && !outcome.converged) return outcome;
     }
+    if (frame->rgba.empty()) return outcome;  // drawn without an image (Scene::imageOnBatchEnd)
 
     std::optional<std::uint32_t> frameId;
     {

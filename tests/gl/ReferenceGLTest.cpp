@@ -427,8 +427,15 @@ TEST(ReferenceGLTest, SegmentsOfRowsSplitWorkWithoutChangingTheResult) {
         shownInSegment += first.rgba[lastRow + static_cast<std::size_t>(x) * 4 + 3] != 0 ? 1 : 0;
     EXPECT_EQ(shownInSegment, first.width / 2);  // opaque background: alpha 1 once sampled
     EXPECT_EQ(shown, shownInSegment) << "pixels outside the first segment showed a sample";
-    for (int frame = 1; frame < 127; ++frame) renderFrames(scene, 1);
+    // The bands in between are not shown (the server keeps them back): with
+    // Scene::imageOnBatchEnd they are drawn without an image or readback,
+    // and the band that completes the batch has its image.
+    scene.imageOnBatchEnd = true;
+    for (int frame = 1; frame < 127; ++frame)
+        EXPECT_TRUE(renderFrames(scene, 1).rgba.empty()) << "band " << frame;
     const Frame banded = renderFrames(scene, 1);
+    scene.imageOnBatchEnd = false;
+    ASSERT_FALSE(banded.rgba.empty());
     EXPECT_EQ(stat(banded, "samples"), 64.0);
     const std::vector<glm::vec4> bandedMean = accumulatorFor(scene)->readMean();
 

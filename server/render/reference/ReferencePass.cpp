@@ -232,7 +232,14 @@ Status ReferencePass::draw(RenderContext& context, FrameTarget& target,
     const glm::ivec2 unsampled = accumulator->batches() == 0 && accumulate
                                      ? glm::ivec2(band.colBegin, band.rowBegin)
                                      : glm::ivec2(0, target.height());
-    if (Status st = drawMean(context, *accumulator, unsampled); !st) return st;
+    // A band in the middle of a batch is not shown when the scene says so:
+    // no image to draw or read back.
+    const bool endsBatch = band.rowEnd == target.height() && band.colEnd == target.width();
+    const bool shown = !scene.imageOnBatchEnd || !accumulate || endsBatch;
+    if (!shown)
+        context.skipImage();
+    else if (Status st = drawMean(context, *accumulator, unsampled); !st)
+        return st;
     if (accumulate) {
         glEnable(GL_SCISSOR_TEST);
         glScissor(band.colBegin, band.rowBegin, band.colEnd - band.colBegin,

@@ -112,6 +112,10 @@ class RenderContext {
     const std::shared_ptr<const std::vector<float>>& standardError() const {
         return mStandardError;
     }
+    // The method drew work but no image (Scene::imageOnBatchEnd): the frame
+    // is not read back.
+    void skipImage() { mImageSkipped = true; }
+    bool imageSkipped() const { return mImageSkipped; }
 
   private:
     std::shared_ptr<TransferFunctionTexture> transferFunctionTextureFor(
@@ -127,6 +131,7 @@ class RenderContext {
     const BackgroundServices* mServices = nullptr;
     std::uint64_t mRequester = 0;
     std::optional<PendingTask> mPendingTask;
+    bool mImageSkipped = false;
 };
 
 }  // namespace obscura

@@ -21,7 +21,7 @@ struct Frame {
     int width = 0;
     int height = 0;                  // rows in `rgba`: the band drawn (Scene::rows) or the viewport
     int rowBegin = 0;                // the viewport row of rgba's first row
-    std::vector<std::uint8_t> rgba;  // RGBA8, top row first
+    std::vector<std::uint8_t> rgba;  // RGBA8, top row first; empty: Scene::imageOnBatchEnd
     double gpuMs = 0.0;              // GPU time of the method's passes (see Renderer.cpp)
     double wallMs = 0.0;             // CPU wall time of render + readback
     std::size_t structureBytes = 0;  // GPU memory of the structures this frame used

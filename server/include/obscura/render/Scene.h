@@ -90,6 +90,11 @@ struct Scene {
     ParameterValues parameters;  // for `method`; defaults filled in by the renderer
     glm::ivec2 viewport{512, 512};
     RowBand rows;  // the part of the viewport to draw; whole() by default
+    // Progressive methods that band their batches: a frame whose band does
+    // not complete its batch is not shown (the render service keeps such
+    // frames back), so it draws the band alone, without the image or its
+    // readback (Frame::rgba empty): at 4096² those cost about 100 ms a band.
+    bool imageOnBatchEnd = false;
     std::vector<MeshInstance> meshes;
     // Drawn by the renderer after any method, depth-aware against the
     // volume (render/overlay/PlaneOutlinePass.h); empty: nothing drawn.
