@@ -17,13 +17,14 @@ Result<PyramidCacheResult> openOrBuildPyramid(const std::filesystem::path& sourc
             cached->geometry().dims == volume->dims() &&
             cached->geometry().type == volume->type() &&
             cached->geometry().brickSize == options.brickSize &&
-            cached->geometry().apron == options.apron) {
+            cached->geometry().apron == options.apron &&
+            cached->header().spacing == options.spacing) {
             result.file = std::move(*cached);
             return result;
         }
-        result.warning =
-            cached ? "the cache was made from another version of " + source.filename().string()
-                   : "the cache file is damaged (" + cached.message() + ")";
+        result.warning = cached ? "the cache was made from another version of " +
+                                      source.filename().string() + " or with other options"
+                                : "the cache file is damaged (" + cached.message() + ")";
         if (!cached)
             spdlog::warn("pyramid cache {}: {}; rebuilding", cacheFile.string(), result.warning);
         else

@@ -44,6 +44,29 @@ bool plainName(const std::string& name) {
     return name.front() != '.';
 }
 
+// "building the pyramid: 12.3 of 30.0 MB": the fraction in bytes of input.
+std::string pyramidStage(double fraction, std::uint64_t inputBytes) {
+    char text[96];
+    const double mb = static_cast<double>(inputBytes) / 1e6;
+    std::snprintf(text, sizeof text, "building the pyramid: %.1f of %.1f MB",
+                  std::clamp(fraction, 0.0, 1.0) * mb, mb);
+    return text;
+}
+
+// A volume known by its header alone (no voxels, so no value range).
+protocol::DatasetInfo describeHeader(const std::string& id, const Volume& header) {
+    protocol::DatasetInfo info;
+    info.id = id;
+    info.name = header.name.empty() ? id : header.name;
+    info.dims = {static_cast<std::uint32_t>(header.dims.x),
+                 static_cast<std::uint32_t>(header.dims.y),
+                 static_cast<std::uint32_t>(header.dims.z)};
+    info.voxelType = scalarTypeName(header.type);
+    info.modality = header.modality;
+    info.spacing = {header.spacing.x, header.spacing.y, header.spacing.z};
+    return info;
+}
+
 }  // namespace
 
 protocol::DatasetInfo describeVolume(const std::string& id, const Volume& volume,
@@ -67,7 +90,10 @@ protocol::DatasetInfo describeVolume(const std::string& id, const Volume& volume
 
 DatasetCatalog::DatasetCatalog(const std::filesystem::path& dataDir,
                                std::filesystem::path uploadDir, std::uint64_t maxVolumeBytes)
-    : mUploadDir(std::move(uploadDir)), mDataDir(dataDir), mMaxVolumeBytes(maxVolumeBytes) {
+    : mUploadDir(std::move(uploadDir)),
+      mDataDir(dataDir),
+      mMaxVolumeBytes(maxVolumeBytes),
+      mPyramidJobs(std::make_unique<BackgroundJobs>(mBricking.jobs)) {
     mEntries[FIRST_VIEW_DATASET] = FIRST_VIEW_DATASET;
     mEntries["demo:phantom"] = "demo:phantom";
     mEntries["demo:cornell"] = "demo:cornell";
@@ -142,7 +168,11 @@ std::vector<protocol::DatasetInfo> DatasetCatalog::list(const std::string& reque
         // voxels for every format (gzip, DICOM series), so load once, keep
         // the description and drop the voxels.
         protocol::DatasetInfo info;
-        if (auto loaded = load(id, source)) {
+        if (auto header = brickedHeader(id, source)) {
+            // Large files: their header alone (no value range); building
+            // the pyramid is open_dataset's work, in the background.
+            info = describeHeader(id, *header);
+        } else if (auto loaded = load(id, source)) {
             info = loaded->info;
             info.histogram.reset();
         } else {
@@ -183,11 +213,12 @@ LoadLimits DatasetCatalog::limitsFor(const std::string& id, const std::string& s
     return limits;
 }
 
-Result<LoadedDataset> DatasetCatalog::load(const std::string& id, const std::string& source) const {
+Result<LoadedDataset> DatasetCatalog::load(const std::string& id, const std::string& source,
+                                           const BuildHooks* hooks) const {
     // Runs on pool threads: an exception escaping would end the process.
     try {
         if (!source.starts_with("demo:") && !id.starts_with(UPLOAD_PREFIX))
-            if (auto bricked = loadBricked(id, source)) return std::move(*bricked);
+            if (auto bricked = loadBricked(id, source, hooks)) return std::move(*bricked);
         auto volume = source.starts_with("demo:") ? makeDemoVolume(source)
                                                   : loadVolume(source, limitsFor(id, source));
         if (!volume) return volume.error();
@@ -205,20 +236,33 @@ Result<LoadedDataset> DatasetCatalog::load(const std::string& id, const std::str
     }
 }
 
+std::optional<Volume> DatasetCatalog::brickedHeader(const std::string& id,
+                                                    const std::string& source) const {
+    if (mBricking.thresholdBytes == 0 || source.starts_with("demo:") ||
+        id.starts_with(UPLOAD_PREFIX))
+        return std::nullopt;
+    // Closed again: openOrBuildPyramid maps it itself when it must build.
+    auto mapped = MappedVolumeFile::open(source);
+    if (!mapped) return std::nullopt;  // not raw/NRRD: the loaders decide
+    const glm::ivec3 d = mapped->dims();
+    if (mapped->dataBytes() <= mBricking.thresholdBytes &&
+        std::max({d.x, d.y, d.z}) <= mBricking.maxTextureEdge)
+        return std::nullopt;
+    // The geometry comes from the header, as the whole-volume loaders read
+    // it; a layout they read differently (a raw file's sidecar) loads
+    // whole, as does a header they refuse (they say why).
+    auto header = readVolumeHeader(source, limitsFor(id, source));
+    if (!header || header->dims != d || header->type != mapped->type()) return std::nullopt;
+    return std::move(*header);
+}
+
 std::optional<Result<LoadedDataset>> DatasetCatalog::loadBricked(const std::string& id,
-                                                                 const std::string& source) const {
-    if (mBricking.thresholdBytes == 0) return std::nullopt;
-    std::uint64_t bytes = 0;
-    {
-        // Closed again: openOrBuildPyramid maps it itself when it must build.
-        auto mapped = MappedVolumeFile::open(source);
-        if (!mapped) return std::nullopt;  // not raw/NRRD: the loaders decide
-        const glm::ivec3 d = mapped->dims();
-        bytes = mapped->dataBytes();
-        if (bytes <= mBricking.thresholdBytes &&
-            std::max({d.x, d.y, d.z}) <= mBricking.maxTextureEdge)
-            return std::nullopt;
-    }
+                                                                 const std::string& source,
+                                                                 const BuildHooks* hooks) const {
+    auto header = brickedHeader(id, source);
+    if (!header) return std::nullopt;
+    const std::uint64_t bytes =
+        static_cast<std::uint64_t>(header->voxelCount()) * bytesPerVoxel(header->type);
     // Named by a hash of the source path: file names may carry patient data.
     char name[32];
     std::snprintf(name, sizeof name, "%016llx.obpyr",
@@ -227,22 +271,32 @@ std::optional<Result<LoadedDataset>> DatasetCatalog::loadBricked(const std::stri
     std::filesystem::create_directories(mBricking.cacheDir, ec);
     spdlog::info("dataset {}: opening bricked ({} MB)", id, bytes >> 20);
     PyramidBuildOptions build;
+    build.spacing = header->spacing;
     double reported = -1.0;
     build.progress = [&](double f) {
+        // The job's progress in bytes of the input (the fraction counts the
+        // voxels of every level done).
+        if (hooks && hooks->progress) hooks->progress(f, pyramidStage(f, bytes));
         if (f - reported < 0.1 && f < 1.0) return;
         reported = f;
         spdlog::info("dataset {}: pyramid {:.0f}%", id, f * 100.0);
     };
+    if (hooks) {
+        build.cancel = hooks->cancel;
+        if (hooks->progress) hooks->progress(0.0, "opening the pyramid cache");
+    }
     auto cache = openOrBuildPyramid(source, mBricking.cacheDir / name, build);
     if (!cache) return Result<LoadedDataset>(cache.error());
     if (!cache->warning.empty()) spdlog::warn("dataset {}: {}", id, cache->warning);
     auto bricked = std::make_shared<BrickedVolume>(
         std::make_shared<const PyramidFile>(std::move(cache->file)), mBricking.cpuCacheBytes);
+    bricked->setPlacement({header->origin, header->direction, header->name, header->modality});
     auto proxy = bricked->makeProxy(mBricking.maxTextureEdge, mBricking.proxyBytes);
     if (!proxy) return Result<LoadedDataset>(proxy.error());
     LoadedDataset loaded;
     loaded.bricked = bricked;
     loaded.volume = *proxy;
+    loaded.warning = cache->warning;
     loaded.volumeId = volumeFingerprint(**proxy) ^ bricked->file().header().sourceFingerprint;
     loaded.info = describeVolume(id, **proxy, HISTOGRAM_BINS);
     // The dataset is level 0, whatever the proxy's size.
@@ -265,14 +319,81 @@ Result<LoadedDataset> DatasetCatalog::open(const std::string& id, const std::str
     // Load outside the lock: other sessions keep listing and opening.
     auto loaded = load(id, *source);
     if (!loaded) return loaded.error();
+    return remember(key, id, std::move(*loaded));
+}
+
+Result<LoadedDataset> DatasetCatalog::remember(const std::string& key, const std::string& id,
+                                               LoadedDataset loaded) {
     std::lock_guard lock(mMutex);
     // Sized demos are client-chosen ids: cache only a few so a client cannot
     // grow the cache without bound.
     if (mEntries.count(key) == 0 && mLoaded.size() >= 16) return loaded;
     // An upload removed while it loaded is not cached again.
     if (id.starts_with(UPLOAD_PREFIX) && mUploads.count(key) == 0) return loaded;
-    auto [it, inserted] = mLoaded.emplace(key, std::move(*loaded));
+    auto [it, inserted] = mLoaded.emplace(key, std::move(loaded));
     return it->second;
+}
+
+void DatasetCatalog::setBricking(BrickingOptions options) {
+    mBricking = std::move(options);
+    mPyramidJobs = std::make_unique<BackgroundJobs>(mBricking.jobs);
+}
+
+std::optional<Result<std::uint32_t>> DatasetCatalog::openInBackground(const std::string& id,
+                                                                      const std::string& requester,
+                                                                      BackgroundJobs::Owner owner,
+                                                                      PyramidProgress onProgress) {
+    const std::string key = keyOf(id, requester);
+    const auto source = sourceOf(key);
+    if (!source) return std::nullopt;  // open() says why
+    {
+        std::lock_guard lock(mMutex);
+        if (mLoaded.count(key) != 0) return std::nullopt;
+    }
+    if (!brickedHeader(id, *source)) return std::nullopt;
+    // One job per file: a second session joins it. Ids of large files are
+    // catalog entries, never a requester's, so the job is everyone's.
+    const std::string jobKey = "pyramid:" + key;
+    auto work = [this, key, id, jobKey, source = *source](JobControl& job) -> Status {
+        BuildHooks hooks;
+        hooks.progress = [&](double fraction, const std::string& stage) {
+            job.progress(fraction, stage);
+            notifyPyramid(jobKey, job.id(), fraction, stage);
+        };
+        hooks.cancel = &job.cancelToken();
+        auto loaded = load(id, source, &hooks);
+        {
+            std::lock_guard lock(mMutex);
+            std::erase_if(mPyramidListeners,
+                          [&](const auto& entry) { return entry.second.jobKey == jobKey; });
+        }
+        if (!loaded) return loaded.error();
+        (void)remember(key, id, std::move(*loaded));
+        return {};
+    };
+    auto job = mPyramidJobs->submit(jobKey, owner, std::move(work));
+    if (job && onProgress) {
+        std::lock_guard lock(mMutex);
+        mPyramidListeners[owner] = {jobKey, *job, std::move(onProgress)};
+    }
+    return job;
+}
+
+void DatasetCatalog::stopWatchingPyramid(BackgroundJobs::Owner owner, std::uint32_t taskId) {
+    std::lock_guard lock(mMutex);
+    auto it = mPyramidListeners.find(owner);
+    if (it != mPyramidListeners.end() && it->second.taskId == taskId) mPyramidListeners.erase(it);
+}
+
+void DatasetCatalog::notifyPyramid(const std::string& jobKey, std::uint32_t taskId, double fraction,
+                                   const std::string& stage) const {
+    std::vector<PyramidProgress> listeners;
+    {
+        std::lock_guard lock(mMutex);
+        for (const auto& [owner, l] : mPyramidListeners)
+            if (l.jobKey == jobKey) listeners.push_back(l.progress);
+    }
+    for (const auto& progress : listeners) progress(taskId, fraction, stage);
 }
 
 bool DatasetCatalog::acceptsUploadFileName(const std::string& fileName) {

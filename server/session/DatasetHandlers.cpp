@@ -75,6 +75,14 @@ void Session::on(std::uint32_t seq, const protocol::ListDatasets&) {
 void Session::on(std::uint32_t seq, const protocol::OpenDataset& m) {
     auto self = shared_from_this();
     runBlocking(seq, [self, seq, id = m.datasetId, labelsId = m.labels] {
+        // A large file whose pyramid is not ready: a background job.
+        if (auto job = self->mContext.catalog.openInBackground(
+                id, self->mSessionId, self->mClientId, self->pyramidListener())) {
+            net::post(self->mExecutor, [self, seq, id, labelsId, job = std::move(*job)] {
+                self->waitForPyramid(seq, id, labelsId, job);
+            });
+            return;
+        }
         auto loaded = self->mContext.catalog.open(id, self->mSessionId);
         auto labels = loadSessionLabels(self->mContext.catalog, labelsId, self->mSessionId, loaded);
         net::post(self->mExecutor, [self, seq, loaded = std::move(loaded),
@@ -83,6 +91,7 @@ void Session::on(std::uint32_t seq, const protocol::OpenDataset& m) {
             if (!loaded)
                 return self->sendError(seq, ErrorCode::NotFound, loaded.message(), "dataset_id");
             if (labels.code) return self->sendError(seq, *labels.code, labels.error, "labels");
+            self->leavePyramid();  // PyramidHandlers.cpp: this dataset instead
             self->showDataset(seq, *loaded, labels.volume, labels.volumeId);
         });
     });

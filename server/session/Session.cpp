@@ -42,6 +42,9 @@ Session::Session(const std::shared_ptr<Connection>& connection, SessionContext& 
 }
 
 Session::~Session() {
+    // Its pyramid build stops unless another session waits for it too.
+    leavePyramid();  // PyramidHandlers.cpp
+    mContext.catalog.pyramidJobs().releaseAll(mClientId);
     if (mRegistered) {
         mContext.renderService.removeClient(mClientId);
         --mContext.metrics.sessions;

@@ -73,7 +73,9 @@ void Session::on(std::uint32_t seq, const protocol::CancelTask& m) {
         abandonUpload();
         return;
     }
-    if (mContext.renderService.cancelTask(mClientId, m.taskId) || cancelPacsTask(m.taskId)) return;
+    if (mContext.renderService.cancelTask(mClientId, m.taskId) || cancelPacsTask(m.taskId) ||
+        cancelPyramidTask(m.taskId))
+        return;
     sendError(seq, ErrorCode::NotFound,
               "no running task " + std::to_string(m.taskId) + " for this session", "task_id");
 }

@@ -16,6 +16,7 @@ target_sources(obscura_server PRIVATE
     session/MeasureHandlers.cpp
     session/OverlayHandlers.cpp
     session/PacsHandlers.cpp
+    session/PyramidHandlers.cpp
     session/PickRay.cpp
     session/PresetHandlers.cpp
     session/ProtocolMapping.cpp

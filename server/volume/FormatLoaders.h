@@ -10,8 +10,12 @@
 
 namespace obscura::loader {
 
-Result<Volume> loadRaw(const std::filesystem::path& path, const LoadLimits& limits);
-Result<Volume> loadNrrd(const std::filesystem::path& path, const LoadLimits& limits);
+// headerOnly: everything but the voxels (readVolumeHeader), after the same
+// checks of the header against the file.
+Result<Volume> loadRaw(const std::filesystem::path& path, const LoadLimits& limits,
+                       bool headerOnly = false);
+Result<Volume> loadNrrd(const std::filesystem::path& path, const LoadLimits& limits,
+                        bool headerOnly = false);
 Result<Volume> loadNifti(const std::filesystem::path& path, const LoadLimits& limits);
 Result<Volume> loadMetaImage(const std::filesystem::path& path, const LoadLimits& limits);
 // A directory of slices, or one file: then its series from the same directory.

@@ -91,7 +91,8 @@ enum class Encoding { Raw, Gzip, Ascii };
 
 }  // namespace
 
-Result<Volume> loadNrrd(const std::filesystem::path& path, const LoadLimits& limits) {
+Result<Volume> loadNrrd(const std::filesystem::path& path, const LoadLimits& limits,
+                        bool headerOnly) {
     const LoadContext ctx{"loadNrrd()", path, limits.root};
     HeaderReader reader(path);
     if (!reader.isOpen()) return ctx.error("cannot open file");
@@ -290,7 +291,12 @@ Result<Volume> loadNrrd(const std::filesystem::path& path, const LoadLimits& lim
     if (!size) return size.error();
 
     Result<Volume> volume = Error{};
-    if (encoding == Encoding::Raw) {
+    if (headerOnly) {
+        // The geometry the load would give, without reading a voxel.
+        volume = Volume();
+        volume->dims = layout.dims;
+        volume->type = storedTypeFor(layout.type);
+    } else if (encoding == Encoding::Raw) {
         if (byteSkip == -1) {
             // -1: the payload is the last bytes of the file.
             if (*size < *payload) {

@@ -161,7 +161,8 @@ Result<RawLayout> layoutFromName(const LoadContext& ctx, const std::filesystem::
 
 }  // namespace
 
-Result<Volume> loadRaw(const std::filesystem::path& path, const LoadLimits& limits) {
+Result<Volume> loadRaw(const std::filesystem::path& path, const LoadLimits& limits,
+                       bool headerOnly) {
     const LoadContext ctx{"loadRaw()", path, limits.root};
     auto size = fileSize(ctx, path);
     if (!size) return size.error();
@@ -176,7 +177,16 @@ Result<Volume> loadRaw(const std::filesystem::path& path, const LoadLimits& limi
     if (!payload) return payload.error();
 
     Result<Volume> volume = Error{};
-    if (hasGzipMagic(path)) {
+    if (headerOnly) {
+        // The geometry the load would give, without reading a voxel (a
+        // gzip file's size is checked only when it is inflated).
+        if (!hasGzipMagic(path) && *size != l.headerBytes + *payload)
+            return ctx.error("file has " + std::to_string(*size) + " bytes, the layout needs " +
+                             std::to_string(l.headerBytes + *payload));
+        volume = Volume();
+        volume->dims = l.disk.dims;
+        volume->type = storedTypeFor(l.disk.type);
+    } else if (hasGzipMagic(path)) {
         auto stream = InflateStream::open(ctx, path, 0);
         if (!stream) return stream.error();
         const std::uint64_t canHold = bytesAfter(maxInflatedBytes(*size), l.headerBytes);

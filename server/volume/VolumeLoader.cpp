@@ -60,6 +60,15 @@ Result<Volume> loadVolume(const std::filesystem::path& path, const LoadLimits& l
                      "'); supported: " + supportedVolumeFormats());
 }
 
+Result<Volume> readVolumeHeader(const std::filesystem::path& path, const LoadLimits& limits) {
+    const std::string name = path.filename().string();
+    const auto is = [&](const char* suffix) { return endsWithNoCase(name, suffix); };
+    if (is(".nrrd") || is(".nhdr")) return loader::loadNrrd(path, limits, /*headerOnly=*/true);
+    if (is(".raw") || is(".raw.gz")) return loader::loadRaw(path, limits, /*headerOnly=*/true);
+    const loader::LoadContext ctx{"readVolumeHeader()", path, limits.root};
+    return ctx.error("only raw and NRRD headers are read without their voxels");
+}
+
 std::string supportedVolumeFormats() {
     return "raw (name_WxHxD_type.raw[.gz] or .raw + .raw.json sidecar), NRRD (.nrrd, .nhdr), "
            "NIfTI-1 (.nii, .nii.gz, .hdr/.img), MetaImage (.mhd, .mha), DICOM (.dcm or a "

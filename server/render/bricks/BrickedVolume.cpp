@@ -61,8 +61,15 @@ Result<Volume> BrickedVolume::assembleLevel(int level) const {
     }
     // Stretched to level 0's box (a level of odd-sized parents reaches past
     // it by less than one of its voxels).
-    volume.spacing = spacing() * glm::dvec3(g.levels.front().dims) / glm::dvec3(l.dims);
-    volume.modality = "synthetic";
+    const glm::dvec3 stretch = glm::dvec3(g.levels.front().dims) / glm::dvec3(l.dims);
+    volume.spacing = spacing() * stretch;
+    // Its voxel 0's centre, in level-0 indices: the two boxes share the
+    // corner at index -0.5.
+    const glm::dvec3 firstCentre = 0.5 * stretch - 0.5;
+    volume.origin = mPlacement.origin + mPlacement.direction * (spacing() * firstCentre);
+    volume.direction = mPlacement.direction;
+    volume.name = mPlacement.name;
+    volume.modality = mPlacement.modality;
     std::vector<std::byte> brick(g.brickBytes());
     const int n = g.interior();
     const int b = g.brickSize;

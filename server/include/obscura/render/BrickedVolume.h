@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cstddef>
 #include <memory>
+#include <string>
 
 #include <glm/glm.hpp>
 
@@ -26,6 +27,16 @@ struct BrickedRenderOptions {
     int loaderThreads = 2;      // bricks decompressed in the background
 };
 
+// Where level 0 lies in patient space and what it shows, from the source
+// file's header (the pyramid file stores the spacing alone): the proxy
+// carries it as a whole load of the file would.
+struct VolumePlacement {
+    glm::dvec3 origin{0.0};     // patient position of level 0's voxel (0, 0, 0), mm
+    glm::dmat3 direction{1.0};  // as Volume::direction
+    std::string name;
+    std::string modality;
+};
+
 class BrickedVolume {
   public:
     BrickedVolume(std::shared_ptr<const PyramidFile> file, std::size_t cpuCacheBytes);
@@ -39,6 +50,10 @@ class BrickedVolume {
     glm::dvec3 spacing() const { return mFile->header().spacing; }
     // mm per voxel of `level`: 2^level voxels of level 0.
     glm::dvec3 levelSpacing(int level) const;
+
+    // Call before makeProxy and before sharing the volume.
+    void setPlacement(VolumePlacement placement) { mPlacement = std::move(placement); }
+    const VolumePlacement& placement() const { return mPlacement; }
 
     // The finest level with at most `maxEdge` voxels per axis and `maxBytes`
     // bytes, for a proxy volume; -1 when not even the coarsest fits.
@@ -57,6 +72,7 @@ class BrickedVolume {
     std::shared_ptr<const PyramidFile> mFile;
     std::unique_ptr<BrickCache> mCache;
     ValueRange mRange;
+    VolumePlacement mPlacement;
     std::atomic<int> mProxyLevel{-1};
 };
 

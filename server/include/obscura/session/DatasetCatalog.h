@@ -10,6 +10,7 @@
 // opened, and are removed when their session ends or their time is up.
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "obscura/protocol/Types.h"
+#include "obscura/util/BackgroundJobs.h"
 #include "obscura/util/Result.h"
 #include "obscura/volume/Volume.h"
 #include "obscura/volume/VolumeLoader.h"
@@ -37,6 +39,8 @@ struct LoadedDataset {
     // Large volumes (docs/large-volumes.md): drawn from their brick pyramid;
     // `volume` is then the proxy (a coarser level in one texture).
     std::shared_ptr<BrickedVolume> bricked;
+    // Why its pyramid was rebuilt (a damaged cache file); empty if it was not.
+    std::string warning;
 };
 
 // When data files open bricked (docs/large-volumes.md): raw and NRRD files
@@ -48,6 +52,9 @@ struct BrickingOptions {
     std::filesystem::path cacheDir;
     std::size_t proxyBytes = std::size_t{256} << 20;     // the proxy volume's most bytes
     std::size_t cpuCacheBytes = std::size_t{512} << 20;  // decompressed bricks in RAM
+    // Pyramid builds run as background jobs (openInBackground): one at a
+    // time, a few waiting.
+    BackgroundJobsOptions jobs{1, 4, 64, {}};
 };
 
 class DatasetCatalog {
@@ -60,7 +67,29 @@ class DatasetCatalog {
                             std::uint64_t maxVolumeBytes = LoadLimits{}.maxBytes);
 
     // Large data files open bricked (call before the first open).
-    void setBricking(BrickingOptions options) { mBricking = std::move(options); }
+    void setBricking(BrickingOptions options);
+
+    // --- Pyramids built in the background (docs/large-volumes.md) ---------
+    // When open() would build or verify a pyramid (a large file not loaded
+    // yet): the id of the background job that loads it, with `owner`'s
+    // interest (a job already running for this file is joined, never
+    // started twice), or the refusal of a full job queue. nullopt: open()
+    // returns without that work. Once the job is Done, open() returns the
+    // dataset at once. Blocking (reads the header): call it off the I/O
+    // threads.
+    // `onProgress` hears every step of the job's progress (on its thread;
+    // keep it short) until the job ends or stopWatchingPyramid(owner, id);
+    // an owner listens to one job at a time.
+    using PyramidProgress =
+        std::function<void(std::uint32_t taskId, double fraction, const std::string& stage)>;
+    std::optional<Result<std::uint32_t>> openInBackground(const std::string& id,
+                                                          const std::string& requester,
+                                                          BackgroundJobs::Owner owner,
+                                                          PyramidProgress onProgress = {});
+    void stopWatchingPyramid(BackgroundJobs::Owner owner, std::uint32_t taskId);
+    // The jobs' progress (JobStatus::fraction, message), release (the job
+    // stops when no owner waits for it) and counts.
+    BackgroundJobs& pyramidJobs() { return *mPyramidJobs; }
 
     // Every entry `requester` may see, with its real dims, type and value
     // range. An entry never opened is loaded once to describe it (blocking;
@@ -115,12 +144,28 @@ class DatasetCatalog {
     // The key of `id` in the maps below: uploads are keyed per owner.
     static std::string keyOf(const std::string& id, const std::string& requester);
     std::optional<std::string> sourceOf(const std::string& key) const;
+    // What a background pyramid build reports to and is stopped by.
+    struct BuildHooks {
+        std::function<void(double fraction, const std::string& stage)> progress;
+        const CancelToken* cancel = nullptr;
+    };
     // Never throws: allocation failures become errors.
-    Result<LoadedDataset> load(const std::string& id, const std::string& source) const;
+    Result<LoadedDataset> load(const std::string& id, const std::string& source,
+                               const BuildHooks* hooks = nullptr) const;
     // A raw/NRRD data file above the bricking threshold, opened bricked;
     // nullopt when it is not one (it loads whole).
     std::optional<Result<LoadedDataset>> loadBricked(const std::string& id,
-                                                     const std::string& source) const;
+                                                     const std::string& source,
+                                                     const BuildHooks* hooks) const;
+    // Every listener of the job for `jobKey` hears of its progress.
+    void notifyPyramid(const std::string& jobKey, std::uint32_t taskId, double fraction,
+                       const std::string& stage) const;
+    // The header of a data file that opens bricked (its geometry as the
+    // whole-volume loader reads it); nullopt when it loads whole.
+    std::optional<Volume> brickedHeader(const std::string& id, const std::string& source) const;
+    // Keeps a loaded dataset (as open() does); returns what open() returns.
+    Result<LoadedDataset> remember(const std::string& key, const std::string& id,
+                                   LoadedDataset loaded);
     // Catalog files may name data files inside dataDir; uploads none.
     LoadLimits limitsFor(const std::string& id, const std::string& source) const;
     // mMutex held: forgets the upload `key` and returns its directory.
@@ -137,6 +182,13 @@ class DatasetCatalog {
     std::map<std::string, UploadRecord> mUploads;              // by key
     std::map<std::string, std::uint64_t> mUploadBytesByOwner;  // stored + reserved
     std::uint64_t mUploadBytesTotal = 0;
+    struct PyramidListener {
+        std::string jobKey;
+        std::uint32_t taskId = 0;
+        PyramidProgress progress;
+    };
+    std::map<BackgroundJobs::Owner, PyramidListener> mPyramidListeners;
+    std::unique_ptr<BackgroundJobs> mPyramidJobs;
 };
 
 // The catalog entry of a volume; with `histogramBins` > 0 also its histogram.

@@ -250,6 +250,25 @@ class Session : public std::enable_shared_from_this<Session>,
         ScreenshotAnnotations annotations;
     };
     std::optional<PendingAnnotation> mPendingAnnotation;
+
+    // --- Large datasets whose pyramid builds in the background (issue 17;
+    // PyramidHandlers.cpp, docs/large-volumes.md) ---------------------------
+    // open_dataset of a file whose pyramid must be built or verified: waits
+    // for the catalog's job `taskId`, sending its progress, then shows it.
+    struct PyramidWait;
+    void waitForPyramid(std::uint32_t seq, const std::string& datasetId,
+                        const std::string& labelsId, Result<std::uint32_t> taskId);
+    void pollPyramid(std::uint32_t taskId);
+    // The catalog's job tells it every step (posted to the strand).
+    DatasetCatalog::PyramidProgress pyramidListener();
+    void pyramidProgress(std::uint32_t taskId, double fraction, const std::string& stage);
+    void pyramidReady(std::uint32_t seq, const std::string& datasetId, const std::string& labelsId,
+                      std::uint32_t taskId);
+    // cancel_task of the job this session waits for; false: not that task.
+    bool cancelPyramidTask(std::uint32_t taskId);
+    // The session stops waiting (a new open_dataset, its end).
+    void leavePyramid();
+    std::shared_ptr<PyramidWait> mPyramidWait;  // null: waits for no pyramid
 };
 
 }  // namespace obscura

@@ -38,6 +38,11 @@ struct LoadLimits {
 // data (.vti). Errors name the file and the problem.
 Result<Volume> loadVolume(const std::filesystem::path& path, const LoadLimits& limits = {});
 
+// Raw and NRRD files: the volume loadVolume() would give (dims, stored type,
+// spacing, origin, direction, name, modality) without its voxels, read from
+// the header alone, after the same checks. Other formats: an error.
+Result<Volume> readVolumeHeader(const std::filesystem::path& path, const LoadLimits& limits = {});
+
 // Comma-separated list of the supported formats, for usage messages.
 std::string supportedVolumeFormats();
 
