@@ -256,3 +256,20 @@ add_test(NAME LinkStatsGLTest.GetStatsReportsTheLinkEstimateAndTheChoice
             --gtest_filter=LinkStatsGLTest.GetStatsReportsTheLinkEstimateAndTheChoice)
 set_tests_properties(LinkStatsGLTest.GetStatsReportsTheLinkEstimateAndTheChoice PROPERTIES
     TIMEOUT 120)
+
+# Large datasets through the server (issue 17, docs/large-volumes.md): the
+# header's geometry, the pyramid built as a background job with progress,
+# shared, cancellable, and rebuilt when its cache file is damaged.
+add_executable(obscura_bricked_server_tests server/BrickedServerGLTest.cpp server/ServerProcess.cpp)
+target_link_libraries(obscura_bricked_server_tests PRIVATE obscura_client obscura_warnings
+    GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(obscura_bricked_server_tests PRIVATE
+    OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
+add_dependencies(obscura_bricked_server_tests obscura-server)
+foreach(test AnAnisotropicNrrdOpensBrickedWithTheBoxAndImageOfTheWholeLoad
+        ThePyramidBuildsInTheBackgroundWithProgressSharedAndCancellable
+        ADamagedCacheFileIsRebuiltWithAWarning)
+    add_test(NAME BrickedServerGLTest.${test}
+        COMMAND obscura_bricked_server_tests --gtest_filter=BrickedServerGLTest.${test})
+    set_tests_properties(BrickedServerGLTest.${test} PROPERTIES TIMEOUT 180)
+endforeach()

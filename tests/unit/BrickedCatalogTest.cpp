@@ -3,13 +3,19 @@
 // the dataset's real size; files below it load whole as before.
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "obscura/render/BrickedVolume.h"
 #include "obscura/session/DatasetCatalog.h"
+#include "obscura/volume/VolumeGeometry.h"
 
 namespace obscura {
 namespace {
@@ -60,6 +66,102 @@ TEST_F(BrickedCatalogTest, SmallFilesAndDisabledBrickingLoadWhole) {
         EXPECT_FALSE(loaded->bricked) << threshold;
         EXPECT_EQ(loaded->volume->dims, glm::ivec3(130, 70, 40));
     }
+}
+
+// 130x70x40 uint16 (728 000 bytes), anisotropic and oblique, in RAS (the
+// loader flips it to LPS), with an origin.
+void writeAnisotropicNrrd(const std::filesystem::path& path) {
+    std::ofstream out(path, std::ios::binary);
+    out << "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 130 70 40\nencoding: raw\n"
+           "endian: little\nspace: right-anterior-superior\n"
+           "space directions: (0.5,0,0) (0,0.6,0.8) (0,-2,1.5)\n"
+           "space origin: (10,-20,30)\n\n";
+    for (int z = 0; z < 40; ++z)
+        for (int y = 0; y < 70; ++y)
+            for (int x = 0; x < 130; ++x) {
+                const auto v = static_cast<std::uint16_t>(100 + 7 * x + 3 * y + 11 * z);
+                out.put(static_cast<char>(v & 0xff)).put(static_cast<char>(v >> 8));
+            }
+}
+
+TEST_F(BrickedCatalogTest, ABrickedNrrdKeepsItsHeadersGeometry) {
+    writeAnisotropicNrrd(dir / "data" / "oblique.nrrd");
+    DatasetCatalog whole(dir / "data", dir / "uploads");
+    DatasetCatalog bricked(dir / "data", dir / "uploads");
+    auto options = bricking(100000);
+    options.proxyBytes = 200000;  // level 1 (65x35x20 uint16, 182 000 bytes)
+    bricked.setBricking(options);
+    auto a = whole.open("oblique.nrrd");
+    auto b = bricked.open("oblique.nrrd");
+    ASSERT_TRUE(a && b) << a.message() << b.message();
+    ASSERT_FALSE(a->bricked);
+    ASSERT_TRUE(b->bricked);
+    EXPECT_EQ(b->bricked->proxyLevel(), 1);
+    // The dataset as clients see it.
+    EXPECT_EQ(b->info.dims, a->info.dims);
+    for (int i = 0; i < 3; ++i)
+        EXPECT_NEAR(b->info.spacing[static_cast<std::size_t>(i)],
+                    a->info.spacing[static_cast<std::size_t>(i)], 1e-12);
+    EXPECT_NEAR(a->info.spacing[2], 2.5, 1e-12);
+    EXPECT_EQ(b->info.name, a->info.name);
+    EXPECT_EQ(b->info.modality, a->info.modality);
+    // The pyramid stores level 0's spacing.
+    EXPECT_EQ(b->bricked->spacing(), a->volume->spacing);
+    // The proxy covers the same box in patient space.
+    auto ga = VolumeGeometry::of(*a->volume);
+    auto gb = VolumeGeometry::of(*b->volume);
+    ASSERT_TRUE(ga && gb);
+    const auto ca = ga->corners();
+    const auto cb = gb->corners();
+    for (std::size_t i = 0; i < ca.size(); ++i)
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(cb[i][c], ca[i][c], 1e-9) << i << " " << c;
+    EXPECT_NEAR(glm::length(gb->centre() - ga->centre()), 0.0, 1e-9);
+}
+
+TEST_F(BrickedCatalogTest, AListingDescribesLargeFilesWithoutBuildingTheirPyramid) {
+    DatasetCatalog catalog(dir / "data", dir / "uploads");
+    catalog.setBricking(bricking(100000));
+    bool listed = false;
+    for (const auto& d : catalog.list())
+        if (d.id == "ramp_130x70x40_uint8.raw") {
+            listed = true;
+            EXPECT_EQ(d.dims, (std::array<std::uint32_t, 3>{130, 70, 40}));
+            EXPECT_EQ(d.voxelType, "uint8");
+        }
+    EXPECT_TRUE(listed);
+    EXPECT_FALSE(std::filesystem::exists(dir / "pyramids") &&
+                 !std::filesystem::is_empty(dir / "pyramids"));
+}
+
+TEST_F(BrickedCatalogTest, TwoOwnersOpeningInTheBackgroundShareOneJob) {
+    DatasetCatalog catalog(dir / "data", dir / "uploads");
+    catalog.setBricking(bricking(100000));
+    std::vector<double> heard;
+    std::mutex heardMutex;
+    auto a = catalog.openInBackground("ramp_130x70x40_uint8.raw", "", 1,
+                                      [&](std::uint32_t, double f, const std::string&) {
+                                          std::lock_guard lock(heardMutex);
+                                          heard.push_back(f);
+                                      });
+    auto b = catalog.openInBackground("ramp_130x70x40_uint8.raw", "", 2);
+    ASSERT_TRUE(a && b);
+    ASSERT_TRUE(*a && *b) << a->message() << b->message();
+    EXPECT_EQ(**a, **b);
+    ASSERT_TRUE(catalog.pyramidJobs().waitFinished(**a, std::chrono::seconds(60)));
+    EXPECT_EQ(catalog.pyramidJobs().status(**a)->state, JobStatus::State::Done);
+    {
+        std::lock_guard lock(heardMutex);
+        ASSERT_FALSE(heard.empty());
+        EXPECT_TRUE(std::is_sorted(heard.begin(), heard.end()));
+        EXPECT_DOUBLE_EQ(heard.back(), 1.0);
+    }
+    // Loaded now: open() returns it, and no second job starts.
+    EXPECT_FALSE(catalog.openInBackground("ramp_130x70x40_uint8.raw", "", 3));
+    auto loaded = catalog.open("ramp_130x70x40_uint8.raw");
+    ASSERT_TRUE(loaded) << loaded.message();
+    EXPECT_TRUE(loaded->bricked);
+    // Small files and demos never go to the background.
+    EXPECT_FALSE(catalog.openInBackground("demo:phantom", "", 1));
 }
 
 }  // namespace

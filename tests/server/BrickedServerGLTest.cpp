@@ -1,0 +1,367 @@
+// Large datasets through a real obscura-server (issue 17,
+// docs/large-volumes.md "In the server"): NRRD files above a small
+// `bricked_threshold_mb` open bricked. They keep the physical box of their
+// header (against the same file opened whole); their pyramid is built as a
+// background job whose progress reaches the client that opened it, shared
+// by a second client, cancellable; a damaged cache file is rebuilt with a
+// warning.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "ServerProcess.h"
+#include "SessionTestSupport.h"
+#include "TempConfig.h"
+#include "obscura/client/Client.h"
+
+namespace obscura {
+namespace {
+
+using namespace std::chrono_literals;
+using client::Client;
+using client::ReceivedFrame;
+namespace p = protocol;
+using test::SESSION_TIMEOUT;
+
+constexpr int VIEW = 96;
+
+class BrickedServerGLTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir = std::filesystem::temp_directory_path() /
+              ("obscura-bricked-server-" + std::to_string(::getpid()));
+        std::filesystem::remove_all(dir);
+        std::filesystem::create_directories(dir / "data");
+    }
+    void TearDown() override { std::filesystem::remove_all(dir); }
+
+    // A uint16 NRRD with the given spacing; smooth values (a ramp plus a
+    // slow wave), so a coarser pyramid level draws nearly the same image.
+    struct Dims {
+        int x, y, z;
+    };
+    struct Spacing {
+        double x, y, z;
+    };
+    void writeNrrd(const std::string& name, Dims d, Spacing spacing) const {
+        std::ofstream out(dir / "data" / name, std::ios::binary);
+        out << "NRRD0004\ntype: uint16\ndimension: 3\nsizes: " << d.x << ' ' << d.y << ' ' << d.z
+            << "\nencoding: raw\nendian: little\nspace: left-posterior-superior\n"
+            << "space directions: (" << spacing.x << ",0,0) (0," << spacing.y << ",0) (0,0,"
+            << spacing.z << ")\nspace origin: (-30,12,100)\n\n";
+        std::vector<char> slice(static_cast<std::size_t>(d.x) * d.y * 2);
+        for (int z = 0; z < d.z; ++z) {
+            for (int y = 0; y < d.y; ++y)
+                for (int x = 0; x < d.x; ++x) {
+                    const double f = static_cast<double>(x) / d.x + static_cast<double>(y) / d.y +
+                                     static_cast<double>(z) / d.z;
+                    const auto v = static_cast<std::uint16_t>(
+                        200.0 + 1000.0 * f + 300.0 * std::sin(6.0 * static_cast<double>(z) / d.z));
+                    const std::size_t i = (static_cast<std::size_t>(y) * d.x + x) * 2;
+                    slice[i] = static_cast<char>(v & 0xff);
+                    slice[i + 1] = static_cast<char>(v >> 8);
+                }
+            out.write(slice.data(), static_cast<std::streamsize>(slice.size()));
+        }
+    }
+
+    // A server on the data directory; bricked above 1 MB unless `whole`.
+    std::unique_ptr<test::ServerProcess> startServer(bool whole) {
+        config = std::make_unique<test::TempConfig>(
+            nlohmann::json{{"bricked_threshold_mb", whole ? 0 : 1},
+                           {"pyramid_cache_dir", (dir / "pyramids").string()}});
+        auto server = std::make_unique<test::ServerProcess>(std::vector<std::string>{
+            "--data", (dir / "data").string(), "--config", config->path()});
+        EXPECT_TRUE(server->ok());
+        return server;
+    }
+
+    std::vector<std::filesystem::path> cacheFiles(const std::string& extension) const {
+        std::vector<std::filesystem::path> out;
+        std::error_code ec;
+        for (const auto& e : std::filesystem::directory_iterator(dir / "pyramids", ec))
+            if (e.path().extension() == extension) out.push_back(e.path());
+        return out;
+    }
+
+    std::filesystem::path dir;
+    std::unique_ptr<test::TempConfig> config;
+};
+
+// What an open_dataset brought: task progress in order, then the dataset.
+struct Opened {
+    std::vector<p::Progress> progress;  // task_id != 0
+    std::optional<p::DatasetOpened> dataset;
+    std::optional<p::ErrorMessage> error;
+};
+
+Opened readOpen(Client& c, std::chrono::milliseconds timeout = SESSION_TIMEOUT,
+                bool stopAtFirstProgress = false) {
+    Opened seen;
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+        auto item = c.receive(100ms);
+        if (!item) continue;
+        if (auto* frame = std::get_if<ReceivedFrame>(&*item)) {
+            c.send(p::FrameAck{0, frame->header.frameId});
+            continue;
+        }
+        auto* m = std::get_if<p::ServerMessage>(&*item);
+        if (!m) continue;
+        if (auto* pr = std::get_if<p::Progress>(m); pr && pr->taskId != 0) {
+            seen.progress.push_back(*pr);
+            if (stopAtFirstProgress || pr->message == "cancelled") return seen;
+        } else if (auto* d = std::get_if<p::DatasetOpened>(m)) {
+            seen.dataset = *d;
+            return seen;
+        } else if (auto* e = std::get_if<p::ErrorMessage>(m)) {
+            seen.error = *e;
+            return seen;
+        }
+    }
+    return seen;
+}
+
+// Emission-absorption through a semi-transparent TF (every voxel shows, so
+// the silhouette is the box), raw pixels, a VIEW^2 viewport, a fixed
+// camera: the first final frame, or empty.
+std::vector<std::uint8_t> finalFrame(Client& c) {
+    p::SetMethod method;
+    method.name = "emission-absorption";
+    c.send(method);
+    p::SetTransferFunction tf;
+    tf.points = {{0.0, {1.0, 0.6, 0.2, 0.03}}, {1.0, {0.2, 0.6, 1.0, 0.06}}};
+    c.send(tf);
+    c.send(p::SetQuality{0, 1.0, 1.0, p::Encoding::Raw, 85});
+    // The same camera for both loads, far enough to see the whole box.
+    c.send(test::orbit(30.0, 20.0, 330.0));
+    const std::uint32_t seq = c.send(p::SetViewport{0, VIEW, VIEW});
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    while (std::chrono::steady_clock::now() < deadline) {
+        auto frame = test::nextAckedFrame(c);
+        if (!frame) break;
+        if ((frame->header.flags & p::FRAME_FINAL) && frame->header.inputSeq >= seq)
+            return frame->payload;
+    }
+    return {};
+}
+
+// Pixels that differ from the top-left corner's (the background): their
+// bounding box as x0, y0, x1, y1 (inclusive).
+std::array<int, 4> silhouette(const std::vector<std::uint8_t>& rgba) {
+    std::array<int, 4> box{VIEW, VIEW, -1, -1};
+    for (int y = 0; y < VIEW; ++y)
+        for (int x = 0; x < VIEW; ++x) {
+            int diff = 0;
+            for (int k = 0; k < 3; ++k)
+                diff = std::max(diff, std::abs(int(rgba[(y * VIEW + x) * 4 + k]) - int(rgba[k])));
+            if (diff <= 6) continue;
+            box = {std::min(box[0], x), std::min(box[1], y), std::max(box[2], x),
+                   std::max(box[3], y)};
+        }
+    return box;
+}
+
+struct Shown {
+    p::DatasetOpened dataset;
+    std::vector<std::uint8_t> pixels;
+    std::size_t progressMessages = 0;
+};
+
+Shown openAndDraw(const test::ServerProcess& server, const std::string& id) {
+    Shown shown;
+    auto c = test::connectTo(server);
+    EXPECT_TRUE(c->handshake().ok());
+    c->send(p::OpenDataset{0, id});
+    Opened opened = readOpen(*c);
+    EXPECT_TRUE(opened.dataset.has_value()) << (opened.error ? opened.error->message : "timeout");
+    if (!opened.dataset) return shown;
+    shown.dataset = *opened.dataset;
+    shown.progressMessages = opened.progress.size();
+    shown.pixels = finalFrame(*c);
+    return shown;
+}
+
+TEST_F(BrickedServerGLTest, AnAnisotropicNrrdOpensBrickedWithTheBoxAndImageOfTheWholeLoad) {
+    // 128x128x40 uint16 (1.3 MB, above the 1 MB threshold), voxels
+    // 0.6 x 0.6 x 3 mm: a box 77 x 77 x 120 mm.
+    writeNrrd("aniso.nrrd", {128, 128, 40}, {0.6, 0.6, 3.0});
+    Shown whole, bricked;
+    {
+        auto server = startServer(/*whole=*/true);
+        whole = openAndDraw(*server, "aniso.nrrd");
+    }
+    {
+        auto server = startServer(/*whole=*/false);
+        bricked = openAndDraw(*server, "aniso.nrrd");
+    }
+    ASSERT_EQ(whole.pixels.size(), std::size_t{VIEW} * VIEW * 4);
+    ASSERT_EQ(bricked.pixels.size(), whole.pixels.size());
+    EXPECT_EQ(whole.progressMessages, 0u);
+    EXPECT_GT(bricked.progressMessages, 0u);  // it did open bricked
+    const p::DatasetInfo& a = whole.dataset.dataset;
+    const p::DatasetInfo& b = bricked.dataset.dataset;
+    EXPECT_EQ(b.dims, a.dims);
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(b.spacing[i], a.spacing[i], 1e-9) << i;
+    EXPECT_NEAR(a.spacing[2], 3.0, 1e-9);
+    EXPECT_EQ(b.name, a.name);
+    EXPECT_EQ(b.modality, a.modality);
+    ASSERT_TRUE(a.valueRange && b.valueRange);
+    EXPECT_EQ(*b.valueRange, *a.valueRange);
+    ASSERT_TRUE(whole.dataset.patientToWorld && bricked.dataset.patientToWorld);
+    for (std::size_t i = 0; i < 9; ++i)
+        EXPECT_NEAR((*bricked.dataset.patientToWorld)[i], (*whole.dataset.patientToWorld)[i], 1e-9);
+
+    // The same box on screen (the silhouette within a pixel) and the same
+    // image: mean difference at most 2 of 255 per channel, none above 40
+    // (the bricked frame may draw a coarser level, whose box-filtered
+    // voxels shift edges by a fraction of a pixel).
+    if (const char* dump = std::getenv("OBSCURA_TEST_DUMP")) {
+        for (const auto* shot : {&whole, &bricked}) {
+            std::ofstream ppm(std::string(dump) + (shot == &whole ? "-whole.ppm" : "-bricked.ppm"));
+            ppm << "P6 " << VIEW << ' ' << VIEW << " 255\n";
+            for (std::size_t i = 0; i < shot->pixels.size(); ++i)
+                if (i % 4 != 3) ppm.put(static_cast<char>(shot->pixels[i]));
+        }
+    }
+    const auto boxA = silhouette(whole.pixels);
+    const auto boxB = silhouette(bricked.pixels);
+    EXPECT_GT(boxA[2] - boxA[0], VIEW / 4);
+    for (std::size_t i = 0; i < 4; ++i) EXPECT_LE(std::abs(boxB[i] - boxA[i]), 1) << i;
+    double sum = 0.0;
+    int worst = 0;
+    for (std::size_t i = 0; i < whole.pixels.size(); ++i) {
+        if (i % 4 == 3) continue;
+        const int d = std::abs(int(whole.pixels[i]) - int(bricked.pixels[i]));
+        sum += d;
+        worst = std::max(worst, d);
+    }
+    const double mean = sum / (static_cast<double>(VIEW) * VIEW * 3);
+    EXPECT_LE(mean, 2.0);
+    EXPECT_LE(worst, 40);
+    std::printf("silhouette whole %d %d %d %d, bricked %d %d %d %d; difference mean %.3f max %d\n",
+                boxA[0], boxA[1], boxA[2], boxA[3], boxB[0], boxB[1], boxB[2], boxB[3], mean,
+                worst);
+}
+
+TEST_F(BrickedServerGLTest, ThePyramidBuildsInTheBackgroundWithProgressSharedAndCancellable) {
+    // 128x128x256 uint16 (8.4 MB): 5 slabs of level 0, more of the others.
+    writeNrrd("big.nrrd", {128, 128, 256}, {0.8, 0.8, 1.0});
+    writeNrrd("other.nrrd", {128, 128, 64}, {1.0, 1.0, 1.0});
+    auto server = startServer(false);
+    auto a = test::connectTo(*server);
+    auto b = test::connectTo(*server);
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(a->handshake().ok() && b->handshake().ok() && c->handshake().ok());
+    // a and b open the same file at once: one job; c's file waits behind it
+    // (one build at a time) and c cancels it.
+    const std::uint32_t seqA = a->send(p::OpenDataset{0, "big.nrrd"});
+    b->send(p::OpenDataset{0, "big.nrrd"});
+    c->send(p::OpenDataset{0, "other.nrrd"});
+    Opened first = readOpen(*c, SESSION_TIMEOUT, /*stopAtFirstProgress=*/true);
+    ASSERT_EQ(first.progress.size(), 1u);
+    c->send(p::CancelTask{0, first.progress[0].taskId});
+
+    Opened openedA = readOpen(*a);
+    Opened openedB = readOpen(*b);
+    ASSERT_TRUE(openedA.dataset) << (openedA.error ? openedA.error->message : "timeout");
+    ASSERT_TRUE(openedB.dataset) << (openedB.error ? openedB.error->message : "timeout");
+    // Progress: one task, the open's seq, rising, some steps between 0 and
+    // 1 with the bytes done, ending at 1 before dataset_opened.
+    ASSERT_GE(openedA.progress.size(), 3u);
+    int between = 0;
+    for (std::size_t i = 0; i < openedA.progress.size(); ++i) {
+        const p::Progress& pr = openedA.progress[i];
+        EXPECT_EQ(pr.taskId, openedA.progress[0].taskId);
+        EXPECT_EQ(pr.seq, seqA);
+        if (i > 0) {
+            EXPECT_GE(pr.fraction, openedA.progress[i - 1].fraction) << i;
+        }
+        if (pr.fraction > 0.0 && pr.fraction < 1.0) {
+            ++between;
+            if (pr.message.find("building") != std::string::npos) {
+                EXPECT_NE(pr.message.find(" of 8.4 MB"), std::string::npos) << pr.message;
+            }
+        }
+    }
+    EXPECT_GE(between, 2);
+    EXPECT_DOUBLE_EQ(openedA.progress.back().fraction, 1.0);
+    EXPECT_EQ(openedA.progress.back().message, "pyramid: ready");
+    // b waited on a's build.
+    ASSERT_FALSE(openedB.progress.empty());
+    EXPECT_EQ(openedB.progress.back().taskId, openedA.progress[0].taskId);
+    EXPECT_EQ(openedA.dataset->dataset.dims, (std::array<std::uint32_t, 3>{128, 128, 256}));
+
+    // Then frames.
+    EXPECT_FALSE(finalFrame(*a).empty());
+    EXPECT_TRUE(test::nextAckedFrame(*b).has_value());
+
+    // c: a last progress "cancelled", no dataset; its session goes on.
+    Opened cancelled = readOpen(*c, 10s);
+    ASSERT_FALSE(cancelled.progress.empty());
+    EXPECT_EQ(cancelled.progress.back().message, "cancelled");
+    EXPECT_DOUBLE_EQ(cancelled.progress.back().fraction, 1.0);
+    EXPECT_FALSE(cancelled.dataset);
+    c->send(p::OpenDataset{0, "demo:phantom:32"});
+    EXPECT_TRUE(readOpen(*c).dataset.has_value());
+    // One pyramid built (the cancelled one never started), nothing partial.
+    EXPECT_EQ(cacheFiles(".obpyr").size(), 1u);
+    EXPECT_TRUE(cacheFiles(".part").empty());
+}
+
+TEST_F(BrickedServerGLTest, ADamagedCacheFileIsRebuiltWithAWarning) {
+    writeNrrd("aniso.nrrd", {128, 128, 40}, {0.6, 0.6, 3.0});
+    std::uintmax_t builtBytes = 0;
+    {
+        auto server = startServer(false);
+        EXPECT_FALSE(openAndDraw(*server, "aniso.nrrd").pixels.empty());
+        ASSERT_EQ(cacheFiles(".obpyr").size(), 1u);
+        builtBytes = std::filesystem::file_size(cacheFiles(".obpyr")[0]);
+    }
+    {
+        // Intact: opened from the cache, no rebuild.
+        auto server = startServer(false);
+        auto c = test::connectTo(*server);
+        ASSERT_TRUE(c->handshake().ok());
+        c->send(p::OpenDataset{0, "aniso.nrrd"});
+        Opened opened = readOpen(*c);
+        ASSERT_TRUE(opened.dataset);
+        ASSERT_FALSE(opened.progress.empty());
+        EXPECT_EQ(opened.progress.back().message, "pyramid: ready");
+        for (const auto& pr : opened.progress)
+            EXPECT_EQ(pr.message.find("building"), std::string::npos) << pr.message;
+    }
+    // Bytes in the middle of the data overwritten.
+    {
+        std::fstream f(cacheFiles(".obpyr")[0], std::ios::in | std::ios::out | std::ios::binary);
+        f.seekp(static_cast<std::streamoff>(builtBytes / 2));
+        const std::string junk(64, '\x5a');
+        f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+    }
+    auto server = startServer(false);
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    c->send(p::OpenDataset{0, "aniso.nrrd"});
+    Opened opened = readOpen(*c);
+    ASSERT_TRUE(opened.dataset) << (opened.error ? opened.error->message : "timeout");
+    ASSERT_FALSE(opened.progress.empty());
+    const std::string& last = opened.progress.back().message;
+    EXPECT_NE(last.find("rebuilt"), std::string::npos) << last;
+    EXPECT_NE(last.find("damaged"), std::string::npos) << last;
+    EXPECT_FALSE(finalFrame(*c).empty());
+    EXPECT_EQ(std::filesystem::file_size(cacheFiles(".obpyr")[0]), builtBytes);
+}
+
+}  // namespace
+}  // namespace obscura
