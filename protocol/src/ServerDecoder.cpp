@@ -162,6 +162,15 @@ void decodeBody(ObjectReader& r, Stats& m) {
     m.encodeUs = r.u32("encode_us", 0, 0xFFFFFFFFu, 0);
     m.gpuMemoryBytes = r.unsignedInt("gpu_memory_bytes", 0, MAX_U64, 0);
     m.sessions = r.u32("sessions", 0, 0xFFFFFFFFu, 0);
+    if (r.has("bricks")) {
+        ObjectReader b = r.object("bricks");
+        BrickStats& x = m.bricks.emplace();
+        x.residentBytes = b.unsignedInt("resident_bytes", 0, MAX_U64, 0);
+        x.streamedTotal = b.unsignedInt("streamed_total", 0, MAX_U64, 0);
+        x.streamedPerSecond = b.number("streamed_per_second", 0.0, 1e12, 0.0);
+        x.hitRate = b.number("hit_rate", 0.0, 1.0, 0.0);
+        x.cpuCacheHitRate = b.number("cpu_cache_hit_rate", 0.0, 1.0, 0.0);
+    }
     if (r.has("session")) {
         ObjectReader s = r.object("session");
         SessionStats& t = m.session.emplace();

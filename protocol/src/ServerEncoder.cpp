@@ -90,6 +90,12 @@ void encodeBody(const Stats& m, json& j) {
     j["encode_us"] = m.encodeUs;
     j["gpu_memory_bytes"] = m.gpuMemoryBytes;
     j["sessions"] = m.sessions;
+    if (m.bricks)
+        j["bricks"] = {{"resident_bytes", m.bricks->residentBytes},
+                       {"streamed_total", m.bricks->streamedTotal},
+                       {"streamed_per_second", m.bricks->streamedPerSecond},
+                       {"hit_rate", m.bricks->hitRate},
+                       {"cpu_cache_hit_rate", m.bricks->cpuCacheHitRate}};
     if (!m.session) return;
     const SessionStats& t = *m.session;
     j["session"] = {

@@ -1,5 +1,7 @@
 #include "obscura/bricks/BrickCache.h"
 
+#include "obscura/util/BrickStreamStats.h"
+
 namespace obscura {
 
 BrickCache::BrickCache(std::shared_ptr<const PyramidFile> file, std::size_t budgetBytes)
@@ -18,10 +20,12 @@ Result<BrickData> BrickCache::brick(int level, glm::ivec3 brick) {
         std::lock_guard lock(mMutex);
         if (auto it = mIndex.find(index); it != mIndex.end()) {
             ++mHits;
+            BrickStreamStats::process().noteCpuLookup(true);
             mLru.splice(mLru.begin(), mLru, it->second);
             return it->second->data;
         }
         ++mMisses;
+        BrickStreamStats::process().noteCpuLookup(false);
     }
     auto data = std::make_shared<std::vector<std::byte>>(g.brickBytes());
     if (Status s = mFile->readBrick(index, *data); !s) return s.error();

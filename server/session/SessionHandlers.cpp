@@ -7,6 +7,7 @@
 #include "obscura/protocol/Handshake.h"
 #include "obscura/protocol/ServerCodec.h"
 #include "obscura/session/Session.h"
+#include "obscura/util/BrickStreamStats.h"
 
 namespace obscura {
 
@@ -64,6 +65,10 @@ void Session::on(std::uint32_t seq, const protocol::GetStats&) {
     stats.gpuMemoryBytes = x.gpuMemoryBytes;
     stats.sessions = static_cast<std::uint32_t>(x.sessions.load());
     stats.session = mContext.renderService.sessionStats(mClientId);
+    // Bricked volumes (docs/large-volumes.md "Statistics"), once one is drawn.
+    if (const auto b = BrickStreamStats::process().snapshot(); b.drawn)
+        stats.bricks = protocol::BrickStats{b.residentBytes, b.streamedTotal, b.streamedPerSecond,
+                                            b.hitRate(), b.cpuHitRate()};
     sendMessage(stats);
 }
 

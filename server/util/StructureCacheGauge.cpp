@@ -3,6 +3,8 @@
 #include <cctype>
 #include <sstream>
 
+#include "obscura/util/BrickStreamStats.h"
+
 namespace obscura {
 namespace {
 
@@ -36,6 +38,8 @@ std::string StructureCacheGauge::prometheusText() const {
            s.misses);
     metric("obscura_structure_cache_evictions_total", "Structures evicted under the budget.",
            "counter", s.evictions);
+    // The bricked renderer's share of GPU memory and its streaming.
+    out << BrickStreamStats::process().prometheusText();
     return out.str();
 }
 

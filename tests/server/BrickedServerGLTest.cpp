@@ -320,6 +320,66 @@ TEST_F(BrickedServerGLTest, ThePyramidBuildsInTheBackgroundWithProgressSharedAnd
     EXPECT_TRUE(cacheFiles(".part").empty());
 }
 
+// get_stats's `bricks` and its /metrics lines, the value after `name `.
+double metricValue(const std::string& body, const std::string& name) {
+    const auto at = body.find("\n" + name + " ");
+    if (at == std::string::npos) return -1.0;
+    return std::stod(body.substr(at + name.size() + 2));
+}
+
+std::optional<p::Stats> stats(Client& c) {
+    c.send(p::GetStats{});
+    auto reply = c.waitMessage("stats", SESSION_TIMEOUT);
+    if (!reply) return std::nullopt;
+    return std::get<p::Stats>(*reply);
+}
+
+TEST_F(BrickedServerGLTest, GetStatsAndMetricsReportTheBrickStream) {
+    writeNrrd("aniso.nrrd", {128, 128, 40}, {0.6, 0.6, 3.0});
+    {
+        // Nothing bricked drawn: no `bricks`.
+        auto server = startServer(true);
+        auto c = test::connectTo(*server);
+        ASSERT_TRUE(c->handshake().ok());
+        c->send(p::OpenDataset{0, "aniso.nrrd"});
+        ASSERT_TRUE(readOpen(*c).dataset);
+        ASSERT_FALSE(finalFrame(*c).empty());
+        auto s = stats(*c);
+        ASSERT_TRUE(s);
+        EXPECT_FALSE(s->bricks.has_value());
+    }
+    auto server = startServer(false);
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    c->send(p::OpenDataset{0, "aniso.nrrd"});
+    ASSERT_TRUE(readOpen(*c).dataset);
+    ASSERT_FALSE(finalFrame(*c).empty());
+    auto s = stats(*c);
+    ASSERT_TRUE(s && s->bricks);
+    const p::BrickStats& b = *s->bricks;
+    // 64^3 uint16 bricks: whole ones resident, some streamed (the
+    // coarsest level is uploaded with the pool, the rest on demand), the
+    // final frame's lookups all resident.
+    const std::uint64_t brickBytes = 64 * 64 * 64 * 2;
+    EXPECT_GT(b.residentBytes, 0u);
+    EXPECT_EQ(b.residentBytes % brickBytes, 0u);
+    EXPECT_GE(b.streamedTotal, 1u);
+    EXPECT_GT(b.streamedPerSecond, 0.0);
+    EXPECT_LE(b.streamedPerSecond, static_cast<double>(b.streamedTotal) / 5.0 + 1e-9);
+    EXPECT_GT(b.hitRate, 0.0);
+    EXPECT_LE(b.hitRate, 1.0);
+    EXPECT_GT(b.cpuCacheHitRate + 1.0, 1.0 - 1e-12);  // in [0, 1]
+    EXPECT_LE(b.cpuCacheHitRate, 1.0);
+    const auto metrics = test::httpGet(server->port(), "/metrics");
+    ASSERT_EQ(metrics.status, 200);
+    EXPECT_EQ(metricValue(metrics.body, "obscura_brick_resident_bytes"),
+              static_cast<double>(b.residentBytes));
+    EXPECT_EQ(metricValue(metrics.body, "obscura_bricks_streamed_total"),
+              static_cast<double>(b.streamedTotal));
+    EXPECT_GT(metricValue(metrics.body, "obscura_brick_lookups_total{result=\"hit\"}"), 0.0);
+    EXPECT_GE(metricValue(metrics.body, "obscura_brick_cache_reads_total{result=\"miss\"}"), 1.0);
+}
+
 TEST_F(BrickedServerGLTest, ADamagedCacheFileIsRebuiltWithAWarning) {
     writeNrrd("aniso.nrrd", {128, 128, 40}, {0.6, 0.6, 3.0});
     std::uintmax_t builtBytes = 0;

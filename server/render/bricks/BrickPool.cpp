@@ -5,6 +5,7 @@
 
 #include "bricked_page.glsl"
 #include "obscura/render/BrickedVolume.h"
+#include "obscura/util/BrickStreamStats.h"
 #include "render/ShaderBindings.h"
 #include "render/bricks/BrickAddress.h"
 
@@ -209,6 +210,10 @@ void BrickPool::unbind() const {
     mFeedback.unbind();
 }
 
+BrickPool::~BrickPool() {
+    BrickStreamStats::process().noteResident(-mReportedResident);
+}
+
 BrickFrameReport BrickPool::finishFrame() {
     BrickFeedbackReport feedback = mFeedback.read(mOptions.requestsPerFrame);
     for (std::uint64_t b : feedback.used)
@@ -222,6 +227,13 @@ BrickFrameReport BrickPool::finishFrame() {
     report.missing = feedback.missingTotal;
     report.pending = mLoader->pending();
     report.uploaded = mUploadedThisFrame;
+    // The process's figures (get_stats, /metrics).
+    BrickStreamStats& stats = BrickStreamStats::process();
+    const auto resident = static_cast<std::int64_t>(std::uint64_t{residentBricks()} *
+                                                    mVolume->geometry().brickBytes());
+    stats.noteResident(resident - mReportedResident);
+    mReportedResident = resident;
+    stats.noteFrame(report.uploaded, feedback.used.size(), feedback.missingTotal);
     return report;
 }
 

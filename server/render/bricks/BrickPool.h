@@ -53,6 +53,7 @@ class BrickPool : public GpuStructure {
   public:
     static Result<std::shared_ptr<BrickPool>> create(std::shared_ptr<BrickedVolume> volume,
                                                      const BrickPoolOptions& options);
+    ~BrickPool() override;  // its resident bricks leave BrickStreamStats
 
     // `tfTable`: the baked TF over f in [0, 1] of the volume's value range;
     // `tfKey` names it (a change reclassifies every brick).
@@ -109,6 +110,7 @@ class BrickPool : public GpuStructure {
     bool mLastComplete = false;  // the first frame draws the coarsest level
     std::uint64_t mUploads = 0;
     std::size_t mUploadedThisFrame = 0;
+    std::int64_t mReportedResident = 0;  // bytes in BrickStreamStats
     float mValueScale = 1.0f;
     float mValueBias = 0.0f;
 };

@@ -162,6 +162,17 @@ struct SessionStats {
     bool operator==(const SessionStats&) const = default;
 };
 
+// What the server's bricked renderer streams (docs/large-volumes.md
+// "Statistics"), in `stats.bricks`: absent until a bricked volume is drawn.
+struct BrickStats {
+    std::uint64_t residentBytes = 0;  // voxels of the bricks resident in GPU brick pools
+    std::uint64_t streamedTotal = 0;  // bricks uploaded to a pool so far
+    double streamedPerSecond = 0.0;   // bricks uploaded per second, over the last 5 s
+    double hitRate = 0.0;             // rays' brick lookups that found the brick resident
+    double cpuCacheHitRate = 0.0;     // brick reads served by the CPU brick cache
+    bool operator==(const BrickStats&) const = default;
+};
+
 struct Stats {
     static constexpr std::string_view TYPE = "stats";
     std::uint32_t seq = 0;
@@ -175,6 +186,7 @@ struct Stats {
     std::uint64_t gpuMemoryBytes = 0;
     std::uint32_t sessions = 0;
     std::optional<SessionStats> session;
+    std::optional<BrickStats> bricks;
     bool operator==(const Stats&) const = default;
 };
 
