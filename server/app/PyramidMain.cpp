@@ -10,6 +10,7 @@
 
 #include "obscura/bricks/PyramidBuilder.h"
 #include "obscura/bricks/PyramidFile.h"
+#include "obscura/volume/VolumeLoader.h"
 
 namespace {
 
@@ -61,6 +62,9 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "obscura-pyramid: %s\n", source.message().c_str());
         return 1;
     }
+    // Level 0's spacing from the header, as the server stores it (a cache
+    // with another spacing would be rebuilt there).
+    if (auto header = readVolumeHeader(input)) options.spacing = header->spacing;
     int lastTenth = -1;
     options.progress = [&](double f) {
         const int tenth = static_cast<int>(f * 10.0);

@@ -423,5 +423,64 @@ TEST_F(BrickedServerGLTest, ADamagedCacheFileIsRebuiltWithAWarning) {
     EXPECT_EQ(std::filesystem::file_size(cacheFiles(".obpyr")[0]), builtBytes);
 }
 
+// A measurement, not a test (not registered with ctest): the time from
+// open_dataset to the first frame and to the first converged frame, through
+// the server, of the NRRD named by OBSCURA_LARGE_VOLUME (its own directory,
+// docs/large-volumes.md "Through the server"), with the GPU budget of
+// OBSCURA_LARGE_BUDGET_MB (default 2048). A first server builds or checks
+// the pyramid; a fresh one is measured, so the catalog holds nothing.
+TEST(BrickedServerBenchmark, TimeToFirstFrameAndFullDetail) {
+    const char* volume = std::getenv("OBSCURA_LARGE_VOLUME");
+    if (volume == nullptr) GTEST_SKIP() << "set OBSCURA_LARGE_VOLUME to a large NRRD";
+    const std::filesystem::path file(volume);
+    const char* budget = std::getenv("OBSCURA_LARGE_BUDGET_MB");
+    test::TempConfig config(
+        nlohmann::json{{"gpu_memory_budget_mb", budget ? std::stoi(budget) : 2048},
+                       {"pyramid_cache_dir", (file.parent_path() / "pyramids").string()}});
+    const std::vector<std::string> args{"--data", file.parent_path().string(), "--config",
+                                        config.path()};
+    const std::string id = file.filename().string();
+    {
+        test::ServerProcess server(args);
+        ASSERT_TRUE(server.ok());
+        auto c = test::connectTo(server);
+        ASSERT_TRUE(c->handshake().ok());
+        c->send(p::OpenDataset{0, id});
+        ASSERT_TRUE(readOpen(*c, 600s).dataset);
+    }
+    test::ServerProcess server(args);
+    ASSERT_TRUE(server.ok());
+    auto c = test::connectTo(server);
+    ASSERT_TRUE(c->handshake().ok());
+    c->send(p::SetViewport{0, 512, 512});
+    c->send(p::SetQuality{0, 1.0, 1.0, p::Encoding::Jpeg, 85});
+    using Clock = std::chrono::steady_clock;
+    const auto start = Clock::now();
+    c->send(p::OpenDataset{0, id});
+    Opened opened = readOpen(*c, 600s);
+    ASSERT_TRUE(opened.dataset);
+    const auto seconds = [&] {
+        return std::chrono::duration<double>(Clock::now() - start).count();
+    };
+    const double openedAt = seconds();
+    double firstAt = -1.0, convergedAt = -1.0;
+    int frames = 0;
+    while (seconds() < 600.0) {
+        auto frame = test::nextAckedFrame(*c, 120s);
+        if (!frame) break;
+        ++frames;
+        if (firstAt < 0.0) firstAt = seconds();
+        if (frame->header.flags & p::FRAME_FINAL) {
+            convergedAt = seconds();
+            break;
+        }
+    }
+    std::printf(
+        "open_dataset -> dataset_opened %.2f s, -> first frame %.2f s, -> converged "
+        "frame %.2f s (%d frames); progress messages %zu\n",
+        openedAt, firstAt, convergedAt, frames, opened.progress.size());
+    EXPECT_GT(convergedAt, 0.0);
+}
+
 }  // namespace
 }  // namespace obscura
