@@ -60,6 +60,10 @@ void Session::waitForPyramid(std::uint32_t seq, const std::string& datasetId,
     mPyramidWait->taskId = *taskId;
     mPyramidWait->datasetId = datasetId;
     mPyramidWait->labelsId = labelsId;
+    auto early = std::move(mEarlyPyramidSteps);
+    mEarlyPyramidSteps.clear();
+    for (const auto& [id, step] : early)
+        if (id == *taskId) pyramidProgress(id, step.first, step.second);
     pollPyramid(*taskId);
 }
 
@@ -104,7 +108,14 @@ DatasetCatalog::PyramidProgress Session::pyramidListener() {
 }
 
 void Session::pyramidProgress(std::uint32_t taskId, double fraction, const std::string& stage) {
-    if (!mPyramidWait || mPyramidWait->taskId != taskId || closing()) return;
+    if (closing()) return;
+    if (!mPyramidWait || mPyramidWait->taskId != taskId) {
+        // Perhaps the job this session is about to wait for: kept until
+        // waitForPyramid (bounded: a build reports a few steps per slab).
+        if (mEarlyPyramidSteps.size() < 256)
+            mEarlyPyramidSteps.emplace_back(taskId, std::make_pair(fraction, stage));
+        return;
+    }
     PyramidWait& wait = *mPyramidWait;
     protocol::Progress progress;
     progress.seq = wait.seq;

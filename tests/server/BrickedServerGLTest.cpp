@@ -264,16 +264,20 @@ TEST_F(BrickedServerGLTest, ThePyramidBuildsInTheBackgroundWithProgressSharedAnd
     auto b = test::connectTo(*server);
     auto c = test::connectTo(*server);
     ASSERT_TRUE(a->handshake().ok() && b->handshake().ok() && c->handshake().ok());
-    // a and b open the same file at once: one job; c's file waits behind it
-    // (one build at a time) and c cancels it.
+    // a's build starts; b opens the same file meanwhile: one job; c's file
+    // waits behind it (one build at a time) and c cancels it.
     const std::uint32_t seqA = a->send(p::OpenDataset{0, "big.nrrd"});
+    Opened startedA = readOpen(*a, SESSION_TIMEOUT, /*stopAtFirstProgress=*/true);
+    ASSERT_EQ(startedA.progress.size(), 1u);
     b->send(p::OpenDataset{0, "big.nrrd"});
     c->send(p::OpenDataset{0, "other.nrrd"});
     Opened first = readOpen(*c, SESSION_TIMEOUT, /*stopAtFirstProgress=*/true);
     ASSERT_EQ(first.progress.size(), 1u);
+    EXPECT_NE(first.progress[0].taskId, startedA.progress[0].taskId);
     c->send(p::CancelTask{0, first.progress[0].taskId});
 
     Opened openedA = readOpen(*a);
+    openedA.progress.insert(openedA.progress.begin(), startedA.progress[0]);
     Opened openedB = readOpen(*b);
     ASSERT_TRUE(openedA.dataset) << (openedA.error ? openedA.error->message : "timeout");
     ASSERT_TRUE(openedB.dataset) << (openedB.error ? openedB.error->message : "timeout");

@@ -13,6 +13,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include <boost/asio/any_io_executor.hpp>
 
@@ -269,6 +271,8 @@ class Session : public std::enable_shared_from_this<Session>,
     // The session stops waiting (a new open_dataset, its end).
     void leavePyramid();
     std::shared_ptr<PyramidWait> mPyramidWait;  // null: waits for no pyramid
+    // Steps that arrived before waitForPyramid (the job starts at once).
+    std::vector<std::pair<std::uint32_t, std::pair<double, std::string>>> mEarlyPyramidSteps;
 };
 
 }  // namespace obscura
