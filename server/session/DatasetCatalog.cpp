@@ -382,7 +382,8 @@ std::optional<Result<std::uint32_t>> DatasetCatalog::openInBackground(const std:
 void DatasetCatalog::stopWatchingPyramid(BackgroundJobs::Owner owner, std::uint32_t taskId) {
     std::lock_guard lock(mMutex);
     auto it = mPyramidListeners.find(owner);
-    if (it != mPyramidListeners.end() && it->second.taskId == taskId) mPyramidListeners.erase(it);
+    if (it != mPyramidListeners.end() && (taskId == 0 || it->second.taskId == taskId))
+        mPyramidListeners.erase(it);
 }
 
 void DatasetCatalog::notifyPyramid(const std::string& jobKey, std::uint32_t taskId, double fraction,

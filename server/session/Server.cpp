@@ -87,6 +87,9 @@ Server::Server(ServerOptions options)
 
 Server::~Server() {
     // run() has returned (or never ran): nothing runs on the I/O any more.
+    // Pyramid builds stop first: their progress is posted to sessions'
+    // strands, which go with the I/O.
+    mCatalog.pyramidJobs().stop();
     mRender.stop();
     // Loads in progress finish; what they post to the I/O is dropped with it.
     mPacs->cancelAll();

@@ -43,7 +43,8 @@ Session::Session(const std::shared_ptr<Connection>& connection, SessionContext& 
 
 Session::~Session() {
     // Its pyramid build stops unless another session waits for it too.
-    leavePyramid();  // PyramidHandlers.cpp
+    leavePyramid();                                   // PyramidHandlers.cpp
+    mContext.catalog.stopWatchingPyramid(mClientId);  // also a job not yet waited for
     mContext.catalog.pyramidJobs().releaseAll(mClientId);
     if (mRegistered) {
         mContext.renderService.removeClient(mClientId);

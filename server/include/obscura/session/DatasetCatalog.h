@@ -86,7 +86,8 @@ class DatasetCatalog {
                                                           const std::string& requester,
                                                           BackgroundJobs::Owner owner,
                                                           PyramidProgress onProgress = {});
-    void stopWatchingPyramid(BackgroundJobs::Owner owner, std::uint32_t taskId);
+    // taskId 0: whatever job `owner` listens to.
+    void stopWatchingPyramid(BackgroundJobs::Owner owner, std::uint32_t taskId = 0);
     // The jobs' progress (JobStatus::fraction, message), release (the job
     // stops when no owner waits for it) and counts.
     BackgroundJobs& pyramidJobs() { return *mPyramidJobs; }
