@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -322,6 +323,32 @@ TEST_F(BrickedServerGLTest, ThePyramidBuildsInTheBackgroundWithProgressSharedAnd
     // One pyramid built (the cancelled one never started), nothing partial.
     EXPECT_EQ(cacheFiles(".obpyr").size(), 1u);
     EXPECT_TRUE(cacheFiles(".part").empty());
+}
+
+TEST_F(BrickedServerGLTest, AClientLeavingMidBuildStopsItAndOthersAreServed) {
+    writeNrrd("big.nrrd", {128, 128, 256}, {0.8, 0.8, 1.0});
+    auto server = startServer(false);
+    {
+        auto a = test::connectTo(*server);
+        ASSERT_TRUE(a->handshake().ok());
+        a->send(p::OpenDataset{0, "big.nrrd"});
+        ASSERT_EQ(readOpen(*a, SESSION_TIMEOUT, /*stopAtFirstProgress=*/true).progress.size(), 1u);
+    }  // gone mid-build: nobody waits, the job stops
+    auto b = test::openSmallPhantom(*server);
+    EXPECT_TRUE(test::nextAckedFrame(*b).has_value());
+    // The build was cancelled: no pyramid, nothing partial, and the file
+    // builds again for the next client.
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (!cacheFiles(".part").empty() && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(50ms);
+    EXPECT_TRUE(cacheFiles(".part").empty());
+    EXPECT_TRUE(cacheFiles(".obpyr").empty());
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    c->send(p::OpenDataset{0, "big.nrrd"});
+    Opened opened = readOpen(*c);
+    ASSERT_TRUE(opened.dataset) << (opened.error ? opened.error->message : "timeout");
+    EXPECT_EQ(cacheFiles(".obpyr").size(), 1u);
 }
 
 // get_stats's `bricks` and its /metrics lines, the value after `name `.

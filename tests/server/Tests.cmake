@@ -268,7 +268,8 @@ target_compile_definitions(obscura_bricked_server_tests PRIVATE
 add_dependencies(obscura_bricked_server_tests obscura-server)
 foreach(test AnAnisotropicNrrdOpensBrickedWithTheBoxAndImageOfTheWholeLoad
         ThePyramidBuildsInTheBackgroundWithProgressSharedAndCancellable
-        GetStatsAndMetricsReportTheBrickStream ADamagedCacheFileIsRebuiltWithAWarning)
+        AClientLeavingMidBuildStopsItAndOthersAreServed GetStatsAndMetricsReportTheBrickStream
+        ADamagedCacheFileIsRebuiltWithAWarning)
     add_test(NAME BrickedServerGLTest.${test}
         COMMAND obscura_bricked_server_tests --gtest_filter=BrickedServerGLTest.${test})
     set_tests_properties(BrickedServerGLTest.${test} PROPERTIES TIMEOUT 180)
