@@ -24,33 +24,45 @@ Result<std::shared_ptr<PassAccumulation>> PassAccumulation::create(int width, in
     return result;
 }
 
-Status PassAccumulation::accumulate(
-    RenderContext& context, FrameTarget& target, int passes,
-    const std::function<void(int, const std::function<void()>&)>& drawPass) const {
-    auto resolve = context.programs().get(
-        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "pass_resolve.frag"}});
-    if (!resolve) return resolve.error();
+void PassAccumulation::clear() const {
     const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
     glClearNamedFramebufferfv(mFramebuffer.id(), GL_COLOR, 0, zero);
-    const float weight = 1.0f / static_cast<float>(passes);
-    const auto output = [&] {
-        glBindFramebuffer(GL_FRAMEBUFFER, mFramebuffer.id());
-        glViewport(0, 0, mWidth, mHeight);
-        // dst += src / passes on every channel: the float target holds the mean.
-        glEnable(GL_BLEND);
-        glBlendEquation(GL_FUNC_ADD);
-        glBlendColor(0.0f, 0.0f, 0.0f, weight);
-        glBlendFunc(GL_CONSTANT_ALPHA, GL_ONE);
-    };
-    for (int k = 0; k < passes; ++k) drawPass(k, output);
+}
+
+void PassAccumulation::bindOutput(int passes) const {
+    glBindFramebuffer(GL_FRAMEBUFFER, mFramebuffer.id());
+    glViewport(0, 0, mWidth, mHeight);
+    // dst += src / passes on every channel: the float target holds the mean.
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendColor(0.0f, 0.0f, 0.0f, 1.0f / static_cast<float>(passes));
+    glBlendFunc(GL_CONSTANT_ALPHA, GL_ONE);
+}
+
+Status PassAccumulation::resolve(RenderContext& context, FrameTarget& target) const {
+    auto program = context.programs().get(
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "pass_resolve.frag"}});
+    if (!program) return program.error();
     glDisable(GL_BLEND);
     target.bind();
-    (*resolve)->use();
+    (*program)->use();
     glBindTextureUnit(BINDING_PASS_ACCUMULATION, mColor.id());
     context.drawFullscreenTriangle();
     glBindTextureUnit(BINDING_PASS_ACCUMULATION, 0);
     glUseProgram(0);
     return {};
+}
+
+Status PassAccumulation::accumulate(
+    RenderContext& context, FrameTarget& target, int passes,
+    const std::function<void(int, const std::function<void()>&)>& drawPass) const {
+    // The resolve program first: a failed compile draws nothing.
+    auto program = context.programs().get(
+        {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "pass_resolve.frag"}});
+    if (!program) return program.error();
+    clear();
+    for (int k = 0; k < passes; ++k) drawPass(k, [&] { bindOutput(passes); });
+    return resolve(context, target);
 }
 
 Status drawPasses(RenderContext& context, FrameTarget& target, int passes,

@@ -29,6 +29,14 @@ class PassAccumulation : public GpuStructure {
     Status accumulate(RenderContext& context, FrameTarget& target, int passes,
                       const std::function<void(int, const std::function<void()>&)>& drawPass) const;
 
+    // accumulate() in its steps, for a frame whose passes are drawn over
+    // several turns (SliceMethod's kept sweeps): clear() before the first
+    // pass, bindOutput() before each pass's final image, resolve() after the
+    // last pass writes the mean into `target`.
+    void clear() const;
+    void bindOutput(int passes) const;
+    Status resolve(RenderContext& context, FrameTarget& target) const;
+
   private:
     GlTexture mColor;
     GlFramebuffer mFramebuffer;

@@ -34,6 +34,10 @@ const RenderMethod* Renderer::findMethod(std::string_view name) const {
     return nullptr;
 }
 
+void Renderer::forget(std::uint64_t requester) {
+    for (auto& m : mMethods) m->forget(requester);
+}
+
 Result<ParameterValues> Renderer::validate(const Scene& scene) const {
     if (!scene.volume || scene.volume->voxelCount() == 0)
         return makeError("Renderer::render(): the scene has no volume");
@@ -63,6 +67,15 @@ Result<ParameterValues> Renderer::validate(const Scene& scene) const {
         if (!method->supportsTiles())
             return makeError("Renderer::render(): method '" + scene.method +
                              "' cannot draw a band of rows on its own");
+    }
+    if (!scene.sweep.whole()) {
+        if (scene.sweep.first < 0 || !scene.rows.whole())
+            return makeError("Renderer::render(): a sweep range from " +
+                             std::to_string(scene.sweep.first) +
+                             " (negative, or with a band of rows)");
+        if (!method->supportsSweeps())
+            return makeError("Renderer::render(): method '" + scene.method +
+                             "' cannot draw a range of a sweep");
     }
     if (!scene.meshes.empty()) {
         if (Status s = validateSceneMeshes(scene.meshes); !s)
@@ -105,7 +118,9 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
     timer.begin();
     Status status = method->render(context, *mTarget);
     // Overlays go over whatever the method drew (docs/mpr.md section 10).
-    if (status && !scene.planeOutlines.empty()) status = drawPlaneOutlines(context, *mTarget);
+    const bool unfinished = context.sweepUnfinished();
+    if (status && !unfinished && !scene.planeOutlines.empty())
+        status = drawPlaneOutlines(context, *mTarget);
     timer.end();
     // The readback below waits for the frame anyway, so waiting here costs
     // nothing and gives the CPU-side span of the GL work. Bounded: a GPU
@@ -126,6 +141,24 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
         return makeError("Renderer::render(): out of GPU memory for the frame's resources");
     }
 
+    Frame frame;
+    frame.width = scene.viewport.x;
+    // llvmpipe stamps timer queries when its deferred command queue is
+    // flushed, not when rasterisation runs, so its query results are
+    // meaningless; there the GL work runs on the CPU and its span is the
+    // GPU time.
+    frame.gpuMs = mSoftwareRasteriser ? finishedMs : timer.elapsedMs();
+    frame.structures = context.used();
+    frame.structureBytes = context.usedBytes();
+    frame.stats = context.stats();
+    // A range of a sweep with slices left: its targets are kept, nothing read.
+    if (unfinished) {
+        frame.wallMs =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wallStart)
+                .count();
+        return frame;
+    }
+
     // Only the band drawn is read back (GL rows count from the bottom).
     const int rowBegin = scene.rows.whole() ? 0 : scene.rows.begin;
     const int rowEnd = scene.rows.whole() ? scene.viewport.y : scene.rows.end;
@@ -137,18 +170,8 @@ Result<Frame> Renderer::render(const Scene& input, std::uint64_t requester) {
     if (!read) return read.error();
     std::vector<std::uint8_t> bottomUp = std::move(*read);
 
-    Frame frame;
-    frame.width = scene.viewport.x;
     frame.height = rowEnd - rowBegin;
     frame.rowBegin = rowBegin;
-    // llvmpipe stamps timer queries when its deferred command queue is
-    // flushed, not when rasterisation runs, so its query results are
-    // meaningless; there the GL work runs on the CPU and its span is the
-    // GPU time.
-    frame.gpuMs = mSoftwareRasteriser ? finishedMs : timer.elapsedMs();
-    frame.structures = context.used();
-    frame.structureBytes = context.usedBytes();
-    frame.stats = context.stats();
     // A bricked volume drawn by a method that needs it whole: which pyramid
     // level its proxy (scene.volume) is.
     if (scene.bricked && frame.stats.count("brickLevel") == 0)

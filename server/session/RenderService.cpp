@@ -83,6 +83,7 @@ struct RenderService::Client {
     // model that sizes them.
     std::unique_ptr<SlicedFrame> sliced;
     SliceCost sliceCost;
+    SliceCost sweepCost;  // ns per pixel and sweep step (dos, mdos)
     // Its h264 stream (encode workers only, one job at a time; VideoStream.h).
     VideoStream video;
     // Its link as acks show it, and the quality chosen for it.
@@ -114,6 +115,7 @@ struct RenderService::SlicedFrame {
     std::uint32_t frameIndex = 0;  // the jitter seed: the same for every band
     Frame frame;                   // the whole viewport; rows [0, rowsDone) drawn
     int rowsDone = 0;
+    int stepsDone = 0;             // a sweep in ranges (drawSweep): its steps drawn so far
     Clock::duration renderTime{};  // of the slices so far
 };
 
@@ -225,6 +227,7 @@ void RenderService::removeClient(std::uint64_t client) {
     }
     // Its background work stops unless another session waits for it too.
     mServices->releaseAll(client);
+    mDeparted.push_back(client);  // its kept sweep goes on the render thread
     mClients.erase(it);
     mScheduler.removeSession(client);
 }
@@ -729,6 +732,8 @@ void RenderService::renderLoop(std::promise<Status>* started) {
         const std::uint64_t wakesSeen = mWakeCount;
         std::optional<Clock::time_point> nextDeadline;
         pollClients(Clock::now(), nextDeadline, keep);
+        for (const std::uint64_t gone : std::exchange(mDeparted, {}))
+            mRenderer->renderer->forget(gone);
         const std::uint64_t blockedBefore = mScheduler.framesBlocked();
         FrameScheduler::Choice choice = mScheduler.next(Clock::now());
         mMetrics.framesDropped += mScheduler.framesBlocked() - blockedBefore;
@@ -777,11 +782,11 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
     std::shared_ptr<Client> client = it == mClients.end() ? nullptr : it->second;
     // A frame begins afresh (a frame in slices that the scheduler dropped is
     // dropped here too), or goes on with the slices it began.
-    if (client && item.slice == 0) client->sliced.reset();
+    if (client && item.slice == 0 && client->sliced) dropSliced(*client);
     const bool drawable = item.slice == 0 ? client && client->state && client->state->volume
                                           : client && continuesSlices(*client, item);
     if (!drawable || client->sink.expired()) {
-        if (client) client->sliced.reset();
+        if (client) dropSliced(*client);
         mScheduler.finished(item, Clock::duration::zero(), {}, Clock::now());
         return;
     }
@@ -812,10 +817,10 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
     try {
         outcome = renderOne(client, request, state, item);
     } catch (const std::exception& e) {
-        client->sliced.reset();
+        dropSliced(*client);
         reportRenderException(*client, request.seq, e.what());
     } catch (...) {
-        client->sliced.reset();
+        dropSliced(*client);
         reportRenderException(*client, request.seq, "unknown exception");
     }
     const auto end = Clock::now();
@@ -881,6 +886,8 @@ Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Reque
                                        Outcome& outcome) {
     Renderer& renderer = *mRenderer->renderer;
     const RenderMethod* method = renderer.findMethod(scene.method);
+    if (method != nullptr && !method->supportsTiles() && method->supportsSweeps())
+        return drawSweep(client, scene, request, state, item, outcome);
     const int rowBegin = client.sliced ? client.sliced->rowsDone : 0;
     const int rowsLeft = scene.viewport.y - rowBegin;
     const int rows = method != nullptr && method->supportsTiles()
@@ -935,6 +942,49 @@ Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Reque
     outcome.earlierSlices = sliced.renderTime;
     client.sliced.reset();
     return done;
+}
+
+void RenderService::dropSliced(Client& client) {
+    client.sliced.reset();
+    mRenderer->renderer->forget(client.id);
+}
+
+Result<Frame> RenderService::drawSweep(Client& client, Scene& scene, const Request& request,
+                                       const ViewState& state, const WorkItem& item,
+                                       Outcome& outcome) {
+    const int first = client.sliced ? client.sliced->stepsDone : 0;
+    const double pixels = static_cast<double>(scene.viewport.x) * scene.viewport.y;
+    scene.sweep = {first, sweepSteps(client.sweepCost, pixels, mSliceBudget)};
+    auto frame = mRenderer->renderer->render(scene, client.id);
+    if (!frame) {
+        dropSliced(client);
+        return frame;
+    }
+    const double steps = frame->stats["sweepSteps"];
+    const double done = frame->stats["sweepDone"];
+    const double drawn = done - first;
+    if (drawn > 0.0) client.sweepCost.add(fromMs(frame->wallMs), pixels * drawn, 1.0);
+    outcome.pixelSamples = pixels * raySamples(scene) * (steps > 0.0 ? drawn / steps : 1.0);
+    if (frame->height > 0) {  // the range that ends the sweep: the frame
+        if (client.sliced) outcome.earlierSlices = client.sliced->renderTime;
+        client.sliced.reset();
+        return frame;
+    }
+    if (!(drawn > 0.0)) {  // no progress: never a frame that goes on forever
+        dropSliced(client);
+        return makeError("RenderService: a range of the sweep drew nothing");
+    }
+    if (!client.sliced) {
+        auto sliced = std::make_unique<SlicedFrame>();
+        sliced->kind = item.kind;
+        sliced->version = item.version;
+        sliced->request = request;
+        sliced->state = state;
+        sliced->frameIndex = scene.settings.frameIndex;
+        client.sliced = std::move(sliced);
+    }
+    client.sliced->stepsDone = static_cast<int>(done);
+    return Frame{};  // height 0: steps left
 }
 
 RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& client,

@@ -27,4 +27,17 @@ int sliceRows(const SliceCost& cost, int width, int rowsLeft, double stepVoxels,
     return std::clamp(static_cast<int>(std::floor(rows)), 1, rowsLeft);
 }
 
+int sweepSteps(const SliceCost& cost, double pixels, std::chrono::nanoseconds budget) {
+    if (budget.count() <= 0 || !(pixels > 0.0)) return 0;
+    double steps = SWEEP_PROBE_PIXEL_STEPS / pixels;
+    if (const auto ns = cost.nsPerPixelSample(); ns && *ns > 0.0)
+        steps = static_cast<double>(budget.count()) / (*ns * pixels);
+    steps = std::max(steps, SWEEP_MIN_PIXEL_STEPS / pixels);
+    // Capped well below INT_MAX (also NaN and infinity): a sweep has at most
+    // 16 passes of 8192 slices.
+    constexpr double MOST = 1 << 20;
+    if (!(steps < MOST)) return static_cast<int>(MOST);
+    return std::max(1, static_cast<int>(std::floor(steps)));
+}
+
 }  // namespace obscura

@@ -19,6 +19,7 @@ target_sources(obscura_gl_tests PRIVATE
     gl/LhistGpuGLTest.cpp
     gl/ReconstructionGLTest.cpp
     gl/BandGLTest.cpp
+    gl/SweepGLTest.cpp
     gl/ReferenceGLTest.cpp
     gl/SatGLTest.cpp
     gl/Dsat3dGLTest.cpp

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <utility>
 
+#include "obscura/gpu/GlAllocation.h"
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/SampleCount.h"
 #include "render/BandScissor.h"
@@ -22,6 +23,10 @@ namespace {
 
 constexpr int MAX_KERNEL_TAPS = 81;  // slice_step.frag
 constexpr int MAX_SLICES = 8192;
+// The targets of sweeps kept between ranges, all requesters together: one
+// 4096^2 sweep (52 B/pixel with its pass accumulation) and a few smaller.
+// A sweep that would pass it is drawn whole at once.
+constexpr std::size_t MAX_KEPT_SWEEP_BYTES = std::size_t{2} << 30;
 
 const StructureDeclaration& sliceBuffersDeclaration() {
     static const StructureDeclaration d{"slice buffers", INVALIDATED_BY_VIEWPORT,
@@ -32,13 +37,17 @@ const StructureDeclaration& sliceBuffersDeclaration() {
 // Ping-pong colour (RGBA32F) and occlusion (R16F) targets at the viewport size.
 class SliceBuffers : public GpuStructure {
   public:
-    static std::shared_ptr<SliceBuffers> create(int width, int height) {
+    // Checked allocations (GlAllocation.h): a kept sweep's targets come from
+    // a client's viewport.
+    static Result<std::shared_ptr<SliceBuffers>> create(int width, int height) {
         auto b = std::make_shared<SliceBuffers>();
         for (int i = 0; i < 2; ++i) {
-            b->color[i] = createTexture(GL_TEXTURE_2D);
-            glTextureStorage2D(b->color[i].id(), 1, GL_RGBA32F, width, height);
-            b->occlusion[i] = createTexture(GL_TEXTURE_2D);
-            glTextureStorage2D(b->occlusion[i].id(), 1, GL_R16F, width, height);
+            auto color = allocateTexture2D(GL_RGBA32F, width, height, "SliceBuffers::create()");
+            if (!color) return color.error();
+            auto occlusion = allocateTexture2D(GL_R16F, width, height, "SliceBuffers::create()");
+            if (!occlusion) return occlusion.error();
+            b->color[i] = std::move(*color);
+            b->occlusion[i] = std::move(*occlusion);
             for (GLuint id : {b->color[i].id(), b->occlusion[i].id()}) {
                 glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
                 glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -181,6 +190,90 @@ std::vector<StructureDeclaration> SliceMethod::structures() const {
     };
 }
 
+// A sweep's targets: the ping-pong slice buffers, the pass accumulation
+// (more than one pass) and how far the sweep got.
+struct SliceMethod::Sweep {
+    std::shared_ptr<SliceBuffers> buffers;
+    std::shared_ptr<PassAccumulation> accumulation;  // null for one pass
+    int width = 0;
+    int height = 0;
+    int steps = 0;
+    int next = 0;         // the first step not drawn
+    int current = 0;      // the slice buffer holding the pass's composite so far
+    double tapSum = 0.0;  // occlusion fetches so far (stat mdosMeanTaps)
+    std::size_t bytes() const {
+        return buffers->memoryBytes() + (accumulation ? accumulation->memoryBytes() : 0);
+    }
+};
+
+SliceMethod::SliceMethod(SliceShading shading) : mShading(shading) {}
+SliceMethod::~SliceMethod() = default;
+
+void SliceMethod::forget(std::uint64_t requester) {
+    mSweeps.erase(requester);
+}
+
+Result<SliceMethod::Sweep*> SliceMethod::sweepFor(RenderContext& context, Sweep& whole, int passes,
+                                                  int steps, int first, int& end) {
+    const glm::ivec2 size = context.scene().viewport;
+    const std::uint64_t requester = context.requester();
+    if (first > 0) {  // goes on: only with the targets it began with
+        const auto it = mSweeps.find(requester);
+        const Sweep* kept = it == mSweeps.end() ? nullptr : it->second.get();
+        if (kept == nullptr || kept->next != first || kept->steps != steps ||
+            kept->width != size.x || kept->height != size.y)
+            return makeError(
+                "SliceMethod::render(): no sweep of this frame kept to go on from "
+                "step " +
+                std::to_string(first));
+        return it->second.get();
+    }
+    mSweeps.erase(requester);  // a sweep begins: one per requester
+    if (end < steps) {
+        if (auto kept = keepSweep(size, passes, steps)) {
+            context.setStat("sweepKeptBytes", static_cast<double>((*kept)->bytes()));
+            return mSweeps.insert_or_assign(requester, std::move(*kept)).first->second.get();
+        }
+        end = steps;  // no room to keep one: drawn whole now
+    }
+    // Drawn whole: the viewport's shared scratch.
+    auto buffers = context.viewportScratch<SliceBuffers>("slice-buffers", sliceBuffersDeclaration(),
+                                                         size.x, size.y);
+    if (!buffers) return buffers.error();
+    whole.buffers = *buffers;
+    if (passes > 1) {
+        auto accumulation = context.viewportScratch<PassAccumulation>(
+            "pass-accumulation", core_structures::passAccumulation(), size.x, size.y);
+        if (!accumulation) return accumulation.error();
+        whole.accumulation = *accumulation;
+    }
+    whole.steps = steps;
+    return &whole;
+}
+
+Result<std::unique_ptr<SliceMethod::Sweep>> SliceMethod::keepSweep(glm::ivec2 size, int passes,
+                                                                   int steps) const {
+    // Sizes checked before anything is allocated: the kept total stays bounded.
+    const std::size_t pixels = static_cast<std::size_t>(size.x) * static_cast<std::size_t>(size.y);
+    std::size_t bytes = pixels * (36 + (passes > 1 ? 16 : 0));
+    for (const auto& [id, sweep] : mSweeps) bytes += sweep->bytes();
+    if (bytes > MAX_KEPT_SWEEP_BYTES)
+        return makeError("SliceMethod: kept sweeps would exceed their budget");
+    auto sweep = std::make_unique<Sweep>();
+    auto buffers = SliceBuffers::create(size.x, size.y);
+    if (!buffers) return buffers.error();
+    sweep->buffers = std::move(*buffers);
+    if (passes > 1) {
+        auto accumulation = PassAccumulation::create(size.x, size.y);
+        if (!accumulation) return accumulation.error();
+        sweep->accumulation = std::move(*accumulation);
+    }
+    sweep->width = size.x;
+    sweep->height = size.y;
+    sweep->steps = steps;
+    return sweep;
+}
+
 Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const Scene& scene = context.scene();
     const ParameterValues& v = scene.parameters;
@@ -198,11 +291,6 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const auto tf = context.transferFunctionTexture();
     const int width = target.width();
     const int height = target.height();
-    auto buffers = context.viewportScratch<SliceBuffers>("slice-buffers", sliceBuffersDeclaration(),
-                                                         width, height);
-    if (!buffers) return buffers.error();
-    SliceBuffers& b = **buffers;
-
     // The volume's local frame, as the ray caster (setRayUniforms).
     const Camera& camera = scene.camera;
     const glm::mat3 toLocal = glm::transpose(scene.volumeToWorld());
@@ -334,48 +422,74 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const bool orthographic = camera.projection == Projection::Orthographic;
     const float tanHalfFov = std::tan(glm::radians(camera.fovYDegrees) * 0.5f);
     const GlProgram& f = **finalProgram;
-    double tapSum = 0.0;
+    // The range of the sweep this call draws: per pass the slices, then the
+    // pass's final image (so a sweep of no slices still draws one).
+    const int steps = passes * (slices + 1);
+    const int first = scene.sweep.whole() ? 0 : std::min(scene.sweep.first, steps);
+    int end = scene.sweep.whole() ? steps : first + std::min(scene.sweep.count, steps - first);
+    Sweep whole;
+    auto found = sweepFor(context, whole, passes, steps, first, end);
+    if (!found) return found.error();
+    Sweep& sweep = **found;
+    SliceBuffers& b = *sweep.buffers;
+    const auto output = [&] {
+        if (sweep.accumulation) return sweep.accumulation->bindOutput(passes);
+        target.bind();
+        glDisable(GL_BLEND);
+    };
     // A band of the frame (`slices` only, supportsTiles): every clear and draw
     // confined to its rows (GL rows count from the bottom).
     const BandScissor scissor(scene.rows, target);
-    const Status drawn = drawPasses(context, target, passes, [&](int pass, const auto& output) {
-        const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-        glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 0, zero);
-        glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 1, zero);
-        glDisable(GL_DEPTH_TEST);
-        glDisable(GL_BLEND);
-        glViewport(0, 0, width, height);
-        p.use();
-        p.set("uPassOffset", static_cast<float>(pass) / static_cast<float>(passes));
-        int current = 0;
-        for (int k = 0; k < slices; ++k) {
-            const float depth = nearest + (static_cast<float>(k) + 0.5f) * spacing;
-            const float pixelsPerMm =
-                orthographic ? static_cast<float>(height) / camera.orthoHeight
-                             : static_cast<float>(height) / (2.0f * depth * tanHalfFov);
-            p.set("uSliceDepth", depth);
-            p.set("uPixelsPerMm", pixelsPerMm);
-            if (occlusion) tapSum += uploadFor(pixelsPerMm);
-            glBindFramebuffer(GL_FRAMEBUFFER, b.framebuffer[1 - current].id());
-            glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
-            glBindTextureUnit(BINDING_SLICE_OCCLUSION, b.occlusion[current].id());
-            context.drawFullscreenTriangle();
-            current = 1 - current;
+    glDisable(GL_DEPTH_TEST);
+    for (int step = first; step < end; ++step) {
+        const int pass = step / (slices + 1);
+        const int k = step % (slices + 1);
+        if (step == 0 && sweep.accumulation) sweep.accumulation->clear();
+        if (k == 0) {
+            const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+            glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 0, zero);
+            glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 1, zero);
+            sweep.current = 0;
         }
-        output();
-        f.use();
-        f.set("uBackground", scene.settings.background);
-        glBindTextureUnit(BINDING_SLICE_COLOR, b.color[current].id());
+        if (k == slices) {  // the pass's final image
+            output();
+            f.use();
+            f.set("uBackground", scene.settings.background);
+            glBindTextureUnit(BINDING_SLICE_COLOR, b.color[sweep.current].id());
+            context.drawFullscreenTriangle();
+            continue;
+        }
+        if (k == 0 || step == first) {  // a pass begins, or this range does
+            glDisable(GL_BLEND);
+            glViewport(0, 0, width, height);
+            p.use();
+            p.set("uPassOffset", static_cast<float>(pass) / static_cast<float>(passes));
+        }
+        const float depth = nearest + (static_cast<float>(k) + 0.5f) * spacing;
+        const float pixelsPerMm = orthographic
+                                      ? static_cast<float>(height) / camera.orthoHeight
+                                      : static_cast<float>(height) / (2.0f * depth * tanHalfFov);
+        p.set("uSliceDepth", depth);
+        p.set("uPixelsPerMm", pixelsPerMm);
+        if (occlusion) sweep.tapSum += uploadFor(pixelsPerMm);
+        glBindFramebuffer(GL_FRAMEBUFFER, b.framebuffer[1 - sweep.current].id());
+        glBindTextureUnit(BINDING_SLICE_COLOR, b.color[sweep.current].id());
+        glBindTextureUnit(BINDING_SLICE_OCCLUSION, b.occlusion[sweep.current].id());
         context.drawFullscreenTriangle();
-    });
+        sweep.current = 1 - sweep.current;
+    }
+    Status resolved;
+    if (end == steps && sweep.accumulation) resolved = sweep.accumulation->resolve(context, target);
     glBindTextureUnit(BINDING_SLICE_COLOR, 0);
     glBindTextureUnit(BINDING_SLICE_OCCLUSION, 0);
     glUseProgram(0);
-    if (!drawn) return drawn;
-
+    sweep.next = end;
+    context.noteSweep(steps, end);
     // Occlusion-buffer fetches per pixel and slice, averaged over the slices.
-    if (occlusion && slices > 0) context.setStat("mdosMeanTaps", tapSum / (slices * passes));
-    return {};
+    if (end == steps && occlusion && slices > 0)
+        context.setStat("mdosMeanTaps", sweep.tapSum / (slices * passes));
+    if (end == steps) mSweeps.erase(context.requester());  // done: its targets go
+    return resolved;
 }
 
 }  // namespace obscura

@@ -100,6 +100,16 @@ class RenderContext {
 
     void drawFullscreenTriangle();
 
+    // A sweep drawn in ranges (Scene::sweep): the method's steps in all and
+    // how many are drawn once this range is; the frame is read back only
+    // when that is all of them. Also stats sweepSteps and sweepDone.
+    void noteSweep(int steps, int done) {
+        mSweepUnfinished = done < steps;
+        setStat("sweepSteps", steps);
+        setStat("sweepDone", done);
+    }
+    bool sweepUnfinished() const { return mSweepUnfinished; }
+
     // Method-specific figures for this frame (e.g. a progressive method's
     // sample count and standard error); copied into Frame::stats.
     void setStat(const std::string& name, double value) { mStats[name] = value; }
@@ -127,6 +137,7 @@ class RenderContext {
     const BackgroundServices* mServices = nullptr;
     std::uint64_t mRequester = 0;
     std::optional<PendingTask> mPendingTask;
+    bool mSweepUnfinished = false;
 };
 
 }  // namespace obscura

@@ -2,6 +2,7 @@
 // The interface every illumination method implements (docs/methods/baselines.md, "Method modules"):
 // its parameters with ranges, the GPU structures it needs and what
 // invalidates each, and the passes that draw a frame.
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -51,6 +52,14 @@ class RenderMethod {
     // of another size, slice-by-slice compositing) read across a band's
     // border and say false.
     virtual bool supportsTiles() const { return false; }
+    // Whether a range of the sweep (Scene::sweep) can be drawn on its own:
+    // the method keeps the sweep's targets per requester between ranges,
+    // until the sweep ends or forget() is called, and says how far it got
+    // (RenderContext::noteSweep).
+    virtual bool supportsSweeps() const { return false; }
+    // Frees what the method keeps for `requester` (a sweep in progress): the
+    // frame was dropped, or the session left. GL thread only.
+    virtual void forget(std::uint64_t /*requester*/) {}
     // Draws into `target` (already sized to the viewport). The context gives
     // the scene, the structure cache and the shared programs.
     virtual Status render(RenderContext& context, FrameTarget& target) = 0;

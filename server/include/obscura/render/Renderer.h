@@ -19,7 +19,9 @@ namespace obscura {
 
 struct Frame {
     int width = 0;
-    int height = 0;                  // rows in `rgba`: the band drawn (Scene::rows) or the viewport
+    // rows in `rgba`: the band drawn (Scene::rows) or the viewport; 0 for a
+    // range of a sweep that does not end it (Scene::sweep)
+    int height = 0;
     int rowBegin = 0;                // the viewport row of rgba's first row
     std::vector<std::uint8_t> rgba;  // RGBA8, top row first
     double gpuMs = 0.0;              // GPU time of the method's passes (see Renderer.cpp)
@@ -54,6 +56,9 @@ class Renderer {
     Result<Frame> render(const Scene& scene, std::uint64_t requester = 0);
 
     const RenderMethod* findMethod(std::string_view name) const;
+    // What the methods keep for `requester` between frames (a sweep in
+    // progress) is freed: its frame was dropped, or its session left.
+    void forget(std::uint64_t requester);
     const std::vector<std::unique_ptr<RenderMethod>>& methods() const { return mMethods; }
     StructureCache& cache() { return mCache; }
     // llvmpipe, softpipe or SwiftShader: the GL work runs on the CPU.

@@ -73,6 +73,18 @@ struct RowBand {
     bool whole() const { return end <= begin; }
 };
 
+// Steps [first, first + count) of a method's sweep (RenderMethod::supportsSweeps):
+// dos and mdos composite the frame slice after slice over every pixel, so a
+// long frame is drawn as ranges of its slices instead of bands of rows. The
+// method keeps the sweep's targets for the requester between ranges; the
+// range that ends the sweep reads the image back, the others read nothing.
+// An empty range (the default) is the whole sweep.
+struct SweepRange {
+    int first = 0;
+    int count = 0;
+    bool whole() const { return count <= 0; }
+};
+
 class BrickedVolume;  // obscura/render/BrickedVolume.h
 
 struct Scene {
@@ -89,7 +101,8 @@ struct Scene {
     std::string method = "phong";
     ParameterValues parameters;  // for `method`; defaults filled in by the renderer
     glm::ivec2 viewport{512, 512};
-    RowBand rows;  // the part of the viewport to draw; whole() by default
+    RowBand rows;      // the part of the viewport to draw; whole() by default
+    SweepRange sweep;  // the part of the sweep to draw; whole() by default
     std::vector<MeshInstance> meshes;
     // Drawn by the renderer after any method, depth-aware against the
     // volume (render/overlay/PlaneOutlinePass.h); empty: nothing drawn.

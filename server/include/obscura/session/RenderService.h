@@ -190,6 +190,18 @@ class RenderService {
     // pixel-samples drawn now), else a frame of height 0.
     Result<Frame> drawSlice(Client& client, Scene& scene, const Request& request,
                             const ViewState& state, const WorkItem& item, Outcome& outcome);
+    // Issue #16, frames of sweep methods (dos, mdos; Scene::sweep): the next
+    // slice is a range of the sweep's steps sized by the planner
+    // (sweepSteps), the renderer keeping the targets for the client between
+    // turns; the frame when the range ends the sweep, else height 0.
+    Result<Frame> drawSweep(Client& client, Scene& scene, const Request& request,
+                            const ViewState& state, const WorkItem& item, Outcome& outcome);
+    // Render thread: the client's frame in slices is dropped, and what the
+    // renderer keeps for it (a sweep's targets) freed.
+    void dropSliced(Client& client);
+    // Sessions gone since the render thread last looked (under mMutex): the
+    // render thread frees what the renderer keeps for them.
+    std::vector<std::uint64_t> mDeparted;
     // A full-quality frame of a progressive method (its stats report
     // "samples"): whether it converged (in `outcome`) and the progress sent
     // before it; nothing for other methods.

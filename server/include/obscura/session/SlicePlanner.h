@@ -37,4 +37,18 @@ inline constexpr double SLICE_MIN_PIXELS = 16384.0;
 int sliceRows(const SliceCost& cost, int width, int rowsLeft, double stepVoxels,
               std::chrono::nanoseconds budget);
 
+// Methods that draw a frame as a sweep of slices over every pixel (dos,
+// mdos: Scene::sweep) are sliced by steps of the sweep instead: `cost` then
+// learns nanoseconds per pixel and step (SliceCost::add with pixels times
+// steps and stepVoxels 1). Without a measurement a turn draws this many
+// pixel-steps, and never fewer than the minimum (a small frame's whole
+// sweep is one turn).
+inline constexpr double SWEEP_PROBE_PIXEL_STEPS = 1 << 20;
+inline constexpr double SWEEP_MIN_PIXEL_STEPS = 1 << 20;
+
+// Steps of the sweep for the next turn over `pixels`, at least 1: as many
+// as fit `budget` by `cost`'s estimate. 0 (the whole sweep) for a budget of
+// zero.
+int sweepSteps(const SliceCost& cost, double pixels, std::chrono::nanoseconds budget);
+
 }  // namespace obscura
