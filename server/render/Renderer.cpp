@@ -69,10 +69,12 @@ Result<ParameterValues> Renderer::validate(const Scene& scene) const {
                              "' cannot draw a band of rows on its own");
     }
     if (!scene.sweep.whole()) {
-        if (scene.sweep.first < 0 || !scene.rows.whole())
-            return makeError("Renderer::render(): a sweep range from " +
-                             std::to_string(scene.sweep.first) +
-                             " (negative, or with a band of rows)");
+        const SweepRange& r = scene.sweep;
+        if (r.first < 0 || r.bands < 1 || r.bands > 1024 || r.bands > scene.viewport.y ||
+            !scene.rows.whole())
+            return makeError("Renderer::render(): a sweep range from step " +
+                             std::to_string(r.first) + " in " + std::to_string(r.bands) +
+                             " bands (negative, too many bands, or with a band of rows)");
         if (!method->supportsSweeps())
             return makeError("Renderer::render(): method '" + scene.method +
                              "' cannot draw a range of a sweep");

@@ -115,7 +115,8 @@ struct RenderService::SlicedFrame {
     std::uint32_t frameIndex = 0;  // the jitter seed: the same for every band
     Frame frame;                   // the whole viewport; rows [0, rowsDone) drawn
     int rowsDone = 0;
-    int stepsDone = 0;             // a sweep in ranges (drawSweep): its steps drawn so far
+    int stepsDone = 0;             // a sweep in ranges (drawSweep): its steps drawn so far,
+    int sweepBands = 1;            // and bands of rows per slice
     Clock::duration renderTime{};  // of the slices so far
 };
 
@@ -952,9 +953,13 @@ void RenderService::dropSliced(Client& client) {
 Result<Frame> RenderService::drawSweep(Client& client, Scene& scene, const Request& request,
                                        const ViewState& state, const WorkItem& item,
                                        Outcome& outcome) {
+    // The bands per slice are chosen when the sweep begins and kept.
     const int first = client.sliced ? client.sliced->stepsDone : 0;
-    const double pixels = static_cast<double>(scene.viewport.x) * scene.viewport.y;
-    scene.sweep = {first, sweepSteps(client.sweepCost, pixels, mSliceBudget)};
+    const int bands = client.sliced ? client.sliced->sweepBands
+                                    : sweepBands(client.sweepCost, scene.viewport.x,
+                                                 scene.viewport.y, mSliceBudget);
+    const double pixels = static_cast<double>(scene.viewport.x) * scene.viewport.y / bands;
+    scene.sweep = {first, sweepSteps(client.sweepCost, pixels, mSliceBudget), bands};
     auto frame = mRenderer->renderer->render(scene, client.id);
     if (!frame) {
         dropSliced(client);
@@ -964,7 +969,8 @@ Result<Frame> RenderService::drawSweep(Client& client, Scene& scene, const Reque
     const double done = frame->stats["sweepDone"];
     const double drawn = done - first;
     if (drawn > 0.0) client.sweepCost.add(fromMs(frame->wallMs), pixels * drawn, 1.0);
-    outcome.pixelSamples = pixels * raySamples(scene) * (steps > 0.0 ? drawn / steps : 1.0);
+    // The cap's charge: the frame's pixel-samples, by the share of its steps.
+    outcome.pixelSamples = pixels * bands * raySamples(scene) * (steps > 0.0 ? drawn / steps : 1.0);
     if (frame->height > 0) {  // the range that ends the sweep: the frame
         if (client.sliced) outcome.earlierSlices = client.sliced->renderTime;
         client.sliced.reset();
@@ -984,6 +990,7 @@ Result<Frame> RenderService::drawSweep(Client& client, Scene& scene, const Reque
         client.sliced = std::move(sliced);
     }
     client.sliced->stepsDone = static_cast<int>(done);
+    client.sliced->sweepBands = bands;
     return Frame{};  // height 0: steps left
 }
 

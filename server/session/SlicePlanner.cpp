@@ -27,15 +27,25 @@ int sliceRows(const SliceCost& cost, int width, int rowsLeft, double stepVoxels,
     return std::clamp(static_cast<int>(std::floor(rows)), 1, rowsLeft);
 }
 
-int sweepSteps(const SliceCost& cost, double pixels, std::chrono::nanoseconds budget) {
-    if (budget.count() <= 0 || !(pixels > 0.0)) return 0;
-    double steps = SWEEP_PROBE_PIXEL_STEPS / pixels;
+int sweepBands(const SliceCost& cost, int width, int height, std::chrono::nanoseconds budget) {
+    if (budget.count() <= 0 || width <= 0 || height <= 1) return 1;
+    const double pixels = static_cast<double>(width) * static_cast<double>(height);
+    double bands = pixels / SWEEP_PROBE_PIXEL_STEPS;
     if (const auto ns = cost.nsPerPixelSample(); ns && *ns > 0.0)
-        steps = static_cast<double>(budget.count()) / (*ns * pixels);
-    steps = std::max(steps, SWEEP_MIN_PIXEL_STEPS / pixels);
-    // Capped well below INT_MAX (also NaN and infinity): a sweep has at most
-    // 16 passes of 8192 slices.
-    constexpr double MOST = 1 << 20;
+        bands = *ns * pixels / (0.5 * static_cast<double>(budget.count()));
+    const int most = std::min(height, SWEEP_MAX_BANDS);
+    if (!(bands < most)) return most;  // also NaN and infinity
+    return std::clamp(static_cast<int>(std::ceil(bands)), 1, most);
+}
+
+int sweepSteps(const SliceCost& cost, double stepPixels, std::chrono::nanoseconds budget) {
+    if (budget.count() <= 0 || !(stepPixels > 0.0)) return 0;
+    double steps = SWEEP_PROBE_PIXEL_STEPS / stepPixels;
+    if (const auto ns = cost.nsPerPixelSample(); ns && *ns > 0.0)
+        steps = static_cast<double>(budget.count()) / (*ns * stepPixels);
+    steps = std::max(steps, SWEEP_MIN_PIXEL_STEPS / stepPixels);
+    // Capped well below INT_MAX (also NaN and infinity); a sweep has fewer.
+    constexpr double MOST = 1 << 30;
     if (!(steps < MOST)) return static_cast<int>(MOST);
     return std::max(1, static_cast<int>(std::floor(steps)));
 }

@@ -57,50 +57,59 @@ int sweepStepsOf(const Frame& frame) {
     return it == frame.stats.end() ? 0 : static_cast<int>(it->second);
 }
 
-TEST_P(SweepGLTest, RangesPutTogetherAreTheWholeFrame) {
-    Scene heavy = scene();
-    const Frame whole = renderOk(heavy);
-    const int steps = sweepStepsOf(whole);
-    ASSERT_GT(steps, 40) << "sweepSteps " << steps;
-    ASSERT_EQ(whole.height, 61);
-    EXPECT_GT(test::countForeground(whole), 200);
-
-    // Uneven ranges; between them another session's whole frame, and its
-    // own sweep begun and left half done.
-    const std::vector<int> counts = {1, steps / 3, 7, steps};
-    Scene other = otherView();
-    int first = 0;
-    Frame last;
+// The heavy scene drawn as ranges of its sweep, each slice in `bands` bands
+// of rows, of uneven lengths; between them another session's whole frame,
+// and its own sweep begun and left half done. Returns the last range's frame.
+Frame drawInRanges(Scene heavy, int bands, Scene other) {
+    heavy.sweep = {0, 1, bands};
+    auto probe = sharedRenderer().render(heavy, HEAVY);
+    EXPECT_TRUE(probe) << probe.message();
+    if (!probe) return {};
+    const int steps = sweepStepsOf(*probe);
+    EXPECT_GT(steps, 40 * bands) << "sweepSteps " << steps;
+    EXPECT_GE(probe->stats.at("sweepKeptBytes"), 72.0 * 61.0 * 36.0);
+    const std::vector<int> counts = {steps / 3, 7, 1, steps};
+    int first = 1;
     for (std::size_t i = 0; i < counts.size(); ++i) {
-        heavy.sweep = {first, counts[i]};
-        auto range = sharedRenderer().render(heavy, HEAVY);
-        ASSERT_TRUE(range) << range.message();
-        first = std::min(steps, first + counts[i]);
-        EXPECT_EQ(range->stats.at("sweepDone"), first);
-        if (first < steps) {
-            EXPECT_EQ(range->height, 0) << "a range with steps left reads nothing back";
-            EXPECT_TRUE(range->rgba.empty());
-            if (i == 0) {
-                EXPECT_GE(range->stats.at("sweepKeptBytes"), 72.0 * 61.0 * 36.0);
-            }
-        } else {
-            last = std::move(*range);
-        }
         renderOk(other);
         if (i == 1) {
-            other.sweep = {0, 5};
+            other.sweep = {0, 5, 1};
             auto begun = sharedRenderer().render(other, OTHER);
-            ASSERT_TRUE(begun) << begun.message();
-            EXPECT_EQ(begun->height, 0);
+            EXPECT_TRUE(begun) << begun.message();
+            if (begun) {
+                EXPECT_EQ(begun->height, 0);
+            }
             other.sweep = {};
         }
+        heavy.sweep = {first, counts[i], bands};
+        auto range = sharedRenderer().render(heavy, HEAVY);
+        EXPECT_TRUE(range) << range.message();
+        if (!range) return {};
+        first = std::min(steps, first + counts[i]);
+        EXPECT_EQ(range->stats.at("sweepDone"), first);
+        if (first == steps) {
+            sharedRenderer().forget(OTHER);
+            return std::move(*range);
+        }
+        EXPECT_EQ(range->height, 0) << "a range with steps left reads nothing back";
+        EXPECT_TRUE(range->rgba.empty());
     }
-    ASSERT_EQ(first, steps);
-    ASSERT_EQ(last.height, 61);
-    ASSERT_EQ(last.rgba.size(), whole.rgba.size());
-    EXPECT_EQ(std::memcmp(last.rgba.data(), whole.rgba.data(), whole.rgba.size()), 0)
-        << GetParam().method << ": the ranges differ from the whole frame";
-    sharedRenderer().forget(OTHER);
+    return {};
+}
+
+TEST_P(SweepGLTest, RangesPutTogetherAreTheWholeFrame) {
+    const Frame whole = renderOk(scene());
+    ASSERT_EQ(whole.height, 61);
+    EXPECT_GT(test::countForeground(whole), 200);
+    // Whole slices, and slices in 3 bands of rows (20, 20, 21).
+    for (int bands : {1, 3}) {
+        const Frame last = drawInRanges(scene(), bands, otherView());
+        ASSERT_EQ(last.height, 61) << bands << " bands";
+        ASSERT_EQ(last.rgba.size(), whole.rgba.size());
+        EXPECT_EQ(std::memcmp(last.rgba.data(), whole.rgba.data(), whole.rgba.size()), 0)
+            << GetParam().method << ", " << bands
+            << " bands: the ranges differ from the whole frame";
+    }
 }
 
 TEST_P(SweepGLTest, ARangeGoesOnOnlyFromTheKeptSweep) {
@@ -123,6 +132,11 @@ TEST_P(SweepGLTest, ARangeGoesOnOnlyFromTheKeptSweep) {
     EXPECT_EQ(done->height, 61);
     heavy.sweep = {1, 10};
     EXPECT_FALSE(sharedRenderer().render(heavy, HEAVY));
+    // Bands: 1 .. the viewport's rows.
+    for (int bands : {0, 62}) {
+        heavy.sweep = {0, 10, bands};
+        EXPECT_FALSE(sharedRenderer().render(heavy, HEAVY)) << bands;
+    }
 }
 
 std::string sweepCaseName(const ::testing::TestParamInfo<SweepCase>& test) {

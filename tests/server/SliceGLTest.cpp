@@ -5,6 +5,7 @@
 // screenshot's checksum).
 #include <chrono>
 #include <cmath>
+#include <string>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -25,14 +26,16 @@ using test::TempConfig;
 
 constexpr int SLICE_BUDGET_MS = 20;
 
-// A client of demo:phantom:64 in a 1024^2 phong viewport, its final frame received.
-std::unique_ptr<Client> openLargeViewport(const ServerProcess& server) {
+// A client of demo:phantom:64 in a 1024^2 viewport (phong unless told), its
+// final frame received.
+std::unique_ptr<Client> openLargeViewport(const ServerProcess& server,
+                                          const std::string& methodName = "phong") {
     auto c = test::connectTo(server);
     EXPECT_TRUE(c->handshake().ok());
     c->send(p::OpenDataset{0, "demo:phantom:64"});
     EXPECT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
     p::SetMethod method;
-    method.name = "phong";
+    method.name = methodName;
     c->send(method);
     c->send(p::SetViewport{0, 1024, 1024});
     c->send(test::orbit(35.0));
@@ -122,6 +125,47 @@ TEST(SliceGLTest, LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels) {
     EXPECT_EQ(run.screenshot->header.checksum, *slicedChecksum)
         << "the bands put together differ from the whole frame";
     // Unsliced, the longest turn on the render thread is the longest frame.
+    EXPECT_EQ(run.stats.sliceMaxUs, run.stats.renderP95Us);
+    EXPECT_EQ(server.stop(), 0);
+}
+
+// mdos composites slice after slice over every pixel, so it is sliced by
+// ranges of its sweep rather than bands (docs/server.md "Many users"): the
+// screenshot takes many turns within the budget, the light client is
+// served between them, and the pixels are those of a server that never
+// slices.
+TEST(SliceGLTest, LongMdosScreenshotIsDrawnInBoundedSweepRangesWithTheSamePixels) {
+    TempConfig sliced(nlohmann::json{{"slice_budget_ms", SLICE_BUDGET_MS}});
+    std::optional<std::uint32_t> slicedChecksum;
+    {
+        ServerProcess server({"--config", sliced.path()});
+        ASSERT_TRUE(server.ok());
+        auto heavy = openLargeViewport(server, "mdos");
+        auto light = test::openSmallPhantom(server);
+        ASSERT_TRUE(test::nextAckedFrame(*light));
+        const ScreenshotRun run = takeScreenshot(*heavy, light.get());
+        ASSERT_TRUE(run.screenshot) << "no screenshot";
+        ASSERT_TRUE(run.screenshot->header.flags & p::FRAME_CHECKSUM);
+        EXPECT_EQ(run.screenshot->header.width, 1024u);
+        slicedChecksum = run.screenshot->header.checksum;
+        // The same tolerance as for bands (p95 within 4x the budget), and
+        // the longest turn a fraction of the whole screenshot.
+        EXPECT_GT(run.stats.sliceP95Us, 0u);
+        EXPECT_LE(run.stats.sliceP95Us, 4u * SLICE_BUDGET_MS * 1000u)
+            << "ranges overran the budget; render p95 " << run.stats.renderP95Us << " us";
+        EXPECT_LT(run.stats.sliceMaxUs * 4, run.stats.renderP95Us)
+            << "slice max " << run.stats.sliceMaxUs << " us";
+        EXPECT_GE(run.lightFrames, 20) << "the light client waited for the whole screenshot";
+        EXPECT_EQ(server.stop(), 0);
+    }
+    TempConfig whole(nlohmann::json{{"slice_budget_ms", -1}});
+    ServerProcess server({"--config", whole.path()});
+    ASSERT_TRUE(server.ok());
+    auto heavy = openLargeViewport(server, "mdos");
+    const ScreenshotRun run = takeScreenshot(*heavy, nullptr);
+    ASSERT_TRUE(run.screenshot);
+    EXPECT_EQ(run.screenshot->header.checksum, *slicedChecksum)
+        << "the sweep's ranges differ from the whole frame";
     EXPECT_EQ(run.stats.sliceMaxUs, run.stats.renderP95Us);
     EXPECT_EQ(server.stop(), 0);
 }

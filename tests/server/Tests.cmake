@@ -69,6 +69,7 @@ foreach(test ProgressiveGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
         FairnessGLTest.LightClientIsServedBetweenHeavySlices
         FairnessCapGLTest.PixelSampleCapHoldsASessionToItsRate
         SliceGLTest.LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels
+        SliceGLTest.LongMdosScreenshotIsDrawnInBoundedSweepRangesWithTheSamePixels
         SliceGLTest.AScreenshotAskedDuringASlicedFinalFrameIsAnswered)
     add_test(NAME ${test} COMMAND obscura_session_tests --gtest_filter=${test})
     set_tests_properties(${test} PROPERTIES TIMEOUT 120)

@@ -63,5 +63,39 @@ TEST(SlicePlannerTest, NonsenseMeasurementsAreIgnored) {
     EXPECT_FALSE(cost.nsPerPixelSample());
 }
 
+// Sweeps (dos, mdos): steps of the sweep per turn, and bands per slice.
+TEST(SlicePlannerTest, SweepStepsFitTheBudgetByTheMeasuredCost) {
+    SliceCost none;
+    // No measurement: a probe of 65536 pixel-steps, but the minimum 262144.
+    EXPECT_EQ(sweepSteps(none, 1024.0 * 1024.0, milliseconds(30)), 1);
+    EXPECT_EQ(sweepSteps(none, 64.0 * 64.0, milliseconds(30)), 64);
+    SliceCost cost;
+    // 100 steps over 512x512 took 2.6 s: 100 ns per pixel-step.
+    cost.add(milliseconds(2621), 512.0 * 512.0 * 100.0, 1.0);
+    // 30 ms: 30e6 / (100 * 65536) = 4.6 steps of a quarter of the frame.
+    EXPECT_EQ(sweepSteps(cost, 512.0 * 512.0 / 4.0, milliseconds(30)), 4);
+    // A whole slice of 2048^2 (419 ms) is over the budget: still one step.
+    EXPECT_EQ(sweepSteps(cost, 2048.0 * 2048.0, milliseconds(30)), 1);
+    // No budget: the whole sweep.
+    EXPECT_EQ(sweepSteps(cost, 2048.0 * 2048.0, milliseconds(0)), 0);
+}
+
+TEST(SlicePlannerTest, SweepBandsCutASliceLongerThanHalfTheBudget) {
+    SliceCost none;
+    // No measurement: bands of at most 65536 pixels.
+    EXPECT_EQ(sweepBands(none, 1024, 1024, milliseconds(30)), 16);
+    EXPECT_EQ(sweepBands(none, 64, 64, milliseconds(30)), 1);
+    SliceCost cost;
+    cost.add(milliseconds(2621), 512.0 * 512.0 * 100.0, 1.0);  // 100 ns per pixel-step
+    // 256^2: a slice takes 6.6 ms, under half of 30 ms: whole slices.
+    EXPECT_EQ(sweepBands(cost, 256, 256, milliseconds(30)), 1);
+    // 2048^2: 419 ms per slice, in bands of at most 15 ms: 28.
+    EXPECT_EQ(sweepBands(cost, 2048, 2048, milliseconds(30)), 28);
+    // Never more than the rows, nor than 1024; 1 without a budget.
+    EXPECT_EQ(sweepBands(cost, 16384, 8, milliseconds(1)), 8);
+    EXPECT_EQ(sweepBands(cost, 16384, 16384, milliseconds(1)), SWEEP_MAX_BANDS);
+    EXPECT_EQ(sweepBands(cost, 2048, 2048, milliseconds(0)), 1);
+}
+
 }  // namespace
 }  // namespace obscura

@@ -422,9 +422,13 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const bool orthographic = camera.projection == Projection::Orthographic;
     const float tanHalfFov = std::tan(glm::radians(camera.fovYDegrees) * 0.5f);
     const GlProgram& f = **finalProgram;
-    // The range of the sweep this call draws: per pass the slices, then the
-    // pass's final image (so a sweep of no slices still draws one).
-    const int steps = passes * (slices + 1);
+    // The range of the sweep this call draws, in steps: per pass each slice
+    // in `bands` bands of rows (a slice too long for one turn), then the
+    // pass's final image (so a sweep of no slices still draws one), also
+    // counted `bands` steps of which the last draws it.
+    const int bands = scene.sweep.whole() ? 1 : scene.sweep.bands;
+    const int perPass = (slices + 1) * bands;
+    const int steps = passes * perPass;
     const int first = scene.sweep.whole() ? 0 : std::min(scene.sweep.first, steps);
     int end = scene.sweep.whole() ? steps : first + std::min(scene.sweep.count, steps - first);
     Sweep whole;
@@ -442,16 +446,19 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     const BandScissor scissor(scene.rows, target);
     glDisable(GL_DEPTH_TEST);
     for (int step = first; step < end; ++step) {
-        const int pass = step / (slices + 1);
-        const int k = step % (slices + 1);
+        const int pass = step / perPass;
+        const int k = step % perPass / bands;
+        const int band = step % bands;
+        if (bands > 1) glDisable(GL_SCISSOR_TEST);  // clears and final images are whole
         if (step == 0 && sweep.accumulation) sweep.accumulation->clear();
-        if (k == 0) {
+        if (k == 0 && band == 0) {
             const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
             glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 0, zero);
             glClearNamedFramebufferfv(b.framebuffer[0].id(), GL_COLOR, 1, zero);
             sweep.current = 0;
         }
-        if (k == slices) {  // the pass's final image
+        if (k == slices) {  // the pass's final image, on its last step
+            if (band + 1 < bands) continue;
             output();
             f.use();
             f.set("uBackground", scene.settings.background);
@@ -459,11 +466,20 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
             context.drawFullscreenTriangle();
             continue;
         }
-        if (k == 0 || step == first) {  // a pass begins, or this range does
+        if ((k == 0 && band == 0) || step == first) {  // a pass begins, or this range does
             glDisable(GL_BLEND);
             glViewport(0, 0, width, height);
             p.use();
             p.set("uPassOffset", static_cast<float>(pass) / static_cast<float>(passes));
+        }
+        if (bands > 1) {
+            // Each pixel reads only the previous slice's buffers, complete
+            // before this slice's first band: bands of a slice are exact.
+            const auto rowAt = [&](int i) {
+                return static_cast<int>(static_cast<std::int64_t>(height) * i / bands);
+            };
+            glEnable(GL_SCISSOR_TEST);
+            glScissor(0, height - rowAt(band + 1), width, rowAt(band + 1) - rowAt(band));
         }
         const float depth = nearest + (static_cast<float>(k) + 0.5f) * spacing;
         const float pixelsPerMm = orthographic
@@ -471,13 +487,17 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
                                       : static_cast<float>(height) / (2.0f * depth * tanHalfFov);
         p.set("uSliceDepth", depth);
         p.set("uPixelsPerMm", pixelsPerMm);
-        if (occlusion) sweep.tapSum += uploadFor(pixelsPerMm);
+        if (occlusion) {
+            const int taps = uploadFor(pixelsPerMm);
+            if (band == 0) sweep.tapSum += taps;  // per slice, not per band
+        }
         glBindFramebuffer(GL_FRAMEBUFFER, b.framebuffer[1 - sweep.current].id());
         glBindTextureUnit(BINDING_SLICE_COLOR, b.color[sweep.current].id());
         glBindTextureUnit(BINDING_SLICE_OCCLUSION, b.occlusion[sweep.current].id());
         context.drawFullscreenTriangle();
-        sweep.current = 1 - sweep.current;
+        if (band + 1 == bands) sweep.current = 1 - sweep.current;
     }
+    if (bands > 1) glDisable(GL_SCISSOR_TEST);
     Status resolved;
     if (end == steps && sweep.accumulation) resolved = sweep.accumulation->resolve(context, target);
     glBindTextureUnit(BINDING_SLICE_COLOR, 0);

@@ -78,10 +78,14 @@ struct RowBand {
 // long frame is drawn as ranges of its slices instead of bands of rows. The
 // method keeps the sweep's targets for the requester between ranges; the
 // range that ends the sweep reads the image back, the others read nothing.
-// An empty range (the default) is the whole sweep.
+// An empty range (the default) is the whole sweep. A step is one band of
+// rows of one slice, of `bands` equal bands per slice (1..1024, at most the
+// viewport's rows; fixed for a sweep): a slice of a huge viewport is longer
+// than a turn.
 struct SweepRange {
     int first = 0;
     int count = 0;
+    int bands = 1;
     bool whole() const { return count <= 0; }
 };
 

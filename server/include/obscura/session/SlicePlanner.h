@@ -38,17 +38,23 @@ int sliceRows(const SliceCost& cost, int width, int rowsLeft, double stepVoxels,
               std::chrono::nanoseconds budget);
 
 // Methods that draw a frame as a sweep of slices over every pixel (dos,
-// mdos: Scene::sweep) are sliced by steps of the sweep instead: `cost` then
-// learns nanoseconds per pixel and step (SliceCost::add with pixels times
-// steps and stepVoxels 1). Without a measurement a turn draws this many
-// pixel-steps, and never fewer than the minimum (a small frame's whole
-// sweep is one turn).
-inline constexpr double SWEEP_PROBE_PIXEL_STEPS = 1 << 20;
-inline constexpr double SWEEP_MIN_PIXEL_STEPS = 1 << 20;
+// mdos: Scene::sweep) are sliced by steps of the sweep instead, a step
+// being one band of rows of one slice: `cost` then learns nanoseconds per
+// pixel and step (SliceCost::add with pixels times steps and stepVoxels 1).
+// Without a measurement a turn draws this many pixel-steps (and a slice is
+// cut into bands of at most this many pixels); never fewer than the
+// minimum, so a small frame's whole sweep is one turn.
+inline constexpr double SWEEP_PROBE_PIXEL_STEPS = 65536.0;
+inline constexpr double SWEEP_MIN_PIXEL_STEPS = 262144.0;
+inline constexpr int SWEEP_MAX_BANDS = 1024;  // Scene::sweep's limit
 
-// Steps of the sweep for the next turn over `pixels`, at least 1: as many
-// as fit `budget` by `cost`'s estimate. 0 (the whole sweep) for a budget of
-// zero.
-int sweepSteps(const SliceCost& cost, double pixels, std::chrono::nanoseconds budget);
+// Bands of rows per slice for a sweep that begins now over `width` x
+// `height` pixels, 1..min(height, SWEEP_MAX_BANDS): 1 when a slice takes at
+// most half the budget by `cost`'s estimate, else enough that a band does.
+int sweepBands(const SliceCost& cost, int width, int height, std::chrono::nanoseconds budget);
+
+// Steps of `stepPixels` each for the next turn, at least 1: as many as fit
+// `budget` by `cost`'s estimate. 0 (the whole sweep) for a budget of zero.
+int sweepSteps(const SliceCost& cost, double stepPixels, std::chrono::nanoseconds budget);
 
 }  // namespace obscura
