@@ -5,6 +5,7 @@
 // screenshot's checksum).
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <thread>
 
@@ -26,10 +27,11 @@ using test::TempConfig;
 
 constexpr int SLICE_BUDGET_MS = 20;
 
-// A client of demo:phantom:64 in a 1024^2 viewport (phong unless told), its
-// final frame received.
+// A client of demo:phantom:64 in a size^2 viewport (1024^2 phong unless
+// told), its final frame received.
 std::unique_ptr<Client> openLargeViewport(const ServerProcess& server,
-                                          const std::string& methodName = "phong") {
+                                          const std::string& methodName = "phong",
+                                          std::uint32_t size = 1024) {
     auto c = test::connectTo(server);
     EXPECT_TRUE(c->handshake().ok());
     c->send(p::OpenDataset{0, "demo:phantom:64"});
@@ -37,12 +39,12 @@ std::unique_ptr<Client> openLargeViewport(const ServerProcess& server,
     p::SetMethod method;
     method.name = methodName;
     c->send(method);
-    c->send(p::SetViewport{0, 1024, 1024});
+    c->send(p::SetViewport{0, size, size});
     c->send(test::orbit(35.0));
     const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
     while (std::chrono::steady_clock::now() < deadline) {
         auto frame = test::nextAckedFrame(*c, 1s);
-        if (frame && (frame->header.flags & p::FRAME_FINAL) && frame->header.width == 1024) break;
+        if (frame && (frame->header.flags & p::FRAME_FINAL) && frame->header.width == size) break;
     }
     return c;
 }
@@ -133,21 +135,30 @@ TEST(SliceGLTest, LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels) {
 // ranges of its sweep rather than bands (docs/server.md "Many users"): the
 // screenshot takes many turns within the budget, the light client is
 // served between them, and the pixels are those of a server that never
-// slices.
+// slices. 512^2: about 6 s drawn whole on a 2-core llvmpipe host, some
+// 25 ms a slice of the sweep, so its slices are cut into bands of rows too
+// (slice p95 26 ms, max 46 ms here; drawn whole, one turn of 6.1 s).
+constexpr std::uint32_t MDOS_SIZE = 512;
+
 TEST(SliceGLTest, LongMdosScreenshotIsDrawnInBoundedSweepRangesWithTheSamePixels) {
     TempConfig sliced(nlohmann::json{{"slice_budget_ms", SLICE_BUDGET_MS}});
     std::optional<std::uint32_t> slicedChecksum;
     {
         ServerProcess server({"--config", sliced.path()});
         ASSERT_TRUE(server.ok());
-        auto heavy = openLargeViewport(server, "mdos");
+        auto heavy = openLargeViewport(server, "mdos", MDOS_SIZE);
         auto light = test::openSmallPhantom(server);
         ASSERT_TRUE(test::nextAckedFrame(*light));
         const ScreenshotRun run = takeScreenshot(*heavy, light.get());
         ASSERT_TRUE(run.screenshot) << "no screenshot";
         ASSERT_TRUE(run.screenshot->header.flags & p::FRAME_CHECKSUM);
-        EXPECT_EQ(run.screenshot->header.width, 1024u);
+        EXPECT_EQ(run.screenshot->header.width, MDOS_SIZE);
         slicedChecksum = run.screenshot->header.checksum;
+        std::printf(
+            "mdos %u^2 screenshot: slice p95 %u us, max %u us, render p95 %u us, %d light "
+            "frames meanwhile\n",
+            MDOS_SIZE, run.stats.sliceP95Us, run.stats.sliceMaxUs, run.stats.renderP95Us,
+            run.lightFrames);
         // The same tolerance as for bands (p95 within 4x the budget), and
         // the longest turn a fraction of the whole screenshot.
         EXPECT_GT(run.stats.sliceP95Us, 0u);
@@ -155,18 +166,89 @@ TEST(SliceGLTest, LongMdosScreenshotIsDrawnInBoundedSweepRangesWithTheSamePixels
             << "ranges overran the budget; render p95 " << run.stats.renderP95Us << " us";
         EXPECT_LT(run.stats.sliceMaxUs * 4, run.stats.renderP95Us)
             << "slice max " << run.stats.sliceMaxUs << " us";
-        EXPECT_GE(run.lightFrames, 20) << "the light client waited for the whole screenshot";
+        // (263 here on a 2-core llvmpipe host; drawn whole, 36: those before
+        // and after the one long turn.)
+        EXPECT_GE(run.lightFrames, 100) << "the light client waited for the whole screenshot";
         EXPECT_EQ(server.stop(), 0);
     }
     TempConfig whole(nlohmann::json{{"slice_budget_ms", -1}});
     ServerProcess server({"--config", whole.path()});
     ASSERT_TRUE(server.ok());
-    auto heavy = openLargeViewport(server, "mdos");
+    auto heavy = openLargeViewport(server, "mdos", MDOS_SIZE);
     const ScreenshotRun run = takeScreenshot(*heavy, nullptr);
     ASSERT_TRUE(run.screenshot);
     EXPECT_EQ(run.screenshot->header.checksum, *slicedChecksum)
         << "the sweep's ranges differ from the whole frame";
     EXPECT_EQ(run.stats.sliceMaxUs, run.stats.renderP95Us);
+    EXPECT_EQ(server.stop(), 0);
+}
+
+// Not a test: the measurement of docs/server.md ("Many users on one render
+// thread"), run by hand with --gtest_also_run_disabled_tests against the
+// server binary built (the default slice budget). The final frame of a
+// 2048^2 mdos view of demo:chest-ct (still_quality 0.5: half the slices, to
+// keep the run short on a shared host), a light client turning its camera
+// meanwhile; from the heavy client's interactive frame to its final one.
+TEST(SliceGLTest, DISABLED_MeasureMdosStill2048OnChestCt) {
+    ServerProcess server;
+    ASSERT_TRUE(server.ok());
+    auto light = test::openSmallPhantom(server);
+    ASSERT_TRUE(test::nextAckedFrame(*light));
+    auto heavy = test::connectTo(server);
+    ASSERT_TRUE(heavy->handshake().ok());
+    heavy->send(p::OpenDataset{0, "demo:chest-ct"});
+    ASSERT_TRUE(heavy->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    p::SetMethod method;
+    method.name = "mdos";
+    heavy->send(method);
+    p::SetQuality quality;
+    quality.interactiveScale = 0.125;
+    quality.stillQuality = 0.5;
+    heavy->send(quality);
+    heavy->send(p::SetViewport{0, 2048, 2048});
+    const std::uint32_t moved = heavy->send(test::orbit(35.0));
+    std::optional<std::chrono::steady_clock::time_point> start;
+    bool final = false;
+    int lightFrames = 0;
+    double azimuth = 0.0;
+    const auto deadline = std::chrono::steady_clock::now() + 600s;
+    while (!final && std::chrono::steady_clock::now() < deadline) {
+        if (auto item = heavy->receive(1ms)) {
+            if (auto* f = std::get_if<ReceivedFrame>(&*item)) {
+                heavy->send(p::FrameAck{0, f->header.frameId});
+                const bool current = f->header.inputSeq >= moved;
+                if (current && (f->header.flags & p::FRAME_INTERACTIVE) && !start)
+                    start = std::chrono::steady_clock::now();
+                final = current && (f->header.flags & p::FRAME_FINAL) && f->header.width == 2048;
+            } else if (auto* m = std::get_if<p::ServerMessage>(&*item)) {
+                if (auto* e = std::get_if<p::ErrorMessage>(m)) {
+                    std::printf("heavy: error %s\n", e->message.c_str());
+                    std::fflush(stdout);
+                }
+            }
+        }
+        while (auto item = light->receive(0ms)) {
+            auto* frame = std::get_if<ReceivedFrame>(&*item);
+            if (!frame) continue;
+            light->send(p::FrameAck{0, frame->header.frameId});
+            if (!(frame->header.flags & p::FRAME_INTERACTIVE)) continue;
+            if (start) ++lightFrames;
+            azimuth = std::fmod(azimuth + 3.0, 360.0);
+            light->send(test::orbit(azimuth));
+        }
+    }
+    ASSERT_TRUE(final && start);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
+    heavy->send(p::GetStats{});
+    p::SessionStats stats;
+    if (auto m = heavy->waitMessage("stats", SESSION_TIMEOUT))
+        if (auto* st = std::get_if<p::Stats>(&*m); st && st->session) stats = *st->session;
+    std::printf(
+        "mdos 2048^2 chest-ct final frame: %.1f s in all, slice max %u us, p95 %u us, "
+        "render p95 %u us; %d light frames meanwhile (%.1f/s)\n",
+        seconds, stats.sliceMaxUs, stats.sliceP95Us, stats.renderP95Us, lightFrames,
+        lightFrames / seconds);
     EXPECT_EQ(server.stop(), 0);
 }
 
