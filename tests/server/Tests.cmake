@@ -70,6 +70,7 @@ foreach(test ProgressiveWholeBatchGLTest.RefinesUntilConvergedThenRestartsOnCame
         FairnessGLTest.LightClientIsServedBetweenHeavySlices
         FairnessCapGLTest.PixelSampleCapHoldsASessionToItsRate
         SliceGLTest.LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels
+        SliceGLTest.LongMdosScreenshotIsDrawnInBoundedSweepRangesWithTheSamePixels
         SliceGLTest.AScreenshotAskedDuringASlicedFinalFrameIsAnswered
         SliceGLTest.ReferenceBandsKeepToTheSliceBudget)
     add_test(NAME ${test} COMMAND obscura_session_tests --gtest_filter=${test})

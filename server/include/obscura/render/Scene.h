@@ -73,6 +73,22 @@ struct RowBand {
     bool whole() const { return end <= begin; }
 };
 
+// Steps [first, first + count) of a method's sweep (RenderMethod::supportsSweeps):
+// dos and mdos composite the frame slice after slice over every pixel, so a
+// long frame is drawn as ranges of its slices instead of bands of rows. The
+// method keeps the sweep's targets for the requester between ranges; the
+// range that ends the sweep reads the image back, the others read nothing.
+// An empty range (the default) is the whole sweep. A step is one band of
+// rows of one slice, of `bands` equal bands per slice (1..1024, at most the
+// viewport's rows; fixed for a sweep): a slice of a huge viewport is longer
+// than a turn.
+struct SweepRange {
+    int first = 0;
+    int count = 0;
+    int bands = 1;
+    bool whole() const { return count <= 0; }
+};
+
 class BrickedVolume;  // obscura/render/BrickedVolume.h
 
 struct Scene {
@@ -89,7 +105,8 @@ struct Scene {
     std::string method = "phong";
     ParameterValues parameters;  // for `method`; defaults filled in by the renderer
     glm::ivec2 viewport{512, 512};
-    RowBand rows;  // the part of the viewport to draw; whole() by default
+    RowBand rows;      // the part of the viewport to draw; whole() by default
+    SweepRange sweep;  // the part of the sweep to draw; whole() by default
     // Progressive methods that band their batches: a frame whose band does
     // not complete its batch is not shown (the render service keeps such
     // frames back), so it draws the band alone, without the image or its
