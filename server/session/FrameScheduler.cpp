@@ -233,6 +233,16 @@ WorkItem FrameScheduler::take(std::uint64_t id, Session& s, WorkKind kind) {
         s.busy = true;
         return item;
     }
+    // A more urgent frame of its own goes before a still in slices (its
+    // input's interactive frame, say). The render service keeps one frame
+    // in slices per session, so the still is asked for again and drawn
+    // afresh after it; kept as a continuation it could never be finished,
+    // and the client would wait for it for ever.
+    if (s.continuation && s.continuation->kind == WorkKind::Still) {
+        if (!s.still) s.still = std::make_pair(s.continuation->seq, s.continuation->screenshot);
+        s.continuation.reset();
+        s.slicesCost = {};
+    }
     WorkItem item;
     item.session = id;
     item.kind = kind;

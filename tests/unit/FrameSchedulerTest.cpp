@@ -594,6 +594,32 @@ TEST(FrameSchedulerTest, AShortInteractiveFrameCutsInBetweenAnothersSlices) {
     EXPECT_EQ(item->slice, 2u);
 }
 
+// A still in slices that the session's own new input interrupts is drawn
+// afresh after the input's interactive frame, not lost: the render service
+// keeps one frame in slices per session, so the old continuation could
+// never be finished (a screenshot that was never answered).
+TEST(FrameSchedulerTest, AStillInterruptedByItsOwnInputIsDrawnAfterIt) {
+    FrameScheduler s({milliseconds(1000), 4});
+    s.addSession(1);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    runOne(s, now, {});  // interactive
+    ASSERT_TRUE(s.requestStill(1, 2, true));
+    auto item = runOne(s, now, {{1, milliseconds(40)}}, SLICE);
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Still);
+    s.update(1, 3, now);  // the user moves while the screenshot is drawn
+    item = runOne(s, now, {});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Interactive);
+    item = runOne(s, now, {});
+    ASSERT_TRUE(item);
+    EXPECT_EQ(item->kind, WorkKind::Still) << "the screenshot was lost";
+    EXPECT_EQ(item->slice, 0u) << "a continuation the service no longer holds";
+    EXPECT_TRUE(item->screenshot);
+    EXPECT_EQ(item->seq, 3u);  // it shows the state of the newest input
+}
+
 // Rule 7: with 4 heavy sessions (300 ms inputs) and a light one (20 ms) all
 // wanting interactive frames, the light one goes first although it has used
 // the most time; equal time would make it wait for all four (the fairness
