@@ -71,15 +71,7 @@ protocol::DatasetInfo describeHeader(const std::string& id, const Volume& header
 
 protocol::DatasetInfo describeVolume(const std::string& id, const Volume& volume,
                                      int histogramBins) {
-    protocol::DatasetInfo info;
-    info.id = id;
-    info.name = volume.name.empty() ? id : volume.name;
-    info.dims = {static_cast<std::uint32_t>(volume.dims.x),
-                 static_cast<std::uint32_t>(volume.dims.y),
-                 static_cast<std::uint32_t>(volume.dims.z)};
-    info.voxelType = scalarTypeName(volume.type);
-    info.modality = volume.modality;
-    info.spacing = {volume.spacing.x, volume.spacing.y, volume.spacing.z};
+    protocol::DatasetInfo info = describeHeader(id, volume);
     const ValueRange range = volume.valueRange();
     info.valueRange = std::array<double, 2>{range.min, range.max};
     if (histogramBins > 0)

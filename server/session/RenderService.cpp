@@ -887,6 +887,20 @@ double raySamples(const Scene& scene) {
 
 }  // namespace
 
+// What a frame in slices draws, fixed by its first slice.
+std::unique_ptr<RenderService::SlicedFrame> RenderService::beginSliced(const WorkItem& item,
+                                                                       const Request& request,
+                                                                       const ViewState& state,
+                                                                       const Scene& scene) {
+    auto sliced = std::make_unique<SlicedFrame>();
+    sliced->kind = item.kind;
+    sliced->version = item.version;
+    sliced->request = request;
+    sliced->state = state;
+    sliced->frameIndex = scene.settings.frameIndex;
+    return sliced;
+}
+
 Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Request& request,
                                        const ViewState& state, const WorkItem& item,
                                        Outcome& outcome) {
@@ -919,12 +933,7 @@ Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Reque
     client.sliceCost.add(fromMs(band->wallMs), pixelsOf(*band), scene.settings.stepVoxels);
     outcome.pixelSamples = pixelsOf(*band) * raySamples(scene);
     if (!client.sliced) {
-        auto sliced = std::make_unique<SlicedFrame>();
-        sliced->kind = item.kind;
-        sliced->version = item.version;
-        sliced->request = request;
-        sliced->state = state;
-        sliced->frameIndex = scene.settings.frameIndex;
+        auto sliced = beginSliced(item, request, state, scene);
         sliced->frame.width = scene.viewport.x;
         sliced->frame.height = scene.viewport.y;
         sliced->frame.rgba.resize(static_cast<std::size_t>(scene.viewport.x) *
@@ -985,15 +994,7 @@ Result<Frame> RenderService::drawSweep(Client& client, Scene& scene, const Reque
         dropSliced(client);
         return makeError("RenderService: a range of the sweep drew nothing");
     }
-    if (!client.sliced) {
-        auto sliced = std::make_unique<SlicedFrame>();
-        sliced->kind = item.kind;
-        sliced->version = item.version;
-        sliced->request = request;
-        sliced->state = state;
-        sliced->frameIndex = scene.settings.frameIndex;
-        client.sliced = std::move(sliced);
-    }
+    if (!client.sliced) client.sliced = beginSliced(item, request, state, scene);
     client.sliced->stepsDone = static_cast<int>(done);
     client.sliced->sweepBands = bands;
     return Frame{};  // height 0: steps left

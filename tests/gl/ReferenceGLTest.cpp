@@ -73,8 +73,8 @@ Frame renderFrames(const Scene& scene, int frames) {
     return last;
 }
 
-// The accumulation the renderer keeps for `scene`, found through the same key.
-std::shared_ptr<ProgressiveAccumulator> accumulatorFor(const Scene& scene) {
+// The key the renderer keeps `scene`'s accumulation under.
+std::string accumulationKey(const Scene& scene) {
     auto parameters = sharedRenderer().validate(scene);
     EXPECT_TRUE(parameters) << parameters.message();
     Scene completed = scene;
@@ -82,8 +82,13 @@ std::shared_ptr<ProgressiveAccumulator> accumulatorFor(const Scene& scene) {
     ReferencePassSetup setup;
     setup.method = scene.method;
     setup.dependsOnLight = scene.method == "reference-light";
+    return referenceAccumulationKey(completed, setup);
+}
+
+// The accumulation the renderer keeps for `scene`, found through the same key.
+std::shared_ptr<ProgressiveAccumulator> accumulatorFor(const Scene& scene) {
     return std::dynamic_pointer_cast<ProgressiveAccumulator>(
-        sharedRenderer().cache().lookup(referenceAccumulationKey(completed, setup)));
+        sharedRenderer().cache().lookup(accumulationKey(scene)));
 }
 
 // Mean of channel c over all pixels.
@@ -389,13 +394,7 @@ TEST(ReferenceGLTest, BandsSplitWorkWithoutChangingTheResult) {
     EXPECT_EQ(stat(renderFrames(scene, 1), "samples"), 16.0);
     const std::vector<glm::vec4> banded = accumulatorFor(scene)->readMean();
 
-    auto parameters = sharedRenderer().validate(scene);
-    ASSERT_TRUE(parameters);
-    Scene completed = scene;
-    completed.parameters = *parameters;
-    ReferencePassSetup setup;
-    setup.method = "reference-ao";
-    sharedRenderer().cache().erase(referenceAccumulationKey(completed, setup));
+    sharedRenderer().cache().erase(accumulationKey(scene));  // start over
     setParameter(scene, "stepsPerFrame=8388608");
     EXPECT_EQ(stat(renderFrames(scene, 1), "samples"), 16.0);
     const std::vector<glm::vec4> whole = accumulatorFor(scene)->readMean();
@@ -439,13 +438,7 @@ TEST(ReferenceGLTest, SegmentsOfRowsSplitWorkWithoutChangingTheResult) {
     EXPECT_EQ(stat(banded, "samples"), 64.0);
     const std::vector<glm::vec4> bandedMean = accumulatorFor(scene)->readMean();
 
-    auto parameters = sharedRenderer().validate(scene);
-    ASSERT_TRUE(parameters);
-    Scene completed = scene;
-    completed.parameters = *parameters;
-    ReferencePassSetup setup;
-    setup.method = "reference-ao";
-    sharedRenderer().cache().erase(referenceAccumulationKey(completed, setup));
+    sharedRenderer().cache().erase(accumulationKey(scene));  // start over
     setParameter(scene, "stepsPerFrame=268435456");
     const Frame whole = renderFrames(scene, 1);
     EXPECT_EQ(stat(whole, "samples"), 64.0);

@@ -196,6 +196,9 @@ class RenderService {
     // turns; the frame when the range ends the sweep, else height 0.
     Result<Frame> drawSweep(Client& client, Scene& scene, const Request& request,
                             const ViewState& state, const WorkItem& item, Outcome& outcome);
+    // The state of a frame in slices at its first slice (drawSlice, drawSweep).
+    static std::unique_ptr<SlicedFrame> beginSliced(const WorkItem& item, const Request& request,
+                                                    const ViewState& state, const Scene& scene);
     // Render thread: the client's frame in slices is dropped, and what the
     // renderer keeps for it (a sweep's targets) freed.
     void dropSliced(Client& client);
