@@ -29,7 +29,7 @@ namespace {
 // Counts and acks a frame, counts (and prints the first few) errors.
 void handle(client::Client& c, const client::Incoming& item, int index, HeavyCounters& counters) {
     if (const auto* frame = std::get_if<client::ReceivedFrame>(&item)) {
-        c.send(p::FrameAck{0, frame->header.frameId});
+        c.send(client::ackOf(*frame));
         counters.frames += 1;
         counters.bytes += frame->payload.size() + p::FRAME_HEADER_SIZE;
         counters.renderUs += frame->header.renderUs;

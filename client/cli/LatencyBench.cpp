@@ -29,7 +29,7 @@ std::optional<client::ReceivedFrame> frameFor(client::Client& c, std::uint32_t s
         if (left <= 0ms) return std::nullopt;
         auto frame = c.waitFrame(left);
         if (!frame) return std::nullopt;
-        c.send(p::FrameAck{0, frame->header.frameId});
+        c.send(client::ackOf(*frame));
         if (frame->header.inputSeq >= seq) return frame;
     }
 }

@@ -173,7 +173,7 @@ void ScriptRunner::saveFrame(const client::ReceivedFrame& frame) {
 
 void ScriptRunner::handle(const client::Incoming& item) {
     if (const auto* frame = std::get_if<client::ReceivedFrame>(&item)) {
-        mClient.send(p::FrameAck{0, frame->header.frameId});
+        mClient.send(client::ackOf(*frame));
         saveFrame(*frame);
     } else if (const auto* m = std::get_if<p::ServerMessage>(&item)) {
         if (const auto* e = std::get_if<p::ErrorMessage>(m)) {

@@ -84,7 +84,7 @@ void politeClient(const std::string& host, std::uint16_t port, const std::string
             }
             auto* frame = std::get_if<obscura::client::ReceivedFrame>(&*item);
             if (!frame) continue;
-            c.send(p::FrameAck{0, frame->header.frameId});
+            c.send(client::ackOf(*frame));
             got = frame->header.inputSeq >= seq;
         }
         if (!got || c.closed()) {

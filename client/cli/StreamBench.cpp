@@ -61,7 +61,7 @@ bool settle(client::Client& c, FrameDecoder* decoder, std::chrono::seconds timeo
         auto frame = c.waitFrame(
             std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
         if (!frame) return false;
-        c.send(p::FrameAck{0, frame->header.frameId});
+        c.send(client::ackOf(*frame));
         if (decoder) (void)decoder->decode(*frame);
         seen(*frame);
         if (frame->header.flags & p::FRAME_FINAL) return true;
@@ -85,7 +85,7 @@ std::optional<client::ReceivedFrame> frameFor(client::Client& c, std::uint32_t s
         auto frame = c.waitFrame(
             std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()));
         if (!frame) return std::nullopt;
-        c.send(p::FrameAck{0, frame->header.frameId});
+        c.send(client::ackOf(*frame));
         if (frame->header.inputSeq >= seq) return frame;
         seen(*frame);
     }
@@ -224,7 +224,8 @@ void printLink(client::Client& c, std::ostream& out) {
         << " latency_estimate_ms=" << l.latencyEstimateMs << " level=" << l.level
         << " scale_factor=" << std::setprecision(2) << l.scaleFactor
         << " jpeg_quality=" << l.jpegQuality << " video_kbps=" << l.videoKbps
-        << " changes=" << l.changes << "\n";
+        << " changes=" << l.changes << std::setprecision(1) << " client_held_ms=" << l.clientHeldMs
+        << "\n";
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "obscura/client/Client.h"
 
 #include <turbojpeg.h>
+
+#include <algorithm>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
@@ -65,7 +67,8 @@ struct Client::Impl {
                 auto frame = protocol::decodeFrame({bytes, data.size()}, limits);
                 if (frame)
                     item = ReceivedFrame{frame->header,
-                                         {frame->payload.begin(), frame->payload.end()}};
+                                         {frame->payload.begin(), frame->payload.end()},
+                                         std::chrono::steady_clock::now()};
                 else
                     item = frame.error();
             }
@@ -183,6 +186,24 @@ std::optional<Incoming> Client::receive(std::chrono::milliseconds timeout) {
     Incoming item = std::move(mImpl->incoming.front());
     mImpl->incoming.pop_front();
     return item;
+}
+
+protocol::FrameAck ackOf(std::uint32_t frameId, std::uint16_t viewId,
+                         std::chrono::steady_clock::time_point receivedAt) {
+    protocol::FrameAck ack;
+    ack.frameId = frameId;
+    ack.viewId = viewId;
+    if (receivedAt != std::chrono::steady_clock::time_point{}) {
+        const double held =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - receivedAt)
+                .count();
+        ack.heldMs = std::clamp(held, 0.0, protocol::MAX_HELD_MS);
+    }
+    return ack;
+}
+
+protocol::FrameAck ackOf(const ReceivedFrame& frame) {
+    return ackOf(frame.header.frameId, frame.header.viewId, frame.receivedAt);
 }
 
 std::optional<ReceivedFrame> Client::waitFrame(std::chrono::milliseconds timeout) {

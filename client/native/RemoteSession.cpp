@@ -64,9 +64,10 @@ std::optional<DisplayFrame> RemoteSession::takeFrame() {
     return frame;
 }
 
-void RemoteSession::frameShown(std::uint32_t frameId) {
+void RemoteSession::frameShown(const DisplayFrame& frame) {
     std::lock_guard lock(mMutex);
-    mAckPending = std::max(mAckPending.value_or(0), frameId);
+    if (!mAckPending || frame.header.frameId > mAckPending->frameId)
+        mAckPending = PendingAck{frame.header.frameId, frame.receivedAt};
 }
 
 SessionView RemoteSession::view() const {
@@ -129,7 +130,7 @@ bool RemoteSession::connectAndHandshake() {
 void RemoteSession::flushOutgoing() {
     std::deque<p::ClientMessage> outgoing;
     std::optional<p::SetCamera> camera;
-    std::optional<std::uint32_t> ack;
+    std::optional<PendingAck> ack;
     {
         std::lock_guard lock(mMutex);
         outgoing.swap(mOutgoing);
@@ -150,7 +151,7 @@ void RemoteSession::flushOutgoing() {
             if (mInputSentAt.size() > MAX_TIMED_INPUTS) mInputSentAt.erase(mInputSentAt.begin());
         }
     }
-    if (ack) mClient->send(p::FrameAck{0, *ack});
+    if (ack) mClient->send(client::ackOf(ack->frameId, 0, ack->receivedAt));
 }
 
 void RemoteSession::handle(client::Incoming item) {
@@ -166,7 +167,7 @@ void RemoteSession::handle(client::Incoming item) {
         if (!image || !image->has_value()) {
             if (!image) recordError(image.error());
             // Still ack it, or a bad (or skipped) frame would stall flow control.
-            mClient->send(p::FrameAck{0, received->header.frameId});
+            mClient->send(client::ackOf(*received));
             return;
         }
         DisplayFrame frame;
@@ -175,6 +176,7 @@ void RemoteSession::handle(client::Incoming item) {
         frame.payloadBytes = received->payload.size();
         frame.decodeMs = mDecoder.lastDecodeMs();
         frame.codec = mDecoder.lastCodec();
+        frame.receivedAt = received->receivedAt;
         // Latency: from the newest input this frame reflects, counted once.
         const std::uint32_t inputSeq = received->header.inputSeq;
         if (inputSeq > mLastTimedSeq) {

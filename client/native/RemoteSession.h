@@ -32,6 +32,7 @@ struct DisplayFrame {
     std::size_t payloadBytes = 0;
     double decodeMs = 0.0;  // on the network thread (StreamDecoder)
     std::string codec;      // what decoded it: "h264 (libavcodec)", "jpeg", ...
+    std::chrono::steady_clock::time_point receivedAt{};  // off the network (frame_ack held_ms)
     // When the input this frame first reflects was sent; empty when the
     // frame reflects no new input (a refinement, a re-send).
     std::optional<std::chrono::steady_clock::time_point> inputSentAt;
@@ -84,7 +85,7 @@ class RemoteSession {
     // The newest decoded frame not yet taken, if any.
     std::optional<DisplayFrame> takeFrame();
     // Flow control: the UI has shown this frame.
-    void frameShown(std::uint32_t frameId);
+    void frameShown(const DisplayFrame& frame);
     SessionView view() const;
     // Rendering inputs queued so far (send() and setCamera()).
     std::uint64_t queuedInputs() const;
@@ -106,7 +107,11 @@ class RemoteSession {
     mutable std::mutex mMutex;
     std::deque<protocol::ClientMessage> mOutgoing;
     std::optional<protocol::SetCamera> mPendingCamera;
-    std::optional<std::uint32_t> mAckPending;
+    struct PendingAck {
+        std::uint32_t frameId = 0;
+        std::chrono::steady_clock::time_point receivedAt{};
+    };
+    std::optional<PendingAck> mAckPending;  // the newest frame shown, not yet acked
     std::optional<DisplayFrame> mLatest;
     SessionView mView;
     std::uint64_t mQueuedInputs = 0;

@@ -85,7 +85,7 @@ class ScriptRunner {
     // Handles one item from the server; false on a server error.
     bool handle(client::Incoming item) {
         if (auto* frame = std::get_if<client::ReceivedFrame>(&item)) {
-            mClient->send(p::FrameAck{0, frame->header.frameId});
+            mClient->send(client::ackOf(*frame));
             // Every frame, in order: an h264 frame decodes only after its
             // predecessors. A failure surfaces if the frame is saved.
             mLastImage = mDecoder.decode(frame->header, frame->payload);

@@ -290,7 +290,7 @@ class Viewer {
         if (frame.inputSentAt)
             mStats.latencyMeasured(
                 std::chrono::duration<double, std::milli>(now - *frame.inputSentAt).count());
-        mSession->frameShown(frame.header.frameId);
+        mSession->frameShown(frame);
         if (frame.header.flags & p::FRAME_SCREENSHOT) {
             const std::string path =
                 "obscura-screenshot-" + std::to_string(++mScreenshotCount) + ".png";

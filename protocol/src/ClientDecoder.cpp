@@ -195,6 +195,7 @@ void decodeBody(ObjectReader& r, Pick& m) {
 void decodeBody(ObjectReader& r, FrameAck& m) {
     m.frameId = r.u32("frame_id");
     m.viewId = r.u32("view_id", 0, MAX_VIEW_ID, 0);
+    m.heldMs = r.number("held_ms", 0.0, MAX_HELD_MS, 0.0);
 }
 
 void decodeBody(ObjectReader& r, JoinSession& m) {

@@ -119,6 +119,7 @@ void encodeBody(const Pick& m, json& j) {
 void encodeBody(const FrameAck& m, json& j) {
     j["frame_id"] = m.frameId;
     if (m.viewId != 0) j["view_id"] = m.viewId;
+    if (m.heldMs > 0.0) j["held_ms"] = m.heldMs;
 }
 
 void encodeBody(const JoinSession& m, json& j) {

@@ -202,6 +202,7 @@ void decodeBody(ObjectReader& r, Stats& m) {
             l.jpegQuality = k.u32("jpeg_quality", 0, 100, 0);
             l.videoKbps = k.u32("video_kbps", 0, 0xFFFFFFFFu, 0);
             l.changes = k.unsignedInt("changes", 0, MAX_U64, 0);
+            l.clientHeldMs = k.number("client_held_ms", 0.0, 1e9, 0.0);
         }
     }
 }

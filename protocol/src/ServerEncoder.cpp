@@ -117,7 +117,8 @@ void encodeBody(const Stats& m, json& j) {
                             {"scale_factor", l.scaleFactor},
                             {"jpeg_quality", l.jpegQuality},
                             {"video_kbps", l.videoKbps},
-                            {"changes", l.changes}};
+                            {"changes", l.changes},
+                            {"client_held_ms", l.clientHeldMs}};
 }
 
 void encodeBody(const SessionJoined& m, json& j) {

@@ -40,13 +40,15 @@ bool LinkAdaptation::update(const LinkEstimator::AckSample& sample,
                             const LinkEstimator::Estimates& link, Clock::time_point now) {
     if (!(mTargetMs > 0.0) || !sample.interactive) return false;
     if (mChanges > 0 && sample.sentAt < mChangedAt) return false;  // the old level's
-    const double server = millis(sample.serverLatency);
-    const double latency = server + std::max(0.0, millis(sample.ackDelay) - link.rttMinMs / 2.0);
+    // The client's own time (decode, display) counts in the latency the user
+    // sees, but fewer bytes do not shorten it: it joins the fixed part.
+    const double ends = millis(sample.serverLatency) + millis(sample.clientHeld);
+    const double latency = ends + std::max(0.0, millis(sample.ackDelay) - link.rttMinMs / 2.0);
     mLatencyMs = mFresh > 0 ? mLatencyMs + EWMA * (latency - mLatencyMs) : latency;
-    mServerMs = mFresh > 0 ? mServerMs + EWMA * (server - mServerMs) : server;
+    mEndsMs = mFresh > 0 ? mEndsMs + EWMA * (ends - mEndsMs) : ends;
     ++mFresh;
     if (mFresh < MIN_SAMPLES_DOWN) return false;
-    const double fixed = mServerMs + link.rttMinMs / 2.0;  // what fewer bytes cannot shorten
+    const double fixed = mEndsMs + link.rttMinMs / 2.0;  // what fewer bytes cannot shorten
     const double transit = mLatencyMs - fixed;
     if (mLatencyMs > mTargetMs && transit > 5.0 && transit > 0.25 * mLatencyMs) {
         // As many levels as bring the transit within 80 % of what is left.

@@ -25,7 +25,8 @@ void LinkEstimator::onSent(std::uint32_t frameId, std::size_t bytes, Clock::time
 }
 
 std::optional<LinkEstimator::AckSample> LinkEstimator::onAck(std::uint32_t frameId,
-                                                             Clock::time_point at) {
+                                                             Clock::time_point ackedAt,
+                                                             Clock::duration held) {
     std::optional<Sent> newest;
     while (!mInFlight.empty() && mInFlight.front().frameId <= frameId) {
         mDelivered += mInFlight.front().bytes;
@@ -33,13 +34,20 @@ std::optional<LinkEstimator::AckSample> LinkEstimator::onAck(std::uint32_t frame
         mInFlight.pop_front();
     }
     if (!newest) return std::nullopt;
+    // When the frame reached the client, as far as the client's word goes
+    // (never before it was sent).
+    const Clock::duration ackDelay = std::max(ackedAt - newest->sentAt, Clock::duration::zero());
+    held = std::clamp(held, Clock::duration::zero(), ackDelay);
+    const Clock::time_point at = ackedAt - held;
     mDeliveredTime = at;
-    const Clock::duration delay = std::max(at - newest->sentAt, Clock::duration::zero());
+    const Clock::duration delay = ackDelay - held;
     const double delayMs = millis(delay);
+    const bool first = mEstimates.samples == 0;
     mEstimates.rttSmoothedMs =
-        mEstimates.samples == 0
-            ? delayMs
-            : mEstimates.rttSmoothedMs + (delayMs - mEstimates.rttSmoothedMs) / 8.0;
+        first ? delayMs : mEstimates.rttSmoothedMs + (delayMs - mEstimates.rttSmoothedMs) / 8.0;
+    mEstimates.clientHeldMs =
+        first ? millis(held)
+              : mEstimates.clientHeldMs + (millis(held) - mEstimates.clientHeldMs) / 8.0;
     addMinimum(at, delayMs);
     const double interval = millis(at - newest->deliveredTimeAtSend) / 1000.0;
     if (interval > 0.0) {
@@ -55,8 +63,8 @@ std::optional<LinkEstimator::AckSample> LinkEstimator::onAck(std::uint32_t frame
     mEstimates.deliveryBitsPerSecond =
         std::max(mRates.empty() ? 0.0 : mRates.front().value, transitMedian());
     ++mEstimates.samples;
-    return AckSample{newest->sentAt, delay, newest->serverLatency, newest->bytes,
-                     newest->interactive};
+    return AckSample{newest->sentAt,      delay, newest->serverLatency, newest->bytes,
+                     newest->interactive, held};
 }
 
 void LinkEstimator::onRoundTrip(Clock::duration rtt, Clock::time_point at) {

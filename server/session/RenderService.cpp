@@ -559,6 +559,7 @@ protocol::LinkStats RenderService::linkStats(const Client& c) {
     s.jpegQuality = static_cast<std::uint32_t>(std::min(clientQuality, choice.jpegQualityCap));
     s.videoKbps = c.video.bitrateKbps();
     s.changes = c.adaptation.changes();
+    s.clientHeldMs = e.clientHeldMs;
     return s;
 }
 
@@ -571,7 +572,7 @@ std::string RenderService::sessionMetricsText() const {
         const char* help;
         std::string samples;
     };
-    std::array<Family, 11> families{{
+    std::array<Family, 12> families{{
         {"obscura_session_latency_us",
          "gauge",
          "Input to frame handed over (recent interactive frames)",
@@ -601,6 +602,10 @@ std::string RenderService::sessionMetricsText() const {
          "gauge",
          "Input to frame shown, as the link adaptation estimates it",
          {}},
+        {"obscura_session_client_held_ms",
+         "gauge",
+         "Time the client held frames before acking (frame_ack held_ms), smoothed",
+         {}},
     }};
     {
         std::lock_guard lock(mMutex);
@@ -628,6 +633,7 @@ std::string RenderService::sessionMetricsText() const {
             value(families[8], link.deliveryKbps);
             value(families[9], link.level);
             value(families[10], link.latencyEstimateMs);
+            value(families[11], link.clientHeldMs);
         }
     }
     std::string out;
@@ -641,9 +647,9 @@ namespace {
 
 // A frame ack, for the link estimate and the adaptation it drives.
 void noteAck(std::uint64_t client, LinkEstimator& link, LinkAdaptation& adaptation,
-             std::uint32_t frameId) {
+             std::uint32_t frameId, std::chrono::microseconds held) {
     const auto now = std::chrono::steady_clock::now();
-    const auto sample = link.onAck(frameId, now);
+    const auto sample = link.onAck(frameId, now, held);
     if (!sample) return;
     const auto e = link.estimates();
     if (adaptation.update(*sample, e, now))
@@ -658,12 +664,13 @@ void noteAck(std::uint64_t client, LinkEstimator& link, LinkAdaptation& adaptati
 
 }  // namespace
 
-void RenderService::acknowledge(std::uint64_t client, std::uint32_t frameId) {
+void RenderService::acknowledge(std::uint64_t client, std::uint32_t frameId,
+                                std::chrono::microseconds held) {
     {
         std::lock_guard lock(mMutex);
         mScheduler.acknowledge(client, frameId);
         if (auto it = mClients.find(client); it != mClients.end())
-            noteAck(client, it->second->link, it->second->adaptation, frameId);
+            noteAck(client, it->second->link, it->second->adaptation, frameId, held);
         ++mWakeCount;
     }
     mWake.notify_all();

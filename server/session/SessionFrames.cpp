@@ -94,12 +94,15 @@ void Session::submitState(std::uint32_t seq) {
     mContext.renderService.update(mClientId, mState, seq);
 }
 
-void Session::clientAck(std::uint32_t seq, std::uint32_t frameId) {
+void Session::clientAck(std::uint32_t seq, const protocol::FrameAck& ack) {
     // An ack for a frame never sent would open the window for frames the
     // client has not read: flow control would be the client's to switch off.
-    if (frameId == 0 || frameId > mHighestSentFrame)
+    if (ack.frameId == 0 || ack.frameId > mHighestSentFrame)
         return sendError(seq, ErrorCode::BadValue, "frame_id was never sent", "frame_id");
-    mContext.renderService.acknowledge(mClientId, frameId);
+    // The decoder bounds held_ms (0 .. MAX_HELD_MS); the estimator caps it
+    // at the ack delay, so a lying client can only hide its own link.
+    const auto held = std::chrono::microseconds(static_cast<std::int64_t>(ack.heldMs * 1000.0));
+    mContext.renderService.acknowledge(mClientId, ack.frameId, held);
 }
 
 void Session::onRoundTrip(std::chrono::microseconds rtt) {

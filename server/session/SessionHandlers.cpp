@@ -47,7 +47,7 @@ void Session::on(std::uint32_t seq, const protocol::Hello& m) {
 
 void Session::on(std::uint32_t seq, const protocol::FrameAck& m) {
     if (m.viewId != 0) return ackSliceFrame(seq, m.viewId, m.frameId);  // ViewHandlers.cpp
-    clientAck(seq, m.frameId);
+    clientAck(seq, m);
 }
 
 void Session::on(std::uint32_t seq, const protocol::GetStats&) {

@@ -524,6 +524,12 @@ TEST(ClientMessageDecoder, RejectsBadFrameAck) {
     EXPECT_CLIENT_REFUSED(R"({"type":"frame_ack","seq":1})", E::MissingField, "frame_id");
     EXPECT_CLIENT_REFUSED(R"({"type":"frame_ack","seq":1,"frame_id":-3})", E::OutOfRange,
                           "frame_id");
+    EXPECT_CLIENT_REFUSED(R"({"type":"frame_ack","seq":1,"frame_id":3,"held_ms":-1})",
+                          E::OutOfRange, "held_ms");
+    EXPECT_CLIENT_REFUSED(R"({"type":"frame_ack","seq":1,"frame_id":3,"held_ms":60001})",
+                          E::OutOfRange, "held_ms");
+    EXPECT_CLIENT_REFUSED(R"({"type":"frame_ack","seq":1,"frame_id":3,"held_ms":"5"})", E::BadValue,
+                          "held_ms");
 }
 
 TEST(ClientMessageDecoder, RejectsBadJoinSession) {

@@ -85,6 +85,7 @@ std::vector<ClientMessage> clientSamples() {
     s.push_back(Hello{33, 1, 1, "web", {"views"}});
     s.push_back(Pick{34, 10, 20, "axial"});
     s.push_back(FrameAck{35, 7, 2});
+    s.push_back(FrameAck{36, 8, 0, 12.5});
     SetView oblique{36, "obl-1", SliceKind::Oblique};
     oblique.center = Vec3{1.5, -20, 33.25};
     oblique.normal = Vec3{0.2, 0.3, -1};
@@ -209,7 +210,7 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(
         Stats{12, 30.0, 10, 10, 0, 5000, 30000, 1500, 0, 1,
               SessionStats{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 0, 0.5,
-                           LinkStats{67.5, 40.25, 9851.5, 120.0, 150.0, 3, 0.85, 50, 2100, 4}},
+                           LinkStats{67.5, 40.25, 9851.5, 120.0, 150.0, 3, 0.85, 50, 2100, 4, 8.5}},
               std::nullopt});
     // With a bricked volume drawn (docs/large-volumes.md "Statistics").
     s.push_back(Stats{12, 20.0, 40, 40, 0, 90000, 50000, 2000, 1ull << 30, 1, std::nullopt,

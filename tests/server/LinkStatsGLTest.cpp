@@ -58,5 +58,34 @@ TEST_F(LinkStatsGLTest, GetStatsReportsTheLinkEstimateAndTheChoice) {
     EXPECT_EQ(link.changes, 0u);
 }
 
+// A client as busy as a shared workstation: it holds each frame 150 ms
+// (decode and display under load) before acking, and says so in held_ms.
+// On loopback that time is the client's, not the link's: the server's link
+// delay stays small and nothing is lowered, where the bare ack delay (the
+// old estimate) would be over the 150 ms target with nearly all of it
+// "transit" and the level would drop.
+TEST_F(LinkStatsGLTest, ABusyClientsHeldTimeIsNotTakenForTheLink) {
+    auto c = test::openSmallPhantom(*server);
+    constexpr auto HOLD = 150ms;
+    for (int i = 0; i < 12; ++i) {
+        const std::uint32_t seq = c->send(test::orbit(5.0 * i));
+        while (true) {
+            auto frame = c->waitFrame(SESSION_TIMEOUT);
+            ASSERT_TRUE(frame) << "step " << i;
+            std::this_thread::sleep_for(HOLD);
+            c->send(client::ackOf(*frame));
+            if (frame->header.inputSeq >= seq) break;
+        }
+    }
+    auto stats = statsOf(*c);
+    ASSERT_TRUE(stats && stats->session && stats->session->link);
+    const p::LinkStats& link = *stats->session->link;
+    EXPECT_GE(link.clientHeldMs, 140.0);
+    EXPECT_LT(link.rttMs, 75.0) << "the held time was counted as the link's";
+    EXPECT_EQ(link.level, 0u);
+    EXPECT_EQ(link.changes, 0u);
+    EXPECT_GE(link.latencyEstimateMs, 140.0) << "the user still waits for the client";
+}
+
 }  // namespace
 }  // namespace obscura

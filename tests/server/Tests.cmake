@@ -259,6 +259,11 @@ add_test(NAME LinkStatsGLTest.GetStatsReportsTheLinkEstimateAndTheChoice
             --gtest_filter=LinkStatsGLTest.GetStatsReportsTheLinkEstimateAndTheChoice)
 set_tests_properties(LinkStatsGLTest.GetStatsReportsTheLinkEstimateAndTheChoice PROPERTIES
     TIMEOUT 120)
+add_test(NAME LinkStatsGLTest.ABusyClientsHeldTimeIsNotTakenForTheLink
+    COMMAND obscura_link_stats_tests
+            --gtest_filter=LinkStatsGLTest.ABusyClientsHeldTimeIsNotTakenForTheLink)
+set_tests_properties(LinkStatsGLTest.ABusyClientsHeldTimeIsNotTakenForTheLink PROPERTIES
+    TIMEOUT 120)
 
 # Large datasets through the server (issue 17, docs/large-volumes.md): the
 # header's geometry, the pyramid built as a background job with progress,

@@ -83,6 +83,10 @@ struct Loop {
     Clock::time_point t{};
     std::uint32_t id = 1;
     double lastLatencyMs = 0.0;
+    // The client's own time between a frame's arrival and its ack (decode,
+    // display), and whether its frame_ack says so (held_ms).
+    Clock::duration clientHold = 0ms;
+    bool reportsHold = true;
 
     Loop(double targetMs, double bitsPerSecond, Clock::duration rtt)
         : adaptation(targetMs), link{bitsPerSecond, rtt} {}
@@ -100,10 +104,10 @@ struct Loop {
         const auto sent = input + server;
         const std::size_t bytes = bytesAt(adaptation.choice());
         estimator.onSent(id, bytes, sent, server, true);
-        const auto ack = link.ackAt(sent, bytes);
-        auto sample = estimator.onAck(id++, ack);
+        const auto ack = link.ackAt(sent, bytes) + clientHold;
+        auto sample = estimator.onAck(id++, ack, reportsHold ? clientHold : 0ms);
         adaptation.update(*sample, estimator.estimates(), ack);
-        // What the user saw: input to arrival (the ack's trip back is not theirs).
+        // What the user saw: input to the frame shown (the ack's trip back is not theirs).
         lastLatencyMs =
             std::chrono::duration<double, std::milli>(ack - link.rtt / 2 - input).count();
         t = ack;
@@ -161,6 +165,49 @@ TEST(LinkAdaptationTest, DoesNotOscillateOnASteadyLink) {
     for (int i = 0; i < 200; ++i) loop.step();
     // At most one probe up and back down per few seconds of frames.
     EXPECT_LE(loop.adaptation.changes() - settled, 8u);
+}
+
+TEST(LinkAdaptationTest, ABusyClientThatSaysSoIsNotTakenForASlowLink) {
+    // A fast link, and a client that takes 200 ms to decode and show each
+    // frame (its CPU shared with other work). Fewer bytes would not make it
+    // faster; without held_ms its ack delays look like a slow link.
+    Loop silent(150.0, 1e9, 1ms);
+    silent.clientHold = 200ms;
+    silent.reportsHold = false;
+    for (int i = 0; i < 30; ++i) silent.step();
+    EXPECT_GT(silent.adaptation.choice().level, 0) << "the failure held_ms is for";
+
+    Loop busy(150.0, 1e9, 1ms);
+    busy.clientHold = 200ms;
+    for (int i = 0; i < 30; ++i) busy.step();
+    EXPECT_EQ(busy.adaptation.choice().level, 0);
+    EXPECT_EQ(busy.adaptation.changes(), 0u);
+    const auto e = busy.estimator.estimates();
+    EXPECT_NEAR(e.rttSmoothedMs, 2.6, 0.5) << "the link's own: 1.6 ms of transit and the trip";
+    EXPECT_NEAR(e.clientHeldMs, 200.0, 1.0);
+    // The user still waits for the client: the estimate counts it.
+    EXPECT_NEAR(busy.adaptation.latencyEstimateMs(), 220.0, 5.0);
+}
+
+TEST(LinkAdaptationTest, ASlowLinkStillLowersTheLevelOfABusyClient) {
+    Loop loop(150.0, 10e6, 40ms);
+    loop.clientHold = 30ms;
+    for (int i = 0; i < 60; ++i) loop.step();
+    EXPECT_GT(loop.adaptation.choice().level, 0);
+    EXPECT_NEAR(loop.estimator.estimates().deliveryBitsPerSecond, 10e6, 1.5e6);
+}
+
+TEST(LinkEstimatorTest, AHeldTimeIsCappedByTheAckDelay) {
+    // A client may not claim it held a frame longer than the ack took: the
+    // link's delay never goes below zero.
+    LinkEstimator estimator;
+    Clock::time_point t{};
+    estimator.onSent(1, 1000, t, 0ms, true);
+    const auto sample = estimator.onAck(1, t + 10ms, 60s);
+    ASSERT_TRUE(sample.has_value());
+    EXPECT_EQ(sample->ackDelay, 0ms);
+    EXPECT_EQ(sample->clientHeld, 10ms);
+    EXPECT_GE(estimator.estimates().rttMinMs, 0.0);
 }
 
 TEST(LinkAdaptationTest, OffMeansLevelZero) {

@@ -359,7 +359,8 @@ class App {
             if (this.overlays.handleFrame(buffer)) return;       // an annotated screenshot copy
             // An ack belongs to the socket the frame came on.
             this.viewer.handleFrame(
-                buffer, (id) => c.epoch === epoch && c.send(messages.frameAck(id)), epoch);
+                buffer, (id, heldMs) => c.epoch === epoch && c.send(messages.frameAck(id, 0, heldMs)),
+                epoch);
         });
     }
 

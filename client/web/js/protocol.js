@@ -184,9 +184,13 @@ export const messages = {
     screenshot: (annotate = false) =>
         (annotate ? {type: 'screenshot', annotate: true} : {type: 'screenshot'}),
     getStats: () => ({type: 'get_stats'}),
-    frameAck: (frameId, viewId = 0) =>
-        (viewId ? {type: 'frame_ack', frame_id: frameId, view_id: viewId}
-                : {type: 'frame_ack', frame_id: frameId}),
+    frameAck: (frameId, viewId = 0, heldMs = 0) => ({
+        type: 'frame_ack',
+        frame_id: frameId,
+        ...(viewId ? {view_id: viewId} : {}),
+        // held_ms: decode and draw time here (bounded as the server bounds it)
+        ...(heldMs > 0 ? {held_ms: Math.min(Math.round(heldMs * 10) / 10, 60000)} : {}),
+    }),
     cancelTask: (taskId) => ({type: 'cancel_task', task_id: taskId}),
     uploadBegin: (name, fileName, totalSize, sha256) =>
         ({type: 'upload_begin', name, file_name: fileName, total_size: totalSize, sha256}),

@@ -58,10 +58,13 @@ export class Viewer extends EventTarget {
         this.video.reset();
     }
 
-    // A frame message from the connection of `epoch`. ack(frameId) is called
-    // exactly once, unless the connection changed meanwhile.
+    // A frame message from the connection of `epoch`. ack(frameId, heldMs) is
+    // called exactly once, unless the connection changed meanwhile.
     async handleFrame(buffer, ack, epoch = this.epoch) {
         const receivedAt = performance.now();
+        // The time held here (decode, draw) goes with the ack, so the server
+        // does not take a busy browser for a slow link (frame_ack held_ms).
+        const ackHeld = (frameId) => ack(frameId, performance.now() - receivedAt);
         let frame;
         try {
             frame = parseFrame(buffer, this.limits);
@@ -70,7 +73,7 @@ export class Viewer extends EventTarget {
                 new CustomEvent('frameerror', {detail: {message: `bad frame: ${e.message}`}}));
             // The frame id is unknown when the header is bad: acknowledging the
             // newest known one keeps the window open.
-            if (buffer.byteLength >= 12) ack(new DataView(buffer).getUint32(8, true));
+            if (buffer.byteLength >= 12) ackHeld(new DataView(buffer).getUint32(8, true));
             return;
         }
         const {header, payload} = frame;
@@ -82,7 +85,7 @@ export class Viewer extends EventTarget {
             image = await this.decode(header, payload);
             decodeMs = performance.now() - decodeStart;
         } catch (e) {
-            ack(header.frameId);
+            ackHeld(header.frameId);
             if (e instanceof AwaitingKeyframe) {
                 this.dispatchEvent(new CustomEvent('framedropped', {detail: {header}}));
                 return;
@@ -103,7 +106,7 @@ export class Viewer extends EventTarget {
         // A newer frame may have been decoded faster (decodes run in parallel).
         if (header.frameId <= this.lastShownId) {
             image.close?.();
-            ack(header.frameId);
+            ackHeld(header.frameId);
             this.dispatchEvent(new CustomEvent('framedropped', {detail: {header}}));
             return;
         }
@@ -113,7 +116,7 @@ export class Viewer extends EventTarget {
         this.last = header;
         this.hasPicture = true;
         this.setStatus('');
-        ack(header.frameId);
+        ackHeld(header.frameId);
         this.dispatchEvent(new CustomEvent(
             'frameshown',
             {detail: {header, payload, receivedAt, decodeMs, shownAt: performance.now()}}));

@@ -199,11 +199,17 @@ struct GetStats {
 };
 
 // Flow control: the client has drawn this frame (PROTOCOL.md "Flow control").
+inline constexpr double MAX_HELD_MS = 60000.0;  // frame_ack's held_ms
+
 struct FrameAck {
     static constexpr std::string_view TYPE = "frame_ack";
     std::uint32_t seq = 0;
     std::uint32_t frameId = 0;
     std::uint32_t viewId = 0;  // the frame header's view_id: 0 the 3D view, else a slice view
+    // Milliseconds the client held the frame between receiving its last
+    // byte and sending this ack (decode, display, its own queue): the
+    // server takes them out of the link's share of the ack delay.
+    double heldMs = 0.0;
     bool operator==(const FrameAck&) const = default;
 };
 

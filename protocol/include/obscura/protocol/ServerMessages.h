@@ -137,6 +137,7 @@ struct LinkStats {
     std::uint32_t jpegQuality = 0;   // the interactive JPEG quality now used
     std::uint32_t videoKbps = 0;     // the video bitrate cap now used (0: no video yet)
     std::uint64_t changes = 0;       // level changes so far
+    double clientHeldMs = 0.0;       // smoothed frame_ack held_ms: the client's own time
     bool operator==(const LinkStats&) const = default;
 };
 

@@ -56,7 +56,7 @@ class LinkAdaptation {
     double mTargetMs = 0.0;
     LinkChoice mChoice;
     double mLatencyMs = 0.0;  // EWMA of the estimated latency
-    double mServerMs = 0.0;   // EWMA of the part spent on the server
+    double mEndsMs = 0.0;     // EWMA of the parts spent on the server and held by the client
     int mFresh = 0;           // samples of frames sent since the last change
     Clock::time_point mChangedAt{};
     std::uint64_t mChanges = 0;

@@ -18,6 +18,10 @@
 // used: a link's burst allowance and the socket buffers make single
 // transits short, which a maximum would keep. The estimate is the larger
 // of the two.
+// A client may say how long it held a frame before acking it (frame_ack
+// held_ms: decode, display, its own queue). That time is taken out of the
+// ack delay before any sample is made: the frame reached the client that
+// much earlier, and a busy client would otherwise look like a slow link.
 // Acks are cumulative, as the scheduler's window is. Not thread-safe: the render
 // service calls it under its lock.
 #include <algorithm>
@@ -33,15 +37,17 @@ class LinkEstimator {
   public:
     using Clock = std::chrono::steady_clock;
 
-    // One acked frame: how long from its hand-over to its ack, and how much
-    // of that it spent on the server before (input to hand-over, 0 when no
-    // input was waiting for it).
+    // One acked frame: how long from its hand-over to its arrival at the
+    // client (the ack delay less the client's held time), how much it spent
+    // on the server before (input to hand-over, 0 when no input was waiting
+    // for it), and how long the client then held it.
     struct AckSample {
         Clock::time_point sentAt{};
         Clock::duration ackDelay{};
         Clock::duration serverLatency{};
         std::size_t bytes = 0;
         bool interactive = false;
+        Clock::duration clientHeld{};
     };
 
     struct Estimates {
@@ -49,6 +55,7 @@ class LinkEstimator {
         double rttSmoothedMs = 0.0;          // EWMA of the ack delay (RFC 6298's 1/8)
         double deliveryBitsPerSecond = 0.0;  // windowed maximum of the samples
         std::uint64_t samples = 0;           // acked frames so far
+        double clientHeldMs = 0.0;           // EWMA of the acks' held time
     };
 
     static constexpr std::size_t MAX_IN_FLIGHT = 64;  // frames remembered unacked
@@ -59,8 +66,10 @@ class LinkEstimator {
     void onSent(std::uint32_t frameId, std::size_t bytes, Clock::time_point at,
                 Clock::duration serverLatency, bool interactive);
     // The newest frame the ack covers, or nothing when it covers no frame
-    // this estimator remembers.
-    std::optional<AckSample> onAck(std::uint32_t frameId, Clock::time_point at);
+    // this estimator remembers. `held`: how long the client says it held
+    // that frame before acking (at most the ack delay counts).
+    std::optional<AckSample> onAck(std::uint32_t frameId, Clock::time_point at,
+                                   Clock::duration held = Clock::duration::zero());
     // A ping's round trip on the same connection.
     void onRoundTrip(Clock::duration rtt, Clock::time_point at);
 

@@ -116,8 +116,10 @@ class RenderService {
     // A final frame of the current state; `screenshot` forces PNG + checksum.
     // False: this client has a still waiting already.
     bool requestStill(std::uint64_t client, std::uint32_t seq, bool screenshot);
-    // The client read every frame up to `frameId` (frame_ack): window slots open.
-    void acknowledge(std::uint64_t client, std::uint32_t frameId);
+    // The client read every frame up to `frameId` (frame_ack): window slots
+    // open. `held`: how long the client says it held that frame (held_ms).
+    void acknowledge(std::uint64_t client, std::uint32_t frameId,
+                     std::chrono::microseconds held = std::chrono::microseconds::zero());
     // Frame `frameId` will never reach the client (dropped, or the session
     // is closing): its slot opens.
     void release(std::uint64_t client, std::uint32_t frameId);

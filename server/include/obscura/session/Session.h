@@ -172,7 +172,7 @@ class Session : public std::enable_shared_from_this<Session>,
                      std::shared_ptr<const Volume> labels, std::uint64_t labelsId);
     void submitState(std::uint32_t seq);
     // frame_ack from the client: only ids that were sent (else bad_value).
-    void clientAck(std::uint32_t seq, std::uint32_t frameId);
+    void clientAck(std::uint32_t seq, const protocol::FrameAck& ack);
     // `viewId`: 0 the 3D view's window, else a slice view's.
     void sendFrame(std::uint32_t frameId, const FrameBytes& bytes, std::uint16_t viewId = 0);
     // A frame that will never reach the client gives back its window slot.

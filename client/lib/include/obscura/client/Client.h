@@ -28,7 +28,18 @@ namespace obscura::client {
 struct ReceivedFrame {
     protocol::FrameHeader header;
     std::vector<std::uint8_t> payload;
+    // When the network thread had the whole message: ackOf() tells the
+    // server how long the frame was held here after that.
+    std::chrono::steady_clock::time_point receivedAt{};
 };
+
+// The frame_ack for `frame`, sent now: its held_ms is the time since it
+// arrived (decode, display and waiting in this client's queue), which the
+// server leaves out of its link estimate (PROTOCOL.md "frame_ack").
+protocol::FrameAck ackOf(const ReceivedFrame& frame);
+// The same for a frame known by its id, view and arrival time.
+protocol::FrameAck ackOf(std::uint32_t frameId, std::uint16_t viewId,
+                         std::chrono::steady_clock::time_point receivedAt);
 
 // A server message, a frame, or a message that failed to decode.
 using Incoming = std::variant<protocol::ServerMessage, ReceivedFrame, protocol::DecodeError>;
