@@ -88,6 +88,18 @@ test('a drag changes the frame', async () => {
     assert.notEqual(azimuth, 30, 'the camera moved');
 });
 
+test('frame acks tell the server how long the browser held each frame', async () => {
+    // frame_ack held_ms (decode and draw here): the server's link estimate
+    // leaves it out and reports it smoothed, per session, on /metrics.
+    const response = await fetch(`${server.url}/metrics`);
+    assert.equal(response.status, 200);
+    const text = await response.text();
+    const held = [...text.matchAll(/^obscura_session_client_held_ms\{[^}]*\} ([0-9.e+-]+)$/gm)]
+                     .map((m) => Number(m[1]));
+    assert.ok(held.length > 0, 'no obscura_session_client_held_ms sample');
+    assert.ok(held.some((v) => v > 0), `client_held_ms ${held}`);
+});
+
 test('a transfer-function edit changes the image', async () => {
     const before = await canvasPixels(page);
     let seq = await lastSeq(page);
