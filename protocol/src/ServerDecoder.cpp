@@ -152,6 +152,23 @@ void decodeBody(ObjectReader& r, PickResult& m) {
     m.value = r.number("value", -MAX_REAL, MAX_REAL);
 }
 
+void decodeStructureStats(ObjectReader& r, StructureStats& x) {
+    ObjectReader s = r.object("structures");
+    x.budgetBytes = s.unsignedInt("budget_bytes", 0, MAX_U64, 0);
+    x.residentBytes = s.unsignedInt("resident_bytes", 0, MAX_U64, 0);
+    x.hits = s.unsignedInt("hits", 0, MAX_U64, 0);
+    x.misses = s.unsignedInt("misses", 0, MAX_U64, 0);
+    x.evictions = s.unsignedInt("evictions", 0, MAX_U64, 0);
+    if (!s.has("kinds")) return;
+    const std::string path = s.path("kinds");
+    const json& kinds = detail::readArray(s.require("kinds"), path, 0, MAX_STRUCTURE_KINDS);
+    for (std::size_t i = 0; i < kinds.size(); ++i) {
+        ObjectReader k = s.nested(kinds[i], indexPath(path, i));
+        x.kinds.push_back({k.string("kind"), k.unsignedInt("resident_bytes", 0, MAX_U64, 0)});
+        k.finish();
+    }
+}
+
 void decodeBody(ObjectReader& r, Stats& m) {
     m.fps = r.number("fps", 0.0, 1e9, 0.0);
     m.framesRendered = r.unsignedInt("frames_rendered", 0, MAX_U64, 0);
@@ -171,6 +188,7 @@ void decodeBody(ObjectReader& r, Stats& m) {
         x.hitRate = b.number("hit_rate", 0.0, 1.0, 0.0);
         x.cpuCacheHitRate = b.number("cpu_cache_hit_rate", 0.0, 1.0, 0.0);
     }
+    if (r.has("structures")) decodeStructureStats(r, m.structures.emplace());
     if (r.has("session")) {
         ObjectReader s = r.object("session");
         SessionStats& t = m.session.emplace();

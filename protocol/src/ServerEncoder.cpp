@@ -96,6 +96,18 @@ void encodeBody(const Stats& m, json& j) {
                        {"streamed_per_second", m.bricks->streamedPerSecond},
                        {"hit_rate", m.bricks->hitRate},
                        {"cpu_cache_hit_rate", m.bricks->cpuCacheHitRate}};
+    if (m.structures) {
+        const StructureStats& x = *m.structures;
+        json kinds = json::array();
+        for (const StructureKindBytes& k : x.kinds)
+            kinds.push_back({{"kind", k.kind}, {"resident_bytes", k.residentBytes}});
+        j["structures"] = {{"budget_bytes", x.budgetBytes},
+                           {"resident_bytes", x.residentBytes},
+                           {"kinds", std::move(kinds)},
+                           {"hits", x.hits},
+                           {"misses", x.misses},
+                           {"evictions", x.evictions}};
+    }
     if (!m.session) return;
     const SessionStats& t = *m.session;
     j["session"] = {

@@ -8,8 +8,24 @@
 #include "obscura/protocol/ServerCodec.h"
 #include "obscura/session/Session.h"
 #include "obscura/util/BrickStreamStats.h"
+#include "obscura/util/StructureCacheStats.h"
 
 namespace obscura {
+
+namespace {
+
+// The structure cache's snapshot as get_stats carries it (kinds by name,
+// as the cache's map already orders them).
+protocol::StructureStats structureStats(const StructureCacheStats& s) {
+    protocol::StructureStats out{s.budgetBytes, s.residentBytes, {}, s.hits, s.misses, s.evictions};
+    for (const auto& [kind, bytes] : s.residentBytesByKind) {
+        if (out.kinds.size() >= protocol::MAX_STRUCTURE_KINDS) break;
+        out.kinds.push_back({kind, bytes});
+    }
+    return out;
+}
+
+}  // namespace
 
 using CloseCode = Connection::CloseCode;
 using protocol::ErrorCode;
@@ -69,6 +85,7 @@ void Session::on(std::uint32_t seq, const protocol::GetStats&) {
     if (const auto b = BrickStreamStats::process().snapshot(); b.drawn)
         stats.bricks = protocol::BrickStats{b.residentBytes, b.streamedTotal, b.streamedPerSecond,
                                             b.hitRate(), b.cpuHitRate()};
+    stats.structures = structureStats(x.structureCache.snapshot());
     sendMessage(stats);
 }
 

@@ -201,20 +201,30 @@ std::vector<ServerMessage> serverSamples() {
     s.push_back(PickResult{10, true, {0.1, -0.2, 0.3}, {12, 34, 56}, 1234.5});
     s.push_back(PickResult{11, false, {}, {}, 0});
     s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3, std::nullopt,
-                      std::nullopt});
+                      std::nullopt, std::nullopt});
     s.push_back(Stats{12, 59.9, 1000, 990, 10, 123456789, 8000, 2000, 1ull << 33, 3,
                       SessionStats{150, 900, 4000, 9000, 500, 1200, 6000, 15000, 3000, 8000, 9500,
                                    77, 4, 1.25, std::nullopt},
-                      std::nullopt});
+                      std::nullopt, std::nullopt});
     // With the link estimate (docs/streaming.md "Adaptation").
     s.push_back(
         Stats{12, 30.0, 10, 10, 0, 5000, 30000, 1500, 0, 1,
               SessionStats{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 0, 0.5,
                            LinkStats{67.5, 40.25, 9851.5, 120.0, 150.0, 3, 0.85, 50, 2100, 4, 8.5}},
-              std::nullopt});
+              std::nullopt, std::nullopt});
     // With a bricked volume drawn (docs/large-volumes.md "Statistics").
     s.push_back(Stats{12, 20.0, 40, 40, 0, 90000, 50000, 2000, 1ull << 30, 1, std::nullopt,
-                      BrickStats{375ull * 64 * 64 * 64 * 2, 1200, 85.5, 0.96875, 0.75}});
+                      BrickStats{375ull * 64 * 64 * 64 * 2, 1200, 85.5, 0.96875, 0.75},
+                      std::nullopt});
+    // With the structure cache by kind (docs/large-volumes.md "GPU memory budget").
+    s.push_back(Stats{12, 20.0, 40, 40, 0, 90000, 50000, 2000, 1ull << 30, 1, std::nullopt,
+                      std::nullopt,
+                      StructureStats{2048ull << 20,
+                                     (1ull << 30) + (64ull << 20),
+                                     {{"gradient", 1ull << 30}, {"scalar", 64ull << 20}},
+                                     7,
+                                     3,
+                                     1}});
     s.push_back(SessionJoined{13, "session-42", SessionRole::Viewer, 2});
     s.push_back(ServerBye{"idle_timeout"});
     s.push_back(MeshAdded{25, "screw", 128});

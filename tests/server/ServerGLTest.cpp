@@ -357,7 +357,21 @@ TEST_F(ServerGLTest, HealthMetricsAndStaticFiles) {
         c->send(p::GetStats{});
         auto stats = c->waitMessage("stats", TIMEOUT);
         ASSERT_TRUE(stats);
-        EXPECT_GE(std::get<p::Stats>(*stats).framesRendered, 1u);
+        const auto& s = std::get<p::Stats>(*stats);
+        EXPECT_GE(s.framesRendered, 1u);
+        // The structure cache by kind, as /metrics has it (docs/large-volumes.md).
+        ASSERT_TRUE(s.structures) << "no stats.structures";
+        EXPECT_GT(s.structures->budgetBytes, 0u);
+        std::uint64_t sum = 0;
+        bool scalar = false;
+        for (const p::StructureKindBytes& k : s.structures->kinds) {
+            sum += k.residentBytes;
+            scalar = scalar || (k.kind == "scalar" && k.residentBytes > 0);
+        }
+        EXPECT_TRUE(scalar) << "the volume texture is resident";
+        EXPECT_EQ(sum, s.structures->residentBytes);
+        EXPECT_LE(s.structures->residentBytes, s.structures->budgetBytes);
+        EXPECT_GE(s.structures->misses, 1u) << "the frame built its structures";
     }
     auto health = test::httpGet(server->port(), "/health");
     EXPECT_EQ(health.status, 200);

@@ -174,6 +174,27 @@ struct BrickStats {
     bool operator==(const BrickStats&) const = default;
 };
 
+// The server's GPU structure cache (docs/large-volumes.md "GPU memory budget"),
+// in `stats.structures`: what is resident, by kind of structure (the
+// volume's "scalar" texture, "gradient", "bricks", each method's own:
+// "lightvol", "opacity", ...), against the budget.
+struct StructureKindBytes {
+    std::string kind;
+    std::uint64_t residentBytes = 0;
+    bool operator==(const StructureKindBytes&) const = default;
+};
+inline constexpr std::size_t MAX_STRUCTURE_KINDS = 256;
+
+struct StructureStats {
+    std::uint64_t budgetBytes = 0;  // gpu_memory_budget_mb (LRU eviction above it)
+    std::uint64_t residentBytes = 0;
+    std::vector<StructureKindBytes> kinds;  // by name; at most MAX_STRUCTURE_KINDS
+    std::uint64_t hits = 0;                 // lookups that found the structure
+    std::uint64_t misses = 0;               // lookups that built it
+    std::uint64_t evictions = 0;            // structures evicted under the budget
+    bool operator==(const StructureStats&) const = default;
+};
+
 struct Stats {
     static constexpr std::string_view TYPE = "stats";
     std::uint32_t seq = 0;
@@ -188,6 +209,7 @@ struct Stats {
     std::uint32_t sessions = 0;
     std::optional<SessionStats> session;
     std::optional<BrickStats> bricks;
+    std::optional<StructureStats> structures;
     bool operator==(const Stats&) const = default;
 };
 
