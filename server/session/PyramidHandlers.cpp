@@ -130,6 +130,7 @@ void Session::pyramidProgress(std::uint32_t taskId, double fraction, const std::
     wait.sentFraction = progress.fraction;
     wait.sentMessage = progress.message;
     sendMessage(progress);
+    mContext.renderService.progressToViewers(mClientId, progress);
 }
 
 void Session::pyramidReady(std::uint32_t seq, const std::string& datasetId,
@@ -150,6 +151,7 @@ void Session::pyramidReady(std::uint32_t seq, const std::string& datasetId,
             done.message = loaded->warning.empty() ? "pyramid: ready"
                                                    : "pyramid: rebuilt (" + loaded->warning + ")";
             self->sendMessage(done);
+            self->mContext.renderService.progressToViewers(self->mClientId, done);
             if (!labelsId.empty()) {
                 // Labels of a bricked dataset would have to match its
                 // level 0, which no label volume of one texture can.
@@ -171,6 +173,7 @@ bool Session::cancelPyramidTask(std::uint32_t taskId) {
     last.fraction = 1.0;
     last.message = "cancelled";
     sendMessage(last);
+    mContext.renderService.progressToViewers(mClientId, last);
     spdlog::info("session {}: cancelled its wait for pyramid task {}", mSessionId, taskId);
     return true;
 }

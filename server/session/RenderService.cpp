@@ -431,6 +431,13 @@ void RenderService::noteTaskWait(Client& c, const std::optional<PendingTask>& pe
     keep.push_back(std::move(sink));
 }
 
+void RenderService::progressToViewers(std::uint64_t owner, const protocol::Progress& progress) {
+    SinkRefs keep;  // released after the lock (a sink's last reference ends its session)
+    std::lock_guard lock(mMutex);
+    if (auto it = mClients.find(owner); it != mClients.end())
+        deliverToViewers(*it->second, progress, keep);
+}
+
 void RenderService::deliverToViewers(Client& c, const protocol::Progress& progress,
                                      SinkRefs& keep) {
     // Not an answer to anything the viewer sent: no seq (the owner's input

@@ -325,6 +325,55 @@ TEST_F(BrickedServerGLTest, ThePyramidBuildsInTheBackgroundWithProgressSharedAnd
     EXPECT_TRUE(cacheFiles(".part").empty());
 }
 
+// A viewer of a shared session watches its owner open a large file: the
+// owner's pyramid progress reaches it too (no seq: it asked for nothing),
+// from the build's steps to "pyramid: ready", and then the new frames.
+TEST_F(BrickedServerGLTest, ViewersOfASharedSessionGetTheOwnersPyramidProgress) {
+    writeNrrd("big.nrrd", {128, 128, 256}, {0.8, 0.8, 1.0});
+    auto server = startServer(false);
+    auto owner = test::connectTo(*server);
+    ASSERT_TRUE(owner->handshake().ok());
+    owner->send(p::OpenDataset{0, "demo:phantom:32"});
+    ASSERT_TRUE(readOpen(*owner).dataset);
+    const std::string token = test::shareToken(*owner);
+    ASSERT_FALSE(token.empty());
+    auto viewer = test::connectTo(*server);
+    ASSERT_TRUE(viewer->handshake().ok());
+    viewer->send(p::JoinSession{0, token, p::SessionRole::Viewer});
+    ASSERT_TRUE(viewer->waitMessage("session_joined", SESSION_TIMEOUT));
+
+    owner->send(p::OpenDataset{0, "big.nrrd"});
+    const Opened opened = readOpen(*owner);
+    ASSERT_TRUE(opened.dataset) << (opened.error ? opened.error->message : "timeout");
+    ASSERT_FALSE(opened.progress.empty());
+    const std::uint32_t task = opened.progress.front().taskId;
+    // The viewer's copies arrived before the owner's dataset_opened was
+    // read; collect what is queued, acking frames on the way.
+    std::vector<p::Progress> seen;
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < deadline) {
+        auto item = viewer->receive(100ms);
+        if (!item) {
+            if (!seen.empty() && seen.back().fraction == 1.0) break;
+            continue;
+        }
+        if (auto* frame = std::get_if<ReceivedFrame>(&*item)) {
+            viewer->send(p::FrameAck{0, frame->header.frameId});
+            continue;
+        }
+        if (auto* m = std::get_if<p::ServerMessage>(&*item))
+            if (auto* pr = std::get_if<p::Progress>(m); pr && pr->taskId == task)
+                seen.push_back(*pr);
+    }
+    ASSERT_GE(seen.size(), 2u) << "the viewer got no copy of the owner's pyramid progress";
+    for (const p::Progress& pr : seen) {
+        EXPECT_FALSE(pr.seq.has_value()) << "a viewer's copy answers nothing";
+        EXPECT_EQ(pr.message.rfind("pyramid: ", 0), 0u) << pr.message;
+    }
+    EXPECT_DOUBLE_EQ(seen.back().fraction, 1.0);
+    EXPECT_EQ(seen.back().message, "pyramid: ready");
+}
+
 TEST_F(BrickedServerGLTest, AClientLeavingMidBuildStopsItAndOthersAreServed) {
     writeNrrd("big.nrrd", {128, 128, 256}, {0.8, 0.8, 1.0});
     auto server = startServer(false);

@@ -277,7 +277,7 @@ add_dependencies(obscura_bricked_server_tests obscura-server)
 foreach(test AnAnisotropicNrrdOpensBrickedWithTheBoxAndImageOfTheWholeLoad
         ThePyramidBuildsInTheBackgroundWithProgressSharedAndCancellable
         AClientLeavingMidBuildStopsItAndOthersAreServed GetStatsAndMetricsReportTheBrickStream
-        ADamagedCacheFileIsRebuiltWithAWarning)
+        ADamagedCacheFileIsRebuiltWithAWarning ViewersOfASharedSessionGetTheOwnersPyramidProgress)
     add_test(NAME BrickedServerGLTest.${test}
         COMMAND obscura_bricked_server_tests --gtest_filter=BrickedServerGLTest.${test})
     set_tests_properties(BrickedServerGLTest.${test} PROPERTIES TIMEOUT 180)

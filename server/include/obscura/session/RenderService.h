@@ -151,6 +151,9 @@ class RenderService {
     protocol::Expected<std::uint32_t, protocol::ErrorCode> addViewer(
         const std::string& sessionId, std::uint64_t viewer, std::uint32_t maxViewers,
         const std::string& shareToken = {}, bool decodesVideo = false);
+    // A copy of `progress` for each viewer of `owner` (without its seq): the
+    // progress of work the session does itself, such as a pyramid build.
+    void progressToViewers(std::uint64_t owner, const protocol::Progress& progress);
     // Ends the viewers of `owner` that joined with `shareToken` (their
     // sessions close with "share_revoked"); returns how many.
     std::uint32_t revokeShare(std::uint64_t owner, const std::string& shareToken);
