@@ -209,7 +209,7 @@ Result<LoadedDataset> DatasetCatalog::load(const std::string& id, const std::str
                                            const BuildHooks* hooks) const {
     // Runs on pool threads: an exception escaping would end the process.
     try {
-        if (!source.starts_with("demo:") && !id.starts_with(UPLOAD_PREFIX))
+        if (!source.starts_with("demo:"))
             if (auto bricked = loadBricked(id, source, hooks)) return std::move(*bricked);
         auto volume = source.starts_with("demo:") ? makeDemoVolume(source)
                                                   : loadVolume(source, limitsFor(id, source));
@@ -230,9 +230,7 @@ Result<LoadedDataset> DatasetCatalog::load(const std::string& id, const std::str
 
 std::optional<Volume> DatasetCatalog::brickedHeader(const std::string& id,
                                                     const std::string& source) const {
-    if (mBricking.thresholdBytes == 0 || source.starts_with("demo:") ||
-        id.starts_with(UPLOAD_PREFIX))
-        return std::nullopt;
+    if (mBricking.thresholdBytes == 0 || source.starts_with("demo:")) return std::nullopt;
     // Closed again: openOrBuildPyramid maps it itself when it must build.
     auto mapped = MappedVolumeFile::open(source);
     if (!mapped) return std::nullopt;  // not raw/NRRD: the loaders decide
@@ -259,8 +257,13 @@ std::optional<Result<LoadedDataset>> DatasetCatalog::loadBricked(const std::stri
     char name[32];
     std::snprintf(name, sizeof name, "%016llx.obpyr",
                   static_cast<unsigned long long>(std::hash<std::string>{}(source)));
+    // An upload's pyramid lives in the upload's own directory: it goes when
+    // the upload goes (its owner leaves, or upload_ttl_s).
+    const std::filesystem::path cacheDir = id.starts_with(UPLOAD_PREFIX)
+                                               ? std::filesystem::path(source).parent_path()
+                                               : mBricking.cacheDir;
     std::error_code ec;
-    std::filesystem::create_directories(mBricking.cacheDir, ec);
+    std::filesystem::create_directories(cacheDir, ec);
     spdlog::info("dataset {}: opening bricked ({} MB)", id, bytes >> 20);
     PyramidBuildOptions build;
     build.spacing = header->spacing;
@@ -277,7 +280,7 @@ std::optional<Result<LoadedDataset>> DatasetCatalog::loadBricked(const std::stri
         build.cancel = hooks->cancel;
         if (hooks->progress) hooks->progress(0.0, "opening the pyramid cache");
     }
-    auto cache = openOrBuildPyramid(source, mBricking.cacheDir / name, build);
+    auto cache = openOrBuildPyramid(source, cacheDir / name, build);
     if (!cache) return Result<LoadedDataset>(cache.error());
     if (!cache->warning.empty()) spdlog::warn("dataset {}: {}", id, cache->warning);
     auto bricked = std::make_shared<BrickedVolume>(
@@ -439,23 +442,33 @@ void DatasetCatalog::releaseUploadBytes(const std::string& owner, std::uint64_t 
     if (it->second == 0) mUploadBytesByOwner.erase(it);
 }
 
-Result<LoadedDataset> DatasetCatalog::addUpload(const std::string& id,
-                                                const std::filesystem::path& file,
-                                                const std::string& owner, std::uint64_t bytes) {
-    auto loaded = load(id, file.string());
-    if (!loaded) return loaded.error();
+Result<protocol::DatasetInfo> DatasetCatalog::addUpload(const std::string& id,
+                                                        const std::filesystem::path& file,
+                                                        const std::string& owner,
+                                                        std::uint64_t bytes) {
+    // A large raw/NRRD upload is checked and described from its header, as
+    // a large data file is listed: its pyramid is open_dataset's work, in
+    // the background. Anything else is loaded once to check it.
+    protocol::DatasetInfo info;
+    if (auto header = brickedHeader(id, file.string())) {
+        info = describeHeader(id, *header);
+    } else {
+        auto loaded = load(id, file.string());
+        if (!loaded) return loaded.error();
+        info = std::move(loaded->info);
+    }
     const std::string key = keyOf(id, owner);
     std::lock_guard lock(mMutex);
     if (mEntries.count(key) != 0) return makeError("a dataset '" + id + "' exists already");
     mEntries[key] = file.string();
     // Only the description stays in memory; the voxels are read again from
     // disk when the dataset is opened.
-    protocol::DatasetInfo described = loaded->info;
+    protocol::DatasetInfo described = info;
     described.histogram.reset();
     mDescribed[key] = std::move(described);
     mUploads[key] =
         UploadRecord{owner, bytes, file.parent_path(), std::chrono::steady_clock::now()};
-    return loaded;
+    return info;
 }
 
 std::filesystem::path DatasetCatalog::forgetUploadLocked(const std::string& key) {

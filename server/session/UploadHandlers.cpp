@@ -119,7 +119,7 @@ void Session::on(std::uint32_t, const protocol::UploadEnd& m) {
             protocol::UploadComplete complete;
             complete.seq = seq;
             complete.uploadId = upload->id();
-            complete.dataset = added->info;
+            complete.dataset = *added;
             self->sendMessage(complete);
         });
     });

@@ -24,6 +24,7 @@
 #include "ServerProcess.h"
 #include "SessionTestSupport.h"
 #include "TempConfig.h"
+#include "UploadTestSupport.h"
 #include "obscura/client/Client.h"
 
 namespace obscura {
@@ -81,17 +82,19 @@ class BrickedServerGLTest : public ::testing::Test {
     std::unique_ptr<test::ServerProcess> startServer(bool whole) {
         config = std::make_unique<test::TempConfig>(
             nlohmann::json{{"bricked_threshold_mb", whole ? 0 : 1},
-                           {"pyramid_cache_dir", (dir / "pyramids").string()}});
+                           {"pyramid_cache_dir", (dir / "pyramids").string()},
+                           {"upload_dir", (dir / "uploads").string()}});
         auto server = std::make_unique<test::ServerProcess>(std::vector<std::string>{
             "--data", (dir / "data").string(), "--config", config->path()});
         EXPECT_TRUE(server->ok());
         return server;
     }
 
-    std::vector<std::filesystem::path> cacheFiles(const std::string& extension) const {
+    std::vector<std::filesystem::path> cacheFiles(const std::string& extension,
+                                                  const std::string& under = "pyramids") const {
         std::vector<std::filesystem::path> out;
         std::error_code ec;
-        for (const auto& e : std::filesystem::directory_iterator(dir / "pyramids", ec))
+        for (const auto& e : std::filesystem::recursive_directory_iterator(dir / under, ec))
             if (e.path().extension() == extension) out.push_back(e.path());
         return out;
     }
@@ -372,6 +375,50 @@ TEST_F(BrickedServerGLTest, ViewersOfASharedSessionGetTheOwnersPyramidProgress) 
     }
     EXPECT_DOUBLE_EQ(seen.back().fraction, 1.0);
     EXPECT_EQ(seen.back().message, "pyramid: ready");
+}
+
+// An upload above the threshold is a large volume too: upload_complete
+// describes it from its header (no whole load), open_dataset builds its
+// pyramid in the background with progress, inside the upload's own
+// directory (so it goes with the upload), and it renders.
+TEST_F(BrickedServerGLTest, AnUploadAboveTheThresholdOpensBricked) {
+    writeNrrd("up.nrrd", {128, 128, 64}, {0.7, 0.7, 2.5});  // 2 MB
+    std::ifstream in(dir / "data" / "up.nrrd", std::ios::binary);
+    const std::vector<std::uint8_t> file((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
+    std::filesystem::remove(dir / "data" / "up.nrrd");
+    auto server = startServer(false);
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    test::Uploader up(*c);
+    up.sendJson(p::UploadBegin{0, "big-ct", "up.nrrd", file.size(), test::sha256Of(file)});
+    auto accepted = c->waitMessage("upload_accepted", SESSION_TIMEOUT);
+    ASSERT_TRUE(accepted);
+    const auto& a = std::get<p::UploadAccepted>(*accepted);
+    up.sendFile(a.uploadId, file, a.maxChunkBytes);
+    up.sendJson(p::UploadEnd{0, a.uploadId});
+    auto complete = c->waitMessage("upload_complete", SESSION_TIMEOUT);
+    ASSERT_TRUE(complete) << "no upload_complete";
+    const p::DatasetInfo& described = std::get<p::UploadComplete>(*complete).dataset;
+    EXPECT_EQ(described.dims, (std::array<std::uint32_t, 3>{128, 128, 64}));
+    EXPECT_NEAR(described.spacing[2], 2.5, 1e-9);
+    EXPECT_TRUE(cacheFiles(".obpyr", "uploads").empty()) << "built before anyone opened it";
+
+    c->send(p::OpenDataset{0, "upload:big-ct"});
+    const Opened opened = readOpen(*c);
+    ASSERT_TRUE(opened.dataset) << (opened.error ? opened.error->message : "timeout");
+    ASSERT_FALSE(opened.progress.empty()) << "opened whole, not bricked";
+    EXPECT_EQ(opened.progress.back().message, "pyramid: ready");
+    EXPECT_EQ(opened.dataset->dataset.dims, (std::array<std::uint32_t, 3>{128, 128, 64}));
+    EXPECT_FALSE(finalFrame(*c).empty());
+    EXPECT_EQ(cacheFiles(".obpyr", "uploads").size(), 1u);
+    EXPECT_TRUE(cacheFiles(".obpyr").empty()) << "an upload's pyramid in the shared cache";
+    // The owner leaves: its upload goes, and its pyramid with it.
+    c.reset();
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (!cacheFiles(".obpyr", "uploads").empty() && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(100ms);
+    EXPECT_TRUE(cacheFiles(".obpyr", "uploads").empty());
 }
 
 TEST_F(BrickedServerGLTest, AClientLeavingMidBuildStopsItAndOthersAreServed) {

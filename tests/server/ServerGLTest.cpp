@@ -656,32 +656,8 @@ TEST(ServerConfigGLTest, ConnectionBeyondMaxSessionsIsRefused) {
 // Sends a whole file: the first chunk as JSON (base64), the rest as OBSU
 // binary chunks. Seqs are explicit because binary chunks bypass
 // Client::send's numbering.
-struct Uploader {
-    Client& client;
-    std::uint32_t seq;
-    explicit Uploader(Client& c) : client(c), seq(c.nextSeq()) {}
-    std::uint32_t sendJson(p::ClientMessage m) {
-        std::visit([&](auto& x) { x.seq = seq++; }, m);
-        return client.send(std::move(m));
-    }
-    void sendFile(std::uint32_t uploadId, const std::vector<std::uint8_t>& file,
-                  std::size_t chunkBytes) {
-        for (std::size_t offset = 0; offset < file.size(); offset += chunkBytes) {
-            p::UploadChunk chunk;
-            chunk.uploadId = uploadId;
-            chunk.offset = offset;
-            const std::size_t end = std::min(file.size(), offset + chunkBytes);
-            chunk.data.assign(file.begin() + static_cast<std::ptrdiff_t>(offset),
-                              file.begin() + static_cast<std::ptrdiff_t>(end));
-            if (offset == 0) {
-                sendJson(chunk);
-            } else {
-                chunk.seq = seq++;
-                client.sendBinary(p::encodeUploadChunkFrame(chunk));
-            }
-        }
-    }
-};
+
+using test::Uploader;
 
 TEST(ServerConfigGLTest, UploadedVolumeIsListedOpenedAndRendered) {
     test::ServerProcess server;

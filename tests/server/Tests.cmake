@@ -270,14 +270,15 @@ set_tests_properties(LinkStatsGLTest.ABusyClientsHeldTimeIsNotTakenForTheLink PR
 # shared, cancellable, and rebuilt when its cache file is damaged.
 add_executable(obscura_bricked_server_tests server/BrickedServerGLTest.cpp server/ServerProcess.cpp)
 target_link_libraries(obscura_bricked_server_tests PRIVATE obscura_client obscura_warnings
-    GTest::gtest_main nlohmann_json::nlohmann_json)
+    GTest::gtest_main nlohmann_json::nlohmann_json OpenSSL::Crypto)
 target_compile_definitions(obscura_bricked_server_tests PRIVATE
     OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
 add_dependencies(obscura_bricked_server_tests obscura-server)
 foreach(test AnAnisotropicNrrdOpensBrickedWithTheBoxAndImageOfTheWholeLoad
         ThePyramidBuildsInTheBackgroundWithProgressSharedAndCancellable
         AClientLeavingMidBuildStopsItAndOthersAreServed GetStatsAndMetricsReportTheBrickStream
-        ADamagedCacheFileIsRebuiltWithAWarning ViewersOfASharedSessionGetTheOwnersPyramidProgress)
+        ADamagedCacheFileIsRebuiltWithAWarning ViewersOfASharedSessionGetTheOwnersPyramidProgress
+        AnUploadAboveTheThresholdOpensBricked)
     add_test(NAME BrickedServerGLTest.${test}
         COMMAND obscura_bricked_server_tests --gtest_filter=BrickedServerGLTest.${test})
     set_tests_properties(BrickedServerGLTest.${test} PROPERTIES TIMEOUT 180)

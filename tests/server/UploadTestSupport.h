@@ -1,5 +1,7 @@
 #pragma once
-// A small uploadable volume and an independent SHA-256 for upload tests.
+// A small uploadable volume, an independent SHA-256 and an uploader for
+// upload tests.
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -7,6 +9,9 @@
 
 #include <gtest/gtest.h>
 #include <openssl/evp.h>
+
+#include "obscura/client/Client.h"
+#include "obscura/protocol/UploadChunkFrame.h"
 
 namespace obscura::test {
 
@@ -38,5 +43,34 @@ inline std::string sha256Of(const std::vector<std::uint8_t>& bytes) {
     }
     return hex;
 }
+
+// Sends upload messages with consecutive seqs: the first chunk as JSON,
+// the rest as binary upload frames.
+struct Uploader {
+    client::Client& client;
+    std::uint32_t seq;
+    explicit Uploader(client::Client& c) : client(c), seq(c.nextSeq()) {}
+    std::uint32_t sendJson(protocol::ClientMessage m) {
+        std::visit([&](auto& x) { x.seq = seq++; }, m);
+        return client.send(std::move(m));
+    }
+    void sendFile(std::uint32_t uploadId, const std::vector<std::uint8_t>& file,
+                  std::size_t chunkBytes) {
+        for (std::size_t offset = 0; offset < file.size(); offset += chunkBytes) {
+            protocol::UploadChunk chunk;
+            chunk.uploadId = uploadId;
+            chunk.offset = offset;
+            const std::size_t end = std::min(file.size(), offset + chunkBytes);
+            chunk.data.assign(file.begin() + static_cast<std::ptrdiff_t>(offset),
+                              file.begin() + static_cast<std::ptrdiff_t>(end));
+            if (offset == 0) {
+                sendJson(chunk);
+            } else {
+                chunk.seq = seq++;
+                client.sendBinary(protocol::encodeUploadChunkFrame(chunk));
+            }
+        }
+    }
+};
 
 }  // namespace obscura::test

@@ -123,10 +123,12 @@ class DatasetCatalog {
     void releaseUploadBytes(const std::string& owner, std::uint64_t bytes);
     // Registers a finished upload stored at `file` (in its own directory
     // inside uploadDir) under `id` for `owner`, after checking that it
-    // loads; its `bytes` stay reserved until it is removed. Returns the
-    // dataset as loaded; the catalog keeps only its description.
-    Result<LoadedDataset> addUpload(const std::string& id, const std::filesystem::path& file,
-                                    const std::string& owner, std::uint64_t bytes);
+    // loads (a raw/NRRD file above the bricking threshold: that its header
+    // does; it then opens bricked, its pyramid built in its directory); its
+    // `bytes` stay reserved until it is removed. Returns its description.
+    Result<protocol::DatasetInfo> addUpload(const std::string& id,
+                                            const std::filesystem::path& file,
+                                            const std::string& owner, std::uint64_t bytes);
     // Removes `owner`'s uploads (files, descriptions, loaded copies) and
     // gives back their quota. Blocking (file removal).
     void releaseUploads(const std::string& owner);
