@@ -36,6 +36,23 @@ TEST(ReconstructionGLTest, ThickAxisVariantIsTrilinearOnIsotropicData) {
     }
 }
 
+// The methods that extend the ray cast (AO, obscurance, local histograms,
+// their reference) take the option for the ray's own scalar lookup too:
+// the same as trilinear on cubic voxels in its thick-axis form, different
+// as a full B-spline.
+TEST(ReconstructionGLTest, RayCastExtensionsTakeTheOption) {
+    // 32^3: lhist's preprocessing and reference-bleed's rays are per voxel.
+    static const auto small = std::make_shared<const Volume>(makeSheppLoganPhantom(32));
+    for (const char* method : {"vao", "vct", "vom", "lhist", "reference-bleed"}) {
+        Scene scene = makeScene(small, "generic", method);
+        const Frame trilinear = renderOk(scene);
+        setParameter(scene, "reconstruction=bspline-thick");
+        EXPECT_EQ(compareFrames(trilinear, renderOk(scene), 0).maxAbs, 0) << method;
+        setParameter(scene, "reconstruction=bspline");
+        EXPECT_GT(compareFrames(trilinear, renderOk(scene), 0).maxAbs, 8) << method;
+    }
+}
+
 // The cubic B-spline reproduces linear functions (its shifted weights sum
 // to 1 and their first moment is the position), so on a ramp along x it
 // equals the trilinear lookup away from the clamped faces. A fetch placed

@@ -10,6 +10,7 @@
 #include "render/BrickGrid.h"
 #include "render/CoreStructures.h"
 #include "render/RaycastPass.h"
+#include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
@@ -162,6 +163,8 @@ std::vector<ParameterSpec> commonAoParameters(int defaultBlurRadius) {
          {0.0},
          {"emission", "phong"},
          "Composite unshaded TF colour (reference-ao's optical model) or Blinn-Phong"},
+        // The ray's own scalar lookup (docs/methods/baselines.md "Reconstruction").
+        reconstructionParameter(),
     };
 }
 

@@ -1,6 +1,7 @@
 #include "render/methods/LhistShading.h"
 
 #include "obscura/gpu/GlProgram.h"
+#include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 
 namespace obscura {
@@ -72,6 +73,8 @@ std::vector<ParameterSpec> lhistShadingParameters() {
          "Isosurface mode: voxels out along the outward normal where O_env is looked up (0: at "
          "the hit, as the paper; 1 leaves the surface layer's own voxels out of the open "
          "hemisphere)"},
+        // The ray's own scalar lookup (docs/methods/baselines.md "Reconstruction").
+        reconstructionParameter(),
     };
 }
 
