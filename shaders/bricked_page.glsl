@@ -12,3 +12,8 @@
 #define BRICK_PAGE_SLOT_MASK 0x00FFFFFFu
 #define BRICK_PAGE_VALUE_MASK 0x0000FFFFu
 #define BRICK_MAX_LEVELS 24
+// Empty-space cells inside a brick (BrickCells): the interior is cut into
+// BRICK_CELLS^3 cells (62 / 8 = 7.75 voxels, near the unbricked renderer's
+// 8^3 blocks), one bit each, BRICK_CELL_WORDS uints per brick.
+#define BRICK_CELLS 8
+#define BRICK_CELL_WORDS 16

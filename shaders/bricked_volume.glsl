@@ -110,11 +110,41 @@ float sampleVolume(vec3 p) {
     return gConstant ? gValue : t;
 }
 
-// 1 when the frame level's brick around p is empty under the TF (the ray
-// leaps over it), else 0: the contract of the occupancy grid's distance.
-uint brickedEmptyDistance(vec3 p) {
-    ivec3 b = brickAt(brickLevelPosition(p, uBrickLevel), uBrickLevel);
-    return (brickPage(b, uBrickLevel) & BRICK_PAGE_EMPTY) != 0u ? 1u : 0u;
+// Empty cells of resident bricks (BrickCells): bit c of the
+// BRICK_CELL_WORDS words of brick i is set when its cell c is empty under
+// the TF; a brick that is not resident has none set.
+layout(std430, binding = SSBO_BRICK_CELLS) readonly buffer BrickCells { uint gCellEmpty[]; };
+
+// World t where the ray leaves the box [lo, lo + 1] of a grid of `scale`
+// boxes per unit of p.
+float brickedBoxExit(Ray ray, vec3 scale, vec3 lo) {
+    vec3 d = ray.direction * scale;
+    vec3 o = ray.origin * scale;
+    vec3 exitPlane = lo + step(0.0, d);
+    // Axes the ray runs parallel to never bound the exit.
+    vec3 t = mix((exitPlane - o) / d, vec3(1e30), lessThan(abs(d), vec3(1e-20)));
+    return min(min(t.x, t.y), t.z);
+}
+
+// The march's empty-space test (raycast.frag): true when the ray may leap
+// to tExit, the exit of the frame level's brick around p when it is empty
+// under the TF, or of p's cell of a resident brick when that cell is
+// empty; otherwise tExit is where to test again (the cell's or, for a
+// brick that is not resident, the brick's exit).
+bool brickedEmptyExit(Ray ray, vec3 p, out float tExit) {
+    vec3 q = clamp(p, vec3(0.0), vec3(1.0));
+    ivec3 b = min(ivec3(q * uFrameBrickScale), uFrameLastBrick);
+    uint page = brickPage(b, uBrickLevel);
+    if ((page & (BRICK_PAGE_EMPTY | BRICK_PAGE_RESIDENT)) != BRICK_PAGE_RESIDENT) {
+        tExit = brickedBoxExit(ray, uFrameBrickScale, vec3(b));
+        return (page & BRICK_PAGE_EMPTY) != 0u;
+    }
+    vec3 cellScale = uFrameBrickScale * float(BRICK_CELLS);
+    ivec3 c = clamp(ivec3(q * cellScale) - b * BRICK_CELLS, ivec3(0), ivec3(BRICK_CELLS - 1));
+    tExit = brickedBoxExit(ray, cellScale, vec3(b * BRICK_CELLS + c));
+    uint cell = uint((c.z * BRICK_CELLS + c.y) * BRICK_CELLS + c.x);
+    uint word = brickIndex(b, uBrickLevel) * uint(BRICK_CELL_WORDS) + (cell >> 5u);
+    return (gCellEmpty[word] & (1u << (cell & 31u))) != 0u;
 }
 
 // What raycast.frag reads per sample: the scalar in .r and .a, and for

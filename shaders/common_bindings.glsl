@@ -47,7 +47,9 @@
 #define SSBO_LHIST_SHARE_BEGIN 12
 #define SSBO_LHIST_SHARES 13
 #define SSBO_LHIST_OUT 14
-// Bricked volumes (bricked_volume.glsl): atlas, page table, ray feedback.
+// Bricked volumes (bricked_volume.glsl): atlas, page table, ray feedback,
+// the empty cells of resident bricks.
 #define BINDING_BRICK_ATLAS 5
 #define BINDING_BRICK_PAGES 6
 #define SSBO_BRICK_FEEDBACK 15
+#define SSBO_BRICK_CELLS 16

@@ -130,13 +130,14 @@ void main() {
 #endif
             if (uSkipEmpty != 0 && t >= tRecheck) {
                 vec3 p = ray.origin + t * ray.direction;
-                ivec3 brick = clamp(ivec3(p * uBrickScale), ivec3(0), uBrickGrid - 1);
 #ifdef VOLUME_BRICKED
-                uint dist = brickedEmptyDistance(p);
+                float tExit;
+                uint dist = brickedEmptyExit(ray, p, tExit) ? 1u : 0u;
 #else
+                ivec3 brick = clamp(ivec3(p * uBrickScale), ivec3(0), uBrickGrid - 1);
                 uint dist = texelFetch(uOccupancy, brick, 0).r;
-#endif
                 float tExit = exitBrickCube(ray, p, max(dist, 1u));
+#endif
                 if (dist > 0u) {
                     // Stay on the sample lattice t0 + k*step so skipping
                     // changes no sample that contributes.

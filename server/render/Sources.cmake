@@ -24,6 +24,7 @@ target_sources(obscura_render PRIVATE
     render/LabelTexture.cpp
     render/bricks/BrickAddress.cpp
     render/bricks/BrickAtlas.cpp
+    render/bricks/BrickCells.cpp
     render/bricks/BrickedRaycast.cpp
     render/bricks/BrickedVolume.cpp
     render/bricks/BrickFeedback.cpp

@@ -252,13 +252,62 @@ TEST(BrickedGLTest, EvictionUnderATinyPoolStillRendersCorrectly) {
         plain.viewport = {600, 20};
         const Frame reference = renderOk(plain);
         ASSERT_GT(countForeground(reference), 1000);
-        const Frame frame = renderUntilComplete(brickedScene(plain, bricked, 50)).back();
+        const std::vector<Frame> frames = renderUntilComplete(brickedScene(plain, bricked, 50));
+        const Frame& frame = frames.back();
+        // The atlas started with the pinned level's slots and grew to its cap.
+        if (round == 0) {
+            EXPECT_LT(stat(frames.front(), "brickSlotsAllocated"), 6.0);
+        }
+        EXPECT_EQ(stat(frame, "brickSlotsAllocated"), 6.0) << "round " << round;
         EXPECT_EQ(stat(frame, "brickSlots"), 6.0);
         EXPECT_EQ(stat(frame, "brickLevel"), 0.0) << "round " << round;
         EXPECT_LE(compareFrames(frame, reference, 1).maxAbs, EA_MAX_ABS) << "round " << round;
         evictions = static_cast<std::uint64_t>(stat(frame, "brickEvictions"));
     }
     EXPECT_GT(evictions, 0u);
+}
+
+double poolBytesOf(const Frame& frame) {
+    for (const StructureUse& use : frame.structures)
+        if (use.key.find("brick-pool") != std::string::npos) return static_cast<double>(use.bytes);
+    return -1.0;
+}
+
+// A pool under a large budget allocates the pinned level's slots, not the
+// budget (llvmpipe zero-fills a texture when it is allocated), and grows as
+// bricks arrive: its frames match a pool allocated whole, and the bytes it
+// reports are what it holds.
+TEST(BrickedGLTest, TheAtlasStartsSmallAndGrowsToTheBricksItNeeds) {
+    const auto ramp = diagonalRamp({250, 250, 120}, ScalarType::UInt8);
+    const Scene plain = topDownScene(ramp, "emission-absorption", windowTf(), 250);
+    const Frame reference = renderOk(plain);
+    constexpr std::size_t SLOT = 64 * 64 * 64;  // bytes of an 8-bit brick
+    BrickedRenderOptions growing;
+    growing.poolBytes = 256 * SLOT;
+    BrickedRenderOptions whole = growing;
+    whole.poolInitialBytes = whole.poolBytes;
+    const std::vector<Frame> grown =
+        renderUntilComplete(brickedScene(plain, brickVolume(*ramp, "grow", growing), 80));
+    const std::vector<Frame> full =
+        renderUntilComplete(brickedScene(plain, brickVolume(*ramp, "grow-whole", whole), 81));
+    ASSERT_GE(grown.size(), 2u);
+    const double first = stat(grown.front(), "brickSlotsAllocated");
+    const double last = stat(grown.back(), "brickSlotsAllocated");
+    EXPECT_GE(first, 1.0);
+    EXPECT_LE(first, 16.0);
+    EXPECT_LT(poolBytesOf(grown.front()), 20.0 * SLOT);  // not the 256 slots' bytes
+    // 5 x 5 x 2 bricks at level 0, more than the first allocation held.
+    EXPECT_GT(last, first);
+    EXPECT_GT(stat(grown.back(), "bricksResident"), first);
+    EXPECT_LE(last, 256.0);
+    EXPECT_EQ(stat(grown.back(), "brickSlots"), 256.0);
+    EXPECT_EQ(stat(full.back(), "brickSlotsAllocated"), 256.0);
+    // Truthful bytes: the slots allocated, plus the page table and bits.
+    EXPECT_GE(poolBytesOf(grown.back()), last * SLOT);
+    EXPECT_LE(poolBytesOf(grown.back()), last * SLOT + (64u << 10));
+    EXPECT_EQ(stat(grown.back(), "brickLevel"), 0.0);
+    EXPECT_EQ(compareFrames(grown.back(), full.back(), 1).maxAbs, 0);
+    EXPECT_LE(compareFrames(grown.back(), reference, 1).maxAbs, EA_MAX_ABS);
 }
 
 // 8 MB of 16-bit voxels and a 2 MB pool: drawn from the finest level
@@ -272,11 +321,10 @@ TEST(BrickedGLTest, AVolumeBiggerThanThePoolRenders) {
     const Scene scene = brickedScene(plain, brickVolume(*ramp, "bigger", options), 60);
     const Frame frame = renderUntilComplete(scene).back();
     ASSERT_GT(ramp->byteSize(), options.poolBytes * 3);
-    std::size_t poolBytes = 0;
-    for (const StructureUse& use : frame.structures)
-        if (use.key.find("brick-pool") != std::string::npos) poolBytes = use.bytes;
-    EXPECT_GT(poolBytes, 0u);
-    EXPECT_LE(poolBytes, options.poolBytes + (64u << 10));  // the atlas, page table and bits
+    const double poolBytes = poolBytesOf(frame);
+    EXPECT_GT(poolBytes, 0.0);
+    EXPECT_LE(poolBytes, static_cast<double>(options.poolBytes +
+                                             (64u << 10)));  // the atlas, page table and bits
     const int level = static_cast<int>(stat(frame, "brickLevel"));
     EXPECT_GT(level, 0);
     EXPECT_LE(maxAbsInside(frame, reference, levelMargin(level)), LEVEL_MAX_ABS);

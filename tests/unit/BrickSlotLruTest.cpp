@@ -44,6 +44,31 @@ TEST(BrickSlotLru, NeverTakesPinnedSlotsOrSlotsOfTheCurrentFrame) {
     EXPECT_EQ(lru.pinned(), 1u);
 }
 
+// The atlas grew: old slots keep their bricks, new ones are handed out
+// before anything is evicted.
+TEST(BrickSlotLru, GrowingAddsFreeSlotsAndKeepsTheOldOnes) {
+    BrickSlotLru lru(2);
+    ASSERT_TRUE(lru.acquire(10, 1, true));
+    ASSERT_TRUE(lru.acquire(11, 1));
+    lru.grow(4);
+    EXPECT_EQ(lru.slots(), 4u);
+    for (std::uint32_t i = 2; i < 4; ++i) {
+        auto a = lru.acquire(20 + i, 2);
+        ASSERT_TRUE(a);
+        EXPECT_EQ(a->slot, i);
+        EXPECT_EQ(a->evicted, BrickSlotLru::NO_BRICK);
+    }
+    EXPECT_EQ(lru.brickIn(0), 10u);
+    EXPECT_EQ(lru.brickIn(1), 11u);
+    EXPECT_EQ(lru.evictions(), 0u);
+    lru.grow(3);  // never shrinks
+    EXPECT_EQ(lru.slots(), 4u);
+    auto a = lru.acquire(30, 3);  // full: the least recently used unpinned slot
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->slot, 1u);
+    EXPECT_EQ(lru.pinned(), 1u);
+}
+
 TEST(BrickAddress, InvertsBrickIndexOnEveryLevel) {
     auto g = PyramidGeometry::make({300, 130, 70}, ScalarType::UInt16);
     ASSERT_TRUE(g);

@@ -28,7 +28,7 @@ glm::ivec3 slotGrid(std::uint64_t wanted, int maxPerAxis) {
 }  // namespace
 
 Result<BrickAtlas> BrickAtlas::create(ScalarType type, int brickSize, std::size_t budgetBytes,
-                                      std::uint32_t minSlots) {
+                                      std::size_t initialBytes, std::uint32_t minSlots) {
     if (type != ScalarType::UInt8 && type != ScalarType::UInt16 && type != ScalarType::Int16)
         return makeError("BrickAtlas::create(): bricks are uint8, uint16 or int16");
     GLint maxSize = 0;
@@ -40,22 +40,56 @@ Result<BrickAtlas> BrickAtlas::create(ScalarType type, int brickSize, std::size_
     BrickAtlas atlas;
     atlas.mType = type;
     atlas.mBrickSize = brickSize;
-    atlas.mSlots = slotGrid(wanted, maxPerAxis);
-    if (atlas.slotCount() < minSlots)
+    atlas.mSlotBytes = slotBytes;
+    const glm::ivec3 full = slotGrid(wanted, maxPerAxis);
+    atlas.mSlots = full;
+    atlas.mMaxLayers = full.z;
+    if (atlas.capacity() < minSlots)
         return makeError("BrickAtlas::create(): " + std::to_string(minSlots) +
                          " slots exceed GL_MAX_3D_TEXTURE_SIZE " + std::to_string(maxSize));
-    auto texture = allocateTexture3D(type == ScalarType::UInt8 ? GL_R8 : GL_R16, atlas.texels(), 1,
-                                     "BrickAtlas::create()");
+    const std::uint64_t layer = static_cast<std::uint64_t>(full.x) * full.y;
+    const std::uint64_t first = std::max<std::uint64_t>(initialBytes / slotBytes, minSlots);
+    atlas.mSlots.z = static_cast<int>(std::clamp<std::uint64_t>(
+        (first + layer - 1) / layer, 1, static_cast<std::uint64_t>(full.z)));
+    auto texture = atlas.allocate(atlas.mSlots.z);
     if (!texture) return texture.error();
     atlas.mTexture = std::move(*texture);
-    atlas.mBytes = slotBytes * atlas.slotCount();
-    const GLuint id = atlas.mTexture.id();
+    return atlas;
+}
+
+Result<GlTexture> BrickAtlas::allocate(int layers) const {
+    const glm::ivec3 texels = glm::ivec3(mSlots.x, mSlots.y, layers) * mBrickSize;
+    auto texture = allocateTexture3D(mType == ScalarType::UInt8 ? GL_R8 : GL_R16, texels, 1,
+                                     "BrickAtlas::create()");
+    if (!texture) return texture.error();
+    const GLuint id = texture->id();
     glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     glTextureParameteri(id, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
-    return atlas;
+    return texture;
+}
+
+Status BrickAtlas::grow(std::uint32_t slots) {
+    if (slots <= slotCount()) return {};
+    if (slotCount() >= capacity())
+        return makeError("BrickAtlas::grow(): at its capacity of " + std::to_string(capacity()) +
+                         " slots");
+    const int layer = mSlots.x * mSlots.y;
+    const int needed = static_cast<int>((std::min(slots, capacity()) + layer - 1) / layer);
+    const int layers = std::min(mMaxLayers, std::max(2 * mSlots.z, needed));
+    auto texture = allocate(layers);
+    if (!texture) {
+        mMaxLayers = mSlots.z;  // the GPU has no room: grow no more
+        return texture.error();
+    }
+    const glm::ivec3 t = texels();
+    glCopyImageSubData(mTexture.id(), GL_TEXTURE_3D, 0, 0, 0, 0, texture->id(), GL_TEXTURE_3D, 0, 0,
+                       0, 0, t.x, t.y, t.z);
+    mTexture = std::move(*texture);
+    mSlots.z = layers;
+    return {};
 }
 
 double BrickAtlas::texelOf(double value) const {

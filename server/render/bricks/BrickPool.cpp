@@ -12,11 +12,12 @@
 namespace obscura {
 
 BrickPool::BrickPool(std::shared_ptr<BrickedVolume> volume, BrickAtlas atlas, BrickPageTable pages,
-                     BrickFeedback feedback, const BrickPoolOptions& options)
+                     BrickFeedback feedback, BrickCells cells, const BrickPoolOptions& options)
     : mVolume(std::move(volume)),
       mAtlas(std::move(atlas)),
       mPages(std::move(pages)),
       mFeedback(std::move(feedback)),
+      mCells(std::move(cells)),
       mLru(mAtlas.slotCount()),
       mOptions(options) {
     const std::uint64_t count = mVolume->geometry().brickCount();
@@ -36,14 +37,19 @@ Result<std::shared_ptr<BrickPool>> BrickPool::create(std::shared_ptr<BrickedVolu
     const PyramidLevel& top = g.levels.back();
     const auto topBricks = static_cast<std::uint32_t>(top.bricks.x * top.bricks.y * top.bricks.z);
     // The pinned coarsest level plus room to refine.
-    auto atlas = BrickAtlas::create(g.type, g.brickSize, options.atlasBytes, topBricks + 2);
+    auto atlas = BrickAtlas::create(g.type, g.brickSize, options.atlasBytes,
+                                    options.initialAtlasBytes, topBricks + 2);
     if (!atlas) return atlas.error();
     auto pages = BrickPageTable::create(g);
     if (!pages) return pages.error();
     auto feedback = BrickFeedback::create(g.brickCount());
     if (!feedback) return feedback.error();
-    std::shared_ptr<BrickPool> pool(
-        new BrickPool(volume, std::move(*atlas), std::move(*pages), std::move(*feedback), options));
+    auto cells =
+        BrickCells::create(g.brickCount(), atlas->slotCount(), g.type, g.brickSize, g.apron);
+    if (!cells) return cells.error();
+    std::shared_ptr<BrickPool> pool(new BrickPool(volume, std::move(*atlas), std::move(*pages),
+                                                  std::move(*feedback), std::move(*cells),
+                                                  options));
     pool->mDrawLevel = static_cast<int>(g.levels.size()) - 1;
     // The coarsest level, whatever the TF: what every sample falls back to.
     for (std::uint64_t i = top.firstBrick; i < g.brickCount(); ++i) {
@@ -59,7 +65,8 @@ Result<std::shared_ptr<BrickPool>> BrickPool::create(std::shared_ptr<BrickedVolu
 }
 
 std::size_t BrickPool::memoryBytes() const {
-    return mAtlas.memoryBytes() + mPages.memoryBytes() + mFeedback.memoryBytes();
+    return mAtlas.memoryBytes() + mPages.memoryBytes() + mFeedback.memoryBytes() +
+           mCells.memoryBytes();
 }
 
 std::uint32_t BrickPool::constantEntry(double value) const {
@@ -77,43 +84,42 @@ std::uint32_t BrickPool::pageEntry(std::uint64_t brick) const {
 
 Status BrickPool::uploadBrick(std::uint64_t brick, std::span<const std::byte> data, bool pinned) {
     if (mSlotOf[brick] != NO_SLOT) return {};  // arrived twice
+    growIfFull();
     auto acquired = mLru.acquire(brick, mFrame, pinned);
     if (!acquired) return makeError("BrickPool: every slot is in use by this frame");
     if (acquired->evicted != BrickSlotLru::NO_BRICK) {
         mSlotOf[acquired->evicted] = NO_SLOT;
         mPages.set(acquired->evicted, pageEntry(acquired->evicted));
+        mCells.evict(acquired->slot);
     }
     mAtlas.upload(acquired->slot, data);
+    mCells.upload(acquired->slot, brick, data, mVisibility);
     mSlotOf[brick] = acquired->slot;
     mPages.set(brick, pageEntry(brick));
     ++mUploads;
     return {};
 }
 
+void BrickPool::growIfFull() {
+    // A free slot before any eviction, as a pool allocated whole would have:
+    // slots are handed out in the same order, so the images are the same.
+    if (mLru.used() < mLru.slots() || mAtlas.slotCount() >= mAtlas.capacity()) return;
+    // A failed allocation leaves the atlas as it is (now its capacity): the
+    // LRU evicts instead.
+    if (!mAtlas.grow(mLru.slots() + 1)) return;
+    mLru.grow(mAtlas.slotCount());
+    mCells.growSlots(mAtlas.slotCount());
+}
+
 void BrickPool::classify(const std::vector<glm::vec4>& tfTable) {
-    // As OccupancyGrid: a brick is empty when every table entry its range
-    // touches, widened by one for the interpolation between entries, has
-    // zero opacity (prefix counts answer that in O(1)).
-    const int n = static_cast<int>(tfTable.size());
-    std::vector<int> visible(static_cast<std::size_t>(n) + 1, 0);
-    for (int i = 0; i < n; ++i)
-        visible[static_cast<std::size_t>(i) + 1] =
-            visible[static_cast<std::size_t>(i)] + (tfTable[static_cast<std::size_t>(i)].a > 0.0f);
-    const ValueRange range = mVolume->valueRange();
-    const double span = range.max > range.min ? range.max - range.min : 1.0;
-    auto entryOf = [&](double v, int extra) {
-        return std::clamp(static_cast<int>((v - range.min) / span * (n - 1)) + extra, 0, n - 1);
-    };
+    mVisibility = TfVisibility(tfTable, mVolume->valueRange());
     for (std::uint64_t i = 0; i < mEmpty.size(); ++i) {
         const BrickRecord& r = mVolume->file().record(i);
-        const int lo = entryOf(r.min, 0);
-        const int hi = entryOf(r.max, 1);
-        mEmpty[i] =
-            n == 0 ||
-            visible[static_cast<std::size_t>(hi) + 1] - visible[static_cast<std::size_t>(lo)] == 0;
+        mEmpty[i] = mVisibility.empty(r.min, r.max);
     }
     markNeeded();
     for (std::uint64_t i = 0; i < mEmpty.size(); ++i) mPages.set(i, pageEntry(i));
+    mCells.classify(mVisibility);
 }
 
 void BrickPool::markNeeded() {
@@ -157,13 +163,14 @@ Status BrickPool::prepareFrame(const std::vector<glm::vec4>& tfTable, const std:
         ++mUploadedThisFrame;
     }
     mPages.flush();
+    mCells.flush();
     mFeedback.clear();
     return {};
 }
 
 int BrickPool::fittingLevel(int wanted) const {
     const int levels = static_cast<int>(mNeededPerLevel.size());
-    const std::uint64_t room = mLru.slots() - mLru.pinned();
+    const std::uint64_t room = mAtlas.capacity() - mLru.pinned();
     for (int l = std::clamp(wanted, 0, levels - 1); l < levels - 1; ++l)
         if (mNeededPerLevel[static_cast<std::size_t>(l)] <= room) return l;
     return levels - 1;
@@ -186,6 +193,7 @@ void BrickPool::bind(const GlProgram& p, int level) const {
     glBindTextureUnit(BINDING_BRICK_ATLAS, mAtlas.texture().id());
     glBindTextureUnit(BINDING_BRICK_PAGES, mPages.texture().id());
     mFeedback.bind();
+    mCells.bind();
     p.set("uBrickLevel", level);
     p.set("uFrameBrickScale", levelScale(g, level) / static_cast<float>(g.interior()));
     p.set("uFrameLastBrick", g.levels[static_cast<std::size_t>(level)].bricks - 1);
@@ -208,6 +216,7 @@ void BrickPool::bind(const GlProgram& p, int level) const {
 
 void BrickPool::unbind() const {
     mFeedback.unbind();
+    mCells.unbind();
 }
 
 BrickPool::~BrickPool() {

@@ -21,6 +21,7 @@
 #include "obscura/gpu/GlProgram.h"
 #include "obscura/render/StructureCache.h"
 #include "render/bricks/BrickAtlas.h"
+#include "render/bricks/BrickCells.h"
 #include "render/bricks/BrickFeedback.h"
 #include "render/bricks/BrickLoader.h"
 #include "render/bricks/BrickPageTable.h"
@@ -35,7 +36,10 @@ class BrickedVolume;
 glm::vec3 levelScale(const PyramidGeometry& geometry, int level);
 
 struct BrickPoolOptions {
-    std::size_t atlasBytes = std::size_t{256} << 20;
+    std::size_t atlasBytes = std::size_t{256} << 20;  // the most the atlas grows to
+    // Allocated when the pool is made (at least the pinned level's slots);
+    // the atlas grows from there as bricks arrive and no slot is free.
+    std::size_t initialAtlasBytes = 0;
     int uploadsPerFrame = 64;
     std::size_t requestsPerFrame = 4096;  // missing bricks taken from one frame's feedback
     int loaderThreads = 2;
@@ -75,18 +79,22 @@ class BrickPool : public GpuStructure {
     // f = texel * valueScale + valueBias over level 0's value range.
     float valueScale() const { return mValueScale; }
     float valueBias() const { return mValueBias; }
-    std::uint32_t slotCount() const { return mLru.slots(); }
+    // The slots the budget allows (the atlas grows up to them), and those
+    // allocated now.
+    std::uint32_t slotCount() const { return mAtlas.capacity(); }
+    std::uint32_t allocatedSlots() const { return mAtlas.slotCount(); }
     std::uint32_t residentBricks() const { return mLru.used(); }
     std::uint64_t evictions() const { return mLru.evictions(); }
     std::uint64_t uploads() const { return mUploads; }
-    std::size_t memoryBytes() const override;
+    std::size_t memoryBytes() const override;  // as allocated now
 
   private:
     BrickPool(std::shared_ptr<BrickedVolume> volume, BrickAtlas atlas, BrickPageTable pages,
-              BrickFeedback feedback, const BrickPoolOptions& options);
+              BrickFeedback feedback, BrickCells cells, const BrickPoolOptions& options);
     std::uint32_t pageEntry(std::uint64_t brick) const;
     std::uint32_t constantEntry(double value) const;
     Status uploadBrick(std::uint64_t brick, std::span<const std::byte> data, bool pinned);
+    void growIfFull();
     void classify(const std::vector<glm::vec4>& tfTable);
     void markNeeded();
 
@@ -95,6 +103,8 @@ class BrickPool : public GpuStructure {
     BrickAtlas mAtlas;
     BrickPageTable mPages;
     BrickFeedback mFeedback;
+    BrickCells mCells;
+    TfVisibility mVisibility;  // the current TF's
     BrickSlotLru mLru;
     BrickPoolOptions mOptions;
     std::unique_ptr<BrickLoader> mLoader;

@@ -34,4 +34,11 @@ void BrickSlotLru::touch(std::uint32_t slot, std::uint64_t frame) {
     if (slot < slots() && mLastUsed[slot] < frame) mLastUsed[slot] = frame;
 }
 
+void BrickSlotLru::grow(std::uint32_t slots) {
+    if (slots <= this->slots()) return;
+    mBrick.resize(slots, NO_BRICK);
+    mLastUsed.resize(slots, 0);
+    mPinned.resize(slots, false);
+}
+
 }  // namespace obscura

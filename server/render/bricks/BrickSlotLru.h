@@ -23,6 +23,9 @@ class BrickSlotLru {
     // pinned or used in `frame`. O(slots): the atlas holds a few thousand.
     std::optional<Acquired> acquire(std::uint64_t brick, std::uint64_t frame, bool pinned = false);
     void touch(std::uint32_t slot, std::uint64_t frame);
+    // More slots (the atlas grew): the new ones are free, the old keep
+    // their bricks and times. Never fewer.
+    void grow(std::uint32_t slots);
 
     std::uint32_t slots() const { return static_cast<std::uint32_t>(mBrick.size()); }
     std::uint32_t used() const { return mUsed; }

@@ -24,22 +24,23 @@ const StructureDeclaration& brickPoolDeclaration() {
     return d;
 }
 
-Result<std::shared_ptr<BrickPool>> brickPool(RenderContext& context) {
+// The pool's key is returned in `key`: its bytes are noted after the frame
+// (the atlas may grow while the frame prepares).
+Result<std::shared_ptr<BrickPool>> brickPool(RenderContext& context, std::string& key) {
     const Scene& scene = context.scene();
     const BrickedRenderOptions& o = scene.bricked->options;
     // Half the GPU budget unless the volume says otherwise: the structures
     // of other methods (on the proxy) need the rest.
     const std::size_t bytes = o.poolBytes != 0 ? o.poolBytes : context.cache().budgetBytes() / 2;
-    const std::string key =
-        StructureKey(scene, "brick-pool", brickPoolDeclaration()).withHex("bytes", bytes).str();
+    key = StructureKey(scene, "brick-pool", brickPoolDeclaration()).withHex("bytes", bytes).str();
     auto pool = context.cache().getOrBuild<BrickPool>(key, [&] {
         BrickPoolOptions options;
         options.atlasBytes = bytes;
+        options.initialAtlasBytes = o.poolInitialBytes;
         options.uploadsPerFrame = o.uploadsPerFrame;
         options.loaderThreads = o.loaderThreads;
         return BrickPool::create(scene.bricked, options);
     });
-    if (pool) context.noteUse(key, (*pool)->memoryBytes());
     return pool;
 }
 
@@ -68,6 +69,7 @@ void setStats(RenderContext& context, const BrickPool& pool, int level,
     context.setStat("bricksUploaded", static_cast<double>(report.uploaded));
     context.setStat("bricksResident", pool.residentBricks());
     context.setStat("brickSlots", pool.slotCount());
+    context.setStat("brickSlotsAllocated", pool.allocatedSlots());
     context.setStat("brickEvictions", static_cast<double>(pool.evictions()));
     // A frame still missing bricks is refined like a progressive one.
     context.setStat("samples", 1);
@@ -103,7 +105,8 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
         {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "raycast.frag"}}, defines);
     if (!program) return program.error();
     const GlProgram& p = **program;
-    auto pool = brickPool(context);
+    std::string poolKey;
+    auto pool = brickPool(context, poolKey);
     if (!pool) return pool.error();
     BrickPool& bricks = **pool;
 
@@ -156,6 +159,7 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     glUseProgram(0);
     const BrickFrameReport report = bricks.finishFrame();
     bricks.unbind();
+    context.noteUse(poolKey, bricks.memoryBytes());
     if (!drawn) return drawn;
     context.setStat("raycastPasses", passes);
     setStats(context, bricks, level, report, level == goal);

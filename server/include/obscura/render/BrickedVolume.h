@@ -23,8 +23,11 @@ namespace obscura {
 // How the renderer draws a bricked volume (the server's configuration).
 struct BrickedRenderOptions {
     std::size_t poolBytes = 0;  // GPU brick atlas; 0: half the GPU memory budget
-    int uploadsPerFrame = 64;   // bricks uploaded before one frame
-    int loaderThreads = 2;      // bricks decompressed in the background
+    // Allocated at once (the atlas grows on demand up to poolBytes); 0: the
+    // pinned coarsest level's slots.
+    std::size_t poolInitialBytes = 0;
+    int uploadsPerFrame = 64;  // bricks uploaded before one frame
+    int loaderThreads = 2;     // bricks decompressed in the background
 };
 
 // Where level 0 lies in patient space and what it shows, from the source
