@@ -1,8 +1,10 @@
 // Page-table entries of a bricked volume (docs/large-volumes.md, "Rendering
 // bricked volumes"): the single source of truth shared by C++ and GLSL
 // (STYLE.md 11). C++ includes this file too, so keep it to #define lines.
-// An entry is one uint: 0 = not resident; RESIDENT | slot = the brick's
-// voxels are in atlas slot `slot`; CONSTANT | value = every voxel the brick
+// An entry is one uint: 0 = not resident; RESIDENT | x | y << 8 | z << 16
+// = the brick's voxels are in the atlas slot at slot coordinates (x, y, z)
+// (shifts, not a division of the slot index: integer division is slow on
+// SIMD rasterisers); CONSTANT | value = every voxel the brick
 // covers samples as value / 65535 (texel units); EMPTY is added to a
 // constant entry whose brick is fully transparent under the current TF.
 #define BRICK_PAGE_MISSING 0u
@@ -10,6 +12,8 @@
 #define BRICK_PAGE_CONSTANT 0x40000000u
 #define BRICK_PAGE_EMPTY 0x20000000u
 #define BRICK_PAGE_SLOT_MASK 0x00FFFFFFu
+#define BRICK_PAGE_SLOT_BITS 8
+#define BRICK_PAGE_SLOT_AXIS_MASK 0xFFu
 #define BRICK_PAGE_VALUE_MASK 0x0000FFFFu
 #define BRICK_MAX_LEVELS 24
 // Empty-space cells inside a brick (BrickCells): the interior is cut into

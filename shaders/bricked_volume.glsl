@@ -27,7 +27,6 @@ uniform int uLevelPageZ[BRICK_MAX_LEVELS];      // the level's first slice in uB
 uniform uint uLevelFirstBrick[BRICK_MAX_LEVELS];
 uniform int uBrickInterior;                     // voxels per brick edge without the apron
 uniform int uBrickApron;
-uniform ivec3 uAtlasSlots;                      // slots per atlas axis
 uniform float uSlotSize;                        // voxels per slot edge (brick size)
 uniform vec3 uInvAtlasSize;                     // 1 / atlas texels per axis
 uniform uint uFeedbackWords;
@@ -84,9 +83,8 @@ void brickLookup(vec3 p, ivec3 b0) {
         }
         if ((page & BRICK_PAGE_RESIDENT) != 0u) {
             brickMark(brickIndex(b, level), false);
-            uint slot = page & BRICK_PAGE_SLOT_MASK;
-            ivec3 s = ivec3(int(slot) % uAtlasSlots.x, (int(slot) / uAtlasSlots.x) % uAtlasSlots.y,
-                            int(slot) / (uAtlasSlots.x * uAtlasSlots.y));
+            uvec3 shift = uvec3(0u, 1u, 2u) * uint(BRICK_PAGE_SLOT_BITS);
+            ivec3 s = ivec3((uvec3(page) >> shift) & BRICK_PAGE_SLOT_AXIS_MASK);
             // Level position relative to the brick's first stored voxel lies
             // in [apron, apron + interior]: the filter never leaves the slot.
             gOffset = (vec3(s) * uSlotSize - vec3(b * uBrickInterior - uBrickApron)) * uInvAtlasSize;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "bricked_page.glsl"
 #include "obscura/gpu/GlAllocation.h"
 #include "obscura/util/Check.h"
 
@@ -33,7 +34,9 @@ Result<BrickAtlas> BrickAtlas::create(ScalarType type, int brickSize, std::size_
         return makeError("BrickAtlas::create(): bricks are uint8, uint16 or int16");
     GLint maxSize = 0;
     glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSize);
-    const int maxPerAxis = std::max(1, maxSize / brickSize);
+    // At most 256 slots per axis: a page-table entry holds 8 bits of each
+    // slot coordinate (bricked_page.glsl).
+    const int maxPerAxis = std::clamp(maxSize / brickSize, 1, 1 << BRICK_PAGE_SLOT_BITS);
     const std::size_t slotBytes = static_cast<std::size_t>(brickSize) * brickSize * brickSize *
                                   (type == ScalarType::UInt8 ? 1 : 2);
     const std::uint64_t wanted = std::max<std::uint64_t>(budgetBytes / slotBytes, minSlots);
@@ -92,6 +95,11 @@ Status BrickAtlas::grow(std::uint32_t slots) {
     return {};
 }
 
+glm::uvec3 BrickAtlas::slotCoordinates(std::uint32_t slot) const {
+    const auto x = static_cast<std::uint32_t>(mSlots.x), y = static_cast<std::uint32_t>(mSlots.y);
+    return {slot % x, (slot / x) % y, slot / (x * y)};
+}
+
 double BrickAtlas::texelOf(double value) const {
     return (value + texelOffset()) / texelScale();
 }
@@ -101,10 +109,7 @@ void BrickAtlas::upload(std::uint32_t slot, std::span<const std::byte> brick) {
     const std::size_t voxels = static_cast<std::size_t>(mBrickSize) * mBrickSize * mBrickSize;
     const std::size_t bpv = mType == ScalarType::UInt8 ? 1 : 2;
     OBSCURA_CHECK_EQ(brick.size(), voxels * bpv);
-    const glm::ivec3 s(static_cast<int>(slot) % mSlots.x,
-                       (static_cast<int>(slot) / mSlots.x) % mSlots.y,
-                       static_cast<int>(slot) / (mSlots.x * mSlots.y));
-    const glm::ivec3 at = s * mBrickSize;
+    const glm::ivec3 at = glm::ivec3(slotCoordinates(slot)) * mBrickSize;
     const void* data = brick.data();
     if (mType == ScalarType::Int16) {
         mScratch.resize(voxels);

@@ -46,6 +46,8 @@ class BrickAtlas {
     Status grow(std::uint32_t slots);
 
     glm::ivec3 slots() const { return mSlots; }
+    // Where slot `slot` lies, in slots along each axis (x fastest).
+    glm::uvec3 slotCoordinates(std::uint32_t slot) const;
     glm::ivec3 texels() const { return mSlots * mBrickSize; }
     int brickSize() const { return mBrickSize; }
     const GlTexture& texture() const { return mTexture; }

@@ -78,7 +78,11 @@ std::uint32_t BrickPool::pageEntry(std::uint64_t brick) const {
     const BrickRecord& r = mVolume->file().record(brick);
     const std::uint32_t empty = mEmpty[brick] ? BRICK_PAGE_EMPTY : 0u;
     if ((r.flags & BRICK_CONSTANT) || !mNeeded[brick]) return constantEntry(r.min) | empty;
-    if (mSlotOf[brick] != NO_SLOT) return BRICK_PAGE_RESIDENT | mSlotOf[brick] | empty;
+    if (mSlotOf[brick] != NO_SLOT) {
+        const glm::uvec3 s = mAtlas.slotCoordinates(mSlotOf[brick]);
+        return BRICK_PAGE_RESIDENT | s.x | s.y << BRICK_PAGE_SLOT_BITS |
+               s.z << (2 * BRICK_PAGE_SLOT_BITS) | empty;
+    }
     return BRICK_PAGE_MISSING | empty;
 }
 
@@ -208,7 +212,6 @@ void BrickPool::bind(const GlProgram& p, int level) const {
     }
     p.set("uBrickInterior", g.interior());
     p.set("uBrickApron", g.apron);
-    p.set("uAtlasSlots", mAtlas.slots());
     p.set("uSlotSize", static_cast<float>(mAtlas.brickSize()));
     p.set("uInvAtlasSize", 1.0f / glm::vec3(mAtlas.texels()));
     glProgramUniform1ui(p.id(), p.uniform("uFeedbackWords"), mFeedback.words());

@@ -57,6 +57,26 @@ std::shared_ptr<TransferFunctionTexture> tfTable(RenderContext& context, double 
     return *result;
 }
 
+// The march's loop counters (RAYCAST_COUNT_SAMPLES in raycast.frag), as
+// the unbricked pass reports them: iterations summed over the image and
+// the most of one ray.
+GlBuffer bindRayCounters() {
+    const GLuint zero[2] = {0, 0};
+    GlBuffer counters = createBuffer();
+    glNamedBufferStorage(counters.id(), sizeof zero, zero, 0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_RAY_COUNTERS, counters.id());
+    return counters;
+}
+
+void readRayCounters(RenderContext& context, const GlBuffer& counters) {
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    GLuint counts[2] = {0, 0};
+    glGetNamedBufferSubData(counters.id(), 0, sizeof counts, counts);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_RAY_COUNTERS, 0);
+    context.setStat("rayIterations", counts[0]);
+    context.setStat("rayIterationsMax", counts[1]);
+}
+
 double minOf(glm::dvec3 v) {
     return std::min({v.x, v.y, v.z});
 }
@@ -100,6 +120,7 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     const BrickedVolume& volume = *scene.bricked;
     std::vector<ShaderDefine> defines = {{"VOLUME_BRICKED", "1"}};
     if (lit) defines.push_back({"SHADING_PHONG", "1"});
+    if (scene.settings.countRaySamples) defines.push_back({"RAYCAST_COUNT_SAMPLES", "1"});
     const BandScissor band(scene.rows, target);
     auto program = context.programs().get(
         {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "raycast.frag"}}, defines);
@@ -146,6 +167,9 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     }
     bricks.bind(p, level);
 
+    GlBuffer counters;
+    if (scene.settings.countRaySamples) counters = bindRayCounters();
+
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
     const int passes = std::clamp(phong.passes, 1, 64);
@@ -162,6 +186,7 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     context.noteUse(poolKey, bricks.memoryBytes());
     if (!drawn) return drawn;
     context.setStat("raycastPasses", passes);
+    if (counters) readRayCounters(context, counters);
     setStats(context, bricks, level, report, level == goal);
     return {};
 }
