@@ -56,55 +56,64 @@ uint brickIndex(ivec3 b, int level) {
     return uLevelFirstBrick[level] + uint((b.z * n.y + b.y) * n.x + b.x);
 }
 
-// Where the samples of the frame-level brick gCachedBrick come from:
-// consecutive samples of a ray mostly share a brick, so the page table is
-// read about once per brick per ray, and every sample costs one texture
-// fetch (branch-free after the lookup: rasterisers that run 8 or 16 lanes
-// together execute both sides of a divergent branch). A texel is
-// texture(atlas, gOffset + p * gScale), or gValue where gConstant.
+// Where the samples of the frame-level brick gCachedBrick come from. The
+// march looks its brick up where it tests for empty space (at every cell
+// it enters, brickedEmptyExit), and the samples up to the next test lie in
+// that cell, so in that brick (a sample rounded past the cell's face still
+// lies in the brick's apron): a sample costs one texture fetch and no
+// branch. Rasterisers that run 8 or 16 lanes together execute every branch
+// any lane takes, so what a sample runs is what counts, not how often a
+// lane needs it. A texel is texture(atlas, gOffset + p * gScale), or
+// gValue where gConstant; gPage is the brick's page-table entry.
 ivec3 gCachedBrick = ivec3(-1);
 vec3 gOffset = vec3(0.0);
 vec3 gScale = vec3(0.0);
 float gValue = 0.0;
 bool gConstant = false;
+uint gPage = 0u;
 
-// Frame-level bricks nest in the bricks of every coarser level (an even
-// interior halves exactly), so the level that has brick b0 serves all of it.
+// The frame-level brick b0 around p: its page entry names the slot and
+// level its samples come from (its own, or a coarser ancestor's while it is
+// missing: an even interior halves exactly, so bricks nest), or a constant.
+// One report per brick a ray enters: missing, or used.
 void brickLookup(vec3 p, ivec3 b0) {
     gCachedBrick = b0;
-    gConstant = true;
-    gValue = 0.0;  // not reached: the coarsest level is resident
-    for (int level = uBrickLevel; level < uBrickLevels; ++level) {
-        ivec3 b = level == uBrickLevel ? b0 : brickAt(brickLevelPosition(p, level), level);
-        uint page = brickPage(b, level);
-        if ((page & BRICK_PAGE_CONSTANT) != 0u) {
-            gValue = float(page & BRICK_PAGE_VALUE_MASK) / 65535.0;
-            return;
-        }
-        if ((page & BRICK_PAGE_RESIDENT) != 0u) {
-            brickMark(brickIndex(b, level), false);
-            uvec3 shift = uvec3(0u, 1u, 2u) * uint(BRICK_PAGE_SLOT_BITS);
-            ivec3 s = ivec3((uvec3(page) >> shift) & BRICK_PAGE_SLOT_AXIS_MASK);
-            // Level position relative to the brick's first stored voxel lies
-            // in [apron, apron + interior]: the filter never leaves the slot.
-            gOffset = (vec3(s) * uSlotSize - vec3(b * uBrickInterior - uBrickApron)) * uInvAtlasSize;
-            gScale = uLevelScale[level] * uInvAtlasSize;
-            gConstant = false;
-            return;
-        }
-        if (level == uBrickLevel) brickMark(brickIndex(b, level), true);
-    }
+    uint page = brickPage(b0, uBrickLevel);
+    gPage = page;
+    int level = int((page >> uint(BRICK_PAGE_LEVEL_SHIFT)) & BRICK_PAGE_LEVEL_MASK);
+    gConstant = (page & BRICK_PAGE_RESIDENT) == 0u;
+    gValue = (page & BRICK_PAGE_CONSTANT) != 0u ? float(page & BRICK_PAGE_VALUE_MASK) / 65535.0 : 0.0;
+    // The ancestor's brick, as the CPU nests them (b / 2 a level up).
+    ivec3 b = b0 >> max(level - uBrickLevel, 0);
+    uvec3 shift = uvec3(0u, 1u, 2u) * uint(BRICK_PAGE_SLOT_BITS);
+    ivec3 s = ivec3((uvec3(page) >> shift) & BRICK_PAGE_SLOT_AXIS_MASK);
+    // Level position relative to the brick's first stored voxel lies in
+    // [apron, apron + interior]: the filter never leaves the slot.
+    gOffset = (vec3(s) * uSlotSize - vec3(b * uBrickInterior - uBrickApron)) * uInvAtlasSize;
+    gScale = uLevelScale[level] * uInvAtlasSize;
+    if ((page & (BRICK_PAGE_RESIDENT | BRICK_PAGE_FALLBACK)) != 0u)
+        brickMark(brickIndex(b0, uBrickLevel), (page & BRICK_PAGE_FALLBACK) != 0u);
 }
 
 // The stored texel value at p (texture coordinates of the whole volume).
 uniform vec3 uFrameBrickScale;  // frame level's bricks per unit of p (levelScale / interior)
 uniform ivec3 uFrameLastBrick;  // its brick grid - 1
+ivec3 frameBrickAt(vec3 q) {
+    // q >= 0, so the int conversion is the floor.
+    return min(ivec3(q * uFrameBrickScale), uFrameLastBrick);
+}
+// Anywhere: looks the brick up when p left the last one (phong's gradient
+// taps reach into neighbouring bricks).
 float sampleVolume(vec3 p) {
     vec3 q = clamp(p, vec3(0.0), vec3(1.0));
-    // q >= 0, so the int conversion is the floor.
-    ivec3 b = min(ivec3(q * uFrameBrickScale), uFrameLastBrick);
+    ivec3 b = frameBrickAt(q);
     if (any(notEqual(b, gCachedBrick))) brickLookup(q, b);
     float t = texture(uBrickAtlas, gOffset + q * gScale).r;
+    return gConstant ? gValue : t;
+}
+// In the brick of the march's last empty-space test.
+float sampleCurrentBrick(vec3 p) {
+    float t = texture(uBrickAtlas, gOffset + clamp(p, vec3(0.0), vec3(1.0)) * gScale).r;
     return gConstant ? gValue : t;
 }
 
@@ -124,25 +133,26 @@ float brickedBoxExit(Ray ray, vec3 scale, vec3 lo) {
     return min(min(t.x, t.y), t.z);
 }
 
-// The march's empty-space test (raycast.frag): true when the ray may leap
-// to tExit, the exit of the frame level's brick around p when it is empty
-// under the TF, or of p's cell of a resident brick when that cell is
-// empty; otherwise tExit is where to test again (the cell's or, for a
-// brick that is not resident, the brick's exit).
+// The march's test at every cell it enters (raycast.frag; with or without
+// empty-space skipping, since it also looks the cell's brick up): true
+// when skipping is on and the ray may leap to tExit, the exit of the frame
+// level's brick around p when that brick is empty under the TF, or of p's
+// cell when the cell is empty (only resident bricks have empty cells);
+// otherwise tExit is the cell's exit, where to test again.
 bool brickedEmptyExit(Ray ray, vec3 p, out float tExit) {
     vec3 q = clamp(p, vec3(0.0), vec3(1.0));
-    ivec3 b = min(ivec3(q * uFrameBrickScale), uFrameLastBrick);
-    uint page = brickPage(b, uBrickLevel);
-    if ((page & (BRICK_PAGE_EMPTY | BRICK_PAGE_RESIDENT)) != BRICK_PAGE_RESIDENT) {
-        tExit = brickedBoxExit(ray, uFrameBrickScale, vec3(b));
-        return (page & BRICK_PAGE_EMPTY) != 0u;
-    }
+    ivec3 b = frameBrickAt(q);
+    if (any(notEqual(b, gCachedBrick))) brickLookup(q, b);
+    bool brickEmpty = (gPage & BRICK_PAGE_EMPTY) != 0u;
     vec3 cellScale = uFrameBrickScale * float(BRICK_CELLS);
     ivec3 c = clamp(ivec3(q * cellScale) - b * BRICK_CELLS, ivec3(0), ivec3(BRICK_CELLS - 1));
-    tExit = brickedBoxExit(ray, cellScale, vec3(b * BRICK_CELLS + c));
     uint cell = uint((c.z * BRICK_CELLS + c.y) * BRICK_CELLS + c.x);
     uint word = brickIndex(b, uBrickLevel) * uint(BRICK_CELL_WORDS) + (cell >> 5u);
-    return (gCellEmpty[word] & (1u << (cell & 31u))) != 0u;
+    bool cellEmpty = (gCellEmpty[word] & (1u << (cell & 31u))) != 0u;
+    // One exit computed: the brick's when it is empty, else the cell's.
+    tExit = brickedBoxExit(ray, brickEmpty ? uFrameBrickScale : cellScale,
+                           brickEmpty ? vec3(b) : vec3(b * BRICK_CELLS + c));
+    return uSkipEmpty != 0 && (brickEmpty || cellEmpty);
 }
 
 // What raycast.frag reads per sample: the scalar in .r and .a, and for
@@ -160,6 +170,6 @@ vec4 brickedTexel(vec3 p) {
     return vec4(g * uGradientScale + 0.5, sampleVolume(p));
 }
 #else
-vec4 brickedTexel(vec3 p) { return vec4(sampleVolume(p)); }
+vec4 brickedTexel(vec3 p) { return vec4(sampleCurrentBrick(p)); }
 #endif
 #endif

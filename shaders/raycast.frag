@@ -128,7 +128,11 @@ void main() {
                 if (acc.a >= uTermination) break;
             }
 #endif
+#ifdef VOLUME_BRICKED
+            if (t >= tRecheck) {  // also where a bricked ray finds its brick
+#else
             if (uSkipEmpty != 0 && t >= tRecheck) {
+#endif
                 vec3 p = ray.origin + t * ray.direction;
 #ifdef VOLUME_BRICKED
                 float tExit;

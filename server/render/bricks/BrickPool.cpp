@@ -24,6 +24,7 @@ BrickPool::BrickPool(std::shared_ptr<BrickedVolume> volume, BrickAtlas atlas, Br
     mSlotOf.assign(count, NO_SLOT);
     mEmpty.assign(count, 0);
     mNeeded.assign(count, 0);
+    mFinalEntry.assign(count, BRICK_PAGE_MISSING);
     const ValueRange range = mVolume->valueRange();
     const double span = range.max > range.min ? range.max - range.min : 1.0;
     // f = (stored - min) / span, stored = texel * texelScale - texelOffset.
@@ -74,16 +75,41 @@ std::uint32_t BrickPool::constantEntry(double value) const {
     return BRICK_PAGE_CONSTANT | static_cast<std::uint32_t>(std::lround(texel * 65535.0));
 }
 
-std::uint32_t BrickPool::pageEntry(std::uint64_t brick) const {
+std::uint32_t BrickPool::pageEntry(std::uint64_t brick, int level) const {
     const BrickRecord& r = mVolume->file().record(brick);
     const std::uint32_t empty = mEmpty[brick] ? BRICK_PAGE_EMPTY : 0u;
     if ((r.flags & BRICK_CONSTANT) || !mNeeded[brick]) return constantEntry(r.min) | empty;
     if (mSlotOf[brick] != NO_SLOT) {
         const glm::uvec3 s = mAtlas.slotCoordinates(mSlotOf[brick]);
-        return BRICK_PAGE_RESIDENT | s.x | s.y << BRICK_PAGE_SLOT_BITS |
-               s.z << (2 * BRICK_PAGE_SLOT_BITS) | empty;
+        return BRICK_PAGE_RESIDENT | static_cast<std::uint32_t>(level) << BRICK_PAGE_LEVEL_SHIFT |
+               s.x | s.y << BRICK_PAGE_SLOT_BITS | s.z << (2 * BRICK_PAGE_SLOT_BITS) | empty;
     }
     return BRICK_PAGE_MISSING | empty;
+}
+
+void BrickPool::refreshPages() {
+    // Coarse to fine, so a missing brick takes its parent's final entry
+    // (bricks nest: brick b of level l lies in brick b / 2 of level l + 1).
+    const PyramidGeometry& g = mVolume->geometry();
+    for (int l = static_cast<int>(g.levels.size()) - 1; l >= 0; --l) {
+        const glm::ivec3 n = g.levels[static_cast<std::size_t>(l)].bricks;
+        const bool coarsest = l + 1 == static_cast<int>(g.levels.size());
+        for (int z = 0; z < n.z; ++z)
+            for (int y = 0; y < n.y; ++y)
+                for (int x = 0; x < n.x; ++x) {
+                    const std::uint64_t i = g.brickIndex(l, {x, y, z});
+                    std::uint32_t entry = pageEntry(i, l);
+                    if (!(entry & (BRICK_PAGE_RESIDENT | BRICK_PAGE_CONSTANT)) && !coarsest) {
+                        const std::uint32_t parent =
+                            mFinalEntry[g.brickIndex(l + 1, glm::ivec3(x, y, z) / 2)];
+                        entry = (parent & ~BRICK_PAGE_EMPTY) | BRICK_PAGE_FALLBACK |
+                                (entry & BRICK_PAGE_EMPTY);
+                    }
+                    mFinalEntry[i] = entry;
+                    mPages.set(i, entry);
+                }
+    }
+    mPagesStale = false;
 }
 
 Status BrickPool::uploadBrick(std::uint64_t brick, std::span<const std::byte> data, bool pinned) {
@@ -93,13 +119,12 @@ Status BrickPool::uploadBrick(std::uint64_t brick, std::span<const std::byte> da
     if (!acquired) return makeError("BrickPool: every slot is in use by this frame");
     if (acquired->evicted != BrickSlotLru::NO_BRICK) {
         mSlotOf[acquired->evicted] = NO_SLOT;
-        mPages.set(acquired->evicted, pageEntry(acquired->evicted));
         mCells.evict(acquired->slot);
     }
     mAtlas.upload(acquired->slot, data);
     mCells.upload(acquired->slot, brick, data, mVisibility);
     mSlotOf[brick] = acquired->slot;
-    mPages.set(brick, pageEntry(brick));
+    mPagesStale = true;
     ++mUploads;
     return {};
 }
@@ -122,7 +147,7 @@ void BrickPool::classify(const std::vector<glm::vec4>& tfTable) {
         mEmpty[i] = mVisibility.empty(r.min, r.max);
     }
     markNeeded();
-    for (std::uint64_t i = 0; i < mEmpty.size(); ++i) mPages.set(i, pageEntry(i));
+    mPagesStale = true;
     mCells.classify(mVisibility);
 }
 
@@ -166,6 +191,7 @@ Status BrickPool::prepareFrame(const std::vector<glm::vec4>& tfTable, const std:
         if (!uploadBrick(b.index, *b.data, false)) break;
         ++mUploadedThisFrame;
     }
+    if (mPagesStale) refreshPages();
     mPages.flush();
     mCells.flush();
     mFeedback.clear();
@@ -222,6 +248,19 @@ void BrickPool::unbind() const {
     mCells.unbind();
 }
 
+void BrickPool::touchAncestor(std::uint64_t brick) {
+    const PyramidGeometry& g = mVolume->geometry();
+    BrickAddress a = brickAddress(g, brick);
+    while (a.level + 1 < static_cast<int>(g.levels.size())) {
+        a = {a.level + 1, a.brick / 2};
+        const std::uint32_t slot = mSlotOf[g.brickIndex(a.level, a.brick)];
+        if (slot != NO_SLOT) {
+            mLru.touch(slot, mFrame);
+            return;
+        }
+    }
+}
+
 BrickPool::~BrickPool() {
     BrickStreamStats::process().noteResident(-mReportedResident);
 }
@@ -230,6 +269,8 @@ BrickFrameReport BrickPool::finishFrame() {
     BrickFeedbackReport feedback = mFeedback.read(mOptions.requestsPerFrame);
     for (std::uint64_t b : feedback.used)
         if (mSlotOf[b] != NO_SLOT) mLru.touch(mSlotOf[b], mFrame);
+    // A missing brick's rays sampled its nearest resident ancestor.
+    for (std::uint64_t b : feedback.missing) touchAncestor(b);
     // Only bricks that can be resident: the GPU's bits are not trusted.
     std::erase_if(feedback.missing,
                   [&](std::uint64_t b) { return !mNeeded[b] || mSlotOf[b] != NO_SLOT; });

@@ -91,7 +91,11 @@ class BrickPool : public GpuStructure {
   private:
     BrickPool(std::shared_ptr<BrickedVolume> volume, BrickAtlas atlas, BrickPageTable pages,
               BrickFeedback feedback, BrickCells cells, const BrickPoolOptions& options);
-    std::uint32_t pageEntry(std::uint64_t brick) const;
+    // The brick's own entry (bricked_page.glsl): resident, constant or missing.
+    std::uint32_t pageEntry(std::uint64_t brick, int level) const;
+    // Every brick's entry, a missing one's from its nearest ancestor.
+    void refreshPages();
+    void touchAncestor(std::uint64_t brick);
     std::uint32_t constantEntry(double value) const;
     Status uploadBrick(std::uint64_t brick, std::span<const std::byte> data, bool pinned);
     void growIfFull();
@@ -114,6 +118,8 @@ class BrickPool : public GpuStructure {
     // next to a visible brick (phong's gradient taps reach into it).
     std::vector<std::uint8_t> mNeeded;
     std::vector<std::uint64_t> mNeededPerLevel;
+    std::vector<std::uint32_t> mFinalEntry;  // per brick: its entry in the page table
+    bool mPagesStale = true;
     std::string mTfKey;
     std::uint64_t mFrame = 1;
     int mDrawLevel = 0;
