@@ -38,7 +38,11 @@ void brickMark(uint brick, bool missing) {
     if (brick == gLastMarked) return;
     gLastMarked = brick;
     uint word = (brick >> 5u) + (missing ? 0u : uFeedbackWords);
-    if (word < 2u * uFeedbackWords) atomicOr(gBrickBits[word], 1u << (brick & 31u));
+    uint bit = 1u << (brick & 31u);
+    // Neighbouring rays have mostly set the bit already: a read spares the
+    // atomic, which SIMD rasterisers run lane by lane.
+    if (word < 2u * uFeedbackWords && (gBrickBits[word] & bit) == 0u)
+        atomicOr(gBrickBits[word], bit);
 }
 
 // Level voxel position of p (texel units, centres at i + 0.5) and its brick.
@@ -90,7 +94,8 @@ void brickLookup(vec3 p, ivec3 b0) {
     // Level position relative to the brick's first stored voxel lies in
     // [apron, apron + interior]: the filter never leaves the slot.
     gOffset = (vec3(s) * uSlotSize - vec3(b * uBrickInterior - uBrickApron)) * uInvAtlasSize;
-    gScale = uLevelScale[level] * uInvAtlasSize;
+    // uLevelScale[level] without a per-lane gather: level 0's / 2^level.
+    gScale = ldexp(uLevelScale[0], ivec3(-level)) * uInvAtlasSize;
     if ((page & (BRICK_PAGE_RESIDENT | BRICK_PAGE_FALLBACK)) != 0u)
         brickMark(brickIndex(b0, uBrickLevel), (page & BRICK_PAGE_FALLBACK) != 0u);
 }

@@ -25,6 +25,7 @@ using test::makeScene;
 using test::renderOk;
 using test::sharedRenderer;
 using test::topDownScene;
+using test::volumeFrom;
 
 // Raw files and pyramids of this run, removed when the binary exits.
 std::filesystem::path scratchDir() {
@@ -328,6 +329,51 @@ TEST(BrickedGLTest, AVolumeBiggerThanThePoolRenders) {
     const int level = static_cast<int>(stat(frame, "brickLevel"));
     EXPECT_GT(level, 0);
     EXPECT_LE(maxAbsInside(frame, reference, levelMargin(level)), LEVEL_MAX_ABS);
+}
+
+// A ball in one corner of a brick, zero elsewhere: the brick is not empty,
+// but most of its cells are. The march leaps over them as the unbricked
+// one leaps over its 8^3 blocks (about as many iterations), and a new TF
+// reclassifies the cells (the shell, empty under the first TF, appears:
+// with the first TF's cells kept, the second image is off by 103).
+TEST(BrickedGLTest, EmptyCellsInsideBricksAreLeaptAndFollowTheTf) {
+    const auto ball = volumeFrom(
+        {124, 124, 62},
+        [](int x, int y, int z) {
+            const double r = glm::length(glm::dvec3(x - 22, y - 22, z - 22));
+            return r < 16.0 ? 250.0 * (1.0 - r / 16.0) : 0.0;
+        },
+        "ball");
+    const auto bricked = brickVolume(*ball, "ball");
+    std::vector<Frame> images;
+    int id = 0;
+    for (const auto& [from, to] : {std::pair{0.6, 0.95}, std::pair{0.05, 0.4}}) {
+        auto tf = TransferFunction::fromPoints({{0.0, glm::vec4(0.0f)},
+                                                {from, glm::vec4(0.0f)},
+                                                {to, glm::vec4(1.0f, 0.8f, 0.6f, 0.5f)},
+                                                {to + 0.01, glm::vec4(0.0f)},
+                                                {1.0, glm::vec4(0.0f)}});
+        ASSERT_TRUE(tf);
+        Scene plain = makeScene(ball, "generic", "emission-absorption", 96);
+        plain.transferFunction = *tf;
+        plain.settings.countRaySamples = true;
+        const Frame reference = renderOk(plain);
+        ASSERT_GT(countForeground(reference), 20);
+        // One pool for both TFs (the same scene identity).
+        const Frame frame = renderUntilComplete(brickedScene(plain, bricked, 90)).back();
+        ++id;
+        EXPECT_EQ(stat(frame, "brickLevel"), 0.0);
+        EXPECT_LE(compareFrames(frame, reference, 1).maxAbs, EA_MAX_ABS) << "TF " << id;
+        const double unbricked = stat(reference, "rayIterations");
+        ASSERT_GT(unbricked, 0.0);
+        // Measured: skipping whole bricks only (the cells' bits cleared),
+        // 10.9x and 4.7x the unbricked iterations; with cells 1.9x and 1.4x
+        // (the unbricked march leaps over several empty blocks at once).
+        EXPECT_GT(stat(frame, "rayIterations"), 0.0);
+        EXPECT_LE(stat(frame, "rayIterations"), 2.5 * unbricked) << "TF " << id;
+        images.push_back(frame);
+    }
+    EXPECT_GT(compareFrames(images[0], images[1], 1).maxAbs, 40);  // the TFs show different parts
 }
 
 // Methods that need the whole volume draw the proxy (the finest level that
