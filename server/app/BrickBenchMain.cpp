@@ -173,16 +173,21 @@ int runOne(const Options& o, obscura::Renderer& renderer, std::size_t budget) {
 // unbricked, bricked, ...), so both see the same load: the ratio is taken
 // per pair and its median reported.
 int runInterleaved(const Options& o, obscura::Renderer& renderer, std::size_t budget) {
+    // Each mode's times from its own open.
     const Clock::time_point t0 = Clock::now();
     auto bricked = openScene(o, "bricked", budget);
-    auto whole = openScene(o, "unbricked", budget);
-    if (!bricked || !whole) {
-        std::fprintf(stderr, "%s\n", (bricked ? whole : bricked).message().c_str());
+    if (!bricked) {
+        std::fprintf(stderr, "%s\n", bricked.message().c_str());
         return 1;
     }
-    if (!renderUntilComplete(renderer, *bricked, o, t0, "bricked_") ||
-        !renderUntilComplete(renderer, *whole, o, t0, "unbricked_"))
+    if (!renderUntilComplete(renderer, *bricked, o, t0, "bricked_")) return 1;
+    const Clock::time_point t1 = Clock::now();
+    auto whole = openScene(o, "unbricked", budget);
+    if (!whole) {
+        std::fprintf(stderr, "%s\n", whole.message().c_str());
         return 1;
+    }
+    if (!renderUntilComplete(renderer, *whole, o, t1, "unbricked_")) return 1;
     std::vector<double> b, u, bi, ui, ratio;
     for (int i = 0; i < o.frames; ++i) {
         const auto index = static_cast<std::uint32_t>(o.maxFrames + i);
