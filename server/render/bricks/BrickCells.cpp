@@ -130,6 +130,8 @@ void BrickCells::upload(std::uint32_t slot, std::uint64_t brick, std::span<const
                         const TfVisibility& tf) {
     OBSCURA_CHECK_LT(slot, mBrickOf.size());
     OBSCURA_CHECK_LT(brick, mBits.size() / BRICK_CELL_WORDS);
+    const std::size_t voxels = static_cast<std::size_t>(mBrickSize) * mBrickSize * mBrickSize;
+    OBSCURA_CHECK_EQ(data.size(), voxels * bytesPerVoxel(mType));
     const auto spans = cellSpans(mBrickSize, mApron);
     float* out = &mMinMax[std::size_t{slot} * CELLS3 * 2];
     switch (mType) {

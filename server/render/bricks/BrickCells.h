@@ -51,8 +51,10 @@ class BrickCells {
     ScalarType mType = ScalarType::UInt8;
     int mBrickSize = 64;
     int mApron = 1;
-    std::vector<std::uint32_t> mBits;           // per brick of the pyramid
-    std::vector<float> mMinMax;                 // per slot: min, max of each cell
+    std::vector<std::uint32_t> mBits;  // per brick of the pyramid
+    // Per slot allocated: min, max of each cell (4 KB a slot, 1/128 of a
+    // 16-bit slot's GPU bytes; it grows with the atlas).
+    std::vector<float> mMinMax;
     std::vector<std::uint64_t> mBrickOf;        // per slot
     std::size_t mDirtyBegin = ~std::size_t{0};  // words changed: [begin, end)
     std::size_t mDirtyEnd = 0;
