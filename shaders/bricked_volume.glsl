@@ -27,7 +27,6 @@ uniform int uLevelPageZ[BRICK_MAX_LEVELS];      // the level's first slice in uB
 uniform uint uLevelFirstBrick[BRICK_MAX_LEVELS];
 uniform int uBrickInterior;                     // voxels per brick edge without the apron
 uniform int uBrickApron;
-uniform ivec3 uAtlasSlots;                      // slots per atlas axis
 uniform float uSlotSize;                        // voxels per slot edge (brick size)
 uniform vec3 uInvAtlasSize;                     // 1 / atlas texels per axis
 uniform uint uFeedbackWords;
@@ -39,7 +38,11 @@ void brickMark(uint brick, bool missing) {
     if (brick == gLastMarked) return;
     gLastMarked = brick;
     uint word = (brick >> 5u) + (missing ? 0u : uFeedbackWords);
-    if (word < 2u * uFeedbackWords) atomicOr(gBrickBits[word], 1u << (brick & 31u));
+    uint bit = 1u << (brick & 31u);
+    // Neighbouring rays have mostly set the bit already: a read spares the
+    // atomic, which SIMD rasterisers run lane by lane.
+    if (word < 2u * uFeedbackWords && (gBrickBits[word] & bit) == 0u)
+        atomicOr(gBrickBits[word], bit);
 }
 
 // Level voxel position of p (texel units, centres at i + 0.5) and its brick.
@@ -57,64 +60,104 @@ uint brickIndex(ivec3 b, int level) {
     return uLevelFirstBrick[level] + uint((b.z * n.y + b.y) * n.x + b.x);
 }
 
-// Where the samples of the frame-level brick gCachedBrick come from:
-// consecutive samples of a ray mostly share a brick, so the page table is
-// read about once per brick per ray, and every sample costs one texture
-// fetch (branch-free after the lookup: rasterisers that run 8 or 16 lanes
-// together execute both sides of a divergent branch). A texel is
-// texture(atlas, gOffset + p * gScale), or gValue where gConstant.
+// Where the samples of the frame-level brick gCachedBrick come from. The
+// march looks its brick up where it tests for empty space (at every cell
+// it enters, brickedEmptyExit), and the samples up to the next test lie in
+// that cell, so in that brick (a sample rounded past the cell's face still
+// lies in the brick's apron): a sample costs one texture fetch and no
+// branch. Rasterisers that run 8 or 16 lanes together execute every branch
+// any lane takes, so what a sample runs is what counts, not how often a
+// lane needs it. A texel is texture(atlas, gOffset + p * gScale), or
+// gValue where gConstant; gPage is the brick's page-table entry.
 ivec3 gCachedBrick = ivec3(-1);
 vec3 gOffset = vec3(0.0);
 vec3 gScale = vec3(0.0);
 float gValue = 0.0;
 bool gConstant = false;
+uint gPage = 0u;
 
-// Frame-level bricks nest in the bricks of every coarser level (an even
-// interior halves exactly), so the level that has brick b0 serves all of it.
+// The frame-level brick b0 around p: its page entry names the slot and
+// level its samples come from (its own, or a coarser ancestor's while it is
+// missing: an even interior halves exactly, so bricks nest), or a constant.
+// One report per brick a ray enters: missing, or used.
 void brickLookup(vec3 p, ivec3 b0) {
     gCachedBrick = b0;
-    gConstant = true;
-    gValue = 0.0;  // not reached: the coarsest level is resident
-    for (int level = uBrickLevel; level < uBrickLevels; ++level) {
-        ivec3 b = level == uBrickLevel ? b0 : brickAt(brickLevelPosition(p, level), level);
-        uint page = brickPage(b, level);
-        if ((page & BRICK_PAGE_CONSTANT) != 0u) {
-            gValue = float(page & BRICK_PAGE_VALUE_MASK) / 65535.0;
-            return;
-        }
-        if ((page & BRICK_PAGE_RESIDENT) != 0u) {
-            brickMark(brickIndex(b, level), false);
-            uint slot = page & BRICK_PAGE_SLOT_MASK;
-            ivec3 s = ivec3(int(slot) % uAtlasSlots.x, (int(slot) / uAtlasSlots.x) % uAtlasSlots.y,
-                            int(slot) / (uAtlasSlots.x * uAtlasSlots.y));
-            // Level position relative to the brick's first stored voxel lies
-            // in [apron, apron + interior]: the filter never leaves the slot.
-            gOffset = (vec3(s) * uSlotSize - vec3(b * uBrickInterior - uBrickApron)) * uInvAtlasSize;
-            gScale = uLevelScale[level] * uInvAtlasSize;
-            gConstant = false;
-            return;
-        }
-        if (level == uBrickLevel) brickMark(brickIndex(b, level), true);
-    }
+    uint page = brickPage(b0, uBrickLevel);
+    gPage = page;
+    int level = int((page >> uint(BRICK_PAGE_LEVEL_SHIFT)) & BRICK_PAGE_LEVEL_MASK);
+    gConstant = (page & BRICK_PAGE_RESIDENT) == 0u;
+    gValue = (page & BRICK_PAGE_CONSTANT) != 0u ? float(page & BRICK_PAGE_VALUE_MASK) / 65535.0 : 0.0;
+    // The ancestor's brick, as the CPU nests them (b / 2 a level up).
+    ivec3 b = b0 >> max(level - uBrickLevel, 0);
+    uvec3 shift = uvec3(0u, 1u, 2u) * uint(BRICK_PAGE_SLOT_BITS);
+    ivec3 s = ivec3((uvec3(page) >> shift) & BRICK_PAGE_SLOT_AXIS_MASK);
+    // Level position relative to the brick's first stored voxel lies in
+    // [apron, apron + interior]: the filter never leaves the slot.
+    gOffset = (vec3(s) * uSlotSize - vec3(b * uBrickInterior - uBrickApron)) * uInvAtlasSize;
+    // uLevelScale[level] without a per-lane gather: level 0's / 2^level.
+    gScale = ldexp(uLevelScale[0], ivec3(-level)) * uInvAtlasSize;
+    if ((page & (BRICK_PAGE_RESIDENT | BRICK_PAGE_FALLBACK)) != 0u)
+        brickMark(brickIndex(b0, uBrickLevel), (page & BRICK_PAGE_FALLBACK) != 0u);
 }
 
 // The stored texel value at p (texture coordinates of the whole volume).
 uniform vec3 uFrameBrickScale;  // frame level's bricks per unit of p (levelScale / interior)
 uniform ivec3 uFrameLastBrick;  // its brick grid - 1
+ivec3 frameBrickAt(vec3 q) {
+    // q >= 0, so the int conversion is the floor.
+    return min(ivec3(q * uFrameBrickScale), uFrameLastBrick);
+}
+// Anywhere: looks the brick up when p left the last one (phong's gradient
+// taps reach into neighbouring bricks).
 float sampleVolume(vec3 p) {
     vec3 q = clamp(p, vec3(0.0), vec3(1.0));
-    // q >= 0, so the int conversion is the floor.
-    ivec3 b = min(ivec3(q * uFrameBrickScale), uFrameLastBrick);
+    ivec3 b = frameBrickAt(q);
     if (any(notEqual(b, gCachedBrick))) brickLookup(q, b);
     float t = texture(uBrickAtlas, gOffset + q * gScale).r;
     return gConstant ? gValue : t;
 }
+// In the brick of the march's last empty-space test.
+float sampleCurrentBrick(vec3 p) {
+    float t = texture(uBrickAtlas, gOffset + clamp(p, vec3(0.0), vec3(1.0)) * gScale).r;
+    return gConstant ? gValue : t;
+}
 
-// 1 when the frame level's brick around p is empty under the TF (the ray
-// leaps over it), else 0: the contract of the occupancy grid's distance.
-uint brickedEmptyDistance(vec3 p) {
-    ivec3 b = brickAt(brickLevelPosition(p, uBrickLevel), uBrickLevel);
-    return (brickPage(b, uBrickLevel) & BRICK_PAGE_EMPTY) != 0u ? 1u : 0u;
+// Empty cells of resident bricks (BrickCells): bit c of the
+// BRICK_CELL_WORDS words of brick i is set when its cell c is empty under
+// the TF; a brick that is not resident has none set.
+layout(std430, binding = SSBO_BRICK_CELLS) readonly buffer BrickCells { uint gCellEmpty[]; };
+
+// World t where the ray leaves the box [lo, lo + 1] of a grid of `scale`
+// boxes per unit of p.
+float brickedBoxExit(Ray ray, vec3 scale, vec3 lo) {
+    vec3 d = ray.direction * scale;
+    vec3 o = ray.origin * scale;
+    vec3 exitPlane = lo + step(0.0, d);
+    // Axes the ray runs parallel to never bound the exit.
+    vec3 t = mix((exitPlane - o) / d, vec3(1e30), lessThan(abs(d), vec3(1e-20)));
+    return min(min(t.x, t.y), t.z);
+}
+
+// The march's test at every cell it enters (raycast.frag; with or without
+// empty-space skipping, since it also looks the cell's brick up): true
+// when skipping is on and the ray may leap to tExit, the exit of the frame
+// level's brick around p when that brick is empty under the TF, or of p's
+// cell when the cell is empty (only resident bricks have empty cells);
+// otherwise tExit is the cell's exit, where to test again.
+bool brickedEmptyExit(Ray ray, vec3 p, out float tExit) {
+    vec3 q = clamp(p, vec3(0.0), vec3(1.0));
+    ivec3 b = frameBrickAt(q);
+    if (any(notEqual(b, gCachedBrick))) brickLookup(q, b);
+    bool brickEmpty = (gPage & BRICK_PAGE_EMPTY) != 0u;
+    vec3 cellScale = uFrameBrickScale * float(BRICK_CELLS);
+    ivec3 c = clamp(ivec3(q * cellScale) - b * BRICK_CELLS, ivec3(0), ivec3(BRICK_CELLS - 1));
+    uint cell = uint((c.z * BRICK_CELLS + c.y) * BRICK_CELLS + c.x);
+    uint word = brickIndex(b, uBrickLevel) * uint(BRICK_CELL_WORDS) + (cell >> 5u);
+    bool cellEmpty = (gCellEmpty[word] & (1u << (cell & 31u))) != 0u;
+    // One exit computed: the brick's when it is empty, else the cell's.
+    tExit = brickedBoxExit(ray, brickEmpty ? uFrameBrickScale : cellScale,
+                           brickEmpty ? vec3(b) : vec3(b * BRICK_CELLS + c));
+    return uSkipEmpty != 0 && (brickEmpty || cellEmpty);
 }
 
 // What raycast.frag reads per sample: the scalar in .r and .a, and for
@@ -132,6 +175,6 @@ vec4 brickedTexel(vec3 p) {
     return vec4(g * uGradientScale + 0.5, sampleVolume(p));
 }
 #else
-vec4 brickedTexel(vec3 p) { return vec4(sampleVolume(p)); }
+vec4 brickedTexel(vec3 p) { return vec4(sampleCurrentBrick(p)); }
 #endif
 #endif

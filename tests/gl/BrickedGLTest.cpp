@@ -25,6 +25,7 @@ using test::makeScene;
 using test::renderOk;
 using test::sharedRenderer;
 using test::topDownScene;
+using test::volumeFrom;
 
 // Raw files and pyramids of this run, removed when the binary exits.
 std::filesystem::path scratchDir() {
@@ -252,13 +253,62 @@ TEST(BrickedGLTest, EvictionUnderATinyPoolStillRendersCorrectly) {
         plain.viewport = {600, 20};
         const Frame reference = renderOk(plain);
         ASSERT_GT(countForeground(reference), 1000);
-        const Frame frame = renderUntilComplete(brickedScene(plain, bricked, 50)).back();
+        const std::vector<Frame> frames = renderUntilComplete(brickedScene(plain, bricked, 50));
+        const Frame& frame = frames.back();
+        // The atlas started with the pinned level's slots and grew to its cap.
+        if (round == 0) {
+            EXPECT_LT(stat(frames.front(), "brickSlotsAllocated"), 6.0);
+        }
+        EXPECT_EQ(stat(frame, "brickSlotsAllocated"), 6.0) << "round " << round;
         EXPECT_EQ(stat(frame, "brickSlots"), 6.0);
         EXPECT_EQ(stat(frame, "brickLevel"), 0.0) << "round " << round;
         EXPECT_LE(compareFrames(frame, reference, 1).maxAbs, EA_MAX_ABS) << "round " << round;
         evictions = static_cast<std::uint64_t>(stat(frame, "brickEvictions"));
     }
     EXPECT_GT(evictions, 0u);
+}
+
+double poolBytesOf(const Frame& frame) {
+    for (const StructureUse& use : frame.structures)
+        if (use.key.find("brick-pool") != std::string::npos) return static_cast<double>(use.bytes);
+    return -1.0;
+}
+
+// A pool under a large budget allocates the pinned level's slots, not the
+// budget (llvmpipe zero-fills a texture when it is allocated), and grows as
+// bricks arrive: its frames match a pool allocated whole, and the bytes it
+// reports are what it holds.
+TEST(BrickedGLTest, TheAtlasStartsSmallAndGrowsToTheBricksItNeeds) {
+    const auto ramp = diagonalRamp({250, 250, 120}, ScalarType::UInt8);
+    const Scene plain = topDownScene(ramp, "emission-absorption", windowTf(), 250);
+    const Frame reference = renderOk(plain);
+    constexpr std::size_t SLOT = 64 * 64 * 64;  // bytes of an 8-bit brick
+    BrickedRenderOptions growing;
+    growing.poolBytes = 256 * SLOT;
+    BrickedRenderOptions whole = growing;
+    whole.poolInitialBytes = whole.poolBytes;
+    const std::vector<Frame> grown =
+        renderUntilComplete(brickedScene(plain, brickVolume(*ramp, "grow", growing), 80));
+    const std::vector<Frame> full =
+        renderUntilComplete(brickedScene(plain, brickVolume(*ramp, "grow-whole", whole), 81));
+    ASSERT_GE(grown.size(), 2u);
+    const double first = stat(grown.front(), "brickSlotsAllocated");
+    const double last = stat(grown.back(), "brickSlotsAllocated");
+    EXPECT_GE(first, 1.0);
+    EXPECT_LE(first, 16.0);
+    EXPECT_LT(poolBytesOf(grown.front()), 20.0 * SLOT);  // not the 256 slots' bytes
+    // 5 x 5 x 2 bricks at level 0, more than the first allocation held.
+    EXPECT_GT(last, first);
+    EXPECT_GT(stat(grown.back(), "bricksResident"), first);
+    EXPECT_LE(last, 256.0);
+    EXPECT_EQ(stat(grown.back(), "brickSlots"), 256.0);
+    EXPECT_EQ(stat(full.back(), "brickSlotsAllocated"), 256.0);
+    // Truthful bytes: the slots allocated, plus the page table and bits.
+    EXPECT_GE(poolBytesOf(grown.back()), last * SLOT);
+    EXPECT_LE(poolBytesOf(grown.back()), last * SLOT + (64u << 10));
+    EXPECT_EQ(stat(grown.back(), "brickLevel"), 0.0);
+    EXPECT_EQ(compareFrames(grown.back(), full.back(), 1).maxAbs, 0);
+    EXPECT_LE(compareFrames(grown.back(), reference, 1).maxAbs, EA_MAX_ABS);
 }
 
 // 8 MB of 16-bit voxels and a 2 MB pool: drawn from the finest level
@@ -272,14 +322,58 @@ TEST(BrickedGLTest, AVolumeBiggerThanThePoolRenders) {
     const Scene scene = brickedScene(plain, brickVolume(*ramp, "bigger", options), 60);
     const Frame frame = renderUntilComplete(scene).back();
     ASSERT_GT(ramp->byteSize(), options.poolBytes * 3);
-    std::size_t poolBytes = 0;
-    for (const StructureUse& use : frame.structures)
-        if (use.key.find("brick-pool") != std::string::npos) poolBytes = use.bytes;
-    EXPECT_GT(poolBytes, 0u);
-    EXPECT_LE(poolBytes, options.poolBytes + (64u << 10));  // the atlas, page table and bits
+    const double poolBytes = poolBytesOf(frame);
+    EXPECT_GT(poolBytes, 0.0);
+    EXPECT_LE(poolBytes, static_cast<double>(options.poolBytes +
+                                             (64u << 10)));  // the atlas, page table and bits
     const int level = static_cast<int>(stat(frame, "brickLevel"));
     EXPECT_GT(level, 0);
     EXPECT_LE(maxAbsInside(frame, reference, levelMargin(level)), LEVEL_MAX_ABS);
+}
+
+// A ball in one corner of a brick, zero elsewhere: the brick is not empty,
+// but most of its cells are. The march leaps over them as the unbricked
+// one leaps over its 8^3 blocks (about as many iterations), and a new TF
+// reclassifies the cells (the shell, empty under the first TF, appears:
+// with the first TF's cells kept, the second image is off by 103).
+TEST(BrickedGLTest, EmptyCellsInsideBricksAreLeaptAndFollowTheTf) {
+    const auto ball = volumeFrom(
+        {124, 124, 62},
+        [](int x, int y, int z) {
+            const double r = glm::length(glm::dvec3(x - 22, y - 22, z - 22));
+            return r < 16.0 ? 250.0 * (1.0 - r / 16.0) : 0.0;
+        },
+        "ball");
+    const auto bricked = brickVolume(*ball, "ball");
+    std::vector<Frame> images;
+    int id = 0;
+    for (const auto& [from, to] : {std::pair{0.6, 0.95}, std::pair{0.05, 0.4}}) {
+        auto tf = TransferFunction::fromPoints({{0.0, glm::vec4(0.0f)},
+                                                {from, glm::vec4(0.0f)},
+                                                {to, glm::vec4(1.0f, 0.8f, 0.6f, 0.5f)},
+                                                {to + 0.01, glm::vec4(0.0f)},
+                                                {1.0, glm::vec4(0.0f)}});
+        ASSERT_TRUE(tf);
+        Scene plain = makeScene(ball, "generic", "emission-absorption", 96);
+        plain.transferFunction = *tf;
+        plain.settings.countRaySamples = true;
+        const Frame reference = renderOk(plain);
+        ASSERT_GT(countForeground(reference), 20);
+        // One pool for both TFs (the same scene identity).
+        const Frame frame = renderUntilComplete(brickedScene(plain, bricked, 90)).back();
+        ++id;
+        EXPECT_EQ(stat(frame, "brickLevel"), 0.0);
+        EXPECT_LE(compareFrames(frame, reference, 1).maxAbs, EA_MAX_ABS) << "TF " << id;
+        const double unbricked = stat(reference, "rayIterations");
+        ASSERT_GT(unbricked, 0.0);
+        // Measured: skipping whole bricks only (the cells' bits cleared),
+        // 10.9x and 4.7x the unbricked iterations; with cells 1.9x and 1.4x
+        // (the unbricked march leaps over several empty blocks at once).
+        EXPECT_GT(stat(frame, "rayIterations"), 0.0);
+        EXPECT_LE(stat(frame, "rayIterations"), 2.5 * unbricked) << "TF " << id;
+        images.push_back(frame);
+    }
+    EXPECT_GT(compareFrames(images[0], images[1], 1).maxAbs, 40);  // the TFs show different parts
 }
 
 // Methods that need the whole volume draw the proxy (the finest level that

@@ -12,17 +12,19 @@
 namespace obscura {
 
 BrickPool::BrickPool(std::shared_ptr<BrickedVolume> volume, BrickAtlas atlas, BrickPageTable pages,
-                     BrickFeedback feedback, const BrickPoolOptions& options)
+                     BrickFeedback feedback, BrickCells cells, const BrickPoolOptions& options)
     : mVolume(std::move(volume)),
       mAtlas(std::move(atlas)),
       mPages(std::move(pages)),
       mFeedback(std::move(feedback)),
+      mCells(std::move(cells)),
       mLru(mAtlas.slotCount()),
       mOptions(options) {
     const std::uint64_t count = mVolume->geometry().brickCount();
     mSlotOf.assign(count, NO_SLOT);
     mEmpty.assign(count, 0);
     mNeeded.assign(count, 0);
+    mFinalEntry.assign(count, BRICK_PAGE_MISSING);
     const ValueRange range = mVolume->valueRange();
     const double span = range.max > range.min ? range.max - range.min : 1.0;
     // f = (stored - min) / span, stored = texel * texelScale - texelOffset.
@@ -36,14 +38,19 @@ Result<std::shared_ptr<BrickPool>> BrickPool::create(std::shared_ptr<BrickedVolu
     const PyramidLevel& top = g.levels.back();
     const auto topBricks = static_cast<std::uint32_t>(top.bricks.x * top.bricks.y * top.bricks.z);
     // The pinned coarsest level plus room to refine.
-    auto atlas = BrickAtlas::create(g.type, g.brickSize, options.atlasBytes, topBricks + 2);
+    auto atlas = BrickAtlas::create(g.type, g.brickSize, options.atlasBytes,
+                                    options.initialAtlasBytes, topBricks + 2);
     if (!atlas) return atlas.error();
     auto pages = BrickPageTable::create(g);
     if (!pages) return pages.error();
     auto feedback = BrickFeedback::create(g.brickCount());
     if (!feedback) return feedback.error();
-    std::shared_ptr<BrickPool> pool(
-        new BrickPool(volume, std::move(*atlas), std::move(*pages), std::move(*feedback), options));
+    auto cells =
+        BrickCells::create(g.brickCount(), atlas->slotCount(), g.type, g.brickSize, g.apron);
+    if (!cells) return cells.error();
+    std::shared_ptr<BrickPool> pool(new BrickPool(volume, std::move(*atlas), std::move(*pages),
+                                                  std::move(*feedback), std::move(*cells),
+                                                  options));
     pool->mDrawLevel = static_cast<int>(g.levels.size()) - 1;
     // The coarsest level, whatever the TF: what every sample falls back to.
     for (std::uint64_t i = top.firstBrick; i < g.brickCount(); ++i) {
@@ -59,7 +66,8 @@ Result<std::shared_ptr<BrickPool>> BrickPool::create(std::shared_ptr<BrickedVolu
 }
 
 std::size_t BrickPool::memoryBytes() const {
-    return mAtlas.memoryBytes() + mPages.memoryBytes() + mFeedback.memoryBytes();
+    return mAtlas.memoryBytes() + mPages.memoryBytes() + mFeedback.memoryBytes() +
+           mCells.memoryBytes();
 }
 
 std::uint32_t BrickPool::constantEntry(double value) const {
@@ -67,53 +75,80 @@ std::uint32_t BrickPool::constantEntry(double value) const {
     return BRICK_PAGE_CONSTANT | static_cast<std::uint32_t>(std::lround(texel * 65535.0));
 }
 
-std::uint32_t BrickPool::pageEntry(std::uint64_t brick) const {
+std::uint32_t BrickPool::pageEntry(std::uint64_t brick, int level) const {
     const BrickRecord& r = mVolume->file().record(brick);
     const std::uint32_t empty = mEmpty[brick] ? BRICK_PAGE_EMPTY : 0u;
     if ((r.flags & BRICK_CONSTANT) || !mNeeded[brick]) return constantEntry(r.min) | empty;
-    if (mSlotOf[brick] != NO_SLOT) return BRICK_PAGE_RESIDENT | mSlotOf[brick] | empty;
+    if (mSlotOf[brick] != NO_SLOT) {
+        const glm::uvec3 s = mAtlas.slotCoordinates(mSlotOf[brick]);
+        return BRICK_PAGE_RESIDENT | static_cast<std::uint32_t>(level) << BRICK_PAGE_LEVEL_SHIFT |
+               s.x | s.y << BRICK_PAGE_SLOT_BITS | s.z << (2 * BRICK_PAGE_SLOT_BITS) | empty;
+    }
     return BRICK_PAGE_MISSING | empty;
+}
+
+void BrickPool::refreshPages() {
+    // Coarse to fine, so a missing brick takes its parent's final entry
+    // (bricks nest: brick b of level l lies in brick b / 2 of level l + 1).
+    const PyramidGeometry& g = mVolume->geometry();
+    for (int l = static_cast<int>(g.levels.size()) - 1; l >= 0; --l) {
+        const glm::ivec3 n = g.levels[static_cast<std::size_t>(l)].bricks;
+        const bool coarsest = l + 1 == static_cast<int>(g.levels.size());
+        for (int z = 0; z < n.z; ++z)
+            for (int y = 0; y < n.y; ++y)
+                for (int x = 0; x < n.x; ++x) {
+                    const std::uint64_t i = g.brickIndex(l, {x, y, z});
+                    std::uint32_t entry = pageEntry(i, l);
+                    if (!(entry & (BRICK_PAGE_RESIDENT | BRICK_PAGE_CONSTANT)) && !coarsest) {
+                        const std::uint32_t parent =
+                            mFinalEntry[g.brickIndex(l + 1, glm::ivec3(x, y, z) / 2)];
+                        entry = (parent & ~BRICK_PAGE_EMPTY) | BRICK_PAGE_FALLBACK |
+                                (entry & BRICK_PAGE_EMPTY);
+                    }
+                    mFinalEntry[i] = entry;
+                    mPages.set(i, entry);
+                }
+    }
+    mPagesStale = false;
 }
 
 Status BrickPool::uploadBrick(std::uint64_t brick, std::span<const std::byte> data, bool pinned) {
     if (mSlotOf[brick] != NO_SLOT) return {};  // arrived twice
+    growIfFull();
     auto acquired = mLru.acquire(brick, mFrame, pinned);
     if (!acquired) return makeError("BrickPool: every slot is in use by this frame");
     if (acquired->evicted != BrickSlotLru::NO_BRICK) {
         mSlotOf[acquired->evicted] = NO_SLOT;
-        mPages.set(acquired->evicted, pageEntry(acquired->evicted));
+        mCells.evict(acquired->slot);
     }
     mAtlas.upload(acquired->slot, data);
+    mCells.upload(acquired->slot, brick, data, mVisibility);
     mSlotOf[brick] = acquired->slot;
-    mPages.set(brick, pageEntry(brick));
+    mPagesStale = true;
     ++mUploads;
     return {};
 }
 
+void BrickPool::growIfFull() {
+    // A free slot before any eviction, as a pool allocated whole would have:
+    // slots are handed out in the same order, so the images are the same.
+    if (mLru.used() < mLru.slots() || mAtlas.slotCount() >= mAtlas.capacity()) return;
+    // A failed allocation leaves the atlas as it is (now its capacity): the
+    // LRU evicts instead.
+    if (!mAtlas.grow(mLru.slots() + 1)) return;
+    mLru.grow(mAtlas.slotCount());
+    mCells.growSlots(mAtlas.slotCount());
+}
+
 void BrickPool::classify(const std::vector<glm::vec4>& tfTable) {
-    // As OccupancyGrid: a brick is empty when every table entry its range
-    // touches, widened by one for the interpolation between entries, has
-    // zero opacity (prefix counts answer that in O(1)).
-    const int n = static_cast<int>(tfTable.size());
-    std::vector<int> visible(static_cast<std::size_t>(n) + 1, 0);
-    for (int i = 0; i < n; ++i)
-        visible[static_cast<std::size_t>(i) + 1] =
-            visible[static_cast<std::size_t>(i)] + (tfTable[static_cast<std::size_t>(i)].a > 0.0f);
-    const ValueRange range = mVolume->valueRange();
-    const double span = range.max > range.min ? range.max - range.min : 1.0;
-    auto entryOf = [&](double v, int extra) {
-        return std::clamp(static_cast<int>((v - range.min) / span * (n - 1)) + extra, 0, n - 1);
-    };
+    mVisibility = TfVisibility(tfTable, mVolume->valueRange());
     for (std::uint64_t i = 0; i < mEmpty.size(); ++i) {
         const BrickRecord& r = mVolume->file().record(i);
-        const int lo = entryOf(r.min, 0);
-        const int hi = entryOf(r.max, 1);
-        mEmpty[i] =
-            n == 0 ||
-            visible[static_cast<std::size_t>(hi) + 1] - visible[static_cast<std::size_t>(lo)] == 0;
+        mEmpty[i] = mVisibility.empty(r.min, r.max);
     }
     markNeeded();
-    for (std::uint64_t i = 0; i < mEmpty.size(); ++i) mPages.set(i, pageEntry(i));
+    mPagesStale = true;
+    mCells.classify(mVisibility);
 }
 
 void BrickPool::markNeeded() {
@@ -156,14 +191,16 @@ Status BrickPool::prepareFrame(const std::vector<glm::vec4>& tfTable, const std:
         if (!uploadBrick(b.index, *b.data, false)) break;
         ++mUploadedThisFrame;
     }
+    if (mPagesStale) refreshPages();
     mPages.flush();
+    mCells.flush();
     mFeedback.clear();
     return {};
 }
 
 int BrickPool::fittingLevel(int wanted) const {
     const int levels = static_cast<int>(mNeededPerLevel.size());
-    const std::uint64_t room = mLru.slots() - mLru.pinned();
+    const std::uint64_t room = mAtlas.capacity() - mLru.pinned();
     for (int l = std::clamp(wanted, 0, levels - 1); l < levels - 1; ++l)
         if (mNeededPerLevel[static_cast<std::size_t>(l)] <= room) return l;
     return levels - 1;
@@ -186,6 +223,7 @@ void BrickPool::bind(const GlProgram& p, int level) const {
     glBindTextureUnit(BINDING_BRICK_ATLAS, mAtlas.texture().id());
     glBindTextureUnit(BINDING_BRICK_PAGES, mPages.texture().id());
     mFeedback.bind();
+    mCells.bind();
     p.set("uBrickLevel", level);
     p.set("uFrameBrickScale", levelScale(g, level) / static_cast<float>(g.interior()));
     p.set("uFrameLastBrick", g.levels[static_cast<std::size_t>(level)].bricks - 1);
@@ -200,7 +238,6 @@ void BrickPool::bind(const GlProgram& p, int level) const {
     }
     p.set("uBrickInterior", g.interior());
     p.set("uBrickApron", g.apron);
-    p.set("uAtlasSlots", mAtlas.slots());
     p.set("uSlotSize", static_cast<float>(mAtlas.brickSize()));
     p.set("uInvAtlasSize", 1.0f / glm::vec3(mAtlas.texels()));
     glProgramUniform1ui(p.id(), p.uniform("uFeedbackWords"), mFeedback.words());
@@ -208,6 +245,20 @@ void BrickPool::bind(const GlProgram& p, int level) const {
 
 void BrickPool::unbind() const {
     mFeedback.unbind();
+    mCells.unbind();
+}
+
+void BrickPool::touchAncestor(std::uint64_t brick) {
+    const PyramidGeometry& g = mVolume->geometry();
+    BrickAddress a = brickAddress(g, brick);
+    while (a.level + 1 < static_cast<int>(g.levels.size())) {
+        a = {a.level + 1, a.brick / 2};
+        const std::uint32_t slot = mSlotOf[g.brickIndex(a.level, a.brick)];
+        if (slot != NO_SLOT) {
+            mLru.touch(slot, mFrame);
+            return;
+        }
+    }
 }
 
 BrickPool::~BrickPool() {
@@ -218,6 +269,8 @@ BrickFrameReport BrickPool::finishFrame() {
     BrickFeedbackReport feedback = mFeedback.read(mOptions.requestsPerFrame);
     for (std::uint64_t b : feedback.used)
         if (mSlotOf[b] != NO_SLOT) mLru.touch(mSlotOf[b], mFrame);
+    // A missing brick's rays sampled its nearest resident ancestor.
+    for (std::uint64_t b : feedback.missing) touchAncestor(b);
     // Only bricks that can be resident: the GPU's bits are not trusted.
     std::erase_if(feedback.missing,
                   [&](std::uint64_t b) { return !mNeeded[b] || mSlotOf[b] != NO_SLOT; });

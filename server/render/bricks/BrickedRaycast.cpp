@@ -24,22 +24,23 @@ const StructureDeclaration& brickPoolDeclaration() {
     return d;
 }
 
-Result<std::shared_ptr<BrickPool>> brickPool(RenderContext& context) {
+// The pool's key is returned in `key`: its bytes are noted after the frame
+// (the atlas may grow while the frame prepares).
+Result<std::shared_ptr<BrickPool>> brickPool(RenderContext& context, std::string& key) {
     const Scene& scene = context.scene();
     const BrickedRenderOptions& o = scene.bricked->options;
     // Half the GPU budget unless the volume says otherwise: the structures
     // of other methods (on the proxy) need the rest.
     const std::size_t bytes = o.poolBytes != 0 ? o.poolBytes : context.cache().budgetBytes() / 2;
-    const std::string key =
-        StructureKey(scene, "brick-pool", brickPoolDeclaration()).withHex("bytes", bytes).str();
+    key = StructureKey(scene, "brick-pool", brickPoolDeclaration()).withHex("bytes", bytes).str();
     auto pool = context.cache().getOrBuild<BrickPool>(key, [&] {
         BrickPoolOptions options;
         options.atlasBytes = bytes;
+        options.initialAtlasBytes = o.poolInitialBytes;
         options.uploadsPerFrame = o.uploadsPerFrame;
         options.loaderThreads = o.loaderThreads;
         return BrickPool::create(scene.bricked, options);
     });
-    if (pool) context.noteUse(key, (*pool)->memoryBytes());
     return pool;
 }
 
@@ -56,6 +57,26 @@ std::shared_ptr<TransferFunctionTexture> tfTable(RenderContext& context, double 
     return *result;
 }
 
+// The march's loop counters (RAYCAST_COUNT_SAMPLES in raycast.frag), as
+// the unbricked pass reports them: iterations summed over the image and
+// the most of one ray.
+GlBuffer bindRayCounters() {
+    const GLuint zero[2] = {0, 0};
+    GlBuffer counters = createBuffer();
+    glNamedBufferStorage(counters.id(), sizeof zero, zero, 0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_RAY_COUNTERS, counters.id());
+    return counters;
+}
+
+void readRayCounters(RenderContext& context, const GlBuffer& counters) {
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    GLuint counts[2] = {0, 0};
+    glGetNamedBufferSubData(counters.id(), 0, sizeof counts, counts);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_RAY_COUNTERS, 0);
+    context.setStat("rayIterations", counts[0]);
+    context.setStat("rayIterationsMax", counts[1]);
+}
+
 double minOf(glm::dvec3 v) {
     return std::min({v.x, v.y, v.z});
 }
@@ -68,6 +89,7 @@ void setStats(RenderContext& context, const BrickPool& pool, int level,
     context.setStat("bricksUploaded", static_cast<double>(report.uploaded));
     context.setStat("bricksResident", pool.residentBricks());
     context.setStat("brickSlots", pool.slotCount());
+    context.setStat("brickSlotsAllocated", pool.allocatedSlots());
     context.setStat("brickEvictions", static_cast<double>(pool.evictions()));
     // A frame still missing bricks is refined like a progressive one.
     context.setStat("samples", 1);
@@ -98,12 +120,14 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     const BrickedVolume& volume = *scene.bricked;
     std::vector<ShaderDefine> defines = {{"VOLUME_BRICKED", "1"}};
     if (lit) defines.push_back({"SHADING_PHONG", "1"});
+    if (scene.settings.countRaySamples) defines.push_back({"RAYCAST_COUNT_SAMPLES", "1"});
     const BandScissor band(scene.rows, target);
     auto program = context.programs().get(
         {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "raycast.frag"}}, defines);
     if (!program) return program.error();
     const GlProgram& p = **program;
-    auto pool = brickPool(context);
+    std::string poolKey;
+    auto pool = brickPool(context, poolKey);
     if (!pool) return pool.error();
     BrickPool& bricks = **pool;
 
@@ -143,6 +167,9 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     }
     bricks.bind(p, level);
 
+    GlBuffer counters;
+    if (scene.settings.countRaySamples) counters = bindRayCounters();
+
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
     const int passes = std::clamp(phong.passes, 1, 64);
@@ -156,8 +183,10 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     glUseProgram(0);
     const BrickFrameReport report = bricks.finishFrame();
     bricks.unbind();
+    context.noteUse(poolKey, bricks.memoryBytes());
     if (!drawn) return drawn;
     context.setStat("raycastPasses", passes);
+    if (counters) readRayCounters(context, counters);
     setStats(context, bricks, level, report, level == goal);
     return {};
 }
