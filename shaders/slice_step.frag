@@ -6,6 +6,8 @@
 //   C_i   = C_{i-1} + (1 - A_{i-1}) a c (ambient + E (1 - occ))
 //   A_i   = A_{i-1} + (1 - A_{i-1}) a
 //   O_i   = occ + (1 - occ) a_L                  occlusion buffer for the next slice
+// where the light term's a is the slab's opacity with the light's attenuation
+// inside the slab (inSlabLight; the ambient term keeps a).
 // a_L is the sample's opacity for the light's path between two slices,
 // d / cos(tilt) long (the view ray's is d / cos of its own angle): without
 // this a light 60 degrees off the view axis sees half the optical depth.
@@ -53,6 +55,22 @@ vec4 transfer(float f) {
     return texture(uTransferFunction, u);
 }
 
+// The light scattered by the slab between two slices, over the light 1 - occ
+// that reaches its front plane: the light is also attenuated inside the slab.
+// A point at fraction t of the slab's depth lies behind t of the slab along
+// the view ray (optical depth t tauView) and along the light (t tauLight),
+// so for a slab of one material
+//   int_0^1 tauView exp(-t (tauView + tauLight)) dt
+//     = tauView / (tauView + tauLight) (1 - exp(-(tauView + tauLight))),
+// with tau = -ln(transparency) x path scale. Taking it as the slab's opacity
+// alone (the light at the front plane for the whole slab) overestimates lit
+// surfaces by a first-order term in the slice distance: on CT bone at step
+// 0.5 voxel and a light 70 degrees off the view axis, 15 % in display luma.
+float inSlabLight(float transparency, float viewScale, float lightScale) {
+    return viewScale / (viewScale + lightScale) *
+           (1.0 - pow(transparency, viewScale + lightScale));
+}
+
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     vec4 acc = texelFetch(uPreviousColor, pixel, 0);
@@ -72,16 +90,20 @@ void main() {
     float t = (uSliceDepth + shift * uSliceJitter * uSliceSpacing) / cosine;
     vec4 c = vec4(0.0);
     float lightAlpha = 0.0;
+    float litAlpha = 0.0;  // the slab's scattering weight under the light, see inSlabLight
     if (t >= ray.tNear && t <= ray.tFar) {
         vec3 p = ray.origin + t * ray.direction;
         c = transfer(textureVolume(uVolume, p).r * uValueScale + uValueBias);
         float transparency = max(1.0 - c.a, 0.0);
         c.a = 1.0 - pow(transparency, 1.0 / cosine);
         lightAlpha = 1.0 - pow(transparency, uLightPathScale);
+        litAlpha = uOcclusion != 0 && uPaperModel == 0
+                       ? inSlabLight(transparency, 1.0 / cosine, uLightPathScale)
+                       : c.a;
     }
     float light = uPaperModel != 0 ? 1.0 / (1.0 + max(occlusion, 0.0))
                                    : 1.0 - clamp(occlusion, 0.0, 1.0);
-    acc.rgb += (1.0 - acc.a) * c.a * c.rgb * (uAmbient + uLightColor * light);
+    acc.rgb += (1.0 - acc.a) * c.rgb * (c.a * uAmbient + litAlpha * uLightColor * light);
     acc.a += (1.0 - acc.a) * c.a;
     outColor = acc;
     outOcclusion = vec4(uPaperModel != 0 ? occlusion + lightAlpha

@@ -137,6 +137,20 @@ TEST(ArtifactGLTest, LightvolShadowBandsStayNearTheReference) {
     EXPECT_LT(defaultBandRatio("lightvol"), 1.08);
 }
 
+// mdos lit each slab between two slices by the light reaching its front
+// plane, as if the slab did not shade itself: with CT bone's steep opacity
+// at step 0.5 voxel and this light 70 degrees off the view axis the lit
+// skull was 15 % too bright in display luma, and with it every 2-16 px
+// structure, the slice terraces included (band ratio 1.138 here).
+// Attenuating the light inside the slab (inSlabLight, docs/methods/mdos.md
+// "Light inside the slab") gives 0.947; the bounds lie between and below.
+TEST(ArtifactGLTest, MdosSlabsShadeThemselves) {
+    REQUIRE_CT_PITCH();
+    const double ratio = defaultBandRatio("mdos");
+    EXPECT_LT(ratio, 1.07);
+    EXPECT_GT(ratio, 0.90);  // nor does it lose the reference's structure
+}
+
 // dsat3d's octants were r voxels on every axis (28.8 mm deep along
 // CT_pitch's slices against 9.7 mm across, reference-ao's radius) and split
 // at the voxel face nearest the shaded point: dark patches with staircase
