@@ -97,9 +97,9 @@ void main() {
         float transparency = max(1.0 - c.a, 0.0);
         c.a = 1.0 - pow(transparency, 1.0 / cosine);
         lightAlpha = 1.0 - pow(transparency, uLightPathScale);
-        litAlpha = uOcclusion != 0 && uPaperModel == 0
-                       ? inSlabLight(transparency, 1.0 / cosine, uLightPathScale)
-                       : c.a;
+        litAlpha = c.a;
+        if (uOcclusion != 0 && uPaperModel == 0)  // a uniform branch: no pow for plain slices
+            litAlpha = inSlabLight(transparency, 1.0 / cosine, uLightPathScale);
     }
     float light = uPaperModel != 0 ? 1.0 / (1.0 + max(occlusion, 0.0))
                                    : 1.0 - clamp(occlusion, 0.0, 1.0);
