@@ -84,6 +84,19 @@ double bandEnergyRatio(const std::vector<float>& testLuma, const std::vector<flo
     return referenceSum > 0.0 ? std::sqrt(testSum / referenceSum) : 0.0;
 }
 
+double brightnessMatchedBandRatio(const std::vector<float>& testLuma,
+                                  const std::vector<float>& referenceLuma,
+                                  const std::vector<std::uint8_t>& covered, int width, int height) {
+    const double ratio = bandEnergyRatio(testLuma, referenceLuma, covered, width, height);
+    double testSum = 0, referenceSum = 0;
+    for (std::size_t i = 0; i < covered.size(); ++i) {
+        if (!covered[i]) continue;
+        testSum += testLuma[i];
+        referenceSum += referenceLuma[i];
+    }
+    return testSum > 0.0 && referenceSum > 0.0 ? ratio * referenceSum / testSum : 0.0;
+}
+
 std::vector<std::uint8_t> coveredPixels(ImageView reference, glm::vec3 background) {
     const std::size_t n =
         static_cast<std::size_t>(reference.width) * static_cast<std::size_t>(reference.height);

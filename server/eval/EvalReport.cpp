@@ -61,6 +61,7 @@ nlohmann::json jsonRow(const EvalRow& row, const std::string& referenceMethod) {
               {"flip", row.flip},
               {"banding", row.banding},
               {"band_ratio", row.bandRatio},
+              {"band_ratio_matched", row.bandRatioMatched},
               {"flicker", row.flicker},
               {"reference_se", row.referenceSe},
               {"memory_bytes", row.memoryBytes},

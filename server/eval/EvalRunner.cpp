@@ -139,7 +139,7 @@ Scene methodView(const Scene& view, const Scene& method) {
 // views. `frames[i]` belongs to `refs[i]`.
 void measureRow(EvalRow& row, const std::vector<Frame>& frames,
                 const std::vector<ReferenceView>& refs, double pixelsPerDegree) {
-    double mse = 0, ssim = 0, flip = 0, banding = 0, bandRatio = 0, temporal = 0;
+    double mse = 0, ssim = 0, flip = 0, banding = 0, bandRatio = 0, matched = 0, temporal = 0;
     RgbImage previous;
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const RgbImage image = displayImage(view(frames[i]));
@@ -150,6 +150,8 @@ void measureRow(EvalRow& row, const std::vector<Frame>& frames,
                                             refs[i].covered, image.width, image.height);
         bandRatio +=
             bandEnergyRatio(luma, refs[i].luma, refs[i].covered, image.width, image.height);
+        matched += brightnessMatchedBandRatio(luma, refs[i].luma, refs[i].covered, image.width,
+                                              image.height);
         mse += e.rmse * e.rmse;
         ssim += e.ssim;
         flip += f;
@@ -167,6 +169,7 @@ void measureRow(EvalRow& row, const std::vector<Frame>& frames,
     row.flip = flip / n;
     row.banding = banding / n;
     row.bandRatio = bandRatio / n;
+    row.bandRatioMatched = matched / n;
     row.flicker = frames.size() > 1 ? std::sqrt(temporal / (n - 1.0)) : -1.0;
     row.measured = true;
 }
@@ -330,11 +333,11 @@ Result<EvalSceneResult> EvalRunner::run(const EvalScene& es,
             const auto diff = differenceImage(shownDisplay, refs[0].display);
             writeRgba(mOptions.outDir / row.diffImage, shown.width, shown.height, diff.data());
             std::snprintf(line, sizeof line,
-                          "%s %s/%s: %.2f ms, RMSE %.4f, FLIP %.4f, banding %.2f, band ratio %.3f, "
-                          "flicker %.4f, SSIM %.3f, %s",
+                          "%s %s/%s: %.2f ms, RMSE %.4f, FLIP %.4f, banding %.2f, band ratio %.3f "
+                          "(brightness-matched %.3f), flicker %.4f, SSIM %.3f, %s",
                           es.name.c_str(), methodName.c_str(), setting.name.c_str(), row.gpuMs,
-                          row.rmse, row.flip, row.banding, row.bandRatio, row.flicker, row.ssim,
-                          row.status.c_str());
+                          row.rmse, row.flip, row.banding, row.bandRatio, row.bandRatioMatched,
+                          row.flicker, row.ssim, row.status.c_str());
             log(line);
             result.rows.push_back(std::move(row));
         }

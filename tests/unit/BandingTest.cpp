@@ -122,5 +122,28 @@ TEST(Banding, BandRatioIsOneForTheReferenceAndRisesWithTerraces) {
     EXPECT_EQ(bandEnergyRatio(bands, reference, none, W, H), 0.0);
 }
 
+// A brighter copy of the reference has proportionally more band-pass
+// energy: its band ratio is the brightness factor, its brightness-matched
+// ratio 1; terraces still raise the matched ratio.
+TEST(Banding, BrightnessMatchedBandRatioCountsStructureOnly) {
+    std::vector<float> reference(static_cast<std::size_t>(W * H));
+    for (int r = 0; r < H; ++r)
+        for (int x = 0; x < W; ++x)
+            reference[static_cast<std::size_t>(r * W + x)] =
+                0.4f + 0.02f * std::sin(6.2831853f * static_cast<float>(x) / 24.0f);
+    const std::vector<std::uint8_t> all(static_cast<std::size_t>(W * H), 1);
+    std::vector<float> brighter = reference;
+    for (float& v : brighter) v *= 1.2f;
+    EXPECT_NEAR(bandEnergyRatio(brighter, reference, all, W, H), 1.2, 1e-4);
+    EXPECT_NEAR(brightnessMatchedBandRatio(brighter, reference, all, W, H), 1.0, 1e-4);
+    const std::vector<float> steps = terraced(8);
+    const std::vector<float> smooth = ramp(0.0f);
+    std::vector<float> bands = brighter;
+    for (std::size_t i = 0; i < bands.size(); ++i) bands[i] += 2.0f * (steps[i] - smooth[i]);
+    EXPECT_GT(brightnessMatchedBandRatio(bands, reference, all, W, H), 1.1);
+    const std::vector<std::uint8_t> none(static_cast<std::size_t>(W * H), 0);
+    EXPECT_EQ(brightnessMatchedBandRatio(bands, reference, none, W, H), 0.0);
+}
+
 }  // namespace
 }  // namespace obscura

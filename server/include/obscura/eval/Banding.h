@@ -42,6 +42,16 @@ BandingScore bandingScore(const std::vector<float>& testLuma,
 double bandEnergyRatio(const std::vector<float>& testLuma, const std::vector<float>& referenceLuma,
                        const std::vector<std::uint8_t>& covered, int width, int height);
 
+// bandEnergyRatio divided by the ratio of the two images' mean display luma
+// over the covered pixels. The band-pass of an image k times brighter is k
+// times larger, so a method brighter than the reference (no shadows, or
+// weaker ones) has a band ratio above 1 with the reference's structure and
+// no more; this form counts structure only. 0 without covered pixels or
+// where either mean is 0.
+double brightnessMatchedBandRatio(const std::vector<float>& testLuma,
+                                  const std::vector<float>& referenceLuma,
+                                  const std::vector<std::uint8_t>& covered, int width, int height);
+
 // The band-pass itself, and the L2 norm of its 2-D kernel (the factor by
 // which it scales the standard deviation of white noise).
 std::vector<float> bandPass(const std::vector<float>& image, int width, int height);

@@ -30,9 +30,10 @@ struct EvalRow {
     // Means over the evaluated frames (the sweep's, or the scene's one),
     // all on display-encoded sRGB.
     double rmse = 0, psnr = 0, ssim = 0, flip = 0, banding = 0;
-    double bandRatio = 0;    // bandEnergyRatio against the reference (Banding.h)
-    double flicker = -1;     // RMS temporal error over the sweep; -1 without a sweep
-    double referenceSe = 0;  // the scene's reference standard error (display units)
+    double bandRatio = 0;         // bandEnergyRatio against the reference (Banding.h)
+    double bandRatioMatched = 0;  // brightnessMatchedBandRatio (Banding.h)
+    double flicker = -1;          // RMS temporal error over the sweep; -1 without a sweep
+    double referenceSe = 0;       // the scene's reference standard error (display units)
     std::size_t memoryBytes = 0;
     double preprocessMs = 0;
     // ok, "ok (ties A B)" (RMSE within 2 reference_se of those rows), blank,
