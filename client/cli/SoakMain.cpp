@@ -84,7 +84,7 @@ void politeClient(const std::string& host, std::uint16_t port, const std::string
             }
             auto* frame = std::get_if<obscura::client::ReceivedFrame>(&*item);
             if (!frame) continue;
-            c.send(client::ackOf(*frame));
+            c.send(obscura::client::ackOf(*frame));
             got = frame->header.inputSeq >= seq;
         }
         if (!got || c.closed()) {
