@@ -9,6 +9,7 @@
 #include "render/CoreStructures.h"
 #include "render/GradientVolume.h"
 #include "render/PassAccumulation.h"
+#include "render/RayCounters.h"
 #include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -61,21 +62,6 @@ void setRayUniforms(const GlProgram& program, const RenderContext& context,
     glProgramUniform1ui(program.id(), program.uniform("uFrameIndex"), scene.settings.frameIndex);
     program.set("uBackground", scene.settings.background);
 }
-
-namespace {
-
-// The RAYCAST_COUNT_SAMPLES counters of the frame just drawn, as stats.
-void readRayCounters(RenderContext& context, const GlBuffer& counters) {
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    GLuint counts[2] = {0, 0};
-    glGetNamedBufferSubData(counters.id(), 0, sizeof counts, counts);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_RAY_COUNTERS, 0);
-    context.setStat("rayIterations", counts[0]);
-    context.setStat("rayIterationsMax", counts[1]);
-    context.setStat("raySampleBound", static_cast<double>(maxRaySamples(context)));
-}
-
-}  // namespace
 
 void setPhongUniforms(const GlProgram& p, const Scene& scene, const PhongParameters& phong) {
     const glm::dvec3 spacing = scene.volume->spacing;
@@ -185,12 +171,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     if (extension && extension->bind) extension->bind(p);
 
     GlBuffer counters;
-    if (scene.settings.countRaySamples) {
-        const GLuint zero[2] = {0, 0};
-        counters = createBuffer();
-        glNamedBufferStorage(counters.id(), sizeof zero, zero, 0);
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_RAY_COUNTERS, counters.id());
-    }
+    if (scene.settings.countRaySamples) counters = bindRayCounters();
 
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
@@ -205,7 +186,10 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     glUseProgram(0);
     if (!drawn) return drawn;
     context.setStat("raycastPasses", passes);
-    if (counters) readRayCounters(context, counters);
+    if (counters) {
+        readRayCounters(context, counters);
+        context.setStat("raySampleBound", static_cast<double>(maxRaySamples(context)));
+    }
     return {};
 }
 

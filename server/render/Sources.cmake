@@ -8,6 +8,7 @@ target_sources(obscura_render PRIVATE
     render/Light.cpp
     render/MethodParameters.cpp
     render/RaycastPass.cpp
+    render/RayCounters.cpp
     render/Reconstruction.cpp
     render/RenderContext.cpp
     render/RenderMethod.cpp

@@ -178,7 +178,8 @@ std::map<std::string, double> lastLineValues(const std::string& output, const st
 
 // One small heavy neighbour (reference-ao, PNG, a few samples): the bench
 // ends, its last line is the fairness line with every figure a number, and
-// the neighbour got frames. No timing is asserted.
+// the neighbour had frames before the light client's run. No timing is
+// asserted.
 TEST_F(CliGLTest, BenchWithANeighbourEndsWithTheFairnessLine) {
     const auto run = runCommand(
         cli("--bench --frames 60 --size 64 --dataset demo:phantom:32 --max-seconds 20 "
@@ -197,7 +198,11 @@ TEST_F(CliGLTest, BenchWithANeighbourEndsWithTheFairnessLine) {
     EXPECT_GT(v.at("alone_median_ms"), 0.0);
     EXPECT_GT(v.at("light_median_ms"), 0.0);
     EXPECT_GE(v.at("light_p95_ms"), v.at("light_median_ms"));
-    EXPECT_GT(v.at("heavy_fps"), 0.0) << run.output;
+    // Frames within the light client's short run depend on the machine's
+    // load (the suite runs in parallel); that the neighbour had frames
+    // before it does not.
+    EXPECT_GE(v.at("heavy_fps"), 0.0) << run.output;
+    EXPECT_NE(run.output.find("neighbours: 1 of 1 had frames"), std::string::npos) << run.output;
     EXPECT_NE(run.output.find("  heavy 0: frames "), std::string::npos) << run.output;
 }
 

@@ -9,6 +9,7 @@
 #include "render/BandScissor.h"
 #include "render/CoreStructures.h"
 #include "render/PassAccumulation.h"
+#include "render/RayCounters.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/bricks/BrickPool.h"
@@ -55,26 +56,6 @@ std::shared_ptr<TransferFunctionTexture> tfTable(RenderContext& context, double 
         });
     context.noteUse(key, (*result)->memoryBytes());
     return *result;
-}
-
-// The march's loop counters (RAYCAST_COUNT_SAMPLES in raycast.frag), as
-// the unbricked pass reports them: iterations summed over the image and
-// the most of one ray.
-GlBuffer bindRayCounters() {
-    const GLuint zero[2] = {0, 0};
-    GlBuffer counters = createBuffer();
-    glNamedBufferStorage(counters.id(), sizeof zero, zero, 0);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_RAY_COUNTERS, counters.id());
-    return counters;
-}
-
-void readRayCounters(RenderContext& context, const GlBuffer& counters) {
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    GLuint counts[2] = {0, 0};
-    glGetNamedBufferSubData(counters.id(), 0, sizeof counts, counts);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_RAY_COUNTERS, 0);
-    context.setStat("rayIterations", counts[0]);
-    context.setStat("rayIterationsMax", counts[1]);
 }
 
 double minOf(glm::dvec3 v) {
