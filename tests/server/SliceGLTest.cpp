@@ -88,6 +88,22 @@ ScreenshotRun takeScreenshot(Client& heavy, Client* light) {
     return run;
 }
 
+// The screenshot of `method` at `size` from a server that never slices
+// (slice_budget_ms -1) has the sliced server's checksum, and its longest
+// turn on the render thread is its longest frame.
+void expectTheUnslicedScreenshot(std::uint32_t slicedChecksum, const std::string& method,
+                                 std::uint32_t size, const char* differs) {
+    TempConfig whole(nlohmann::json{{"slice_budget_ms", -1}});
+    ServerProcess server({"--config", whole.path()});
+    ASSERT_TRUE(server.ok());
+    auto heavy = openLargeViewport(server, method, size);
+    const ScreenshotRun run = takeScreenshot(*heavy, nullptr);
+    ASSERT_TRUE(run.screenshot);
+    EXPECT_EQ(run.screenshot->header.checksum, slicedChecksum) << differs;
+    EXPECT_EQ(run.stats.sliceMaxUs, run.stats.renderP95Us);
+    EXPECT_EQ(server.stop(), 0);
+}
+
 TEST(SliceGLTest, LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels) {
     TempConfig sliced(nlohmann::json{{"slice_budget_ms", SLICE_BUDGET_MS}});
     std::optional<std::uint32_t> slicedChecksum;
@@ -118,17 +134,8 @@ TEST(SliceGLTest, LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels) {
         EXPECT_EQ(server.stop(), 0);
     }
     // The same screenshot from a server that never slices: the same pixels.
-    TempConfig whole(nlohmann::json{{"slice_budget_ms", -1}});
-    ServerProcess server({"--config", whole.path()});
-    ASSERT_TRUE(server.ok());
-    auto heavy = openLargeViewport(server);
-    const ScreenshotRun run = takeScreenshot(*heavy, nullptr);
-    ASSERT_TRUE(run.screenshot);
-    EXPECT_EQ(run.screenshot->header.checksum, *slicedChecksum)
-        << "the bands put together differ from the whole frame";
-    // Unsliced, the longest turn on the render thread is the longest frame.
-    EXPECT_EQ(run.stats.sliceMaxUs, run.stats.renderP95Us);
-    EXPECT_EQ(server.stop(), 0);
+    expectTheUnslicedScreenshot(*slicedChecksum, "phong", 1024,
+                                "the bands put together differ from the whole frame");
 }
 
 // mdos composites slice after slice over every pixel, so it is sliced by
@@ -171,16 +178,8 @@ TEST(SliceGLTest, LongMdosScreenshotIsDrawnInBoundedSweepRangesWithTheSamePixels
         EXPECT_GE(run.lightFrames, 100) << "the light client waited for the whole screenshot";
         EXPECT_EQ(server.stop(), 0);
     }
-    TempConfig whole(nlohmann::json{{"slice_budget_ms", -1}});
-    ServerProcess server({"--config", whole.path()});
-    ASSERT_TRUE(server.ok());
-    auto heavy = openLargeViewport(server, "mdos", MDOS_SIZE);
-    const ScreenshotRun run = takeScreenshot(*heavy, nullptr);
-    ASSERT_TRUE(run.screenshot);
-    EXPECT_EQ(run.screenshot->header.checksum, *slicedChecksum)
-        << "the sweep's ranges differ from the whole frame";
-    EXPECT_EQ(run.stats.sliceMaxUs, run.stats.renderP95Us);
-    EXPECT_EQ(server.stop(), 0);
+    expectTheUnslicedScreenshot(*slicedChecksum, "mdos", MDOS_SIZE,
+                                "the sweep's ranges differ from the whole frame");
 }
 
 // Not a test: the measurement of docs/server.md ("Many users on one render
