@@ -55,8 +55,10 @@ struct RenderService::Client {
     // it arrived.
     std::optional<ViewState> state;
     Clock::time_point stateAt{};
+    // How many states the session has sent: the jitter seed of interactive
+    // frames, the same for the same inputs however the frames fell.
+    std::uint32_t stateNumber = 0;
     SessionTimings timings;
-    std::uint32_t frameIndex = 0;
     // The last render failure this client was told about (render thread
     // only), so a scene that cannot be drawn gives one error, not one per
     // input, until it renders again.
@@ -103,6 +105,7 @@ struct RenderService::Request {
     LinkChoice link;                        // the link adaptation's, when the frame began
     bool screenshot = false;
     std::uint32_t seq = 0;
+    std::uint32_t stateNumber = 0;  // the client's, when the state was taken
     std::uint16_t pass = 0;
     bool interactive() const { return kind == WorkKind::Interactive; }
     // request_still or screenshot: one frame, no refinement.
@@ -345,6 +348,7 @@ void RenderService::update(std::uint64_t client, ViewState state, std::uint32_t 
         const auto now = Clock::now();
         it->second->state = std::move(state);
         it->second->stateAt = now;
+        ++it->second->stateNumber;
         mScheduler.update(client, seq, now);
         ++mWakeCount;
     }
@@ -820,6 +824,7 @@ void RenderService::renderChosen(const WorkItem& item, std::unique_lock<std::mut
         request.seq = item.seq;
         request.pass = item.pass;
         request.stateAt = client->stateAt;
+        request.stateNumber = client->stateNumber;
         request.admissionScale = item.scale;
         // A client that asked for lossless interactive frames (raw, PNG)
         // gets exactly those pixels: adaptation shrinks lossy streams only.
@@ -1038,15 +1043,18 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
                 spdlog::warn("parameter {}: {}", name, st.message());
         fitBandsToBudget(method->parameters(), scene.parameters, client->bandCost, mSliceBudget);
     }
-    // Render thread only (the loop runs one renderOne at a time). Interactive
-    // frames change their jitter every frame, so the sampling pattern does not
-    // freeze into visible banding while the user moves; final frames use one
-    // fixed pattern, so the same state always gives the same pixels (stills
-    // and screenshots are reproducible, checksums comparable).
+    // Interactive frames change their jitter with every input, so the
+    // sampling pattern does not freeze into visible banding while the user
+    // moves. The seed counts the session's states, not frames rendered nor
+    // message seqs (acks take seqs too): the same inputs give the same pixels
+    // however the renders fell (a loaded server renders a final frame, and
+    // the client acks its passes, between two inputs). Final frames use one
+    // fixed pattern, so stills and screenshots are reproducible and their
+    // checksums comparable.
     if (client->sliced)
         scene.settings.frameIndex = client->sliced->frameIndex;  // every band alike
     else
-        scene.settings.frameIndex = request.interactive() ? ++client->frameIndex : 0;
+        scene.settings.frameIndex = request.interactive() ? request.stateNumber : 0;
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);

@@ -600,8 +600,9 @@ TEST_F(NativeClientGLTest, HeadlessScriptDecodesH264WithinItsErrorOfTheRawRender
     const std::string log = readFile(videoDir / "client.log");
     // Every saved frame came as h264 and was decoded here.
     int decodedHere = 0;
-    for (auto at = log.find("h264, decoded by h264 (libavcodec)"); at != std::string::npos;
-         at = log.find("h264, decoded by h264 (libavcodec)", at + 1))
+    // (The first may be the keyframe: "h264, keyframe, decoded by ...".)
+    for (auto at = log.find("decoded by h264 (libavcodec)"); at != std::string::npos;
+         at = log.find("decoded by h264 (libavcodec)", at + 1))
         ++decodedHere;
     EXPECT_EQ(decodedHere, 4) << log;
     EXPECT_NE(readFile(rawDir / "client.log").find("raw, checksum verified"), std::string::npos);

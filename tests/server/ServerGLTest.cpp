@@ -337,6 +337,42 @@ TEST_F(ServerGLTest, ScreenshotsOfOneStateAreBitIdentical) {
     EXPECT_EQ(checksums[0], checksums[1]);
 }
 
+// Interactive frames vary their jitter input by input, seeded by a count of
+// the session's states, not of frames rendered nor of message seqs. Two
+// sessions send the same cameras: one all at once (the server draws the
+// newest, a few frames in all), one waiting for each frame and once for the
+// final frame (a frame each, and the final frame's passes acked, every ack a
+// seq). Their last frames are the same pixels. With a count of frames the
+// native client's h264-against-raw test fell from 37 to 30 dB PSNR whenever
+// a loaded server drew the raw session's frames differently.
+TEST_F(ServerGLTest, AnInteractiveFrameIsTheSamePixelsWhateverFramesCameBefore) {
+    constexpr int CAMERAS = 12;
+    p::SetQuality raw;
+    raw.encoding = p::Encoding::Raw;
+    raw.interactiveScale = 1.0;
+    auto render = [&](bool waitForEachFrame) -> std::optional<ReceivedFrame> {
+        auto c = openPhantom(*server);
+        c->send(raw);
+        std::uint32_t seq = 0;
+        for (int i = 0; i < CAMERAS; ++i) {
+            seq = c->send(orbitCamera(10.0 + 5.0 * i));
+            for (bool done = !waitForEachFrame || i + 1 == CAMERAS; !done;) {
+                auto f = frameFor(*c, seq);
+                if (!f) return std::nullopt;
+                done = i != 0 || (f->header.flags & p::FRAME_FINAL);
+            }
+        }
+        return frameFor(*c, seq);
+    };
+    auto atOnce = render(false);
+    auto oneByOne = render(true);
+    ASSERT_TRUE(atOnce && oneByOne);
+    EXPECT_FALSE(atOnce->header.flags & p::FRAME_FINAL) << "an interactive frame";
+    EXPECT_FALSE(oneByOne->header.flags & p::FRAME_FINAL) << "an interactive frame";
+    EXPECT_TRUE(nonBlank(atOnce->payload));
+    EXPECT_TRUE(atOnce->payload == oneByOne->payload);
+}
+
 TEST_F(ServerGLTest, StillInRawEncodingCarriesChecksum) {
     auto c = openPhantom(*server);
     p::SetQuality quality;

@@ -16,6 +16,7 @@ foreach(test HandshakeWelcomesWithCapabilities FrameReflectsCameraSeqAndDecodes
         BinaryGarbageClosesWithPolicyViolation EightConcurrentClientsEachGetFrames
         ClientVanishingMidFrameDoesNotHurtOthers SlowReaderGetsAtMostWindowFrames
         ScreenshotPngChecksumMatchesPixels ScreenshotsOfOneStateAreBitIdentical
+        AnInteractiveFrameIsTheSamePixelsWhateverFramesCameBefore
         StillInRawEncodingCarriesChecksum
         HealthMetricsAndStaticFiles)
     add_test(NAME ServerGLTest.${test}
