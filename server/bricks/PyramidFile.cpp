@@ -6,10 +6,16 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <mutex>
+#include <new>
 #include <utility>
+#include <vector>
+
+#include "obscura/util/ParallelRanges.h"
 
 namespace obscura {
 namespace {
@@ -17,6 +23,23 @@ namespace {
 struct DctxDeleter {
     void operator()(ZSTD_DCtx* d) const { ZSTD_freeDCtx(d); }
 };
+
+// A thread's buffers for reading bricks, kept from one read to the next:
+// fresh ones per brick cost more than the decompression (a half-MiB buffer
+// comes from mmap and is zeroed and faulted in page by page, a context
+// allocates its window), most of a proxy's assembly at open.
+struct BrickReadScratch {
+    std::vector<std::byte> frame;   // the compressed frame (at most a brick's bound)
+    std::vector<std::byte> planes;  // 16-bit bricks: the byte planes
+    std::unique_ptr<ZSTD_DCtx, DctxDeleter> dctx;
+};
+
+constexpr std::size_t MAX_VERIFY_THREADS = 8;
+
+BrickReadScratch& threadScratch() {
+    thread_local BrickReadScratch scratch;
+    return scratch;
+}
 
 std::pair<std::int32_t, std::int32_t> typeRange(ScalarType type) {
     switch (type) {
@@ -117,19 +140,37 @@ Result<PyramidFile> PyramidFile::open(const std::filesystem::path& path, bool ve
         file.mRecords[i] = decodeRecord(index.data() + i * BRICK_RECORD_BYTES);
         if (Status s = checkRecord(file.mRecords[i], h, brickBytes, i); !s) return s.error();
     }
-    if (verifyBricks) {
-        std::vector<std::byte> frame;
-        for (std::uint64_t i = 0; i < h.brickCount; ++i) {
-            const BrickRecord& r = file.mRecords[i];
-            if (r.flags & BRICK_CONSTANT) continue;
-            frame.resize(r.bytes);
-            if (Status s = file.readAt(r.offset, frame); !s) return s.error();
-            if (pyramidChecksum(frame) != r.checksum)
-                return makeError("PyramidFile::open(): brick " + std::to_string(i) +
-                                 " checksum mismatch");
-        }
-    }
+    if (verifyBricks)
+        if (Status s = file.verifyEveryBrick(); !s) return s.error();
     return file;
+}
+
+// On several threads: a 1.5 GiB volume's file took 150 ms on one.
+Status PyramidFile::verifyEveryBrick() const {
+    std::mutex failureMutex;
+    Status failure;
+    std::atomic<bool> failed{false};
+    parallelRanges(mRecords.size(), MAX_VERIFY_THREADS, [&](std::size_t begin, std::size_t end) {
+        const auto fail = [&](Status s) {
+            std::lock_guard lock(failureMutex);
+            if (!failed.exchange(true)) failure = std::move(s);
+        };
+        try {
+            std::vector<std::byte> frame;
+            for (std::size_t i = begin; i < end && !failed.load(); ++i) {
+                const BrickRecord& r = mRecords[i];
+                if (r.flags & BRICK_CONSTANT) continue;
+                frame.resize(r.bytes);  // bounded by checkRecord
+                if (Status s = readAt(r.offset, frame); !s) return fail(std::move(s));
+                if (pyramidChecksum(frame) != r.checksum)
+                    return fail(makeError("PyramidFile::open(): brick " + std::to_string(i) +
+                                          " checksum mismatch"));
+            }
+        } catch (const std::bad_alloc&) {
+            fail(makeError("PyramidFile::open(): out of memory"));
+        }
+    });
+    return failure;
 }
 
 Status PyramidFile::readBrick(std::uint64_t index, std::span<std::byte> out) const {
@@ -147,21 +188,24 @@ Status PyramidFile::readBrick(std::uint64_t index, std::span<std::byte> out) con
             fill<std::int16_t>(out, r.min);
         return {};
     }
-    std::vector<std::byte> frame(r.bytes);  // bounded by checkRecord
+    BrickReadScratch& scratch = threadScratch();
+    if (!scratch.dctx) scratch.dctx.reset(ZSTD_createDCtx());
+    if (!scratch.dctx) return makeError("PyramidFile::readBrick(): out of memory");
+    if (scratch.frame.size() < r.bytes) scratch.frame.resize(r.bytes);  // bounded by checkRecord
+    const std::span<std::byte> frame = std::span(scratch.frame).first(r.bytes);
     if (Status s = readAt(r.offset, frame); !s) return s;
     if (pyramidChecksum(frame) != r.checksum)
         return makeError("PyramidFile::readBrick(): brick " + std::to_string(index) +
                          " checksum mismatch");
     const bool planar = bytesPerVoxel(geometry().type) == 2;
-    std::vector<std::byte> planes(planar ? brickBytes : 0);
-    const std::span<std::byte> target = planar ? std::span<std::byte>(planes) : out;
-    std::unique_ptr<ZSTD_DCtx, DctxDeleter> dctx(ZSTD_createDCtx());
-    const std::size_t n =
-        ZSTD_decompressDCtx(dctx.get(), target.data(), target.size(), frame.data(), frame.size());
+    if (planar && scratch.planes.size() != brickBytes) scratch.planes.resize(brickBytes);
+    const std::span<std::byte> target = planar ? std::span<std::byte>(scratch.planes) : out;
+    const std::size_t n = ZSTD_decompressDCtx(scratch.dctx.get(), target.data(), target.size(),
+                                              frame.data(), frame.size());
     if (ZSTD_isError(n) || n != brickBytes)
         return makeError("PyramidFile::readBrick(): brick " + std::to_string(index) +
                          " does not decompress to one brick");
-    if (planar) joinBytePlanes(planes, out);
+    if (planar) joinBytePlanes(scratch.planes, out);
     return {};
 }
 

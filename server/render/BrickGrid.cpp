@@ -1,7 +1,8 @@
 #include "render/BrickGrid.h"
 
 #include <algorithm>
-#include <thread>
+
+#include "obscura/util/ParallelRanges.h"
 
 namespace obscura {
 namespace {
@@ -49,14 +50,9 @@ void brickRange(const Volume& volume, glm::ivec3 grid, int zBegin, int zEnd,
 
 template <typename T>
 void buildAll(const Volume& volume, glm::ivec3 grid, std::vector<glm::vec2>& out) {
-    const int threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
-    std::vector<std::thread> workers;
-    for (int t = 0; t < threads; ++t) {
-        const int z0 = grid.z * t / threads;
-        const int z1 = grid.z * (t + 1) / threads;
-        workers.emplace_back([&, z0, z1] { brickRange<T>(volume, grid, z0, z1, out); });
-    }
-    for (std::thread& w : workers) w.join();
+    parallelRanges(static_cast<std::size_t>(grid.z), 8, [&](std::size_t z0, std::size_t z1) {
+        brickRange<T>(volume, grid, static_cast<int>(z0), static_cast<int>(z1), out);
+    });
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -72,11 +73,13 @@ protocol::DatasetInfo describeHeader(const std::string& id, const Volume& header
 protocol::DatasetInfo describeVolume(const std::string& id, const Volume& volume,
                                      int histogramBins) {
     protocol::DatasetInfo info = describeHeader(id, volume);
+    // The histogram first: an integer volume's gives the range in the same
+    // pass (Volume::histogram), one read of the voxels fewer.
+    auto histogram = volume.histogram(histogramBins);
     const ValueRange range = volume.valueRange();
     info.valueRange = std::array<double, 2>{range.min, range.max};
     if (histogramBins > 0)
-        info.histogram =
-            protocol::DatasetHistogram{volume.histogram(histogramBins), {range.min, range.max}};
+        info.histogram = protocol::DatasetHistogram{std::move(histogram), {range.min, range.max}};
     return info;
 }
 
@@ -85,7 +88,7 @@ DatasetCatalog::DatasetCatalog(const std::filesystem::path& dataDir,
     : mUploadDir(std::move(uploadDir)),
       mDataDir(dataDir),
       mMaxVolumeBytes(maxVolumeBytes),
-      mPyramidJobs(std::make_unique<BackgroundJobs>(mBricking.jobs)) {
+      mPyramidJobs(makePyramidJobs()) {
     mEntries[FIRST_VIEW_DATASET] = FIRST_VIEW_DATASET;
     mEntries["demo:phantom"] = "demo:phantom";
     mEntries["demo:cornell"] = "demo:cornell";
@@ -280,20 +283,30 @@ std::optional<Result<LoadedDataset>> DatasetCatalog::loadBricked(const std::stri
         build.cancel = hooks->cancel;
         if (hooks->progress) hooks->progress(0.0, "opening the pyramid cache");
     }
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
     auto cache = openOrBuildPyramid(source, cacheDir / name, build);
     if (!cache) return Result<LoadedDataset>(cache.error());
+    const auto t1 = Clock::now();
     if (!cache->warning.empty()) spdlog::warn("dataset {}: {}", id, cache->warning);
     auto bricked = std::make_shared<BrickedVolume>(
         std::make_shared<const PyramidFile>(std::move(cache->file)), mBricking.cpuCacheBytes);
     bricked->setPlacement({header->origin, header->direction, header->name, header->modality});
     auto proxy = bricked->makeProxy(mBricking.maxTextureEdge, mBricking.proxyBytes);
     if (!proxy) return Result<LoadedDataset>(proxy.error());
+    const auto t2 = Clock::now();
     LoadedDataset loaded;
     loaded.bricked = bricked;
     loaded.volume = *proxy;
     loaded.warning = cache->warning;
     loaded.volumeId = volumeFingerprint(**proxy) ^ bricked->file().header().sourceFingerprint;
     loaded.info = describeVolume(id, **proxy, HISTOGRAM_BINS);
+    const auto t3 = Clock::now();
+    const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
+    spdlog::info(
+        "dataset {}: opened bricked in {:.0f} ms (pyramid {:.0f}, level-{} proxy {:.0f}, "
+        "fingerprint and histogram {:.0f})",
+        id, ms(t3 - t0), ms(t1 - t0), bricked->proxyLevel(), ms(t2 - t1), ms(t3 - t2));
     // The dataset is level 0, whatever the proxy's size.
     const glm::ivec3 dims0 = bricked->geometry().levels.front().dims;
     loaded.info.dims = {static_cast<std::uint32_t>(dims0.x), static_cast<std::uint32_t>(dims0.y),
@@ -331,7 +344,13 @@ Result<LoadedDataset> DatasetCatalog::remember(const std::string& key, const std
 
 void DatasetCatalog::setBricking(BrickingOptions options) {
     mBricking = std::move(options);
-    mPyramidJobs = std::make_unique<BackgroundJobs>(mBricking.jobs);
+    mPyramidJobs = makePyramidJobs();
+}
+
+std::unique_ptr<BackgroundJobs> DatasetCatalog::makePyramidJobs() {
+    BackgroundJobsOptions jobs = mBricking.jobs;
+    jobs.onFinished = [this](std::uint32_t taskId) { pyramidJobFinished(taskId); };
+    return std::make_unique<BackgroundJobs>(std::move(jobs));
 }
 
 std::optional<Result<std::uint32_t>> DatasetCatalog::openInBackground(const std::string& id,
@@ -357,11 +376,6 @@ std::optional<Result<std::uint32_t>> DatasetCatalog::openInBackground(const std:
         };
         hooks.cancel = &job.cancelToken();
         auto loaded = load(id, source, &hooks);
-        {
-            std::lock_guard lock(mMutex);
-            std::erase_if(mPyramidListeners,
-                          [&](const auto& entry) { return entry.second.jobKey == jobKey; });
-        }
         if (!loaded) return loaded.error();
         (void)remember(key, id, std::move(*loaded));
         return {};
@@ -390,6 +404,22 @@ void DatasetCatalog::notifyPyramid(const std::string& jobKey, std::uint32_t task
             if (l.jobKey == jobKey) listeners.push_back(l.progress);
     }
     for (const auto& progress : listeners) progress(taskId, fraction, stage);
+}
+
+void DatasetCatalog::pyramidJobFinished(std::uint32_t taskId) {
+    std::vector<PyramidProgress> listeners;
+    {
+        std::lock_guard lock(mMutex);
+        for (auto it = mPyramidListeners.begin(); it != mPyramidListeners.end();) {
+            if (it->second.taskId != taskId) {
+                ++it;
+                continue;
+            }
+            listeners.push_back(std::move(it->second.progress));
+            it = mPyramidListeners.erase(it);
+        }
+    }
+    for (const auto& progress : listeners) progress(taskId, PYRAMID_JOB_FINISHED, "finished");
 }
 
 bool DatasetCatalog::acceptsUploadFileName(const std::string& fileName) {

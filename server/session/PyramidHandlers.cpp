@@ -109,6 +109,12 @@ DatasetCatalog::PyramidProgress Session::pyramidListener() {
 
 void Session::pyramidProgress(std::uint32_t taskId, double fraction, const std::string& stage) {
     if (closing()) return;
+    if (fraction == DatasetCatalog::PYRAMID_JOB_FINISHED) {
+        // At once, not at the next poll (up to POLL_PERIOD later); before
+        // waitForPyramid, its own first poll finds the job finished.
+        if (mPyramidWait && mPyramidWait->taskId == taskId) pollPyramid(taskId);
+        return;
+    }
     if (!mPyramidWait || mPyramidWait->taskId != taskId) {
         // Perhaps the job this session is about to wait for: kept until
         // waitForPyramid (bounded: a build reports a few steps per slab).

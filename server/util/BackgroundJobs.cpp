@@ -190,6 +190,12 @@ void BackgroundJobs::finish(const std::shared_ptr<Job>& job, JobStatus::State st
         countsChanged();
     }
     mJobFinished.notify_all();
+    if (!mOptions.onFinished) return;
+    try {
+        mOptions.onFinished(job->status.id);  // the id never changes: no lock
+    } catch (...) {
+        // A listener's failure must not take the worker down; it still polls.
+    }
 }
 
 void BackgroundJobs::dropQueued(const std::shared_ptr<Job>& job) {

@@ -1,8 +1,12 @@
 #include "obscura/volume/Volume.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "obscura/util/Check.h"
 
@@ -35,11 +39,38 @@ const char* scalarTypeName(ScalarType type) {
     return "unknown";
 }
 
+namespace {
+
+// Large voxel buffers ask for transparent huge pages before they are first
+// touched, so the kernel faults them in 2 MiB at a time, not 4 KiB: on this
+// virtual machine a 4 KiB fault costs about 9 us, and zero-filling a
+// bricked dataset's 192 MiB proxy took 450 ms of its 1 s open (with the
+// advice: see docs/large-volumes.md). Advice only: where the kernel has no
+// huge pages to give (or says no), the buffer is the same, only slower.
+constexpr std::size_t HUGE_PAGE_BYTES = std::size_t(2) << 20;
+constexpr std::size_t HUGE_PAGE_ADVICE_MIN = std::size_t(16) << 20;
+
+void adviseHugePages(const std::vector<std::byte>& buffer) {
+#ifdef MADV_HUGEPAGE
+    const auto start = reinterpret_cast<std::uintptr_t>(buffer.data());
+    const std::uintptr_t begin = (start + HUGE_PAGE_BYTES - 1) & ~(HUGE_PAGE_BYTES - 1);
+    const std::uintptr_t end = (start + buffer.capacity()) & ~(HUGE_PAGE_BYTES - 1);
+    if (end > begin) (void)::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+    (void)buffer;
+#endif
+}
+
+}  // namespace
+
 Volume::Volume(glm::ivec3 dimensions, ScalarType scalarType) : dims(dimensions), type(scalarType) {
     OBSCURA_CHECK_GT(dims.x, 0);
     OBSCURA_CHECK_GT(dims.y, 0);
     OBSCURA_CHECK_GT(dims.z, 0);
-    voxels.resize(voxelCount() * bytesPerVoxel(type));
+    const std::size_t bytes = voxelCount() * bytesPerVoxel(type);
+    voxels.reserve(bytes);  // allocated, not yet touched
+    if (bytes >= HUGE_PAGE_ADVICE_MIN) adviseHugePages(voxels);
+    voxels.resize(bytes);
 }
 
 std::size_t Volume::voxelCount() const {
@@ -112,6 +143,50 @@ void accumulate(const T* data, std::size_t count, ValueRange range,
     }
 }
 
+// Integer voxels: one count per stored value first (a table of at most 64 Ki
+// entries that stays in cache), then each value's count into its bin. The
+// same bins as `accumulate`, 3x sooner on a 192 MiB uint16 volume (it was a
+// fifth of a bricked dataset's open), and the range comes with it.
+template <typename T>
+std::vector<std::uint64_t> countValues(const T* data, std::size_t count) {
+    static_assert(std::numeric_limits<T>::is_integer && sizeof(T) <= 2);
+    using Index = std::make_unsigned_t<T>;
+    constexpr Index OFFSET =
+        std::numeric_limits<T>::is_signed ? Index(1) << (8 * sizeof(T) - 1) : Index(0);
+    std::vector<std::uint64_t> counts(std::size_t(1) << (8 * sizeof(T)), 0);
+    for (std::size_t i = 0; i < count; ++i)
+        ++counts[static_cast<Index>(static_cast<Index>(data[i]) ^ OFFSET)];
+    return counts;
+}
+
+template <typename T>
+double valueOfCount(std::size_t index) {
+    return static_cast<double>(index) + static_cast<double>(std::numeric_limits<T>::min());
+}
+
+template <typename T>
+ValueRange rangeOfCounts(const std::vector<std::uint64_t>& counts) {
+    std::size_t lo = 0;
+    while (lo < counts.size() && counts[lo] == 0) ++lo;
+    if (lo == counts.size()) return {};
+    std::size_t hi = counts.size() - 1;
+    while (counts[hi] == 0) --hi;
+    return {valueOfCount<T>(lo), valueOfCount<T>(hi)};
+}
+
+template <typename T>
+void binCounts(const std::vector<std::uint64_t>& counts, ValueRange range,
+               std::vector<std::uint64_t>& bins) {
+    const double width = range.max - range.min;
+    const double scale = width > 0.0 ? static_cast<double>(bins.size()) / width : 0.0;
+    const std::size_t last = bins.size() - 1;
+    for (std::size_t i = 0; i < counts.size(); ++i) {
+        if (counts[i] == 0) continue;
+        const double pos = (valueOfCount<T>(i) - range.min) * scale;
+        bins[pos <= 0.0 ? 0 : std::min(last, static_cast<std::size_t>(pos))] += counts[i];
+    }
+}
+
 }  // namespace
 
 double Volume::valueAt(int x, int y, int z) const {
@@ -169,25 +244,34 @@ ValueRange Volume::valueRange() const {
     return mRange;
 }
 
+template <typename T>
+std::vector<std::uint64_t> Volume::integerHistogram(int bins) const {
+    const std::size_t n = std::min(voxelCount(), voxels.size() / sizeof(T));
+    const std::vector<std::uint64_t> counts = countValues(dataAs<T>(), n);
+    if (!mRangeValid) {
+        mRange = n == 0 ? ValueRange{} : rangeOfCounts<T>(counts);
+        mRangeValid = true;
+    }
+    std::vector<std::uint64_t> result(static_cast<std::size_t>(bins), 0);
+    binCounts<T>(counts, mRange, result);
+    return result;
+}
+
 std::vector<std::uint64_t> Volume::histogram(int bins) const {
     if (bins <= 0) return {};
-    std::vector<std::uint64_t> result(static_cast<std::size_t>(bins), 0);
-    const ValueRange range = valueRange();
-    const std::size_t n = std::min(voxelCount(), voxels.size() / bytesPerVoxel(type));
     switch (type) {
         case ScalarType::UInt8:
-            accumulate(dataAs<std::uint8_t>(), n, range, result);
-            break;
+            return integerHistogram<std::uint8_t>(bins);
         case ScalarType::UInt16:
-            accumulate(dataAs<std::uint16_t>(), n, range, result);
-            break;
+            return integerHistogram<std::uint16_t>(bins);
         case ScalarType::Int16:
-            accumulate(dataAs<std::int16_t>(), n, range, result);
-            break;
+            return integerHistogram<std::int16_t>(bins);
         case ScalarType::Float32:
-            accumulate(dataAs<float>(), n, range, result);
             break;
     }
+    std::vector<std::uint64_t> result(static_cast<std::size_t>(bins), 0);
+    const std::size_t n = std::min(voxelCount(), voxels.size() / bytesPerVoxel(type));
+    accumulate(dataAs<float>(), n, valueRange(), result);
     return result;
 }
 

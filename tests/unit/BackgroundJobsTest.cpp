@@ -10,9 +10,12 @@
 #include <atomic>
 #include <chrono>
 #include <latch>
+#include <mutex>
 #include <semaphore>
 #include <stdexcept>
 #include <thread>
+#include <utility>
+#include <vector>
 
 namespace obscura {
 namespace {
@@ -213,6 +216,37 @@ TEST(BackgroundJobs, ExceptionsBecomeFailuresAndTheWorkerGoesOn) {
     auto fine = jobs.submit("a", 1, [](JobControl&) -> Status { return {}; });
     ASSERT_TRUE(fine);
     EXPECT_EQ(finalState(jobs, *fine), State::Done);
+}
+
+// onFinished hears each job that ran, once, with its id, when its status is
+// already final (a session asks for it then); a listener that throws does
+// not take the worker down.
+TEST(BackgroundJobs, OnFinishedHearsEachJobOnceItsStatusIsFinal) {
+    BackgroundJobs* runner = nullptr;
+    std::mutex heardMutex;
+    std::vector<std::pair<std::uint32_t, State>> heard;
+    std::counting_semaphore<8> finished(0);
+    BackgroundJobsOptions options;
+    options.onFinished = [&](std::uint32_t id) {
+        {
+            std::lock_guard lock(heardMutex);
+            heard.emplace_back(id, runner->status(id).value().state);
+        }
+        finished.release();
+        if (heard.size() == 1) throw std::runtime_error("a listener's own failure");
+    };
+    BackgroundJobs jobs(options);
+    runner = &jobs;
+    auto done = jobs.submit("a", 1, [](JobControl&) -> Status { return {}; });
+    ASSERT_TRUE(done);
+    ASSERT_TRUE(finished.try_acquire_for(WAIT));
+    auto failed = jobs.submit("b", 1, [](JobControl&) -> Status { return makeError("no"); });
+    ASSERT_TRUE(failed);
+    ASSERT_TRUE(finished.try_acquire_for(WAIT));
+    std::lock_guard lock(heardMutex);
+    ASSERT_EQ(heard.size(), 2u);
+    EXPECT_EQ(heard[0], std::make_pair(*done, State::Done));
+    EXPECT_EQ(heard[1], std::make_pair(*failed, State::Failed));
 }
 
 TEST(BackgroundJobs, DestructionCancelsRunningJobsAndJoinsTheWorkers) {

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -149,11 +150,22 @@ TEST_F(BrickedCatalogTest, TwoOwnersOpeningInTheBackgroundShareOneJob) {
     EXPECT_EQ(**a, **b);
     ASSERT_TRUE(catalog.pyramidJobs().waitFinished(**a, std::chrono::seconds(60)));
     EXPECT_EQ(catalog.pyramidJobs().status(**a)->state, JobStatus::State::Done);
+    // The steps in order up to 1, then (from the job's worker, just after
+    // the job's end) that it has finished, so a session need not poll.
+    const auto lastHeard = [&] {
+        std::lock_guard lock(heardMutex);
+        return heard.empty() ? 0.0 : heard.back();
+    };
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (lastHeard() != DatasetCatalog::PYRAMID_JOB_FINISHED &&
+           std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
     {
         std::lock_guard lock(heardMutex);
-        ASSERT_FALSE(heard.empty());
-        EXPECT_TRUE(std::is_sorted(heard.begin(), heard.end()));
-        EXPECT_DOUBLE_EQ(heard.back(), 1.0);
+        ASSERT_GE(heard.size(), 2u);
+        EXPECT_EQ(heard.back(), DatasetCatalog::PYRAMID_JOB_FINISHED);
+        EXPECT_TRUE(std::is_sorted(heard.begin(), heard.end() - 1));
+        EXPECT_DOUBLE_EQ(heard[heard.size() - 2], 1.0);
     }
     // Loaded now: open() returns it, and no second job starts.
     EXPECT_FALSE(catalog.openInBackground("ramp_130x70x40_uint8.raw", "", 3));

@@ -102,6 +102,53 @@ TEST(Volume, Histogram256BinsOfUInt8AreExactValues) {
     for (int i = 0; i < 256; ++i) EXPECT_EQ(h[static_cast<std::size_t>(i)], 1u) << i;
 }
 
+// Integer volumes bin a count per stored value; the bins and the range must
+// be those of binning every voxel by its value (the definition, here), for
+// signed values too, across the whole range of the type and with a bin count
+// that does not divide it.
+template <typename T>
+void expectTheBinsOfEveryVoxel(ScalarType type, int bins) {
+    Volume v({97, 31, 5}, type);
+    std::uint32_t state = 12345;
+    T* data = v.dataAs<T>();
+    for (std::size_t i = 0; i < v.voxelCount(); ++i) {
+        state = state * 1664525u + 1013904223u;
+        data[i] = static_cast<T>(state >> 16);
+    }
+    data[3] = std::numeric_limits<T>::lowest();
+    data[7] = std::numeric_limits<T>::max();
+    v.invalidateCache();
+    const auto h = v.histogram(bins);  // before valueRange(): it sets the range
+    const ValueRange range = v.valueRange();
+    EXPECT_EQ(range.min, static_cast<double>(std::numeric_limits<T>::lowest()));
+    EXPECT_EQ(range.max, static_cast<double>(std::numeric_limits<T>::max()));
+    std::vector<std::uint64_t> expected(static_cast<std::size_t>(bins), 0);
+    const double scale = bins / (range.max - range.min);
+    for (std::size_t i = 0; i < v.voxelCount(); ++i) {
+        const double pos = (static_cast<double>(data[i]) - range.min) * scale;
+        ++expected[std::min<std::size_t>(bins - 1, pos <= 0.0 ? 0 : static_cast<std::size_t>(pos))];
+    }
+    EXPECT_EQ(h, expected);
+}
+
+TEST(Volume, IntegerHistogramsAreThoseOfEveryVoxelsValue) {
+    expectTheBinsOfEveryVoxel<std::uint8_t>(ScalarType::UInt8, 37);
+    expectTheBinsOfEveryVoxel<std::uint16_t>(ScalarType::UInt16, 256);
+    expectTheBinsOfEveryVoxel<std::int16_t>(ScalarType::Int16, 255);
+}
+
+TEST(Volume, AHistogramOfANarrowSignedRangeSetsThatRange) {
+    Volume v({3, 1, 1}, ScalarType::Int16);
+    v.setValue(0, 0, 0, -1024);
+    v.setValue(1, 0, 0, -1000);
+    v.setValue(2, 0, 0, 3071);
+    v.invalidateCache();
+    const auto h = v.histogram(4);
+    EXPECT_EQ(v.valueRange().min, -1024.0);
+    EXPECT_EQ(v.valueRange().max, 3071.0);
+    EXPECT_EQ(h, (std::vector<std::uint64_t>{2, 0, 0, 1}));
+}
+
 TEST(Volume, HistogramOfConstantVolumeAndBadBinCount) {
     Volume v({2, 2, 2}, ScalarType::Float32);
     const auto h = v.histogram(8);

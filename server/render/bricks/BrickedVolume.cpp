@@ -1,10 +1,15 @@
 #include "obscura/render/BrickedVolume.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <new>
+#include <optional>
 #include <vector>
+
+#include "obscura/util/ParallelRanges.h"
 
 namespace obscura {
 
@@ -20,6 +25,31 @@ BrickedVolume::BrickedVolume(std::shared_ptr<const PyramidFile> file, std::size_
         mRange.max = std::max(mRange.max, static_cast<double>(mFile->record(i).max));
     }
 }
+
+namespace {
+
+// Threads reading a proxy's bricks; more gain little on one file.
+constexpr std::size_t MAX_ASSEMBLY_THREADS = 8;
+
+// Copies the interior rows of brick `id` of level `l` that lie inside it.
+void copyInterior(const PyramidGeometry& g, const PyramidLevel& l, glm::ivec3 id,
+                  const std::vector<std::byte>& brick, std::vector<std::byte>& voxels) {
+    const std::size_t bpv = bytesPerVoxel(g.type);
+    const int b = g.brickSize;
+    const glm::ivec3 lo = id * g.interior();
+    const glm::ivec3 hi = glm::min(lo + g.interior(), l.dims);
+    const auto rowBytes = static_cast<std::size_t>(hi.x - lo.x) * bpv;
+    for (int z = lo.z; z < hi.z; ++z)
+        for (int y = lo.y; y < hi.y; ++y) {
+            const glm::ivec3 s = glm::ivec3(lo.x, y, z) - g.brickOrigin(id);
+            const std::size_t from = ((static_cast<std::size_t>(s.z) * b + s.y) * b + s.x) * bpv;
+            const std::size_t to =
+                ((static_cast<std::size_t>(z) * l.dims.y + y) * l.dims.x + lo.x) * bpv;
+            std::memcpy(voxels.data() + to, brick.data() + from, rowBytes);
+        }
+}
+
+}  // namespace
 
 glm::dvec3 BrickedVolume::levelSpacing(int level) const {
     return spacing() * std::ldexp(1.0, level);
@@ -51,7 +81,6 @@ Result<Volume> BrickedVolume::assembleLevel(int level) const {
         return makeError("BrickedVolume::assembleLevel(): no level " + std::to_string(level));
     const PyramidGeometry& g = geometry();
     const PyramidLevel& l = g.levels[static_cast<std::size_t>(level)];
-    const std::size_t bpv = bytesPerVoxel(g.type);
     Volume volume;
     try {
         volume = Volume(l.dims, g.type);
@@ -70,29 +99,39 @@ Result<Volume> BrickedVolume::assembleLevel(int level) const {
     volume.direction = mPlacement.direction;
     volume.name = mPlacement.name;
     volume.modality = mPlacement.modality;
-    std::vector<std::byte> brick(g.brickBytes());
-    const int n = g.interior();
-    const int b = g.brickSize;
-    for (int bz = 0; bz < l.bricks.z; ++bz)
-        for (int by = 0; by < l.bricks.y; ++by)
-            for (int bx = 0; bx < l.bricks.x; ++bx) {
-                const glm::ivec3 id(bx, by, bz);
-                if (Status s = mFile->readBrick(g.brickIndex(level, id), brick); !s)
-                    return s.error();
-                // Copy the interior rows that lie inside the level.
-                const glm::ivec3 lo = id * n;
-                const glm::ivec3 hi = glm::min(lo + n, l.dims);
-                const auto rowBytes = static_cast<std::size_t>(hi.x - lo.x) * bpv;
-                for (int z = lo.z; z < hi.z; ++z)
-                    for (int y = lo.y; y < hi.y; ++y) {
-                        const glm::ivec3 s = glm::ivec3(lo.x, y, z) - g.brickOrigin(id);
-                        const std::size_t from =
-                            ((static_cast<std::size_t>(s.z) * b + s.y) * b + s.x) * bpv;
-                        const std::size_t to =
-                            ((static_cast<std::size_t>(z) * l.dims.y + y) * l.dims.x + lo.x) * bpv;
-                        std::memcpy(volume.voxels.data() + to, brick.data() + from, rowBytes);
-                    }
+    // Each brick is read, checked and decompressed on one of several threads:
+    // one thread took 0.6 s of a bricked dataset's 1.0 s open for a 192 MiB
+    // proxy. Bricks copy into disjoint boxes of the level.
+    const std::size_t count = static_cast<std::size_t>(l.bricks.x) *
+                              static_cast<std::size_t>(l.bricks.y) *
+                              static_cast<std::size_t>(l.bricks.z);
+    std::mutex failureMutex;
+    std::optional<Error> failure;
+    std::atomic<bool> failed{false};
+    parallelRanges(count, MAX_ASSEMBLY_THREADS, [&](std::size_t begin, std::size_t end) {
+        try {
+            std::vector<std::byte> brick(g.brickBytes());
+            for (std::size_t i = begin; i < end && !failed.load(); ++i) {
+                const glm::ivec3 id(static_cast<int>(i % static_cast<std::size_t>(l.bricks.x)),
+                                    static_cast<int>(i / static_cast<std::size_t>(l.bricks.x) %
+                                                     static_cast<std::size_t>(l.bricks.y)),
+                                    static_cast<int>(i / (static_cast<std::size_t>(l.bricks.x) *
+                                                          static_cast<std::size_t>(l.bricks.y))));
+                if (Status s = mFile->readBrick(g.brickIndex(level, id), brick); !s) {
+                    std::lock_guard lock(failureMutex);
+                    if (!failure) failure = s.error();
+                    failed = true;
+                    return;
+                }
+                copyInterior(g, l, id, brick, volume.voxels);
             }
+        } catch (const std::bad_alloc&) {
+            std::lock_guard lock(failureMutex);
+            if (!failure) failure = makeError("BrickedVolume::assembleLevel(): out of memory");
+            failed = true;
+        }
+    });
+    if (failure) return *failure;
     volume.invalidateCache();
     return volume;
 }

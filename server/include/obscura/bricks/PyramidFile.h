@@ -35,6 +35,7 @@ class PyramidFile {
 
   private:
     Status readAt(std::uint64_t offset, std::span<std::byte> out) const;
+    Status verifyEveryBrick() const;
 
     int mFd = -1;
     PyramidHeader mHeader;

@@ -54,7 +54,7 @@ struct BrickingOptions {
     std::size_t cpuCacheBytes = std::size_t{512} << 20;  // decompressed bricks in RAM
     // Pyramid builds run as background jobs (openInBackground): one at a
     // time, a few waiting.
-    BackgroundJobsOptions jobs{1, 4, 64, {}};
+    BackgroundJobsOptions jobs{1, 4, 64, {}, {}};
 };
 
 class DatasetCatalog {
@@ -80,8 +80,11 @@ class DatasetCatalog {
     // `onProgress` hears every step of the job's progress (on its thread;
     // keep it short) until the job ends or stopWatchingPyramid(owner, id);
     // an owner listens to one job at a time.
+    // Last it hears PYRAMID_JOB_FINISHED as the fraction, once the job has
+    // finished: its status (pyramidJobs()) then says how.
     using PyramidProgress =
         std::function<void(std::uint32_t taskId, double fraction, const std::string& stage)>;
+    static constexpr double PYRAMID_JOB_FINISHED = -1.0;
     std::optional<Result<std::uint32_t>> openInBackground(const std::string& id,
                                                           const std::string& requester,
                                                           BackgroundJobs::Owner owner,
@@ -163,6 +166,10 @@ class DatasetCatalog {
     // Every listener of the job for `jobKey` hears of its progress.
     void notifyPyramid(const std::string& jobKey, std::uint32_t taskId, double fraction,
                        const std::string& stage) const;
+    // The pyramid jobs' runner, which tells pyramidJobFinished.
+    std::unique_ptr<BackgroundJobs> makePyramidJobs();
+    // The job's listeners hear PYRAMID_JOB_FINISHED, and listen no more.
+    void pyramidJobFinished(std::uint32_t taskId);
     // The header of a data file that opens bricked (its geometry as the
     // whole-volume loader reads it); nullopt when it loads whole.
     std::optional<Volume> brickedHeader(const std::string& id, const std::string& source) const;

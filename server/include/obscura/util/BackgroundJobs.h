@@ -42,6 +42,10 @@ struct BackgroundJobsOptions {
     // Called (with the runner's lock held: keep it short) whenever the
     // number of queued or running jobs changes; for gauges.
     std::function<void(std::size_t queued, std::size_t running)> onCountsChanged;
+    // Called with a job's id once a job that ran has finished (done, failed
+    // or cancelled), on its worker, outside the runner's lock: waiters hear
+    // of it at once rather than at their next poll. Keep it short.
+    std::function<void(std::uint32_t id)> onFinished;
 };
 
 struct JobStatus {

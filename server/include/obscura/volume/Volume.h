@@ -62,6 +62,9 @@ class Volume {
     void invalidateCache() { mRangeValid = false; }
 
   private:
+    template <typename T>
+    std::vector<std::uint64_t> integerHistogram(int bins) const;
+
     mutable bool mRangeValid = false;
     mutable ValueRange mRange;
 };
