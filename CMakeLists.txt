@@ -57,11 +57,13 @@ add_subdirectory(server)
 add_subdirectory(client)
 
 if(OBSCURA_SANITIZE AND OBSCURA_SANITIZE_SCOPE STREQUAL "service")
-    foreach(target obscura_protocol obscura_net obscura_server obscura_pacs)
+    foreach(target obscura_protocol obscura_net obscura_server obscura_pacs obscura_util)
         target_compile_options(${target} PRIVATE ${OBSCURA_SANITIZE_FLAGS})
     endforeach()
     get_target_property(loaderSources obscura_render SOURCES)
-    list(FILTER loaderSources INCLUDE REGEX "^volume/")
+    # The loaders and the pyramid cache's reader: what reads files a client
+    # names or the server caches.
+    list(FILTER loaderSources INCLUDE REGEX "^(volume|bricks)/")
     list(TRANSFORM loaderSources PREPEND "${CMAKE_SOURCE_DIR}/server/")
     set_source_files_properties(${loaderSources} DIRECTORY server
         PROPERTIES COMPILE_OPTIONS "${OBSCURA_SANITIZE_FLAGS}")

@@ -207,7 +207,7 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
          ParameterType::Float,
          0.0,
          2.0,
-         {0.5},
+         {0.25},
          {},
          "Illumination lookups move this many illumination cells towards the light (against "
          "self-shadowing of surfaces by coarse cells; shifts shadows by as much)"},
