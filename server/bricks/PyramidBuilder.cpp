@@ -32,13 +32,20 @@ using File = std::unique_ptr<std::FILE, FileCloser>;
 
 // Slices of one level: the mapped source for level 0, a temporary file for
 // the others.
+// Slices are bytes: a NRRD header of odd length leaves level 0's 16-bit
+// voxels at odd addresses in the mapping, so voxels are loaded by memcpy
+// (one unaligned load on x86), never through a T*.
 struct LevelSource {
     const MappedVolumeFile* file;
-    template <typename T>
-    const T* slice(int z) const {
-        return reinterpret_cast<const T*>(file->slice(z));
-    }
+    const std::byte* slice(int z) const { return file->slice(z); }
 };
+
+template <typename T>
+T voxelAt(const std::byte* slice, std::size_t index) {
+    T value;
+    std::memcpy(&value, slice + index * sizeof(T), sizeof(T));
+    return value;
+}
 
 struct EncodedBrick {
     BrickRecord record;
@@ -56,15 +63,19 @@ std::pair<std::int32_t, std::int32_t> gatherBrick(const LevelSource& src, glm::i
     const glm::ivec3 origin = g.brickOrigin(brick);
     const bool xInside = origin.x >= 0 && origin.x + b <= dims.x;
     for (int k = 0; k < b; ++k) {
-        const T* s = src.slice<T>(std::clamp(origin.z + k, 0, dims.z - 1));
+        const std::byte* s = src.slice(std::clamp(origin.z + k, 0, dims.z - 1));
         for (int j = 0; j < b; ++j) {
-            const T* row = s + static_cast<std::size_t>(std::clamp(origin.y + j, 0, dims.y - 1)) *
-                                   static_cast<std::size_t>(dims.x);
+            const std::byte* row =
+                s + static_cast<std::size_t>(std::clamp(origin.y + j, 0, dims.y - 1)) *
+                        static_cast<std::size_t>(dims.x) * sizeof(T);
             T* dst = out + (static_cast<std::size_t>(k) * b + static_cast<std::size_t>(j)) * b;
             if (xInside) {
-                std::memcpy(dst, row + origin.x, sizeof(T) * static_cast<std::size_t>(b));
+                std::memcpy(dst, row + static_cast<std::size_t>(origin.x) * sizeof(T),
+                            sizeof(T) * static_cast<std::size_t>(b));
             } else {
-                for (int i = 0; i < b; ++i) dst[i] = row[std::clamp(origin.x + i, 0, dims.x - 1)];
+                for (int i = 0; i < b; ++i)
+                    dst[i] = voxelAt<T>(
+                        row, static_cast<std::size_t>(std::clamp(origin.x + i, 0, dims.x - 1)));
             }
         }
     }
@@ -118,8 +129,8 @@ void encodeBrick(const LevelSource& src, glm::ivec3 dims, const PyramidGeometry&
 template <typename T>
 void downsampleSlice(const LevelSource& src, glm::ivec3 dims, int k, glm::ivec3 next, T* out,
                      int rowBegin, int rowEnd) {
-    const T* a = src.slice<T>(std::min(2 * k, dims.z - 1));
-    const T* b = src.slice<T>(std::min(2 * k + 1, dims.z - 1));
+    const std::byte* a = src.slice(std::min(2 * k, dims.z - 1));
+    const std::byte* b = src.slice(std::min(2 * k + 1, dims.z - 1));
     const auto dx = static_cast<std::size_t>(dims.x);
     for (int y = rowBegin; y < rowEnd; ++y) {
         const std::size_t y0 = static_cast<std::size_t>(std::min(2 * y, dims.y - 1)) * dx;
@@ -128,8 +139,10 @@ void downsampleSlice(const LevelSource& src, glm::ivec3 dims, int k, glm::ivec3 
         for (int x = 0; x < next.x; ++x) {
             const auto x0 = static_cast<std::size_t>(std::min(2 * x, dims.x - 1));
             const auto x1 = static_cast<std::size_t>(std::min(2 * x + 1, dims.x - 1));
-            const std::int64_t sum = std::int64_t{a[y0 + x0]} + a[y0 + x1] + a[y1 + x0] +
-                                     a[y1 + x1] + b[y0 + x0] + b[y0 + x1] + b[y1 + x0] + b[y1 + x1];
+            std::int64_t sum = 0;
+            for (const std::byte* slice : {a, b})
+                sum += std::int64_t{voxelAt<T>(slice, y0 + x0)} + voxelAt<T>(slice, y0 + x1) +
+                       voxelAt<T>(slice, y1 + x0) + voxelAt<T>(slice, y1 + x1);
             row[x] = static_cast<T>((sum + 4) >> 3);  // round half up (floor for negatives)
         }
     }
