@@ -10,5 +10,10 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${OBSCURA_BUILD_DIR:-$root/build}"
 port="${OBSCURA_PORT:-8080}"
 host="${OBSCURA_HOST:-127.0.0.1}"
+# glibc's malloc asks for transparent huge pages for its large mappings,
+# llvmpipe's textures among them: 4 KiB page faults are dear on virtual
+# machines (docs/large-volumes.md, "The open, faster"). A GLIBC_TUNABLES of
+# the caller's own wins.
+export GLIBC_TUNABLES="${GLIBC_TUNABLES:-glibc.malloc.hugetlb=1}"
 echo "Open http://localhost:$port/ in a browser"
 exec "$build/bin/obscura-server" --host "$host" --port "$port" --web-root "$root/client/web"
