@@ -31,8 +31,7 @@ struct FileCloser {
 using File = std::unique_ptr<std::FILE, FileCloser>;
 
 // Slices of one level: the mapped source for level 0, a temporary file for
-// the others.
-// Slices are bytes: a NRRD header of odd length leaves level 0's 16-bit
+// the others. As bytes: a NRRD header of odd length leaves level 0's 16-bit
 // voxels at odd addresses in the mapping, so voxels are loaded by memcpy
 // (one unaligned load on x86), never through a T*.
 struct LevelSource {

@@ -6,11 +6,9 @@
 #include <zstd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cstring>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <new>
 #include <utility>
 #include <vector>
@@ -147,30 +145,24 @@ Result<PyramidFile> PyramidFile::open(const std::filesystem::path& path, bool ve
 
 // On several threads: a 1.5 GiB volume's file took 150 ms on one.
 Status PyramidFile::verifyEveryBrick() const {
-    std::mutex failureMutex;
-    Status failure;
-    std::atomic<bool> failed{false};
+    FirstFailure failure;
     parallelRanges(mRecords.size(), MAX_VERIFY_THREADS, [&](std::size_t begin, std::size_t end) {
-        const auto fail = [&](Status s) {
-            std::lock_guard lock(failureMutex);
-            if (!failed.exchange(true)) failure = std::move(s);
-        };
         try {
             std::vector<std::byte> frame;
-            for (std::size_t i = begin; i < end && !failed.load(); ++i) {
+            for (std::size_t i = begin; i < end && !failure.failed(); ++i) {
                 const BrickRecord& r = mRecords[i];
                 if (r.flags & BRICK_CONSTANT) continue;
                 frame.resize(r.bytes);  // bounded by checkRecord
-                if (Status s = readAt(r.offset, frame); !s) return fail(std::move(s));
+                if (Status s = readAt(r.offset, frame); !s) return failure.set(std::move(s));
                 if (pyramidChecksum(frame) != r.checksum)
-                    return fail(makeError("PyramidFile::open(): brick " + std::to_string(i) +
-                                          " checksum mismatch"));
+                    return failure.set(makeError("PyramidFile::open(): brick " + std::to_string(i) +
+                                                 " checksum mismatch"));
             }
         } catch (const std::bad_alloc&) {
-            fail(makeError("PyramidFile::open(): out of memory"));
+            failure.set(makeError("PyramidFile::open(): out of memory"));
         }
     });
-    return failure;
+    return failure.take();
 }
 
 Status PyramidFile::readBrick(std::uint64_t index, std::span<std::byte> out) const {

@@ -1,12 +1,9 @@
 #include "obscura/render/BrickedVolume.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
-#include <mutex>
 #include <new>
-#include <optional>
 #include <vector>
 
 #include "obscura/util/ParallelRanges.h"
@@ -105,33 +102,25 @@ Result<Volume> BrickedVolume::assembleLevel(int level) const {
     const std::size_t count = static_cast<std::size_t>(l.bricks.x) *
                               static_cast<std::size_t>(l.bricks.y) *
                               static_cast<std::size_t>(l.bricks.z);
-    std::mutex failureMutex;
-    std::optional<Error> failure;
-    std::atomic<bool> failed{false};
+    FirstFailure failure;
     parallelRanges(count, MAX_ASSEMBLY_THREADS, [&](std::size_t begin, std::size_t end) {
         try {
             std::vector<std::byte> brick(g.brickBytes());
-            for (std::size_t i = begin; i < end && !failed.load(); ++i) {
+            for (std::size_t i = begin; i < end && !failure.failed(); ++i) {
                 const glm::ivec3 id(static_cast<int>(i % static_cast<std::size_t>(l.bricks.x)),
                                     static_cast<int>(i / static_cast<std::size_t>(l.bricks.x) %
                                                      static_cast<std::size_t>(l.bricks.y)),
                                     static_cast<int>(i / (static_cast<std::size_t>(l.bricks.x) *
                                                           static_cast<std::size_t>(l.bricks.y))));
-                if (Status s = mFile->readBrick(g.brickIndex(level, id), brick); !s) {
-                    std::lock_guard lock(failureMutex);
-                    if (!failure) failure = s.error();
-                    failed = true;
-                    return;
-                }
+                if (Status s = mFile->readBrick(g.brickIndex(level, id), brick); !s)
+                    return failure.set(std::move(s));
                 copyInterior(g, l, id, brick, volume.voxels);
             }
         } catch (const std::bad_alloc&) {
-            std::lock_guard lock(failureMutex);
-            if (!failure) failure = makeError("BrickedVolume::assembleLevel(): out of memory");
-            failed = true;
+            failure.set(makeError("BrickedVolume::assembleLevel(): out of memory"));
         }
     });
-    if (failure) return *failure;
+    if (Status s = failure.take(); !s) return s.error();
     volume.invalidateCache();
     return volume;
 }

@@ -5,12 +5,34 @@
 // its own would sit idle. `body` must not throw: a worker's exception would
 // end the process; catch inside it.
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <mutex>
 #include <system_error>
 #include <thread>
+#include <utility>
 #include <vector>
 
+#include "obscura/util/Result.h"
+
 namespace obscura {
+
+// The first failure of the ranges' bodies: the others see failed() and stop.
+class FirstFailure {
+  public:
+    void set(Status failure) {
+        std::lock_guard lock(mMutex);
+        if (!mFailed.exchange(true)) mFirst = std::move(failure);
+    }
+    bool failed() const { return mFailed.load(); }
+    // After parallelRanges has returned: the first failure, or success.
+    Status take() { return std::move(mFirst); }
+
+  private:
+    std::mutex mMutex;
+    std::atomic<bool> mFailed{false};
+    Status mFirst;
+};
 
 template <typename Body>
 void parallelRanges(std::size_t count, std::size_t maxThreads, const Body& body) {
