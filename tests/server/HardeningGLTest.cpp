@@ -298,7 +298,11 @@ TEST(HardeningGLTest, InvalidInputCountsAgainstTheRateLimitAndRepliesStaySmall) 
         if (text->find("rate_limited") != std::string::npos) ++rateLimited;
     }
     EXPECT_LE(errors, 60);
-    EXPECT_EQ(rateLimited, 1);
+    // One reply per run of refusals: a loaded machine that reads the flood
+    // slower than the bucket refills (one input per 50 ms) accepts one in
+    // between and so starts a second run (CI saw 2 once).
+    EXPECT_GE(rateLimited, 1);
+    EXPECT_LE(rateLimited, 4);
     EXPECT_TRUE(ws->closedWithin(3s));
     EXPECT_EQ(server.stop(), 0);
 }
