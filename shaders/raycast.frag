@@ -17,7 +17,7 @@ layout(binding = BINDING_TRANSFER_FUNCTION) uniform sampler1D uTransferFunction;
 layout(binding = BINDING_OCCUPANCY) uniform usampler3D uOccupancy;
 
 uniform float uStep;           // world mm between samples
-uniform int uJitter;
+uniform int uJitter;  // 0 none, 1 per-pixel hash, 2 interleaved 2x2 (rayStartOffset)
 uniform uint uFrameIndex;
 uniform float uPassOffset;     // pass k of n: k/n, added to the jitter (stratified passes)
 uniform int uSkipEmpty;
@@ -73,6 +73,21 @@ void rayCountWrite() {
 #define RAYCAST_COUNT_WRITE()
 #endif
 
+// Where in its first step the ray takes its first sample, in [0,1) steps.
+// 1: a per-pixel hash, so the fixed lattice does not freeze into wood grain
+// (final frames average stratified passes of it). 2, interactive frames:
+// interleaved sampling (Keller and Heidrich, EGWR 2001). The four pixels of
+// each 2x2 block start a quarter step apart (a Bayer order), the block's
+// pattern shifted by one hash per frame; the server's 3x3 tent gives each
+// phase a quarter of the weight, so the frame is the mean of four strata,
+// not one white-noise sample: a quarter of the noise, far fewer bytes.
+float rayStartOffset(uvec2 pixel) {
+    if (uJitter == 0) return 0.5;
+    if (uJitter == 1) return jitter01(pixel, uFrameIndex);
+    const uint phase = ((pixel.x & 1u) << 1u) | ((pixel.x ^ pixel.y) & 1u);
+    return float(phase) * 0.25 + jitter01(uvec2(0u), uFrameIndex);
+}
+
 // World t where the ray leaves the cube of bricks around p with Chebyshev
 // radius radius-1 (radius 1: p's own brick). An occupancy value d > 0 says
 // every brick within radius d-1 is empty.
@@ -101,9 +116,7 @@ void main() {
     meshLoad();
 #endif
     if (ray.tFar > ray.tNear) {
-        float offset =
-            fract((uJitter != 0 ? jitter01(uvec2(gl_FragCoord.xy), uFrameIndex) : 0.5) +
-                  uPassOffset);
+        float offset = fract(rayStartOffset(uvec2(gl_FragCoord.xy)) + uPassOffset);
         float t0 = ray.tNear + offset * uStep;
         int count = raySampleCount(t0, ray.tFar, uStep);
         vec3 viewDir = -ray.worldDir;

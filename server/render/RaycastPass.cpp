@@ -58,9 +58,17 @@ void setRayUniforms(const GlProgram& program, const RenderContext& context,
     program.set("uClipPlane", scene.settings.clipPlane);
     program.set("uStep", context.stepWorld());
     program.set("uMaxSamples", static_cast<int>(maxRaySamples(context)));
-    program.set("uJitter", scene.settings.jitter ? 1 : 0);
+    // 0: every ray at mid-step; 1: a per-pixel hash; 2: interleaved 2x2
+    // (raycast.frag, RenderSettings::interleavedJitter).
+    const int jitter = !scene.settings.jitter ? 0 : scene.settings.interleavedJitter ? 2 : 1;
+    program.set("uJitter", jitter);
     glProgramUniform1ui(program.id(), program.uniform("uFrameIndex"), scene.settings.frameIndex);
     program.set("uBackground", scene.settings.background);
+}
+
+void noteInterleavedJitter(RenderContext& context) {
+    const RenderSettings& settings = context.scene().settings;
+    if (settings.jitter && settings.interleavedJitter) context.setStat("interleavedJitter", 1.0);
 }
 
 void setPhongUniforms(const GlProgram& p, const Scene& scene, const PhongParameters& phong) {
@@ -144,6 +152,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     if (scene.settings.emptySpaceSkipping) occupancy = context.occupancyGrid();
 
     setRayUniforms(p, context, target);
+    noteInterleavedJitter(context);
     p.set("uValueScale", (*scalar)->valueScale());
     p.set("uValueBias", (*scalar)->valueBias());
     p.set("uTfSize", static_cast<float>(TF_TABLE_SIZE));

@@ -43,6 +43,11 @@ std::int64_t maxRaySamples(const RenderContext& context);
 void setRayUniforms(const GlProgram& program, const RenderContext& context,
                     const FrameTarget& target);
 
+// For the passes that draw raycast.frag: a frame drawn with interleaved
+// jitter says so in its stats (interleavedJitter = 1), so that whoever
+// receives it resolves the 2x2 pattern (obscura/render/InterleavedResolve.h).
+void noteInterleavedJitter(RenderContext& context);
+
 // The Blinn-Phong uniforms of common_shading.glsl (light, material, fade).
 void setPhongUniforms(const GlProgram& program, const Scene& scene, const PhongParameters& phong);
 

@@ -5,6 +5,7 @@ target_sources(obscura_render PRIVATE
     render/FrameTarget.cpp
     render/PassAccumulation.cpp
     render/GradientVolume.cpp
+    render/InterleavedResolve.cpp
     render/Light.cpp
     render/MethodParameters.cpp
     render/RaycastPass.cpp
@@ -136,3 +137,11 @@ obscura_embed_files(TARGET obscura_render NAME embeddedPresets
     BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/render/presets
     FILES ct-skin-bone.json ct-bone.json ct-soft-tissue.json ct-lung.json mri-brain.json generic.json
         grey-ramp.json cornell.json)
+
+# The interleaved resolve filters every interactive frame's bytes on the
+# encoder's thread; GCC vectorises its loops at -O2 only when asked (0.5 ms
+# instead of 3 ms for 1070x859 on this machine's cores).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set_source_files_properties(render/InterleavedResolve.cpp
+        PROPERTIES COMPILE_OPTIONS "-ftree-vectorize;-fvect-cost-model=dynamic")
+endif()

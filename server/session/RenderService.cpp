@@ -12,6 +12,7 @@
 #include "obscura/encode/VideoStream.h"
 #include "obscura/protocol/Crc32.h"
 #include "obscura/protocol/FrameHeader.h"
+#include "obscura/render/InterleavedResolve.h"
 #include "obscura/render/Renderer.h"
 #include "obscura/session/LinkAdaptation.h"
 #include "obscura/session/LinkEstimator.h"
@@ -147,7 +148,8 @@ struct RenderService::Job {
     double videoBitrateFactor = 1.0;
     std::optional<protocol::Progress> progress;
     bool interactive = false;
-    Clock::time_point stateAt{};  // interactive: latency runs from here
+    bool resolveInterleaved = false;  // the frame's 2x2 jitter pattern, before any encoding
+    Clock::time_point stateAt{};      // interactive: latency runs from here
 };
 
 class RenderService::RendererHolder {
@@ -1055,6 +1057,11 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         scene.settings.frameIndex = client->sliced->frameIndex;  // every band alike
     else
         scene.settings.frameIndex = request.interactive() ? request.stateNumber : 0;
+    // Interactive frames interleave four ray starts over each 2x2 block and
+    // are resolved before encoding: a quarter of the noise of one start per
+    // pixel, at the cost of a 3x3 tent's blur while the user moves (the idle
+    // still is sharp), and a half to a third of the bytes (docs/streaming.md).
+    scene.settings.interleavedJitter = request.interactive();
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);
@@ -1157,6 +1164,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         job->jpegQuality = std::min(job->jpegQuality, request.link.jpegQualityCap);
     job->videoBitrateFactor = request.link.videoBitrateFactor;
     job->interactive = request.interactive();
+    job->resolveInterleaved = frame->stats.contains("interleavedJitter");
     job->stateAt = request.stateAt;
     job->frame = std::move(*frame);
     // A PNG costs 10 to 100 times a JPEG's encode: lossless interactive
@@ -1239,6 +1247,10 @@ void RenderService::encodeJob(Job& job, FrameEncoder& encoder) {
     std::uint32_t encodeUs = 0;
     try {
         const auto start = Clock::now();
+        // On the encoder's thread, not the renderer's: the next frame draws
+        // meanwhile. Its time counts as the encode's.
+        if (job.resolveInterleaved)
+            resolveInterleavedJitter(job.frame.rgba, job.frame.width, job.frame.height);
         const auto& f = job.frame;
         auto payload =
             job.header.encoding == protocol::Encoding::H264

@@ -2,6 +2,7 @@
 // client library (PROTOCOL.md sections 3-5).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -371,6 +372,48 @@ TEST_F(ServerGLTest, AnInteractiveFrameIsTheSamePixelsWhateverFramesCameBefore) 
     EXPECT_FALSE(oneByOne->header.flags & p::FRAME_FINAL) << "an interactive frame";
     EXPECT_TRUE(nonBlank(atOnce->payload));
     EXPECT_TRUE(atOnce->payload == oneByOne->payload);
+}
+
+// Interactive frames interleave four ray starts over each 2x2 block and are
+// resolved before they are encoded (RenderSettings::interleavedJitter): the
+// frame a user sees while moving is near the still of the same camera, not
+// a white-noise sample of it. demo:chest-ct, phong, 160^2: one start per
+// pixel (a per-pixel hash) measured RMSE 0.072 against the still, the
+// resolved interleaved frame 0.042 (the rest is its step, twice the still's).
+TEST_F(ServerGLTest, AnInteractiveFrameIsNearTheStillOfItsCamera) {
+    auto c = connectClient(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    p::SetQuality raw;
+    raw.encoding = p::Encoding::Raw;
+    raw.interactiveScale = 1.0;
+    c->send(raw);
+    c->send(p::SetViewport{0, 160, 160});
+    c->send(p::OpenDataset{0, "demo:chest-ct"});
+    ASSERT_TRUE(c->waitMessage("dataset_opened", TIMEOUT).has_value());
+    const std::uint32_t seq = c->send(orbitCamera(30.0));
+    std::optional<ReceivedFrame> interactive, still;
+    const auto deadline = std::chrono::steady_clock::now() + TIMEOUT;
+    while (!still && std::chrono::steady_clock::now() < deadline) {
+        auto f = frameFor(*c, seq);
+        ASSERT_TRUE(f);
+        if (f->header.flags & p::FRAME_FINAL)
+            still = std::move(f);
+        else if (!interactive && (f->header.flags & p::FRAME_INTERACTIVE))
+            interactive = std::move(f);
+    }
+    ASSERT_TRUE(interactive && still);
+    ASSERT_EQ(interactive->payload.size(), still->payload.size());
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i + 3 < still->payload.size(); i += 4)
+        for (std::size_t k = 0; k < 3; ++k, ++count) {
+            const double d = (interactive->payload[i + k] - still->payload[i + k]) / 255.0;
+            sum += d * d;
+        }
+    const double rmse = std::sqrt(sum / static_cast<double>(count));
+    RecordProperty("rmse", std::to_string(rmse));
+    EXPECT_TRUE(nonBlank(still->payload));
+    EXPECT_LT(rmse, 0.055) << "the interactive frame against the still";
 }
 
 TEST_F(ServerGLTest, StillInRawEncodingCarriesChecksum) {

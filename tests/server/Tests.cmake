@@ -17,6 +17,7 @@ foreach(test HandshakeWelcomesWithCapabilities FrameReflectsCameraSeqAndDecodes
         ClientVanishingMidFrameDoesNotHurtOthers SlowReaderGetsAtMostWindowFrames
         ScreenshotPngChecksumMatchesPixels ScreenshotsOfOneStateAreBitIdentical
         AnInteractiveFrameIsTheSamePixelsWhateverFramesCameBefore
+        AnInteractiveFrameIsNearTheStillOfItsCamera
         StillInRawEncodingCarriesChecksum
         HealthMetricsAndStaticFiles)
     add_test(NAME ServerGLTest.${test}

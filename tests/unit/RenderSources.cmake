@@ -25,4 +25,5 @@ target_sources(obscura_unit_tests PRIVATE
     unit/ViewPlaneTest.cpp
     support/GoldenImage.cpp
     unit/SampleCountTest.cpp
+    unit/InterleavedResolveTest.cpp
 )

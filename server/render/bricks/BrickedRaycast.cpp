@@ -127,6 +127,7 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     if (level != 0) table = tfTable(context, stepMm / level0Mm, tfKey);
 
     setRayUniforms(p, context, target);
+    noteInterleavedJitter(context);
     p.set("uStep", static_cast<float>(stepMm));
     p.set("uMaxSamples",
           static_cast<int>(raySampleBound(glm::length(glm::dvec3(scene.boxSize())), stepMm)));

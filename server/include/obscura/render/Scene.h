@@ -35,6 +35,13 @@ struct RenderSettings {
     // A bricked volume (Scene::bricked) is drawn no finer than this pyramid
     // level (0: as fine as the image can show and the brick pool holds).
     int minBrickLevel = 0;
+    // Interactive frames: the ray caster's jitter interleaves four ray starts
+    // a quarter step apart over each 2x2 pixel block (Keller and Heidrich,
+    // "Interleaved sampling", EGWR 2001) instead of a per-pixel hash. The
+    // frame then reports the stat interleavedJitter, and the image is only
+    // right once resolveInterleavedJitter() (obscura/render/
+    // InterleavedResolve.h) has averaged the four phases.
+    bool interleavedJitter = false;
 
     Status validate() const;
 };
