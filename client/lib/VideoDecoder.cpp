@@ -82,9 +82,11 @@ protocol::Expected<RgbaImage, std::string> VideoDecoder::decode(
         return std::string("the picture is smaller than the frame header says");
     }
     if (!d.sws || d.swsWidth != width || d.swsHeight != height || d.swsFormat != f->format) {
-        d.sws.reset(sws_getContext(width, height, static_cast<AVPixelFormat>(f->format), width,
-                                   height, AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr, nullptr,
-                                   nullptr));
+        // Exact rounding and chroma interpolated for every pixel: the fast
+        // defaults cost 0.004 SSIM of the server's frames (docs/streaming.md).
+        d.sws.reset(sws_getContext(
+            width, height, static_cast<AVPixelFormat>(f->format), width, height, AV_PIX_FMT_RGBA,
+            SWS_BILINEAR | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, nullptr, nullptr, nullptr));
         d.swsWidth = width;
         d.swsHeight = height;
         d.swsFormat = f->format;

@@ -185,9 +185,12 @@ Result<std::unique_ptr<VideoEncoder>> VideoEncoder::open(int width, int height,
     impl->frame->height = paddedH;
     if (const int rc = av_frame_get_buffer(impl->frame.get(), 0); rc < 0)
         return makeError("VideoEncoder::open(): " + averror(rc));
-    // The real size converts; padding is filled by padPlane.
-    impl->sws.reset(sws_getContext(width, height, AV_PIX_FMT_RGBA, width, height,
-                                   AV_PIX_FMT_YUV420P, SWS_BILINEAR, nullptr, nullptr, nullptr));
+    // The real size converts; padding is filled by padPlane. Exact rounding and
+    // chroma filtered from every input pixel: swscale's fast defaults alone
+    // cost 0.004 SSIM, which lossless coding cannot win back (docs/streaming.md).
+    impl->sws.reset(sws_getContext(
+        width, height, AV_PIX_FMT_RGBA, width, height, AV_PIX_FMT_YUV420P,
+        SWS_BILINEAR | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INP, nullptr, nullptr, nullptr));
     if (!impl->sws) return makeError("VideoEncoder::open(): no RGBA to YUV converter");
     impl->maxRate = impl->codec->rc_max_rate;
     impl->fps = std::max(1, settings.fps);
