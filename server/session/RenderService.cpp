@@ -171,8 +171,10 @@ RenderService::RenderService(RenderServiceOptions options, ServerMetrics& metric
         static_cast<int>(std::max(2u, std::thread::hardware_concurrency()) - 1);
     background.jobs.onCountsChanged = [&metrics = mMetrics](std::size_t queued,
                                                             std::size_t running) {
-        metrics.backgroundJobsQueued = queued;
+        // Running first: /metrics reads queued, then running, so a job that
+        // moves from the queue to a worker is never counted in neither.
         metrics.backgroundJobsRunning = running;
+        metrics.backgroundJobsQueued = queued;
     };
     mServices = BackgroundServices::create(background);
 }

@@ -406,20 +406,28 @@ bool frameFor(Client& c, std::uint32_t seq) {
 }
 
 // The value of a /metrics gauge, -1 when it is missing.
-long long gauge(const test::ServerProcess& server, const std::string& name) {
+long long gauge(const std::string& metrics, const std::string& name) {
+    const auto at = metrics.find("\n" + name + " ");
+    if (at == std::string::npos) return -1;
+    return std::stoll(metrics.substr(at + name.size() + 2));
+}
+
+// Background jobs running or queued, from one /metrics reply: two replies
+// could see a job that moved from the queue to a worker in between in
+// neither (CI saw 0 once).
+long long jobsRunningOrQueued(const test::ServerProcess& server) {
     const auto reply = test::httpGet(server.port(), "/metrics");
-    const auto at = reply.body.find("\n" + name + " ");
-    if (reply.status != 200 || at == std::string::npos) return -1;
-    return std::stoll(reply.body.substr(at + name.size() + 2));
+    if (reply.status != 200) return -1;
+    const long long running = gauge(reply.body, "obscura_background_jobs_running");
+    const long long queued = gauge(reply.body, "obscura_background_jobs_queued");
+    return running < 0 || queued < 0 ? -1 : running + queued;
 }
 
 // Until no background job runs or waits (true), or 20 s.
 bool noJobsWithin20s(const test::ServerProcess& server) {
     const auto deadline = std::chrono::steady_clock::now() + 20s;
     while (std::chrono::steady_clock::now() < deadline) {
-        if (gauge(server, "obscura_background_jobs_running") == 0 &&
-            gauge(server, "obscura_background_jobs_queued") == 0)
-            return true;
+        if (jobsRunningOrQueued(server) == 0) return true;
         std::this_thread::sleep_for(100ms);
     }
     return false;
@@ -498,9 +506,7 @@ TEST(LhistSessionGLTest, ASessionThatLeavesMidPreprocessingLeavesNoJobRunning) {
         const auto first = firstProgress(*c);
         ASSERT_TRUE(first.has_value());
         task = first->taskId;
-        EXPECT_EQ(gauge(server, "obscura_background_jobs_running") +
-                      gauge(server, "obscura_background_jobs_queued"),
-                  1);
+        EXPECT_EQ(jobsRunningOrQueued(server), 1);
     }  // gone without bye
     EXPECT_TRUE(noJobsWithin20s(server)) << "the job outlived its only session";
     EXPECT_EQ(cache.files(), 0);
