@@ -81,4 +81,12 @@ Result<GlTexture> allocateTexture3D(GLenum internalFormat, glm::ivec3 dims, int 
     return texture;
 }
 
+void setTrilinearClampToEdge(const GlTexture& texture) {
+    const GLuint id = texture.id();
+    glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    for (const GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+        glTextureParameteri(id, wrap, GL_CLAMP_TO_EDGE);
+}
+
 }  // namespace obscura

@@ -20,11 +20,7 @@ Result<std::shared_ptr<GradientVolume>> GradientVolume::build(const VolumeTextur
     auto result = std::make_shared<GradientVolume>();
     result->mTexture = std::move(*texture);
     const GLuint id = result->mTexture.id();
-    glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    setTrilinearClampToEdge(result->mTexture);
     result->mBytes = static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y) *
                      static_cast<std::size_t>(d.z) * (wide ? 8 : 4);
 

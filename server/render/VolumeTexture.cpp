@@ -57,11 +57,7 @@ Result<std::shared_ptr<VolumeTexture>> VolumeTexture::create(const Volume& volum
         result->mBias = 0.0f;
         result->mBytes = volume.voxelCount() * 2;
     }
-    glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    setTrilinearClampToEdge(result->mTexture);
     return result;
 }
 

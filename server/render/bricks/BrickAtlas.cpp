@@ -65,12 +65,7 @@ Result<GlTexture> BrickAtlas::allocate(int layers) const {
     auto texture = allocateTexture3D(mType == ScalarType::UInt8 ? GL_R8 : GL_R16, texels, 1,
                                      "BrickAtlas::create()");
     if (!texture) return texture.error();
-    const GLuint id = texture->id();
-    glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(id, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    setTrilinearClampToEdge(*texture);
     return texture;
 }
 

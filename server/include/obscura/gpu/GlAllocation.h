@@ -19,6 +19,9 @@ Result<GlTexture> allocateTexture2D(GLenum internalFormat, int width, int height
 // A GL_TEXTURE_3D of `levels` levels.
 Result<GlTexture> allocateTexture3D(GLenum internalFormat, glm::ivec3 dims, int levels,
                                     const std::string& who);
+// How the ray casters sample a volume texture (scalars, gradients, brick
+// atlas): trilinear, clamped to the edge texels on every axis.
+void setTrilinearClampToEdge(const GlTexture& texture);
 
 // Empties the GL error queue (errors of earlier calls are not ours), then
 // after an allocation: an error naming `what` when the queue is not empty,
