@@ -80,7 +80,7 @@ void rayCountWrite() {
 // each 2x2 block start a quarter step apart (a Bayer order), the block's
 // pattern shifted by one hash per frame; the server's 3x3 tent gives each
 // phase a quarter of the weight, so the frame is the mean of four strata,
-// not one white-noise sample: a quarter of the noise, far fewer bytes.
+// not one white-noise sample, and far fewer bytes to encode.
 float rayStartOffset(uvec2 pixel) {
     if (uJitter == 0) return 0.5;
     if (uJitter == 1) return jitter01(pixel, uFrameIndex);

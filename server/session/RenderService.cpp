@@ -148,8 +148,7 @@ struct RenderService::Job {
     double videoBitrateFactor = 1.0;
     std::optional<protocol::Progress> progress;
     bool interactive = false;
-    bool resolveInterleaved = false;  // the frame's 2x2 jitter pattern, before any encoding
-    Clock::time_point stateAt{};      // interactive: latency runs from here
+    Clock::time_point stateAt{};  // interactive: latency runs from here
 };
 
 class RenderService::RendererHolder {
@@ -172,7 +171,7 @@ RenderService::RenderService(RenderServiceOptions options, ServerMetrics& metric
     background.jobs.onCountsChanged = [&metrics = mMetrics](std::size_t queued,
                                                             std::size_t running) {
         // Running first: /metrics reads queued, then running, so a job that
-        // moves from the queue to a worker is never counted in neither.
+        // moves from the queue to a worker is always counted in one of them.
         metrics.backgroundJobsRunning = running;
         metrics.backgroundJobsQueued = queued;
     };
@@ -1060,9 +1059,10 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     else
         scene.settings.frameIndex = request.interactive() ? request.stateNumber : 0;
     // Interactive frames interleave four ray starts over each 2x2 block and
-    // are resolved before encoding: a quarter of the noise of one start per
-    // pixel, at the cost of a 3x3 tent's blur while the user moves (the idle
-    // still is sharp), and a half to a third of the bytes (docs/streaming.md).
+    // are resolved before encoding: each pixel the mean of four strata, not
+    // one white-noise sample, at the cost of a 3x3 tent's blur while the user
+    // moves (the idle still is sharp), and a half to a third of the bytes
+    // (docs/streaming.md).
     scene.settings.interleavedJitter = request.interactive();
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
@@ -1166,7 +1166,6 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         job->jpegQuality = std::min(job->jpegQuality, request.link.jpegQualityCap);
     job->videoBitrateFactor = request.link.videoBitrateFactor;
     job->interactive = request.interactive();
-    job->resolveInterleaved = frame->stats.contains("interleavedJitter");
     job->stateAt = request.stateAt;
     job->frame = std::move(*frame);
     // A PNG costs 10 to 100 times a JPEG's encode: lossless interactive
@@ -1249,9 +1248,10 @@ void RenderService::encodeJob(Job& job, FrameEncoder& encoder) {
     std::uint32_t encodeUs = 0;
     try {
         const auto start = Clock::now();
-        // On the encoder's thread, not the renderer's: the next frame draws
+        // A frame drawn with interleaved jitter says so in its stats. Resolved
+        // on the encoder's thread, not the renderer's: the next frame draws
         // meanwhile. Its time counts as the encode's.
-        if (job.resolveInterleaved)
+        if (job.frame.stats.contains("interleavedJitter"))
             resolveInterleavedJitter(job.frame.rgba, job.frame.width, job.frame.height);
         const auto& f = job.frame;
         auto payload =
