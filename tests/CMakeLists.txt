@@ -27,11 +27,12 @@ target_link_libraries(obscura_access_tests PRIVATE obscura_server obscura_warnin
 target_include_directories(obscura_access_tests PRIVATE ${CMAKE_SOURCE_DIR}/server/app)
 gtest_discover_tests(obscura_access_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
-# The render scheduler's rules on simulated time, the slice planner and the
-# encoder pool's lanes: CPU only.
+# The render scheduler's rules on simulated time, the slice planner, the
+# encoder pool's lanes and the refined still's mean: CPU only.
 add_executable(obscura_scheduler_tests unit/FrameSchedulerTest.cpp unit/SlicePlannerTest.cpp
     unit/LinkAdaptationTest.cpp
-    unit/EncoderPoolTest.cpp)
+    unit/EncoderPoolTest.cpp
+    unit/StillAccumulationTest.cpp)
 target_link_libraries(obscura_scheduler_tests PRIVATE obscura_server obscura_warnings
     GTest::gtest_main)
 gtest_discover_tests(obscura_scheduler_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)

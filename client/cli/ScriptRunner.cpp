@@ -327,6 +327,8 @@ bool ScriptRunner::quality(const Words& w) {
             q.interactiveScale = number;
         } else if (key == "still_quality") {
             q.stillQuality = number;
+        } else if (key == "still_passes") {
+            q.stillPasses = static_cast<std::uint32_t>(number);
         } else if (key == "jpeg_quality") {
             q.jpegQuality = static_cast<std::uint32_t>(number);
         } else {

@@ -268,6 +268,12 @@ void ControlPanel::drawQuality(const SessionView& view, const Send& send) {
         mQuality.stillQuality = still;
         changed = true;
     }
+    int passes = static_cast<int>(mQuality.stillPasses);
+    if (ImGui::SliderInt("still passes", &passes, 1,
+                         static_cast<int>(protocol::MAX_STILL_PASSES))) {
+        mQuality.stillPasses = static_cast<std::uint32_t>(passes);
+        changed = true;
+    }
     if (changed) send(mQuality);
 }
 

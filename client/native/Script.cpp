@@ -27,9 +27,9 @@ constexpr VerbSpec VERBS[] = {
     {"method", 1, MANY, "method NAME [PARAM=VALUE ...]"},
     {"tf", 1, 1, "tf PRESET"},
     {"light", 3, 4, "light DX DY DZ [INTENSITY]"},
-    {"quality", 1, 4,
+    {"quality", 1, 5,
      "quality KEY=VALUE ... (encoding, jpeg_quality, interactive_scale, "
-     "still_quality)"},
+     "still_quality, still_passes)"},
     {"wait_final", 0, 1, "wait_final [TIMEOUT_SECONDS]"},
     {"wait_frame", 0, 1, "wait_frame [TIMEOUT_SECONDS]"},
     {"save", 1, 1, "save FILE.png"},

@@ -309,6 +309,8 @@ class ScriptRunner {
                 mQuality.interactiveScale = number(value);
             } else if (key == "still_quality") {
                 mQuality.stillQuality = number(value);
+            } else if (key == "still_passes") {
+                mQuality.stillPasses = static_cast<std::uint32_t>(number(value));
             } else {
                 return fail("unknown quality key '" + key + "'");
             }

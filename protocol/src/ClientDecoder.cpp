@@ -178,6 +178,7 @@ void decodeBody(ObjectReader& r, SetQuality& m) {
     m.stillQuality = r.number("still_quality", 0.25, 8.0, m.stillQuality);
     m.encoding = r.enumeration("encoding", m.encoding);
     m.jpegQuality = r.u32("jpeg_quality", 1, 100, m.jpegQuality);
+    m.stillPasses = r.u32("still_passes", 1, MAX_STILL_PASSES, m.stillPasses);
 }
 
 void decodeBody(ObjectReader&, RequestStill&) {}

@@ -98,6 +98,7 @@ void encodeBody(const SetQuality& m, json& j) {
     j["still_quality"] = m.stillQuality;
     j["encoding"] = enumName(m.encoding);
     j["jpeg_quality"] = m.jpegQuality;
+    j["still_passes"] = m.stillPasses;
 }
 
 void encodeBody(const RequestStill&, json&) {}

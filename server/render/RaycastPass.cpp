@@ -71,6 +71,8 @@ void noteInterleavedJitter(RenderContext& context) {
     if (settings.jitter && settings.interleavedJitter) context.setStat("interleavedJitter", 1.0);
 }
 
+void noteStillRefinable(RenderContext& context) { context.setStat("stillRefinable", 1.0); }
+
 void setPhongUniforms(const GlProgram& p, const Scene& scene, const PhongParameters& phong) {
     const glm::dvec3 spacing = scene.volume->spacing;
     const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
@@ -153,6 +155,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
 
     setRayUniforms(p, context, target);
     noteInterleavedJitter(context);
+    noteStillRefinable(context);
     p.set("uValueScale", (*scalar)->valueScale());
     p.set("uValueBias", (*scalar)->valueBias());
     p.set("uTfSize", static_cast<float>(TF_TABLE_SIZE));
@@ -188,7 +191,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     const Status drawn =
         drawPasses(context, target, passes, [&](int k, const std::function<void()>& output) {
             p.use();  // structure builds above may have bound their own programs
-            p.set("uPassOffset", static_cast<float>(k) / static_cast<float>(passes));
+            p.set("uPassOffset", scene.settings.passStart(k, passes));
             output();
             context.drawFullscreenTriangle();
         });

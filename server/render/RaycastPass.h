@@ -48,6 +48,12 @@ void setRayUniforms(const GlProgram& program, const RenderContext& context,
 // receives it resolves the 2x2 pattern (obscura/render/InterleavedResolve.h).
 void noteInterleavedJitter(RenderContext& context);
 
+// For the passes whose jittered starts follow RenderSettings::passStart():
+// the frame says so in its stats (stillRefinable = 1), so that the server
+// may refine a still over several frames (docs/methods/baselines.md,
+// "Refined stills").
+void noteStillRefinable(RenderContext& context);
+
 // The Blinn-Phong uniforms of common_shading.glsl (light, material, fade).
 void setPhongUniforms(const GlProgram& program, const Scene& scene, const PhongParameters& phong);
 

@@ -9,6 +9,8 @@ Status RenderSettings::validate() const {
         return makeError("RenderSettings: step must be in [0.05, 16] voxels");
     if (!(terminationOpacity > 0.5f && terminationOpacity <= 1.0f))
         return makeError("RenderSettings: termination opacity must be in (0.5, 1]");
+    if (!(passOffset >= 0.0f && passOffset < 1.0f))
+        return makeError("RenderSettings: pass offset must be in [0, 1)");
     if (minBrickLevel < 0 || minBrickLevel > 23)
         return makeError("RenderSettings: minimum brick level must be in [0, 23]");
     for (int i = 0; i < 3; ++i) {

@@ -50,7 +50,13 @@ bool FrameScheduler::requestStill(std::uint64_t session, std::uint32_t seq, bool
 }
 
 void FrameScheduler::redrawFinal(std::uint64_t session) {
-    if (auto it = mSessions.find(session); it != mSessions.end()) it->second.finalVersion = 0;
+    auto it = mSessions.find(session);
+    if (it == mSessions.end()) return;
+    // The redrawn final frame begins its refinement again: its passes
+    // would otherwise go on from those of the image it replaces.
+    it->second.finalVersion = 0;
+    it->second.refining = false;
+    it->second.pass = 0;
 }
 
 std::optional<std::uint32_t> FrameScheduler::reserveFrame(std::uint64_t session) {

@@ -19,6 +19,7 @@
 #include "obscura/session/MethodBands.h"
 #include "obscura/session/ProtocolMapping.h"
 #include "obscura/session/SlicePlanner.h"
+#include "obscura/session/StillAccumulation.h"
 
 namespace obscura {
 
@@ -81,8 +82,9 @@ struct RenderService::Client {
     std::uint32_t cancelledTask = 0;
     bool refusalReported = false;
     // Render thread only: progressive frames sent since the accumulation
-    // began (their `pass`).
+    // began (their `pass`), and the still refined over several frames.
     std::uint16_t progressiveSent = 0;
+    StillAccumulation still;
     // Render thread only: the frame being drawn in slices, and the cost
     // model that sizes them.
     std::unique_ptr<SlicedFrame> sliced;
@@ -907,6 +909,30 @@ double raySamples(const Scene& scene) {
     return std::max(1.0, diagonal / std::max(1e-3, static_cast<double>(scene.settings.stepVoxels)));
 }
 
+// Passes an idle still is refined over (set_quality still_passes); a frame
+// that is `oneFrame` (interactive, request_still, screenshot) has one.
+int stillPassesOf(bool oneFrame, const ViewState& state) {
+    if (oneFrame) return 1;
+    return static_cast<int>(std::clamp<std::uint32_t>(state.quality.stillPasses, 1,
+                                                      protocol::MAX_STILL_PASSES));
+}
+
+// Pass `pass` of a still refined over `passes` frames: `frame` becomes the
+// mean of the passes so far (StillAccumulation.h), and the progress sent
+// before it says how many. The pass number alone ends the refinement
+// (fraction 1 on pass passes-1), so a mean that had to start over (a frame
+// of another size) cannot keep it going.
+protocol::Progress refineStill(StillAccumulation& still, Frame& frame, int pass, int passes) {
+    const int summed = still.add(frame.rgba, frame.width, frame.height, pass);
+    const bool last = pass + 1 >= passes;
+    protocol::Progress progress;
+    progress.samples = static_cast<std::uint64_t>(summed);
+    progress.fraction = last ? 1.0 : static_cast<double>(pass + 1) / passes;
+    progress.message = last ? "converged" : "refining";
+    if (last) still.release();
+    return progress;
+}
+
 }  // namespace
 
 // What a frame in slices draws, fixed by its first slice.
@@ -1064,6 +1090,11 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     // moves (the idle still is sharp), and a half to a third of the bytes
     // (docs/streaming.md).
     scene.settings.interleavedJitter = request.interactive();
+    // An idle still is refined over still_passes frames, each a further
+    // stratum of the jittered ray starts (StillAccumulation.h).
+    const int stillPasses = stillPassesOf(request.interactive() || request.still(), state);
+    scene.settings.passOffset =
+        static_cast<float>(request.pass % stillPasses) / static_cast<float>(stillPasses);
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);
@@ -1113,9 +1144,14 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     mMetrics.renderTime.add(static_cast<std::uint64_t>(frame->wallMs * 1000.0));
 
     // A progressive method reports how far its accumulation got.
-    const std::optional<protocol::Progress> progress =
+    std::optional<protocol::Progress> progress =
         request.interactive() || request.still() ? std::nullopt
                                                  : progressiveProgress(frame->stats, outcome);
+    if (!progress && stillPasses > 1 && frame->stats.contains("stillRefinable")) {
+        progress = refineStill(client->still, *frame, request.pass, stillPasses);
+        outcome.progressive = true;
+        outcome.converged = progress->fraction >= 1.0;
+    }
     if (progress) {
         // A pass in the middle of a batch drawn in bands (some rows one batch
         // ahead) is kept back, but for the first of an accumulation: a 4096^2

@@ -31,6 +31,7 @@ target_sources(obscura_server PRIVATE
     session/SessionTimings.cpp
     session/ShareHandlers.cpp
     session/SlicePlanner.cpp
+    session/StillAccumulation.cpp
     session/ShareRegistry.cpp
     session/SliceFrame.cpp
     session/SliceViewSet.cpp

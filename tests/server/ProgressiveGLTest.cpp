@@ -3,6 +3,7 @@
 // refinement frames with more samples and less error until a final one;
 // input restarts the accumulation; flow control and other sessions hold.
 #include <chrono>
+#include <cstdlib>
 #include <map>
 #include <vector>
 
@@ -198,6 +199,79 @@ TEST_F(ProgressiveGLTest, LongRefinementDoesNotStarveAnotherSession) {
     }
     ASSERT_TRUE(otherFinal) << "the second session never got its final frame";
     EXPECT_FALSE(refiningFinished) << "4096 passes cannot be done already";
+}
+
+// The idle still of a method without samples of its own (phong) is refined
+// over set_quality's still_passes (StillAccumulation.h): one progressive
+// frame per pass, each with its progress, the last flagged final. Pass 0 is
+// the plain still, unchanged, and the last is the frame of that many
+// stratified passes drawn at once (phong `passes`), up to each pass's 8-bit
+// rounding and its clamp of highlights above 1 (the one-frame passes add in
+// float before the clamp).
+TEST_F(ProgressiveGLTest, AnIdleStillIsRefinedIntoTheFrameOfItsPasses) {
+    constexpr std::uint32_t PASSES = 4;
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    p::SetQuality quality;
+    quality.encoding = p::Encoding::Raw;
+    quality.stillPasses = PASSES;
+    c->send(quality);
+    c->send(p::SetViewport{0, 96, 96});
+    c->send(p::OpenDataset{0, "demo:chest-ct"});
+    ASSERT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    const auto refined = passesUntilFinal(*c, c->send(test::orbit(30.0, 20.0, 400.0)));
+    ASSERT_EQ(refined.size(), PASSES);
+    for (std::uint32_t i = 0; i < PASSES; ++i) {
+        const Pass& pass = refined[i];
+        EXPECT_EQ(pass.header.pass, i);
+        EXPECT_EQ(pass.progress.samples, i + 1);
+        EXPECT_DOUBLE_EQ(pass.progress.fraction, (i + 1.0) / PASSES);
+        EXPECT_EQ((pass.header.flags & p::FRAME_FINAL) != 0, i + 1 == PASSES);
+    }
+    EXPECT_EQ(refined.back().header.passCount, PASSES);
+
+    // The same camera as one frame: first one pass, then PASSES at once.
+    quality.stillPasses = 1;
+    c->send(quality);
+    auto stillOf = [&](int phongPasses, double azimuth) -> std::optional<ReceivedFrame> {
+        p::SetMethod phong;
+        phong.name = "phong";
+        phong.parameters = {{"passes", phongPasses}};
+        c->send(phong);
+        const std::uint32_t seq = c->send(test::orbit(azimuth, 20.0, 400.0));
+        for (int i = 0; i < 20; ++i) {
+            auto frame = test::nextAckedFrame(*c);
+            if (!frame) return std::nullopt;
+            EXPECT_FALSE(frame->header.flags & p::FRAME_PROGRESSIVE) << "still_passes 1";
+            if (frame->header.inputSeq >= seq && (frame->header.flags & p::FRAME_FINAL))
+                return frame;
+        }
+        return std::nullopt;
+    };
+    // Another camera first, or the unchanged state would draw no frame.
+    ASSERT_TRUE(stillOf(1, 60.0));
+    const auto single = stillOf(1, 30.0);
+    ASSERT_TRUE(stillOf(static_cast<int>(PASSES), 60.0));
+    const auto atOnce = stillOf(static_cast<int>(PASSES), 30.0);
+    ASSERT_TRUE(single && atOnce);
+    EXPECT_TRUE(refined.front().payload == single->payload) << "pass 0 is the plain still";
+    const std::vector<std::uint8_t>& mean = refined.back().payload;
+    ASSERT_EQ(mean.size(), atOnce->payload.size());
+    double meanToAtOnce = 0.0, meanToSingle = 0.0;
+    std::size_t over2 = 0;
+    for (std::size_t i = 0; i < mean.size(); ++i) {
+        const int d = std::abs(mean[i] - atOnce->payload[i]);
+        meanToAtOnce += d;
+        over2 += d > 2 ? 1 : 0;
+        meanToSingle += std::abs(mean[i] - single->payload[i]);
+    }
+    meanToAtOnce /= static_cast<double>(mean.size());
+    meanToSingle /= static_cast<double>(mean.size());
+    RecordProperty("mean_abs_codes_to_passes_at_once", std::to_string(meanToAtOnce));
+    RecordProperty("mean_abs_codes_to_one_pass", std::to_string(meanToSingle));
+    EXPECT_LT(meanToAtOnce, 0.25);
+    EXPECT_LT(static_cast<double>(over2), 0.01 * static_cast<double>(mean.size()));
+    EXPECT_GT(meanToSingle, 4.0 * meanToAtOnce) << "refinement changed the still";
 }
 
 }  // namespace

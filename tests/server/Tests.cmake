@@ -59,6 +59,7 @@ foreach(test ProgressiveWholeBatchGLTest.RefinesUntilConvergedThenRestartsOnCame
         ProgressiveGLTest.ABatchDrawnInBandsIsSentOnceComplete
         ProgressiveGLTest.RefinementRespectsTheFlowControlWindow
         ProgressiveGLTest.LongRefinementDoesNotStarveAnotherSession
+        ProgressiveGLTest.AnIdleStillIsRefinedIntoTheFrameOfItsPasses
         PickGLTest.CentrePixelHitsTheSkullFrontAndCornerMisses
         PickGLTest.OutsideViewportOrWithoutDatasetIsRefused
         SharedSessionGLTest.ViewersWatchTheOwnerAndEndWithIt

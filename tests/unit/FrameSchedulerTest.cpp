@@ -240,6 +240,34 @@ TEST(FrameSchedulerTest, RefinementPassesUntilConvergedAndInputRestarts) {
     EXPECT_EQ(item->pass, 0);
 }
 
+// Background work done (redrawFinal): the final frame drawn again is a new
+// image, so its refinement begins at pass 0, whether the last one had
+// converged or was still refining. A stale pass went on from the old
+// passes: a refined still (StillAccumulation) summed one pass and stopped.
+TEST(FrameSchedulerTest, ARedrawnFinalFrameRefinesFromPassZero) {
+    FrameScheduler s({milliseconds(0), 1000});
+    s.addSession(1);
+    auto now = Clock::now();
+    s.update(1, 1, now);
+    runOne(s, now, {});
+    runOne(s, now, {}, REFINING);                   // final, pass 0
+    auto item = runOne(s, now, {}, CONVERGED);      // refinement, pass 1
+    ASSERT_EQ(item->pass, 1);
+    s.redrawFinal(1);
+    item = runOne(s, now, {}, REFINING);
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    EXPECT_EQ(item->pass, 0);
+    item = runOne(s, now, {}, REFINING);            // refining, then redrawn
+    EXPECT_EQ(item->pass, 1);
+    s.redrawFinal(1);
+    item = runOne(s, now, {}, REFINING);
+    EXPECT_EQ(item->kind, WorkKind::Final);
+    EXPECT_EQ(item->pass, 0);
+    item = runOne(s, now, {}, CONVERGED);
+    EXPECT_EQ(item->kind, WorkKind::Refinement);
+    EXPECT_EQ(item->pass, 1);
+}
+
 // An item in flight when new input arrives does not continue refining the
 // old version.
 TEST(FrameSchedulerTest, StaleRefinementResultIsIgnored) {

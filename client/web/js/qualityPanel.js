@@ -1,5 +1,6 @@
 // Quality and encoding settings (set_quality): interactive resolution
-// scale, still sampling rate, frame encoding (from capabilities.encodings)
+// scale, still sampling rate, the passes the idle still is refined over,
+// frame encoding (from capabilities.encodings)
 // and JPEG quality. Inputs carry the protocol's ranges as min/max so the
 // browser marks bad values, but values are sent as typed: the server is the
 // judge, and its refusal is shown (and the field highlighted).
@@ -12,6 +13,7 @@ export class QualityPanel {
         this.state = {
             interactive_scale: 0.5,
             still_quality: 1,
+            still_passes: 4,
             encoding: 'jpeg',
             jpeg_quality: 85,
             ...initial
@@ -38,6 +40,15 @@ export class QualityPanel {
             name: 'still_quality',
             onInput: (v) => this.set({still_quality: v})
         });
+        this.passes = slider({
+            label: 'Still passes',
+            min: 1,
+            max: 16,
+            step: 1,
+            value: s.still_passes,
+            name: 'still_passes',
+            onInput: (v) => this.set({still_passes: v})
+        });
         this.encoding =
             el('select',
                {name: 'encoding', onchange: () => this.set({encoding: this.encoding.value})});
@@ -54,11 +65,12 @@ export class QualityPanel {
         this.controls = {
             interactive_scale: this.scale.number,
             still_quality: this.still.number,
+            still_passes: this.passes.number,
             encoding: this.encoding,
             jpeg_quality: this.jpeg
         };
         container.append(section(
-            'Quality', this.scale.element, this.still.element,
+            'Quality', this.scale.element, this.still.element, this.passes.element,
             el('div', {class: 'row'}, field('Encoding', this.encoding),
                field('JPEG quality', this.jpeg))));
         this.setEncodings(['jpeg', 'png', 'raw']);

@@ -128,6 +128,7 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
 
     setRayUniforms(p, context, target);
     noteInterleavedJitter(context);
+    noteStillRefinable(context);
     p.set("uStep", static_cast<float>(stepMm));
     p.set("uMaxSamples",
           static_cast<int>(raySampleBound(glm::length(glm::dvec3(scene.boxSize())), stepMm)));
@@ -158,7 +159,7 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     const Status drawn =
         drawPasses(context, target, passes, [&](int k, const std::function<void()>& output) {
             p.use();
-            p.set("uPassOffset", static_cast<float>(k) / static_cast<float>(passes));
+            p.set("uPassOffset", scene.settings.passStart(k, passes));
             output();
             context.drawFullscreenTriangle();
         });

@@ -419,6 +419,8 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     p.set("uSliceSpacing", spacing);
     const int passes = occlusion ? static_cast<int>(v.number("passes")) : 1;
     context.setStat("slicePasses", passes);
+    // Without the per-pixel slice shift every pass draws the same image.
+    if (occlusion && v.flag("sliceJitter")) noteStillRefinable(context);
     const bool orthographic = camera.projection == Projection::Orthographic;
     const float tanHalfFov = std::tan(glm::radians(camera.fovYDegrees) * 0.5f);
     const GlProgram& f = **finalProgram;
@@ -470,7 +472,7 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
             glDisable(GL_BLEND);
             glViewport(0, 0, width, height);
             p.use();
-            p.set("uPassOffset", static_cast<float>(pass) / static_cast<float>(passes));
+            p.set("uPassOffset", scene.settings.passStart(pass, passes));
         }
         if (bands > 1) {
             // Each pixel reads only the previous slice's buffers, complete

@@ -153,6 +153,8 @@ struct SetViewport {
     bool operator==(const SetViewport&) const = default;
 };
 
+inline constexpr std::uint32_t MAX_STILL_PASSES = 16;  // set_quality's still_passes
+
 struct SetQuality {
     static constexpr std::string_view TYPE = "set_quality";
     std::uint32_t seq = 0;
@@ -160,6 +162,9 @@ struct SetQuality {
     double stillQuality = 1.0;      // sampling-rate factor of final frames
     Encoding encoding = Encoding::Jpeg;
     std::uint32_t jpegQuality = 85;
+    // Jittered passes the idle still is refined over, one progressive frame
+    // each (PROTOCOL.md "Progressive frames"); 1: one pass, no refinement.
+    std::uint32_t stillPasses = 4;
     bool operator==(const SetQuality&) const = default;
 };
 

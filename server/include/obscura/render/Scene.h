@@ -42,6 +42,17 @@ struct RenderSettings {
     // right once resolveInterleavedJitter() (obscura/render/
     // InterleavedResolve.h) has averaged the four phases.
     bool interleavedJitter = false;
+    // A still refined over n frames (docs/methods/baselines.md, "Refined
+    // stills"): frame p of n sets p/n, and every jittered pass starts that
+    // far into its stratum of the step, so the n frames averaged are the
+    // frame of n times the passes. In [0, 1).
+    float passOffset = 0.0f;
+
+    // Where pass k of the `passes` one frame averages starts, in steps,
+    // before the per-pixel jitter is added (uPassOffset).
+    float passStart(int k, int passes) const {
+        return (static_cast<float>(k) + passOffset) / static_cast<float>(passes);
+    }
 
     Status validate() const;
 };
