@@ -71,7 +71,9 @@ void noteInterleavedJitter(RenderContext& context) {
     if (settings.jitter && settings.interleavedJitter) context.setStat("interleavedJitter", 1.0);
 }
 
-void noteStillRefinable(RenderContext& context) { context.setStat("stillRefinable", 1.0); }
+void noteStillRefinable(RenderContext& context) {
+    context.setStat("stillRefinable", 1.0);
+}
 
 void setPhongUniforms(const GlProgram& p, const Scene& scene, const PhongParameters& phong) {
     const glm::dvec3 spacing = scene.volume->spacing;

@@ -913,8 +913,8 @@ double raySamples(const Scene& scene) {
 // that is `oneFrame` (interactive, request_still, screenshot) has one.
 int stillPassesOf(bool oneFrame, const ViewState& state) {
     if (oneFrame) return 1;
-    return static_cast<int>(std::clamp<std::uint32_t>(state.quality.stillPasses, 1,
-                                                      protocol::MAX_STILL_PASSES));
+    return static_cast<int>(
+        std::clamp<std::uint32_t>(state.quality.stillPasses, 1, protocol::MAX_STILL_PASSES));
 }
 
 // Pass `pass` of a still refined over `passes` frames: `frame` becomes the
@@ -1091,10 +1091,13 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     // (docs/streaming.md).
     scene.settings.interleavedJitter = request.interactive();
     // An idle still is refined over still_passes frames, each a further
-    // stratum of the jittered ray starts (StillAccumulation.h).
+    // stratum of the jittered ray starts (StillAccumulation.h). Only the
+    // passes that go on from the still's mean move: a progressive method's
+    // later passes (a bricked volume's paging) keep the still's pattern.
     const int stillPasses = stillPassesOf(request.interactive() || request.still(), state);
-    scene.settings.passOffset =
-        static_cast<float>(request.pass % stillPasses) / static_cast<float>(stillPasses);
+    if (request.pass > 0 && request.pass < stillPasses && client->still.passes() == request.pass)
+        scene.settings.passOffset =
+            static_cast<float>(request.pass) / static_cast<float>(stillPasses);
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);
@@ -1144,9 +1147,9 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     mMetrics.renderTime.add(static_cast<std::uint64_t>(frame->wallMs * 1000.0));
 
     // A progressive method reports how far its accumulation got.
-    std::optional<protocol::Progress> progress =
-        request.interactive() || request.still() ? std::nullopt
-                                                 : progressiveProgress(frame->stats, outcome);
+    std::optional<protocol::Progress> progress = request.interactive() || request.still()
+                                                     ? std::nullopt
+                                                     : progressiveProgress(frame->stats, outcome);
     if (!progress && stillPasses > 1 && frame->stats.contains("stillRefinable")) {
         progress = refineStill(client->still, *frame, request.pass, stillPasses);
         outcome.progressive = true;

@@ -19,8 +19,8 @@ int StillAccumulation::add(std::vector<std::uint8_t>& rgba, int width, int heigh
         release();
         return 1;
     }
-    const bool continues = pass > 0 && pass == mPasses && mPasses < MAX_PASSES &&
-                           width == mWidth && height == mHeight;
+    const bool continues =
+        pass > 0 && pass == mPasses && mPasses < MAX_PASSES && width == mWidth && height == mHeight;
     if (!continues) {
         restart(rgba, width, height);
         return mPasses;

@@ -250,14 +250,14 @@ TEST(FrameSchedulerTest, ARedrawnFinalFrameRefinesFromPassZero) {
     auto now = Clock::now();
     s.update(1, 1, now);
     runOne(s, now, {});
-    runOne(s, now, {}, REFINING);                   // final, pass 0
-    auto item = runOne(s, now, {}, CONVERGED);      // refinement, pass 1
+    runOne(s, now, {}, REFINING);               // final, pass 0
+    auto item = runOne(s, now, {}, CONVERGED);  // refinement, pass 1
     ASSERT_EQ(item->pass, 1);
     s.redrawFinal(1);
     item = runOne(s, now, {}, REFINING);
     EXPECT_EQ(item->kind, WorkKind::Final);
     EXPECT_EQ(item->pass, 0);
-    item = runOne(s, now, {}, REFINING);            // refining, then redrawn
+    item = runOne(s, now, {}, REFINING);  // refining, then redrawn
     EXPECT_EQ(item->pass, 1);
     s.redrawFinal(1);
     item = runOne(s, now, {}, REFINING);
