@@ -79,12 +79,7 @@ void setPhongUniforms(const GlProgram& p, const Scene& scene, const PhongParamet
     const glm::dvec3 spacing = scene.volume->spacing;
     const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
     p.set("uInvRelSpacing", glm::vec3(minSpacing / spacing));
-    glm::vec3 toLight = -scene.camera.forward();
-    if (scene.light.type == LightType::Directional)
-        toLight = -glm::normalize(scene.light.direction);
-    if (scene.light.type == LightType::Point)
-        toLight = glm::normalize(scene.light.position - scene.camera.target);
-    p.set("uLightDir", glm::transpose(scene.volumeToWorld()) * toLight);
+    p.set("uLightDir", scene.toLightLocal());
     p.set("uLightColor", scene.light.color * scene.light.intensity);
     p.set("uAmbient", phong.ambient);
     p.set("uDiffuse", phong.diffuse);

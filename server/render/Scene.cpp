@@ -30,6 +30,13 @@ glm::vec3 Scene::boxSize() const {
     return glm::vec3(glm::dvec3(volume->dims) * volume->spacing);
 }
 
+glm::vec3 Scene::toLightLocal() const {
+    glm::vec3 toLight = -camera.forward();
+    if (light.type == LightType::Directional) toLight = -glm::normalize(light.direction);
+    if (light.type == LightType::Point) toLight = glm::normalize(light.position - camera.target);
+    return glm::transpose(volumeToWorld()) * toLight;
+}
+
 glm::mat3 Scene::volumeToWorld() const {
     if (!volume || volume->modality == "synthetic") return glm::mat3(1.0f);
     // Columns: where the LPS axes go in world space.

@@ -204,12 +204,7 @@ void bindMeshSurfaces(const GlProgram& program, const Scene& scene,
     glBindTextureUnit(BINDING_MESH_SURFACE, buffers.surface().id());
     glBindTextureUnit(BINDING_MESH_COLOUR, buffers.colour().id());
     // The scene light as the ray cast's Phong shading takes it.
-    glm::vec3 toLight = -scene.camera.forward();
-    if (scene.light.type == LightType::Directional)
-        toLight = -glm::normalize(scene.light.direction);
-    if (scene.light.type == LightType::Point)
-        toLight = glm::normalize(scene.light.position - scene.camera.target);
-    program.set("uMeshLightDir", glm::transpose(scene.volumeToWorld()) * toLight);
+    program.set("uMeshLightDir", scene.toLightLocal());
     program.set("uMeshLightColour", scene.light.color * scene.light.intensity);
 }
 

@@ -317,13 +317,9 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     // Light and kernel.
     const bool occlusion = mShading != SliceShading::Plain;
     float tilt = 0.0f;
-    glm::vec3 toLight = -forward;
-    if (mShading == SliceShading::DirectionalOcclusion) {
-        if (scene.light.type == LightType::Directional)
-            toLight = -glm::normalize(toLocal * scene.light.direction);
-        if (scene.light.type == LightType::Point)
-            toLight = glm::normalize(toLocal * (scene.light.position - camera.target));
-    }
+    // dos has a headlight (along the view), mdos the scene's light.
+    const glm::vec3 toLight =
+        mShading == SliceShading::DirectionalOcclusion ? scene.toLightLocal() : -forward;
     if (occlusion) {
         const float aperture = glm::radians(static_cast<float>(v.number("aperture")));
         const float requested = std::acos(std::clamp(glm::dot(toLight, -forward), -1.0f, 1.0f));

@@ -146,6 +146,12 @@ struct Scene {
     // their index axes.
     glm::mat3 volumeToWorld() const;
 
+    // The unit direction towards the light in the volume's local frame, as
+    // the shaders shade with it: the headlight looks along the view, a
+    // directional light travels along its direction, and a point light is
+    // seen from the camera's target.
+    glm::vec3 toLightLocal() const;
+
     // Local extent of the volume (mm) and its bounding radius.
     glm::vec3 boxSize() const;
     float boundingRadius() const;
