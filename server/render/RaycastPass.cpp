@@ -184,7 +184,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
 
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
-    const int passes = std::clamp(phong.passes, 1, 64);
+    const int passes = std::clamp(phong.passes, 1, 64) * scene.settings.passFactor;
     const Status drawn =
         drawPasses(context, target, passes, [&](int k, const std::function<void()>& output) {
             p.use();  // structure builds above may have bound their own programs

@@ -11,6 +11,8 @@ Status RenderSettings::validate() const {
         return makeError("RenderSettings: termination opacity must be in (0.5, 1]");
     if (!(passOffset >= 0.0f && passOffset < 1.0f))
         return makeError("RenderSettings: pass offset must be in [0, 1)");
+    if (passFactor < 1 || passFactor > 16)
+        return makeError("RenderSettings: pass factor must be in [1, 16]");
     if (minBrickLevel < 0 || minBrickLevel > 23)
         return makeError("RenderSettings: minimum brick level must be in [0, 23]");
     for (int i = 0; i < 3; ++i) {

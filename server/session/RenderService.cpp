@@ -1098,6 +1098,10 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     if (request.pass > 0 && request.pass < stillPasses && client->still.passes() == request.pass)
         scene.settings.passOffset =
             static_cast<float>(request.pass) / static_cast<float>(stillPasses);
+    // A screenshot is what the refined still reaches, drawn at once (in
+    // bounded slices like any long frame), so that two screenshots of one
+    // state are the same pixels however far the refinement had got.
+    if (request.screenshot) scene.settings.passFactor = stillPassesOf(false, state);
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "PngPixels.h"
 #include "ServerFixture.h"
 #include "SessionTestSupport.h"
 #include "TempConfig.h"
@@ -272,6 +273,46 @@ TEST_F(ProgressiveGLTest, AnIdleStillIsRefinedIntoTheFrameOfItsPasses) {
     EXPECT_LT(meanToAtOnce, 0.25);
     EXPECT_LT(static_cast<double>(over2), 0.01 * static_cast<double>(mean.size()));
     EXPECT_GT(meanToSingle, 4.0 * meanToAtOnce) << "refinement changed the still";
+}
+
+// A screenshot draws the refined still's passes at once: the frame the
+// refinement reaches (up to rounding and the clamp, as above), whether or
+// not the refinement had finished, and so the same pixels every time. A
+// one-pass screenshot was 2.3 codes from it.
+TEST_F(ProgressiveGLTest, AScreenshotIsTheStillItsRefinementReaches) {
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    p::SetQuality quality;
+    quality.encoding = p::Encoding::Raw;
+    c->send(quality);  // still_passes: the default, 4
+    c->send(p::SetViewport{0, 96, 96});
+    c->send(p::OpenDataset{0, "demo:chest-ct"});
+    ASSERT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    const auto refined = passesUntilFinal(*c, c->send(test::orbit(30.0, 20.0, 400.0)));
+    ASSERT_EQ(refined.size(), 4u);
+    const std::uint32_t seq = c->send(p::Screenshot{});
+    std::optional<ReceivedFrame> shot;
+    for (int i = 0; i < 20 && !shot; ++i) {
+        auto frame = test::nextAckedFrame(*c);
+        ASSERT_TRUE(frame);
+        if (frame->header.inputSeq >= seq && (frame->header.flags & p::FRAME_SCREENSHOT))
+            shot = std::move(frame);
+    }
+    ASSERT_TRUE(shot);
+    const std::vector<std::uint8_t> pixels = test::pngPixels(shot->payload);
+    const std::vector<std::uint8_t>& mean = refined.back().payload;
+    ASSERT_EQ(pixels.size(), mean.size());
+    double toRefined = 0.0, toFirstPass = 0.0;
+    for (std::size_t i = 0; i < mean.size(); ++i) {
+        toRefined += std::abs(pixels[i] - mean[i]);
+        toFirstPass += std::abs(pixels[i] - refined.front().payload[i]);
+    }
+    toRefined /= static_cast<double>(mean.size());
+    toFirstPass /= static_cast<double>(mean.size());
+    RecordProperty("mean_abs_codes_to_refined", std::to_string(toRefined));
+    RecordProperty("mean_abs_codes_to_first_pass", std::to_string(toFirstPass));
+    EXPECT_LT(toRefined, 0.25);
+    EXPECT_GT(toFirstPass, 4.0 * toRefined);
 }
 
 }  // namespace

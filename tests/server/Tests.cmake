@@ -60,6 +60,7 @@ foreach(test ProgressiveWholeBatchGLTest.RefinesUntilConvergedThenRestartsOnCame
         ProgressiveGLTest.RefinementRespectsTheFlowControlWindow
         ProgressiveGLTest.LongRefinementDoesNotStarveAnotherSession
         ProgressiveGLTest.AnIdleStillIsRefinedIntoTheFrameOfItsPasses
+        ProgressiveGLTest.AScreenshotIsTheStillItsRefinementReaches
         PickGLTest.CentrePixelHitsTheSkullFrontAndCornerMisses
         PickGLTest.OutsideViewportOrWithoutDatasetIsRefused
         SharedSessionGLTest.ViewersWatchTheOwnerAndEndWithIt

@@ -155,7 +155,7 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
 
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
-    const int passes = std::clamp(phong.passes, 1, 64);
+    const int passes = std::clamp(phong.passes, 1, 64) * scene.settings.passFactor;
     const Status drawn =
         drawPasses(context, target, passes, [&](int k, const std::function<void()>& output) {
             p.use();

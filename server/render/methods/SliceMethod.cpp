@@ -413,10 +413,13 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     p.set("uPaperModel", occlusion && v.number("occlusionModel") == 1.0 ? 1 : 0);
     p.set("uSliceJitter", occlusion && v.flag("sliceJitter") ? 1.0f : 0.0f);
     p.set("uSliceSpacing", spacing);
-    const int passes = occlusion ? static_cast<int>(v.number("passes")) : 1;
-    context.setStat("slicePasses", passes);
     // Without the per-pixel slice shift every pass draws the same image.
-    if (occlusion && v.flag("sliceJitter")) noteStillRefinable(context);
+    const bool stratified = occlusion && v.flag("sliceJitter");
+    const int passes = occlusion ? static_cast<int>(v.number("passes")) *
+                                       (stratified ? scene.settings.passFactor : 1)
+                                 : 1;
+    context.setStat("slicePasses", passes);
+    if (stratified) noteStillRefinable(context);
     const bool orthographic = camera.projection == Projection::Orthographic;
     const float tanHalfFov = std::tan(glm::radians(camera.fovYDegrees) * 0.5f);
     const GlProgram& f = **finalProgram;

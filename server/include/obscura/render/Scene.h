@@ -47,6 +47,10 @@ struct RenderSettings {
     // far into its stratum of the step, so the n frames averaged are the
     // frame of n times the passes. In [0, 1).
     float passOffset = 0.0f;
+    // Each of the method's own jittered passes is drawn as this many,
+    // stratified alike: a screenshot draws a refined still's passes at
+    // once, the frame its refinement reaches (1 to 16).
+    int passFactor = 1;
 
     // Where pass k of the `passes` one frame averages starts, in steps,
     // before the per-pixel jitter is added (uPassOffset).
