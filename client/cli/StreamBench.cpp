@@ -47,6 +47,10 @@ bool openSession(client::Client& c, const BenchOptions& o, p::Encoding encoding)
     quality.interactiveScale = 1.0;
     quality.encoding = encoding;
     quality.jpegQuality = static_cast<std::uint32_t>(o.jpegQuality);
+    // The bench measures the interactive stream: a still refined over
+    // several frames between its steps would only add large frames to the
+    // link estimate it prints, and time to each settle.
+    quality.stillPasses = 1;
     c.send(quality);
     c.send(p::OpenDataset{0, o.dataset});
     return c.waitMessage("dataset_opened", 120s).has_value();
