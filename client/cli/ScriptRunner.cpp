@@ -1,5 +1,6 @@
 #include "ScriptRunner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <functional>
@@ -41,6 +42,13 @@ bool toDouble(const std::string& s, double& out) {
     } catch (const std::exception&) {
         return false;
     }
+}
+
+// A whole number for a u32 member: clamped first, since a double outside
+// the type's range does not convert (the server judges the range).
+std::uint32_t toCount(double value) {
+    if (!(value > 0.0)) return 0;
+    return static_cast<std::uint32_t>(std::min(value, 4294967295.0));
 }
 
 bool toInt(const std::string& s, long long& out) {
@@ -328,9 +336,9 @@ bool ScriptRunner::quality(const Words& w) {
         } else if (key == "still_quality") {
             q.stillQuality = number;
         } else if (key == "still_passes") {
-            q.stillPasses = static_cast<std::uint32_t>(number);
+            q.stillPasses = toCount(number);
         } else if (key == "jpeg_quality") {
-            q.jpegQuality = static_cast<std::uint32_t>(number);
+            q.jpegQuality = toCount(number);
         } else {
             return false;
         }

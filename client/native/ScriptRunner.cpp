@@ -1,5 +1,6 @@
 #include "ScriptRunner.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <optional>
@@ -21,6 +22,14 @@ double number(const std::string& word) {
     double value = 0.0;
     std::from_chars(word.data(), word.data() + word.size(), value);  // checked by parseScript
     return value;
+}
+
+// A whole number for a u32 member: clamped first, since a double outside
+// the type's range does not convert (the server judges the range).
+std::uint32_t count(const std::string& word) {
+    const double value = number(word);
+    if (!(value > 0.0)) return 0;
+    return static_cast<std::uint32_t>(std::min(value, 4294967295.0));
 }
 
 // "steps=64", "shadows=true", "tint=[1,0.5,0]", "mode=fast" (bare strings
@@ -175,8 +184,7 @@ class ScriptRunner {
             return sendCamera();
         }
         if (c.verb == "viewport") {
-            sendInput(p::SetViewport{0, static_cast<std::uint32_t>(number(a[0])),
-                                     static_cast<std::uint32_t>(number(a[1]))});
+            sendInput(p::SetViewport{0, count(a[0]), count(a[1])});
             return true;
         }
         if (c.verb == "camera") {
@@ -304,13 +312,13 @@ class ScriptRunner {
                     std::printf("%s is not possible here, using %s\n", value.c_str(),
                                 std::string(p::toString(mQuality.encoding)).c_str());
             } else if (key == "jpeg_quality") {
-                mQuality.jpegQuality = static_cast<std::uint32_t>(number(value));
+                mQuality.jpegQuality = count(value);
             } else if (key == "interactive_scale") {
                 mQuality.interactiveScale = number(value);
             } else if (key == "still_quality") {
                 mQuality.stillQuality = number(value);
             } else if (key == "still_passes") {
-                mQuality.stillPasses = static_cast<std::uint32_t>(number(value));
+                mQuality.stillPasses = count(value);
             } else {
                 return fail("unknown quality key '" + key + "'");
             }
