@@ -1,6 +1,5 @@
 #include "ScriptRunner.h"
 
-#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <functional>
@@ -11,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "obscura/client/WholeNumber.h"
 #include "obscura/protocol/ServerCodec.h"
 
 namespace obscura::cli {
@@ -42,13 +42,6 @@ bool toDouble(const std::string& s, double& out) {
     } catch (const std::exception&) {
         return false;
     }
-}
-
-// A whole number for a u32 member: clamped first, since a double outside
-// the type's range does not convert (the server judges the range).
-std::uint32_t toCount(double value) {
-    if (!(value > 0.0)) return 0;
-    return static_cast<std::uint32_t>(std::min(value, 4294967295.0));
 }
 
 bool toInt(const std::string& s, long long& out) {
@@ -336,9 +329,9 @@ bool ScriptRunner::quality(const Words& w) {
         } else if (key == "still_quality") {
             q.stillQuality = number;
         } else if (key == "still_passes") {
-            q.stillPasses = toCount(number);
+            q.stillPasses = client::wholeNumberU32(number);
         } else if (key == "jpeg_quality") {
-            q.jpegQuality = toCount(number);
+            q.jpegQuality = client::wholeNumberU32(number);
         } else {
             return false;
         }

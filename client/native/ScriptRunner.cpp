@@ -10,6 +10,7 @@
 #include "OrbitCamera.h"
 #include "StreamDecoder.h"
 #include "obscura/client/Client.h"
+#include "obscura/client/WholeNumber.h"
 #include "obscura/protocol/ParameterValidation.h"
 
 namespace obscura::native {
@@ -24,12 +25,8 @@ double number(const std::string& word) {
     return value;
 }
 
-// A whole number for a u32 member: clamped first, since a double outside
-// the type's range does not convert (the server judges the range).
 std::uint32_t count(const std::string& word) {
-    const double value = number(word);
-    if (!(value > 0.0)) return 0;
-    return static_cast<std::uint32_t>(std::min(value, 4294967295.0));
+    return client::wholeNumberU32(number(word));
 }
 
 // "steps=64", "shadows=true", "tint=[1,0.5,0]", "mode=fast" (bare strings

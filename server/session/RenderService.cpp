@@ -1157,7 +1157,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     if (!progress && stillPasses > 1 && frame->stats.contains("stillRefinable")) {
         progress = refineStill(client->still, *frame, request.pass, stillPasses);
         outcome.progressive = true;
-        outcome.converged = progress->fraction >= 1.0;
+        outcome.converged = request.pass + 1 >= stillPasses;
     }
     if (progress) {
         // A pass in the middle of a batch drawn in bands (some rows one batch

@@ -415,9 +415,8 @@ Status SliceMethod::render(RenderContext& context, FrameTarget& target) {
     p.set("uSliceSpacing", spacing);
     // Without the per-pixel slice shift every pass draws the same image.
     const bool stratified = occlusion && v.flag("sliceJitter");
-    const int passes = occlusion ? static_cast<int>(v.number("passes")) *
-                                       (stratified ? scene.settings.passFactor : 1)
-                                 : 1;
+    const int factor = stratified ? scene.settings.passFactor : 1;
+    const int passes = occlusion ? static_cast<int>(v.number("passes")) * factor : 1;
     context.setStat("slicePasses", passes);
     if (stratified) noteStillRefinable(context);
     const bool orthographic = camera.projection == Projection::Orthographic;
