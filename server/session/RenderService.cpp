@@ -89,6 +89,10 @@ struct RenderService::Client {
     // model that sizes them.
     std::unique_ptr<SlicedFrame> sliced;
     SliceCost sliceCost;
+    // Whether its method's last frame multiplied its passes by the scene's
+    // passFactor (stat stillRefinable), so that a screenshot drawn at the
+    // refined still's passes is sized as the dearer frame it is.
+    bool passesMultiplied = false;
     // Render thread only: the cost of a step of a method that bands its own
     // batches (MethodBands.h), which sizes those bands.
     SliceCost bandCost;
@@ -909,6 +913,20 @@ double raySamples(const Scene& scene) {
     return std::max(1.0, diagonal / std::max(1e-3, static_cast<double>(scene.settings.stepVoxels)));
 }
 
+// The step between a ray's samples of all its passes together, in voxels:
+// the slice cost model's measure of a pixel's work. A method that refines
+// stills draws passFactor times the passes (RenderSettings::passFactor), so
+// a screenshot's samples are that much closer; without it the first slices
+// of a 4-pass screenshot were planned at a quarter of their cost.
+double samplingStep(const Scene& scene, bool passesMultiplied) {
+    const double step = scene.settings.stepVoxels;
+    return passesMultiplied ? step / std::max(1, scene.settings.passFactor) : step;
+}
+
+bool multipliesPasses(const Frame& frame) {
+    return frame.stats.contains("stillRefinable");
+}
+
 // Passes an idle still is refined over (set_quality still_passes); a frame
 // that is `oneFrame` (interactive, request_still, screenshot) has one.
 int stillPassesOf(bool oneFrame, const ViewState& state) {
@@ -960,15 +978,11 @@ Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Reque
     const int rowsLeft = scene.viewport.y - rowBegin;
     const int rows = method != nullptr && method->supportsTiles()
                          ? sliceRows(client.sliceCost, scene.viewport.x, rowsLeft,
-                                     scene.settings.stepVoxels, mSliceBudget)
+                                     samplingStep(scene, client.passesMultiplied), mSliceBudget)
                          : rowsLeft;
     if (!client.sliced && rows >= rowsLeft) {  // the whole frame fits one slice
         auto frame = renderer.render(scene, client.id);
-        if (frame) {
-            client.sliceCost.add(fromMs(frame->wallMs), pixelsOf(*frame),
-                                 scene.settings.stepVoxels);
-            outcome.pixelSamples = pixelsOf(*frame) * raySamples(scene);
-        }
+        if (frame) noteSliceCost(client, scene, *frame, outcome);
         return frame;
     }
     scene.rows = {rowBegin, rowBegin + rows};
@@ -978,8 +992,7 @@ Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Reque
         if (!band) return band.error();
         return makeError("RenderService: a band of the wrong size");
     }
-    client.sliceCost.add(fromMs(band->wallMs), pixelsOf(*band), scene.settings.stepVoxels);
-    outcome.pixelSamples = pixelsOf(*band) * raySamples(scene);
+    noteSliceCost(client, scene, *band, outcome);
     if (!client.sliced) {
         auto sliced = beginSliced(item, request, state, scene);
         sliced->frame.width = scene.viewport.x;
@@ -1005,6 +1018,16 @@ Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Reque
     outcome.earlierSlices = sliced.renderTime;
     client.sliced.reset();
     return done;
+}
+
+// A frame or band drawn: the cost model learns from it at the samples it
+// took, and the pixel-sample cap is charged them.
+void RenderService::noteSliceCost(Client& client, const Scene& scene, const Frame& drawn,
+                                  Outcome& outcome) {
+    client.passesMultiplied = multipliesPasses(drawn);
+    const double step = samplingStep(scene, client.passesMultiplied);
+    client.sliceCost.add(fromMs(drawn.wallMs), pixelsOf(drawn), step);
+    outcome.pixelSamples = pixelsOf(drawn) * raySamples(scene) * scene.settings.stepVoxels / step;
 }
 
 void RenderService::dropSliced(Client& client) {

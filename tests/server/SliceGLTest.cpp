@@ -119,14 +119,20 @@ TEST(SliceGLTest, LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels) {
         EXPECT_EQ(run.screenshot->header.width, 1024u);
         EXPECT_EQ(run.screenshot->header.height, 1024u);
         slicedChecksum = run.screenshot->header.checksum;
-        // Slices, not one draw: the turns on the render thread keep to the
-        // budget but for a stated tolerance (p95 within 4x: the cost model
-        // learns from the slices before, rows differ in cost, and the
-        // machine may be busy), and even the longest (the first, which
-        // builds the structures) is a fraction of the whole screenshot.
+        std::printf(
+            "phong 1024^2 screenshot: slice p95 %u us, max %u us, render p95 %u us, %d light "
+            "frames meanwhile\n",
+            run.stats.sliceP95Us, run.stats.sliceMaxUs, run.stats.renderP95Us, run.lightFrames);
+        // Slices, not one draw: the turns on the render thread are a small
+        // share of the whole screenshot (its four passes take some 240
+        // turns of the 20 ms budget here), and even the longest (the first,
+        // which builds the structures) is a fraction of it. Shares of one
+        // run, not times: a CI machine busy with other GL tests once read a
+        // slice p95 of 96 ms, which a bound on the budget called a failure.
         EXPECT_GT(run.stats.sliceP95Us, 0u);
-        EXPECT_LE(run.stats.sliceP95Us, 4u * SLICE_BUDGET_MS * 1000u)
-            << "slices overran the budget; render p95 " << run.stats.renderP95Us << " us";
+        EXPECT_LT(run.stats.sliceP95Us * 16, run.stats.renderP95Us)
+            << "slices of p95 " << run.stats.sliceP95Us << " us for a screenshot of "
+            << run.stats.renderP95Us << " us";
         EXPECT_LT(run.stats.sliceMaxUs * 4, run.stats.renderP95Us);
         // The light client was served between the slices.
         // (239 here on a 2-core llvmpipe host; drawn in one piece, a handful.)
@@ -166,11 +172,12 @@ TEST(SliceGLTest, LongMdosScreenshotIsDrawnInBoundedSweepRangesWithTheSamePixels
             "frames meanwhile\n",
             MDOS_SIZE, run.stats.sliceP95Us, run.stats.sliceMaxUs, run.stats.renderP95Us,
             run.lightFrames);
-        // The same tolerance as for bands (p95 within 4x the budget), and
-        // the longest turn a fraction of the whole screenshot.
+        // As for bands: the turns a small share of the whole screenshot,
+        // the longest a fraction of it.
         EXPECT_GT(run.stats.sliceP95Us, 0u);
-        EXPECT_LE(run.stats.sliceP95Us, 4u * SLICE_BUDGET_MS * 1000u)
-            << "ranges overran the budget; render p95 " << run.stats.renderP95Us << " us";
+        EXPECT_LT(run.stats.sliceP95Us * 16, run.stats.renderP95Us)
+            << "ranges of p95 " << run.stats.sliceP95Us << " us for a screenshot of "
+            << run.stats.renderP95Us << " us";
         EXPECT_LT(run.stats.sliceMaxUs * 4, run.stats.renderP95Us)
             << "slice max " << run.stats.sliceMaxUs << " us";
         // (263 here on a 2-core llvmpipe host; drawn whole, 36: those before
@@ -276,42 +283,56 @@ TEST(SliceGLTest, AScreenshotAskedDuringASlicedFinalFrameIsAnswered) {
     EXPECT_EQ(server.stop(), 0);
 }
 
-// A reference method bands its own batches by a count of steps; the render
-// service turns its slice budget into steps from the session's measured
-// cost (MethodBands.h), so refinement of a 256^2 reference-ao keeps to the
-// budget too. With the steps alone (the default stepsPerFrame) a batch of
-// this frame was one band, about 400 ms on llvmpipe.
-TEST(SliceGLTest, ReferenceBandsKeepToTheSliceBudget) {
-    TempConfig sliced(nlohmann::json{{"slice_budget_ms", SLICE_BUDGET_MS}});
-    ServerProcess server({"--config", sliced.path()});
-    ASSERT_TRUE(server.ok());
+// The slice p95 of a 256^2 reference-ao refined for four seconds on a
+// server with `config`, and how many progressive frames it sent.
+struct ReferenceRun {
+    std::uint32_t sliceP95Us = 0;
+    int progressive = 0;
+};
+
+ReferenceRun refineReference(const nlohmann::json& config) {
+    TempConfig file(config);
+    ServerProcess server({"--config", file.path()});
+    EXPECT_TRUE(server.ok());
     auto c = test::connectTo(server);
-    ASSERT_TRUE(c->handshake().ok());
+    EXPECT_TRUE(c->handshake().ok());
     c->send(p::OpenDataset{0, "demo:phantom:64"});
-    ASSERT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    EXPECT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
     p::SetMethod method;
     method.name = "reference-ao";
     method.parameters = {{"samplesPerFrame", 1}, {"samples", 4096}};
     c->send(method);
     c->send(p::SetViewport{0, 256, 256});
     c->send(test::orbit(35.0));
-    int progressive = 0;
+    ReferenceRun run;
     const auto until = std::chrono::steady_clock::now() + 4s;
     while (std::chrono::steady_clock::now() < until)
         if (auto frame = test::nextAckedFrame(*c, 1s);
             frame && (frame->header.flags & p::FRAME_PROGRESSIVE))
-            ++progressive;
+            ++run.progressive;
     c->send(p::GetStats{});
-    auto m = c->waitMessage("stats", SESSION_TIMEOUT);
-    ASSERT_TRUE(m);
-    auto* stats = std::get_if<p::Stats>(&*m);
-    ASSERT_TRUE(stats && stats->session);
-    // The tolerance of LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels:
-    // the first bands are drawn before any cost is known.
-    EXPECT_LE(stats->session->sliceP95Us, 4u * SLICE_BUDGET_MS * 1000u)
-        << "reference bands overran the slice budget";
-    EXPECT_GE(progressive, 2) << "refinement made no progress";
+    if (auto m = c->waitMessage("stats", SESSION_TIMEOUT))
+        if (auto* stats = std::get_if<p::Stats>(&*m); stats && stats->session)
+            run.sliceP95Us = stats->session->sliceP95Us;
     EXPECT_EQ(server.stop(), 0);
+    return run;
+}
+
+// A reference method bands its own batches by a count of steps; the render
+// service turns its slice budget into steps from the session's measured
+// cost (MethodBands.h), so refinement of a 256^2 reference-ao keeps to the
+// budget too. With the steps alone (the default stepsPerFrame) a batch of
+// this frame was one band, about 400 ms on llvmpipe: the sliced turns are
+// compared with those of a server that never slices, in the same run (20
+// ms against 400 here), not with a time that a busy machine overruns.
+TEST(SliceGLTest, ReferenceBandsKeepToTheSliceBudget) {
+    const ReferenceRun sliced = refineReference({{"slice_budget_ms", SLICE_BUDGET_MS}});
+    const ReferenceRun whole = refineReference({{"slice_budget_ms", -1}});
+    EXPECT_GT(sliced.sliceP95Us, 0u);
+    EXPECT_LT(sliced.sliceP95Us * 4, whole.sliceP95Us)
+        << "reference bands of p95 " << sliced.sliceP95Us << " us, whole batches "
+        << whole.sliceP95Us << " us";
+    EXPECT_GE(sliced.progressive, 2) << "refinement made no progress";
 }
 
 }  // namespace

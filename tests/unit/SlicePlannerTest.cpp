@@ -37,10 +37,11 @@ TEST(SlicePlannerTest, RowsFitTheBudgetByTheMeasuredCost) {
 TEST(SlicePlannerTest, AtLeastTheMinimumBandAndNoSlicingWithoutBudget) {
     SliceCost cost;
     cost.add(milliseconds(1000), 16.0, 1.0);  // a row costs far over the budget
-    // 16384 pixels at least: 4 rows of 4096, a whole 64x64 frame.
-    EXPECT_EQ(sliceRows(cost, 4096, 4096, 1.0, milliseconds(10)), 4);
+    // 4096 pixels at least: 4 rows of 1024, a whole 64x64 frame; no more,
+    // or an expensive 1024-wide frame overruns the budget by the floor.
+    EXPECT_EQ(sliceRows(cost, 1024, 1024, 1.0, milliseconds(10)), 4);
     EXPECT_EQ(sliceRows(cost, 64, 64, 1.0, milliseconds(10)), 64);
-    EXPECT_EQ(sliceRows(cost, 20000, 4096, 1.0, milliseconds(10)), 1);
+    EXPECT_EQ(sliceRows(cost, 4096, 4096, 1.0, milliseconds(10)), 1);
     EXPECT_EQ(sliceRows(cost, 4096, 4096, 1.0, nanoseconds(0)), 4096);
     EXPECT_EQ(sliceRows(cost, 4096, 0, 1.0, milliseconds(10)), 1);
 }

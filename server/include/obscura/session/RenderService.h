@@ -204,6 +204,10 @@ class RenderService {
     // The state of a frame in slices at its first slice (drawSlice, drawSweep).
     static std::unique_ptr<SlicedFrame> beginSliced(const WorkItem& item, const Request& request,
                                                     const ViewState& state, const Scene& scene);
+    // A tile method's frame or band drawn: the client's slice cost model
+    // learns it, and `outcome` is charged its pixel-samples.
+    static void noteSliceCost(Client& client, const Scene& scene, const Frame& drawn,
+                              Outcome& outcome);
     // Render thread: the client's frame in slices is dropped, and what the
     // renderer keeps for it (a sweep's targets) freed.
     void dropSliced(Client& client);

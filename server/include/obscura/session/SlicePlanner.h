@@ -28,9 +28,11 @@ class SliceCost {
 inline constexpr double SLICE_PROBE_PIXELS = 65536.0;
 
 // Nor fewer than this, whatever the estimate: a band's draw set-up and
-// readback cost the same however few its rows, and a frame this small is
-// drawn whole.
-inline constexpr double SLICE_MIN_PIXELS = 16384.0;
+// readback cost the same however few its rows, and a frame this small
+// (64x64) is drawn whole. Not more: a 1024-wide screenshot of four passes
+// costs 3 ms a row on llvmpipe, so a floor of 16 rows (16384 pixels) made
+// every slice 50 ms under a 20 ms budget.
+inline constexpr double SLICE_MIN_PIXELS = 4096.0;
 
 // A slice may run over the budget by this factor rather than leave a tail:
 // a 512² phong frame of 35 ms under a 30 ms budget was drawn as 30 ms and
