@@ -1181,6 +1181,13 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         progress = refineStill(client->still, *frame, request.pass, stillPasses);
         outcome.progressive = true;
         outcome.converged = request.pass + 1 >= stillPasses;
+        // On a link the adaptation has lowered (its interactive frames did
+        // not fit the target latency) the still's middle passes are drawn
+        // and summed but not sent: each is a lossless frame (0.7 to 1 MB at
+        // 1070x859 on the demo CT) that the next input's frame would queue
+        // behind. The first pass still comes at once and the converged
+        // mean last, two frames instead of still_passes.
+        if (request.link.level > 0 && request.pass > 0 && !outcome.converged) return outcome;
     }
     if (progress) {
         // A pass in the middle of a batch drawn in bands (some rows one batch

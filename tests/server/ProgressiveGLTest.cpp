@@ -4,7 +4,9 @@
 // input restarts the accumulation; flow control and other sessions hold.
 #include <chrono>
 #include <cstdlib>
+#include <deque>
 #include <map>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -313,6 +315,62 @@ TEST_F(ProgressiveGLTest, AScreenshotIsTheStillItsRefinementReaches) {
     RecordProperty("mean_abs_codes_to_first_pass", std::to_string(toFirstPass));
     EXPECT_LT(toRefined, 0.25);
     EXPECT_GT(toFirstPass, 4.0 * toRefined);
+}
+
+// Orbits `steps` times, acknowledging every frame `delay` after it came (the
+// client says it held none): a link that takes that long per frame, to the
+// server. Pings are answered at once, as on a real link whose round trip is
+// short but whose rate is low. The seq of the last orbit.
+std::uint32_t orbitOverASlowLink(Client& c, int steps, std::chrono::milliseconds delay) {
+    std::deque<std::pair<std::chrono::steady_clock::time_point, std::uint32_t>> acks;
+    std::uint32_t seq = c.send(test::orbit(0.0, 20.0, 400.0));
+    int sent = 1;
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    while (std::chrono::steady_clock::now() < deadline && (sent < steps || !acks.empty())) {
+        if (auto item = c.receive(10ms))
+            if (auto* frame = std::get_if<ReceivedFrame>(&*item)) {
+                acks.emplace_back(std::chrono::steady_clock::now() + delay, frame->header.frameId);
+                if ((frame->header.flags & p::FRAME_INTERACTIVE) && sent < steps)
+                    seq = c.send(test::orbit(3.0 * sent++, 20.0, 400.0));
+            }
+        while (!acks.empty() && acks.front().first <= std::chrono::steady_clock::now()) {
+            c.send(p::FrameAck{0, acks.front().second});
+            acks.pop_front();
+        }
+    }
+    return seq;
+}
+
+// On a link the adaptation lowered, the refined still's middle passes are
+// summed but kept back: the first pass comes at once and the converged mean
+// last, two lossless frames instead of four (a 1070x859 CT still: 1.7 MB
+// instead of 3.3 MB). Before, all four were sent whatever the link.
+TEST_F(ProgressiveGLTest, ASlowLinkGetsTheFirstAndTheConvergedPassOfAStill) {
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    p::SetQuality quality;  // JPEG motion frames (lossy: adapted), PNG stills
+    quality.stillPasses = 4;
+    c->send(quality);
+    c->send(p::SetViewport{0, 96, 96});
+    c->send(p::OpenDataset{0, "demo:chest-ct"});
+    ASSERT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    // 400 ms a frame against the 150 ms target, long enough for the
+    // server's pings (about one a second) to show the round trip is short.
+    const std::uint32_t seq = orbitOverASlowLink(*c, 12, 400ms);
+    c->send(p::GetStats{});
+    auto stats = c->waitMessage("stats", SESSION_TIMEOUT);
+    ASSERT_TRUE(stats);
+    auto* s = std::get_if<p::Stats>(&*stats);
+    ASSERT_TRUE(s && s->session && s->session->link);
+    ASSERT_GT(s->session->link->level, 0u) << "the slow link did not lower the level";
+    const auto refined = passesUntilFinal(*c, seq);
+    ASSERT_EQ(refined.size(), 2u) << "the middle passes were sent";
+    EXPECT_EQ(refined[0].header.pass, 0u);
+    EXPECT_EQ(refined[0].progress.samples, 1u);
+    EXPECT_EQ(refined[1].header.pass, 1u);
+    EXPECT_EQ(refined[1].header.passCount, 2u);
+    EXPECT_EQ(refined[1].progress.samples, 4u) << "the mean of all four passes";
+    EXPECT_TRUE(refined[1].header.flags & p::FRAME_FINAL);
 }
 
 }  // namespace

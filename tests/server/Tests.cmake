@@ -61,6 +61,7 @@ foreach(test ProgressiveWholeBatchGLTest.RefinesUntilConvergedThenRestartsOnCame
         ProgressiveGLTest.LongRefinementDoesNotStarveAnotherSession
         ProgressiveGLTest.AnIdleStillIsRefinedIntoTheFrameOfItsPasses
         ProgressiveGLTest.AScreenshotIsTheStillItsRefinementReaches
+        ProgressiveGLTest.ASlowLinkGetsTheFirstAndTheConvergedPassOfAStill
         PickGLTest.CentrePixelHitsTheSkullFrontAndCornerMisses
         PickGLTest.OutsideViewportOrWithoutDatasetIsRefused
         SharedSessionGLTest.ViewersWatchTheOwnerAndEndWithIt
