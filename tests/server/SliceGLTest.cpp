@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -124,18 +125,18 @@ TEST(SliceGLTest, LongScreenshotIsDrawnInBoundedSlicesWithTheSamePixels) {
             "frames meanwhile\n",
             run.stats.sliceP95Us, run.stats.sliceMaxUs, run.stats.renderP95Us, run.lightFrames);
         // Slices, not one draw: the turns on the render thread are a small
-        // share of the whole screenshot (its four passes take some 240
-        // turns of the 20 ms budget here), and even the longest (the first,
-        // which builds the structures) is a fraction of it. Shares of one
-        // run, not times: a CI machine busy with other GL tests once read a
-        // slice p95 of 96 ms, which a bound on the budget called a failure.
+        // share of the whole screenshot (its four passes took 3.5 s here in
+        // turns of 26 ms p95, 34 ms at most), and even the longest (the
+        // first, which builds the structures) is a fraction of it. Shares
+        // of one run, not times: a CI machine busy with other GL tests once
+        // read a slice p95 of 96 ms, which a bound on the budget failed.
         EXPECT_GT(run.stats.sliceP95Us, 0u);
         EXPECT_LT(run.stats.sliceP95Us * 16, run.stats.renderP95Us)
             << "slices of p95 " << run.stats.sliceP95Us << " us for a screenshot of "
             << run.stats.renderP95Us << " us";
         EXPECT_LT(run.stats.sliceMaxUs * 4, run.stats.renderP95Us);
         // The light client was served between the slices.
-        // (239 here on a 2-core llvmpipe host; drawn in one piece, a handful.)
+        // (412 here on a 2-core llvmpipe host; drawn in one piece, a handful.)
         EXPECT_GE(run.lightFrames, 20) << "the light client waited for the whole screenshot";
         EXPECT_EQ(server.stop(), 0);
     }
@@ -284,20 +285,21 @@ TEST(SliceGLTest, AScreenshotAskedDuringASlicedFinalFrameIsAnswered) {
 }
 
 // The slice p95 of a 256^2 reference-ao refined for four seconds on a
-// server with `config`, and how many progressive frames it sent.
+// server with `config`, and how many progressive frames it sent; nothing
+// where the server or the session did not start.
 struct ReferenceRun {
     std::uint32_t sliceP95Us = 0;
     int progressive = 0;
 };
 
-ReferenceRun refineReference(const nlohmann::json& config) {
+std::optional<ReferenceRun> refineReference(const nlohmann::json& config) {
     TempConfig file(config);
     ServerProcess server({"--config", file.path()});
-    EXPECT_TRUE(server.ok());
+    if (!server.ok()) return std::nullopt;
     auto c = test::connectTo(server);
-    EXPECT_TRUE(c->handshake().ok());
+    if (!c->handshake().ok()) return std::nullopt;
     c->send(p::OpenDataset{0, "demo:phantom:64"});
-    EXPECT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    if (!c->waitMessage("dataset_opened", SESSION_TIMEOUT)) return std::nullopt;
     p::SetMethod method;
     method.name = "reference-ao";
     method.parameters = {{"samplesPerFrame", 1}, {"samples", 4096}};
@@ -322,17 +324,18 @@ ReferenceRun refineReference(const nlohmann::json& config) {
 // service turns its slice budget into steps from the session's measured
 // cost (MethodBands.h), so refinement of a 256^2 reference-ao keeps to the
 // budget too. With the steps alone (the default stepsPerFrame) a batch of
-// this frame was one band, about 400 ms on llvmpipe: the sliced turns are
-// compared with those of a server that never slices, in the same run (20
-// ms against 400 here), not with a time that a busy machine overruns.
+// this frame is one band: the sliced turns are compared with those of a
+// server that never slices, in the same run, not with a time that a busy
+// machine overruns.
 TEST(SliceGLTest, ReferenceBandsKeepToTheSliceBudget) {
-    const ReferenceRun sliced = refineReference({{"slice_budget_ms", SLICE_BUDGET_MS}});
-    const ReferenceRun whole = refineReference({{"slice_budget_ms", -1}});
-    EXPECT_GT(sliced.sliceP95Us, 0u);
-    EXPECT_LT(sliced.sliceP95Us * 4, whole.sliceP95Us)
-        << "reference bands of p95 " << sliced.sliceP95Us << " us, whole batches "
-        << whole.sliceP95Us << " us";
-    EXPECT_GE(sliced.progressive, 2) << "refinement made no progress";
+    const auto sliced = refineReference({{"slice_budget_ms", SLICE_BUDGET_MS}});
+    const auto whole = refineReference({{"slice_budget_ms", -1}});
+    ASSERT_TRUE(sliced && whole) << "a server or its session did not start";
+    std::printf("reference-ao 256^2: band p95 %u us sliced, %u us whole\n", sliced->sliceP95Us,
+                whole->sliceP95Us);
+    EXPECT_GT(sliced->sliceP95Us, 0u);
+    EXPECT_LT(sliced->sliceP95Us * 4, whole->sliceP95Us) << "the bands were not cut to the budget";
+    EXPECT_GE(sliced->progressive, 2) << "refinement made no progress";
 }
 
 }  // namespace
