@@ -89,6 +89,10 @@ struct RenderService::Client {
     // model that sizes them.
     std::unique_ptr<SlicedFrame> sliced;
     SliceCost sliceCost;
+    // The progressive pass at which the idle still's refinement began: 0,
+    // or the first after a bricked volume's paging converged; nothing
+    // before it began (render thread only).
+    std::optional<int> stillBegins;
     // Whether its method's last frame multiplied its passes by the scene's
     // passFactor (stat stillRefinable), so that a screenshot drawn at the
     // refined still's passes is sized as the dearer frame it is.
@@ -935,6 +939,12 @@ int stillPassesOf(bool oneFrame, const ViewState& state) {
         std::clamp<std::uint32_t>(state.quality.stillPasses, 1, protocol::MAX_STILL_PASSES));
 }
 
+// The pass of the idle still's refinement that progressive pass `pass` is,
+// for a refinement that began at pass `begins`; 0 before it began.
+int stillPassOf(std::optional<int> begins, int pass) {
+    return begins ? std::max(0, pass - *begins) : 0;
+}
+
 // Pass `pass` of a still refined over `passes` frames: `frame` becomes the
 // mean of the passes so far (StillAccumulation.h), and the progress sent
 // before it says how many. The pass number alone ends the refinement
@@ -1114,13 +1124,16 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     // (docs/streaming.md).
     scene.settings.interleavedJitter = request.interactive();
     // An idle still is refined over still_passes frames, each a further
-    // stratum of the jittered ray starts (StillAccumulation.h). Only the
-    // passes that go on from the still's mean move: a progressive method's
-    // later passes (a bricked volume's paging) keep the still's pattern.
+    // stratum of the jittered ray starts (StillAccumulation.h). A method
+    // that pages (a bricked volume) refines once its paging has converged:
+    // its still's passes count from there (stillPassOf). Only the passes
+    // that go on from the still's mean move.
     const int stillPasses = stillPassesOf(request.interactive() || request.still(), state);
-    if (request.pass > 0 && request.pass < stillPasses && client->still.passes() == request.pass)
-        scene.settings.passOffset =
-            static_cast<float>(request.pass) / static_cast<float>(stillPasses);
+    // (A screenshot or request_still, one pass, leaves a refinement alone.)
+    if (request.pass == 0 && stillPasses > 1) client->stillBegins.reset();
+    const int stillPass = stillPassOf(client->stillBegins, request.pass);
+    if (stillPass > 0 && stillPass < stillPasses && client->still.passes() == stillPass)
+        scene.settings.passOffset = static_cast<float>(stillPass) / static_cast<float>(stillPasses);
     // A screenshot is what the refined still reaches, drawn at once (in
     // bounded slices like any long frame), so that two screenshots of one
     // state are the same pixels however far the refinement had got.
@@ -1177,17 +1190,23 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     std::optional<protocol::Progress> progress = request.interactive() || request.still()
                                                      ? std::nullopt
                                                      : progressiveProgress(frame->stats, outcome);
-    if (!progress && stillPasses > 1 && frame->stats.contains("stillRefinable")) {
-        progress = refineStill(client->still, *frame, request.pass, stillPasses);
+    // A paging method whose pages are all in (converged) hands on to the
+    // still's refinement; a method without progress of its own at once.
+    const bool refines = stillPasses > 1 && frame->stats.contains("stillRefinable") &&
+                         (!progress || outcome.converged);
+    if (refines) {
+        if (!client->stillBegins) client->stillBegins = request.pass;
+        const int pass = stillPassOf(client->stillBegins, request.pass);
+        progress = refineStill(client->still, *frame, pass, stillPasses);
         outcome.progressive = true;
-        outcome.converged = request.pass + 1 >= stillPasses;
+        outcome.converged = pass + 1 >= stillPasses;
         // On a link the adaptation has lowered (its interactive frames did
         // not fit the target latency) the still's middle passes are drawn
         // and summed but not sent: each is a lossless frame (0.7 to 1 MB at
         // 1070x859 on the demo CT) that the next input's frame would queue
         // behind. The first pass still comes at once and the converged
         // mean last, two frames instead of still_passes.
-        if (request.link.level > 0 && request.pass > 0 && !outcome.converged) return outcome;
+        if (request.link.level > 0 && pass > 0 && !outcome.converged) return outcome;
     }
     if (progress) {
         // A pass in the middle of a batch drawn in bands (some rows one batch

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -257,6 +258,66 @@ TEST_F(BrickedServerGLTest, AnAnisotropicNrrdOpensBrickedWithTheBoxAndImageOfThe
     std::printf("silhouette whole %d %d %d %d, bricked %d %d %d %d; difference mean %.3f max %d\n",
                 boxA[0], boxA[1], boxA[2], boxA[3], boxB[0], boxB[1], boxB[2], boxB[3], mean,
                 worst);
+}
+
+// The idle still of a bricked volume is refined like any ray-cast still
+// (set_quality still_passes, default 4), once its paging has converged:
+// the frames that page bricks in come first, then the still's passes, the
+// last the mean of four (progress samples 1, 2, 3, 4). Before, the
+// converged paging frame was final: one pass, with the one-pass speckle.
+TEST_F(BrickedServerGLTest, ABrickedStillIsRefinedOnceItsBricksAreIn) {
+    writeNrrd("aniso.nrrd", {128, 128, 40}, {0.6, 0.6, 3.0});
+    auto server = startServer(/*whole=*/false);
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    c->send(p::OpenDataset{0, "aniso.nrrd"});
+    ASSERT_TRUE(readOpen(*c).dataset) << "the dataset did not open";
+    // Motion frames at a quarter of the size draw a coarser level, so the
+    // still first pages in the finer bricks.
+    c->send(p::SetQuality{0, 0.25, 1.0, p::Encoding::Raw, 85});
+    c->send(p::SetViewport{0, VIEW, VIEW});
+    const std::uint32_t seq = c->send(test::orbit(30.0, 20.0, 330.0));
+    struct Pass {
+        p::FrameHeader header;
+        std::uint64_t samples = 0;
+        std::vector<std::uint8_t> pixels;
+    };
+    std::vector<Pass> passes;
+    std::map<std::uint32_t, std::uint64_t> samples;  // by frame id
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    while (std::chrono::steady_clock::now() < deadline &&
+           (passes.empty() || !(passes.back().header.flags & p::FRAME_FINAL))) {
+        auto item = c->receive(100ms);
+        if (!item) continue;
+        if (auto* m = std::get_if<p::ServerMessage>(&*item)) {
+            if (auto* pr = std::get_if<p::Progress>(m); pr && pr->frameId)
+                samples[*pr->frameId] = pr->samples.value_or(0);
+            continue;
+        }
+        auto* f = std::get_if<ReceivedFrame>(&*item);
+        if (!f) continue;
+        c->send(p::FrameAck{0, f->header.frameId});
+        if (f->header.inputSeq >= seq && (f->header.flags & p::FRAME_PROGRESSIVE))
+            passes.push_back({f->header, samples[f->header.frameId], f->payload});
+    }
+    // Usually one or two paging frames first (the finer bricks are asked
+    // for by the still's first frame), none where the loader was quick.
+    ASSERT_GE(passes.size(), 4u) << "no refined still";
+    ASSERT_TRUE(passes.back().header.flags & p::FRAME_FINAL);
+    EXPECT_EQ(passes.back().header.passCount, passes.size());
+    const std::size_t first = passes.size() - 4;  // the still's pass 0
+    for (std::size_t i = 0; i < 4; ++i)
+        EXPECT_EQ(passes[first + i].samples, i + 1) << "the still's pass " << i;
+    // The refinement moved the image: the mean differs from its first pass.
+    const auto& mean = passes.back().pixels;
+    const auto& one = passes[first].pixels;
+    ASSERT_EQ(mean.size(), one.size());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < mean.size(); ++i) differ += mean[i] != one[i] ? 1 : 0;
+    std::printf("%zu paging frames, then the still's 4; %zu of %zu channels changed by them\n",
+                first, differ, mean.size());
+    EXPECT_GT(differ, mean.size() / 100);
+    EXPECT_EQ(server->stop(), 0);
 }
 
 TEST_F(BrickedServerGLTest, ThePyramidBuildsInTheBackgroundWithProgressSharedAndCancellable) {

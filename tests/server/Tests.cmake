@@ -280,6 +280,7 @@ target_compile_definitions(obscura_bricked_server_tests PRIVATE
     OBSCURA_SERVER_BINARY="$<TARGET_FILE:obscura-server>")
 add_dependencies(obscura_bricked_server_tests obscura-server)
 foreach(test AnAnisotropicNrrdOpensBrickedWithTheBoxAndImageOfTheWholeLoad
+        ABrickedStillIsRefinedOnceItsBricksAreIn
         ThePyramidBuildsInTheBackgroundWithProgressSharedAndCancellable
         AClientLeavingMidBuildStopsItAndOthersAreServed GetStatsAndMetricsReportTheBrickStream
         ADamagedCacheFileIsRebuiltWithAWarning ViewersOfASharedSessionGetTheOwnersPyramidProgress
