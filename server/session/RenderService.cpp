@@ -939,6 +939,10 @@ int stillPassesOf(bool oneFrame, const ViewState& state) {
         std::clamp<std::uint32_t>(state.quality.stillPasses, 1, protocol::MAX_STILL_PASSES));
 }
 
+// Progressive passes within which paging that resumes restarts the still's
+// refinement (renderOne).
+constexpr int STILL_RESTART_PASSES = 64;
+
 // The pass of the idle still's refinement that progressive pass `pass` is,
 // for a refinement that began at pass `begins`; 0 before it began.
 int stillPassOf(std::optional<int> begins, int pass) {
@@ -1192,9 +1196,14 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
                                                      : progressiveProgress(frame->stats, outcome);
     // A paging method whose pages are all in (converged) hands on to the
     // still's refinement; a method without progress of its own at once.
-    const bool refines = stillPasses > 1 && frame->stats.contains("stillRefinable") &&
-                         (!progress || outcome.converged);
-    if (refines) {
+    // Paging that goes on after a complete frame (the pool found room for
+    // a finer level) starts the still's passes over from the next one, in
+    // the first STILL_RESTART_PASSES passes: a pool that never settles
+    // ends its refinement by the pass count, on a mean of fewer passes.
+    const bool refinable = stillPasses > 1 && frame->stats.contains("stillRefinable");
+    if (refinable && progress && !outcome.converged && request.pass < STILL_RESTART_PASSES)
+        client->stillBegins.reset();
+    if (refinable && (!progress || outcome.converged)) {
         if (!client->stillBegins) client->stillBegins = request.pass;
         const int pass = stillPassOf(client->stillBegins, request.pass);
         progress = refineStill(client->still, *frame, pass, stillPasses);
