@@ -927,7 +927,10 @@ double samplingStep(const Scene& scene, bool passesMultiplied) {
     return passesMultiplied ? step / std::max(1, scene.settings.passFactor) : step;
 }
 
-bool multipliesPasses(const Frame& frame) {
+// Whether the method that drew `frame` can refine a still: its jittered
+// passes follow passOffset and are multiplied by passFactor (stat
+// stillRefinable, RaycastPass.h).
+bool refinesStills(const Frame& frame) {
     return frame.stats.contains("stillRefinable");
 }
 
@@ -1038,7 +1041,7 @@ Result<Frame> RenderService::drawSlice(Client& client, Scene& scene, const Reque
 // took, and the pixel-sample cap is charged them.
 void RenderService::noteSliceCost(Client& client, const Scene& scene, const Frame& drawn,
                                   Outcome& outcome) {
-    client.passesMultiplied = multipliesPasses(drawn);
+    client.passesMultiplied = refinesStills(drawn);
     const double step = samplingStep(scene, client.passesMultiplied);
     client.sliceCost.add(fromMs(drawn.wallMs), pixelsOf(drawn), step);
     outcome.pixelSamples = pixelsOf(drawn) * raySamples(scene) * scene.settings.stepVoxels / step;
@@ -1200,7 +1203,7 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     // a finer level) starts the still's passes over from the next one, in
     // the first STILL_RESTART_PASSES passes: a pool that never settles
     // ends its refinement by the pass count, on a mean of fewer passes.
-    const bool refinable = stillPasses > 1 && frame->stats.contains("stillRefinable");
+    const bool refinable = stillPasses > 1 && refinesStills(*frame);
     if (refinable && progress && !outcome.converged && request.pass < STILL_RESTART_PASSES)
         client->stillBegins.reset();
     if (refinable && (!progress || outcome.converged)) {
