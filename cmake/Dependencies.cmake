@@ -14,6 +14,9 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto SSL)
 # its pkg-config file is clean.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 add_library(obscura::oiio ALIAS PkgConfig::OIIO)
+# libtiff: the TIFF stack loader (server/volume/TiffFile.h says why not OIIO).
+pkg_check_modules(TIFF REQUIRED IMPORTED_TARGET libtiff-4)
+add_library(obscura::tiff ALIAS PkgConfig::TIFF)
 # zstd: the bricked pyramid cache of large volumes (docs/large-volumes.md).
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 add_library(obscura::zstd ALIAS PkgConfig::ZSTD)

@@ -12,7 +12,7 @@ PACKAGES=(
     # libraries
     libglm-dev libopenimageio-dev openimageio-tools libturbojpeg0-dev libjpeg-turbo-progs
     libboost-dev libboost-system-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libcli11-dev
-    libdcmtk-dev zlib1g-dev libzstd-dev libusb-1.0-0-dev libglfw3-dev libimgui-dev libssl-dev openssl
+    libdcmtk-dev libtiff-dev zlib1g-dev libzstd-dev libusb-1.0-0-dev libglfw3-dev libimgui-dev libssl-dev openssl
     # H.264 video frames: FFmpeg's codec library (with libx264) and its scaler
     libavcodec-dev libavutil-dev libswscale-dev libx264-dev
     # tests and benchmarks

@@ -5,7 +5,8 @@ target_include_directories(obscura_render PUBLIC include PRIVATE .)
 target_link_libraries(obscura_render
     PUBLIC obscura_protocol glm::glm OpenGL::OpenGL OpenGL::EGL nlohmann_json::nlohmann_json
            spdlog::spdlog
-    PRIVATE obscura_warnings ZLIB::ZLIB obscura::oiio obscura::zstd ${DCMTK_LIBRARIES})
+    PRIVATE obscura_warnings ZLIB::ZLIB obscura::oiio obscura::tiff obscura::zstd
+            ${DCMTK_LIBRARIES})
 target_include_directories(obscura_render SYSTEM PRIVATE ${DCMTK_INCLUDE_DIRS})
 target_compile_definitions(obscura_render PUBLIC GL_GLEXT_PROTOTYPES)
 

@@ -4,7 +4,7 @@ include(GoogleTest)
 # Test tiers (STYLE.md 13): *Test needs only the CPU, *GLTest needs a GL context.
 add_executable(obscura_unit_tests)
 target_link_libraries(obscura_unit_tests PRIVATE obscura_render obscura_warnings GTest::gtest_main
-    ZLIB::ZLIB ${DCMTK_LIBRARIES} obscura::oiio)
+    ZLIB::ZLIB ${DCMTK_LIBRARIES} obscura::oiio obscura::tiff)
 target_compile_definitions(obscura_unit_tests PRIVATE
     OBSCURA_DATA_DIR="${OBSCURA_DATA_DIR}"
     OBSCURA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -97,8 +97,11 @@ Result<std::vector<std::uint8_t>> decodePng(std::span<const std::uint8_t> png, i
     }
     std::vector<std::uint8_t> rgba;
     std::string error;
-    auto input = OIIO::ImageInput::open(path.string());
-    if (!input) {
+    // The PNG reader only: open() would try every other format on bytes
+    // that are not a PNG.
+    auto input = OIIO::ImageInput::create("png");
+    OIIO::ImageSpec opened;
+    if (!input || !input->open(path.string(), opened)) {
         error = "decodePng(): not a PNG";
     } else {
         const OIIO::ImageSpec& spec = input->spec();

@@ -11,6 +11,7 @@ target_sources(obscura_render PRIVATE
     volume/NiftiLoader.cpp
     volume/NrrdLoader.cpp
     volume/RawLoader.cpp
+    volume/TiffFile.cpp
     volume/TiffLoader.cpp
     volume/Volume.cpp
     volume/VolumeGeometry.cpp

@@ -1,13 +1,16 @@
-// TIFF stacks via OpenImageIO: every page of a multi-page TIFF, or the first
-// page of each .tif/.tiff file in a directory (natural name order), is a slice.
-// Only the first channel is used; spacing is 1 (TIFF has no slice spacing).
-#include <OpenImageIO/imageio.h>
+// TIFF stacks (read by TiffFile, on libtiff): every page of a multi-page
+// TIFF, or the first page of each .tif/.tiff file in a directory (natural
+// name order), is a slice. Only the first sample of a pixel is used; spacing
+// is 1 (TIFF has no slice spacing).
+#include <glm/gtc/packing.hpp>
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
 
 #include "volume/FormatLoaders.h"
 #include "volume/LoaderSupport.h"
+#include "volume/TiffFile.h"
 #include "volume/VoxelDecode.h"
 
 namespace obscura::loader {
@@ -43,47 +46,15 @@ bool naturalLess(const std::string& a, const std::string& b) {
     return a.size() - i < b.size() - j;
 }
 
-std::optional<DiskType> diskTypeFor(OIIO::TypeDesc t) {
-    switch (t.basetype) {
-        case OIIO::TypeDesc::UINT8:
-            return DiskType::UInt8;
-        case OIIO::TypeDesc::INT8:
-            return DiskType::Int8;
-        case OIIO::TypeDesc::UINT16:
-            return DiskType::UInt16;
-        case OIIO::TypeDesc::INT16:
-            return DiskType::Int16;
-        case OIIO::TypeDesc::UINT32:
-            return DiskType::UInt32;
-        case OIIO::TypeDesc::INT32:
-            return DiskType::Int32;
-        case OIIO::TypeDesc::UINT64:
-            return DiskType::UInt64;
-        case OIIO::TypeDesc::INT64:
-            return DiskType::Int64;
-        case OIIO::TypeDesc::HALF:  // read as float by OIIO (no normalisation between floats)
-        case OIIO::TypeDesc::FLOAT:
-            return DiskType::Float32;
-        case OIIO::TypeDesc::DOUBLE:
-            return DiskType::Float64;
-        default:
-            return std::nullopt;
-    }
-}
-
-OIIO::TypeDesc readTypeFor(OIIO::TypeDesc t) {
-    return t.basetype == OIIO::TypeDesc::HALF ? OIIO::TypeDesc(OIIO::TypeDesc::FLOAT) : t;
-}
-
 struct Page {
     std::filesystem::path file;
-    int subimage = 0;
+    int index = 0;
 };
 
 // The most bytes of samples the page files can hold: their size, or
 // maxCodecBytes() of it when the first page is compressed.
 Result<std::uint64_t> tiffCanHold(const LoadContext& ctx, const std::vector<Page>& pages,
-                                  const OIIO::ImageSpec& first) {
+                                  bool compressed) {
     std::uint64_t total = 0;
     const std::filesystem::path* previous = nullptr;
     for (const Page& page : pages) {
@@ -93,8 +64,72 @@ Result<std::uint64_t> tiffCanHold(const LoadContext& ctx, const std::vector<Page
         if (!size) return size.error();
         total += *size;
     }
-    const std::string compression = first.get_string_attribute("compression", "none");
-    return compression == "none" ? total : maxCodecBytes(total);
+    return compressed ? maxCodecBytes(total) : total;
+}
+
+Result<std::vector<Page>> slicesOfDirectory(const LoadContext& ctx,
+                                            const std::filesystem::path& path,
+                                            const LoadLimits& limits) {
+    std::error_code ec;
+    std::vector<std::filesystem::path> files;
+    for (const auto& entry : std::filesystem::directory_iterator(path, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (entry.is_regular_file(ec) && !startsWith(name, ".") &&
+            (endsWithNoCase(name, ".tif") || endsWithNoCase(name, ".tiff"))) {
+            files.push_back(entry.path());
+        }
+        if (files.size() > static_cast<std::size_t>(limits.maxDim)) {
+            return ctx.error("more than " + std::to_string(limits.maxDim) +
+                             " slices (LoadLimits::maxDim)");
+        }
+    }
+    std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) {
+        return naturalLess(a.filename().string(), b.filename().string());
+    });
+    if (files.empty()) return ctx.error("no .tif/.tiff files in the directory");
+    std::vector<Page> pages;
+    for (const auto& f : files) pages.push_back({f, 0});
+    return pages;
+}
+
+// The first page's layout sets the volume's: checks the sizes against the
+// limits and what the files can hold, then allocates the volume.
+Result<Volume> allocateStack(const LoadContext& ctx, const std::vector<Page>& pages,
+                             const TiffPage& first, const LoadLimits& limits) {
+    auto w = checkedDim(ctx, first.width, limits);
+    auto h = checkedDim(ctx, first.height, limits);
+    if (!w) return w.error();
+    if (!h) return h.error();
+    const glm::ivec3 dims(*w, *h, static_cast<int>(pages.size()));
+    auto disk = checkedPayloadBytes(ctx, dims, first.sampleBytes(), limits);
+    if (!disk) return disk.error();
+    auto canHold = tiffCanHold(ctx, pages, first.compressed);
+    if (!canHold) return canHold.error();
+    // Sub-byte samples (bilevel, 4-bit) are stored packed.
+    const std::uint64_t stored =
+        *disk / first.sampleBytes() * static_cast<std::uint64_t>(first.bitsPerSample) / 8;
+    if (Status st = checkPayloadFits(ctx, std::min<std::uint64_t>(stored, *disk), *canHold); !st)
+        return st.error();
+    return allocateVolume(ctx, dims, storedTypeFor(first.type), limits);
+}
+
+bool sameLayout(const TiffPage& a, const TiffPage& b) {
+    return a.width == b.width && a.height == b.height && a.bitsPerSample == b.bitsPerSample &&
+           a.type == b.type && a.halfFloat == b.halfFloat;
+}
+
+// Half floats widen here: DiskType has no 16-bit float.
+void storeSlice(const TiffPage& page, const std::byte* samples, std::size_t count, std::byte* dst) {
+    if (!page.halfFloat) {
+        convertVoxels(samples, page.type, !isLittleEndianHost(), count, dst);
+        return;
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+        std::uint16_t half = 0;
+        std::memcpy(&half, samples + 2 * i, 2);
+        const float value = glm::unpackHalf1x16(half);
+        std::memcpy(dst + 4 * i, &value, 4);
+    }
 }
 
 }  // namespace
@@ -103,108 +138,60 @@ Result<Volume> loadTiff(const std::filesystem::path& path, const LoadLimits& lim
     const LoadContext ctx{"loadTiff()", path, limits.root};
     std::error_code ec;
     std::vector<Page> pages;
+    std::optional<TiffFile> file;
+    std::filesystem::path openFile;
     if (std::filesystem::is_directory(path, ec)) {
-        std::vector<std::filesystem::path> files;
-        for (const auto& entry : std::filesystem::directory_iterator(path, ec)) {
-            const std::string name = entry.path().filename().string();
-            if (entry.is_regular_file(ec) && !startsWith(name, ".") &&
-                (endsWithNoCase(name, ".tif") || endsWithNoCase(name, ".tiff"))) {
-                files.push_back(entry.path());
-            }
-        }
-        std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) {
-            return naturalLess(a.filename().string(), b.filename().string());
-        });
-        if (files.empty()) return ctx.error("no .tif/.tiff files in the directory");
-        if (files.size() > static_cast<std::size_t>(limits.maxDim)) {
-            return ctx.error(std::to_string(files.size()) + " slices exceed the limit of " +
-                             std::to_string(limits.maxDim) + " (LoadLimits::maxDim)");
-        }
-        for (const auto& f : files) pages.push_back({f, 0});
+        auto slices = slicesOfDirectory(ctx, path, limits);
+        if (!slices) return slices.error();
+        pages = std::move(slices.value());
     } else {
         if (!std::filesystem::is_regular_file(path, ec)) return ctx.error("no such file");
-        auto in = OIIO::ImageInput::open(path.string());
-        if (!in) return ctx.error("cannot read TIFF: " + OIIO::geterror());
-        for (int sub = 0; in->seek_subimage(sub, 0); ++sub) {
-            if (sub >= limits.maxDim) {
-                return ctx.error("more pages than the limit of " + std::to_string(limits.maxDim) +
-                                 " (LoadLimits::maxDim)");
-            }
-            pages.push_back({path, sub});
-        }
-        in->close();
-        if (pages.empty()) return ctx.error("TIFF has no pages");
+        auto opened = TiffFile::open(ctx, path, path.filename().string(), limits.maxBytes);
+        if (!opened) return opened.error();
+        auto count = opened->countPages(limits.maxDim);
+        if (!count) return ctx.error(count.message());
+        for (int i = 0; i < *count; ++i) pages.push_back({path, i});
+        file = std::move(opened.value());
+        openFile = path;
     }
 
     std::optional<Volume> volume;
-    std::optional<DiskType> diskType;
-    OIIO::TypeDesc fileType;
-    std::vector<std::byte> scratch;
-    std::unique_ptr<OIIO::ImageInput> in;
-    std::filesystem::path openFile;
+    std::optional<TiffPage> first;
+    std::vector<std::byte> samples;
     for (std::size_t z = 0; z < pages.size(); ++z) {
         const Page& page = pages[z];
-        const std::string pageName =
-            page.file.filename().string() +
-            (page.subimage ? " page " + std::to_string(page.subimage) : "");
-        if (!in || openFile != page.file) {
-            in = OIIO::ImageInput::open(page.file.string());
-            if (!in) return ctx.error("cannot read " + pageName + ": " + OIIO::geterror());
+        const std::string pageName = page.file.filename().string() +
+                                     (page.index ? " page " + std::to_string(page.index) : "");
+        if (!file || openFile != page.file) {
+            auto opened =
+                TiffFile::open(ctx, page.file, page.file.filename().string(), limits.maxBytes);
+            if (!opened) return opened.error();
+            file = std::move(opened.value());
             openFile = page.file;
         }
-        if (!in->seek_subimage(page.subimage, 0)) {
-            return ctx.error("cannot seek to " + pageName + ": " + in->geterror());
-        }
-        const OIIO::ImageSpec& spec = in->spec();
-        if (spec.nchannels < 1 || spec.depth > 1) {
-            return ctx.error(pageName + ": unsupported image layout");
-        }
+        if (Status st = file->selectPage(page.index); !st)
+            return ctx.error(pageName + ": " + st.message());
+        auto layout = file->describePage();
+        if (!layout) return ctx.error(pageName + ": " + layout.message());
         if (!volume) {
-            fileType = spec.format;
-            diskType = diskTypeFor(spec.format);
-            if (!diskType)
-                return ctx.error("unsupported pixel type " + std::string(spec.format.c_str()));
-            auto w = checkedDim(ctx, spec.width, limits);
-            auto h = checkedDim(ctx, spec.height, limits);
-            if (!w) return w.error();
-            if (!h) return h.error();
-            const glm::ivec3 dims(*w, *h, static_cast<int>(pages.size()));
-            auto disk = checkedPayloadBytes(ctx, dims, diskTypeSize(*diskType), limits);
-            if (!disk) return disk.error();
-            auto canHold = tiffCanHold(ctx, pages, spec);
-            if (!canHold) return canHold.error();
-            // Sub-byte samples (bilevel, 4-bit) are stored packed.
-            const int bits = std::clamp(spec.get_int_attribute("oiio:BitsPerSample", 8), 1, 64);
-            const std::uint64_t stored =
-                *disk / diskTypeSize(*diskType) * static_cast<std::uint64_t>(bits) / 8;
-            if (Status st = checkPayloadFits(ctx, std::min<std::uint64_t>(stored, *disk), *canHold);
-                !st) {
-                return st.error();
-            }
-            auto v = allocateVolume(ctx, dims, storedTypeFor(*diskType), limits);
+            auto v = allocateStack(ctx, pages, *layout, limits);
             if (!v) return v.error();
             volume = std::move(v.value());
-        } else if (spec.width != volume->dims.x || spec.height != volume->dims.y ||
-                   spec.format != fileType) {
+            first = *layout;
+        } else if (!sameLayout(*layout, *first)) {
             return ctx.error(pageName + " differs in size or pixel type from the first slice");
         }
         const std::size_t sliceVoxels =
             static_cast<std::size_t>(volume->dims.x) * static_cast<std::size_t>(volume->dims.y);
+        const std::uint64_t volumeBytes = volume->voxels.size();
+        const std::uint64_t sliceBytes = sliceVoxels * first->sampleBytes();
+        if (Status st = checkBudget(ctx, volumeBytes, sliceBytes, limits); !st) return st.error();
+        samples.resize(sliceBytes);
+        const std::uint64_t stripBudget = limits.maxBytes - volumeBytes - sliceBytes;
+        if (Status st = file->readFirstSamples(*layout, samples.data(), stripBudget); !st)
+            return ctx.error(pageName + ": " + st.message());
         std::byte* dst = volume->voxels.data() + z * sliceVoxels * bytesPerVoxel(volume->type);
-        const OIIO::TypeDesc readType = readTypeFor(fileType);
-        const bool direct =
-            readType.size() == bytesPerVoxel(volume->type) && *diskType != DiskType::Int8;
-        void* target = dst;
-        if (!direct) {
-            scratch.resize(sliceVoxels * readType.size());
-            target = scratch.data();
-        }
-        if (!in->read_image(page.subimage, 0, 0, 1, readType, target)) {
-            return ctx.error("cannot read " + pageName + ": " + in->geterror());
-        }
-        // Native byte order after OIIO; only widen/narrow.
-        if (!direct)
-            convertVoxels(scratch.data(), *diskType, !isLittleEndianHost(), sliceVoxels, dst);
+        storeSlice(*layout, samples.data(), sliceVoxels, dst);
     }
     volume->name = volumeNameFromPath(path);
     volume->invalidateCache();

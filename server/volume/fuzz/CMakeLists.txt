@@ -15,7 +15,7 @@ add_library(obscura_loaders STATIC
     ${VOLUME}/StressVolumes.cpp
     ${VOLUME}/DicomLoader.cpp ${VOLUME}/Inflate.cpp ${VOLUME}/LoaderSupport.cpp
     ${VOLUME}/MetaImageLoader.cpp ${VOLUME}/NiftiLoader.cpp ${VOLUME}/NrrdLoader.cpp
-    ${VOLUME}/RawLoader.cpp ${VOLUME}/TiffLoader.cpp ${VOLUME}/Volume.cpp
+    ${VOLUME}/RawLoader.cpp ${VOLUME}/TiffFile.cpp ${VOLUME}/TiffLoader.cpp ${VOLUME}/Volume.cpp
     ${VOLUME}/VolumeLoader.cpp ${VOLUME}/VoxelDecode.cpp ${VOLUME}/VtiLoader.cpp
     ${VOLUME}/VtkLoader.cpp ${VOLUME}/XmlScanner.cpp
     ${OBSCURA_ROOT}/server/render/ao/TriangleMesh.cpp)
@@ -23,7 +23,7 @@ target_include_directories(obscura_loaders PUBLIC ${OBSCURA_ROOT}/server
     ${OBSCURA_ROOT}/server/include ${OBSCURA_ROOT}/protocol/include)
 target_include_directories(obscura_loaders SYSTEM PRIVATE ${DCMTK_INCLUDE_DIRS})
 target_link_libraries(obscura_loaders PUBLIC glm::glm nlohmann_json::nlohmann_json
-    spdlog::spdlog ZLIB::ZLIB obscura::oiio ${DCMTK_LIBRARIES})
+    spdlog::spdlog ZLIB::ZLIB obscura::oiio obscura::tiff ${DCMTK_LIBRARIES})
 target_compile_options(obscura_loaders PRIVATE -fsanitize=fuzzer-no-link)
 
 # One executable per format; FuzzLoader.cpp switches on OBSCURA_FUZZ_TARGET.

@@ -8,6 +8,9 @@
 #   FUZZ_BUILD_DIR build dir (default <repo>/build-loader-fuzz)
 #   FUZZ_DATA_DIR  seed data (default <repo>/../shared/data)
 #   FUZZ_JOBS      parallel compile jobs (default 2)
+#   FUZZ_SEED      libFuzzer's -seed (default 1: the ctest smoke tries the
+#                  same inputs on every run, so a red CI is reproducible;
+#                  0: a new random seed, for longer campaigns)
 # Prints "target: N execs, result" per target. Exits non-zero when the build
 # fails or a fuzzer finds a crash (the reproducer stays in
 # <build>/findings/<target>/), and 77 (ctest's "skipped") when clang or
@@ -21,6 +24,7 @@ seconds="${FUZZ_SECONDS:-10}"
 targets="${FUZZ_TARGETS:-raw nrrd nifti metaimage dicom tiff vtk vti stl obj}"
 data="${FUZZ_DATA_DIR:-$repo/../shared/data}"
 jobs="${FUZZ_JOBS:-2}"
+seed="${FUZZ_SEED:-1}"
 
 if ! command -v clang++ >/dev/null 2>&1; then
     echo "run-fuzz: clang++ not found; install the Debian package 'clang'" >&2
@@ -53,15 +57,15 @@ cmake --build "$build" --target "${build_targets[@]}" -j "$jobs"
 status=0
 for t in $targets; do
     mkdir -p "$build/corpus/$t" "$build/findings/$t"
-    # Leak checking is off for the targets whose libraries (DCMTK, OIIO)
-    # keep global caches that look like leaks at exit.
+    # Leak checking is off for the DICOM target: DCMTK keeps global
+    # dictionaries that look like leaks at exit.
     leaks=1
-    case "$t" in dicom|tiff) leaks=0 ;; esac
+    case "$t" in dicom) leaks=0 ;; esac
     set +e
     (cd "$build/findings/$t" &&
         ASAN_OPTIONS="detect_leaks=$leaks:allocator_may_return_null=0" \
         UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-        "$build/bin/fuzz_$t" -max_total_time="$seconds" -max_len=65536 -timeout=10 \
+        "$build/bin/fuzz_$t" -max_total_time="$seconds" -seed="$seed" -max_len=65536 -timeout=10 \
             -rss_limit_mb=2048 -malloc_limit_mb=160 -print_final_stats=1 \
             "$build/corpus/$t" "$build/seeds/$t" >"$build/findings/$t/log" 2>&1)
     rc=$?
