@@ -18,10 +18,13 @@ void LinkEstimator::onSent(std::uint32_t frameId, std::size_t bytes, Clock::time
     // Back from idle: the gap was the server's, not the link's, so the next
     // delivery sample starts now (BBR's restart from an application limit).
     const bool alone = mInFlight.empty();
-    if (alone) mDeliveredTime = at;
+    if (alone) {
+        mDeliveredTime = at;
+        mFirstSentTime = at;
+    }
     if (mInFlight.size() >= MAX_IN_FLIGHT) mInFlight.pop_front();  // never acked
-    mInFlight.push_back(
-        {frameId, bytes, at, serverLatency, interactive, alone, mDelivered, mDeliveredTime});
+    mInFlight.push_back({frameId, bytes, at, serverLatency, interactive, alone, mDelivered,
+                         mDeliveredTime, mFirstSentTime});
 }
 
 std::optional<LinkEstimator::AckSample> LinkEstimator::onAck(std::uint32_t frameId,
@@ -49,11 +52,8 @@ std::optional<LinkEstimator::AckSample> LinkEstimator::onAck(std::uint32_t frame
         first ? millis(held)
               : mEstimates.clientHeldMs + (millis(held) - mEstimates.clientHeldMs) / 8.0;
     addMinimum(at, delayMs);
-    const double interval = millis(at - newest->deliveredTimeAtSend) / 1000.0;
-    if (interval > 0.0) {
-        const auto bytes = static_cast<double>(mDelivered - newest->deliveredAtSend);
-        addRate(at, bytes * 8.0 / interval);
-    }
+    addDeliverySample(*newest, at);
+    mFirstSentTime = newest->sentAt;
     // The transit sample, only where the transit stands clear of the
     // minimum's own noise (a few ms of scheduling either side).
     const double transitMs = delayMs - mEstimates.rttMinMs;
@@ -65,6 +65,22 @@ std::optional<LinkEstimator::AckSample> LinkEstimator::onAck(std::uint32_t frame
     ++mEstimates.samples;
     return AckSample{newest->sentAt,      delay, newest->serverLatency, newest->bytes,
                      newest->interactive, held};
+}
+
+void LinkEstimator::addDeliverySample(const Sent& frame, Clock::time_point ackedAt) {
+    // BBR's interval (Cheng et al., "Delivery Rate Estimation", IETF draft):
+    // the longer of the acks' span and the sends' span. An ack that came
+    // late (a client stalled without saying so) starts the next frame's ack
+    // span late, while the frames acked in it had crossed during the
+    // stall; their sends, though, lie as far apart as they really left.
+    const Clock::duration ackElapsed = ackedAt - frame.deliveredTimeAtSend;
+    const Clock::duration sendElapsed = frame.sentAt - frame.firstSentAtSend;
+    const double interval = millis(std::max(ackElapsed, sendElapsed)) / 1000.0;
+    // Nothing is delivered in less than a round trip: a shorter interval is
+    // compressed acks (Linux's tcp_rate.c drops such samples too).
+    if (interval <= 0.0 || interval * 1000.0 < mEstimates.rttMinMs) return;
+    const auto bytes = static_cast<double>(mDelivered - frame.deliveredAtSend);
+    addRate(ackedAt, bytes * 8.0 / interval);
 }
 
 void LinkEstimator::onRoundTrip(Clock::duration rtt, Clock::time_point at) {

@@ -3,6 +3,8 @@
 // a frame of that size would have crossed it.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "obscura/session/LinkAdaptation.h"
 #include "obscura/session/LinkEstimator.h"
 
@@ -49,6 +51,38 @@ TEST(LinkEstimatorTest, BackToBackFramesMeasureTheLinkRateAndItsRoundTrip) {
     // The smallest ack delay is a whole frame's transit (80 ms) plus the trip.
     EXPECT_NEAR(e.rttMinMs, 120.0, 5.0);
     EXPECT_GT(e.samples, 30u);
+}
+
+// Two frames in flight, and every fifth ack held back 150 ms by a client
+// that does not say so (held_ms 0): the frame behind it crossed the link
+// during the stall and is acked at once after it. The frame sent on the
+// late ack then counts two frames' bytes in the span of one; the sends'
+// span (BBR's send_elapsed) keeps the estimate at the link's rate. The
+// old estimator read 13.3 Mbit/s here.
+TEST(LinkEstimatorTest, AStalledClientsLateAckDoesNotInflateTheRate) {
+    LinkEstimator estimator;
+    SimulatedLink link{10e6, 40ms};
+    Clock::time_point t{};
+    std::vector<std::pair<std::uint32_t, Clock::time_point>> acks;
+    Clock::time_point lastAck{};
+    double highest = 0.0;
+    for (std::uint32_t id = 1; id <= 60; ++id) {
+        if (acks.size() >= 2) {
+            auto [acked, at] = acks.front();
+            acks.erase(acks.begin());
+            if (acked % 5 == 0) at += 150ms;
+            at = std::max(at, lastAck);  // acks leave the client in order
+            lastAck = at;
+            t = std::max(t, at);
+            estimator.onAck(acked, at);
+            highest = std::max(highest, estimator.estimates().deliveryBitsPerSecond);
+        }
+        estimator.onSent(id, 100'000, t, 20ms, true);
+        acks.push_back({id, link.ackAt(t, 100'000)});
+    }
+    std::printf("highest estimate: %.2f Mbit/s on the 10 Mbit/s link\n", highest / 1e6);
+    EXPECT_GT(highest, 8e6);
+    EXPECT_LT(highest, 11e6);
 }
 
 TEST(LinkEstimatorTest, AcksAreCumulativeAndUnknownFramesAreIgnored) {

@@ -4,7 +4,8 @@
 // (frame_ack, PROTOCOL.md "Flow control"). Delivery-rate samples follow
 // BBR's (Cardwell et al. 2016, "BBR: Congestion-Based Congestion
 // Control"): bytes acked between a frame's send and its ack, over the time
-// that took, kept as a windowed maximum because a sample can only
+// that took (the longer of the acks' and the sends' spans, as BBR's
+// delivery-rate estimation has it), kept as a windowed maximum because a sample can only
 // underestimate (the server was idle, or the client was slow to ack). The
 // round-trip time is a frame's ack delay (smoothed), and its propagation
 // part the windowed minimum of the ack delays and of the connection's
@@ -87,6 +88,8 @@ class LinkEstimator {
         // sample spans from there to its own ack.
         std::uint64_t deliveredAtSend = 0;
         Clock::time_point deliveredTimeAtSend{};
+        // When the newest frame acked by then had left (BBR's first_sent_time).
+        Clock::time_point firstSentAtSend{};
     };
     struct Timed {
         Clock::time_point at{};
@@ -94,6 +97,7 @@ class LinkEstimator {
     };
 
     void addMinimum(Clock::time_point at, double ms);
+    void addDeliverySample(const Sent& frame, Clock::time_point ackedAt);
     void addRate(Clock::time_point at, double bitsPerSecond);
     void addTransitRate(double bitsPerSecond);
     double transitMedian() const;
@@ -101,6 +105,7 @@ class LinkEstimator {
     std::deque<Sent> mInFlight;
     std::uint64_t mDelivered = 0;  // bytes acked in all
     Clock::time_point mDeliveredTime{};
+    Clock::time_point mFirstSentTime{};  // when the newest acked frame left
     std::optional<Clock::time_point> mLastPing;
     std::deque<Timed> mRtts;           // ascending values from front (monotone deque: min)
     std::deque<Timed> mRates;          // descending values from front (monotone deque: max)
