@@ -140,7 +140,12 @@ Result<int> TiffFile::countPages(int maxPages) {
 }
 
 Status TiffFile::selectPage(int page) {
-    if (!TIFFSetDirectory(mHandle->tif, static_cast<tdir_t>(page)))
+    TIFF* tif = mHandle->tif;
+    // The next page is read on from the current one: TIFFSetDirectory()
+    // walks the chain from the first page, so a stack read page by page
+    // that way is quadratic (8000 pages: 47 s, against 54 ms read on).
+    const bool next = page > 0 && TIFFCurrentDirectory(tif) == static_cast<tdir_t>(page - 1);
+    if (!(next ? TIFFReadDirectory(tif) : TIFFSetDirectory(tif, static_cast<tdir_t>(page))))
         return failure("cannot read page " + std::to_string(page));
     return {};
 }

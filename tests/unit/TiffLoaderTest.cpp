@@ -240,6 +240,22 @@ TEST(TiffLoader, ReadsTilesPlanesAndCodecs) {
     }
 }
 
+// Pages are read on one from the next (TIFFSetDirectory() per page walks
+// the chain from the start: quadratic); each lands in its own slice.
+TEST(TiffLoader, ManyPagesLandInOrder) {
+    TempDir dir;
+    std::vector<std::vector<std::uint8_t>> pages;
+    for (int i = 0; i < 300; ++i) pages.push_back({std::uint8_t(i % 251), std::uint8_t(i / 251)});
+    writeWithLibtiff(dir / "many.tif", Layout{.width = 2, .height = 1}, pages);
+    auto v = loadVolume(dir / "many.tif");
+    ASSERT_TRUE(v.ok()) << v.message();
+    ASSERT_EQ(v->dims, glm::ivec3(2, 1, 300));
+    for (int z : {0, 1, 2, 250, 251, 299}) {
+        EXPECT_EQ(v->valueAt(0, 0, z), double(z % 251)) << z;
+        EXPECT_EQ(v->valueAt(1, 0, z), double(z / 251)) << z;
+    }
+}
+
 // Slices may differ in samples per pixel: each is read by its own layout
 // (the fuzzer's find: a 4-sample page, then a 1-sample one, read with a
 // stride of 4, overran the strip).
