@@ -256,7 +256,7 @@ Result<EvalSceneResult> EvalRunner::run(const EvalScene& es,
             row.setting = setting.name;
             row.referenceSe = result.referenceSe;
             Scene scene = es.scene;
-            scene.method = methodName;
+            scene.method = methodOfKey(methodName);
             scene.settings.stepVoxels = setting.stepVoxels;
             auto params = es.methodParameters.find(methodName);
             if (params != es.methodParameters.end())

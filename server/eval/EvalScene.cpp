@@ -194,9 +194,11 @@ Result<EvalScene> loadEvalScene(const std::filesystem::path& file,
     if (j.contains("methods")) {
         if (!j["methods"].is_object())
             return makeError(where + "\"methods\" must map method names to parameter objects");
-        for (const auto& [name, params] : j["methods"].items()) {
-            es.methods.push_back(name);
-            es.methodParameters[name] = params;
+        for (const auto& [key, params] : j["methods"].items()) {
+            if (methodOfKey(key).empty())
+                return makeError(where + "method key \"" + key + "\" names no method");
+            es.methods.push_back(key);
+            es.methodParameters[key] = params;
         }
     }
     if (j.contains("settings")) {
@@ -234,6 +236,10 @@ Result<EvalScene> loadEvalScene(const std::filesystem::path& file,
         es.sweep.frames = std::clamp(s.value("frames", 5), 2, 360);
     }
     return es;
+}
+
+std::string methodOfKey(const std::string& key) {
+    return key.substr(0, key.find('@'));
 }
 
 Scene sweepScene(const EvalScene& es, int step) {

@@ -103,6 +103,25 @@ TEST_F(EvalRunnerGLTest, FinishedReferenceGivesItsStandardErrorAndEveryMetric) {
     }
 }
 
+// "phong@matte" is phong with parameters of its own, measured against
+// the same reference (the old harness took the key for a method's name
+// and failed the row: unknown method).
+TEST_F(EvalRunnerGLTest, AVariantOfAMethodIsMeasuredAgainstTheSameReference) {
+    std::string json = sceneJson(100000, false);
+    const std::string methods = R"("methods": {"emission-absorption": {}, "phong": {}})";
+    json.replace(json.find(methods), methods.size(),
+                 R"("methods": {"phong": {}, "phong@matte": {"specular": 0, "ambient": 0.6}})");
+    auto result = run(json);
+    ASSERT_TRUE(result) << result.message();
+    ASSERT_EQ(result->status, "ok");
+    ASSERT_EQ(result->rows.size(), 2u);
+    EXPECT_EQ(result->rows[0].method, "phong");
+    EXPECT_EQ(result->rows[1].method, "phong@matte");
+    for (const EvalRow& row : result->rows) EXPECT_TRUE(isOkStatus(row.status)) << row.status;
+    // Its own parameters: another image, so another error.
+    EXPECT_GT(std::abs(result->rows[0].rmse - result->rows[1].rmse), 1e-3);
+}
+
 struct CommandResult {
     int status = -1;
     std::string output;

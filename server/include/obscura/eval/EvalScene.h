@@ -44,13 +44,19 @@ struct EvalScene {
     std::string name;
     std::string description;
     std::filesystem::path file;
-    Scene scene;                       // volume loaded, TF, camera, light, viewport, settings
-    std::vector<std::string> methods;  // methods the scene lists
-    std::map<std::string, nlohmann::json> methodParameters;  // per-method overrides
+    Scene scene;  // volume loaded, TF, camera, light, viewport, settings
+    // The keys of the scene's "methods": a method's name, or "name@label"
+    // for a variant of it with parameters of its own (variants share the
+    // scene's reference, rendered once). Results carry the key.
+    std::vector<std::string> methods;
+    std::map<std::string, nlohmann::json> methodParameters;  // per-key overrides
     std::vector<QualitySetting> settings;
     ReferenceSpec reference;
     SweepSpec sweep;
 };
+
+// The render method a "methods" key names: the part before any '@'.
+std::string methodOfKey(const std::string& key);
 
 // Loads the scene and its volume. Dataset paths that are not "demo:" names
 // are resolved against `dataDir` (then against the scene file's folder).
