@@ -1,6 +1,7 @@
 // TIFF stacks through libtiff: baseline files from a minimal TIFF writer,
 // the other layouts (tiles, planes, sub-byte and half samples, codecs,
 // hostile strip sizes) written by libtiff itself.
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <tiffio.h>
 
@@ -272,6 +273,48 @@ TEST(TiffLoader, SlicesWithDifferentSamplesPerPixelAreEachReadByTheirOwn) {
     EXPECT_EQ(v->valueAt(2, 1, 0), 15.0);
     EXPECT_EQ(v->valueAt(2, 1, 1), 105.0);
     EXPECT_EQ(v->valueAt(1, 0, 1), 101.0);
+}
+
+// Files as another writer lays them out: OpenImageIO's TIFF output (its
+// predictors for LZW and deflate, its tiles), two channels, three types.
+TEST(TiffLoader, ReadsWhatOpenImageIOWrites) {
+    TempDir dir;
+    const int w = 37, h = 21;
+    auto value = [&](int x, int y) { return double((x * 13 + y * 7) % 200); };
+    for (OIIO::TypeDesc type :
+         {OIIO::TypeDesc::UINT8, OIIO::TypeDesc::UINT16, OIIO::TypeDesc::FLOAT}) {
+        for (const char* compression : {"none", "lzw", "zip", "packbits"}) {
+            for (int tile : {0, 16}) {
+                OIIO::ImageSpec spec(w, h, 2, type);
+                spec.attribute("compression", compression);
+                if (tile) spec.tile_width = spec.tile_height = tile;
+                std::vector<float> pixels;
+                for (int y = 0; y < h; ++y)
+                    for (int x = 0; x < w; ++x) {
+                        const double v = value(x, y);
+                        // Normalised, as OIIO writes floats to integer types.
+                        const double scale = type == OIIO::TypeDesc::UINT8    ? 255.0
+                                             : type == OIIO::TypeDesc::UINT16 ? 65535.0
+                                                                              : 1.0;
+                        pixels.push_back(float(v / scale));
+                        pixels.push_back(0.5f);
+                    }
+                const std::string name = std::string(type.c_str()) + "-" + compression + "-" +
+                                         std::to_string(tile) + ".tif";
+                auto out = OIIO::ImageOutput::create(name);
+                ASSERT_TRUE(out && out->open((dir / name).string(), spec)) << name;
+                ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data())) << name;
+                out->close();
+                auto v = loadVolume(dir / name);
+                ASSERT_TRUE(v.ok()) << name << ": " << v.message();
+                EXPECT_EQ(v->dims, glm::ivec3(w, h, 1)) << name;
+                for (int y : {0, 15, 16, h - 1})
+                    for (int x : {0, 15, 16, w - 1})
+                        EXPECT_NEAR(v->valueAt(x, y, 0), value(x, y), 1e-3)
+                            << name << " " << x << "," << y;
+            }
+        }
+    }
 }
 
 // 1- and 4-bit samples keep their raw values; half floats widen to float.
