@@ -119,6 +119,7 @@ Result<TiffFile> TiffFile::open(const LoadContext& ctx, const std::filesystem::p
     return TiffFile(std::move(handle));
 }
 
+// Each operation clears the kept error first, so a failure names its own cause.
 Error TiffFile::failure(const std::string& what) const {
     const std::string& why = mHandle->error;
     return Error{what + (why.empty() ? "" : " (" + why + ")")};
@@ -126,6 +127,7 @@ Error TiffFile::failure(const std::string& what) const {
 
 Result<int> TiffFile::countPages(int maxPages) {
     TIFF* tif = mHandle->tif;
+    mHandle->error.clear();
     if (!TIFFSetDirectory(tif, 0)) return failure("cannot read the first page");
     int pages = 1;
     while (TIFFReadDirectory(tif)) {
@@ -141,6 +143,7 @@ Result<int> TiffFile::countPages(int maxPages) {
 
 Status TiffFile::selectPage(int page) {
     TIFF* tif = mHandle->tif;
+    mHandle->error.clear();
     // The next page is read on from the current one: TIFFSetDirectory()
     // walks the chain from the first page, so a stack read page by page
     // that way is quadratic (8000 pages: 47 s, against 54 ms read on).
@@ -185,6 +188,7 @@ Result<TiffPage> TiffFile::describePage() const {
 
 Status TiffFile::readFirstSamples(const TiffPage& page, std::byte* dst, std::uint64_t stripBudget) {
     TIFF* tif = mHandle->tif;
+    mHandle->error.clear();
     const bool tiled = TIFFIsTiled(tif) != 0;
     const std::uint64_t chunkBytes = tiled ? TIFFTileSize64(tif) : TIFFStripSize64(tif);
     if (chunkBytes == 0) return failure("the page has no strips or tiles");
