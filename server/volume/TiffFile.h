@@ -3,9 +3,10 @@
 // planes, 1 to 64 bits per sample).
 //
 // libtiff directly rather than OpenImageIO: OIIO 2.4's TIFF reader sizes
-// its strip buffers from the RowsPerStrip tag unclamped (a 59-byte file
+// its strip buffers from the RowsPerStrip tag unclamped (a 223-byte file
 // asked for 512 MiB, RowsPerStrip 2^31 overflowed a heap buffer), and its
-// open() tries every other format it has on a file that is not a TIFF.
+// open() tries every other format it has on a file that is not a TIFF (a
+// 59-byte one reached the WebP reader, which allocated 354 MiB).
 // libtiff clamps strips to the image, caps each of its allocations
 // (TIFFOpenOptionsSetMaxSingleMemAlloc) and reports errors per file.
 #pragma once
@@ -18,8 +19,6 @@
 
 #include "volume/LoaderSupport.h"
 #include "volume/VoxelDecode.h"
-
-struct tiff;
 
 namespace obscura::loader {
 
