@@ -36,11 +36,21 @@ T fieldOr(TIFF* tif, ttag_t tag, T fallback) {
     return TIFFGetField(tif, tag, &value) == 1 ? value : fallback;
 }
 
+// The type a page's first samples are stored as; nothing for samples the
+// loader does not read (complex, 3-, 12- or 24-bit, signed sub-byte).
 std::optional<DiskType> diskTypeFor(int bits, int format) {
-    if (bits < 8)
-        return format == SAMPLEFORMAT_UINT ? std::optional(DiskType::UInt8) : std::nullopt;
+    if (format == SAMPLEFORMAT_IEEEFP) {
+        if (bits == 16 || bits == 32) return DiskType::Float32;  // halves widen
+        if (bits == 64) return DiskType::Float64;
+        return std::nullopt;
+    }
     const bool isSigned = format == SAMPLEFORMAT_INT;
-    switch (format == SAMPLEFORMAT_IEEEFP ? -bits : bits) {
+    if (!isSigned && format != SAMPLEFORMAT_UINT) return std::nullopt;
+    switch (bits) {
+        case 1:
+        case 2:
+        case 4:
+            return isSigned ? std::nullopt : std::optional(DiskType::UInt8);
         case 8:
             return isSigned ? DiskType::Int8 : DiskType::UInt8;
         case 16:
@@ -49,11 +59,6 @@ std::optional<DiskType> diskTypeFor(int bits, int format) {
             return isSigned ? DiskType::Int32 : DiskType::UInt32;
         case 64:
             return isSigned ? DiskType::Int64 : DiskType::UInt64;
-        case -16:
-        case -32:
-            return DiskType::Float32;
-        case -64:
-            return DiskType::Float64;
         default:
             return std::nullopt;
     }
@@ -88,6 +93,8 @@ struct TiffFile::Handle {
     TIFF* tif = nullptr;
     // Written by keepFirstError through libtiff's user data: a stable address.
     std::string error;
+    // The strip or tile buffer, kept from page to page of the file.
+    std::vector<std::uint8_t> chunk;
     ~Handle() {
         if (tif) TIFFClose(tif);
     }
@@ -167,9 +174,8 @@ Result<TiffPage> TiffFile::describePage() const {
     page.bitsPerSample = bits;
     page.samplesPerPixel = samples;
     page.compressed = compression != COMPRESSION_NONE;
-    const bool subByte = bits == 1 || bits == 2 || bits == 4;
     auto type = diskTypeFor(bits, format);
-    if (!type || (bits < 8 && !subByte)) {
+    if (!type) {
         return Error{"unsupported samples: " + std::to_string(bits) + " bits, sample format " +
                      std::to_string(format)};
     }
@@ -200,7 +206,8 @@ Status TiffFile::readFirstSamples(const TiffPage& page, std::byte* dst, std::uin
                           PLANARCONFIG_SEPARATE;
     // Plane 0 of a separate page holds the first sample alone.
     const int stride = separate ? 1 : page.samplesPerPixel;
-    std::vector<std::uint8_t> chunk(chunkBytes);
+    std::vector<std::uint8_t>& chunk = mHandle->chunk;
+    chunk.resize(chunkBytes);
     return tiled ? readTiles(page, stride, chunk, dst) : readStrips(page, stride, chunk, dst);
 }
 
