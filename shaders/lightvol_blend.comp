@@ -23,9 +23,18 @@ layout(binding = IMAGE_LIGHTVOL, rgba16f) uniform writeonly image3D uOut;
 #endif
 
 uniform ivec3 uDims;
+uniform ivec3 uOutOffset;  // texel of cell 0 in uOut: 1 with the coefficients' apron
 uniform int uFaces;              // 1 or 2 propagations
 uniform float uWeightPrincipal;  // a0; a1 = 1 - a0
 uniform int uEyeCombine;
+// 1: the luminance passes are twice as fine per axis (supersampled); a
+// trilinear fetch at the cell's centre is the mean of its 2^3 fine cells.
+uniform int uLuminanceAveraged;
+
+float transmittanceAt(sampler3D luminance, ivec3 voxel, vec3 x) {
+    if (uLuminanceAveraged != 0) return texture(luminance, x).a;
+    return texelFetch(luminance, voxel, 0).a;
+}
 
 void main() {
     ivec3 voxel = ivec3(gl_GlobalInvocationID);
@@ -33,15 +42,15 @@ void main() {
     if (uEyeCombine != 0) {
         vec4 incoming = texelFetch(uLuminance0, voxel, 0);
         vec4 outgoing = texelFetch(uLuminance1, voxel, 0);
-        imageStore(uOut, voxel,
+        imageStore(uOut, voxel + uOutOffset,
                    vec4(0.5 * (incoming.rgb + outgoing.rgb), max(incoming.a, outgoing.a)));
         return;
     }
     vec3 x = (vec3(voxel) + 0.5) / vec3(uDims);
-    vec4 s = vec4(texture(uChroma0, x).rgb, texelFetch(uLuminance0, voxel, 0).a);
+    vec4 s = vec4(texture(uChroma0, x).rgb, transmittanceAt(uLuminance0, voxel, x));
     if (uFaces == 2) {
-        vec4 second = vec4(texture(uChroma1, x).rgb, texelFetch(uLuminance1, voxel, 0).a);
+        vec4 second = vec4(texture(uChroma1, x).rgb, transmittanceAt(uLuminance1, voxel, x));
         s = mix(second, s, uWeightPrincipal);
     }
-    imageStore(uOut, voxel, s);
+    imageStore(uOut, voxel + uOutOffset, s);
 }

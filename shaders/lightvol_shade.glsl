@@ -30,13 +30,21 @@ vec3 lightvolLookup(vec3 p) {
 
 // uLightvolCubic = 1: cubic B-spline reconstruction of the illumination
 // (common_bspline.glsl). The trilinear lookup is only C0: its kinks at every
-// cell face show on surfaces as the cell lattice; the B-spline is C2 (and
-// smooths the shadow by about one cell).
+// cell face show on surfaces as the cell lattice; the B-spline is C2. Of the
+// cells' values it smooths the shadow by about one cell; of prefiltered
+// coefficients (lookupFilter interpolating, bspline_prefilter.comp) it
+// passes through them, and may overshoot [0, 1] beside a sharp shadow edge:
+// clamped, as transmittance and chromaticity are.
 uniform int uLightvolCubic;
+// Grid to texture coordinates: the coefficients' texture has an apron of one
+// cell on every side (scale N / (N + 2), offset 1 / (N + 2)); else 1 and 0.
+uniform vec3 uLightvolTexScale;
+uniform vec3 uLightvolTexOffset;
 
 vec4 lightvolFetch(vec3 p) {
     if (uLightvolCubic == 0) return texture(uLightVolume, p);
-    return textureBspline(uLightVolume, p);
+    vec3 t = p * uLightvolTexScale + uLightvolTexOffset;
+    return clamp(textureBspline(uLightVolume, t), 0.0, 1.0);
 }
 
 vec3 lightvolShade(vec3 albedo, vec3 gradientIndex, vec3 p, vec3 viewDir) {

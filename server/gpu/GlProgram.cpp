@@ -95,6 +95,9 @@ void GlProgram::set(std::string_view name, const glm::vec3& value) const {
 void GlProgram::set(std::string_view name, const glm::vec4& value) const {
     glProgramUniform4fv(id(), uniform(name), 1, glm::value_ptr(value));
 }
+void GlProgram::set(std::string_view name, const glm::ivec2& value) const {
+    glProgramUniform2iv(id(), uniform(name), 1, glm::value_ptr(value));
+}
 void GlProgram::set(std::string_view name, const glm::ivec3& value) const {
     glProgramUniform3iv(id(), uniform(name), 1, glm::value_ptr(value));
 }

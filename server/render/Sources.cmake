@@ -110,6 +110,7 @@ set(OBSCURA_SHADER_FILES
     vom_shade.frag
     lightvol_propagate.comp
     lightvol_blend.comp
+    bspline_prefilter.comp
     lightvol_shade.glsl
     slice_step.frag
     slice_final.frag

@@ -373,6 +373,135 @@ TEST(LightVolumeGL, EyeScatteringFollowsTheCameraOnly) {
     EXPECT_EQ(statOf(moved, "lightvolEyeRebuilt"), 1.0);
 }
 
+// The cubic B-spline of a texture at its texel centre (i, j, k): weights
+// 1/6, 2/3, 1/6 per axis over the 3^3 neighbours, 1 outside the grid (the
+// illumination texture's white border).
+glm::vec4 bsplineAtTexel(const std::vector<glm::vec4>& c, glm::ivec3 d, glm::ivec3 at) {
+    const float w[3] = {1.0f / 6.0f, 2.0f / 3.0f, 1.0f / 6.0f};
+    glm::vec4 sum(0.0f);
+    for (int k = -1; k <= 1; ++k)
+        for (int j = -1; j <= 1; ++j)
+            for (int i = -1; i <= 1; ++i) {
+                const glm::ivec3 p = at + glm::ivec3(i, j, k);
+                const bool inside = glm::all(glm::greaterThanEqual(p, glm::ivec3(0))) &&
+                                    glm::all(glm::lessThan(p, d));
+                const glm::vec4 v = inside
+                                        ? c[static_cast<std::size_t>((p.z * d.y + p.y) * d.x + p.x)]
+                                        : glm::vec4(1.0f);
+                sum += w[i + 1] * w[j + 1] * w[k + 1] * v;
+            }
+    return sum;
+}
+
+// lookupFilter interpolating: the illumination texture holds B-spline
+// coefficients (RGBA16F, 8 B per cell, and an apron of one cell outside the
+// grid) whose cubic B-spline passes through the cells' values at every cell
+// centre, those of the trilinear lookup's RGBA16F volume (same inputs). The
+// hard shadow of the wall and the floor's at the bottom face are the hard
+// cases: the plain B-spline of the values (the "cubic" lookup) misses them
+// by more than 10x the tolerance. The tolerance is the 16-bit storage of the
+// coefficients over three passes (RGBA8, the default trilinear storage,
+// rounds by up to 2e-3). Without the apron the floor's cells at the face
+// were off by 0.19.
+TEST(LightVolumeGL, InterpolatingCoefficientsPassThroughTheCells) {
+    auto volume = shapeVolume(glm::ivec3(32), [](int x, int, int z) {
+        return (z >= 2 && z <= 5) || (x >= 8 && x <= 15 && z >= 10 && z <= 15);
+    });
+    Scene scene = topScene(volume, 0.9f, glm::vec3(0.6f, 0.0f, -0.8f));
+    setParameter(scene, "compact=false");
+    renderOk(scene);
+    const auto samplesVolume = illuminationOf(scene);
+    ASSERT_NE(samplesVolume, nullptr);
+    const auto samples = samplesVolume->readBack();
+    setParameter(scene, "compact=true");
+    setParameter(scene, "lookupFilter=interpolating");
+    const Frame frame = renderOk(scene);
+    EXPECT_EQ(statOf(frame, "lightvolRebuilt"), 1.0);
+    const auto coefficientsVolume = illuminationOf(scene);
+    ASSERT_NE(coefficientsVolume, nullptr);
+    const glm::ivec3 d = coefficientsVolume->dims();
+    ASSERT_EQ(d, samplesVolume->dims());
+    // RGBA16F although compact, with the apron of coefficients outside the grid.
+    ASSERT_EQ(coefficientsVolume->apron(), 1);
+    const glm::ivec3 t = coefficientsVolume->textureDims();
+    EXPECT_EQ(t, d + 2);
+    EXPECT_EQ(coefficientsVolume->memoryBytes(), static_cast<std::size_t>(t.x) * t.y * t.z * 8);
+    const auto coefficients = coefficientsVolume->readBack();
+
+    float interpolatedError = 0.0f;
+    float smoothedError = 0.0f;
+    for (int z = 0; z < d.z; ++z)
+        for (int y = 0; y < d.y; ++y)
+            for (int x = 0; x < d.x; ++x) {
+                const glm::ivec3 at(x, y, z);
+                const glm::vec4 s = samples[static_cast<std::size_t>((z * d.y + y) * d.x + x)];
+                const glm::vec4 e1 = glm::abs(bsplineAtTexel(coefficients, t, at + 1) - s);
+                const glm::vec4 e2 = glm::abs(bsplineAtTexel(samples, d, at) - s);
+                interpolatedError = std::max({interpolatedError, e1.r, e1.g, e1.b, e1.a});
+                smoothedError = std::max({smoothedError, e2.r, e2.g, e2.b, e2.a});
+            }
+    EXPECT_LT(interpolatedError, 5e-3f);  // 3.1e-3 on llvmpipe
+    EXPECT_GT(smoothedError, 0.05f) << smoothedError;
+
+    // With the eye pass the light pass keeps its samples (the eye pass reads
+    // them) and the eye volume, the one looked up, gets the coefficients.
+    setParameter(scene, "eyeScattering=true");
+    renderOk(scene);
+    EXPECT_EQ(illuminationOf(scene)->apron(), 0);
+    const std::string eyeKey = LightVolumeMethod::eyeScatteringKey(scene);
+    auto eye =
+        std::dynamic_pointer_cast<IlluminationVolume>(sharedRenderer().cache().lookup(eyeKey));
+    ASSERT_NE(eye, nullptr);
+    EXPECT_EQ(eye->apron(), 1);
+}
+
+// supersampled: the light is propagated on the grid twice as fine and each
+// cell keeps the mean of its 2^3 fine cells, which at resolution 0.5 on a
+// 32^3 volume are the cells of resolution 1 (the same grid: 32^3). The
+// blocker's shadow edge is where a point sample and a cell mean differ.
+TEST(LightVolumeGL, SupersampledCellsAreTheMeansOfTheFineGrid) {
+    auto volume = shapeVolume(glm::ivec3(32), [](int x, int, int z) {
+        return (z >= 2 && z <= 5) || (x >= 8 && x <= 15 && z >= 10 && z <= 15);
+    });
+    Scene scene = topScene(volume, 0.9f, glm::vec3(0.6f, 0.0f, -0.8f));
+    setParameter(scene, "compact=false");
+    setParameter(scene, "resolution=1");
+    renderOk(scene);
+    const auto fineVolume = illuminationOf(scene);
+    ASSERT_NE(fineVolume, nullptr);
+    const glm::ivec3 f = fineVolume->dims();
+    ASSERT_EQ(f, glm::ivec3(32));
+    const auto fine = fineVolume->readBack();
+    setParameter(scene, "resolution=0.5");
+    renderOk(scene);
+    const auto pointSamples = illuminationOf(scene)->readBack();
+    setParameter(scene, "supersampled=true");
+    const Frame frame = renderOk(scene);
+    const auto coarseVolume = illuminationOf(scene);
+    ASSERT_EQ(coarseVolume->dims(), glm::ivec3(16));
+    EXPECT_GE(statOf(frame, "lightvolBuildBytes"),
+              static_cast<double>(fineVolume->buildBytes()));  // the fine grid's temporaries
+    const auto coarse = coarseVolume->readBack();
+
+    float meanError = 0.0f;
+    float pointError = 0.0f;
+    for (int z = 0; z < 16; ++z)
+        for (int y = 0; y < 16; ++y)
+            for (int x = 0; x < 16; ++x) {
+                glm::vec4 mean(0.0f);
+                for (int k = 0; k < 8; ++k) {
+                    const glm::ivec3 p =
+                        2 * glm::ivec3(x, y, z) + glm::ivec3(k & 1, (k >> 1) & 1, (k >> 2) & 1);
+                    mean += 0.125f * fine[static_cast<std::size_t>((p.z * f.y + p.y) * f.x + p.x)];
+                }
+                const std::size_t i = static_cast<std::size_t>((z * 16 + y) * 16 + x);
+                meanError = std::max(meanError, std::abs(coarse[i].a - mean.a));
+                pointError = std::max(pointError, std::abs(pointSamples[i].a - mean.a));
+            }
+    EXPECT_LT(meanError, 2e-3f);  // 16-bit storage
+    EXPECT_GT(pointError, 0.1f) << pointError;
+}
+
 // specular = 0 shades without the gradient (the scalar volume is read):
 // the same image as a vanishing specular term through the gradient path,
 // and the compact RGBA8 illumination matches RGBA16F within 1/255 mean.

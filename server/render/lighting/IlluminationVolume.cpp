@@ -14,8 +14,9 @@
 namespace obscura {
 namespace {
 
-constexpr GLuint SLICE_GROUP = 8;  // local_size_x/y of lightvol_propagate.comp
-constexpr GLuint BLEND_GROUP = 4;  // local_size of lightvol_blend.comp
+constexpr GLuint SLICE_GROUP = 8;      // local_size_x/y of lightvol_propagate.comp
+constexpr GLuint BLEND_GROUP = 4;      // local_size of lightvol_blend.comp
+constexpr GLuint PREFILTER_GROUP = 8;  // local_size_x/y of bspline_prefilter.comp
 
 GlTexture createIlluminationTexture(glm::ivec3 dims, GLenum format = GL_RGBA16F) {
     GlTexture texture = createTexture(GL_TEXTURE_3D);
@@ -107,18 +108,73 @@ Result<const GlProgram*> propagateProgram(ProgramCache& programs, const VolumeTe
     return program;
 }
 
-// lightvol_blend.comp into a new texture of `dims` in the result format.
-Result<GlTexture> finish(ProgramCache& programs, glm::ivec3 dims, bool compact,
+// bspline_prefilter.comp along each axis of `texture` (RGBA16F, in place,
+// `dims` + 2 texels per axis): the samples at texels 1 ... dims become the
+// coefficients of their interpolating cubic B-spline at 0 ... dims + 1. Each
+// axis filters the lines through the aprons of the axes filtered before it.
+Status prefilterBspline(ProgramCache& programs, const GlTexture& texture, glm::ivec3 dims) {
+    auto program = programs.get({{GL_COMPUTE_SHADER, "bspline_prefilter.comp"}}, {});
+    if (!program) return program.error();
+    const GlProgram& p = **program;
+    p.use();
+    p.set("uDims", dims);
+    glBindImageTexture(IMAGE_LIGHTVOL, texture.id(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_RGBA16F);
+    for (int axis = 0; axis < 3; ++axis) {
+        const int axisU = (axis + 1) % 3;
+        const int axisV = (axis + 2) % 3;
+        auto range = [&](int other) {  // [min, max) in texels
+            const bool filtered = other < axis;
+            return glm::ivec2(filtered ? 0 : 1, dims[other] + (filtered ? 2 : 1));
+        };
+        const glm::ivec2 u = range(axisU);
+        const glm::ivec2 v = range(axisV);
+        p.set("uAxis", axis);
+        p.set("uAxisU", axisU);
+        p.set("uAxisV", axisV);
+        p.set("uLineMin", glm::ivec2(u.x, v.x));
+        p.set("uLineMax", glm::ivec2(u.y, v.y));
+        glDispatchCompute(groups(u.y - u.x, PREFILTER_GROUP), groups(v.y - v.x, PREFILTER_GROUP),
+                          1);
+        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    }
+    return {};
+}
+
+// The result's texel format: RGBA8 (compact) or RGBA16F; coefficients,
+// which leave [0, 1] near edges, always RGBA16F.
+GLenum resultFormat(const LightVolumeInputs& inputs) {
+    return inputs.compact && !inputs.interpolatingCoefficients ? GL_RGBA8 : GL_RGBA16F;
+}
+
+// The coefficients' texture has an apron of one cell on every side.
+int apronOf(const LightVolumeInputs& inputs) {
+    return inputs.interpolatingCoefficients ? 1 : 0;
+}
+
+std::size_t resultBytes(glm::ivec3 dims, const LightVolumeInputs& inputs) {
+    return texelCount(dims + 2 * apronOf(inputs)) * (resultFormat(inputs) == GL_RGBA8 ? 4 : 8);
+}
+
+// lightvol_blend.comp into a new texture of `dims` in the result format,
+// then, for an interpolating lookup, the B-spline prefilter over it.
+Result<GlTexture> finish(ProgramCache& programs, glm::ivec3 dims, const LightVolumeInputs& inputs,
                          const std::function<void(const GlProgram&)>& bind) {
+    const GLenum format = resultFormat(inputs);
     std::vector<ShaderDefine> defines;
-    if (compact) defines.push_back({"LIGHTVOL_OUT_RGBA8", "1"});
+    if (format == GL_RGBA8) defines.push_back({"LIGHTVOL_OUT_RGBA8", "1"});
     auto program = programs.get({{GL_COMPUTE_SHADER, "lightvol_blend.comp"}}, defines);
     if (!program) return program.error();
-    const GLenum format = compact ? GL_RGBA8 : GL_RGBA16F;
-    GlTexture result = createIlluminationTexture(dims, format);
+    const int apron = apronOf(inputs);
+    GlTexture result = createIlluminationTexture(dims + 2 * apron, format);
+    if (apron > 0) {
+        // The aprons start as the white outside (the prefilter's boundary).
+        const float white[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+        glClearTexImage(result.id(), 0, GL_RGBA, GL_FLOAT, white);
+    }
     const GlProgram& b = **program;
     b.use();
     b.set("uDims", dims);
+    b.set("uOutOffset", glm::ivec3(apron));
     bind(b);
     glBindImageTexture(IMAGE_LIGHTVOL, result.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, format);
     glDispatchCompute(groups(dims.x, BLEND_GROUP), groups(dims.y, BLEND_GROUP),
@@ -127,6 +183,10 @@ Result<GlTexture> finish(ProgramCache& programs, glm::ivec3 dims, bool compact,
     for (GLuint unit : {BINDING_LIGHTVOL_PREVIOUS, BINDING_LIGHTVOL_SECOND, BINDING_LIGHTVOL_CHROMA,
                         BINDING_LIGHTVOL_CHROMA_SECOND, BINDING_LIGHTVOL})
         glBindTextureUnit(unit, 0);
+    if (inputs.interpolatingCoefficients) {
+        Status filtered = prefilterBspline(programs, result, dims);
+        if (!filtered) return filtered.error();
+    }
     glBindImageTexture(IMAGE_LIGHTVOL, 0, 0, GL_TRUE, 0, GL_READ_WRITE, GL_RGBA16F);
     glUseProgram(0);
     return result;
@@ -211,18 +271,26 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::build(
     auto result = std::make_shared<IlluminationVolume>();
     const glm::ivec3 d =
         illuminationDims(volume.dims(), boxSize, inputs.resolution, inputs.isotropicCells);
+    // Supersampled: propagated on a grid twice as fine per axis, each cell
+    // then the mean of its 2^3 fine cells (one trilinear fetch at its centre
+    // in the blend): a cell average, not a point sample, of the light.
+    const int fine = inputs.supersampled ? 2 : 1;
+    const glm::ivec3 dPropagation = d * fine;
     // Chroma subsampling (paper 4.1): the chromaticity at resolution / g_cs,
     // propagated with g_cs times longer sub-steps (opacity corrected for
     // them); the transmittance stays at full resolution with hard borders.
     const int g = inputs.scattering ? std::clamp(inputs.chromaSubsampling, 1, 4) : 1;
     const glm::ivec3 dChroma =
-        g > 1 ? illuminationDims(volume.dims(), boxSize, inputs.resolution / static_cast<float>(g),
-                                 inputs.isotropicCells)
-              : d;
+        g > 1
+            ? illuminationDims(volume.dims(), boxSize,
+                               inputs.resolution * static_cast<float>(fine) / static_cast<float>(g),
+                               inputs.isotropicCells)
+            : dPropagation;
     result->mDims = d;
     result->mInputsKey = inputsKey;
     result->mPropagations = choosePropagationAxes(inputs, boxSize);
-    result->mBytes = texelCount(d) * (inputs.compact ? 4 : 8);
+    result->mBytes = resultBytes(d, inputs);
+    result->mApron = apronOf(inputs);
 
     std::vector<GlTexture> luminance;
     std::vector<GlTexture> chroma;
@@ -230,9 +298,9 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::build(
         p.set("uScattering", inputs.scattering ? 1 : 0);
         p.set("uSubStepMm", 0.5f * referenceStepMm);
         for (const PropagationAxis& axis : result->mPropagations) {
-            luminance.push_back(createIlluminationTexture(d));
-            propagate(p, axis, d, luminance.back());
-            result->mBuildBytes += texelCount(d) * 8;
+            luminance.push_back(createIlluminationTexture(dPropagation));
+            propagate(p, axis, dPropagation, luminance.back());
+            result->mBuildBytes += texelCount(dPropagation) * 8;
         }
     } else {
         p.set("uScattering", 1);
@@ -252,16 +320,17 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::build(
         l.set("uScattering", 0);
         l.set("uSubStepMm", 0.5f * referenceStepMm);
         for (const PropagationAxis& axis : result->mPropagations) {
-            luminance.push_back(createLuminanceTexture(d));
-            propagate(l, axis, d, luminance.back(), GL_R16F);
-            result->mBuildBytes += texelCount(d) * 2;
+            luminance.push_back(createLuminanceTexture(dPropagation));
+            propagate(l, axis, dPropagation, luminance.back(), GL_R16F);
+            result->mBuildBytes += texelCount(dPropagation) * 2;
         }
     }
     const std::vector<GlTexture>& chromaSource = g > 1 ? chroma : luminance;
-    auto finished = finish(programs, d, inputs.compact, [&](const GlProgram& b) {
+    auto finished = finish(programs, d, inputs, [&](const GlProgram& b) {
         const bool two = luminance.size() == 2;
         b.set("uFaces", two ? 2 : 1);
         b.set("uEyeCombine", 0);
+        b.set("uLuminanceAveraged", fine > 1 ? 1 : 0);
         b.set("uWeightPrincipal", result->mPropagations[0].weight);
         glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, luminance[0].id());
         glBindTextureUnit(BINDING_LIGHTVOL_CHROMA, chromaSource[0].id());
@@ -298,7 +367,8 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::buildEyeScatteri
     result->mDims = d;
     result->mInputsKey = inputsKey;
     result->mPropagations = choosePropagationAxes(eye, boxSize);
-    result->mBytes = texelCount(d) * (inputs.compact ? 4 : 8);
+    result->mBytes = resultBytes(d, inputs);
+    result->mApron = apronOf(inputs);
     result->mBuildBytes = texelCount(d) * 8;
 
     GlTexture outgoing = createIlluminationTexture(d);
@@ -307,9 +377,10 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::buildEyeScatteri
     p.set("uSubStepMm", 0.5f * referenceStepMm);
     glBindTextureUnit(BINDING_LIGHTVOL, incoming.texture().id());
     propagate(p, result->mPropagations[0], d, outgoing);
-    auto finished = finish(programs, d, inputs.compact, [&](const GlProgram& b) {
+    auto finished = finish(programs, d, inputs, [&](const GlProgram& b) {
         b.set("uFaces", 1);
         b.set("uEyeCombine", 1);
+        b.set("uLuminanceAveraged", 0);
         b.set("uWeightPrincipal", 1.0f);
         glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, incoming.texture().id());
         glBindTextureUnit(BINDING_LIGHTVOL_SECOND, outgoing.id());
@@ -324,7 +395,7 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::buildEyeScatteri
 }
 
 std::vector<glm::vec4> IlluminationVolume::readBack() const {
-    std::vector<glm::vec4> texels(static_cast<std::size_t>(mDims.x) * mDims.y * mDims.z);
+    std::vector<glm::vec4> texels(texelCount(textureDims()));
     glGetTextureImage(mTexture.id(), 0, GL_RGBA, GL_FLOAT,
                       static_cast<GLsizei>(texels.size() * sizeof(glm::vec4)), texels.data());
     return texels;

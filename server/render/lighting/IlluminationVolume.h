@@ -40,6 +40,13 @@ struct LightVolumeInputs {
     bool scattering = true;
     int chromaSubsampling = 1;  // g_cs: chroma at resolution / g_cs (1: off)
     bool compact = true;        // RGBA8 result (else RGBA16F); propagation is RGBA16F always
+    // The result holds the coefficients of the illumination's interpolating
+    // cubic B-spline (shaders/bspline_prefilter.comp), RGBA16F whatever
+    // `compact`: a B-spline lookup of them passes through the cells' values.
+    bool interpolatingCoefficients = false;
+    // Propagate on a grid twice as fine per axis and keep each cell's mean of
+    // its 2^3 fine cells (8x the build's temporaries and about its time).
+    bool supersampled = false;
     glm::vec3 clipMin{0.0f};
     glm::vec3 clipMax{1.0f};
     glm::vec4 clipPlane{0.0f};
@@ -82,8 +89,13 @@ class IlluminationVolume : public GpuStructure {
         const IlluminationVolume& incoming, const LightVolumeInputs& inputs, glm::vec3 towardsEye,
         std::uint64_t inputsKey);
 
-    const GlTexture& texture() const { return mTexture; }  // RGBA8/16F, linear, white border
-    glm::ivec3 dims() const { return mDims; }
+    // RGBA8/16F, linear, white border; B-spline coefficients when the inputs ask.
+    const GlTexture& texture() const { return mTexture; }
+    glm::ivec3 dims() const { return mDims; }  // the grid of cells
+    // Cells of apron around the grid in the texture: 1 for coefficients
+    // (those just outside the grid), else 0.
+    int apron() const { return mApron; }
+    glm::ivec3 textureDims() const { return mDims + 2 * mApron; }
     std::uint64_t inputsKey() const { return mInputsKey; }
     const std::vector<PropagationAxis>& propagations() const { return mPropagations; }
     double buildMs() const { return mBuildMs; }  // glFinish to glFinish
@@ -91,12 +103,13 @@ class IlluminationVolume : public GpuStructure {
     // Largest GPU memory of the build's temporaries (RGBA16F propagations).
     std::size_t buildBytes() const { return mBuildBytes; }
 
-    // The texels as RGBA floats, x fastest (tests).
+    // The texture's texels (textureDims()) as RGBA floats, x fastest (tests).
     std::vector<glm::vec4> readBack() const;
 
   private:
     GlTexture mTexture;
     glm::ivec3 mDims{0};
+    int mApron = 0;
     std::uint64_t mInputsKey = 0;
     std::vector<PropagationAxis> mPropagations;
     double mBuildMs = 0.0;

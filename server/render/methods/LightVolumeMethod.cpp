@@ -37,9 +37,10 @@ const StructureDeclaration& illuminationDeclaration() {
         "illumination volume",
         INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_LIGHT |
             INVALIDATED_BY_PARAMETERS,
-        "4 B per illumination voxel (RGBA8; 8 B with compact off; resolution^3 x volume voxels); "
+        "4 B per illumination voxel (RGBA8; 8 B with compact off or the interpolating lookup; "
+        "resolution^3 x volume voxels); "
         "RGBA16F temporaries while building (one per face, plus 1/g_cs^3 of that per face with "
-        "chroma subsampling)"};
+        "chroma subsampling; 8x with supersampled)"};
     return d;
 }
 
@@ -62,6 +63,14 @@ glm::vec3 towardsEye(const Scene& scene) {
     return glm::normalize(glm::transpose(scene.volumeToWorld()) * -scene.camera.forward());
 }
 
+// lookupFilter's values, in the order of the schema's names.
+constexpr double LOOKUP_TRILINEAR = 0.0;
+constexpr double LOOKUP_INTERPOLATING = 2.0;
+
+bool interpolatingLookup(const ParameterValues& v) {
+    return v.number("lookupFilter") == LOOKUP_INTERPOLATING;
+}
+
 LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v) {
     const glm::mat3 toLocal = glm::transpose(scene.volumeToWorld());
     LightVolumeInputs in;
@@ -79,6 +88,10 @@ LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v) {
     in.scattering = v.flag("scattering");
     in.chromaSubsampling = static_cast<int>(v.number("chromaSubsampling"));
     in.compact = v.flag("compact");
+    in.supersampled = v.flag("supersampled");
+    // With the eye pass, the incoming light stays samples (the eye pass reads
+    // them) and the eye volume gets the coefficients.
+    in.interpolatingCoefficients = interpolatingLookup(v) && !v.flag("eyeScattering");
     in.clipMin = scene.settings.clipMin;
     in.clipMax = scene.settings.clipMax;
     in.clipPlane = scene.settings.clipPlane;
@@ -100,6 +113,8 @@ std::uint64_t inputsKey(const Scene& scene, const LightVolumeInputs& in) {
     h.add(in.scattering);
     h.add(in.chromaSubsampling);
     h.add(in.compact);
+    h.add(in.interpolatingCoefficients);
+    h.add(in.supersampled);
     h.add(in.clipMin);
     h.add(in.clipMax);
     h.add(in.clipPlane);
@@ -139,9 +154,21 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
          0.0,
          0.0,
          {0.0},
-         {"trilinear", "cubic"},
-         "Reconstruction of the illumination at a sample: trilinear (1 fetch) or cubic "
-         "B-spline (8 fetches; no kinks at the cell faces, shadows smoothed by about a cell)"},
+         {"trilinear", "cubic", "interpolating"},
+         "Reconstruction of the illumination at a sample: trilinear (1 fetch; kinks at the "
+         "cell faces show as the cell lattice), cubic B-spline (8 fetches; no kinks, shadows "
+         "smoothed by about a cell) or interpolating cubic B-spline (8 fetches of prefiltered "
+         "coefficients: no kinks, no smoothing; RGBA16F, 8 B per cell)"},
+        {"supersampled",
+         ParameterType::Bool,
+         0.0,
+         1.0,
+         {0.0},
+         {},
+         "Propagate the light on a grid twice as fine per axis and store each cell's mean: "
+         "cell averages instead of point samples of the light (against the lattice of "
+         "surfaces sampled by coarse cells; the build's time and temporaries as at twice "
+         "the resolution, the structure as at this one)"},
         {"passes",
          ParameterType::Int,
          1.0,
@@ -302,16 +329,19 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     std::shared_ptr<IlluminationVolume> shadingVolume = illumination;
     if (v.flag("eyeScattering")) {
         const glm::vec3 eyeTravel = towardsEye(scene);
+        LightVolumeInputs eyeInputs = inputs;
+        eyeInputs.interpolatingCoefficients = interpolatingLookup(v);
         InputsHash h;
         h.add(key);
         h.add(eyeTravel);
+        h.add(eyeInputs.interpolatingCoefficients);
         const std::string eyeKey = eyeScatteringKey(scene);
         auto eye = std::dynamic_pointer_cast<IlluminationVolume>(context.cache().lookup(eyeKey));
         const bool eyeRebuild = !eye || eye->inputsKey() != h.value();
         if (eyeRebuild) {
             auto built = IlluminationVolume::buildEyeScattering(
                 context.programs(), **scalar, *tfReference, scene.boxSize(), minSpacing,
-                *illumination, inputs, eyeTravel, h.value());
+                *illumination, eyeInputs, eyeTravel, h.value());
             if (!built) return built.error();
             eye = *built;
             context.cache().insert(eyeKey, eye);
@@ -350,7 +380,11 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
         glBindTextureUnit(BINDING_LIGHTVOL, shadingVolume->texture().id());
         p.set("uLightvolOffset", offset);
         p.set("uLightvolJitter", jitterSpan);
-        p.set("uLightvolCubic", v.number("lookupFilter") == 1.0 ? 1 : 0);
+        p.set("uLightvolCubic", v.number("lookupFilter") != LOOKUP_TRILINEAR ? 1 : 0);
+        const glm::vec3 grid(shadingVolume->dims());
+        const glm::vec3 texels(shadingVolume->textureDims());
+        p.set("uLightvolTexScale", grid / texels);
+        p.set("uLightvolTexOffset", glm::vec3(static_cast<float>(shadingVolume->apron())) / texels);
         if (diffuseOnly) {
             p.set("uLightColor", scene.light.color * scene.light.intensity);
             p.set("uAmbient", shading.ambient);

@@ -36,6 +36,7 @@ class GlProgram {
     void set(std::string_view name, const glm::vec2& value) const;
     void set(std::string_view name, const glm::vec3& value) const;
     void set(std::string_view name, const glm::vec4& value) const;
+    void set(std::string_view name, const glm::ivec2& value) const;
     void set(std::string_view name, const glm::ivec3& value) const;
     void set(std::string_view name, const glm::mat4& value) const;
 
