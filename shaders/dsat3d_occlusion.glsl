@@ -3,7 +3,8 @@
 // The table holds sums of the TF-independent quantised scalar, so a TF
 // change costs no rebuild: the TF is applied to the octant AVERAGES D_i
 // (Eq. 12), which is the method's approximation (exact only where the
-// density is homogeneous inside each octant).
+// density is homogeneous inside each octant). table=opacity sums the TF's
+// opacity per voxel instead (DSAT3D_OPACITY_TABLE), rebuilt per TF.
 #ifdef SHADING_DSAT3D
 #define SAT_LOOKUP_3D 1  // uDensitySat: the table, read-only image at IMAGE_SAT
 #include "sat_lookup.glsl"
@@ -77,6 +78,20 @@ uvec4 dsat3dSlab(int z) {
 
 vec4 aoOpacity4(vec4 f) {
     return vec4(aoOpacity(f.x), aoOpacity(f.y), aoOpacity(f.z), aoOpacity(f.w));
+}
+
+// Opacity of an octant from the mean of what the table sums over its inside
+// voxels: Opacity(mean density) of Eq. 12, or with DSAT3D_OPACITY_TABLE
+// (table=opacity: the table sums each voxel's opacity) that mean itself, the
+// mean of the opacity. Through a steep TF ramp the two differ most: an
+// octant whose mean density is just above the ramp is opaque, just below
+// transparent, which draws blotches where the mean crosses it.
+vec4 octantOpacity(vec4 mean) {
+#ifdef DSAT3D_OPACITY_TABLE
+    return mean;
+#else
+    return aoOpacity4(mean * uValueScale + uValueBias);
+#endif
 }
 
 // The 8 octant sums of lattice centre c (the octants split between voxels
@@ -155,10 +170,8 @@ float dsat3dOcclusion(vec3 p) {
 #endif
     vec4 meanBelow = o.sumBelow / max(o.insideBelow * uSatQuantMax, vec4(1.0));
     vec4 meanAbove = o.sumAbove / max(o.insideAbove * uSatQuantMax, vec4(1.0));
-    vec4 occBelow = o.insideBelow * uInvOctantVoxels *
-                    aoOpacity4(meanBelow * uValueScale + uValueBias);
-    vec4 occAbove = o.insideAbove * uInvOctantVoxels *
-                    aoOpacity4(meanAbove * uValueScale + uValueBias);
+    vec4 occBelow = o.insideBelow * uInvOctantVoxels * octantOpacity(meanBelow);
+    vec4 occAbove = o.insideAbove * uInvOctantVoxels * octantOpacity(meanAbove);
 
     vec4 wBelow = vec4(1.0);
     vec4 wAbove = vec4(1.0);

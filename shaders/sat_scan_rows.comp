@@ -9,7 +9,8 @@
 // true box sum fits in 32 bits (Eq. 9 bit growth, docs/methods/dsat3d.md).
 // SAT_SEQUENTIAL_ROWS: one thread per line instead (for CPU rasterisers,
 // see server/render/sat/ScanSchedule.h).
-// SAT_3D: reads the quantised scalar volume, writes r32ui (DSAT3D).
+// SAT_3D: reads the quantised scalar volume, writes r32ui (DSAT3D); with
+//         SAT_VALUE_MAP it sums a value per quantised scalar from a buffer.
 // else:   scans in place an rg32ui 2D image (VOM: depth sum, count).
 #include "common_bindings.glsl"
 
@@ -28,10 +29,19 @@ ivec3 lineCoord(int x) { return ivec3(x, gl_GlobalInvocationID.x, gl_WorkGroupID
 #else
 ivec3 lineCoord(int x) { return ivec3(x, gl_WorkGroupID.x, gl_WorkGroupID.y); }
 #endif
+#ifdef SAT_VALUE_MAP
+// The value summed per quantised scalar (DensitySat.h's SatValueMap).
+layout(std430, binding = SSBO_SAT_VALUE_MAP) readonly buffer SatValueMap { uint gValueMap[]; };
+#endif
 uvec2 loadSource(int x) {
     // Unorm texels are exact multiples of 1/qmax: round() recovers the integer.
     float t = texelFetch(uSource, lineCoord(x), 0).r;
-    return uvec2(uint(round(t * uQuantMax)), 0u);
+    uint q = uint(round(t * uQuantMax));
+#ifdef SAT_VALUE_MAP
+    return uvec2(gValueMap[q], 0u);
+#else
+    return uvec2(q, 0u);
+#endif
 }
 void storeSum(int x, uvec2 v) { imageStore(uSat, lineCoord(x), uvec4(v.x, 0u, 0u, 0u)); }
 #else

@@ -160,18 +160,41 @@ TEST(ArtifactGLTest, MdosSlabsShadeThemselves) {
 // band ratio cannot tell the two apart (1.218 against 1.207 at 256^2: the
 // blotches left are the method's own and tens of pixels wide), so this
 // asserts FLIP, which sees the patches.
+// (With the paper's density table, the octants' change as first measured.)
 TEST(ArtifactGLTest, Dsat3dOctantsFollowTheSpacing) {
     if (!ctPitch()) GTEST_SKIP() << "no CT_pitch.nii.gz in the data folder";
     ASSERT_FALSE(referenceAo().rgba.empty());
     ASSERT_EQ(referenceAo().stats.at("converged"), 1.0);
-    const double flip = aoFlip(renderOk(ctPitchAoScene("dsat3d")));
-    Scene old = ctPitchAoScene("dsat3d");
+    Scene scene = ctPitchAoScene("dsat3d");
+    setParameter(scene, "table=density");
+    const double flip = aoFlip(renderOk(scene));
+    Scene old = scene;
     setParameter(old, "octantShape=voxels");
     setParameter(old, "octantFaces=voxel");
     const double flipOld = aoFlip(renderOk(old));
-    std::printf("dsat3d on CT_pitch %dx%d against reference-ao: FLIP %.4f (voxel octants %.4f)\n",
-                AO_SIZE, AO_SIZE, flip, flipOld);
+    std::printf(
+        "dsat3d (density table) on CT_pitch %dx%d against reference-ao: FLIP %.4f (voxel "
+        "octants %.4f)\n",
+        AO_SIZE, AO_SIZE, flip, flipOld);
     EXPECT_LT(flip, 0.345);  // 0.327 now, 0.364 with voxel octants (the previous code)
+}
+
+// What was left were soft blotches tens of pixels wide: the paper applies
+// the TF to each octant's mean density, and through CT bone's steep ramp an
+// octant whose mean is just above it is opaque, just below transparent.
+// The opacity table (table=opacity, the default) sums each voxel's opacity,
+// so an octant's opacity is the mean of the opacity (docs/methods/dsat3d.md
+// "The opacity table"). FLIP sees the blotches, as above.
+TEST(ArtifactGLTest, Dsat3dOpacityTableRemovesTheBlotches) {
+    if (!ctPitch()) GTEST_SKIP() << "no CT_pitch.nii.gz in the data folder";
+    ASSERT_FALSE(referenceAo().rgba.empty());
+    const double flip = aoFlip(renderOk(ctPitchAoScene("dsat3d")));
+    Scene density = ctPitchAoScene("dsat3d");
+    setParameter(density, "table=density");
+    const double flipDensity = aoFlip(renderOk(density));
+    std::printf("dsat3d on CT_pitch %dx%d against reference-ao: FLIP %.4f (density table %.4f)\n",
+                AO_SIZE, AO_SIZE, flip, flipDensity);
+    EXPECT_LT(flip, 0.26);  // 0.220 now, 0.327 with the density table (the previous default)
 }
 
 }  // namespace obscura::test

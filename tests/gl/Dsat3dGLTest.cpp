@@ -95,9 +95,11 @@ TEST(Dsat3dGLTest, FloorDarkensTowardsAWall) {
     EXPECT_LT(at(38, 32), 200);
 }
 
-TEST(Dsat3dGLTest, TransferFunctionChangeDoesNotRebuildTheTable) {
+// The paper's table (table=density) sums the scalar: TF changes reuse it.
+TEST(Dsat3dGLTest, TransferFunctionChangeDoesNotRebuildTheDensityTable) {
     Scene scene =
         makeScene(std::make_shared<const Volume>(makeSheppLoganPhantom(48)), "generic", "dsat3d");
+    setParameter(scene, "table=density");
     const Frame first = renderOk(scene);
     const std::string key = Dsat3dMethod::densitySatKey(scene);
     const auto table = sharedRenderer().cache().lookup(key);
@@ -117,6 +119,38 @@ TEST(Dsat3dGLTest, TransferFunctionChangeDoesNotRebuildTheTable) {
             EXPECT_EQ(use.bytes, std::size_t{48} * 48 * 48 * 4);
         }
     EXPECT_TRUE(reported);
+}
+
+// table=opacity (the default) sums the TF's opacity per voxel: a TF change
+// rewrites its one entry (a new table under the same key, the old one gone,
+// not a second entry per TF), a camera move keeps it, and the density table
+// is never built.
+TEST(Dsat3dGLTest, TransferFunctionChangeRewritesTheOpacityTable) {
+    Scene scene =
+        makeScene(std::make_shared<const Volume>(makeSheppLoganPhantom(44)), "generic", "dsat3d");
+    const Frame first = renderOk(scene);
+    std::string key;
+    for (const StructureUse& use : first.structures)
+        if (use.key.find("dsat3d-opacity-sat") != std::string::npos) key = use.key;
+    ASSERT_FALSE(key.empty());
+    EXPECT_EQ(key.find("/tf/"), std::string::npos);  // one entry whatever the TF
+    const auto table = sharedRenderer().cache().lookup(key);
+    ASSERT_NE(table, nullptr);
+    EXPECT_EQ(sharedRenderer().cache().lookup(Dsat3dMethod::densitySatKey(scene)), nullptr);
+
+    scene.camera = Camera::orbit(50.0f, 10.0f, 2.0f, scene.boundingRadius());
+    renderOk(scene);
+    EXPECT_EQ(sharedRenderer().cache().lookup(key), table);
+
+    scene.transferFunction = stepTf(0.6f);
+    const Frame relit = renderOk(scene);
+    const auto rebuilt = sharedRenderer().cache().lookup(key);
+    ASSERT_NE(rebuilt, nullptr);
+    EXPECT_NE(rebuilt, table);
+    int opacityTables = 0;
+    for (const StructureUse& use : relit.structures)
+        opacityTables += use.key.find("dsat3d-opacity-sat") != std::string::npos ? 1 : 0;
+    EXPECT_EQ(opacityTables, 1);
 }
 
 TEST(Dsat3dGLTest, RadiusBeyondTheExactLimitIsRejected) {

@@ -268,6 +268,56 @@ TEST_P(DensitySatBuildGLTest, BoxSumsAreExactAfterWrapAround) {
     }
 }
 
+// dsat3d's table=opacity: a table of a value per quantised scalar (here a
+// scrambled one up to 65535, as 16-bit opacities) instead of the scalar,
+// exact after wrap-around on every build path; a map that misses values or
+// exceeds its 1 is refused.
+TEST_P(DensitySatBuildGLTest, ValueMappedBoxSumsAreExact) {
+    const glm::ivec3 d(67, 45, 39);
+    Volume volume(d, ScalarType::UInt16);
+    auto* voxels = volume.dataAs<std::uint16_t>();
+    for (std::size_t i = 0; i < volume.voxelCount(); ++i)
+        voxels[i] = extremeValue(static_cast<std::uint32_t>(i) + 11u);
+    volume.invalidateCache();
+    auto texture = VolumeTexture::create(volume);
+    ASSERT_TRUE(texture) << texture.message();
+    SatValueMap map;
+    map.values.resize(65536);
+    for (std::uint32_t q = 0; q < 65536; ++q) map.values[q] = (q * 2654435761u) >> 16;
+    auto sat = DensitySat::build(**texture, GetParam().path, GetParam().schedule, &map);
+    ASSERT_TRUE(sat) << sat.message();
+    EXPECT_EQ((*sat)->quantMax(), 65535.0f);
+
+    std::vector<glm::ivec4> boxes;
+    std::mt19937 rng(10);
+    boxes.emplace_back(glm::ivec3(27, 5, 0), 0);  // 40^3 of up to 65535 each: near 2^32
+    boxes.emplace_back(d - 1, 0);
+    for (int k = 0; k < 60; ++k) {
+        glm::ivec3 edge(1 + static_cast<int>(rng() % 40), 1 + static_cast<int>(rng() % 40),
+                        1 + static_cast<int>(rng() % 40));
+        glm::ivec3 lo(static_cast<int>(rng() % 80) - 10, static_cast<int>(rng() % 55) - 10,
+                      static_cast<int>(rng() % 50) - 10);
+        boxes.emplace_back(lo, 0);
+        boxes.emplace_back(lo + edge - 1, 0);
+    }
+    glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+    const auto sums = gpuBoxSums(boxes, true);
+    glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+    ASSERT_EQ(sums.size(), boxes.size() / 2);
+    std::vector<std::uint16_t> mapped(volume.voxelCount());
+    for (std::size_t i = 0; i < mapped.size(); ++i)
+        mapped[i] = static_cast<std::uint16_t>(map.values[voxels[i]]);
+    for (std::size_t k = 0; k < sums.size(); ++k)
+        EXPECT_EQ(sums[k].x, cpuBoxSum(mapped.data(), d, boxes[2 * k], boxes[2 * k + 1]))
+            << "box " << k;
+
+    SatValueMap shortMap;
+    shortMap.values.resize(256);
+    EXPECT_FALSE(DensitySat::build(**texture, GetParam().path, GetParam().schedule, &shortMap));
+    map.quantMax = 1000.0f;
+    EXPECT_FALSE(DensitySat::build(**texture, GetParam().path, GetParam().schedule, &map));
+}
+
 INSTANTIATE_TEST_SUITE_P(
     BuildPaths, DensitySatBuildGLTest,
     ::testing::Values(DensitySatBuild{SatBuildPath::Gpu, ScanSchedule::Workgroup, "GpuWorkgroup"},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include "obscura/render/RenderContext.h"
@@ -22,6 +23,14 @@ const StructureDeclaration& densitySatDeclaration() {
     return d;
 }
 
+const StructureDeclaration& opacitySatDeclaration() {
+    static const StructureDeclaration d{
+        "opacity summed-area table (table=opacity: the TF's opacity per voxel, summed)",
+        INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS,
+        "4 B/voxel (R32UI, sums of 16-bit opacities mod 2^32), instead of the density table"};
+    return d;
+}
+
 const StructureDeclaration& octantOpacityDeclaration() {
     // The octant path is the radius parameter when opacityOver=octant.
     static const StructureDeclaration d{
@@ -37,12 +46,7 @@ const StructureDeclaration& octantOpacityDeclaration() {
 // instead of per octant per pixel.
 class OctantOpacityTable final : public GpuStructure {
   public:
-    static std::shared_ptr<OctantOpacityTable> build(const TransferFunction& tf, double path) {
-        const std::vector<glm::vec4> perVoxel = tf.bake(TF_TABLE_SIZE, 1.0);
-        std::vector<float> opacity(perVoxel.size());
-        for (std::size_t i = 0; i < perVoxel.size(); ++i)
-            opacity[i] = static_cast<float>(
-                1.0 - std::pow(std::max(1.0 - static_cast<double>(perVoxel[i].a), 0.0), path));
+    static std::shared_ptr<OctantOpacityTable> build(const std::vector<float>& opacity) {
         auto result = std::make_shared<OctantOpacityTable>();
         result->mTexture = createTexture(GL_TEXTURE_1D);
         const GLuint id = result->mTexture.id();
@@ -60,6 +64,39 @@ class OctantOpacityTable final : public GpuStructure {
     GlTexture mTexture;
 };
 
+// Opacity(f) over a path of `path` voxels per TF table entry: 1 - (1 - a)^path
+// with a the TF opacity per voxel (Eq. 12's Opacity; path 1 is the paper's).
+std::vector<float> opacityOverPath(const TransferFunction& tf, double path) {
+    const std::vector<glm::vec4> perVoxel = tf.bake(TF_TABLE_SIZE, 1.0);
+    std::vector<float> opacity(perVoxel.size());
+    for (std::size_t i = 0; i < perVoxel.size(); ++i)
+        opacity[i] = static_cast<float>(
+            1.0 - std::pow(std::max(1.0 - static_cast<double>(perVoxel[i].a), 0.0), path));
+    return opacity;
+}
+
+// table=opacity: the value the table sums for every quantised scalar q, its
+// opacity in 1/65535. The TF coordinate of q and the table's linear
+// interpolation between entries are those of the shader's aoOpacity().
+SatValueMap opacityValueMap(const VolumeTexture& scalar, const std::vector<float>& opacity) {
+    const int quantMax = scalar.internalFormat() == GL_R8 ? 255 : 65535;
+    SatValueMap map;
+    map.quantMax = 65535.0f;
+    map.values.resize(static_cast<std::size_t>(quantMax) + 1);
+    const double last = static_cast<double>(opacity.size() - 1);
+    for (int q = 0; q <= quantMax; ++q) {
+        const double f =
+            static_cast<double>(q) / quantMax * scalar.valueScale() + scalar.valueBias();
+        const double u = std::clamp(f, 0.0, 1.0) * last;
+        const std::size_t i = static_cast<std::size_t>(std::min(std::floor(u), last - 1.0));
+        const double t = u - static_cast<double>(i);
+        const double a = (1.0 - t) * opacity[i] + t * opacity[i + 1];
+        map.values[static_cast<std::size_t>(q)] =
+            static_cast<std::uint32_t>(std::lround(std::clamp(a, 0.0, 1.0) * 65535.0));
+    }
+    return map;
+}
+
 // Octant edge per axis in voxels: r voxels of the smallest spacing, so the
 // octants are cubes in mm (fewer voxels along thick slices), or r voxels on
 // every axis (`voxelEdges`, the paper's form).
@@ -71,6 +108,33 @@ glm::ivec3 octantEdges(const Volume& volume, int radius, bool voxelEdges) {
     for (int k = 0; k < 3; ++k)
         edges[k] = std::max(1, static_cast<int>(std::lround(radius * smallest / s[k])));
     return edges;
+}
+
+// The table the scene's `table` parameter asks for (only that one is built)
+// and its cache key. table=opacity sums each voxel's opacity over `path`:
+// one entry per volume, rewritten when the TF or the path changes, so a TF
+// drag does not fill the cache with stale tables.
+Result<std::shared_ptr<DensitySat>> summedAreaTable(RenderContext& context,
+                                                    const VolumeTexture& scalar, bool opacityTable,
+                                                    double path, std::string& key) {
+    const Scene& scene = context.scene();
+    if (!opacityTable) {
+        key = Dsat3dMethod::densitySatKey(scene);
+        return context.cache().getOrBuild<DensitySat>(key,
+                                                      [&] { return DensitySat::build(scalar); });
+    }
+    constexpr unsigned rewritten = INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS;
+    key = StructureKey(scene, "dsat3d-opacity-sat", opacitySatDeclaration(), rewritten).str();
+    const std::uint64_t inputs =
+        scene.transferFunction.hash() ^ (std::hash<double>{}(path)*0x9E3779B97F4A7C15ull);
+    auto cached = std::dynamic_pointer_cast<DensitySat>(context.cache().lookup(key));
+    if (cached && cached->inputsKey() == inputs) return cached;
+    const SatValueMap map = opacityValueMap(scalar, opacityOverPath(scene.transferFunction, path));
+    auto built = DensitySat::build(scalar, SatBuildPath::Auto, ScanSchedule::Auto, &map);
+    if (!built) return built.error();
+    (*built)->setInputsKey(inputs);
+    context.cache().insert(key, *built);
+    return built;
 }
 
 }  // namespace
@@ -104,6 +168,16 @@ const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
          "continuously (two lattices blended: 54 table fetches instead of 27), or snapped to "
          "voxel faces (the paper; steps at every slice), or continuous on every axis (8 "
          "lattices: 216 fetches)"},
+        {"table",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {1.0},
+         {"density", "opacity"},
+         "What the summed-area table sums: the scalar (the paper: built once per volume, the "
+         "TF applied to each octant's mean density, which blotches where that mean crosses a "
+         "steep TF ramp) or the TF's opacity per voxel (each octant's mean opacity; rebuilt "
+         "on every TF change)"},
         {"strength", ParameterType::Float, 0.0, 1.0, {1.0}, {}, "k: darkening at full occlusion"},
         {"minDark",
          ParameterType::Float,
@@ -171,6 +245,7 @@ std::string Dsat3dMethod::densitySatKey(const Scene& scene) {
 std::vector<StructureDeclaration> Dsat3dMethod::structures() const {
     auto list = raycastStructures(RaycastShading::Phong);
     list.push_back(densitySatDeclaration());
+    list.push_back(opacitySatDeclaration());
     list.push_back(octantOpacityDeclaration());
     return list;
 }
@@ -181,9 +256,13 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
 
     auto scalar = context.volumeTexture();
     if (!scalar) return scalar.error();
-    const std::string satKey = densitySatKey(scene);
-    auto sat =
-        context.cache().getOrBuild<DensitySat>(satKey, [&] { return DensitySat::build(**scalar); });
+    const int radius = static_cast<int>(v.number("radius"));
+    // Eq. 12's Opacity is the TF's per-voxel opacity, whatever the ray
+    // step, optionally over the octant edge (opacityOver=octant).
+    const double path = v.number("opacityOver") == 1.0 ? radius : 1.0;
+    const bool opacityTable = v.number("table") == 1.0;
+    std::string satKey;
+    auto sat = summedAreaTable(context, **scalar, opacityTable, path, satKey);
     if (!sat) return sat.error();
     context.noteUse(satKey, (*sat)->memoryBytes());
     context.setStat("satBuildMs", (*sat)->buildMs());
@@ -195,17 +274,13 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     else
         for (std::size_t i = 0; i < 3; ++i) context.setStat(gpuSteps[i], steps[i]);
 
-    const int radius = static_cast<int>(v.number("radius"));
-    // Eq. 12's Opacity is the TF's per-voxel opacity, whatever the ray
-    // step, optionally over the octant edge (opacityOver=octant).
-    const double path = v.number("opacityOver") == 1.0 ? radius : 1.0;
     const std::string tfKey =
         StructureKey(scene, "dsat3d-octant-opacity", octantOpacityDeclaration())
             .with("path", path)
             .str();
     auto aoOpacity = context.cache().getOrBuild<OctantOpacityTable>(
         tfKey, [&]() -> Result<std::shared_ptr<OctantOpacityTable>> {
-            return OctantOpacityTable::build(scene.transferFunction, path);
+            return OctantOpacityTable::build(opacityOverPath(scene.transferFunction, path));
         });
     if (!aoOpacity) return aoOpacity.error();
     context.noteUse(tfKey, (*aoOpacity)->memoryBytes());
@@ -214,6 +289,7 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     const std::vector<double> colour = v.components("color");
     RaycastExtension extension;
     extension.defines = {{"SHADING_DSAT3D", "1"}};
+    if (opacityTable) extension.defines.push_back({"DSAT3D_OPACITY_TABLE", "1"});
     const int lerpAxis = v.number("octantFaces") == 0.0 ? thickAxis(*scene.volume) : -1;
     if (v.number("octantFaces") == 2.0)
         extension.defines.push_back({"DSAT3D_LERP_ALL", "1"});

@@ -26,11 +26,12 @@ struct GpuScanPrograms {
     bool sequential = false;  // x pass: one thread per line
 };
 
-Result<GpuScanPrograms> compileGpuScan(ScanSchedule schedule) {
+Result<GpuScanPrograms> compileGpuScan(ScanSchedule schedule, bool valueMap) {
     const ShaderDefine define3d[] = {{"SAT_3D", "1"}};
     const bool sequential = resolveSchedule(schedule) == ScanSchedule::Sequential;
     std::vector<ShaderDefine> rowDefines = {{"SAT_3D", "1"}};
     if (sequential) rowDefines.push_back({"SAT_SEQUENTIAL_ROWS", "1"});
+    if (valueMap) rowDefines.push_back({"SAT_VALUE_MAP", "1"});
     auto rows = GlProgram::build({{GL_COMPUTE_SHADER, "sat_scan_rows.comp"}}, rowDefines);
     if (!rows) return rows.error();
     auto columns = GlProgram::build({{GL_COMPUTE_SHADER, "sat_scan_columns.comp"}}, define3d);
@@ -41,7 +42,8 @@ Result<GpuScanPrograms> compileGpuScan(ScanSchedule schedule) {
 // The three separable compute passes (paper section 5.4, SX, SY, SZ), each
 // timed with glFinish around it (a once-per-volume build can afford it).
 void scanOnGpu(const VolumeTexture& volume, GLuint table, float quantMax,
-               const GpuScanPrograms& programs, std::array<double, 4>& stepMs) {
+               const GpuScanPrograms& programs, const SatValueMap* valueMap,
+               std::array<double, 4>& stepMs) {
     const GlProgram* rows = &programs.rows;
     const GlProgram* columns = &programs.columns;
     const bool sequential = programs.sequential;
@@ -54,6 +56,14 @@ void scanOnGpu(const VolumeTexture& volume, GLuint table, float quantMax,
     rows->set("uLength", d.x);
     rows->set("uQuantMax", quantMax);
     glBindTextureUnit(BINDING_VOLUME, volume.texture().id());
+    GlBuffer map;
+    if (valueMap != nullptr) {
+        map = createBuffer();
+        glNamedBufferStorage(
+            map.id(), static_cast<GLsizeiptr>(valueMap->values.size() * sizeof(std::uint32_t)),
+            valueMap->values.data(), 0);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_SAT_VALUE_MAP, map.id());
+    }
     if (sequential) {
         rows->set("uRows", d.y);
         glDispatchCompute((static_cast<GLuint>(d.y) + COLUMN_GROUP - 1) / COLUMN_GROUP,
@@ -63,6 +73,7 @@ void scanOnGpu(const VolumeTexture& volume, GLuint table, float quantMax,
     }
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     glFinish();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, SSBO_SAT_VALUE_MAP, 0);
     stepMs[0] = msSince(start);
     // y then z, in place, one thread per column.
     columns->use();
@@ -93,12 +104,24 @@ SatBuildPath resolvePath(SatBuildPath path) {
 }  // namespace
 
 Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volume,
-                                                      SatBuildPath path, ScanSchedule schedule) {
+                                                      SatBuildPath path, ScanSchedule schedule,
+                                                      const SatValueMap* valueMap) {
     path = resolvePath(path);
+    const float scalarMax = volume.internalFormat() == GL_R8 ? 255.0f : 65535.0f;
+    if (valueMap != nullptr) {
+        // Every quantised value has an entry, and no entry exceeds the map's
+        // 1: box sums of edges up to MAX_EXACT_EDGE then fit in 32 bits.
+        if (valueMap->values.size() != static_cast<std::size_t>(scalarMax) + 1 ||
+            !(valueMap->quantMax >= 1.0f && valueMap->quantMax <= 65535.0f))
+            return makeError("DensitySat::build(): the value map does not fit the volume");
+        for (std::uint32_t v : valueMap->values)
+            if (static_cast<float>(v) > valueMap->quantMax)
+                return makeError("DensitySat::build(): a value map entry exceeds its quantMax");
+    }
     // Compiled before the clock starts: the build time is the scans'.
     std::optional<GpuScanPrograms> programs;
     if (path == SatBuildPath::Gpu) {
-        auto compiled = compileGpuScan(schedule);
+        auto compiled = compileGpuScan(schedule, valueMap != nullptr);
         if (!compiled) return compiled.error();
         programs.emplace(std::move(*compiled));
     }
@@ -107,7 +130,7 @@ Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volum
     const glm::ivec3 d = volume.dims();
     auto result = std::make_shared<DensitySat>();
     result->mDims = d;
-    result->mQuantMax = volume.internalFormat() == GL_R8 ? 255.0f : 65535.0f;
+    result->mQuantMax = valueMap != nullptr ? valueMap->quantMax : scalarMax;
     result->mPath = path;
     result->mBytes = static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y) *
                      static_cast<std::size_t>(d.z) * 4;
@@ -121,9 +144,10 @@ Result<std::shared_ptr<DensitySat>> DensitySat::build(const VolumeTexture& volum
         return id;
     };
     if (programs) {
-        scanOnGpu(volume, allocate(), result->mQuantMax, *programs, result->mStepMs);
+        scanOnGpu(volume, allocate(), scalarMax, *programs, valueMap, result->mStepMs);
     } else {
-        const Status scanned = scanDensitySatOnCpu(volume, allocate, result->mStepMs);
+        const Status scanned = scanDensitySatOnCpu(
+            volume, allocate, valueMap != nullptr ? &valueMap->values : nullptr, result->mStepMs);
         if (!scanned.ok()) return scanned.error();
     }
     glFinish();

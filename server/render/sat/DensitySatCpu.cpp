@@ -36,16 +36,17 @@ void parallelRanges(std::size_t count, const Body& body, const Alongside& alongs
 
 // The 2D summed-area table of `count` consecutive slices of w x h: along x
 // (a running sum), then along y (adding the row below, still in cache).
-// Unsigned arithmetic wraps modulo 2^32 like the GPU passes.
+// Unsigned arithmetic wraps modulo 2^32 like the GPU passes. `map`: the
+// value summed per texel value (null: the texel itself).
 template <typename Texel>
-void scanSlices(const Texel* source, std::uint32_t* table, std::size_t w, std::size_t h,
-                std::size_t count) {
+void scanSlices(const Texel* source, const std::uint32_t* map, std::uint32_t* table, std::size_t w,
+                std::size_t h, std::size_t count) {
     for (std::size_t row = 0; row < count * h; ++row) {
         const Texel* in = source + row * w;
         std::uint32_t* out = table + row * w;
         std::uint32_t running = 0;
         for (std::size_t x = 0; x < w; ++x) {
-            running += in[x];
+            running += map != nullptr ? map[in[x]] : std::uint32_t{in[x]};
             out[x] = running;
         }
         if (row % h == 0) continue;
@@ -58,6 +59,7 @@ void scanSlices(const Texel* source, std::uint32_t* table, std::size_t w, std::s
 
 Status scanDensitySatOnCpu(const VolumeTexture& volume,
                            const std::function<GLuint()>& allocateTable,
+                           const std::vector<std::uint32_t>* valueMap,
                            std::array<double, 4>& stepMs) {
     const glm::ivec3 d = volume.dims();
     const std::size_t w = static_cast<std::size_t>(d.x);
@@ -67,6 +69,9 @@ Status scanDensitySatOnCpu(const VolumeTexture& volume,
     const bool eightBit = volume.internalFormat() == GL_R8;
     if (!eightBit && volume.internalFormat() != GL_R16)
         return makeError("scanDensitySatOnCpu(): the scalar texture is neither R8 nor R16");
+    if (valueMap != nullptr && valueMap->size() != (eightBit ? 256u : 65536u))
+        return makeError("scanDensitySatOnCpu(): the value map has not one entry per texel value");
+    const std::uint32_t* map = valueMap != nullptr ? valueMap->data() : nullptr;
 
     // The table streams through two chunk buffers of a few MiB that stay in
     // cache: S(z) = SAT2D(z) + S(z - 1) needs only the slice below. While
@@ -119,10 +124,10 @@ Status scanDensitySatOnCpu(const VolumeTexture& volume,
             n,
             [&](std::size_t begin, std::size_t end) {
                 if (eightBit)
-                    scanSlices(bytes.data() + (z0 + begin) * slice, out + begin * slice, w, h,
+                    scanSlices(bytes.data() + (z0 + begin) * slice, map, out + begin * slice, w, h,
                                end - begin);
                 else
-                    scanSlices(shorts.data() + (z0 + begin) * slice, out + begin * slice, w, h,
+                    scanSlices(shorts.data() + (z0 + begin) * slice, map, out + begin * slice, w, h,
                                end - begin);
             },
             [&] {
