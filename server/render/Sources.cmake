@@ -42,6 +42,7 @@ target_sources(obscura_render PRIVATE
     render/methods/VomMethod.cpp
     render/methods/LightVolumeMethod.cpp
     render/lighting/IlluminationVolume.cpp
+    render/lighting/LightVolumeLevel.cpp
     render/lighting/MdosKernel.cpp
     render/methods/SliceMethod.cpp
     render/methods/VaoMethod.cpp

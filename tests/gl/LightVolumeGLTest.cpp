@@ -12,6 +12,7 @@
 #include "GlTestSupport.h"
 #include "obscura/volume/DemoVolumes.h"
 #include "render/lighting/IlluminationVolume.h"
+#include "render/lighting/LightVolumeLevel.h"
 #include "render/methods/LightVolumeMethod.h"
 
 namespace obscura {
@@ -101,6 +102,34 @@ TEST(LightVolumeAxes, IsotropicCellsFollowTheSpacing) {
     EXPECT_LE(double(capped.x) * capped.y * capped.z, 4.0 * perVoxelCells * 1.1);
     EXPECT_EQ(capped.x, capped.y);
     EXPECT_NEAR(double(capped.z) / capped.x, 2.0, 0.1);
+}
+
+// levelFromImage: a pixel's width at the volume's centre, and the finest
+// ladder level whose cells are at least that wide. CT_pitch's smallest
+// spacing is 0.8125 mm: at 0.5 mm per pixel cells of 0.81 mm (level 1) are
+// wider than a pixel; at 1.2 mm per pixel level 1/2 (1.625 mm); at 5 mm the
+// coarsest, 1/8. A 512^3 volume at level 1 would exceed 2^24 cells.
+TEST(LightVolumeAxes, ImageLevelFollowsThePixelAndTheBudget) {
+    Camera ortho;
+    ortho.projection = Projection::Orthographic;
+    ortho.orthoHeight = 256.0f;
+    EXPECT_FLOAT_EQ(pixelFootprintMm(ortho, {512, 512}), 0.5f);
+    Camera perspective;
+    perspective.eye = glm::vec3(0.0f, 0.0f, 100.0f);
+    perspective.target = glm::vec3(0.0f);
+    perspective.fovYDegrees = 90.0f;
+    EXPECT_NEAR(pixelFootprintMm(perspective, {200, 100}), 2.0f, 1e-4f);  // 200 mm over 100 rows
+
+    const glm::ivec3 dims(175, 248, 58);
+    const glm::dvec3 spacing(0.8125, 0.8125, 2.397);
+    const glm::vec3 box = glm::vec3(dims) * glm::vec3(spacing);
+    EXPECT_EQ(imageLevelResolution(dims, box, spacing, true, 0.5f), 1.0f);
+    EXPECT_EQ(imageLevelResolution(dims, box, spacing, true, 0.8125f), 1.0f);
+    EXPECT_EQ(imageLevelResolution(dims, box, spacing, true, 1.2f), 0.5f);
+    EXPECT_EQ(imageLevelResolution(dims, box, spacing, true, 2.0f), 0.25f);
+    EXPECT_EQ(imageLevelResolution(dims, box, spacing, true, 50.0f), 0.125f);
+    const glm::ivec3 big(512);
+    EXPECT_EQ(imageLevelResolution(big, glm::vec3(256.0f), glm::dvec3(0.5), true, 0.1f), 0.5f);
 }
 
 TEST(LightVolumeAxes, PointLightInsideIsProjectedOntoF0) {
@@ -500,6 +529,30 @@ TEST(LightVolumeGL, SupersampledCellsAreTheMeansOfTheFineGrid) {
             }
     EXPECT_LT(meanError, 2e-3f);  // 16-bit storage
     EXPECT_GT(pointError, 0.1f) << pointError;
+}
+
+// levelFromImage: a frame at a quarter of the rows (an interactive frame at
+// a reduced scale) gets a coarser level than the still, each level is kept,
+// and going back to the still's size rebuilds nothing.
+TEST(LightVolumeGL, ImageLevelsAreKeptPerLevel) {
+    auto volume = shapeVolume(glm::ivec3(32), [](int x, int, int z) {
+        return (z >= 2 && z <= 5) || (x >= 8 && x <= 15 && z >= 10 && z <= 15);
+    });
+    Scene scene = topScene(volume, 0.9f, glm::vec3(0.6f, 0.0f, -0.8f));
+    setParameter(scene, "levelFromImage=true");
+    scene.viewport = {64, 64};  // 0.5 mm per pixel: level 1, 32^3 cells
+    const Frame still = renderOk(scene);
+    EXPECT_EQ(statOf(still, "lightvolResolution"), 1.0);
+    EXPECT_EQ(illuminationOf(scene)->dims(), glm::ivec3(32));
+    scene.viewport = {16, 16};  // 2 mm per pixel: level 1/2
+    const Frame interactive = renderOk(scene);
+    EXPECT_EQ(statOf(interactive, "lightvolResolution"), 0.5);
+    EXPECT_EQ(statOf(interactive, "lightvolRebuilt"), 1.0);
+    EXPECT_EQ(illuminationOf(scene)->dims(), glm::ivec3(16));
+    scene.viewport = {64, 64};
+    EXPECT_EQ(statOf(renderOk(scene), "lightvolRebuilt"), 0.0);
+    scene.viewport = {16, 16};
+    EXPECT_EQ(statOf(renderOk(scene), "lightvolRebuilt"), 0.0);
 }
 
 // specular = 0 shades without the gradient (the scalar volume is read):

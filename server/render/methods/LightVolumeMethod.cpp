@@ -13,6 +13,7 @@
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
 #include "render/lighting/IlluminationVolume.h"
+#include "render/lighting/LightVolumeLevel.h"
 
 namespace obscura {
 namespace {
@@ -71,6 +72,16 @@ bool interpolatingLookup(const ParameterValues& v) {
     return v.number("lookupFilter") == LOOKUP_INTERPOLATING;
 }
 
+// Illumination cells per voxel: `resolution`, or with levelFromImage the
+// finest ladder level whose cells are at least a pixel wide in this frame
+// (interactive frames at a reduced scale get a coarser level than stills).
+float resolutionOf(const Scene& scene, const ParameterValues& v) {
+    if (!v.flag("levelFromImage")) return static_cast<float>(v.number("resolution"));
+    return imageLevelResolution(scene.volume->dims, scene.boxSize(), scene.volume->spacing,
+                                v.flag("isotropicCells"),
+                                pixelFootprintMm(scene.camera, scene.viewport));
+}
+
 LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v) {
     const glm::mat3 toLocal = glm::transpose(scene.volumeToWorld());
     LightVolumeInputs in;
@@ -80,7 +91,7 @@ LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v) {
     if (scene.light.type == LightType::Directional) travel = glm::normalize(scene.light.direction);
     in.travel = glm::normalize(toLocal * travel);
     in.position = toLocal * scene.light.position;
-    in.resolution = static_cast<float>(v.number("resolution"));
+    in.resolution = resolutionOf(scene, v);
     in.isotropicCells = v.flag("isotropicCells");
     in.blendFaces = v.flag("blendFaces");
     in.coneAngle = static_cast<float>(v.number("coneAngle"));
@@ -133,6 +144,16 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
          {},
          "Illumination voxels per volume voxel along each axis (memory and build time scale "
          "with its cube)"},
+        {"levelFromImage",
+         ParameterType::Bool,
+         0.0,
+         1.0,
+         {0.0},
+         {},
+         "Illumination cells about a pixel wide instead of `resolution`: the finest of 1, 1/2, "
+         "1/4, 1/8 cells per voxel whose cells are at least a pixel wide at the volume's "
+         "centre (at most 2^24 cells); each level is cached, so interactive frames at a "
+         "reduced scale and stills keep theirs"},
         {"isotropicCells",
          ParameterType::Bool,
          0.0,
@@ -281,8 +302,17 @@ std::vector<StructureDeclaration> LightVolumeMethod::structures() const {
 }
 
 std::string LightVolumeMethod::illuminationKey(const Scene& scene) {
-    return StructureKey(scene, "lightvol", illuminationDeclaration(), REWRITTEN_ON_NEW_INPUTS)
-        .str();
+    StructureKey key(scene, "lightvol", illuminationDeclaration(), REWRITTEN_ON_NEW_INPUTS);
+    // One entry per level of the ladder (at most four), each rewritten in
+    // place on new inputs: switching between interactive and still frames
+    // does not rebuild.
+    // The parameters as the renderer resolves them: a caller's scene may
+    // set only some (tests look structures up with their own scenes).
+    ParameterValues v = ParameterValues::defaults(LightVolumeMethod().parameters());
+    for (const auto& [name, value] : scene.parameters.all())
+        if (!v.set(LightVolumeMethod().parameters(), name, value)) return key.str();
+    if (v.flag("levelFromImage")) key.with("level", resolutionOf(scene, v));
+    return key.str();
 }
 
 std::string LightVolumeMethod::eyeScatteringKey(const Scene& scene) {
@@ -317,6 +347,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     }
     context.noteUse(cacheKey, illumination->memoryBytes());
     context.setStat("lightvolRebuilt", rebuild ? 1.0 : 0.0);
+    context.setStat("lightvolResolution", inputs.resolution);
     context.setStat("lightvolBuildMs", illumination->buildMs());
     context.setStat("lightvolBuildBytes", static_cast<double>(illumination->buildBytes()));
     context.setStat("lightvolPropagations",
