@@ -36,17 +36,17 @@ void parallelRanges(std::size_t count, const Body& body, const Alongside& alongs
 
 // The 2D summed-area table of `count` consecutive slices of w x h: along x
 // (a running sum), then along y (adding the row below, still in cache).
-// Unsigned arithmetic wraps modulo 2^32 like the GPU passes. `map`: the
-// value summed per texel value (null: the texel itself).
-template <typename Texel>
-void scanSlices(const Texel* source, const std::uint32_t* map, std::uint32_t* table, std::size_t w,
+// Unsigned arithmetic wraps modulo 2^32 like the GPU passes. `value`: what
+// is summed for a texel (the texel itself, or its value map's entry).
+template <typename Texel, typename Value>
+void scanSlices(const Texel* source, const Value& value, std::uint32_t* table, std::size_t w,
                 std::size_t h, std::size_t count) {
     for (std::size_t row = 0; row < count * h; ++row) {
         const Texel* in = source + row * w;
         std::uint32_t* out = table + row * w;
         std::uint32_t running = 0;
         for (std::size_t x = 0; x < w; ++x) {
-            running += map != nullptr ? map[in[x]] : std::uint32_t{in[x]};
+            running += value(in[x]);
             out[x] = running;
         }
         if (row % h == 0) continue;
@@ -123,12 +123,21 @@ Status scanDensitySatOnCpu(const VolumeTexture& volume,
         parallelRanges(
             n,
             [&](std::size_t begin, std::size_t end) {
+                auto scan = [&](const auto* texels) {
+                    const auto* first = texels + (z0 + begin) * slice;
+                    std::uint32_t* to = out + begin * slice;
+                    if (map == nullptr)
+                        scanSlices(
+                            first, [](std::uint32_t t) { return t; }, to, w, h, end - begin);
+                    else
+                        scanSlices(
+                            first, [map](std::uint32_t t) { return map[t]; }, to, w, h,
+                            end - begin);
+                };
                 if (eightBit)
-                    scanSlices(bytes.data() + (z0 + begin) * slice, map, out + begin * slice, w, h,
-                               end - begin);
+                    scan(bytes.data());
                 else
-                    scanSlices(shorts.data() + (z0 + begin) * slice, map, out + begin * slice, w, h,
-                               end - begin);
+                    scan(shorts.data());
             },
             [&] {
                 if (c == 0)
