@@ -18,6 +18,14 @@ uniform vec3 uLightvolOffset;
 // position within its cell); a random shift per pixel, stratified over the
 // frame's passes, turns the terraces into noise that the passes average.
 uniform vec3 uLightvolJitter;
+// The lookup's range per axis (texture space). Beyond the grid the texture's
+// border is white, which is right only at faces the light enters through:
+// there nothing outside absorbs. At the other faces the light has crossed
+// the volume, so lookups stop at the last cell centre instead of blending
+// towards white (a cut surface on the far side of the volume from the light
+// glowed white where it lies in shadow).
+uniform vec3 uLightvolClampLo;
+uniform vec3 uLightvolClampHi;
 
 float gLightvolJitter = -1.0;  // this pixel's shift in [0,1), hashed once
 
@@ -25,7 +33,8 @@ vec3 lightvolLookup(vec3 p) {
     if (gLightvolJitter < 0.0)
         gLightvolJitter =
             fract(jitter01(uvec2(gl_FragCoord.yx) + 7919u, uFrameIndex) + uPassOffset);
-    return p + uLightvolOffset + (gLightvolJitter - 0.5) * uLightvolJitter;
+    vec3 q = p + uLightvolOffset + (gLightvolJitter - 0.5) * uLightvolJitter;
+    return clamp(q, uLightvolClampLo, uLightvolClampHi);
 }
 
 // uLightvolCubic = 1: cubic B-spline reconstruction of the illumination

@@ -555,6 +555,32 @@ TEST(LightVolumeGL, ImageLevelsAreKeptPerLevel) {
     EXPECT_EQ(statOf(renderOk(scene), "lightvolRebuilt"), 0.0);
 }
 
+// An opaque block filling the far side of the box from the light, seen on
+// its face at the box's +x face: the light crossed 12 voxels of it, so that
+// face is in shadow. The white border stands for the unattenuated light
+// outside only at the faces the light enters through; a lookup at the far
+// face used to blend towards it and light the face.
+TEST(LightVolumeGL, FacesTheLightLeavesThroughStayInShadow) {
+    auto volume = shapeVolume(glm::ivec3(32), [](int x, int, int) { return x >= 20; });
+    Scene scene = topScene(volume, 0.9f, glm::vec3(1.0f, 0.0f, 0.0f));
+    scene.camera.eye = glm::vec3(100.0f, 0.0f, 0.0f);
+    scene.camera.up = glm::vec3(0.0f, 0.0f, 1.0f);
+    scene.camera.orthoHeight = 24.0f;  // the face's middle, clear of its edges
+    setParameter(scene, "specular=0");
+    const Frame far = renderOk(scene);
+    double sum = 0.0;
+    for (std::size_t i = 0; i < far.rgba.size(); i += 4) sum += far.rgba[i];
+    const double meanRed = sum / static_cast<double>(far.rgba.size() / 4);
+    EXPECT_LT(meanRed, 10.0) << meanRed;  // 0 now, 21.8 with the lookup blending to the border
+
+    // Seen from the light's side, the face it enters through is lit.
+    scene.light.direction = glm::vec3(-1.0f, 0.0f, 0.0f);
+    const Frame near = renderOk(scene);
+    sum = 0.0;
+    for (std::size_t i = 0; i < near.rgba.size(); i += 4) sum += near.rgba[i];
+    EXPECT_GT(sum / static_cast<double>(near.rgba.size() / 4), 100.0);  // 124
+}
+
 // specular = 0 shades without the gradient (the scalar volume is read):
 // the same image as a vanishing specular term through the gradient path,
 // and the compact RGBA8 illumination matches RGBA16F within 1/255 mean.
