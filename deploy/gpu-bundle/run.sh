@@ -130,6 +130,22 @@ for method in phong lightvol vao; do
     fi
 done
 
+# lightvol's level from the image (on by default with a GPU) against the
+# fixed resolution 0.5: the light volume's build per light change at 1080p.
+for level in off on; do
+    if step "$here/bin/obscura-bench" --volume "$benchVolume" --size "$benchSize" \
+        --method lightvol --param "levelFromImage=$level" --frames 2 --warmup 0 --no-compare \
+        --device "$device"; then
+        line=$(grep "^obscura method=lightvol " "$log" | tail -1)
+        first=$(echo "$line" | sed 's/.*max_ms=\([0-9.]*\).*/\1/')
+        steady=$(echo "$line" | sed 's/.*min_ms=\([0-9.]*\).*/\1/')
+        row "bench lightvol levelFromImage=$level" "$benchVolume $benchSize, 2 frames" \
+            "first $first ms (builds the light volume), then $steady ms"
+    else
+        row "bench lightvol levelFromImage=$level" "$benchVolume $benchSize" "FAILED"; failed=1
+    fi
+done
+
 # The eval harness's quick mode: per scene and method, GPU time and FLIP.
 for scene in "${evalScenes[@]}"; do
     name=$(basename "$scene" .json)

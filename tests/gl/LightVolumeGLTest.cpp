@@ -539,7 +539,7 @@ TEST(LightVolumeGL, ImageLevelsAreKeptPerLevel) {
         return (z >= 2 && z <= 5) || (x >= 8 && x <= 15 && z >= 10 && z <= 15);
     });
     Scene scene = topScene(volume, 0.9f, glm::vec3(0.6f, 0.0f, -0.8f));
-    setParameter(scene, "levelFromImage=true");
+    setParameter(scene, "levelFromImage=on");
     scene.viewport = {64, 64};  // 0.5 mm per pixel: level 1, 32^3 cells
     const Frame still = renderOk(scene);
     EXPECT_EQ(statOf(still, "lightvolResolution"), 1.0);
@@ -553,6 +553,12 @@ TEST(LightVolumeGL, ImageLevelsAreKeptPerLevel) {
     EXPECT_EQ(statOf(renderOk(scene), "lightvolRebuilt"), 0.0);
     scene.viewport = {16, 16};
     EXPECT_EQ(statOf(renderOk(scene), "lightvolRebuilt"), 0.0);
+
+    // auto (the default) follows the image on a GPU only; on a CPU
+    // rasteriser such as this llvmpipe it keeps `resolution` (0.5).
+    setParameter(scene, "levelFromImage=auto");
+    scene.viewport = {64, 64};
+    EXPECT_EQ(statOf(renderOk(scene), "lightvolResolution"), cpuRasteriser() ? 0.5 : 1.0);
 }
 
 // An opaque block filling the far side of the box from the light, seen on

@@ -68,6 +68,9 @@ glm::vec3 towardsEye(const Scene& scene) {
 // lookupFilter's values, in the order of the schema's names.
 constexpr double LOOKUP_TRILINEAR = 0.0;
 constexpr double LOOKUP_INTERPOLATING = 2.0;
+// levelFromImage's values.
+constexpr double LEVEL_ON = 1.0;
+constexpr double LEVEL_AUTO = 2.0;
 
 bool interpolatingLookup(const ParameterValues& v) {
     return v.number("lookupFilter") == LOOKUP_INTERPOLATING;
@@ -76,8 +79,13 @@ bool interpolatingLookup(const ParameterValues& v) {
 // Illumination cells per voxel: `resolution`, or with levelFromImage the
 // finest ladder level whose cells are at least a pixel wide in this frame
 // (interactive frames at a reduced scale get a coarser level than stills).
+bool followsImage(const ParameterValues& v) {
+    const double mode = v.number("levelFromImage");
+    return mode == LEVEL_ON || (mode == LEVEL_AUTO && !cpuRasteriser());
+}
+
 float resolutionOf(const Scene& scene, const ParameterValues& v) {
-    if (!v.flag("levelFromImage")) return static_cast<float>(v.number("resolution"));
+    if (!followsImage(v)) return static_cast<float>(v.number("resolution"));
     return imageLevelResolution(scene.volume->dims, scene.boxSize(), scene.volume->spacing,
                                 v.flag("isotropicCells"),
                                 pixelFootprintMm(scene.camera, scene.viewport));
@@ -167,15 +175,16 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
          "Illumination voxels per volume voxel along each axis (memory and build time scale "
          "with its cube)"},
         {"levelFromImage",
-         ParameterType::Bool,
+         ParameterType::Enum,
          0.0,
-         1.0,
-         {0.0},
-         {},
+         0.0,
+         {2.0},
+         {"off", "on", "auto"},
          "Illumination cells about a pixel wide instead of `resolution`: the finest of 1, 1/2, "
          "1/4, 1/8 cells per voxel whose cells are at least a pixel wide at the volume's "
          "centre (at most 2^24 cells); each level is cached, so interactive frames at a "
-         "reduced scale and stills keep theirs"},
+         "reduced scale and stills keep theirs. auto: on with a GPU, off on a CPU rasteriser "
+         "(llvmpipe), where the finer build holds the shared GL thread for seconds"},
         {"isotropicCells",
          ParameterType::Bool,
          0.0,
@@ -333,7 +342,7 @@ std::string LightVolumeMethod::illuminationKey(const Scene& scene) {
     ParameterValues v = ParameterValues::defaults(LightVolumeMethod().parameters());
     for (const auto& [name, value] : scene.parameters.all())
         if (!v.set(LightVolumeMethod().parameters(), name, value)) return key.str();
-    if (v.flag("levelFromImage")) key.with("level", resolutionOf(scene, v));
+    if (followsImage(v)) key.with("level", resolutionOf(scene, v));
     return key.str();
 }
 
