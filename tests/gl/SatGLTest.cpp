@@ -231,14 +231,46 @@ void PrintTo(const DensitySatBuild& build, std::ostream* out) {
 
 class DensitySatBuildGLTest : public ::testing::TestWithParam<DensitySatBuild> {};
 
+// A 16-bit volume of values scrambled over 0..65535 (extremeValue from `offset`).
+Volume scrambledVolume(glm::ivec3 d, std::uint32_t offset) {
+    Volume volume(d, ScalarType::UInt16);
+    auto* voxels = volume.dataAs<std::uint16_t>();
+    for (std::size_t i = 0; i < volume.voxelCount(); ++i)
+        voxels[i] = extremeValue(static_cast<std::uint32_t>(i) + offset);
+    volume.invalidateCache();
+    return volume;
+}
+
+// The box from `farCorner` to the volume's last voxel, then `count` random
+// boxes of edge 1..40 anywhere over `d` and up to 10 voxels beyond it, as
+// (lo, hi) pairs.
+std::vector<glm::ivec4> randomBoxes(glm::ivec3 d, glm::ivec3 farCorner, unsigned seed, int count) {
+    std::vector<glm::ivec4> boxes{glm::ivec4(farCorner, 0), glm::ivec4(d - 1, 0)};
+    std::mt19937 rng(seed);
+    auto below = [&](int n) { return static_cast<int>(rng() % static_cast<unsigned>(n)); };
+    for (int k = 0; k < count; ++k) {
+        const glm::ivec3 edge(1 + below(40), 1 + below(40), 1 + below(40));
+        const glm::ivec3 lo(below(d.x + 20) - 10, below(d.y + 20) - 10, below(d.z + 20) - 10);
+        boxes.emplace_back(lo, 0);
+        boxes.emplace_back(lo + edge - 1, 0);
+    }
+    return boxes;
+}
+
+// The box sums of `sat` for (lo, hi) pairs, through the GPU lookup.
+std::vector<glm::uvec2> tableBoxSums(const DensitySat& sat, const std::vector<glm::ivec4>& boxes) {
+    glBindImageTexture(IMAGE_SAT, sat.texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+    auto sums = gpuBoxSums(boxes, true);
+    glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+    return sums;
+}
+
 // Every build (GPU with either x-pass schedule, CPU threads) on a volume
 // whose table wraps (~2^35 in total), with odd sizes.
 TEST_P(DensitySatBuildGLTest, BoxSumsAreExactAfterWrapAround) {
     const glm::ivec3 d(131, 77, 61);
-    Volume volume(d, ScalarType::UInt16);
+    Volume volume = scrambledVolume(d, 5u);
     auto* voxels = volume.dataAs<std::uint16_t>();
-    for (std::size_t i = 0; i < volume.voxelCount(); ++i)
-        voxels[i] = extremeValue(static_cast<std::uint32_t>(i) + 5u);
     voxels[0] = 0;
     voxels[1] = 65535;
     volume.invalidateCache();
@@ -246,21 +278,9 @@ TEST_P(DensitySatBuildGLTest, BoxSumsAreExactAfterWrapAround) {
     ASSERT_TRUE(texture) << texture.message();
     auto sat = DensitySat::build(**texture, GetParam().path, GetParam().schedule);
     ASSERT_TRUE(sat) << sat.message();
-    std::vector<glm::ivec4> boxes;
-    std::mt19937 rng(9);
-    boxes.emplace_back(glm::ivec3(91, 37, 21), 0);  // the far corner, 40^3
-    boxes.emplace_back(d - 1, 0);
-    for (int k = 0; k < 100; ++k) {
-        glm::ivec3 edge(1 + static_cast<int>(rng() % 40), 1 + static_cast<int>(rng() % 40),
-                        1 + static_cast<int>(rng() % 40));
-        glm::ivec3 lo(static_cast<int>(rng() % 150) - 10, static_cast<int>(rng() % 90) - 10,
-                      static_cast<int>(rng() % 75) - 10);
-        boxes.emplace_back(lo, 0);
-        boxes.emplace_back(lo + edge - 1, 0);
-    }
-    glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
-    const auto sums = gpuBoxSums(boxes, true);
-    glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+    // The first box is the far corner's 40^3.
+    const auto boxes = randomBoxes(d, glm::ivec3(91, 37, 21), 9, 100);
+    const auto sums = tableBoxSums(**sat, boxes);
     ASSERT_EQ(sums.size(), boxes.size() / 2);
     for (std::size_t k = 0; k < sums.size(); ++k) {
         const std::uint64_t expected = cpuBoxSum(voxels, d, boxes[2 * k], boxes[2 * k + 1]);
@@ -274,11 +294,8 @@ TEST_P(DensitySatBuildGLTest, BoxSumsAreExactAfterWrapAround) {
 // exceeds its 1 is refused.
 TEST_P(DensitySatBuildGLTest, ValueMappedBoxSumsAreExact) {
     const glm::ivec3 d(67, 45, 39);
-    Volume volume(d, ScalarType::UInt16);
-    auto* voxels = volume.dataAs<std::uint16_t>();
-    for (std::size_t i = 0; i < volume.voxelCount(); ++i)
-        voxels[i] = extremeValue(static_cast<std::uint32_t>(i) + 11u);
-    volume.invalidateCache();
+    Volume volume = scrambledVolume(d, 11u);
+    const auto* voxels = volume.dataAs<std::uint16_t>();
     auto texture = VolumeTexture::create(volume);
     ASSERT_TRUE(texture) << texture.message();
     SatValueMap map;
@@ -288,21 +305,9 @@ TEST_P(DensitySatBuildGLTest, ValueMappedBoxSumsAreExact) {
     ASSERT_TRUE(sat) << sat.message();
     EXPECT_EQ((*sat)->quantMax(), 65535.0f);
 
-    std::vector<glm::ivec4> boxes;
-    std::mt19937 rng(10);
-    boxes.emplace_back(glm::ivec3(27, 5, 0), 0);  // 40^3 of up to 65535 each: near 2^32
-    boxes.emplace_back(d - 1, 0);
-    for (int k = 0; k < 60; ++k) {
-        glm::ivec3 edge(1 + static_cast<int>(rng() % 40), 1 + static_cast<int>(rng() % 40),
-                        1 + static_cast<int>(rng() % 40));
-        glm::ivec3 lo(static_cast<int>(rng() % 80) - 10, static_cast<int>(rng() % 55) - 10,
-                      static_cast<int>(rng() % 50) - 10);
-        boxes.emplace_back(lo, 0);
-        boxes.emplace_back(lo + edge - 1, 0);
-    }
-    glBindImageTexture(IMAGE_SAT, (*sat)->texture().id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
-    const auto sums = gpuBoxSums(boxes, true);
-    glBindImageTexture(IMAGE_SAT, 0, 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+    // The first box: 40^3 of up to 65535 each, near 2^32.
+    const auto boxes = randomBoxes(d, glm::ivec3(27, 5, 0), 10, 60);
+    const auto sums = tableBoxSums(**sat, boxes);
     ASSERT_EQ(sums.size(), boxes.size() / 2);
     std::vector<std::uint16_t> mapped(volume.voxelCount());
     for (std::size_t i = 0; i < mapped.size(); ++i)
