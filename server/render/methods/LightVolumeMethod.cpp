@@ -76,14 +76,17 @@ bool interpolatingLookup(const ParameterValues& v) {
     return v.number("lookupFilter") == LOOKUP_INTERPOLATING;
 }
 
-// Illumination cells per voxel: `resolution`, or with levelFromImage the
-// finest ladder level whose cells are at least a pixel wide in this frame
-// (interactive frames at a reduced scale get a coarser level than stills).
+// levelFromImage on, or auto with a GPU (a CPU rasteriser's finer build
+// would hold the shared GL thread for seconds).
 bool followsImage(const ParameterValues& v) {
     const double mode = v.number("levelFromImage");
     return mode == LEVEL_ON || (mode == LEVEL_AUTO && !cpuRasteriser());
 }
 
+// Illumination cells per voxel: `resolution`, or when following the image
+// the finest ladder level whose cells are at least a pixel wide in this
+// frame (interactive frames at a reduced scale get a coarser level than
+// stills).
 float resolutionOf(const Scene& scene, const ParameterValues& v) {
     if (!followsImage(v)) return static_cast<float>(v.number("resolution"));
     return imageLevelResolution(scene.volume->dims, scene.boxSize(), scene.volume->spacing,
@@ -336,9 +339,8 @@ std::string LightVolumeMethod::illuminationKey(const Scene& scene) {
     StructureKey key(scene, "lightvol", illuminationDeclaration(), REWRITTEN_ON_NEW_INPUTS);
     // One entry per level of the ladder (at most four), each rewritten in
     // place on new inputs: switching between interactive and still frames
-    // does not rebuild.
-    // The parameters as the renderer resolves them: a caller's scene may
-    // set only some (tests look structures up with their own scenes).
+    // does not rebuild. The parameters as the renderer resolves them: a
+    // caller's scene may set only some (tests look structures up with theirs).
     ParameterValues v = ParameterValues::defaults(LightVolumeMethod().parameters());
     for (const auto& [name, value] : scene.parameters.all())
         if (!v.set(LightVolumeMethod().parameters(), name, value)) return key.str();
