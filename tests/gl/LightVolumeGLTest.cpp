@@ -27,8 +27,17 @@ using test::shapeVolume;
 using test::sharedRenderer;
 using test::stepTf;
 
+// A lightvol scene on a fixed grid (`resolution`): levelFromImage's
+// default, auto, follows the image on a GPU and so would change the grids
+// these tests assert on. ImageLevelsAreKeptPerLevel tests the level.
+Scene lightvolScene(std::shared_ptr<const Volume> volume, int size) {
+    Scene scene = makeScene(std::move(volume), "generic", "lightvol", size);
+    setParameter(scene, "levelFromImage=off");
+    return scene;
+}
+
 Scene topScene(std::shared_ptr<const Volume> volume, float tau, glm::vec3 lightTravel) {
-    Scene scene = makeScene(std::move(volume), "generic", "lightvol", 48);
+    Scene scene = lightvolScene(std::move(volume), 48);
     scene.transferFunction = stepTf(tau);
     scene.camera.eye = glm::vec3(0.0f, 0.0f, 100.0f);
     scene.camera.target = glm::vec3(0.0f);
@@ -270,7 +279,7 @@ TEST(LightVolumeGL, FaceBlendingSmoothsTheAxisFlip) {
         Frame previous;
         for (int degrees = 40; degrees <= 50; degrees += 2) {
             const float a = glm::radians(static_cast<float>(degrees));
-            Scene scene = makeScene(phantom(), "generic", "lightvol", 48);
+            Scene scene = lightvolScene(phantom(), 48);
             scene.light.type = LightType::Directional;
             scene.light.direction = glm::vec3(std::sin(a), 0.0f, -std::cos(a));
             setParameter(scene, blend ? "blendFaces=true" : "blendFaces=false");
@@ -334,7 +343,7 @@ TEST(LightVolumeGL, ChromaSubsamplingShrinksTheBuild) {
     auto buildOf = [&](int g, double& bytes) {
         std::vector<double> ms;
         for (int i = 0; i < 3; ++i) {
-            Scene scene = makeScene(phantom(), "generic", "lightvol", 32);
+            Scene scene = lightvolScene(phantom(), 32);
             scene.light.type = LightType::Directional;
             scene.light.direction = glm::vec3(0.6f, -0.6f - 0.01f * static_cast<float>(i), -0.5f);
             setParameter(scene, "resolution=1");
@@ -366,7 +375,7 @@ TEST(LightVolumeGL, ChromaSubsamplingShrinksTheBuild) {
 // (texel by texel), so a back-lit phantom, whose visible side is in shadow,
 // gets brighter.
 TEST(LightVolumeGL, EyeScatteringFollowsTheCameraOnly) {
-    Scene scene = makeScene(phantom(), "generic", "lightvol", 48);
+    Scene scene = lightvolScene(phantom(), 48);
     scene.light.type = LightType::Directional;
     scene.light.direction = -scene.camera.forward();  // from behind the volume
     setParameter(scene, "specular=0");
@@ -591,7 +600,7 @@ TEST(LightVolumeGL, FacesTheLightLeavesThroughStayInShadow) {
 // the same image as a vanishing specular term through the gradient path,
 // and the compact RGBA8 illumination matches RGBA16F within 1/255 mean.
 TEST(LightVolumeGL, DiffuseOnlyAndCompactMatchTheFullPath) {
-    Scene scene = makeScene(phantom(), "generic", "lightvol", 48);
+    Scene scene = lightvolScene(phantom(), 48);
     scene.light.type = LightType::Directional;
     scene.light.direction = glm::normalize(glm::vec3(0.6f, -0.6f, -0.5f));
     setParameter(scene, "specular=0");
@@ -608,7 +617,7 @@ TEST(LightVolumeGL, DiffuseOnlyAndCompactMatchTheFullPath) {
 
 // Top-left directional light on the phantom, default parameters.
 TEST(LightVolumeGL, PhantomGolden) {
-    Scene scene = makeScene(phantom(), "generic", "lightvol", 64);
+    Scene scene = lightvolScene(phantom(), 64);
     scene.light.type = LightType::Directional;
     scene.light.direction = glm::normalize(glm::vec3(0.6f, -0.6f, -0.5f));
     EXPECT_EQ(checkGolden("phantom_lightvol", renderOk(scene)), "");
@@ -616,7 +625,7 @@ TEST(LightVolumeGL, PhantomGolden) {
 
 // Point light inside the volume (projected onto F0), full resolution.
 TEST(LightVolumeGL, PointLightInsideGolden) {
-    Scene scene = makeScene(phantom(), "generic", "lightvol", 64);
+    Scene scene = lightvolScene(phantom(), 64);
     scene.light.type = LightType::Point;
     scene.light.position = glm::vec3(5.0f, 20.0f, 10.0f);
     setParameter(scene, "resolution=1");
