@@ -14,11 +14,13 @@
 // lambda = (1 - z)(1 - 1/z) = 6:
 //   c+[k] = lambda * s[k] + z * c+[k-1]
 //   c[k]  = z * (c[k+1] - c+[k])
-// Boundaries: beyond the grid the texture's border is white, so the signal is
-// taken as 1 there. Then c+[-1] is the recursion's fixed point for a constant
-// 1, A = lambda / (1 - z), and c+ beyond the last sample decays from its last
-// value B to A as z^(j+1), which sums to
-//   c[N] = -A z / (1 - z) - (B - A) z^2 / (1 - z^2),
+// Boundaries: beyond a face the light enters through the texture's border
+// is white, so the signal is taken as 1 there; beyond the others it
+// continues the last sample s_e (the lookups stop at the last cell centre
+// there). For a constant v beyond a face, c+ tends to A v, A = lambda /
+// (1 - z): c+[-1] = A v_low, and c+ beyond the last sample decays from its
+// last value B to A v_high as z^(j+1), which sums to
+//   c[N] = -A v z / (1 - z) - (B - A v) z^2 / (1 - z^2),
 // and the anticausal recursion gives c[N-1] ... c[0] and c[-1]. The texture
 // has an apron of one cell on every side for c[-1] and c[N]: without it a
 // cell at a face beside a shadow (T = 0 inside, 1 outside) is off by up to
@@ -45,6 +47,10 @@ uniform int uAxisU;   // the two others, spanned by the dispatch
 uniform int uAxisV;
 uniform ivec2 uLineMin;  // texel range of the lines along uAxisU, uAxisV
 uniform ivec2 uLineMax;
+// 1: beyond the low (x) or high (y) face the signal is 1, the white light
+// entering there; 0: it continues the line's last sample (the lookups stop
+// at the last cell centre on faces the light leaves through).
+uniform ivec2 uWhiteBeyond;
 
 const float Z = -0.26794919243;  // sqrt(3) - 2
 const float LAMBDA = 6.0;
@@ -55,15 +61,19 @@ void main() {
     texel[uAxisV] = uLineMin.y + int(gl_GlobalInvocationID.y);
     if (texel[uAxisU] >= uLineMax.x || texel[uAxisV] >= uLineMax.y) return;
     const int n = uDims[uAxis];
-    const vec4 a = vec4(LAMBDA / (1.0 - Z));
+    const vec4 a = vec4(LAMBDA / (1.0 - Z));  // the fixed point of c+ for a constant 1
+    texel[uAxis] = 1;
+    const vec4 aLow = uWhiteBeyond.x != 0 ? a : a * imageLoad(uVolume, texel);
+    texel[uAxis] = n;
+    const vec4 aHigh = uWhiteBeyond.y != 0 ? a : a * imageLoad(uVolume, texel);
 
-    vec4 causal = a;
+    vec4 causal = aLow;
     for (int k = 1; k <= n; ++k) {
         texel[uAxis] = k;
         causal = LAMBDA * imageLoad(uVolume, texel) + Z * causal;
         imageStore(uVolume, texel, causal / a);
     }
-    vec4 c = -a * (Z / (1.0 - Z)) - (causal - a) * (Z * Z / (1.0 - Z * Z));
+    vec4 c = -aHigh * (Z / (1.0 - Z)) - (causal - aHigh) * (Z * Z / (1.0 - Z * Z));
     texel[uAxis] = n + 1;
     imageStore(uVolume, texel, c);
     for (int k = n; k >= 1; --k) {
@@ -72,5 +82,5 @@ void main() {
         imageStore(uVolume, texel, c);
     }
     texel[uAxis] = 0;
-    imageStore(uVolume, texel, Z * (c - a));
+    imageStore(uVolume, texel, Z * (c - aLow));
 }

@@ -141,6 +141,21 @@ TEST(LightVolumeAxes, ImageLevelFollowsThePixelAndTheBudget) {
     EXPECT_EQ(imageLevelResolution(big, glm::vec3(256.0f), glm::dvec3(0.5), true, 0.1f), 0.5f);
 }
 
+// The faces the light enters through: those a directional light's travel
+// points into (none parallel to it), those a point light lies beyond.
+TEST(LightVolumeAxes, LightEntersThroughTheFacesItFaces) {
+    LightVolumeInputs in;
+    in.travel = glm::normalize(glm::vec3(1.0f, 0.0f, -0.5f));
+    EntryFaces faces = lightEntryFaces(in, glm::vec3(32.0f));
+    EXPECT_EQ(faces.low, glm::bvec3(true, false, false));
+    EXPECT_EQ(faces.high, glm::bvec3(false, false, true));
+    in.pointLight = true;
+    in.position = glm::vec3(40.0f, 0.0f, 0.0f);  // beyond +x, within y and z
+    faces = lightEntryFaces(in, glm::vec3(32.0f));
+    EXPECT_EQ(faces.low, glm::bvec3(false));
+    EXPECT_EQ(faces.high, glm::bvec3(true, false, false));
+}
+
 TEST(LightVolumeAxes, PointLightInsideIsProjectedOntoF0) {
     LightVolumeInputs in;
     in.pointLight = true;

@@ -112,7 +112,10 @@ Result<const GlProgram*> propagateProgram(ProgramCache& programs, const VolumeTe
 // `dims` + 2 texels per axis): the samples at texels 1 ... dims become the
 // coefficients of their interpolating cubic B-spline at 0 ... dims + 1. Each
 // axis filters the lines through the aprons of the axes filtered before it.
-Status prefilterBspline(ProgramCache& programs, const GlTexture& texture, glm::ivec3 dims) {
+// Beyond the faces in `white` the signal is 1 (the light entering), beyond
+// the others it continues the last sample (the lookups stop there).
+Status prefilterBspline(ProgramCache& programs, const GlTexture& texture, glm::ivec3 dims,
+                        const EntryFaces& white) {
     auto program = programs.get({{GL_COMPUTE_SHADER, "bspline_prefilter.comp"}}, {});
     if (!program) return program.error();
     const GlProgram& p = **program;
@@ -133,6 +136,7 @@ Status prefilterBspline(ProgramCache& programs, const GlTexture& texture, glm::i
         p.set("uAxisV", axisV);
         p.set("uLineMin", glm::ivec2(u.x, v.x));
         p.set("uLineMax", glm::ivec2(u.y, v.y));
+        p.set("uWhiteBeyond", glm::ivec2(white.low[axis] ? 1 : 0, white.high[axis] ? 1 : 0));
         glDispatchCompute(groups(u.y - u.x, PREFILTER_GROUP), groups(v.y - v.x, PREFILTER_GROUP),
                           1);
         glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
@@ -158,7 +162,7 @@ std::size_t resultBytes(glm::ivec3 dims, const LightVolumeInputs& inputs) {
 // lightvol_blend.comp into a new texture of `dims` in the result format,
 // then, for an interpolating lookup, the B-spline prefilter over it.
 Result<GlTexture> finish(ProgramCache& programs, glm::ivec3 dims, const LightVolumeInputs& inputs,
-                         const std::function<void(const GlProgram&)>& bind) {
+                         glm::vec3 boxSize, const std::function<void(const GlProgram&)>& bind) {
     const GLenum format = resultFormat(inputs);
     std::vector<ShaderDefine> defines;
     if (format == GL_RGBA8) defines.push_back({"LIGHTVOL_OUT_RGBA8", "1"});
@@ -184,7 +188,8 @@ Result<GlTexture> finish(ProgramCache& programs, glm::ivec3 dims, const LightVol
                         BINDING_LIGHTVOL_CHROMA_SECOND, BINDING_LIGHTVOL})
         glBindTextureUnit(unit, 0);
     if (inputs.interpolatingCoefficients) {
-        Status filtered = prefilterBspline(programs, result, dims);
+        Status filtered =
+            prefilterBspline(programs, result, dims, lightEntryFaces(inputs, boxSize));
         if (!filtered) return filtered.error();
     }
     glBindImageTexture(IMAGE_LIGHTVOL, 0, 0, GL_TRUE, 0, GL_READ_WRITE, GL_RGBA16F);
@@ -213,6 +218,16 @@ glm::ivec3 illuminationDims(glm::ivec3 volumeDims, glm::vec3 boxSize, float reso
     const double total = cells.x * cells.y * cells.z;
     if (total > limit) cellMm *= static_cast<float>(std::cbrt(total / limit));
     return glm::ivec3(glm::max(glm::round(boxSize / cellMm), 2.0f));
+}
+
+EntryFaces lightEntryFaces(const LightVolumeInputs& inputs, glm::vec3 boxSize) {
+    EntryFaces faces;
+    for (int k = 0; k < 3; ++k) {
+        const float half = 0.5f * boxSize[k];
+        faces.low[k] = inputs.pointLight ? inputs.position[k] < -half : inputs.travel[k] > 1e-4f;
+        faces.high[k] = inputs.pointLight ? inputs.position[k] > half : inputs.travel[k] < -1e-4f;
+    }
+    return faces;
 }
 
 std::vector<PropagationAxis> choosePropagationAxes(const LightVolumeInputs& inputs,
@@ -326,7 +341,7 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::build(
         }
     }
     const std::vector<GlTexture>& chromaSource = g > 1 ? chroma : luminance;
-    auto finished = finish(programs, d, inputs, [&](const GlProgram& b) {
+    auto finished = finish(programs, d, inputs, boxSize, [&](const GlProgram& b) {
         const bool two = luminance.size() == 2;
         b.set("uFaces", two ? 2 : 1);
         b.set("uEyeCombine", 0);
@@ -377,7 +392,7 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::buildEyeScatteri
     p.set("uSubStepMm", 0.5f * referenceStepMm);
     glBindTextureUnit(BINDING_LIGHTVOL, incoming.texture().id());
     propagate(p, result->mPropagations[0], d, outgoing);
-    auto finished = finish(programs, d, inputs, [&](const GlProgram& b) {
+    auto finished = finish(programs, d, inputs, boxSize, [&](const GlProgram& b) {
         b.set("uFaces", 1);
         b.set("uEyeCombine", 1);
         b.set("uLuminanceAveraged", 0);

@@ -62,6 +62,17 @@ struct PropagationAxis {
     glm::vec3 lightPosition{0.0f};
 };
 
+// The faces of the volume's box the light enters through, per axis: the low
+// (index 0) and the high face. A directional light enters through the faces
+// its travel direction points into (none parallel to it), a point light
+// through the faces it lies beyond. Beyond those faces the light is white
+// and unattenuated; beyond the others it has crossed the volume. Pure CPU.
+struct EntryFaces {
+    glm::bvec3 low{false};
+    glm::bvec3 high{false};
+};
+EntryFaces lightEntryFaces(const LightVolumeInputs& inputs, glm::vec3 boxSize);
+
 // The principal axis (largest face seen from the light) and, when blending
 // and the light is off the face centre, the second one, with the weights
 // a_k = 1 - 2 acos(|cos angle(light, axis k)|) / pi normalised to sum 1.

@@ -147,20 +147,16 @@ std::uint64_t inputsKey(const Scene& scene, const LightVolumeInputs& in) {
 // The illumination lookup's range per axis in texture space, [lo, hi]: the
 // whole box on the faces the light enters through (the white border: nothing
 // outside absorbs), the last cell centre on the others (the light there has
-// crossed the volume). A directional light enters through the faces its
-// travel direction points into; a point light through the faces it lies
-// beyond. Faces parallel to a directional light let none in.
+// crossed the volume).
 std::pair<glm::vec3, glm::vec3> lookupRange(const LightVolumeInputs& in, glm::vec3 box,
                                             glm::ivec3 cells) {
+    const EntryFaces entry = lightEntryFaces(in, box);
     glm::vec3 lo(0.0f);
     glm::vec3 hi(1.0f);
     for (int k = 0; k < 3; ++k) {
         const float halfCell = 0.5f / static_cast<float>(std::max(cells[k], 1));
-        const float half = 0.5f * box[k];
-        const bool entersLow = in.pointLight ? in.position[k] < -half : in.travel[k] > 1e-4f;
-        const bool entersHigh = in.pointLight ? in.position[k] > half : in.travel[k] < -1e-4f;
-        if (!entersLow) lo[k] = halfCell;
-        if (!entersHigh) hi[k] = 1.0f - halfCell;
+        if (!entry.low[k]) lo[k] = halfCell;
+        if (!entry.high[k]) hi[k] = 1.0f - halfCell;
     }
     return {lo, hi};
 }
