@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "obscura/gpu/GlDebug.h"
+#include "obscura/gpu/SoftwareRasteriser.h"
 
 namespace obscura {
 namespace {
@@ -169,9 +170,7 @@ Result<EglContext> EglContext::create(const EglOptions& options) {
     context.mVendor = glString(GL_VENDOR);
     context.mRenderer = glString(GL_RENDERER);
     context.mVersion = glString(GL_VERSION);
-    if (context.mRenderer.find("llvmpipe") != std::string::npos ||
-        context.mRenderer.find("softpipe") != std::string::npos)
-        context.mSoftware = true;
+    if (isSoftwareRasteriser(context.mRenderer)) context.mSoftware = true;
     if (debug) installGlDebugCallback();
     return context;
 }

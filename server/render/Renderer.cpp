@@ -6,6 +6,7 @@
 #include "obscura/gpu/GlAllocation.h"
 #include "obscura/gpu/GpuTimer.h"
 #include "obscura/gpu/PixelReadback.h"
+#include "obscura/gpu/SoftwareRasteriser.h"
 #include "obscura/render/BrickedVolume.h"
 #include "obscura/render/FrameTarget.h"
 #include "obscura/render/MeshSource.h"
@@ -19,11 +20,7 @@ Renderer::Renderer(std::size_t cacheBudgetBytes, RenderLimits limits)
       mLimits(limits),
       mTarget(std::make_unique<FrameTarget>()),
       mReadback(std::make_unique<PixelReadback>()) {
-    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-    const std::string name = renderer != nullptr ? renderer : "";
-    mSoftwareRasteriser = name.find("llvmpipe") != std::string::npos ||
-                          name.find("softpipe") != std::string::npos ||
-                          name.find("SwiftShader") != std::string::npos;
+    mSoftwareRasteriser = currentContextIsSoftwareRasteriser();
 }
 
 Renderer::~Renderer() = default;

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "GlTestSupport.h"
+#include "obscura/gpu/SoftwareRasteriser.h"
 #include "obscura/volume/DemoVolumes.h"
 #include "render/lighting/IlluminationVolume.h"
 #include "render/lighting/LightVolumeLevel.h"
@@ -582,7 +583,8 @@ TEST(LightVolumeGL, ImageLevelsAreKeptPerLevel) {
     // rasteriser such as this llvmpipe it keeps `resolution` (0.5).
     setParameter(scene, "levelFromImage=auto");
     scene.viewport = {64, 64};
-    EXPECT_EQ(statOf(renderOk(scene), "lightvolResolution"), cpuRasteriser() ? 0.5 : 1.0);
+    EXPECT_EQ(statOf(renderOk(scene), "lightvolResolution"),
+              currentContextIsSoftwareRasteriser() ? 0.5 : 1.0);
 }
 
 // An opaque block filling the far side of the box from the light, seen on
@@ -609,6 +611,21 @@ TEST(LightVolumeGL, FacesTheLightLeavesThroughStayInShadow) {
     sum = 0.0;
     for (std::size_t i = 0; i < near.rgba.size(); i += 4) sum += near.rgba[i];
     EXPECT_GT(sum / static_cast<double>(near.rgba.size() / 4), 100.0);  // 124
+}
+
+// A client asking for a propagation grid past 2^27 cells (here 260^3 voxels
+// at resolution 1, supersampled: 520^3) gets an error before anything is
+// allocated, not 1.1 GB of RGBA16F temporaries per face.
+TEST(LightVolumeGL, APropagationGridPastTheCapIsRefused) {
+    auto volume = shapeVolume(glm::ivec3(260), [](int, int, int z) { return z >= 1; });
+    Scene scene = lightvolScene(volume, 16);
+    setParameter(scene, "resolution=1");
+    setParameter(scene, "supersampled=true");
+    auto frame = sharedRenderer().render(scene);
+    ASSERT_FALSE(frame);
+    EXPECT_NE(frame.message().find("exceeds 2^27"), std::string::npos) << frame.message();
+    setParameter(scene, "supersampled=false");  // 260^3: within the cap
+    renderOk(scene);
 }
 
 // specular = 0 shades without the gradient (the scalar volume is read):

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <string>
 
 #include "obscura/gpu/GlProgram.h"
 #include "obscura/render/RenderContext.h"
@@ -301,6 +302,11 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationVolume::build(
                                inputs.resolution * static_cast<float>(fine) / static_cast<float>(g),
                                inputs.isotropicCells)
             : dPropagation;
+    const glm::dvec3 cells(dPropagation);
+    if (cells.x * cells.y * cells.z > MAX_PROPAGATION_CELLS)
+        return makeError("lightvol: a propagation grid of " + std::to_string(dPropagation.x) + "x" +
+                         std::to_string(dPropagation.y) + "x" + std::to_string(dPropagation.z) +
+                         " cells exceeds 2^27; lower resolution or turn supersampled off");
     result->mDims = d;
     result->mInputsKey = inputsKey;
     result->mPropagations = choosePropagationAxes(inputs, boxSize);

@@ -82,6 +82,11 @@ std::vector<PropagationAxis> choosePropagationAxes(const LightVolumeInputs& inpu
 
 class IlluminationVolume : public GpuStructure {
   public:
+    // Most cells a propagation grid may have (1 GiB per RGBA16F temporary):
+    // a build asking for more (a large volume at a fine resolution, times 8
+    // when supersampled) fails before it allocates.
+    static constexpr double MAX_PROPAGATION_CELLS = 134217728.0;  // 2^27, 512^3
+
     // tfReference: the TF table at the reference step (1 voxel), whose
     // opacities the propagation corrects to each segment's length.
     static Result<std::shared_ptr<IlluminationVolume>> build(

@@ -2,24 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <string>
-
-#include "obscura/gpu/GlObjects.h"
 
 #include "render/lighting/IlluminationVolume.h"
 
 namespace obscura {
-
-bool cpuRasteriser() {
-    static const bool cpu = [] {
-        const auto* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-        const std::string renderer = name != nullptr ? name : "";
-        return renderer.find("llvmpipe") != std::string::npos ||
-               renderer.find("softpipe") != std::string::npos ||
-               renderer.find("SwiftShader") != std::string::npos;
-    }();
-    return cpu;
-}
 
 float pixelFootprintMm(const Camera& camera, glm::ivec2 viewport) {
     const float rows = static_cast<float>(std::max(viewport.y, 1));

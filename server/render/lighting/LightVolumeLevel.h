@@ -14,10 +14,6 @@ namespace obscura {
 // RGBA8 and 128 MiB per RGBA16F propagation temporary.
 constexpr double MAX_IMAGE_LEVEL_CELLS = 16777216.0;
 
-// Whether this process renders on a CPU rasteriser (llvmpipe, softpipe,
-// SwiftShader: GL_RENDERER of the current context, read once).
-bool cpuRasteriser();
-
 // Width in mm of one pixel at the volume's centre (the world origin): the
 // view's height over the viewport's rows, at the centre's depth for a
 // perspective camera.

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <utility>
 
+#include "obscura/gpu/SoftwareRasteriser.h"
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/StructureKey.h"
 #include "render/CoreStructures.h"
@@ -80,7 +81,7 @@ bool interpolatingLookup(const ParameterValues& v) {
 // would hold the shared GL thread for seconds).
 bool followsImage(const ParameterValues& v) {
     const double mode = v.number("levelFromImage");
-    return mode == LEVEL_ON || (mode == LEVEL_AUTO && !cpuRasteriser());
+    return mode == LEVEL_ON || (mode == LEVEL_AUTO && !currentContextIsSoftwareRasteriser());
 }
 
 // Illumination cells per voxel: `resolution`, or when following the image
@@ -337,9 +338,10 @@ std::string LightVolumeMethod::illuminationKey(const Scene& scene) {
     // place on new inputs: switching between interactive and still frames
     // does not rebuild. The parameters as the renderer resolves them: a
     // caller's scene may set only some (tests look structures up with theirs).
-    ParameterValues v = ParameterValues::defaults(LightVolumeMethod().parameters());
+    const std::vector<ParameterSpec>& schema = LightVolumeMethod().parameters();
+    ParameterValues v = ParameterValues::defaults(schema);
     for (const auto& [name, value] : scene.parameters.all())
-        if (!v.set(LightVolumeMethod().parameters(), name, value)) return key.str();
+        if (!v.set(schema, name, value)) return key.str();
     if (followsImage(v)) key.with("level", resolutionOf(scene, v));
     return key.str();
 }

@@ -1,8 +1,6 @@
 #pragma once
 // How the x pass of a summed-area table is scheduled (shaders/sat_scan_rows.comp).
-#include <cstring>
-
-#include "obscura/gpu/GlObjects.h"
+#include "obscura/gpu/SoftwareRasteriser.h"
 
 namespace obscura {
 
@@ -18,10 +16,8 @@ enum class ScanSchedule {
 // line (256^3: ~300 ms against ~100 ms).
 inline ScanSchedule resolveSchedule(ScanSchedule schedule) {
     if (schedule != ScanSchedule::Auto) return schedule;
-    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-    const bool cpu = renderer != nullptr && (std::strstr(renderer, "llvmpipe") != nullptr ||
-                                             std::strstr(renderer, "softpipe") != nullptr);
-    return cpu ? ScanSchedule::Sequential : ScanSchedule::Workgroup;
+    return currentContextIsSoftwareRasteriser() ? ScanSchedule::Sequential
+                                                : ScanSchedule::Workgroup;
 }
 
 }  // namespace obscura
