@@ -15,6 +15,8 @@ Status RenderSettings::validate() const {
         return makeError("RenderSettings: pass factor must be in [1, 16]");
     if (minBrickLevel < 0 || minBrickLevel > 23)
         return makeError("RenderSettings: minimum brick level must be in [0, 23]");
+    if (!(structureBudgetMs >= 0.0f && structureBudgetMs <= 60000.0f))
+        return makeError("RenderSettings: structure budget must be in [0, 60000] ms");
     for (int i = 0; i < 3; ++i) {
         if (!std::isfinite(clipMin[i]) || !std::isfinite(clipMax[i]))
             return makeError("RenderSettings: clip box must be finite");

@@ -41,7 +41,9 @@ target_sources(obscura_render PRIVATE
     render/methods/Dsat3dMethod.cpp
     render/methods/VomMethod.cpp
     render/methods/LightVolumeMethod.cpp
+    render/lighting/IlluminationBuild.cpp
     render/lighting/IlluminationVolume.cpp
+    render/lighting/LightPropagation.cpp
     render/lighting/LightVolumeLevel.cpp
     render/lighting/MdosKernel.cpp
     render/methods/SliceMethod.cpp

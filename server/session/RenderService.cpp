@@ -1043,7 +1043,10 @@ void RenderService::noteSliceCost(Client& client, const Scene& scene, const Fram
                                   Outcome& outcome) {
     client.passesMultiplied = refinesStills(drawn);
     const double step = samplingStep(scene, client.passesMultiplied);
-    client.sliceCost.add(fromMs(drawn.wallMs), pixelsOf(drawn), step);
+    // Time spent on a structure's build in steps is not the rows' cost.
+    const auto build = drawn.stats.find("buildStepMs");
+    const double buildMs = build != drawn.stats.end() ? build->second : 0.0;
+    client.sliceCost.add(fromMs(std::max(drawn.wallMs - buildMs, 0.0)), pixelsOf(drawn), step);
     outcome.pixelSamples = pixelsOf(drawn) * raySamples(scene) * scene.settings.stepVoxels / step;
 }
 
@@ -1145,6 +1148,12 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     // bounded slices like any long frame), so that two screenshots of one
     // state are the same pixels however far the refinement had got.
     if (request.screenshot) scene.settings.passFactor = stillPassesOf(false, state);
+    // Structures that take long (a fine light volume) are built over the
+    // session's frames, half a slice per turn, so that they never hold the
+    // render thread; a still or screenshot waits for them.
+    if (!request.still() && mSliceBudget > Clock::duration::zero())
+        scene.settings.structureBudgetMs =
+            0.5f * std::chrono::duration<float, std::milli>(mSliceBudget).count();
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);

@@ -25,6 +25,7 @@ target_sources(obscura_gl_tests PRIVATE
     gl/Dsat3dGLTest.cpp
     gl/VomGLTest.cpp
     gl/LightVolumeGLTest.cpp
+    gl/LightVolumeStepsGLTest.cpp
     gl/MdosGLTest.cpp
     gl/VaoGLTest.cpp
     gl/VaoMeshGLTest.cpp

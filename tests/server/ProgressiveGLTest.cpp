@@ -277,6 +277,56 @@ TEST_F(ProgressiveGLTest, AnIdleStillIsRefinedIntoTheFrameOfItsPasses) {
     EXPECT_GT(meanToSingle, 4.0 * meanToAtOnce) << "refinement changed the still";
 }
 
+// A fine light volume (lightvol at resolution 1 on demo:phantom:64: two
+// faces of 64^3 cells, past what is built whole under a budget) is built
+// over the idle session's turns, half a slice budget each (docs/methods/lightvol.md, "Builds in
+// steps"): the first frame shades with a coarse preview and is sent as refining, the passes while
+// the build goes on send nothing, and the last frame, final, is drawn with the volume built (the
+// orbit's interactive frame aside). Before, the first frame waited for the whole build on the
+// render thread and came final at once.
+TEST_F(ProgressiveGLTest, AFineLightVolumeIsBuiltOverTheSessionsTurns) {
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    p::SetQuality quality;
+    quality.encoding = p::Encoding::Raw;
+    quality.stillPasses = 1;
+    c->send(quality);
+    c->send(p::SetViewport{0, 64, 64});
+    c->send(p::OpenDataset{0, "demo:phantom:64"});
+    ASSERT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    p::SetMethod method;
+    method.name = "lightvol";
+    method.parameters = {{"resolution", 1.0}, {"levelFromImage", "off"}};
+    c->send(method);
+    const std::uint32_t seq = c->send(test::orbit(30.0));
+    std::vector<ReceivedFrame> frames;
+    for (int i = 0; i < 100 && (frames.empty() || !(frames.back().header.flags & p::FRAME_FINAL));
+         ++i) {
+        auto frame = test::nextAckedFrame(*c);
+        if (!frame) break;
+        if (frame->header.inputSeq >= seq && !(frame->header.flags & p::FRAME_INTERACTIVE))
+            frames.push_back(std::move(*frame));
+    }
+    ASSERT_FALSE(frames.empty());
+    ASSERT_TRUE(frames.back().header.flags & p::FRAME_FINAL) << "no final frame";
+    ASSERT_EQ(frames.size(), 2u) << "the preview, then the frame of the volume built";
+    EXPECT_TRUE(frames[0].header.flags & p::FRAME_PROGRESSIVE);
+    EXPECT_FALSE(frames[0].header.flags & p::FRAME_FINAL);
+    EXPECT_FALSE(frames[1].header.flags & p::FRAME_PROGRESSIVE);
+    EXPECT_NE(frames[0].payload, frames[1].payload) << "the preview is coarser";
+
+    // A still of the same state draws with the same volume: the same pixels.
+    c->send(p::RequestStill{0});
+    std::optional<ReceivedFrame> still;
+    for (int i = 0; i < 20 && !still; ++i) {
+        auto frame = test::nextAckedFrame(*c);
+        if (!frame) break;
+        if (frame->header.flags & p::FRAME_FINAL) still = std::move(frame);
+    }
+    ASSERT_TRUE(still);
+    EXPECT_EQ(still->payload, frames[1].payload);
+}
+
 // A screenshot draws the refined still's passes at once: the frame the
 // refinement reaches (up to rounding and the clamp, as above), whether or
 // not the refinement had finished, and so the same pixels every time. A

@@ -123,6 +123,8 @@ class IlluminationVolume : public GpuStructure {
     std::vector<glm::vec4> readBack() const;
 
   private:
+    friend class IlluminationBuild;  // assembles the volume it built
+
     GlTexture mTexture;
     glm::ivec3 mDims{0};
     int mApron = 0;

@@ -1,6 +1,7 @@
 #include "render/methods/LightVolumeMethod.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <numbers>
 #include <utility>
@@ -14,6 +15,7 @@
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
+#include "render/lighting/IlluminationBuild.h"
 #include "render/lighting/IlluminationVolume.h"
 #include "render/lighting/LightVolumeLevel.h"
 
@@ -162,7 +164,153 @@ std::pair<glm::vec3, glm::vec3> lookupRange(const LightVolumeInputs& in, glm::ve
     return {lo, hi};
 }
 
+// A build whose temporaries are at most this (2^16 cells, two faces of
+// RGBA16F) is built whole even under a structure budget: on llvmpipe that
+// is a few tens of milliseconds. Previews are planned to stay within it.
+constexpr std::size_t PREVIEW_BYTES = std::size_t{65536} * 16;
+// The builds in steps of all requesters together hold at most this in
+// temporaries; one that would pass it is built whole.
+constexpr std::size_t MAX_PENDING_BYTES = std::size_t{2} << 30;
+
+// The preview's inputs: `inputs` at the finest halving of its resolution
+// whose build stays within PREVIEW_BYTES (its hash marks it a preview).
+LightVolumeInputs previewInputs(const Scene& scene, const LightVolumeInputs& inputs,
+                                float referenceStepMm) {
+    LightVolumeInputs coarse = inputs;
+    coarse.supersampled = false;
+    for (int halvings = 0; halvings < 8; ++halvings) {
+        coarse.resolution *= 0.5f;
+        auto plan = IlluminationBuild::plan(scene.volume->dims, scene.boxSize(), referenceStepMm,
+                                            coarse, 0);
+        if (plan && (*plan)->temporaryBytes() <= PREVIEW_BYTES) break;
+    }
+    return coarse;
+}
+
+float minSpacingOf(const Scene& scene) {
+    const glm::dvec3 spacing = scene.volume->spacing;
+    return static_cast<float>(std::min({spacing.x, spacing.y, spacing.z}));
+}
+
 }  // namespace
+
+struct LightVolumeMethod::Pending {
+    std::unique_ptr<IlluminationBuild> build;  // the level's build in steps
+    std::shared_ptr<IlluminationVolume> preview;
+    // The frame in progress, fixed by its first band: what it shades with,
+    // for which inputs, and whether it draws at all (a pass that would
+    // repeat the preview's picture only advances the build).
+    std::shared_ptr<IlluminationVolume> frameVolume;
+    std::uint64_t frameKey = 0;
+    bool framePreview = false;
+    bool frameSkipped = false;
+};
+
+struct LightVolumeMethod::Illumination {
+    std::shared_ptr<IlluminationVolume> volume;
+    bool preview = false;
+    double progress = 1.0;  // of the level's build
+    double stepMs = 0.0;    // GL time this call spent on builds
+    Pending* pending = nullptr;
+};
+
+LightVolumeMethod::LightVolumeMethod() = default;
+LightVolumeMethod::~LightVolumeMethod() = default;
+
+void LightVolumeMethod::forget(std::uint64_t requester) {
+    std::erase_if(mPending, [&](const auto& entry) { return entry.first.first == requester; });
+}
+
+std::size_t LightVolumeMethod::pendingBytes() const {
+    std::size_t bytes = 0;
+    for (const auto& [key, pending] : mPending)
+        if (pending->build && pending->build->begun()) bytes += pending->build->temporaryBytes();
+    return bytes;
+}
+
+Result<std::shared_ptr<IlluminationVolume>> LightVolumeMethod::previewFor(
+    RenderContext& context, const VolumeTexture& scalar, const TransferFunctionTexture& tf,
+    const LightVolumeInputs& inputs, std::uint64_t key, Pending& pending) {
+    InputsHash h;
+    h.add(key);
+    h.add(std::uint64_t{0x70726576696577});  // "preview"
+    if (pending.preview && pending.preview->inputsKey() == h.value()) return pending.preview;
+    const Scene& scene = context.scene();
+    const LightVolumeInputs coarse = previewInputs(scene, inputs, minSpacingOf(scene));
+    auto built = IlluminationVolume::build(context.programs(), scalar, tf, scene.boxSize(),
+                                           minSpacingOf(scene), coarse, h.value());
+    if (!built) return built.error();
+    pending.preview = *built;
+    return pending.preview;
+}
+
+Result<LightVolumeMethod::Illumination> LightVolumeMethod::illuminationFor(
+    RenderContext& context, const VolumeTexture& scalar, const TransferFunctionTexture& tf,
+    const LightVolumeInputs& inputs, std::uint64_t key, const std::string& cacheKey) {
+    using Clock = IlluminationBuild::Clock;
+    const auto start = Clock::now();
+    const Scene& scene = context.scene();
+    Illumination lit;
+    const float budgetMs = scene.settings.structureBudgetMs;
+    if (budgetMs > 0.0f) {
+        auto& slot = mPending[{context.requester(), cacheKey}];
+        if (!slot) slot = std::make_unique<Pending>();
+        lit.pending = slot.get();
+    }
+    auto current = std::dynamic_pointer_cast<IlluminationVolume>(context.cache().lookup(cacheKey));
+    if (current && current->inputsKey() == key) {
+        lit.volume = current;
+        if (lit.pending) lit.pending->build.reset();  // its temporaries go
+        return lit;
+    }
+    // A build begins in steps on the second frame that asks for its inputs:
+    // a light or headlight dragged gets a new preview each frame, and no
+    // fine build is started and dropped on every one.
+    bool fresh = false;
+    std::unique_ptr<IlluminationBuild> whole;
+    Pending* pending = lit.pending;
+    if (pending && (!pending->build || pending->build->inputsKey() != key)) {
+        auto plan = IlluminationBuild::plan(scalar.dims(), scene.boxSize(), minSpacingOf(scene),
+                                            inputs, key);
+        if (!plan) return plan.error();
+        pending->build = std::move(*plan);
+        fresh = true;
+    }
+    if (!pending) {
+        auto plan = IlluminationBuild::plan(scalar.dims(), scene.boxSize(), minSpacingOf(scene),
+                                            inputs, key);
+        if (!plan) return plan.error();
+        whole = std::move(*plan);
+    } else if (pending->build->temporaryBytes() <= PREVIEW_BYTES ||
+               (!pending->build->begun() &&
+                pendingBytes() + pending->build->temporaryBytes() > MAX_PENDING_BYTES)) {
+        whole = std::move(pending->build);  // small, or no room to keep it between frames
+    }
+    IlluminationBuild* build = whole ? whole.get() : pending->build.get();
+    if (whole) {
+        if (Status st = build->advance(context.programs(), scalar, tf); !st) return st.error();
+    } else if (!fresh) {
+        const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double, std::milli>(budgetMs));
+        if (Status st = build->advance(context.programs(), scalar, tf, deadline); !st)
+            return st.error();
+    }
+    lit.progress = build->progress();
+    if (build->propagated()) {
+        auto finished = build->finish(context.programs());
+        if (!finished) return finished.error();
+        if (pending) pending->build.reset();
+        lit.volume = *finished;
+        context.cache().insert(cacheKey, lit.volume);
+    } else {
+        auto preview = previewFor(context, scalar, tf, inputs, key, *pending);
+        if (!preview) return preview.error();
+        lit.volume = *preview;
+        lit.preview = true;
+    }
+    lit.stepMs = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    return lit;
+}
 
 const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
     static const std::vector<ParameterSpec> schema = {
@@ -363,28 +511,51 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
 
     const LightVolumeInputs inputs = inputsFor(scene, v);
     const std::uint64_t key = inputsKey(scene, inputs);
-    const glm::dvec3 spacing = scene.volume->spacing;
-    const float minSpacing = static_cast<float>(std::min({spacing.x, spacing.y, spacing.z}));
+    const float minSpacing = minSpacingOf(scene);
     const std::string cacheKey = illuminationKey(scene);
-    auto illumination =
-        std::dynamic_pointer_cast<IlluminationVolume>(context.cache().lookup(cacheKey));
-    const bool rebuild = !illumination || illumination->inputsKey() != key;
-    if (rebuild) {
-        auto built = IlluminationVolume::build(context.programs(), **scalar, *tfReference,
-                                               scene.boxSize(), minSpacing, inputs, key);
-        if (!built) return built.error();
-        illumination = *built;
-        context.cache().insert(cacheKey, illumination);
+    auto lit = illuminationFor(context, **scalar, *tfReference, inputs, key, cacheKey);
+    if (!lit) return lit.error();
+    // The bands of one frame shade alike: the first fixes the volume, even
+    // if the build ends (or another session's frame installs it) midway.
+    const bool firstBand = scene.rows.whole() || scene.rows.begin == 0;
+    bool skipped = false;
+    if (Pending* pending = lit->pending) {
+        if (firstBand || !pending->frameVolume || pending->frameKey != key) {
+            pending->frameVolume = lit->volume;
+            pending->frameKey = key;
+            pending->framePreview = lit->preview;
+            // A later pass of a final frame (imageOnBatchEnd) would send the
+            // preview's picture again: it only advances the build.
+            pending->frameSkipped = lit->preview && scene.imageOnBatchEnd;
+        }
+        lit->volume = pending->frameVolume;
+        lit->preview = pending->framePreview;
+        skipped = pending->frameSkipped;
     }
+    std::shared_ptr<IlluminationVolume> illumination = lit->volume;
     context.noteUse(cacheKey, illumination->memoryBytes());
-    context.setStat("lightvolRebuilt", rebuild ? 1.0 : 0.0);
+    context.setStat("lightvolRebuilt", lit->stepMs > 0.0 ? 1.0 : 0.0);
     context.setStat("lightvolResolution", inputs.resolution);
+    context.setStat("lightvolPreview", lit->preview ? 1.0 : 0.0);
+    context.setStat("lightvolBuildProgress", lit->progress);
+    context.setStat("buildStepMs", lit->stepMs);
     context.setStat("lightvolBuildMs", illumination->buildMs());
     context.setStat("lightvolBuildBytes", static_cast<double>(illumination->buildBytes()));
     context.setStat("lightvolPropagations",
                     static_cast<double>(illumination->propagations().size()));
     context.setStat("lightvolPrincipalAxis", illumination->propagations()[0].axis);
     context.setStat("lightvolPrincipalWeight", illumination->propagations()[0].weight);
+    if (lit->preview) {
+        // Refined like a progressive frame until the level's volume is in
+        // (RenderService::progressiveProgress).
+        context.setStat("samples", 1.0);
+        context.setStat("converged", 0.0);
+    }
+    if (skipped) {
+        context.setStat("batchComplete", 0.0);
+        context.skipImage();
+        return {};
+    }
 
     // The eye pass: redone when the camera direction or the illumination
     // changes, never otherwise.
@@ -394,7 +565,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
         LightVolumeInputs eyeInputs = inputs;
         eyeInputs.interpolatingCoefficients = interpolatingLookup(v);
         InputsHash h;
-        h.add(key);
+        h.add(illumination->inputsKey());
         h.add(eyeTravel);
         h.add(eyeInputs.interpolatingCoefficients);
         const std::string eyeKey = eyeScatteringKey(scene);

@@ -1,5 +1,9 @@
 #pragma once
+#include <cstdint>
+#include <map>
+#include <memory>
 #include <string>
+#include <utility>
 
 #include "obscura/render/RenderMethod.h"
 #include "obscura/render/Scene.h"
@@ -13,8 +17,15 @@ namespace obscura {
 // transmittance. Rebuilt only when the volume, TF, light or its own
 // parameters change; camera moves reuse it (except for the headlight, whose
 // direction is the camera's).
+class IlluminationVolume;
+class TransferFunctionTexture;
+class VolumeTexture;
+struct LightVolumeInputs;
+
 class LightVolumeMethod final : public RenderMethod {
   public:
+    LightVolumeMethod();
+    ~LightVolumeMethod() override;
     std::string_view name() const override { return "lightvol"; }
     std::string_view description() const override {
         return "Illumination volume (shadows and scattering): light propagated slice by slice "
@@ -27,9 +38,33 @@ class LightVolumeMethod final : public RenderMethod {
     std::vector<StructureDeclaration> structures() const override;
     bool supportsTiles() const override { return true; }
     Status render(RenderContext& context, FrameTarget& target) override;
+    void forget(std::uint64_t requester) override;
     // The cache keys of the volume's illumination and eye volumes (tests).
     static std::string illuminationKey(const Scene& scene);
     static std::string eyeScatteringKey(const Scene& scene);
+
+  private:
+    // A requester's build in steps of one level, its preview, and what the
+    // frame in progress shades with (defined in the .cpp).
+    struct Pending;
+    struct Illumination;
+
+    // The illumination this frame shades with: the level's volume when it
+    // is current, else, with a structure budget, the build advanced within
+    // it and, until it is done, a coarse preview.
+    Result<Illumination> illuminationFor(RenderContext& context, const VolumeTexture& scalar,
+                                         const TransferFunctionTexture& tfReference,
+                                         const LightVolumeInputs& inputs, std::uint64_t key,
+                                         const std::string& cacheKey);
+    Result<std::shared_ptr<IlluminationVolume>> previewFor(RenderContext& context,
+                                                           const VolumeTexture& scalar,
+                                                           const TransferFunctionTexture& tf,
+                                                           const LightVolumeInputs& inputs,
+                                                           std::uint64_t key, Pending& pending);
+    std::size_t pendingBytes() const;
+
+    // By requester and level key: one build per level a session draws at.
+    std::map<std::pair<std::uint64_t, std::string>, std::unique_ptr<Pending>> mPending;
 };
 
 }  // namespace obscura

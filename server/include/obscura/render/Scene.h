@@ -51,6 +51,13 @@ struct RenderSettings {
     // stratified alike: a screenshot draws a refined still's passes at
     // once, the frame its refinement reaches (1 to 16).
     int passFactor = 1;
+    // GL time a frame may spend building a structure that takes long (a
+    // fine light volume), in milliseconds; a build that needs more goes on
+    // over the following frames, which draw with a coarse stand-in
+    // meanwhile (docs/methods/lightvol.md, "Builds in steps"). 0: every
+    // structure is built whole before the frame draws (the harness, the
+    // CLI, stills). The render service sets it from its slice budget.
+    float structureBudgetMs = 0.0f;
 
     // Where pass k of the `passes` one frame averages starts, in steps,
     // before the per-pixel jitter is added (uPassOffset).

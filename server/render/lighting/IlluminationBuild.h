@@ -1,0 +1,92 @@
+#pragma once
+// lightvol's illumination volume built in steps (docs/methods/lightvol.md,
+// "Builds in steps"): the propagations' slices are dispatched a few at a
+// time until a deadline, over as many calls as it takes, and the blend
+// runs once every slice is done. A fine light volume takes seconds on a
+// CPU rasteriser; built whole it would hold the GL thread that every
+// session shares. IlluminationVolume::build is this build run in one call.
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "obscura/gpu/GlObjects.h"
+#include "obscura/render/StructureCache.h"
+#include "render/TransferFunctionTexture.h"
+#include "render/VolumeTexture.h"
+#include "render/lighting/IlluminationVolume.h"
+
+namespace obscura {
+
+class ProgramCache;
+
+class IlluminationBuild {
+  public:
+    using Clock = std::chrono::steady_clock;
+
+    // The build's grids and sweeps for a volume of `volumeDims` in a box of
+    // `boxSize` mm; refused when a grid passes MAX_PROPAGATION_CELLS.
+    // Allocates nothing: the temporaries come with the first advance().
+    static Result<std::unique_ptr<IlluminationBuild>> plan(glm::ivec3 volumeDims, glm::vec3 boxSize,
+                                                           float referenceStepMm,
+                                                           const LightVolumeInputs& inputs,
+                                                           std::uint64_t inputsKey);
+
+    // Dispatches slices in order until all are done or `deadline` has passed
+    // (checked after every few slices, each group waited for: at least one
+    // group per call, so every call makes progress). No deadline: all of them.
+    Status advance(ProgramCache& programs, const VolumeTexture& volume,
+                   const TransferFunctionTexture& tfReference,
+                   std::optional<Clock::time_point> deadline = std::nullopt);
+
+    bool propagated() const { return mNextSweep >= mSweeps.size(); }
+    double progress() const;  // slices dispatched over all slices, 0..1
+
+    // The blend (and prefilter) into the volume; only once propagated().
+    // The temporaries are released.
+    Result<std::shared_ptr<IlluminationVolume>> finish(ProgramCache& programs);
+
+    std::uint64_t inputsKey() const { return mInputsKey; }
+    glm::ivec3 dims() const { return mDims; }
+    // GPU memory of the temporaries the build holds, or will hold once it
+    // has begun (RGBA16F or R16F propagations).
+    std::size_t temporaryBytes() const { return mTemporaryBytes; }
+    bool begun() const { return !mTextures.empty(); }
+
+  private:
+    // One sweep of the propagate program through one temporary.
+    struct Sweep {
+        PropagationAxis axis;
+        glm::ivec3 dims{0};
+        bool luminanceOnly = false;  // the R16F transmittance program
+        bool scattering = false;
+        float subStepMm = 0.0f;
+        int texture = 0;  // index into mTextures
+    };
+
+    void allocate();
+
+    LightVolumeInputs mInputs;
+    std::uint64_t mInputsKey = 0;
+    glm::vec3 mBoxSize{1.0f};
+    float mReferenceStepMm = 1.0f;
+    glm::ivec3 mDims{0};
+    std::vector<PropagationAxis> mPropagations;
+    std::vector<Sweep> mSweeps;
+    // Per face: the luminance temporaries, and the chroma ones when chroma
+    // is subsampled (else the luminance ones carry the chroma too).
+    std::vector<int> mLuminance;
+    std::vector<int> mChroma;
+    std::vector<GlTexture> mTextures;
+    std::size_t mTemporaryBytes = 0;
+    std::size_t mNextSweep = 0;
+    int mNextSlice = 0;
+    int mSlicesDone = 0;
+    int mSlicesTotal = 0;
+    double mWorkMs = 0.0;  // GL time of the calls so far, glFinish to glFinish
+};
+
+}  // namespace obscura
