@@ -29,8 +29,8 @@ using test::sharedRenderer;
 using test::stepTf;
 
 // A lightvol scene on a fixed grid (`resolution`): levelFromImage's
-// default, auto, follows the image on a GPU and so would change the grids
-// these tests assert on. ImageLevelsAreKeptPerLevel tests the level.
+// default, on, follows the image and so would change the grids these
+// tests assert on. ImageLevelsAreKeptPerLevel tests the level.
 Scene lightvolScene(std::shared_ptr<const Volume> volume, int size) {
     Scene scene = makeScene(std::move(volume), "generic", "lightvol", size);
     setParameter(scene, "levelFromImage=off");
@@ -579,8 +579,8 @@ TEST(LightVolumeGL, ImageLevelsAreKeptPerLevel) {
     scene.viewport = {16, 16};
     EXPECT_EQ(statOf(renderOk(scene), "lightvolRebuilt"), 0.0);
 
-    // auto (the default) follows the image on a GPU only; on a CPU
-    // rasteriser such as this llvmpipe it keeps `resolution` (0.5).
+    // auto follows the image on a GPU only; on a CPU rasteriser such as
+    // this llvmpipe it keeps `resolution` (0.5).
     setParameter(scene, "levelFromImage=auto");
     scene.viewport = {64, 64};
     EXPECT_EQ(statOf(renderOk(scene), "lightvolResolution"),

@@ -326,13 +326,14 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
          ParameterType::Enum,
          0.0,
          0.0,
-         {2.0},
+         {1.0},
          {"off", "on", "auto"},
          "Illumination cells about a pixel wide instead of `resolution`: the finest of 1, 1/2, "
          "1/4, 1/8 cells per voxel whose cells are at least a pixel wide at the volume's "
          "centre (at most 2^24 cells); each level is cached, so interactive frames at a "
-         "reduced scale and stills keep theirs. auto: on with a GPU, off on a CPU rasteriser "
-         "(llvmpipe), where the finer build holds the shared GL thread for seconds"},
+         "reduced scale and stills keep theirs. Under a structure budget (the render "
+         "service) a fine level is built over several frames, a coarse preview shading "
+         "meanwhile. auto: on with a GPU, off on a CPU rasteriser (llvmpipe)"},
         {"isotropicCells",
          ParameterType::Bool,
          0.0,
