@@ -94,6 +94,7 @@ bool runFairnessBench(client::Client& light, const Endpoint& endpoint, const Ben
     const double aloneMedian = percentile(alone->latency, 0.5);
     out << std::fixed << std::setprecision(2) << "fairness neighbours=" << o.neighbours
         << " light_median_ms=" << median << " light_p95_ms=" << percentile(loaded->latency, 0.95)
+        << " light_max_ms=" << percentile(loaded->latency, 1.0)
         << " alone_median_ms=" << aloneMedian
         << " ratio=" << (aloneMedian > 0.0 ? median / aloneMedian : 0.0)
         << " heavy_fps=" << heavyFps << "\n";

@@ -190,14 +190,15 @@ TEST_F(CliGLTest, BenchWithANeighbourEndsWithTheFairnessLine) {
     lastLine = lastLine.substr(lastLine.find_last_of('\n') + 1);
     EXPECT_EQ(lastLine.rfind("fairness ", 0), 0u) << run.output;
     const auto v = lastLineValues(run.output, "fairness ");
-    for (const char* key :
-         {"neighbours", "light_median_ms", "light_p95_ms", "alone_median_ms", "ratio", "heavy_fps"})
+    for (const char* key : {"neighbours", "light_median_ms", "light_p95_ms", "light_max_ms",
+                            "alone_median_ms", "ratio", "heavy_fps"})
         EXPECT_EQ(v.count(key), 1u) << key << " missing or not a number in\n" << run.output;
-    if (v.size() != 6) return;
+    if (v.size() != 7) return;
     EXPECT_EQ(v.at("neighbours"), 1.0);
     EXPECT_GT(v.at("alone_median_ms"), 0.0);
     EXPECT_GT(v.at("light_median_ms"), 0.0);
     EXPECT_GE(v.at("light_p95_ms"), v.at("light_median_ms"));
+    EXPECT_GE(v.at("light_max_ms"), v.at("light_p95_ms"));
     // Frames within the light client's short run depend on the machine's
     // load (the suite runs in parallel); that the neighbour had frames
     // before it does not.
