@@ -35,6 +35,10 @@ void Renderer::forget(std::uint64_t requester) {
     for (auto& m : mMethods) m->forget(requester);
 }
 
+void Renderer::depart(std::uint64_t requester) {
+    for (auto& m : mMethods) m->depart(requester);
+}
+
 Result<ParameterValues> Renderer::validate(const Scene& scene) const {
     if (!scene.volume || scene.volume->voxelCount() == 0)
         return makeError("Renderer::render(): the scene has no volume");

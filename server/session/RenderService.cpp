@@ -770,7 +770,7 @@ void RenderService::renderLoop(std::promise<Status>* started) {
         std::optional<Clock::time_point> nextDeadline;
         pollClients(Clock::now(), nextDeadline, keep);
         for (const std::uint64_t gone : std::exchange(mDeparted, {}))
-            mRenderer->renderer->forget(gone);
+            mRenderer->renderer->depart(gone);
         const std::uint64_t blockedBefore = mScheduler.framesBlocked();
         FrameScheduler::Choice choice = mScheduler.next(Clock::now());
         mMetrics.framesDropped += mScheduler.framesBlocked() - blockedBefore;
@@ -1043,6 +1043,11 @@ void RenderService::noteSliceCost(Client& client, const Scene& scene, const Fram
                                   Outcome& outcome) {
     client.passesMultiplied = refinesStills(drawn);
     const double step = samplingStep(scene, client.passesMultiplied);
+    // A pass that only advanced a structure's build drew no rows.
+    if (drawn.stats.contains("structureOnly")) {
+        outcome.pixelSamples = 0.0;
+        return;
+    }
     // Time spent on a structure's build in steps is not the rows' cost.
     const auto build = drawn.stats.find("buildStepMs");
     const double buildMs = build != drawn.stats.end() ? build->second : 0.0;

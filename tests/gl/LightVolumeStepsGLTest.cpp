@@ -151,5 +151,26 @@ TEST(LightVolumeSteps, AMovingLightGetsPreviewsWithoutBuilding) {
     }
 }
 
+// A frame the service drops (new input during a frame in bands) forgets
+// only that frame: the build goes on where it was. A session that leaves
+// loses its builds.
+TEST(LightVolumeSteps, ADroppedFrameKeepsTheBuildADepartedSessionDoesNot) {
+    Scene scene = stepsScene(48);
+    scene.settings.structureBudgetMs = TINY_BUDGET_MS;
+    constexpr std::uint64_t SESSION = 77;
+    auto progressOf = [&] {
+        auto frame = sharedRenderer().render(scene, SESSION);
+        EXPECT_TRUE(frame) << frame.message();
+        return frame ? statOf(*frame, "lightvolBuildProgress") : -1.0;
+    };
+    for (int i = 0; i < 10; ++i) progressOf();
+    const double before = progressOf();
+    EXPECT_GT(before, 0.05);
+    sharedRenderer().forget(SESSION);
+    EXPECT_GT(progressOf(), before);
+    sharedRenderer().depart(SESSION);
+    EXPECT_EQ(progressOf(), 0.0);  // planned afresh, not begun
+}
+
 }  // namespace
 }  // namespace obscura

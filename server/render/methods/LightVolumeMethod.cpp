@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <functional>
 #include <numbers>
 #include <utility>
+#include <vector>
 
 #include "obscura/gpu/SoftwareRasteriser.h"
 #include "obscura/render/RenderContext.h"
@@ -171,6 +173,7 @@ constexpr std::size_t PREVIEW_BYTES = std::size_t{65536} * 16;
 // The builds in steps of all requesters together hold at most this in
 // temporaries; one that would pass it is built whole.
 constexpr std::size_t MAX_PENDING_BYTES = std::size_t{2} << 30;
+constexpr std::size_t MAX_LEVELS_PER_SESSION = 2;
 
 // The preview's inputs: `inputs` at the finest halving of its resolution
 // whose build stays within PREVIEW_BYTES (its hash marks it a preview).
@@ -204,6 +207,7 @@ struct LightVolumeMethod::Pending {
     std::uint64_t frameKey = 0;
     bool framePreview = false;
     bool frameSkipped = false;
+    std::uint64_t lastUse = 0;  // LightVolumeMethod::mUses when last asked for
 };
 
 struct LightVolumeMethod::Illumination {
@@ -218,7 +222,32 @@ LightVolumeMethod::LightVolumeMethod() = default;
 LightVolumeMethod::~LightVolumeMethod() = default;
 
 void LightVolumeMethod::forget(std::uint64_t requester) {
+    for (auto& [key, pending] : mPending)
+        if (key.first == requester) pending->frameVolume.reset();
+}
+
+void LightVolumeMethod::depart(std::uint64_t requester) {
     std::erase_if(mPending, [&](const auto& entry) { return entry.first.first == requester; });
+}
+
+LightVolumeMethod::Pending& LightVolumeMethod::pendingFor(std::uint64_t requester,
+                                                          const std::string& cacheKey) {
+    auto& slot = mPending[{requester, cacheKey}];
+    if (!slot) slot = std::make_unique<Pending>();
+    slot->lastUse = ++mUses;
+    // A session keeps the builds of its two latest levels (interactive and
+    // still): those of a volume or level it left go, with what they pin.
+    std::vector<std::uint64_t> uses;
+    for (const auto& [key, pending] : mPending)
+        if (key.first == requester) uses.push_back(pending->lastUse);
+    if (uses.size() > MAX_LEVELS_PER_SESSION) {
+        std::sort(uses.begin(), uses.end(), std::greater<>());
+        const std::uint64_t oldestKept = uses[MAX_LEVELS_PER_SESSION - 1];
+        std::erase_if(mPending, [&](const auto& entry) {
+            return entry.first.first == requester && entry.second->lastUse < oldestKept;
+        });
+    }
+    return *slot;
 }
 
 std::size_t LightVolumeMethod::pendingBytes() const {
@@ -252,11 +281,7 @@ Result<LightVolumeMethod::Illumination> LightVolumeMethod::illuminationFor(
     const Scene& scene = context.scene();
     Illumination lit;
     const float budgetMs = scene.settings.structureBudgetMs;
-    if (budgetMs > 0.0f) {
-        auto& slot = mPending[{context.requester(), cacheKey}];
-        if (!slot) slot = std::make_unique<Pending>();
-        lit.pending = slot.get();
-    }
+    if (budgetMs > 0.0f) lit.pending = &pendingFor(context.requester(), cacheKey);
     auto current = std::dynamic_pointer_cast<IlluminationVolume>(context.cache().lookup(cacheKey));
     if (current && current->inputsKey() == key) {
         lit.volume = current;
@@ -554,6 +579,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     }
     if (skipped) {
         context.setStat("batchComplete", 0.0);
+        context.setStat("structureOnly", 1.0);  // no rows drawn: not the rows' cost
         context.skipImage();
         return {};
     }

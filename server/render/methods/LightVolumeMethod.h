@@ -38,7 +38,9 @@ class LightVolumeMethod final : public RenderMethod {
     std::vector<StructureDeclaration> structures() const override;
     bool supportsTiles() const override { return true; }
     Status render(RenderContext& context, FrameTarget& target) override;
+    // A dropped frame unpins its volume; a session that leaves loses its builds.
     void forget(std::uint64_t requester) override;
+    void depart(std::uint64_t requester) override;
     // The cache keys of the volume's illumination and eye volumes (tests).
     static std::string illuminationKey(const Scene& scene);
     static std::string eyeScatteringKey(const Scene& scene);
@@ -61,10 +63,12 @@ class LightVolumeMethod final : public RenderMethod {
                                                            const TransferFunctionTexture& tf,
                                                            const LightVolumeInputs& inputs,
                                                            std::uint64_t key, Pending& pending);
+    Pending& pendingFor(std::uint64_t requester, const std::string& cacheKey);
     std::size_t pendingBytes() const;
 
     // By requester and level key: one build per level a session draws at.
     std::map<std::pair<std::uint64_t, std::string>, std::unique_ptr<Pending>> mPending;
+    std::uint64_t mUses = 0;
 };
 
 }  // namespace obscura

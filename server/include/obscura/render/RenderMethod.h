@@ -57,9 +57,13 @@ class RenderMethod {
     // until the sweep ends or forget() is called, and says how far it got
     // (RenderContext::noteSweep).
     virtual bool supportsSweeps() const { return false; }
-    // Frees what the method keeps for `requester` (a sweep in progress): the
-    // frame was dropped, or the session left. GL thread only.
+    // Frees what the method keeps for `requester`'s frame in progress (a
+    // sweep): the frame was dropped, or the session left. GL thread only.
     virtual void forget(std::uint64_t /*requester*/) {}
+    // The session left: frees everything the method keeps for `requester`
+    // (its frame in progress and what outlasts frames, such as a build in
+    // steps). GL thread only.
+    virtual void depart(std::uint64_t requester) { forget(requester); }
     // Draws into `target` (already sized to the viewport). The context gives
     // the scene, the structure cache and the shared programs.
     virtual Status render(RenderContext& context, FrameTarget& target) = 0;

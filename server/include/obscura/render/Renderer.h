@@ -59,6 +59,8 @@ class Renderer {
     // What the methods keep for `requester` between frames (a sweep in
     // progress) is freed: its frame was dropped, or its session left.
     void forget(std::uint64_t requester);
+    // Its session left: everything the methods keep for `requester` is freed.
+    void depart(std::uint64_t requester);
     const std::vector<std::unique_ptr<RenderMethod>>& methods() const { return mMethods; }
     StructureCache& cache() { return mCache; }
     // llvmpipe, softpipe or SwiftShader: the GL work runs on the CPU.
