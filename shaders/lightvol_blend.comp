@@ -24,6 +24,7 @@ layout(binding = IMAGE_LIGHTVOL, rgba16f) uniform writeonly image3D uOut;
 
 uniform ivec3 uDims;
 uniform ivec3 uOutOffset;  // texel of cell 0 in uOut: 1 with the coefficients' apron
+uniform int uFirstSlice;   // the dispatch covers slices z >= uFirstSlice (builds in steps)
 uniform int uFaces;              // 1 or 2 propagations
 uniform float uWeightPrincipal;  // a0; a1 = 1 - a0
 uniform int uEyeCombine;
@@ -37,7 +38,7 @@ float transmittanceAt(sampler3D luminance, ivec3 voxel, vec3 x) {
 }
 
 void main() {
-    ivec3 voxel = ivec3(gl_GlobalInvocationID);
+    ivec3 voxel = ivec3(gl_GlobalInvocationID) + ivec3(0, 0, uFirstSlice);
     if (any(greaterThanEqual(voxel, uDims))) return;
     if (uEyeCombine != 0) {
         vec4 incoming = texelFetch(uLuminance0, voxel, 0);

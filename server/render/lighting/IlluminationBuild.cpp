@@ -73,6 +73,7 @@ Result<std::unique_ptr<IlluminationBuild>> IlluminationBuild::plan(glm::ivec3 vo
         for (const PropagationAxis& axis : b.mPropagations)
             b.mLuminance.push_back(addSweep(axis, dPropagation, true, false, subStep));
     }
+    b.mSlicesTotal += b.mDims.z;  // the blend's steps
     return build;
 }
 
@@ -101,8 +102,28 @@ Status IlluminationBuild::advance(ProgramCache& programs, const VolumeTexture& v
     glFinish();
     const auto start = Clock::now();
     if (!begun()) allocate();
-    bool outOfTime = false;
-    while (!propagated() && !outOfTime) {
+    // Each step waited for against the deadline: on a CPU rasteriser one
+    // slice of a fine grid alone takes tens of milliseconds.
+    bool spent = false;
+    auto outOfTime = [&] {
+        if (deadline && !spent) {
+            glFinish();
+            spent = Clock::now() >= *deadline;
+        }
+        return spent;
+    };
+    Status st = propagateSteps(programs, volume, tfReference, outOfTime);
+    if (st && propagated() && !spent) st = blendSteps(programs, deadline.has_value(), outOfTime);
+    glFinish();
+    mWorkMs += millisecondsSince(start);
+    return st;
+}
+
+Status IlluminationBuild::propagateSteps(ProgramCache& programs, const VolumeTexture& volume,
+                                         const TransferFunctionTexture& tfReference,
+                                         const std::function<bool()>& outOfTime) {
+    bool stop = false;
+    while (!propagated() && !stop) {
         const Sweep& s = mSweeps[mNextSweep];
         auto program = propagateProgram(programs, volume, tfReference, mBoxSize, mReferenceStepMm,
                                         mInputs, s.luminanceOnly);
@@ -112,17 +133,12 @@ Status IlluminationBuild::advance(ProgramCache& programs, const VolumeTexture& v
         p.set("uSubStepMm", s.subStepMm);
         const GLenum format = s.luminanceOnly ? GL_R16F : GL_RGBA16F;
         const int slices = s.dims[s.axis.axis];
-        while (mNextSlice < slices && !outOfTime) {
-            // One slice at a time against a deadline: on a CPU rasteriser a
-            // slice of a fine grid alone takes tens of milliseconds.
-            const int end = deadline ? mNextSlice + 1 : slices;
-            propagateSlices(p, s.axis, s.dims, mTextures[s.texture], format, mNextSlice, end);
-            mSlicesDone += end - mNextSlice;
-            mNextSlice = end;
-            if (deadline) {
-                glFinish();
-                outOfTime = Clock::now() >= *deadline;
-            }
+        while (mNextSlice < slices && !stop) {
+            propagateSlices(p, s.axis, s.dims, mTextures[s.texture], format, mNextSlice,
+                            mNextSlice + 1);
+            ++mNextSlice;
+            ++mSlicesDone;
+            stop = outOfTime();
         }
         if (mNextSlice >= slices) {
             ++mNextSweep;
@@ -132,16 +148,46 @@ Status IlluminationBuild::advance(ProgramCache& programs, const VolumeTexture& v
     glBindImageTexture(IMAGE_LIGHTVOL, 0, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
     glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, 0);
     glUseProgram(0);
-    glFinish();
-    mWorkMs += millisecondsSince(start);
     return {};
 }
 
+Status IlluminationBuild::blendSteps(ProgramCache& programs, bool bounded,
+                                     const std::function<bool()>& outOfTime) {
+    if (mResult.id() == 0) mResult = createResultTexture(mDims, mInputs);
+    // About 2^16 cells a step when bounded (a few milliseconds on llvmpipe).
+    const int perStep = bounded ? std::max(1, 65536 / std::max(mDims.x * mDims.y, 1)) : mDims.z;
+    while (mBlendNext < mDims.z) {
+        const int end = std::min(mBlendNext + perStep, mDims.z);
+        Status st = blendSlices(programs, mResult, mDims, mInputs, mBlendNext, end,
+                                [this](const GlProgram& b) { bindBlend(b); });
+        if (!st) return st;
+        mSlicesDone += end - mBlendNext;
+        mBlendNext = end;
+        if (outOfTime()) break;
+    }
+    return {};
+}
+
+void IlluminationBuild::bindBlend(const GlProgram& b) const {
+    const std::vector<int>& chroma = mChroma.empty() ? mLuminance : mChroma;
+    const bool two = mLuminance.size() == 2;
+    b.set("uFaces", two ? 2 : 1);
+    b.set("uEyeCombine", 0);
+    b.set("uLuminanceAveraged", mInputs.supersampled ? 1 : 0);
+    b.set("uWeightPrincipal", mPropagations[0].weight);
+    glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, mTextures[mLuminance[0]].id());
+    glBindTextureUnit(BINDING_LIGHTVOL_CHROMA, mTextures[chroma[0]].id());
+    glBindTextureUnit(BINDING_LIGHTVOL_SECOND, mTextures[mLuminance[two ? 1 : 0]].id());
+    glBindTextureUnit(BINDING_LIGHTVOL_CHROMA_SECOND, mTextures[chroma[two ? 1 : 0]].id());
+}
+
 Result<std::shared_ptr<IlluminationVolume>> IlluminationBuild::finish(ProgramCache& programs) {
-    if (!propagated() || !begun())
-        return makeError("IlluminationBuild::finish(): the propagation is not done");
+    if (!done() || mResult.id() == 0)
+        return makeError("IlluminationBuild::finish(): the build is not done");
     glFinish();
     const auto start = Clock::now();
+    if (Status st = completeResult(programs, mResult, mDims, mInputs, mBoxSize); !st)
+        return st.error();
     auto result = std::make_shared<IlluminationVolume>();
     result->mDims = mDims;
     result->mInputsKey = mInputsKey;
@@ -149,20 +195,7 @@ Result<std::shared_ptr<IlluminationVolume>> IlluminationBuild::finish(ProgramCac
     result->mBytes = resultBytes(mDims, mInputs);
     result->mApron = apronOf(mInputs);
     result->mBuildBytes = mTemporaryBytes;
-    const std::vector<int>& chroma = mChroma.empty() ? mLuminance : mChroma;
-    const bool two = mLuminance.size() == 2;
-    auto blended = blendResult(programs, mDims, mInputs, mBoxSize, [&](const GlProgram& b) {
-        b.set("uFaces", two ? 2 : 1);
-        b.set("uEyeCombine", 0);
-        b.set("uLuminanceAveraged", mInputs.supersampled ? 1 : 0);
-        b.set("uWeightPrincipal", mPropagations[0].weight);
-        glBindTextureUnit(BINDING_LIGHTVOL_PREVIOUS, mTextures[mLuminance[0]].id());
-        glBindTextureUnit(BINDING_LIGHTVOL_CHROMA, mTextures[chroma[0]].id());
-        glBindTextureUnit(BINDING_LIGHTVOL_SECOND, mTextures[mLuminance[two ? 1 : 0]].id());
-        glBindTextureUnit(BINDING_LIGHTVOL_CHROMA_SECOND, mTextures[chroma[two ? 1 : 0]].id());
-    });
-    if (!blended) return blended.error();
-    result->mTexture = std::move(*blended);
+    result->mTexture = std::move(mResult);
     mTextures.clear();
     glFinish();
     result->mBuildMs = mWorkMs + millisecondsSince(start);

@@ -7,6 +7,7 @@
 // session shares. IlluminationVolume::build is this build run in one call.
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -21,6 +22,7 @@
 
 namespace obscura {
 
+class GlProgram;
 class ProgramCache;
 
 class IlluminationBuild {
@@ -42,11 +44,12 @@ class IlluminationBuild {
                    const TransferFunctionTexture& tfReference,
                    std::optional<Clock::time_point> deadline = std::nullopt);
 
-    bool propagated() const { return mNextSweep >= mSweeps.size(); }
-    double progress() const;  // slices dispatched over all slices, 0..1
+    // Every slice propagated and blended into the result.
+    bool done() const { return propagated() && mBlendNext >= mDims.z; }
+    double progress() const;  // slices done (propagated, then blended) over all, 0..1
 
-    // The blend (and prefilter) into the volume; only once propagated().
-    // The temporaries are released.
+    // The volume, once done(): the prefilter of an interpolating lookup, if
+    // any, runs now. The temporaries are released.
     Result<std::shared_ptr<IlluminationVolume>> finish(ProgramCache& programs);
 
     std::uint64_t inputsKey() const { return mInputsKey; }
@@ -67,7 +70,14 @@ class IlluminationBuild {
         int texture = 0;  // index into mTextures
     };
 
+    bool propagated() const { return mNextSweep >= mSweeps.size(); }
     void allocate();
+    // Steps of the propagation, then of the blend, until `outOfTime` says so.
+    Status propagateSteps(ProgramCache& programs, const VolumeTexture& volume,
+                          const TransferFunctionTexture& tfReference,
+                          const std::function<bool()>& outOfTime);
+    Status blendSteps(ProgramCache& programs, bool bounded, const std::function<bool()>& outOfTime);
+    void bindBlend(const GlProgram& b) const;
 
     LightVolumeInputs mInputs;
     std::uint64_t mInputsKey = 0;
@@ -82,8 +92,10 @@ class IlluminationBuild {
     std::vector<int> mChroma;
     std::vector<GlTexture> mTextures;
     std::size_t mTemporaryBytes = 0;
+    GlTexture mResult;  // the blend's target, from its first step
     std::size_t mNextSweep = 0;
     int mNextSlice = 0;
+    int mBlendNext = 0;  // the next slice (z) of the grid to blend
     int mSlicesDone = 0;
     int mSlicesTotal = 0;
     double mWorkMs = 0.0;  // GL time of the calls so far, glFinish to glFinish

@@ -154,42 +154,64 @@ Status prefilterBspline(ProgramCache& programs, const GlTexture& texture, glm::i
 
 }  // namespace
 
-// lightvol_blend.comp into a new texture of `dims` in the result format,
-// then, for an interpolating lookup, the B-spline prefilter over it.
-Result<GlTexture> blendResult(ProgramCache& programs, glm::ivec3 dims,
-                              const LightVolumeInputs& inputs, glm::vec3 boxSize,
-                              const std::function<void(const GlProgram&)>& bind) {
+GlTexture createResultTexture(glm::ivec3 dims, const LightVolumeInputs& inputs) {
+    const int apron = apronOf(inputs);
+    GlTexture result = createIlluminationTexture(dims + 2 * apron, resultFormat(inputs));
+    if (apron > 0) {
+        const float white[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+        glClearTexImage(result.id(), 0, GL_RGBA, GL_FLOAT, white);
+    }
+    return result;
+}
+
+Status blendSlices(ProgramCache& programs, const GlTexture& result, glm::ivec3 dims,
+                   const LightVolumeInputs& inputs, int first, int end,
+                   const std::function<void(const GlProgram&)>& bind) {
     const GLenum format = resultFormat(inputs);
     std::vector<ShaderDefine> defines;
     if (format == GL_RGBA8) defines.push_back({"LIGHTVOL_OUT_RGBA8", "1"});
     auto program = programs.get({{GL_COMPUTE_SHADER, "lightvol_blend.comp"}}, defines);
     if (!program) return program.error();
-    const int apron = apronOf(inputs);
-    GlTexture result = createIlluminationTexture(dims + 2 * apron, format);
-    if (apron > 0) {
-        // The aprons start as the white outside (the prefilter's boundary).
-        const float white[4] = {1.0f, 1.0f, 1.0f, 1.0f};
-        glClearTexImage(result.id(), 0, GL_RGBA, GL_FLOAT, white);
-    }
+    first = std::max(first, 0);
+    end = std::min(end, dims.z);
+    if (first >= end) return {};
     const GlProgram& b = **program;
     b.use();
     b.set("uDims", dims);
-    b.set("uOutOffset", glm::ivec3(apron));
+    b.set("uOutOffset", glm::ivec3(apronOf(inputs)));
+    b.set("uFirstSlice", first);
     bind(b);
     glBindImageTexture(IMAGE_LIGHTVOL, result.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, format);
     glDispatchCompute(groups(dims.x, BLEND_GROUP), groups(dims.y, BLEND_GROUP),
-                      groups(dims.z, BLEND_GROUP));
+                      groups(end - first, BLEND_GROUP));
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     for (GLuint unit : {BINDING_LIGHTVOL_PREVIOUS, BINDING_LIGHTVOL_SECOND, BINDING_LIGHTVOL_CHROMA,
                         BINDING_LIGHTVOL_CHROMA_SECOND, BINDING_LIGHTVOL})
         glBindTextureUnit(unit, 0);
+    glBindImageTexture(IMAGE_LIGHTVOL, 0, 0, GL_TRUE, 0, GL_WRITE_ONLY, format);
+    glUseProgram(0);
+    return {};
+}
+
+Status completeResult(ProgramCache& programs, const GlTexture& result, glm::ivec3 dims,
+                      const LightVolumeInputs& inputs, glm::vec3 boxSize) {
     if (inputs.interpolatingCoefficients) {
         Status filtered =
             prefilterBspline(programs, result, dims, lightEntryFaces(inputs, boxSize));
-        if (!filtered) return filtered.error();
+        if (!filtered) return filtered;
     }
     glBindImageTexture(IMAGE_LIGHTVOL, 0, 0, GL_TRUE, 0, GL_READ_WRITE, GL_RGBA16F);
     glUseProgram(0);
+    return {};
+}
+
+Result<GlTexture> blendResult(ProgramCache& programs, glm::ivec3 dims,
+                              const LightVolumeInputs& inputs, glm::vec3 boxSize,
+                              const std::function<void(const GlProgram&)>& bind) {
+    GlTexture result = createResultTexture(dims, inputs);
+    if (Status st = blendSlices(programs, result, dims, inputs, 0, dims.z, bind); !st)
+        return st.error();
+    if (Status st = completeResult(programs, result, dims, inputs, boxSize); !st) return st.error();
     return result;
 }
 

@@ -51,9 +51,22 @@ GLenum resultFormat(const LightVolumeInputs& inputs);
 int apronOf(const LightVolumeInputs& inputs);
 std::size_t resultBytes(glm::ivec3 dims, const LightVolumeInputs& inputs);
 
-// lightvol_blend.comp into a new texture of `dims` in the result format
-// (`bind` sets the blend's sources), then, for an interpolating lookup, the
-// B-spline prefilter over it.
+// The result's texture: `dims` plus the apron, in the result format; the
+// apron starts as the white outside (the prefilter's boundary).
+GlTexture createResultTexture(glm::ivec3 dims, const LightVolumeInputs& inputs);
+
+// lightvol_blend.comp over the grid's slices z in [first, end) into
+// `result` (`bind` sets the blend's sources and uniforms).
+Status blendSlices(ProgramCache& programs, const GlTexture& result, glm::ivec3 dims,
+                   const LightVolumeInputs& inputs, int first, int end,
+                   const std::function<void(const GlProgram&)>& bind);
+
+// After the blend: for an interpolating lookup the B-spline prefilter over
+// `result`; then the image and program are unbound.
+Status completeResult(ProgramCache& programs, const GlTexture& result, glm::ivec3 dims,
+                      const LightVolumeInputs& inputs, glm::vec3 boxSize);
+
+// createResultTexture, blendSlices over every slice, completeResult.
 Result<GlTexture> blendResult(ProgramCache& programs, glm::ivec3 dims,
                               const LightVolumeInputs& inputs, glm::vec3 boxSize,
                               const std::function<void(const GlProgram&)>& bind);

@@ -321,7 +321,7 @@ Result<LightVolumeMethod::Illumination> LightVolumeMethod::illuminationFor(
             return st.error();
     }
     lit.progress = build->progress();
-    if (build->propagated()) {
+    if (build->done()) {
         auto finished = build->finish(context.programs());
         if (!finished) return finished.error();
         if (pending) pending->build.reset();
