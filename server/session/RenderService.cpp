@@ -1154,11 +1154,13 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     // state are the same pixels however far the refinement had got.
     if (request.screenshot) scene.settings.passFactor = stillPassesOf(false, state);
     // Structures that take long (a fine light volume) are built over the
-    // session's frames, half a slice per turn, so that they never hold the
-    // render thread; a still or screenshot waits for them.
+    // session's frames, so that they never hold the render thread: half a
+    // slice per interactive turn, which draws rows too, a slice per final
+    // one, whose passes mostly only build; a still or screenshot waits.
     if (!request.still() && mSliceBudget > Clock::duration::zero())
         scene.settings.structureBudgetMs =
-            0.5f * std::chrono::duration<float, std::milli>(mSliceBudget).count();
+            (request.interactive() ? 0.5f : 1.0f) *
+            std::chrono::duration<float, std::milli>(mSliceBudget).count();
     // still_quality 1 means one sample per voxel; interactive frames take
     // half the samples on a reduced grid.
     const float finalStep = static_cast<float>(1.0 / state.quality.stillQuality);

@@ -101,6 +101,7 @@ Status IlluminationBuild::advance(ProgramCache& programs, const VolumeTexture& v
                                   std::optional<Clock::time_point> deadline) {
     glFinish();
     const auto start = Clock::now();
+    ++mCalls;
     if (!begun()) allocate();
     // Each step waited for against the deadline: on a CPU rasteriser one
     // slice of a fine grid alone takes tens of milliseconds.

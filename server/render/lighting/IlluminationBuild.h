@@ -58,6 +58,9 @@ class IlluminationBuild {
     // has begun (RGBA16F or R16F propagations).
     std::size_t temporaryBytes() const { return mTemporaryBytes; }
     bool begun() const { return !mTextures.empty(); }
+    int calls() const { return mCalls; }       // advance() calls so far
+    double workMs() const { return mWorkMs; }  // their GL time
+    Clock::time_point plannedAt() const { return mPlannedAt; }
 
   private:
     // One sweep of the propagate program through one temporary.
@@ -99,6 +102,8 @@ class IlluminationBuild {
     int mSlicesDone = 0;
     int mSlicesTotal = 0;
     double mWorkMs = 0.0;  // GL time of the calls so far, glFinish to glFinish
+    int mCalls = 0;
+    Clock::time_point mPlannedAt = Clock::now();
 };
 
 }  // namespace obscura

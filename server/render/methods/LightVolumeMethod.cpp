@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "obscura/gpu/SoftwareRasteriser.h"
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/StructureKey.h"
@@ -324,6 +326,16 @@ Result<LightVolumeMethod::Illumination> LightVolumeMethod::illuminationFor(
     if (build->done()) {
         auto finished = build->finish(context.programs());
         if (!finished) return finished.error();
+        if (!whole) {
+            const glm::ivec3 d = build->dims();
+            const double wallMs = std::chrono::duration<double, std::milli>(
+                                      IlluminationBuild::Clock::now() - build->plannedAt())
+                                      .count();
+            spdlog::debug(
+                "lightvol: {}x{}x{} cells built in {} steps, {:.0f} ms of GL work in "
+                "{:.0f} ms",
+                d.x, d.y, d.z, build->calls(), (*finished)->buildMs(), wallMs);
+        }
         if (pending) pending->build.reset();
         lit.volume = *finished;
         context.cache().insert(cacheKey, lit.volume);
