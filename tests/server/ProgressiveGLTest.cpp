@@ -279,11 +279,12 @@ TEST_F(ProgressiveGLTest, AnIdleStillIsRefinedIntoTheFrameOfItsPasses) {
 
 // A fine light volume (lightvol at resolution 1 on demo:phantom:64: two
 // faces of 64^3 cells, past what is built whole under a budget) is built
-// over the idle session's turns, half a slice budget each (docs/methods/lightvol.md, "Builds in
-// steps"): the first frame shades with a coarse preview and is sent as refining, the passes while
-// the build goes on send nothing, and the last frame, final, is drawn with the volume built (the
-// orbit's interactive frame aside). Before, the first frame waited for the whole build on the
-// render thread and came final at once.
+// over the idle session's turns, a slice budget each (docs/methods/
+// lightvol.md, "Builds in steps"): the first frame shades with a coarse
+// preview and is sent as refining, the passes while the build goes on send
+// nothing, and the last frame, final, is drawn with the volume built (the
+// orbit's interactive frame aside). Before, the first frame waited for the
+// whole build on the render thread and came final at once.
 TEST_F(ProgressiveGLTest, AFineLightVolumeIsBuiltOverTheSessionsTurns) {
     auto c = test::connectTo(*server);
     ASSERT_TRUE(c->handshake().ok());
