@@ -4,6 +4,7 @@ target_sources(obscura_render PRIVATE
     render/Camera.cpp
     render/FrameTarget.cpp
     render/PassAccumulation.cpp
+    render/PixelFootprint.cpp
     render/GradientVolume.cpp
     render/InterleavedResolve.cpp
     render/Light.cpp
@@ -56,6 +57,7 @@ target_sources(obscura_render PRIVATE
     render/ao/AoScreenBuffers.cpp
     render/ao/BilateralBlur.cpp
     render/ao/OpacityVolume.cpp
+    render/ao/OpacityVolumeLevel.cpp
     render/ao/VolumeAoPass.cpp
     render/ao/MeshVoxeliser.cpp
     render/ao/TriangleMesh.cpp

@@ -14,6 +14,7 @@
 #include "render/ShaderBindings.h"
 #include "render/ao/AoScreenBuffers.h"
 #include "render/ao/BilateralBlur.h"
+#include "render/ao/OpacityVolumeLevel.h"
 #include "render/ao/VolumeAoPass.h"
 
 namespace obscura {
@@ -153,6 +154,40 @@ TEST(VaoGLTest, VctIsCloseToVaoOnTheSameScene) {
 
 std::string opacityKey(const Scene& scene, int factor, bool mips) {
     return volumeAoOpacityKey(scene, factor, mips);
+}
+
+// resolution=auto (the default): full, unless the volume would pass a
+// quarter of the GPU budget; then the finest factor that fits.
+TEST(VaoLevel, FactorFitsTheBudget) {
+    const glm::ivec3 dims(256);
+    constexpr std::size_t MIB = std::size_t{1} << 20;
+    EXPECT_EQ(opacityVolumeBytes(dims, 1, false), 32.0 * MIB);  // R16F
+    EXPECT_EQ(opacityVolumeFactor(dims, 1024 * MIB, false), 1);
+    EXPECT_EQ(opacityVolumeFactor(dims, 128 * MIB, false), 1);  // 32 MiB of 32
+    // With mips (8/7) 128 MiB no longer holds it whole.
+    EXPECT_EQ(opacityVolumeFactor(dims, 128 * MIB, true), 2);
+    EXPECT_EQ(opacityVolumeFactor(dims, 64 * MIB, false), 2);  // 4 MiB of 16
+    EXPECT_EQ(opacityVolumeFactor(dims, 1 * MIB, false), 4);   // never past 4
+    // Edges that 2 or 4 do not divide round up, as the texture does.
+    EXPECT_EQ(opacityVolumeBytes(glm::ivec3(5, 6, 7), 2, false), 3.0 * 3.0 * 4.0 * 2.0);
+}
+
+// Under a budget too small for the full opacity volume, auto builds the
+// finest that fits and says so; a fixed resolution ignores the budget.
+TEST(VaoGLTest, AutoResolutionFitsTheBudget) {
+    Scene scene =
+        makeScene(std::make_shared<const Volume>(makeSheppLoganPhantom(48)), "generic", "vao");
+    StructureCache& cache = sharedRenderer().cache();
+    EXPECT_EQ(renderOk(scene).stats.at("opacityVolumeFactor"), 1.0);
+    const std::size_t budget = cache.budgetBytes();
+    cache.setBudgetBytes(512 * 1024);  // a quarter: 128 KiB, under 48^3 x 2 B = 216 KiB
+    const Frame tight = renderOk(scene);
+    setParameter(scene, "resolution=full");
+    const Frame fixed = renderOk(scene);
+    cache.setBudgetBytes(budget);
+    EXPECT_EQ(tight.stats.at("opacityVolumeFactor"), 2.0);
+    EXPECT_EQ(tight.stats.at("opacityVolumeBytes"), 24.0 * 24 * 24 * 2);
+    EXPECT_EQ(fixed.stats.at("opacityVolumeFactor"), 1.0);
 }
 
 TEST(VaoGLTest, TransferFunctionChangeRebuildsTheOpacityVolumeAndACameraMoveDoesNot) {

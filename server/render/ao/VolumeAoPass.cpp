@@ -17,12 +17,14 @@
 #include "render/ao/AoScreenBuffers.h"
 #include "render/ao/BilateralBlur.h"
 #include "render/ao/OpacityVolume.h"
+#include "render/ao/OpacityVolumeLevel.h"
 #include "render/mesh/MeshRasterPass.h"
 
 namespace obscura {
 namespace {
 
 constexpr int RESOLUTION_FACTORS[] = {1, 2, 4};
+constexpr int RESOLUTION_AUTO = 3;  // the schema's "auto"
 
 const StructureDeclaration& opacityVolumeDeclaration(bool mipmapped) {
     // The resolution factor is a parameter: it keys the volume too.
@@ -98,9 +100,11 @@ std::vector<ParameterSpec> commonAoParameters(int defaultBlurRadius) {
          ParameterType::Enum,
          0.0,
          0.0,
-         {0.0},
-         {"full", "half", "quarter"},
-         "Opacity-volume resolution per axis (box-averaged opacity): memory / 1, 8, 64"},
+         {3.0},
+         {"full", "half", "quarter", "auto"},
+         "Opacity-volume resolution per axis (box-averaged opacity): memory / 1, 8, 64; auto: "
+         "full unless it would take over a quarter of the GPU budget, then the finest that "
+         "fits (stat opacityVolumeFactor)"},
         {"weighting",
          ParameterType::Enum,
          0.0,
@@ -172,7 +176,8 @@ VolumeAoSettings readCommonAoSettings(const ParameterValues& v) {
     VolumeAoSettings s;
     s.distanceVoxels = v.number("distance");
     s.offsetVoxels = v.number("offset");
-    s.factor = RESOLUTION_FACTORS[std::clamp(static_cast<int>(v.number("resolution")), 0, 2)];
+    const int resolution = static_cast<int>(v.number("resolution"));
+    s.factor = resolution == RESOLUTION_AUTO ? 0 : RESOLUTION_FACTORS[std::clamp(resolution, 0, 2)];
     s.cosine = v.number("weighting") == 1.0;
     s.attenuated = v.number("attenuation") == 1.0;
     s.blurRadius = static_cast<int>(v.number("blurRadius"));
@@ -203,9 +208,13 @@ std::string volumeAoOpacityKey(const Scene& scene, int factor, bool mipmapped) {
     return key.str();
 }
 
-Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoSettings& s) {
+Status drawVolumeAo(RenderContext& context, FrameTarget& target, const VolumeAoSettings& settings) {
     const Scene& scene = context.scene();
-    const bool cones = s.kind == VolumeAoKind::Cones;
+    const bool cones = settings.kind == VolumeAoKind::Cones;
+    VolumeAoSettings s = settings;
+    if (s.factor <= 0)
+        s.factor = opacityVolumeFactor(scene.volume->dims, context.cache().budgetBytes(), cones);
+    context.setStat("opacityVolumeFactor", s.factor);
 
     auto scalar = context.volumeTexture();
     if (!scalar) return scalar.error();

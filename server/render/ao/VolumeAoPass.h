@@ -21,7 +21,7 @@ struct VolumeAoSettings {
     double offsetVoxels = 0;      // origin offset along the normal, voxels
     double apertureDegrees = 60;  // full cone angle (Cones)
     double coneStep = 0.5;        // step / cone diameter (Cones)
-    int factor = 1;               // opacity-volume voxels per texel
+    int factor = 1;               // opacity-volume voxels per texel; 0: auto (from the image)
     bool cosine = false;
     bool attenuated = false;     // Eq. 3's tau: occlusion weighted by 1 - distance / R
     bool countSamples = false;   // AO work counters as frame stats (one readback)

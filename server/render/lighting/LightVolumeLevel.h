@@ -7,17 +7,13 @@
 #include <glm/glm.hpp>
 
 #include "obscura/render/Scene.h"
+#include "render/PixelFootprint.h"
 
 namespace obscura {
 
 // Cells per axis at most, whatever the image asks: 2^24 cells are 64 MiB as
 // RGBA8 and 128 MiB per RGBA16F propagation temporary.
 constexpr double MAX_IMAGE_LEVEL_CELLS = 16777216.0;
-
-// Width in mm of one pixel at the volume's centre (the world origin): the
-// view's height over the viewport's rows, at the centre's depth for a
-// perspective camera.
-float pixelFootprintMm(const Camera& camera, glm::ivec2 viewport);
 
 // The finest level of the ladder 1, 1/2, 1/4, 1/8 (illumination cells per
 // voxel of the smallest spacing, as `resolution` with isotropic cells) whose
