@@ -51,7 +51,8 @@ Scene topScene(std::shared_ptr<const Volume> volume, float tau, glm::vec3 lightT
 }
 
 std::shared_ptr<IlluminationVolume> illuminationOf(const Scene& scene) {
-    const std::string key = LightVolumeMethod::illuminationKey(scene);
+    const std::string key =
+        LightVolumeMethod::illuminationKey(scene, sharedRenderer().cache().budgetBytes());
     return std::dynamic_pointer_cast<IlluminationVolume>(sharedRenderer().cache().lookup(key));
 }
 
@@ -140,6 +141,19 @@ TEST(LightVolumeAxes, ImageLevelFollowsThePixelAndTheBudget) {
     EXPECT_EQ(imageLevelResolution(dims, box, spacing, true, 50.0f), 0.125f);
     const glm::ivec3 big(512);
     EXPECT_EQ(imageLevelResolution(big, glm::vec3(256.0f), glm::dvec3(0.5), true, 0.1f), 0.5f);
+
+    // The GPU budget: the level's volume within a quarter of it. At the
+    // default 1024 MB the fixed cap (2^24 cells) binds first. CT_pitch at
+    // level 1 has 7.4 M cells (28 MiB as RGBA8): 64 MB (a quarter, 4 M
+    // cells) gives 1/2 (0.94 M cells), 8 MB (0.5 M cells) 1/4 (0.12 M).
+    constexpr std::size_t MB = std::size_t{1} << 20;
+    EXPECT_EQ(imageLevelCellCap(1024 * MB, 4.0), MAX_IMAGE_LEVEL_CELLS);
+    EXPECT_EQ(imageLevelCellCap(64 * MB, 4.0), 4.0 * MB);
+    EXPECT_EQ(imageLevelCellCap(64 * MB, 8.0), 2.0 * MB);
+    EXPECT_EQ(imageLevelResolution(dims, box, spacing, true, 0.5f, imageLevelCellCap(64 * MB, 4.0)),
+              0.5f);
+    EXPECT_EQ(imageLevelResolution(dims, box, spacing, true, 0.5f, imageLevelCellCap(8 * MB, 4.0)),
+              0.25f);
 }
 
 // The faces the light enters through: those a directional light's travel

@@ -32,7 +32,8 @@ std::shared_ptr<const Volume> blocksVolume() {
 }
 
 bool currentVolumeCached(const Scene& scene) {
-    return sharedRenderer().cache().lookup(LightVolumeMethod::illuminationKey(scene)) != nullptr;
+    return sharedRenderer().cache().lookup(LightVolumeMethod::illuminationKey(
+               scene, sharedRenderer().cache().budgetBytes())) != nullptr;
 }
 
 // The blocks under a directional light, on a fixed grid, with no volume
@@ -49,7 +50,8 @@ Scene stepsScene(int size) {
     scene.camera.orthoHeight = 52.0f;
     scene.light.type = LightType::Directional;
     scene.light.direction = glm::vec3(0.6f, 0.0f, -0.8f);  // two faces propagated
-    sharedRenderer().cache().erase(LightVolumeMethod::illuminationKey(scene));
+    sharedRenderer().cache().erase(
+        LightVolumeMethod::illuminationKey(scene, sharedRenderer().cache().budgetBytes()));
     return scene;
 }
 

@@ -93,15 +93,17 @@ bool followsImage(const ParameterValues& v) {
 // Illumination cells per voxel: `resolution`, or when following the image
 // the finest ladder level whose cells are at least a pixel wide in this
 // frame (interactive frames at a reduced scale get a coarser level than
-// stills).
-float resolutionOf(const Scene& scene, const ParameterValues& v) {
+// stills) and whose volume fits its share of the GPU budget.
+float resolutionOf(const Scene& scene, const ParameterValues& v, std::size_t budgetBytes) {
     if (!followsImage(v)) return static_cast<float>(v.number("resolution"));
+    const bool wide = !v.flag("compact") || interpolatingLookup(v);  // RGBA16F
     return imageLevelResolution(scene.volume->dims, scene.boxSize(), scene.volume->spacing,
                                 v.flag("isotropicCells"),
-                                pixelFootprintMm(scene.camera, scene.viewport));
+                                pixelFootprintMm(scene.camera, scene.viewport),
+                                imageLevelCellCap(budgetBytes, wide ? 8.0 : 4.0));
 }
 
-LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v) {
+LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v, std::size_t budgetBytes) {
     const glm::mat3 toLocal = glm::transpose(scene.volumeToWorld());
     LightVolumeInputs in;
     in.pointLight = scene.light.type == LightType::Point;
@@ -110,7 +112,7 @@ LightVolumeInputs inputsFor(const Scene& scene, const ParameterValues& v) {
     if (scene.light.type == LightType::Directional) travel = glm::normalize(scene.light.direction);
     in.travel = glm::normalize(toLocal * travel);
     in.position = toLocal * scene.light.position;
-    in.resolution = resolutionOf(scene, v);
+    in.resolution = resolutionOf(scene, v, budgetBytes);
     in.isotropicCells = v.flag("isotropicCells");
     in.blendFaces = v.flag("blendFaces");
     in.coneAngle = static_cast<float>(v.number("coneAngle"));
@@ -518,7 +520,7 @@ std::vector<StructureDeclaration> LightVolumeMethod::structures() const {
     return list;
 }
 
-std::string LightVolumeMethod::illuminationKey(const Scene& scene) {
+std::string LightVolumeMethod::illuminationKey(const Scene& scene, std::size_t budgetBytes) {
     StructureKey key(scene, "lightvol", illuminationDeclaration(), REWRITTEN_ON_NEW_INPUTS);
     // One entry per level of the ladder (at most four), each rewritten in
     // place on new inputs: switching between interactive and still frames
@@ -528,7 +530,7 @@ std::string LightVolumeMethod::illuminationKey(const Scene& scene) {
     ParameterValues v = ParameterValues::defaults(schema);
     for (const auto& [name, value] : scene.parameters.all())
         if (!v.set(schema, name, value)) return key.str();
-    if (followsImage(v)) key.with("level", resolutionOf(scene, v));
+    if (followsImage(v)) key.with("level", resolutionOf(scene, v, budgetBytes));
     return key.str();
 }
 
@@ -547,10 +549,10 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
     // TF's reference step (1 voxel), whatever the ray step.
     const auto tfReference = context.voxelStepTransferFunctionTexture();
 
-    const LightVolumeInputs inputs = inputsFor(scene, v);
+    const LightVolumeInputs inputs = inputsFor(scene, v, context.cache().budgetBytes());
     const std::uint64_t key = inputsKey(scene, inputs);
     const float minSpacing = minSpacingOf(scene);
-    const std::string cacheKey = illuminationKey(scene);
+    const std::string cacheKey = illuminationKey(scene, context.cache().budgetBytes());
     auto lit = illuminationFor(context, **scalar, *tfReference, inputs, key, cacheKey);
     if (!lit) return lit.error();
     // The bands of one frame shade alike: the first fixes the volume, even

@@ -42,7 +42,8 @@ class LightVolumeMethod final : public RenderMethod {
     void forget(std::uint64_t requester) override;
     void depart(std::uint64_t requester) override;
     // The cache keys of the volume's illumination and eye volumes (tests).
-    static std::string illuminationKey(const Scene& scene);
+    // `budgetBytes`: the structure cache's budget, which bounds the level.
+    static std::string illuminationKey(const Scene& scene, std::size_t budgetBytes);
     static std::string eyeScatteringKey(const Scene& scene);
 
   private:
