@@ -24,6 +24,7 @@ using test::countForeground;
 using test::makeScene;
 using test::renderOk;
 using test::sharedRenderer;
+using test::statOf;
 using test::topDownScene;
 using test::volumeFrom;
 
@@ -87,11 +88,6 @@ std::vector<Frame> renderUntilComplete(const Scene& scene, int maxFrames = 200) 
     }
     ADD_FAILURE() << "no complete frame after " << frames.size() << " frames";
     return frames;
-}
-
-double stat(const Frame& frame, const std::string& name) {
-    auto it = frame.stats.find(name);
-    return it == frame.stats.end() ? -1.0 : it->second;
 }
 
 // f rises along x + y + z between two flat ends (so every level keeps the
@@ -158,9 +154,9 @@ TEST(BrickedGLTest, RampHasNoSeamsAcrossBricksWhileRefining) {
     ASSERT_GE(frames.size(), 2u) << "the first frame cannot have had its fine bricks";
     // Coarse to fine: the first frame is the coarsest level (resident), and
     // finer levels are drawn while some of their bricks are still missing.
-    EXPECT_EQ(stat(frames.front(), "brickLevel"), scene.bricked->levelCount() - 1);
+    EXPECT_EQ(statOf(frames.front(), "brickLevel"), scene.bricked->levelCount() - 1);
     double missing = 0.0;
-    for (const Frame& f : frames) missing = std::max(missing, stat(f, "bricksMissing"));
+    for (const Frame& f : frames) missing = std::max(missing, statOf(f, "bricksMissing"));
     EXPECT_GT(missing, 0.0);
     // Every frame, coarse fallbacks and mixed levels included, matches.
     const int coarsest = scene.bricked->levelCount() - 1;
@@ -168,7 +164,7 @@ TEST(BrickedGLTest, RampHasNoSeamsAcrossBricksWhileRefining) {
         EXPECT_LE(maxAbsInside(frames[i], reference, levelMargin(coarsest)), LEVEL_MAX_ABS)
             << "frame " << i;
     EXPECT_LE(compareFrames(frames.back(), reference, 1).maxAbs, EA_MAX_ABS);
-    EXPECT_EQ(stat(frames.back(), "brickLevel"), 0.0);
+    EXPECT_EQ(statOf(frames.back(), "brickLevel"), 0.0);
 }
 
 TEST(BrickedGLTest, RampMatchesAtEveryLevel) {
@@ -180,7 +176,7 @@ TEST(BrickedGLTest, RampMatchesAtEveryLevel) {
         Scene scene = brickedScene(plain, bricked, 2);
         scene.settings.minBrickLevel = level;
         const Frame frame = renderUntilComplete(scene).back();
-        EXPECT_EQ(stat(frame, "brickLevel"), level);
+        EXPECT_EQ(statOf(frame, "brickLevel"), level);
         if (level == 0)
             EXPECT_LE(compareFrames(frame, reference, 1).maxAbs, EA_MAX_ABS);
         else
@@ -226,7 +222,7 @@ TEST(BrickedGLTest, MatchesUnbrickedEmissionAbsorptionAndPhong) {
             const Frame reference = renderOk(plain);
             ASSERT_GT(countForeground(reference), 1000) << name << " " << method;
             const Frame frame = renderUntilComplete(brickedScene(plain, bricked, ++id)).back();
-            EXPECT_EQ(stat(frame, "brickLevel"), 0.0);
+            EXPECT_EQ(statOf(frame, "brickLevel"), 0.0);
             const auto d = compareFrames(frame, reference, 8);
             if (std::string(method) == "phong") {
                 EXPECT_LE(d.meanAbs, PHONG_MEAN_ABS) << name;
@@ -257,13 +253,13 @@ TEST(BrickedGLTest, EvictionUnderATinyPoolStillRendersCorrectly) {
         const Frame& frame = frames.back();
         // The atlas started with the pinned level's slots and grew to its cap.
         if (round == 0) {
-            EXPECT_LT(stat(frames.front(), "brickSlotsAllocated"), 6.0);
+            EXPECT_LT(statOf(frames.front(), "brickSlotsAllocated"), 6.0);
         }
-        EXPECT_EQ(stat(frame, "brickSlotsAllocated"), 6.0) << "round " << round;
-        EXPECT_EQ(stat(frame, "brickSlots"), 6.0);
-        EXPECT_EQ(stat(frame, "brickLevel"), 0.0) << "round " << round;
+        EXPECT_EQ(statOf(frame, "brickSlotsAllocated"), 6.0) << "round " << round;
+        EXPECT_EQ(statOf(frame, "brickSlots"), 6.0);
+        EXPECT_EQ(statOf(frame, "brickLevel"), 0.0) << "round " << round;
         EXPECT_LE(compareFrames(frame, reference, 1).maxAbs, EA_MAX_ABS) << "round " << round;
-        evictions = static_cast<std::uint64_t>(stat(frame, "brickEvictions"));
+        evictions = static_cast<std::uint64_t>(statOf(frame, "brickEvictions"));
     }
     EXPECT_GT(evictions, 0u);
 }
@@ -292,21 +288,21 @@ TEST(BrickedGLTest, TheAtlasStartsSmallAndGrowsToTheBricksItNeeds) {
     const std::vector<Frame> full =
         renderUntilComplete(brickedScene(plain, brickVolume(*ramp, "grow-whole", whole), 81));
     ASSERT_GE(grown.size(), 2u);
-    const double first = stat(grown.front(), "brickSlotsAllocated");
-    const double last = stat(grown.back(), "brickSlotsAllocated");
+    const double first = statOf(grown.front(), "brickSlotsAllocated");
+    const double last = statOf(grown.back(), "brickSlotsAllocated");
     EXPECT_GE(first, 1.0);
     EXPECT_LE(first, 16.0);
     EXPECT_LT(poolBytesOf(grown.front()), 20.0 * SLOT);  // not the 256 slots' bytes
     // 5 x 5 x 2 bricks at level 0, more than the first allocation held.
     EXPECT_GT(last, first);
-    EXPECT_GT(stat(grown.back(), "bricksResident"), first);
+    EXPECT_GT(statOf(grown.back(), "bricksResident"), first);
     EXPECT_LE(last, 256.0);
-    EXPECT_EQ(stat(grown.back(), "brickSlots"), 256.0);
-    EXPECT_EQ(stat(full.back(), "brickSlotsAllocated"), 256.0);
+    EXPECT_EQ(statOf(grown.back(), "brickSlots"), 256.0);
+    EXPECT_EQ(statOf(full.back(), "brickSlotsAllocated"), 256.0);
     // Truthful bytes: the slots allocated, plus the page table and bits.
     EXPECT_GE(poolBytesOf(grown.back()), last * SLOT);
     EXPECT_LE(poolBytesOf(grown.back()), last * SLOT + (64u << 10));
-    EXPECT_EQ(stat(grown.back(), "brickLevel"), 0.0);
+    EXPECT_EQ(statOf(grown.back(), "brickLevel"), 0.0);
     EXPECT_EQ(compareFrames(grown.back(), full.back(), 1).maxAbs, 0);
     EXPECT_LE(compareFrames(grown.back(), reference, 1).maxAbs, EA_MAX_ABS);
 }
@@ -326,7 +322,7 @@ TEST(BrickedGLTest, AVolumeBiggerThanThePoolRenders) {
     EXPECT_GT(poolBytes, 0.0);
     EXPECT_LE(poolBytes, static_cast<double>(options.poolBytes +
                                              (64u << 10)));  // the atlas, page table and bits
-    const int level = static_cast<int>(stat(frame, "brickLevel"));
+    const int level = static_cast<int>(statOf(frame, "brickLevel"));
     EXPECT_GT(level, 0);
     EXPECT_LE(maxAbsInside(frame, reference, levelMargin(level)), LEVEL_MAX_ABS);
 }
@@ -362,15 +358,15 @@ TEST(BrickedGLTest, EmptyCellsInsideBricksAreLeaptAndFollowTheTf) {
         // One pool for both TFs (the same scene identity).
         const Frame frame = renderUntilComplete(brickedScene(plain, bricked, 90)).back();
         ++id;
-        EXPECT_EQ(stat(frame, "brickLevel"), 0.0);
+        EXPECT_EQ(statOf(frame, "brickLevel"), 0.0);
         EXPECT_LE(compareFrames(frame, reference, 1).maxAbs, EA_MAX_ABS) << "TF " << id;
-        const double unbricked = stat(reference, "rayIterations");
+        const double unbricked = statOf(reference, "rayIterations");
         ASSERT_GT(unbricked, 0.0);
         // Measured: skipping whole bricks only (the cells' bits cleared),
         // 10.9x and 4.7x the unbricked iterations; with cells 1.9x and 1.4x
         // (the unbricked march leaps over several empty blocks at once).
-        EXPECT_GT(stat(frame, "rayIterations"), 0.0);
-        EXPECT_LE(stat(frame, "rayIterations"), 2.5 * unbricked) << "TF " << id;
+        EXPECT_GT(statOf(frame, "rayIterations"), 0.0);
+        EXPECT_LE(statOf(frame, "rayIterations"), 2.5 * unbricked) << "TF " << id;
         images.push_back(frame);
     }
     EXPECT_GT(compareFrames(images[0], images[1], 1).maxAbs, 40);  // the TFs show different parts
@@ -391,9 +387,9 @@ TEST(BrickedGLTest, EveryMethodRunsOnABrickedVolume) {
         if (frame.rgba.empty()) continue;  // reported by renderOk
         EXPECT_GT(countForeground(frame), 100) << name;
         if (name == "emission-absorption" || name == "phong")
-            EXPECT_EQ(stat(frame, "brickLevel"), 0.0) << name;
+            EXPECT_EQ(statOf(frame, "brickLevel"), 0.0) << name;
         else
-            EXPECT_EQ(stat(frame, "proxyLevel"), 1.0) << name;
+            EXPECT_EQ(statOf(frame, "proxyLevel"), 1.0) << name;
     }
 }
 

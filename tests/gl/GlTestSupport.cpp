@@ -111,4 +111,9 @@ Frame renderOk(const Scene& scene) {
     return frame ? std::move(*frame) : Frame{};
 }
 
+double statOf(const Frame& frame, const std::string& name) {
+    const auto it = frame.stats.find(name);
+    return it == frame.stats.end() ? -1.0 : it->second;
+}
+
 }  // namespace obscura::test

@@ -47,6 +47,10 @@ void setParameter(Scene& scene, const std::string& assignment);
 // empty frame.
 Frame renderOk(const Scene& scene);
 
+// A frame stat, or -1 when the frame has none (a missing stat is then an
+// assertion's failure, not a crash).
+double statOf(const Frame& frame, const std::string& name);
+
 // Mean red (0..255) of the pixels whose centres fall on voxel columns
 // [x0, x1] of a view `widthMm` wide, leaving out `marginRows` rows at the
 // top and the bottom.

@@ -26,6 +26,7 @@ using test::renderOk;
 using test::setParameter;
 using test::shapeVolume;
 using test::sharedRenderer;
+using test::statOf;
 using test::stepTf;
 
 // A lightvol scene on a fixed grid (`resolution`): levelFromImage's
@@ -54,11 +55,6 @@ std::shared_ptr<IlluminationVolume> illuminationOf(const Scene& scene) {
     const std::string key =
         LightVolumeMethod::illuminationKey(scene, sharedRenderer().cache().budgetBytes());
     return std::dynamic_pointer_cast<IlluminationVolume>(sharedRenderer().cache().lookup(key));
-}
-
-double statOf(const Frame& frame, const std::string& name) {
-    auto it = frame.stats.find(name);
-    return it == frame.stats.end() ? -1.0 : it->second;
 }
 
 TEST(LightVolumeAxes, HeadOnLightUsesOneFace) {

@@ -18,6 +18,7 @@ using test::renderOk;
 using test::setParameter;
 using test::shapeVolume;
 using test::sharedRenderer;
+using test::statOf;
 using test::stepTf;
 
 // Enough that even one slice passes it: every call advances one slice.
@@ -53,11 +54,6 @@ Scene stepsScene(int size) {
     sharedRenderer().cache().erase(
         LightVolumeMethod::illuminationKey(scene, sharedRenderer().cache().budgetBytes()));
     return scene;
-}
-
-double statOf(const Frame& frame, const std::string& name) {
-    auto it = frame.stats.find(name);
-    return it == frame.stats.end() ? -1.0 : it->second;
 }
 
 // Frames under the budget shade with the preview, marked as refining

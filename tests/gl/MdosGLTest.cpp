@@ -20,6 +20,7 @@ using test::compareFrames;
 using test::makeScene;
 using test::renderOk;
 using test::sharedRenderer;
+using test::statOf;
 
 constexpr float PI = std::numbers::pi_v<float>;
 
@@ -143,11 +144,6 @@ std::shared_ptr<const Volume> wallVolume() {
         return std::make_shared<const Volume>(std::move(v));
     }();
     return volume;
-}
-
-double statOf(const Frame& frame, const std::string& name) {
-    auto it = frame.stats.find(name);
-    return it == frame.stats.end() ? -1.0 : it->second;
 }
 
 double meanRgb(const Frame& f) {
