@@ -84,6 +84,8 @@ struct RenderService::Client {
     // Render thread only: progressive frames sent since the accumulation
     // began (their `pass`), and the still refined over several frames.
     std::uint16_t progressiveSent = 0;
+    // When the last progress of a structure's build without a frame went.
+    Clock::time_point buildProgressSent{};
     StillAccumulation still;
     // Render thread only: the frame being drawn in slices, and the cost
     // model that sizes them.
@@ -1243,7 +1245,10 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
         const auto complete = frame->stats.find("batchComplete");
         const bool midBatch = complete != frame->stats.end() && complete->second == 0.0;
         if (request.pass == 0) client->progressiveSent = 0;
-        if (request.pass > 0 && midBatch && !outcome.converged) return outcome;
+        if (frame->rgba.empty() || (request.pass > 0 && midBatch && !outcome.converged)) {
+            reportBuildProgress(*client, *sink, frame->stats, *progress);
+            return outcome;
+        }
     }
     if (frame->rgba.empty()) return outcome;  // drawn without an image (Scene::imageOnBatchEnd)
 
@@ -1300,6 +1305,19 @@ RenderService::Outcome RenderService::renderOne(const std::shared_ptr<Client>& c
     return outcome;
 }
 
+// A pass that only advanced a structure's build sends no frame; the
+// client hears how far the build got, at most every BUILD_PROGRESS_PERIOD.
+void RenderService::reportBuildProgress(Client& client, FrameSink& sink,
+                                        const std::map<std::string, double>& stats,
+                                        const protocol::Progress& progress) {
+    constexpr auto BUILD_PROGRESS_PERIOD = std::chrono::milliseconds(250);
+    if (!stats.contains("buildProgress")) return;
+    const auto now = Clock::now();
+    if (now - client.buildProgressSent < BUILD_PROGRESS_PERIOD) return;
+    client.buildProgressSent = now;
+    sink.deliverMessage(progress);
+}
+
 std::optional<protocol::Progress> RenderService::progressiveProgress(
     const std::map<std::string, double>& stats, Outcome& outcome) const {
     const auto samples = stats.find("samples");
@@ -1317,6 +1335,15 @@ std::optional<protocol::Progress> RenderService::progressiveProgress(
     progress.taskId = 0;
     progress.message = outcome.converged ? "converged" : "refining";
     progress.samples = count;
+    // A frame drawn with a stand-in while a structure is built in steps
+    // (lightvol's preview): the fraction is the build's.
+    if (const auto build = stats.find("buildProgress");
+        build != stats.end() && !outcome.converged) {
+        progress.message = "building lighting";
+        progress.fraction = std::clamp(build->second, 0.0, 0.999);
+        if (error != stats.end()) progress.standardError = error->second;
+        return progress;
+    }
     if (error != stats.end()) progress.standardError = error->second;
     const double cap =
         static_cast<double>(std::max<std::uint64_t>(mOptions.progressiveMaxSamples, 1));

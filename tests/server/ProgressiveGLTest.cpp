@@ -301,10 +301,20 @@ TEST_F(ProgressiveGLTest, AFineLightVolumeIsBuiltOverTheSessionsTurns) {
     c->send(method);
     const std::uint32_t seq = c->send(test::orbit(30.0));
     std::vector<ReceivedFrame> frames;
-    for (int i = 0; i < 100 && (frames.empty() || !(frames.back().header.flags & p::FRAME_FINAL));
-         ++i) {
-        auto frame = test::nextAckedFrame(*c);
-        if (!frame) break;
+    std::vector<p::Progress> progress;  // task 0
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    while (std::chrono::steady_clock::now() < deadline &&
+           (frames.empty() || !(frames.back().header.flags & p::FRAME_FINAL))) {
+        auto item = c->receive(SESSION_TIMEOUT);
+        if (!item) break;
+        if (auto* m = std::get_if<p::ServerMessage>(&*item)) {
+            if (auto* pr = std::get_if<p::Progress>(m); pr && pr->taskId == 0)
+                progress.push_back(*pr);
+            continue;
+        }
+        auto* frame = std::get_if<ReceivedFrame>(&*item);
+        if (!frame) continue;
+        c->send(p::FrameAck{0, frame->header.frameId});
         if (frame->header.inputSeq >= seq && !(frame->header.flags & p::FRAME_INTERACTIVE))
             frames.push_back(std::move(*frame));
     }
@@ -315,6 +325,15 @@ TEST_F(ProgressiveGLTest, AFineLightVolumeIsBuiltOverTheSessionsTurns) {
     EXPECT_FALSE(frames[0].header.flags & p::FRAME_FINAL);
     EXPECT_FALSE(frames[1].header.flags & p::FRAME_PROGRESSIVE);
     EXPECT_NE(frames[0].payload, frames[1].payload) << "the preview is coarser";
+    // The preview's progress is the build's: how far, not a sample count.
+    ASSERT_FALSE(progress.empty());
+    EXPECT_EQ(progress.front().frameId, frames[0].header.frameId);
+    EXPECT_EQ(progress.front().message, "building lighting");
+    EXPECT_LT(progress.front().fraction, 1.0);
+    for (std::size_t i = 1; i < progress.size(); ++i) {  // the build's, without frames
+        EXPECT_FALSE(progress[i].frameId.has_value());
+        EXPECT_GE(progress[i].fraction, progress[i - 1].fraction);
+    }
 
     // A still of the same state draws with the same volume: the same pixels.
     c->send(p::RequestStill{0});

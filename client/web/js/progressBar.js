@@ -31,7 +31,7 @@ export class ProgressBar {
         this.taskId = message.task_id;
         // Progressive refinement reports samples; it is not a cancellable task.
         const refinement = message.samples !== undefined;
-        const detail = refinement ? ` (${message.samples} samples)` : '';
+        const detail = refinement && message.samples > 1 ? ` (${message.samples} samples)` : '';
         this.show(
             fraction, `${message.message || 'working'} ${Math.round(fraction * 100)}%${detail}`,
             !refinement);

@@ -590,6 +590,7 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
         // (RenderService::progressiveProgress).
         context.setStat("samples", 1.0);
         context.setStat("converged", 0.0);
+        context.setStat("buildProgress", lit->progress);
     }
     if (skipped) {
         context.setStat("batchComplete", 0.0);

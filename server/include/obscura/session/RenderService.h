@@ -219,6 +219,9 @@ class RenderService {
     // before it; nothing for other methods.
     // The link estimate and adaptation choice of a session (under mMutex).
     static protocol::LinkStats linkStats(const Client& c);
+    void reportBuildProgress(Client& client, FrameSink& sink,
+                             const std::map<std::string, double>& stats,
+                             const protocol::Progress& progress);
     std::optional<protocol::Progress> progressiveProgress(
         const std::map<std::string, double>& stats, Outcome& outcome) const;
     // Whether the client's frame in slices is the one `item` continues.
