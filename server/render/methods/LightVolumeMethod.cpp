@@ -5,6 +5,7 @@
 #include <cstring>
 #include <functional>
 #include <numbers>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -199,6 +200,15 @@ float minSpacingOf(const Scene& scene) {
     return static_cast<float>(std::min({spacing.x, spacing.y, spacing.z}));
 }
 
+void logStepsOf(const IlluminationBuild& build, const IlluminationVolume& built) {
+    const glm::ivec3 d = build.dims();
+    const double wallMs = std::chrono::duration<double, std::milli>(
+                              IlluminationBuild::Clock::now() - build.plannedAt())
+                              .count();
+    spdlog::debug("lightvol: {}x{}x{} cells built in {} steps, {:.0f} ms of GL work in {:.0f} ms",
+                  d.x, d.y, d.z, build.calls(), built.buildMs(), wallMs);
+}
+
 }  // namespace
 
 struct LightVolumeMethod::Pending {
@@ -295,49 +305,36 @@ Result<LightVolumeMethod::Illumination> LightVolumeMethod::illuminationFor(
     // A build begins in steps on the second frame that asks for its inputs:
     // a light or headlight dragged gets a new preview each frame, and no
     // fine build is started and dropped on every one.
-    bool fresh = false;
-    std::unique_ptr<IlluminationBuild> whole;
     Pending* pending = lit.pending;
-    if (pending && (!pending->build || pending->build->inputsKey() != key)) {
-        auto plan = IlluminationBuild::plan(scalar.dims(), scene.boxSize(), minSpacingOf(scene),
-                                            inputs, key);
-        if (!plan) return plan.error();
-        pending->build = std::move(*plan);
-        fresh = true;
-    }
-    if (!pending) {
+    const bool fresh = pending && (!pending->build || pending->build->inputsKey() != key);
+    std::unique_ptr<IlluminationBuild> whole;
+    if (!pending || fresh) {
         auto plan = IlluminationBuild::plan(scalar.dims(), scene.boxSize(), minSpacingOf(scene),
                                             inputs, key);
         if (!plan) return plan.error();
         whole = std::move(*plan);
-    } else if (pending->build->temporaryBytes() <= PREVIEW_BYTES ||
-               (!pending->build->begun() &&
-                pendingBytes() + pending->build->temporaryBytes() > MAX_PENDING_BYTES)) {
-        whole = std::move(pending->build);  // small, or no room to keep it between frames
     }
-    IlluminationBuild* build = whole ? whole.get() : pending->build.get();
-    if (whole) {
-        if (Status st = build->advance(context.programs(), scalar, tf); !st) return st.error();
-    } else if (!fresh) {
-        const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
-                                          std::chrono::duration<double, std::milli>(budgetMs));
-        if (Status st = build->advance(context.programs(), scalar, tf, deadline); !st)
+    if (fresh) pending->build = std::move(whole);
+    // Built whole without a budget, when as small as a preview, or with no
+    // room left to keep it between frames.
+    if (pending && (pending->build->temporaryBytes() <= PREVIEW_BYTES ||
+                    (!pending->build->begun() &&
+                     pendingBytes() + pending->build->temporaryBytes() > MAX_PENDING_BYTES)))
+        whole = std::move(pending->build);
+    IlluminationBuild& build = whole ? *whole : *pending->build;
+    if (whole || !fresh) {
+        std::optional<Clock::time_point> deadline;
+        if (!whole)
+            deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                   std::chrono::duration<double, std::milli>(budgetMs));
+        if (Status st = build.advance(context.programs(), scalar, tf, deadline); !st)
             return st.error();
     }
-    lit.progress = build->progress();
-    if (build->done()) {
-        auto finished = build->finish(context.programs());
+    lit.progress = build.progress();
+    if (build.done()) {
+        auto finished = build.finish(context.programs());
         if (!finished) return finished.error();
-        if (!whole) {
-            const glm::ivec3 d = build->dims();
-            const double wallMs = std::chrono::duration<double, std::milli>(
-                                      IlluminationBuild::Clock::now() - build->plannedAt())
-                                      .count();
-            spdlog::debug(
-                "lightvol: {}x{}x{} cells built in {} steps, {:.0f} ms of GL work in "
-                "{:.0f} ms",
-                d.x, d.y, d.z, build->calls(), (*finished)->buildMs(), wallMs);
-        }
+        if (!whole) logStepsOf(build, **finished);
         if (pending) pending->build.reset();
         lit.volume = *finished;
         context.cache().insert(cacheKey, lit.volume);
