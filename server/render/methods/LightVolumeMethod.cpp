@@ -655,7 +655,11 @@ Status LightVolumeMethod::render(RenderContext& context, FrameTarget& target) {
         const auto [clampLo, clampHi] = lookupRange(inputs, box, shadingVolume->dims());
         p.set("uLightvolClampLo", clampLo);
         p.set("uLightvolClampHi", clampHi);
-        p.set("uLightvolCubic", v.number("lookupFilter") != LOOKUP_TRILINEAR ? 1 : 0);
+        // The preview's cells are several millimetres: looked up trilinearly
+        // they draw their lattice as bands over every surface, so it is
+        // looked up through the cubic B-spline (soft shadows for a moment).
+        p.set("uLightvolCubic",
+              v.number("lookupFilter") != LOOKUP_TRILINEAR || lit->preview ? 1 : 0);
         const glm::vec3 grid(shadingVolume->dims());
         const glm::vec3 texels(shadingVolume->textureDims());
         p.set("uLightvolTexScale", grid / texels);
