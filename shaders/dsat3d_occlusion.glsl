@@ -36,7 +36,7 @@ float aoOpacity(float f) {
 // precomputed one under Phong, central differences of the scalar otherwise.
 vec3 dsat3dNormal(vec3 p) {
 #ifdef SHADING_PHONG
-    vec3 g = texture(uVolume, p).rgb - 0.5;
+    vec3 g = volumeGradient(p);
 #else
     vec3 e = 1.0 / vec3(uSatDims);
     vec3 g = vec3(texture(uVolume, p + vec3(e.x, 0, 0)).r - texture(uVolume, p - vec3(e.x, 0, 0)).r,

@@ -116,7 +116,7 @@ vec4 lhistSample(vec4 c, vec3 gradientIndex, vec3 p, vec3 viewDir) {
 // normal (0: at the hit, the paper): the hit lies inside the surface layer,
 // whose own voxels fill half its open hemisphere's plane.
 vec3 lhistShadeHit(vec3 rgb, float alpha, vec3 p, vec3 viewDir) {
-    vec3 gradientIndex = texture(uVolume, p).rgb - 0.5;
+    vec3 gradientIndex = volumeGradient(p);
     vec3 g = gradientIndex * uInvRelSpacing;
     float magnitude = length(g);
     vec3 n = -g / max(magnitude, 1e-8);

@@ -7,7 +7,7 @@
 #include "common_shading.glsl"
 #include "common_bspline.glsl"
 
-#ifdef SHADING_PHONG
+#if defined(SHADING_PHONG) && !defined(GRADIENT_ON_THE_FLY)
 // rgb = gradient + 0.5, a = stored scalar (see gradient_build.comp)
 layout(binding = BINDING_GRADIENT) uniform sampler3D uVolume;
 #else
@@ -36,6 +36,8 @@ vec4 transfer(float f) {
     return texture(uTransferFunction, u);
 }
 
+// volumeGradient/volumeScalar of lit frames: stored or on the fly.
+#include "volume_gradient.glsl"
 // First-hit hooks of dsat3d and vom: empty unless SHADING_DSAT3D / VOM_DEPTH.
 #include "dsat3d_occlusion.glsl"
 #include "vom_depth.glsl"
@@ -166,6 +168,8 @@ void main() {
             vec3 p = ray.origin + t * ray.direction;
 #ifdef VOLUME_BRICKED
             vec4 s = brickedTexel(p);
+#elif defined(GRADIENT_ON_THE_FLY)
+            vec4 s = vec4(0.5, 0.5, 0.5, textureVolume(uVolume, p).r);
 #else
             vec4 s = textureVolume(uVolume, p);  // scalar, or gradient and scalar
 #endif
@@ -175,6 +179,10 @@ void main() {
             float f = s.r * uValueScale + uValueBias;
 #endif
             vec4 c = transfer(f);
+#ifdef GRADIENT_ON_THE_FLY
+            // Only samples the transfer function shows pay the six taps.
+            if (c.a > 0.0) s.rgb = gradientOnTheFly(p) + 0.5;
+#endif
 #if defined(SHADING_LIGHTVOL) && defined(SHADING_PHONG)
             c.rgb = lightvolShade(c.rgb, s.rgb - 0.5, p, viewDir);
 #elif defined(SHADING_LIGHTVOL)

@@ -64,7 +64,7 @@ uint gPixelLookups = 0u;
 
 float aoScalar(vec3 p) {
 #ifdef SHADING_PHONG
-    return texture(uVolume, p).a;
+    return volumeScalar(p);
 #else
     return texture(uVolume, p).r;
 #endif

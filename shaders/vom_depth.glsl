@@ -46,7 +46,7 @@ uint vomQuantise(float t) {
 void vomWriteDepth(bool hit, vec3 p, float t) {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
 #ifdef SHADING_PHONG
-    float f = texture(uVolume, p).a * uValueScale + uValueBias;
+    float f = volumeScalar(p) * uValueScale + uValueBias;
 #else
     float f = texture(uVolume, p).r * uValueScale + uValueBias;
 #endif

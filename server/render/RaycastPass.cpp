@@ -7,6 +7,7 @@
 #include "render/BandScissor.h"
 #include "render/BrickGrid.h"
 #include "render/CoreStructures.h"
+#include "render/GradientSource.h"
 #include "render/GradientVolume.h"
 #include "render/PassAccumulation.h"
 #include "render/RayCounters.h"
@@ -109,8 +110,12 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     // and scenes with meshes draw the proxy volume (scene.volume).
     if (scene.bricked && !extension && scene.meshes.empty())
         return drawBrickedRaycast(context, target, lit, phong);
+    const bool storedGradient =
+        lit && !gradientsOnTheFly(gradientSourceOf(scene.parameters), *scene.volume,
+                                  context.cache().budgetBytes());
     std::vector<ShaderDefine> defines;
     if (lit) defines.push_back({"SHADING_PHONG", "1"});
+    if (lit && !storedGradient) defines.push_back({"GRADIENT_ON_THE_FLY", "1"});
     if (scene.settings.countRaySamples) defines.push_back({"RAYCAST_COUNT_SAMPLES", "1"});
     for (ShaderDefine& d : reconstructionDefines(reconstructionOf(scene.parameters), *scene.volume))
         defines.push_back(std::move(d));
@@ -142,7 +147,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     if (!scalar) return scalar.error();
     const auto tf = context.transferFunctionTexture();
     std::shared_ptr<GradientVolume> gradient;
-    if (lit) {
+    if (storedGradient) {
         auto built = context.gradientVolume();
         if (!built) return built.error();
         gradient = *built;
@@ -160,11 +165,13 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
           scene.settings.earlyTermination ? scene.settings.terminationOpacity : 2.0f);
     glBindTextureUnit(BINDING_TRANSFER_FUNCTION, tf->texture().id());
 
-    if (lit) {
+    if (storedGradient)
         glBindTextureUnit(BINDING_GRADIENT, gradient->texture().id());
-        setPhongUniforms(p, scene, phong);
-    } else {
+    else
         glBindTextureUnit(BINDING_VOLUME, (*scalar)->texture().id());
+    if (lit) {
+        setPhongUniforms(p, scene, phong);
+        context.setStat("gradientOnTheFly", storedGradient ? 0.0 : 1.0);
     }
 
     if (occupancy) {

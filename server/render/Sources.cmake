@@ -11,6 +11,7 @@ target_sources(obscura_render PRIVATE
     render/MethodParameters.cpp
     render/RaycastPass.cpp
     render/RayCounters.cpp
+    render/GradientSource.cpp
     render/Reconstruction.cpp
     render/RenderContext.cpp
     render/RenderMethod.cpp
@@ -99,6 +100,7 @@ set(OBSCURA_SHADER_FILES
     common_ray.glsl
     common_shading.glsl
     common_bspline.glsl
+    volume_gradient.glsl
     fullscreen.vert
     gradient_build.comp
     raycast.frag

@@ -37,5 +37,6 @@ target_sources(obscura_gl_tests PRIVATE
     gl/ArtifactGLTest.cpp
     gl/PlaneOutlineGLTest.cpp
     gl/BrickedGLTest.cpp
+    gl/GradientSourceGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

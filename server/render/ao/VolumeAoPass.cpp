@@ -10,6 +10,7 @@
 #include "render/BrickGrid.h"
 #include "render/CoreStructures.h"
 #include "render/RaycastPass.h"
+#include "render/GradientSource.h"
 #include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -169,6 +170,7 @@ std::vector<ParameterSpec> commonAoParameters(int defaultBlurRadius) {
          "Composite unshaded TF colour (reference-ao's optical model) or Blinn-Phong"},
         // The ray's own scalar lookup (docs/methods/baselines.md "Reconstruction").
         reconstructionParameter(),
+        gradientsParameter(),
     };
 }
 

@@ -8,6 +8,7 @@
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/StructureKey.h"
 #include "render/RaycastPass.h"
+#include "render/GradientSource.h"
 #include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -234,6 +235,7 @@ const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
          "Composite unshaded TF colour (the reference's optical model) or Blinn-Phong with the "
          "phong method's defaults"},
         reconstructionParameter(),
+        gradientsParameter(),
     };
     return schema;
 }

@@ -1,6 +1,7 @@
 #include "render/methods/LhistShading.h"
 
 #include "obscura/gpu/GlProgram.h"
+#include "render/GradientSource.h"
 #include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 
@@ -75,6 +76,7 @@ std::vector<ParameterSpec> lhistShadingParameters() {
          "hemisphere)"},
         // The ray's own scalar lookup (docs/methods/baselines.md "Reconstruction").
         reconstructionParameter(),
+        gradientsParameter(),
     };
 }
 

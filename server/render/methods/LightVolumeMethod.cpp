@@ -16,6 +16,7 @@
 #include "obscura/render/StructureKey.h"
 #include "render/CoreStructures.h"
 #include "render/RaycastPass.h"
+#include "render/GradientSource.h"
 #include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
@@ -505,6 +506,7 @@ const std::vector<ParameterSpec>& LightVolumeMethod::parameters() const {
          {},
          "Gradient magnitude above which the specular term is fully on"},
         reconstructionParameter(),
+        gradientsParameter(),
     };
     return schema;
 }

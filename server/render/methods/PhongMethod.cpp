@@ -2,6 +2,7 @@
 
 #include "obscura/render/RenderContext.h"
 #include "render/RaycastPass.h"
+#include "render/GradientSource.h"
 #include "render/Reconstruction.h"
 
 namespace obscura {
@@ -34,6 +35,7 @@ const std::vector<ParameterSpec>& PhongMethod::parameters() const {
          {},
          "Jittered passes averaged per frame (ray starts stratified over the step)"},
         reconstructionParameter(),
+        gradientsParameter(),
     };
     return schema;
 }

@@ -8,6 +8,7 @@
 #include "render/CoreStructures.h"
 #include "render/LabelTexture.h"
 #include "render/RaycastPass.h"
+#include "render/GradientSource.h"
 #include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/sat/ScreenSat.h"
@@ -133,6 +134,7 @@ const std::vector<ParameterSpec>& VomMethod::parameters() const {
          "Ray-cast colour: unshaded TF colour (the reference's optical model) or Blinn-Phong"},
         // The ray's own scalar lookup (docs/methods/baselines.md "Reconstruction").
         reconstructionParameter(),
+        gradientsParameter(),
     };
     return schema;
 }
