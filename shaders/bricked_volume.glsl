@@ -160,20 +160,27 @@ bool brickedEmptyExit(Ray ray, vec3 p, out float tExit) {
     return uSkipEmpty != 0 && (brickEmpty || cellEmpty);
 }
 
-// What raycast.frag reads per sample: the scalar in .r and .a, and for
-// phong the central-difference gradient of f per voxel of the frame's level
-// + 0.5 in .rgb (the layout of gradient_build.comp, computed on the fly:
-// a bricked volume has no gradient volume).
+// What raycast.frag reads per sample: the scalar in .r and .a (for phong
+// in the layout of gradient_build.comp, .rgb left at a zero gradient).
+// Phong's gradient, the central difference of f per voxel of the frame's
+// level (a bricked volume has no gradient volume), is brickedGradient: the
+// march takes it only for the samples the TF makes visible. Each tap looks
+// its own brick up, since taps near a face reach past the one-voxel apron.
+// Fetching the six from p's slot without lookups took 3.3x the unbricked
+// frame against 5.4x on llvmpipe, but a tap pulled back into the slot near
+// its faces changes the stencil there (seams on sharp edges), and a branch
+// between the two runs both sides on llvmpipe (8.6x): kept exact.
 #ifdef SHADING_PHONG
 uniform vec3 uBrickVoxel;  // one voxel of the frame's level, texture coordinates
 uniform float uGradientScale;  // 0.5 * valueScale
-vec4 brickedTexel(vec3 p) {
+vec3 brickedGradient(vec3 p) {
     vec3 h = uBrickVoxel;
     vec3 g = vec3(sampleVolume(p + vec3(h.x, 0.0, 0.0)) - sampleVolume(p - vec3(h.x, 0.0, 0.0)),
                   sampleVolume(p + vec3(0.0, h.y, 0.0)) - sampleVolume(p - vec3(0.0, h.y, 0.0)),
                   sampleVolume(p + vec3(0.0, 0.0, h.z)) - sampleVolume(p - vec3(0.0, 0.0, h.z)));
-    return vec4(g * uGradientScale + 0.5, sampleVolume(p));
+    return g * uGradientScale;
 }
+vec4 brickedTexel(vec3 p) { return vec4(0.5, 0.5, 0.5, sampleVolume(p)); }
 #else
 vec4 brickedTexel(vec3 p) { return vec4(sampleCurrentBrick(p)); }
 #endif

@@ -179,9 +179,12 @@ void main() {
             float f = s.r * uValueScale + uValueBias;
 #endif
             vec4 c = transfer(f);
+            // A gradient taken on the fly costs six taps: only the samples
+            // the transfer function shows pay them.
 #ifdef GRADIENT_ON_THE_FLY
-            // Only samples the transfer function shows pay the six taps.
             if (c.a > 0.0) s.rgb = gradientOnTheFly(p) + 0.5;
+#elif defined(VOLUME_BRICKED) && defined(SHADING_PHONG)
+            if (c.a > 0.0) s.rgb = brickedGradient(p) + 0.5;
 #endif
 #if defined(SHADING_LIGHTVOL) && defined(SHADING_PHONG)
             c.rgb = lightvolShade(c.rgb, s.rgb - 0.5, p, viewDir);
