@@ -38,7 +38,7 @@ vec3 dsat3dNormal(vec3 p) {
 #ifdef SHADING_PHONG
     vec3 g = volumeGradient(p);
 #else
-    vec3 e = 1.0 / vec3(uSatDims);
+    vec3 e = 1.0 / vec3(textureSize(uVolume, 0));  // a voxel, whatever the table's level
     vec3 g = vec3(texture(uVolume, p + vec3(e.x, 0, 0)).r - texture(uVolume, p - vec3(e.x, 0, 0)).r,
                   texture(uVolume, p + vec3(0, e.y, 0)).r - texture(uVolume, p - vec3(0, e.y, 0)).r,
                   texture(uVolume, p + vec3(0, 0, e.z)).r - texture(uVolume, p - vec3(0, 0, e.z)).r);

@@ -69,6 +69,7 @@ target_sources(obscura_render PRIVATE
     render/annotate/ScreenshotAnnotation.cpp
     render/sat/DensitySat.cpp
     render/sat/DensitySatCpu.cpp
+    render/sat/SatLevel.cpp
     render/sat/ScreenSat.cpp
     render/reference/ExtinctionTable.cpp
     render/reference/ProgressiveAccumulator.cpp

@@ -9,6 +9,12 @@
 
 namespace obscura {
 
+std::uint16_t normalisedTexel(double value, const ValueRange& range) {
+    const double span = range.max > range.min ? range.max - range.min : 1.0;
+    const double f = std::clamp((value - range.min) / span, 0.0, 1.0);
+    return static_cast<std::uint16_t>(std::lround(f * 65535.0));
+}
+
 Result<std::shared_ptr<VolumeTexture>> VolumeTexture::create(const Volume& volume) {
     if (volume.voxelCount() == 0) return makeError("VolumeTexture::create(): empty volume");
     const bool bytes = volume.type == ScalarType::UInt8;
@@ -44,11 +50,8 @@ Result<std::shared_ptr<VolumeTexture>> VolumeTexture::create(const Volume& volum
         std::size_t i = 0;
         for (int z = 0; z < volume.dims.z; ++z) {
             for (int y = 0; y < volume.dims.y; ++y)
-                for (int x = 0; x < volume.dims.x; ++x, ++i) {
-                    const double f =
-                        std::clamp((volume.valueAt(x, y, z) - range.min) / span, 0.0, 1.0);
-                    normalised[i] = static_cast<std::uint16_t>(std::lround(f * 65535.0));
-                }
+                for (int x = 0; x < volume.dims.x; ++x, ++i)
+                    normalised[i] = normalisedTexel(volume.valueAt(x, y, z), range);
         }
         result->mInternalFormat = GL_R16;
         glTextureSubImage3D(id, 0, 0, 0, 0, volume.dims.x, volume.dims.y, volume.dims.z, GL_RED,
@@ -57,6 +60,29 @@ Result<std::shared_ptr<VolumeTexture>> VolumeTexture::create(const Volume& volum
         result->mBias = 0.0f;
         result->mBytes = volume.voxelCount() * 2;
     }
+    setTrilinearClampToEdge(result->mTexture);
+    return result;
+}
+
+Result<std::shared_ptr<VolumeTexture>> VolumeTexture::createR16(
+    glm::ivec3 dims, const std::vector<std::uint16_t>& texels, float valueScale, float valueBias) {
+    const std::size_t count = static_cast<std::size_t>(dims.x) * static_cast<std::size_t>(dims.y) *
+                              static_cast<std::size_t>(dims.z);
+    if (count == 0 || texels.size() != count)
+        return makeError("VolumeTexture::createR16(): " + std::to_string(texels.size()) +
+                         " texels for a volume of " + std::to_string(count));
+    auto texture = allocateTexture3D(GL_R16, dims, 1, "VolumeTexture::createR16()");
+    if (!texture) return texture.error();
+    auto result = std::make_shared<VolumeTexture>();
+    result->mDims = dims;
+    result->mTexture = std::move(*texture);
+    result->mInternalFormat = GL_R16;
+    result->mScale = valueScale;
+    result->mBias = valueBias;
+    result->mBytes = count * 2;
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);  // as create() leaves it
+    glTextureSubImage3D(result->mTexture.id(), 0, 0, 0, 0, dims.x, dims.y, dims.z, GL_RED,
+                        GL_UNSIGNED_SHORT, texels.data());
     setTrilinearClampToEdge(result->mTexture);
     return result;
 }

@@ -1,7 +1,9 @@
 #pragma once
 // The volume's scalars as a normalised 3D texture (R8 or R16), plus the
 // mapping from texture value to the normalised f in [0,1] of docs/methods/baselines.md.
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -11,11 +13,21 @@
 
 namespace obscura {
 
+// The 16-bit texel of `value` in a volume of wider than 8-bit type: its
+// place in `range`, normalised.
+std::uint16_t normalisedTexel(double value, const ValueRange& range);
+
 class VolumeTexture : public GpuStructure {
   public:
     // Uploads 8-bit volumes as stored; other types are converted to 16-bit
-    // normalised over their value range.
+    // normalised over their value range (normalisedTexel).
     static Result<std::shared_ptr<VolumeTexture>> create(const Volume& volume);
+    // An R16 texture of `texels` (dims.x * dims.y * dims.z, x fastest) that
+    // maps to f as given: a volume derived on the CPU (dsat3d's coarse table
+    // sources).
+    static Result<std::shared_ptr<VolumeTexture>> createR16(
+        glm::ivec3 dims, const std::vector<std::uint16_t>& texels, float valueScale,
+        float valueBias);
 
     const GlTexture& texture() const { return mTexture; }
     GLenum internalFormat() const { return mInternalFormat; }

@@ -7,20 +7,23 @@
 
 #include "obscura/render/RenderContext.h"
 #include "obscura/render/StructureKey.h"
-#include "render/RaycastPass.h"
 #include "render/GradientSource.h"
+#include "render/RaycastPass.h"
 #include "render/Reconstruction.h"
 #include "render/ShaderBindings.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
 #include "render/sat/DensitySat.h"
+#include "render/sat/SatLevel.h"
 
 namespace obscura {
 namespace {
 
 const StructureDeclaration& densitySatDeclaration() {
-    static const StructureDeclaration d{"density summed-area table", INVALIDATED_BY_VOLUME,
-                                        "4 B/voxel (R32UI, sums mod 2^32)"};
+    static const StructureDeclaration d{
+        "density summed-area table (a cell per 1, 2 or 4 voxels: tableResolution)",
+        INVALIDATED_BY_VOLUME | INVALIDATED_BY_PARAMETERS,
+        "4 B/cell (R32UI, sums mod 2^32), 1/8 or 1/64 of that at half or quarter resolution"};
     return d;
 }
 
@@ -28,7 +31,7 @@ const StructureDeclaration& opacitySatDeclaration() {
     static const StructureDeclaration d{
         "opacity summed-area table (table=opacity: the TF's opacity per voxel, summed)",
         INVALIDATED_BY_VOLUME | INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS,
-        "4 B/voxel (R32UI, sums of 16-bit opacities mod 2^32), instead of the density table"};
+        "4 B/cell (R32UI, sums of 16-bit opacities mod 2^32), instead of the density table"};
     return d;
 }
 
@@ -111,31 +114,57 @@ glm::ivec3 octantEdges(const Volume& volume, int radius, bool voxelEdges) {
     return edges;
 }
 
+// The table's build from the full-resolution scalar texture (factor 1,
+// valueMap null for the density table), or from its coarse source.
+Result<std::shared_ptr<DensitySat>> buildTable(const Scene& scene, const VolumeTexture& scalar,
+                                               int factor, const SatValueMap* valueMap) {
+    if (factor == 1)
+        return DensitySat::build(scalar, SatBuildPath::Auto, ScanSchedule::Auto, valueMap);
+    const std::vector<std::uint32_t> values =
+        valueMap != nullptr ? valueMap->values : densityValuesOf(scalar);
+    auto source = coarseSatSource(*scene.volume, scalar, factor, values);
+    if (!source) return source.error();
+    return DensitySat::build(**source);
+}
+
 // The table the scene's `table` parameter asks for (only that one is built)
-// and its cache key. table=opacity sums each voxel's opacity over `path`:
-// one entry per volume, rewritten when the TF or the path changes, so a TF
-// drag does not fill the cache with stale tables.
+// and its cache key, at `factor` voxels per cell. table=opacity sums each
+// voxel's opacity over `path`: one entry per volume and factor, rewritten
+// when the TF or the path changes, so a TF drag does not fill the cache
+// with stale tables.
 Result<std::shared_ptr<DensitySat>> summedAreaTable(RenderContext& context,
                                                     const VolumeTexture& scalar, bool opacityTable,
-                                                    double path, std::string& key) {
+                                                    double path, int factor, std::string& key) {
     const Scene& scene = context.scene();
     if (!opacityTable) {
-        key = Dsat3dMethod::densitySatKey(scene);
-        return context.cache().getOrBuild<DensitySat>(key,
-                                                      [&] { return DensitySat::build(scalar); });
+        key = Dsat3dMethod::densitySatKey(scene, factor);
+        return context.cache().getOrBuild<DensitySat>(
+            key, [&] { return buildTable(scene, scalar, factor, nullptr); });
     }
     constexpr unsigned rewritten = INVALIDATED_BY_TRANSFER_FUNCTION | INVALIDATED_BY_PARAMETERS;
-    key = StructureKey(scene, "dsat3d-opacity-sat", opacitySatDeclaration(), rewritten).str();
+    key = StructureKey(scene, "dsat3d-opacity-sat", opacitySatDeclaration(), rewritten)
+              .with("factor", factor)
+              .str();
     const std::uint64_t inputs =
         scene.transferFunction.hash() ^ (std::hash<double>{}(path)*0x9E3779B97F4A7C15ull);
     auto cached = std::dynamic_pointer_cast<DensitySat>(context.cache().lookup(key));
     if (cached && cached->inputsKey() == inputs) return cached;
     const SatValueMap map = opacityValueMap(scalar, opacityOverPath(scene.transferFunction, path));
-    auto built = DensitySat::build(scalar, SatBuildPath::Auto, ScanSchedule::Auto, &map);
+    auto built = buildTable(scene, scalar, factor, &map);
     if (!built) return built.error();
     (*built)->setInputsKey(inputs);
     context.cache().insert(key, *built);
     return built;
+}
+
+// Voxels per table cell: tableResolution, or with auto the finest that fits
+// the budget (SatLevel.h).
+int tableFactor(const ParameterValues& v, glm::ivec3 dims, std::size_t budgetBytes) {
+    const int choice = static_cast<int>(v.number("tableResolution"));
+    if (choice == 1) return 1;
+    if (choice == 2) return 2;
+    if (choice == 3) return 4;
+    return satTableFactor(dims, budgetBytes);
 }
 
 }  // namespace
@@ -234,14 +263,22 @@ const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
          {"emission", "phong"},
          "Composite unshaded TF colour (the reference's optical model) or Blinn-Phong with the "
          "phong method's defaults"},
+        {"tableResolution",
+         ParameterType::Enum,
+         0.0,
+         0.0,
+         {0.0},
+         {"auto", "full", "half", "quarter"},
+         "Summed-area table cells of 1, 2 or 4 voxels per edge (the octant edges in cells "
+         "follow), or auto: the finest whose table fits a quarter of the GPU budget"},
         reconstructionParameter(),
         gradientsParameter(),
     };
     return schema;
 }
 
-std::string Dsat3dMethod::densitySatKey(const Scene& scene) {
-    return StructureKey(scene, "density-sat", densitySatDeclaration()).str();
+std::string Dsat3dMethod::densitySatKey(const Scene& scene, int factor) {
+    return StructureKey(scene, "density-sat", densitySatDeclaration()).with("factor", factor).str();
 }
 
 std::vector<StructureDeclaration> Dsat3dMethod::structures() const {
@@ -263,10 +300,12 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     // step, optionally over the octant edge (opacityOver=octant).
     const double path = v.number("opacityOver") == 1.0 ? radius : 1.0;
     const bool opacityTable = v.number("table") == 1.0;
+    const int factor = tableFactor(v, scene.volume->dims, context.cache().budgetBytes());
     std::string satKey;
-    auto sat = summedAreaTable(context, **scalar, opacityTable, path, satKey);
+    auto sat = summedAreaTable(context, **scalar, opacityTable, path, factor, satKey);
     if (!sat) return sat.error();
     context.noteUse(satKey, (*sat)->memoryBytes());
+    context.setStat("satTableFactor", factor);
     context.setStat("satBuildMs", (*sat)->buildMs());
     const auto& steps = (*sat)->stepMs();
     static const char* const cpuSteps[] = {"satReadbackMs", "satScanMs", "satUploadMs"};
@@ -286,7 +325,11 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
         });
     if (!aoOpacity) return aoOpacity.error();
     context.noteUse(tfKey, (*aoOpacity)->memoryBytes());
-    const glm::ivec3 edges = octantEdges(*scene.volume, radius, v.number("octantShape") == 1.0);
+    // Octant edges in table cells: the same extent in voxels, rounded.
+    const glm::ivec3 voxelEdges =
+        octantEdges(*scene.volume, radius, v.number("octantShape") == 1.0);
+    const glm::ivec3 edges = glm::max(
+        glm::ivec3(glm::round(glm::vec3(voxelEdges) / static_cast<float>(factor))), glm::ivec3(1));
     const double boxVoxels = static_cast<double>(edges.x) * edges.y * edges.z;
     const std::vector<double> colour = v.components("color");
     RaycastExtension extension;

@@ -13,16 +13,16 @@ class Dsat3dMethod final : public RenderMethod {
   public:
     std::string_view name() const override { return "dsat3d"; }
     std::string_view description() const override {
-        return "Density summed-area table AO: 3D SAT of the scalar built once per volume on the "
-               "GPU; occlusion from the TF applied to 8 octant averages at the first hit (TF "
-               "changes cost no rebuild).";
+        return "Summed-area table AO: a 3D SAT of each voxel's TF opacity (or of the scalar, "
+               "the paper's form), at the level that fits the GPU budget; occlusion from 8 "
+               "octant means at the first hit.";
     }
     const std::vector<ParameterSpec>& parameters() const override;
     std::vector<StructureDeclaration> structures() const override;
     bool supportsTiles() const override { return true; }
     Status render(RenderContext& context, FrameTarget& target) override;
     // The cache key of the volume's density table (tests look it up).
-    static std::string densitySatKey(const Scene& scene);
+    static std::string densitySatKey(const Scene& scene, int factor = 1);
 };
 
 }  // namespace obscura
