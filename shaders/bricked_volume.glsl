@@ -164,15 +164,34 @@ bool brickedEmptyExit(Ray ray, vec3 p, out float tExit) {
 // in the layout of gradient_build.comp, .rgb left at a zero gradient).
 // Phong's gradient, the central difference of f per voxel of the frame's
 // level (a bricked volume has no gradient volume), is brickedGradient: the
-// march takes it only for the samples the TF makes visible. Each tap looks
-// its own brick up, since taps near a face reach past the one-voxel apron.
-// Fetching the six from p's slot without lookups took 3.3x the unbricked
-// frame against 5.4x on llvmpipe, but a tap pulled back into the slot near
-// its faces changes the stencil there (seams on sharp edges), and a branch
-// between the two runs both sides on llvmpipe (8.6x): kept exact.
+// march takes it only for the samples the TF makes visible.
 #ifdef SHADING_PHONG
 uniform vec3 uBrickVoxel;  // one voxel of the frame's level, texture coordinates
 uniform float uGradientScale;  // 0.5 * valueScale
+#ifdef BRICK_GRADIENT_IN_SLOT
+// With an apron of two voxels (BRICK_GRADIENT_IN_SLOT) a tap one voxel from
+// any p of the brick filters within p's slot: six plain fetches, no lookups
+// and no branch (a SIMD rasteriser runs both sides of any branch one of its
+// lanes takes). A constant brick is constant over its apron too, so its
+// gradient is 0. As exact as a lookup per tap, at 3.3x the unbricked frame
+// on llvmpipe against 5.4x (docs/large-volumes.md).
+vec3 brickedGradient(vec3 p) {
+    vec3 q = clamp(p, vec3(0.0), vec3(1.0));
+    ivec3 b = frameBrickAt(q);
+    if (any(notEqual(b, gCachedBrick))) brickLookup(q, b);
+    vec3 a = gOffset + q * gScale;
+    vec3 d = uBrickVoxel * gScale;
+    vec3 g = vec3(texture(uBrickAtlas, a + vec3(d.x, 0.0, 0.0)).r -
+                      texture(uBrickAtlas, a - vec3(d.x, 0.0, 0.0)).r,
+                  texture(uBrickAtlas, a + vec3(0.0, d.y, 0.0)).r -
+                      texture(uBrickAtlas, a - vec3(0.0, d.y, 0.0)).r,
+                  texture(uBrickAtlas, a + vec3(0.0, 0.0, d.z)).r -
+                      texture(uBrickAtlas, a - vec3(0.0, 0.0, d.z)).r);
+    return gConstant ? vec3(0.0) : g * uGradientScale;
+}
+#else
+// A one-voxel apron: taps near a face reach past it, so each looks its own
+// brick up.
 vec3 brickedGradient(vec3 p) {
     vec3 h = uBrickVoxel;
     vec3 g = vec3(sampleVolume(p + vec3(h.x, 0.0, 0.0)) - sampleVolume(p - vec3(h.x, 0.0, 0.0)),
@@ -180,6 +199,7 @@ vec3 brickedGradient(vec3 p) {
                   sampleVolume(p + vec3(0.0, 0.0, h.z)) - sampleVolume(p - vec3(0.0, 0.0, h.z)));
     return g * uGradientScale;
 }
+#endif
 vec4 brickedTexel(vec3 p) { return vec4(0.5, 0.5, 0.5, sampleVolume(p)); }
 #else
 vec4 brickedTexel(vec3 p) { return vec4(sampleCurrentBrick(p)); }

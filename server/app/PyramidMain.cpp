@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
     app.add_option("--threads", options.threads, "Workers")->capture_default_str();
     app.add_option("--brick", options.brickSize, "Brick edge, apron included")
         ->capture_default_str();
+    app.add_option("--apron", options.apron, "Voxels of the neighbours each brick stores")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 4));
     CLI11_PARSE(app, argc, argv);
     if (verifyOnly) return verify(input);
     if (output.empty()) {

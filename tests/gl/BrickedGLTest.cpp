@@ -45,7 +45,8 @@ std::filesystem::path scratchDir() {
 
 // The pyramid of `volume` (written as raw, converted by buildPyramid).
 std::shared_ptr<BrickedVolume> brickVolume(const Volume& volume, const std::string& name,
-                                           BrickedRenderOptions options = {}) {
+                                           BrickedRenderOptions options = {},
+                                           int apron = PyramidBuildOptions{}.apron) {
     const glm::ivec3 d = volume.dims;
     const auto raw =
         scratchDir() / (name + "_" + std::to_string(d.x) + "x" + std::to_string(d.y) + "x" +
@@ -60,6 +61,7 @@ std::shared_ptr<BrickedVolume> brickVolume(const Volume& volume, const std::stri
     const auto cache = scratchDir() / (name + ".obpyr");
     PyramidBuildOptions build;
     build.spacing = volume.spacing;
+    build.apron = apron;
     auto built = buildPyramid(*source, cache, build);
     EXPECT_TRUE(built) << (built ? "" : built.message());
     auto file = PyramidFile::open(cache);
@@ -231,6 +233,30 @@ TEST(BrickedGLTest, MatchesUnbrickedEmissionAbsorptionAndPhong) {
                 EXPECT_LE(d.maxAbs, EA_MAX_ABS) << name;
             }
         }
+    }
+}
+
+// Phong's gradient taps stay in the sample's slot with a two-voxel apron
+// (the default) and look each brick up with one: the same image.
+TEST(BrickedGLTest, PhongIsTheSameWithEitherApron) {
+    int id = 30;
+    for (const auto& [name, volume] :
+         {std::pair{"int16", phantom16()}, std::pair{"uint8", phantom8()}}) {
+        const Scene plain = makeScene(volume, "generic", "phong", 96);
+        const Frame one =
+            renderUntilComplete(
+                brickedScene(plain, brickVolume(*volume, std::string("apron1-") + name, {}, 1),
+                             ++id))
+                .back();
+        const Frame two =
+            renderUntilComplete(
+                brickedScene(plain, brickVolume(*volume, std::string("apron2-") + name, {}, 2),
+                             ++id))
+                .back();
+        ASSERT_GT(countForeground(one), 1000) << name;
+        const auto d = compareFrames(two, one, 8);
+        EXPECT_LE(d.meanAbs, 0.05) << name;
+        EXPECT_LE(d.maxAbs, 2) << name;
     }
 }
 

@@ -101,6 +101,8 @@ Status drawBrickedRaycast(RenderContext& context, FrameTarget& target, bool lit,
     const BrickedVolume& volume = *scene.bricked;
     std::vector<ShaderDefine> defines = {{"VOLUME_BRICKED", "1"}};
     if (lit) defines.push_back({"SHADING_PHONG", "1"});
+    // Phong's six gradient taps a voxel from p stay in p's slot (bricked_volume.glsl).
+    if (lit && volume.geometry().apron >= 2) defines.push_back({"BRICK_GRADIENT_IN_SLOT", "1"});
     if (scene.settings.countRaySamples) defines.push_back({"RAYCAST_COUNT_SAMPLES", "1"});
     const BandScissor band(scene.rows, target);
     auto program = context.programs().get(

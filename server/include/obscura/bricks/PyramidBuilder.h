@@ -17,7 +17,11 @@ namespace obscura {
 
 struct PyramidBuildOptions {
     int brickSize = 64;
-    int apron = 1;
+    // Two voxels: phong's gradient taps a voxel from any sample then filter
+    // within the sample's brick (shaders/bricked_volume.glsl); one suffices
+    // for trilinear samples alone. A cached pyramid of another apron is
+    // rebuilt (PyramidCache).
+    int apron = 2;
     int compressionLevel = 1;  // zstd; negative levels are faster and larger
     int threads = 2;           // compression and filtering workers
     glm::dvec3 spacing{1.0};
