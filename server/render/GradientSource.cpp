@@ -15,10 +15,7 @@ ParameterSpec gradientsParameter() {
 }
 
 GradientSource gradientSourceOf(const ParameterValues& values) {
-    const auto& all = values.all();
-    const auto it = all.find("gradients");
-    if (it == all.end() || it->second.empty()) return GradientSource::Auto;
-    const int index = static_cast<int>(it->second.front());
+    const int index = static_cast<int>(values.numberIf("gradients").value_or(0.0));
     if (index == 1) return GradientSource::Stored;
     if (index == 2) return GradientSource::OnTheFly;
     return GradientSource::Auto;

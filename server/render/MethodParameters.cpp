@@ -184,6 +184,12 @@ double ParameterValues::number(std::string_view name) const {
     return it->second.front();
 }
 
+std::optional<double> ParameterValues::numberIf(std::string_view name) const {
+    auto it = mValues.find(name);
+    if (it == mValues.end() || it->second.empty()) return std::nullopt;
+    return it->second.front();
+}
+
 std::vector<double> ParameterValues::components(std::string_view name) const {
     auto it = mValues.find(name);
     OBSCURA_CHECK(it != mValues.end());

@@ -18,10 +18,7 @@ ParameterSpec reconstructionParameter() {
 }
 
 Reconstruction reconstructionOf(const ParameterValues& values) {
-    const auto& all = values.all();
-    const auto it = all.find("reconstruction");
-    if (it == all.end() || it->second.empty()) return Reconstruction::Trilinear;
-    const int index = static_cast<int>(it->second.front());
+    const int index = static_cast<int>(values.numberIf("reconstruction").value_or(0.0));
     if (index == 1) return Reconstruction::Bspline;
     if (index == 2) return Reconstruction::BsplineThick;
     return Reconstruction::Trilinear;

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "obscura/volume/DemoVolumes.h"
+
 namespace obscura::test {
 
 namespace {
@@ -77,6 +79,18 @@ std::shared_ptr<const Volume> shapeVolume(glm::ivec3 dims,
                                           const std::string& name) {
     return volumeFrom(
         dims, [&](int x, int y, int z) { return inside(x, y, z) ? 255.0 : 0.0; }, name);
+}
+
+Volume sheppLoganInt16(int size) {
+    const Volume v = makeSheppLoganPhantom(size);
+    Volume wide(v.dims, ScalarType::Int16);
+    wide.spacing = v.spacing;
+    wide.modality = "synthetic";
+    for (int z = 0; z < v.dims.z; ++z)
+        for (int y = 0; y < v.dims.y; ++y)
+            for (int x = 0; x < v.dims.x; ++x)
+                wide.setValue(x, y, z, v.valueAt(x, y, z) * 8.0 - 1000.0);
+    return wide;
 }
 
 TransferFunction stepTf(float tau, glm::vec3 colour) {

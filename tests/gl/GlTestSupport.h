@@ -34,6 +34,10 @@ std::shared_ptr<const Volume> shapeVolume(glm::ivec3 dims,
                                           const std::function<bool(int, int, int)>& inside,
                                           const std::string& name = "shape");
 
+// The Shepp-Logan phantom of `size`^3 as HU-like int16: 8x its 8-bit
+// values less 1000 (negative values, a 16-bit texture).
+Volume sheppLoganInt16(int size);
+
 // `colour` with opacity tau per voxel above f = 0.5, transparent below: with
 // trilinear filtering between 0 and 255 voxels f = 0.5 falls exactly on the
 // voxel faces, so a shape becomes a sharp homogeneous medium.

@@ -25,17 +25,7 @@ using test::statOf;
 
 // The Shepp-Logan phantom as HU-like int16 (negative values, 8x the range).
 std::shared_ptr<const Volume> phantom16() {
-    static auto volume = [] {
-        const Volume v = makeSheppLoganPhantom(64);
-        Volume wide(v.dims, ScalarType::Int16);
-        wide.spacing = v.spacing;
-        wide.modality = "synthetic";
-        for (int z = 0; z < v.dims.z; ++z)
-            for (int y = 0; y < v.dims.y; ++y)
-                for (int x = 0; x < v.dims.x; ++x)
-                    wide.setValue(x, y, z, v.valueAt(x, y, z) * 8.0 - 1000.0);
-        return std::make_shared<const Volume>(std::move(wide));
-    }();
+    static auto volume = std::make_shared<const Volume>(test::sheppLoganInt16(64));
     return volume;
 }
 

@@ -2,6 +2,7 @@
 // Parameter schemas of render methods and validated parameter values. The
 // schema is sent to clients so their UIs are generated, never hand-written.
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -44,6 +45,9 @@ class ParameterValues {
                std::vector<double> value);
 
     double number(std::string_view name) const;  // Float, Int, Bool (0/1), Enum index
+    // number(name) where the schema has the parameter (shared parameters
+    // that only some methods list), else nothing.
+    std::optional<double> numberIf(std::string_view name) const;
     bool flag(std::string_view name) const { return number(name) != 0.0; }
     std::vector<double> components(std::string_view name) const;
 
