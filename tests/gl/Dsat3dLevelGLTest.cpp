@@ -90,9 +90,10 @@ TEST(Dsat3dLevelGLTest, TheFactorIsTheFinestWithinAQuarterOfTheBudget) {
 }
 
 // The image changes little at half resolution: the octants span r voxels
-// either way, their faces on a lattice of 2 voxels (measured: mean 0.43 and
-// 0.40 of 255, max 9 and 13, opacity and density tables).
-constexpr double HALF_MEAN_ABS = 1.0;
+// either way, their faces following the shaded point (measured: mean 0.19
+// and 0.21 of 255, max 4 and 6, opacity and density tables; 0.43 and 0.40
+// with faces snapped to the 2-voxel lattice).
+constexpr double HALF_MEAN_ABS = 0.5;
 
 TEST(Dsat3dLevelGLTest, AutoBuildsTheTableThatFitsTheBudget) {
     Scene scene =
@@ -126,6 +127,22 @@ TEST(Dsat3dLevelGLTest, AutoBuildsTheTableThatFitsTheBudget) {
     EXPECT_EQ(statOf(densityHalf, "satTableFactor"), 2.0);
     const auto dd = compareFrames(densityHalf, densityFull, 8);
     EXPECT_LE(dd.meanAbs, HALF_MEAN_ABS);
+}
+
+// A coarse table's octant faces follow the shaded point on every axis
+// (octantFaces=continuous, the default, is continuous-all there): snapped
+// to its lattice they would step every 2 or 4 voxels.
+TEST(Dsat3dLevelGLTest, ACoarseTablesOctantFacesAreContinuousOnEveryAxis) {
+    Scene scene =
+        makeScene(std::make_shared<const Volume>(makeSheppLoganPhantom(48)), "generic", "dsat3d");
+    setParameter(scene, "tableResolution=quarter");
+    const Frame byDefault = renderOk(scene);
+    setParameter(scene, "octantFaces=continuous-all");
+    const Frame everyAxis = renderOk(scene);
+    setParameter(scene, "octantFaces=voxel");
+    const Frame snapped = renderOk(scene);
+    EXPECT_EQ(compareFrames(byDefault, everyAxis, 8).maxAbs, 0);
+    EXPECT_GT(compareFrames(byDefault, snapped, 8).meanAbs, 0.1);
 }
 
 }  // namespace

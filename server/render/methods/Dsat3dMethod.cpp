@@ -194,10 +194,11 @@ const std::vector<ParameterSpec>& Dsat3dMethod::parameters() const {
          0.0,
          {0.0},
          {"continuous", "voxel", "continuous-all"},
-         "Along the thick axis of anisotropic data, octant faces that follow the shaded point "
-         "continuously (two lattices blended: 54 table fetches instead of 27), or snapped to "
-         "voxel faces (the paper; steps at every slice), or continuous on every axis (8 "
-         "lattices: 216 fetches)"},
+         "Along the thick axis of anisotropic data (on every axis of a half or quarter "
+         "resolution table), octant faces that follow the shaded point continuously (two "
+         "lattices blended: 54 table fetches instead of 27; 8 and 216 on every axis), or "
+         "snapped to voxel faces (the paper; steps at every slice), or continuous on every "
+         "axis (8 lattices: 216 fetches)"},
         {"table",
          ParameterType::Enum,
          0.0,
@@ -335,8 +336,14 @@ Status Dsat3dMethod::render(RenderContext& context, FrameTarget& target) {
     RaycastExtension extension;
     extension.defines = {{"SHADING_DSAT3D", "1"}};
     if (opacityTable) extension.defines.push_back({"DSAT3D_OPACITY_TABLE", "1"});
-    const int lerpAxis = v.number("octantFaces") == 0.0 ? thickAxis(*scene.volume) : -1;
-    if (v.number("octantFaces") == 2.0)
+    // Continuous faces follow the shaded point wherever the table's lattice
+    // is coarser than a voxel: along the thick axis, or on every axis of a
+    // coarse table, whose faces would otherwise step every 2 or 4 voxels
+    // (terraces on CT_pitch at a quarter; docs/methods/dsat3d.md).
+    const int faces = static_cast<int>(v.number("octantFaces"));
+    const bool lerpAll = faces == 2 || (faces == 0 && factor > 1);
+    const int lerpAxis = faces == 0 && !lerpAll ? thickAxis(*scene.volume) : -1;
+    if (lerpAll)
         extension.defines.push_back({"DSAT3D_LERP_ALL", "1"});
     else if (lerpAxis >= 0)
         extension.defines.push_back({"DSAT3D_LERP_AXIS", std::to_string(lerpAxis)});
