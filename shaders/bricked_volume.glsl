@@ -175,11 +175,10 @@ uniform float uGradientScale;  // 0.5 * valueScale
 // lanes takes). A constant brick is constant over its apron too, so its
 // gradient is 0. As exact as a lookup per tap, at 3.3x the unbricked frame
 // on llvmpipe against 5.4x (docs/large-volumes.md).
+// p's brick is the cached one: the march calls it right after
+// brickedTexel(p), whose sample looked that brick up.
 vec3 brickedGradient(vec3 p) {
-    vec3 q = clamp(p, vec3(0.0), vec3(1.0));
-    ivec3 b = frameBrickAt(q);
-    if (any(notEqual(b, gCachedBrick))) brickLookup(q, b);
-    vec3 a = gOffset + q * gScale;
+    vec3 a = gOffset + clamp(p, vec3(0.0), vec3(1.0)) * gScale;
     vec3 d = uBrickVoxel * gScale;
     vec3 g = vec3(texture(uBrickAtlas, a + vec3(d.x, 0.0, 0.0)).r -
                       texture(uBrickAtlas, a - vec3(d.x, 0.0, 0.0)).r,

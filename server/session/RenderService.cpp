@@ -1445,9 +1445,6 @@ void RenderService::encodeJob(Job& job, FrameEncoder& encoder) {
     c.link.onSent(job.frameId, kept->payload.size() + kept->header.headerSize, delivered,
                   job.interactive ? delivered - job.stateAt : Clock::duration::zero(),
                   job.interactive);
-    // Encoder lanes can finish a client's frames out of order. The last
-    // frame, which a viewer that joins is sent first, stays the newest.
-    if (c.lastFrame && c.lastFrame->header.frameId > kept->header.frameId) return;
     kept->serial = c.nextSerial++;
     c.lastFrame = std::move(kept);
     feedViewers(c, keep);
