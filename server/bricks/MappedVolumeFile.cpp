@@ -147,14 +147,16 @@ MappedVolumeFile& MappedVolumeFile::operator=(MappedVolumeFile&& other) noexcept
     mType = other.mType;
     mSliceBytes = other.mSliceBytes;
     mFingerprint = other.mFingerprint;
+    mBorrowed = std::exchange(other.mBorrowed, false);
     return *this;
 }
 
 void MappedVolumeFile::reset() {
-    if (mMap != nullptr) ::munmap(mMap, mMapBytes);
+    if (mMap != nullptr && !mBorrowed) ::munmap(mMap, mMapBytes);
     if (mFd >= 0) ::close(mFd);
     mMap = nullptr;
     mFd = -1;
+    mBorrowed = false;
 }
 
 Result<MappedVolumeFile> MappedVolumeFile::open(const std::filesystem::path& path) {
@@ -210,12 +212,38 @@ Result<MappedVolumeFile> MappedVolumeFile::openRaw(const std::filesystem::path& 
     return file;
 }
 
+Result<MappedVolumeFile> MappedVolumeFile::view(const Volume& volume, std::uint64_t fingerprint) {
+    const ScalarType type = volume.type;
+    if (type != ScalarType::UInt8 && type != ScalarType::UInt16 && type != ScalarType::Int16)
+        return makeError("MappedVolumeFile::view(): only uint8, uint16 and int16 volumes");
+    const glm::ivec3 dims = volume.dims;
+    for (int i = 0; i < 3; ++i)
+        if (dims[i] < 1 || dims[i] > MAX_EDGE)
+            return makeError("MappedVolumeFile::view(): dims out of 1..2^20");
+    MappedVolumeFile file;
+    file.mDims = dims;
+    file.mType = type;
+    file.mSliceBytes =
+        static_cast<std::size_t>(dims.x) * static_cast<std::size_t>(dims.y) * bytesPerVoxel(type);
+    if (volume.voxels.size() != file.dataBytes())
+        return makeError("MappedVolumeFile::view(): the volume holds " +
+                         std::to_string(volume.voxels.size()) + " bytes, its dims need " +
+                         std::to_string(file.dataBytes()));
+    // Read only, as a mapping is: the converter never writes its source.
+    file.mMap = const_cast<std::byte*>(volume.voxels.data());
+    file.mMapBytes = volume.voxels.size();
+    file.mFingerprint = fingerprint;
+    file.mBorrowed = true;
+    return file;
+}
+
 const std::byte* MappedVolumeFile::slice(int z) const {
     return static_cast<const std::byte*>(mMap) + mOffset +
            static_cast<std::uint64_t>(z) * mSliceBytes;
 }
 
 void MappedVolumeFile::release(int zBegin, int zEnd) const {
+    if (mBorrowed) return;
     zBegin = std::clamp(zBegin, 0, mDims.z);
     zEnd = std::clamp(zEnd, zBegin, mDims.z);
     const std::uintptr_t page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));

@@ -23,9 +23,6 @@ namespace obscura {
 
 namespace {
 
-constexpr int HISTOGRAM_BINS = 256;
-constexpr const char* UPLOAD_PREFIX = "upload:";
-
 bool loadableName(const std::string& name) {
     static constexpr std::array SUFFIXES{".raw", ".raw.gz", ".nrrd", ".nhdr", ".nii", ".nii.gz",
                                          ".mhd", ".mha",    ".tif",  ".tiff", ".vtk", ".vti"};
@@ -43,15 +40,6 @@ bool plainName(const std::string& name) {
         if (!ok) return false;
     }
     return name.front() != '.';
-}
-
-// "building the pyramid: 12.3 of 30.0 MB": the fraction in bytes of input.
-std::string pyramidStage(double fraction, std::uint64_t inputBytes) {
-    char text[96];
-    const double mb = static_cast<double>(inputBytes) / 1e6;
-    std::snprintf(text, sizeof text, "building the pyramid: %.1f of %.1f MB",
-                  std::clamp(fraction, 0.0, 1.0) * mb, mb);
-    return text;
 }
 
 // A volume known by its header alone (no voxels, so no value range).
@@ -229,91 +217,6 @@ Result<LoadedDataset> DatasetCatalog::load(const std::string& id, const std::str
         spdlog::error("dataset {}: loading threw: {}", id, e.what());
         return makeError("dataset '" + id + "': internal error while loading it");
     }
-}
-
-std::optional<Volume> DatasetCatalog::brickedHeader(const std::string& id,
-                                                    const std::string& source) const {
-    if (mBricking.thresholdBytes == 0 || source.starts_with("demo:")) return std::nullopt;
-    // Closed again: openOrBuildPyramid maps it itself when it must build.
-    auto mapped = MappedVolumeFile::open(source);
-    if (!mapped) return std::nullopt;  // not raw/NRRD: the loaders decide
-    const glm::ivec3 d = mapped->dims();
-    if (mapped->dataBytes() <= mBricking.thresholdBytes &&
-        std::max({d.x, d.y, d.z}) <= mBricking.maxTextureEdge)
-        return std::nullopt;
-    // The geometry comes from the header, as the whole-volume loaders read
-    // it; a layout they read differently (a raw file's sidecar) loads
-    // whole, as does a header they refuse (they say why).
-    auto header = readVolumeHeader(source, limitsFor(id, source));
-    if (!header || header->dims != d || header->type != mapped->type()) return std::nullopt;
-    return std::move(*header);
-}
-
-std::optional<Result<LoadedDataset>> DatasetCatalog::loadBricked(const std::string& id,
-                                                                 const std::string& source,
-                                                                 const BuildHooks* hooks) const {
-    auto header = brickedHeader(id, source);
-    if (!header) return std::nullopt;
-    const std::uint64_t bytes =
-        static_cast<std::uint64_t>(header->voxelCount()) * bytesPerVoxel(header->type);
-    // Named by a hash of the source path: file names may carry patient data.
-    char name[32];
-    std::snprintf(name, sizeof name, "%016llx.obpyr",
-                  static_cast<unsigned long long>(std::hash<std::string>{}(source)));
-    // An upload's pyramid lives in the upload's own directory: it goes when
-    // the upload goes (its owner leaves, or upload_ttl_s).
-    const std::filesystem::path cacheDir = id.starts_with(UPLOAD_PREFIX)
-                                               ? std::filesystem::path(source).parent_path()
-                                               : mBricking.cacheDir;
-    std::error_code ec;
-    std::filesystem::create_directories(cacheDir, ec);
-    spdlog::info("dataset {}: opening bricked ({} MB)", id, bytes >> 20);
-    PyramidBuildOptions build;
-    build.spacing = header->spacing;
-    double reported = -1.0;
-    build.progress = [&](double f) {
-        // The job's progress in bytes of the input (the fraction counts the
-        // voxels of every level done).
-        if (hooks && hooks->progress) hooks->progress(f, pyramidStage(f, bytes));
-        if (f - reported < 0.1 && f < 1.0) return;
-        reported = f;
-        spdlog::info("dataset {}: pyramid {:.0f}%", id, f * 100.0);
-    };
-    if (hooks) {
-        build.cancel = hooks->cancel;
-        if (hooks->progress) hooks->progress(0.0, "opening the pyramid cache");
-    }
-    using Clock = std::chrono::steady_clock;
-    const auto t0 = Clock::now();
-    auto cache = openOrBuildPyramid(source, cacheDir / name, build);
-    if (!cache) return Result<LoadedDataset>(cache.error());
-    const auto t1 = Clock::now();
-    if (!cache->warning.empty()) spdlog::warn("dataset {}: {}", id, cache->warning);
-    auto bricked = std::make_shared<BrickedVolume>(
-        std::make_shared<const PyramidFile>(std::move(cache->file)), mBricking.cpuCacheBytes);
-    bricked->setPlacement({header->origin, header->direction, header->name, header->modality});
-    auto proxy = bricked->makeProxy(mBricking.maxTextureEdge, mBricking.proxyBytes);
-    if (!proxy) return Result<LoadedDataset>(proxy.error());
-    const auto t2 = Clock::now();
-    LoadedDataset loaded;
-    loaded.bricked = bricked;
-    loaded.volume = *proxy;
-    loaded.warning = cache->warning;
-    loaded.volumeId = volumeFingerprint(**proxy) ^ bricked->file().header().sourceFingerprint;
-    loaded.info = describeVolume(id, **proxy, HISTOGRAM_BINS);
-    const auto t3 = Clock::now();
-    const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
-    spdlog::info(
-        "dataset {}: opened bricked in {:.0f} ms (pyramid {:.0f}, level-{} proxy {:.0f}, "
-        "fingerprint and histogram {:.0f})",
-        id, ms(t3 - t0), ms(t1 - t0), bricked->proxyLevel(), ms(t2 - t1), ms(t3 - t2));
-    // The dataset is level 0, whatever the proxy's size.
-    const glm::ivec3 dims0 = bricked->geometry().levels.front().dims;
-    loaded.info.dims = {static_cast<std::uint32_t>(dims0.x), static_cast<std::uint32_t>(dims0.y),
-                        static_cast<std::uint32_t>(dims0.z)};
-    const glm::dvec3 spacing0 = bricked->spacing();
-    loaded.info.spacing = {spacing0.x, spacing0.y, spacing0.z};
-    return Result<LoadedDataset>(std::move(loaded));
 }
 
 Result<LoadedDataset> DatasetCatalog::open(const std::string& id, const std::string& requester) {

@@ -2,12 +2,17 @@
 // open_series. The PACS work and the loading run on the blocking pool; the
 // session's state changes on its strand. Patient data is never logged: node
 // names and hashed UIDs only.
+#include <algorithm>
+#include <atomic>
+#include <functional>
+
 #include <spdlog/spdlog.h>
 #include <boost/asio/post.hpp>
 
 #include "obscura/pacs/PacsService.h"
 #include "obscura/render/Scene.h"
 #include "obscura/session/Session.h"
+#include "obscura/util/CancelToken.h"
 #include "obscura/util/TaskId.h"
 #include "obscura/volume/VolumeLoader.h"
 
@@ -75,7 +80,74 @@ struct SeriesOutcome {
     bool cancelled = false;
 };
 
-SeriesOutcome loadSeries(const std::filesystem::path& dir, const protocol::OpenSeries& m) {
+// The retrieval's progress, at each whole percent of the instances, as
+// `progress` messages of the task; a session that went away cancels it.
+pacs::RetrieveHooks retrievalHooks(const std::weak_ptr<Session>& weak,
+                                   const std::shared_ptr<std::atomic<bool>>& cancel,
+                                   std::uint32_t seq, std::uint32_t taskId) {
+    pacs::RetrieveHooks hooks;
+    hooks.cancel = cancel.get();
+    auto lastPercent = std::make_shared<std::uint32_t>(0);
+    hooks.progress = [weak, cancel, lastPercent, seq, taskId](std::uint32_t received,
+                                                              std::uint32_t total) {
+        auto self = weak.lock();
+        if (!self) return cancel->store(true);
+        const std::uint32_t percent = total ? received * 100u / total : 0u;
+        if (percent == *lastPercent && received != total) return;
+        *lastPercent = percent;
+        protocol::Progress p;
+        p.seq = seq;
+        p.taskId = taskId;
+        p.fraction = total ? static_cast<double>(received) / total : 0.0;
+        p.message = "retrieving " + std::to_string(received) + "/" + std::to_string(total);
+        self->deliverMessage(std::move(p));
+    };
+    return hooks;
+}
+
+// The pyramid build's steps as `progress` messages of the task ("pyramid:
+// building the pyramid: X of Y MB"); 1 is left for dataset_opened.
+std::function<void(double, const std::string&)> pyramidReporter(const std::weak_ptr<Session>& weak,
+                                                                std::uint32_t seq,
+                                                                std::uint32_t taskId) {
+    return [weak, seq, taskId](double fraction, const std::string& stage) {
+        auto self = weak.lock();
+        if (!self) return;
+        protocol::Progress p;
+        p.seq = seq;
+        p.taskId = taskId;
+        p.fraction = std::clamp(fraction, 0.0, 0.999);
+        p.message = "pyramid: " + stage;
+        self->deliverMessage(std::move(p));
+    };
+}
+
+// The series' pyramid build reports to the client as its retrieval does, in
+// whole percents, and stops when the task is cancelled.
+struct SeriesPyramidHooks {
+    CancelToken token;
+    DatasetCatalog::BuildHooks hooks;
+    SeriesPyramidHooks(std::function<void(double, const std::string&)> report,
+                       std::shared_ptr<std::atomic<bool>> cancel) {
+        hooks.cancel = &token;
+        hooks.progress = [this, report = std::move(report), cancel = std::move(cancel),
+                          lastPercent = -1](double fraction, const std::string& stage) mutable {
+            if (cancel->load()) token.cancel();
+            const int percent = static_cast<int>(fraction * 100.0);
+            if (percent == lastPercent) return;
+            lastPercent = percent;
+            report(fraction, stage);
+        };
+    }
+    SeriesPyramidHooks(const SeriesPyramidHooks&) = delete;
+    SeriesPyramidHooks& operator=(const SeriesPyramidHooks&) = delete;
+};
+
+// The retrieved series as a dataset: whole, or bricked above the catalog's
+// bricking threshold (its pyramid built from the loaded voxels, which are
+// then freed).
+SeriesOutcome loadSeries(const DatasetCatalog& catalog, const std::filesystem::path& dir,
+                         const protocol::OpenSeries& m, const DatasetCatalog::BuildHooks& hooks) {
     SeriesOutcome out;
     auto volume = loadVolume(dir);
     if (!volume) {
@@ -85,9 +157,18 @@ SeriesOutcome loadSeries(const std::filesystem::path& dir, const protocol::OpenS
     // The cache directory is named by a hash; name the dataset by its origin.
     volume->name = "pacs:" + m.pacs + " " +
                    (volume->modality.empty() ? "" : volume->modality + " ") + "series";
+    const std::string id = "pacs:" + m.pacs + ":" + m.seriesUid;
+    // Keyed by the series' directory, itself a hash of node and UIDs.
+    if (auto bricked = catalog.openInMemoryBricked(id, *volume, dir.string(), &hooks)) {
+        if (!*bricked)
+            out.loadError = bricked->message();
+        else
+            out.dataset = std::move(**bricked);
+        return out;
+    }
     LoadedDataset loaded;
     loaded.volumeId = volumeFingerprint(*volume);
-    loaded.info = describeVolume("pacs:" + m.pacs + ":" + m.seriesUid, *volume, 256);
+    loaded.info = describeVolume(id, *volume, 256);
     loaded.volume = std::make_shared<const Volume>(std::move(*volume));
     out.dataset = std::move(loaded);
     return out;
@@ -151,46 +232,32 @@ void Session::on(std::uint32_t, const protocol::OpenSeries& m) {
     started.taskId = taskId;
     started.message = "retrieving";
     sendMessage(started);
-    net::post(mContext.blockingPool, [weak = weak_from_this(), &service, m, taskId, cancel,
-                                      executor = mExecutor] {
-        pacs::RetrieveHooks hooks;
-        hooks.cancel = cancel.get();
-        // Progress at each whole percent; a session that went away cancels.
-        auto lastPercent = std::make_shared<std::uint32_t>(0);
-        hooks.progress = [weak, cancel, lastPercent, seq = m.seq, taskId](std::uint32_t received,
-                                                                          std::uint32_t total) {
-            auto self = weak.lock();
-            if (!self) return cancel->store(true);
-            const std::uint32_t percent = total ? received * 100u / total : 0u;
-            if (percent == *lastPercent && received != total) return;
-            *lastPercent = percent;
-            protocol::Progress p;
-            p.seq = seq;
-            p.taskId = taskId;
-            p.fraction = total ? static_cast<double>(received) / total : 0.0;
-            p.message = "retrieving " + std::to_string(received) + "/" + std::to_string(total);
-            self->deliverMessage(std::move(p));
-        };
-        runPacsTask(
-            service, taskId,
-            [&] {
-                SeriesOutcome outcome;
-                auto dir = service.fetchSeries(m.pacs, m.studyUid, m.seriesUid, hooks);
-                if (!dir)
-                    outcome.pacsError = dir.error();
-                else if (!cancel->load())
-                    outcome = loadSeries(*dir, m);
-                outcome.cancelled = cancel->load();
-                service.endTask(taskId);
-                net::post(executor, [weak, m, taskId, outcome = std::move(outcome)]() mutable {
-                    auto self = weak.lock();
-                    if (!self || self->closing()) return;
-                    self->finishSeries(m, taskId, std::move(outcome.dataset), outcome.pacsError,
-                                       outcome.loadError, outcome.cancelled);
-                });
-            },
-            [&] { reportPacsFailure(weak, m.seq); });
-    });
+    net::post(
+        mContext.blockingPool, [weak = weak_from_this(), &service, &catalog = mContext.catalog, m,
+                                taskId, cancel, executor = mExecutor] {
+            const pacs::RetrieveHooks hooks = retrievalHooks(weak, cancel, m.seq, taskId);
+            // A series over the bricking threshold then builds its pyramid.
+            SeriesPyramidHooks pyramidHooks(pyramidReporter(weak, m.seq, taskId), cancel);
+            runPacsTask(
+                service, taskId,
+                [&] {
+                    SeriesOutcome outcome;
+                    auto dir = service.fetchSeries(m.pacs, m.studyUid, m.seriesUid, hooks);
+                    if (!dir)
+                        outcome.pacsError = dir.error();
+                    else if (!cancel->load())
+                        outcome = loadSeries(catalog, *dir, m, pyramidHooks.hooks);
+                    outcome.cancelled = cancel->load();
+                    service.endTask(taskId);
+                    net::post(executor, [weak, m, taskId, outcome = std::move(outcome)]() mutable {
+                        auto self = weak.lock();
+                        if (!self || self->closing()) return;
+                        self->finishSeries(m, taskId, std::move(outcome.dataset), outcome.pacsError,
+                                           outcome.loadError, outcome.cancelled);
+                    });
+                },
+                [&] { reportPacsFailure(weak, m.seq); });
+        });
 }
 
 void Session::finishSeries(const protocol::OpenSeries& m, std::uint32_t taskId,

@@ -7,6 +7,7 @@ target_include_directories(obscura_server PUBLIC include PRIVATE .)
 target_link_libraries(obscura_server PUBLIC obscura_net obscura_render
     PRIVATE obscura_warnings PkgConfig::TURBOJPEG obscura::oiio)
 target_sources(obscura_server PRIVATE
+    session/BrickedDatasets.cpp
     session/DatasetCatalog.cpp
     session/DatasetHandlers.cpp
     session/FrameScheduler.cpp

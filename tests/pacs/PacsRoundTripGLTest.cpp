@@ -6,10 +6,10 @@
 // (skipped) when Orthanc is not installed.
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -41,13 +41,16 @@ struct TempDir {
 };
 
 // Server config with the given pacs nodes; the cache is <dir>/uploads/pacs.
+// `extra` adds keys.
 std::vector<std::string> serverArgs(const TempDir& dir, const nlohmann::json& nodes,
-                                    std::uint64_t maxResponseBytes = 64ull << 20) {
-    const nlohmann::json config = {
+                                    std::uint64_t maxResponseBytes = 64ull << 20,
+                                    const nlohmann::json& extra = nlohmann::json::object()) {
+    nlohmann::json config = {
         {"upload_dir", (dir.path / "uploads").string()},
         // A braced list of one node arrives as that node, not an array.
         {"pacs", nodes.is_array() ? nodes : nlohmann::json::array({nodes})},
         {"pacs_limits", {{"timeout_s", 20}, {"max_response_bytes", maxResponseBytes}}}};
+    config.update(extra);
     const auto file = dir.path / "server.json";
     std::ofstream(file) << config.dump(2);
     return {"--config", file.string()};
@@ -324,6 +327,71 @@ TEST_F(PacsRoundTripGLTest, UnknownNodeAndSeriesAreNotFound) {
     const SeriesReply reply = awaitSeries(*c, seq);
     ASSERT_TRUE(reply.error.has_value());
     EXPECT_EQ(reply.error->code, protocol::ErrorCode::NotFound);
+}
+
+// A series above bricked_threshold_mb opens bricked as a large file does
+// (docs/large-volumes.md): its pyramid is built from the retrieved voxels,
+// with progress, into the pyramid cache, and found there the next time; it
+// keeps its geometry and Hounsfield units, and draws bricked.
+TEST_F(PacsRoundTripGLTest, ASeriesOverTheBrickingThresholdOpensBricked) {
+    // 128 x 128 x 40 int16: 1.25 MiB, over a 1 MiB threshold.
+    CtSeriesSpec large = study.axial;
+    large.seriesUid = newUid();
+    large.description = "large";
+    large.columns = 128;
+    large.rows = 128;
+    large.slices = 40;
+    large.blockLo = {70, 30, 12};
+    large.blockHi = {100, 50, 30};
+    for (const std::string& file : writeCtSeries(large))
+        ASSERT_EQ(orthanc.store(file), 200) << orthanc.log();
+    const auto pyramids = dir.path / "pyramids";
+    ServerProcess server(
+        serverArgs(dir, {dicomwebNode("orthanc", orthanc.httpPort())}, 64ull << 20,
+                   {{"bricked_threshold_mb", 1}, {"pyramid_cache_dir", pyramids.string()}}));
+    ASSERT_TRUE(server.ok());
+    auto c = connectTo(server);
+    ASSERT_TRUE(c->handshake().ok());
+    const auto building = [](const SeriesReply& reply) {
+        return std::count_if(reply.progress.begin(), reply.progress.end(), [](const auto& p) {
+            return p.message.starts_with("pyramid: building the pyramid");
+        });
+    };
+    const std::uint32_t seq =
+        c->send(protocol::OpenSeries{0, "orthanc", large.studyUid, large.seriesUid});
+    const SeriesReply reply = awaitSeries(*c, seq);
+    ASSERT_TRUE(reply.opened.has_value()) << (reply.error ? reply.error->message : "");
+    EXPECT_GE(building(reply), 1);
+    const protocol::DatasetInfo& info = reply.opened->dataset;
+    EXPECT_EQ(info.dims, (std::array<std::uint32_t, 3>{128, 128, 40}));
+    EXPECT_EQ(info.modality, "CT");
+    EXPECT_NEAR(info.spacing[0], large.columnSpacing, 1e-4);
+    EXPECT_NEAR(info.spacing[2], large.sliceSpacing, 1e-4);
+    ASSERT_TRUE(info.valueRange.has_value());
+    EXPECT_DOUBLE_EQ((*info.valueRange)[0], AIR_HU);
+    EXPECT_DOUBLE_EQ((*info.valueRange)[1], BONE_HU);
+    std::size_t cacheFiles = 0;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(pyramids, ec))
+        cacheFiles += entry.path().extension() == ".obpyr" ? 1 : 0;
+    EXPECT_EQ(cacheFiles, 1u);
+
+    // It draws bricked, where the stored geometry puts the block.
+    c->send(protocol::SetViewport{0, 48, 40});
+    ASSERT_TRUE(nextAckedFrame(*c).has_value());
+    c->send(protocol::GetStats{});
+    auto stats = c->waitMessage("stats", SESSION_TIMEOUT);
+    ASSERT_TRUE(stats.has_value());
+    EXPECT_TRUE(std::get<protocol::Stats>(*stats).bricks.has_value()) << "not drawn bricked";
+    expectPickFindsTheBlock(*c, large);
+
+    // Opened again, the pyramid comes from the cache.
+    const std::uint32_t again =
+        c->send(protocol::OpenSeries{0, "orthanc", large.studyUid, large.seriesUid});
+    const SeriesReply cached = awaitSeries(*c, again);
+    ASSERT_TRUE(cached.opened.has_value()) << (cached.error ? cached.error->message : "");
+    EXPECT_EQ(building(cached), 0);
+    EXPECT_EQ(cached.opened->dataset.dims, info.dims);
 }
 
 // --- A hostile DICOMweb peer --------------------------------------------------

@@ -17,6 +17,7 @@ add_dependencies(obscura_pacs_orthanc_tests obscura-server)
 foreach(test PacsRoundTripGLTest.DicomWebSearchOpenRenderKeepsGeometryAndHounsfield
         PacsRoundTripGLTest.DimseFindAndGetKeepGeometryAndHounsfield
         PacsRoundTripGLTest.UnknownNodeAndSeriesAreNotFound
+        PacsRoundTripGLTest.ASeriesOverTheBrickingThresholdOpensBricked
         HostilePacsGLTest.CancelStopsARetrievalAndLeavesNothingBehind
         HostilePacsGLTest.MalformedAndOversizedAnswersGiveClearErrors)
     add_test(NAME ${test} COMMAND obscura_pacs_orthanc_tests --gtest_filter=${test})

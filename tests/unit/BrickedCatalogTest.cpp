@@ -119,6 +119,58 @@ TEST_F(BrickedCatalogTest, ABrickedNrrdKeepsItsHeadersGeometry) {
     EXPECT_NEAR(glm::length(gb->centre() - ga->centre()), 0.0, 1e-9);
 }
 
+// A volume in memory (a retrieved PACS series) opens bricked above the
+// threshold as a file does: the same box in patient space, its value range,
+// a pyramid found again by its content; below it, or in a type the pyramid
+// cannot hold, it loads whole (nullopt).
+TEST_F(BrickedCatalogTest, AVolumeInMemoryOpensBrickedAboveTheThreshold) {
+    writeAnisotropicNrrd(dir / "data" / "oblique.nrrd");
+    DatasetCatalog whole(dir / "data", dir / "uploads");
+    auto a = whole.open("oblique.nrrd");
+    ASSERT_TRUE(a) << a.message();
+    Volume series = *a->volume;
+    series.name = "pacs:node CT series";
+    DatasetCatalog catalog(dir / "data", dir / "uploads");
+    auto options = bricking(100000);
+    options.proxyBytes = 200000;  // level 1
+    catalog.setBricking(options);
+    std::vector<std::string> stages;
+    DatasetCatalog::BuildHooks hooks;
+    hooks.progress = [&](double, const std::string& stage) { stages.push_back(stage); };
+    auto b = catalog.openInMemoryBricked("pacs:node:1.2.3", series, "series-dir", &hooks);
+    ASSERT_TRUE(b && *b) << (b ? b->message() : "nullopt");
+    const LoadedDataset& d = **b;
+    ASSERT_TRUE(d.bricked);
+    EXPECT_EQ(d.bricked->proxyLevel(), 1);
+    EXPECT_EQ(d.info.dims, a->info.dims);
+    EXPECT_EQ(d.info.name, series.name);
+    EXPECT_EQ(d.bricked->spacing(), series.spacing);
+    EXPECT_NE(std::find_if(stages.begin(), stages.end(),
+                           [](const std::string& s) { return s.find("of 0.7 MB") != s.npos; }),
+              stages.end());
+    auto ga = VolumeGeometry::of(series);
+    auto gb = VolumeGeometry::of(*d.volume);
+    ASSERT_TRUE(ga && gb);
+    const auto ca = ga->corners();
+    const auto cb = gb->corners();
+    for (std::size_t i = 0; i < ca.size(); ++i)
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(cb[i][c], ca[i][c], 1e-9) << i << " " << c;
+    // The same voxels again: the cached pyramid, no build.
+    stages.clear();
+    auto again = catalog.openInMemoryBricked("pacs:node:1.2.3", series, "series-dir", &hooks);
+    ASSERT_TRUE(again && *again);
+    EXPECT_EQ(std::count_if(stages.begin(), stages.end(),
+                            [](const std::string& s) { return s.starts_with("building"); }),
+              0);
+    EXPECT_EQ((*again)->volumeId, d.volumeId);
+
+    DatasetCatalog high(dir / "data", dir / "uploads");
+    high.setBricking(bricking(1 << 20));
+    EXPECT_FALSE(high.openInMemoryBricked("x", series, "k", nullptr).has_value());
+    Volume floats({130, 70, 40}, ScalarType::Float32);
+    EXPECT_FALSE(catalog.openInMemoryBricked("x", floats, "k", nullptr).has_value());
+}
+
 TEST_F(BrickedCatalogTest, AListingDescribesLargeFilesWithoutBuildingTheirPyramid) {
     DatasetCatalog catalog(dir / "data", dir / "uploads");
     catalog.setBricking(bricking(100000));

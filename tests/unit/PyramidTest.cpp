@@ -193,6 +193,37 @@ TEST(PyramidCache, AStaleCacheIsRebuiltWithoutCallingItDamaged) {
     EXPECT_FALSE(again->rebuilt);
 }
 
+TEST(PyramidCache, AVolumeInMemoryBuildsTheSamePyramidAndIsKnownByItsFingerprint) {
+    // A retrieved PACS series is bricked from memory (MappedVolumeFile::view).
+    test::TempDir dir;
+    const Volume volume = syntheticVolume(smallSpec());
+    const std::vector<std::byte> before = volume.voxels;
+    auto view = MappedVolumeFile::view(volume, 42);
+    ASSERT_TRUE(view) << view.message();
+    auto built = openOrBuildPyramid(*view, "series", dir / "mem.obpyr", smallOptions());
+    ASSERT_TRUE(built) << built.message();
+    EXPECT_TRUE(built->rebuilt);
+    EXPECT_EQ(built->file.header().sourceFingerprint, 42u);
+    expectBricksMatch(built->file, volume);
+    // The converter drops the slices it has read from a file's mapping;
+    // anonymous memory would read back as zeros: a view keeps them.
+    EXPECT_EQ(volume.voxels, before);
+    auto again = openOrBuildPyramid(*view, "series", dir / "mem.obpyr", smallOptions());
+    ASSERT_TRUE(again);
+    EXPECT_FALSE(again->rebuilt);
+    auto other = MappedVolumeFile::view(volume, 43);
+    ASSERT_TRUE(other);
+    auto changed = openOrBuildPyramid(*other, "series", dir / "mem.obpyr", smallOptions());
+    ASSERT_TRUE(changed);
+    EXPECT_TRUE(changed->rebuilt);
+    EXPECT_NE(changed->warning.find("another version of series"), std::string::npos);
+    // What the pyramid cannot hold, or voxels that do not fill the dims.
+    EXPECT_FALSE(MappedVolumeFile::view(Volume({4, 4, 4}, ScalarType::Float32), 1));
+    Volume shortVolume({4, 4, 4}, ScalarType::UInt16);
+    shortVolume.voxels.resize(10);
+    EXPECT_FALSE(MappedVolumeFile::view(shortVolume, 1));
+}
+
 TEST(Pyramid, EmptyBricksAreStoredAsConstants) {
     Built b;
     buildSmall(b);

@@ -3,6 +3,8 @@
 // memory: the pyramid converter reads it slice by slice and the kernel pages
 // it in and out, so a volume larger than RAM converts in bounded memory.
 // Headers are hostile: sizes are checked against the file before use.
+// It can also view a volume already in memory (a retrieved PACS series),
+// so the same converter bricks it.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -30,6 +32,10 @@ class MappedVolumeFile {
     // Headerless data at `offset` with the given layout.
     static Result<MappedVolumeFile> openRaw(const std::filesystem::path& path, glm::ivec3 dims,
                                             ScalarType type, std::uint64_t offset = 0);
+    // The voxels of `volume`, borrowed (it must outlive the view and stay
+    // unchanged): uint8, uint16 or int16. `fingerprint` names its content
+    // (a pyramid made from it records it).
+    static Result<MappedVolumeFile> view(const Volume& volume, std::uint64_t fingerprint);
 
     glm::ivec3 dims() const { return mDims; }
     ScalarType type() const { return mType; }
@@ -37,7 +43,8 @@ class MappedVolumeFile {
     std::uint64_t dataBytes() const { return mSliceBytes * static_cast<std::uint64_t>(mDims.z); }
     const std::byte* slice(int z) const;
     // The pages of slices [zBegin, zEnd) are not needed again soon: dropped
-    // from this mapping (the resident set), kept in the page cache.
+    // from this mapping (the resident set), kept in the page cache. A view
+    // of memory keeps them (dropping anonymous pages would zero them).
     void release(int zBegin, int zEnd) const;
     // Size and modification time of the file, hashed: a cache made from an
     // older file of the same name is stale.
@@ -55,6 +62,7 @@ class MappedVolumeFile {
     ScalarType mType = ScalarType::UInt8;
     std::size_t mSliceBytes = 0;
     std::uint64_t mFingerprint = 0;
+    bool mBorrowed = false;  // a view of memory: nothing to unmap or release
 };
 
 }  // namespace obscura

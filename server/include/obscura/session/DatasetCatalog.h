@@ -31,6 +31,7 @@ namespace obscura {
 inline constexpr const char* FIRST_VIEW_DATASET = "demo:chest-ct";
 
 class BrickedVolume;  // obscura/render/BrickedVolume.h
+class PyramidFile;    // obscura/bricks/PyramidFile.h
 
 struct LoadedDataset {
     std::shared_ptr<const Volume> volume;
@@ -106,6 +107,21 @@ class DatasetCatalog {
     // "upload:NAME" is `requester`'s upload of that name.
     Result<LoadedDataset> open(const std::string& id, const std::string& requester = {});
 
+    // What a pyramid build reports to and is stopped by.
+    struct BuildHooks {
+        std::function<void(double fraction, const std::string& stage)> progress;
+        const CancelToken* cancel = nullptr;
+    };
+    // A volume already in memory (a retrieved PACS series) above the
+    // bricking threshold opens bricked as a large file does
+    // (BrickedDatasets.cpp): its pyramid is built from memory into the
+    // pyramid cache as `cacheName` (a hash of `cacheKey`), or reused when it
+    // was made from the same voxels. nullopt when it loads whole. Blocking.
+    std::optional<Result<LoadedDataset>> openInMemoryBricked(const std::string& id,
+                                                             const Volume& volume,
+                                                             const std::string& cacheKey,
+                                                             const BuildHooks* hooks) const;
+
     // Whether an uploaded file may be called `fileName`: a plain name (no
     // directories) with a suffix a loader knows.
     static bool acceptsUploadFileName(const std::string& fileName);
@@ -150,16 +166,13 @@ class DatasetCatalog {
     // The key of `id` in the maps below: uploads are keyed per owner.
     static std::string keyOf(const std::string& id, const std::string& requester);
     std::optional<std::string> sourceOf(const std::string& key) const;
-    // What a background pyramid build reports to and is stopped by.
-    struct BuildHooks {
-        std::function<void(double fraction, const std::string& stage)> progress;
-        const CancelToken* cancel = nullptr;
-    };
     // Never throws: allocation failures become errors.
     Result<LoadedDataset> load(const std::string& id, const std::string& source,
                                const BuildHooks* hooks = nullptr) const;
+    static constexpr int HISTOGRAM_BINS = 256;
+    static constexpr const char* UPLOAD_PREFIX = "upload:";
     // A raw/NRRD data file above the bricking threshold, opened bricked;
-    // nullopt when it is not one (it loads whole).
+    // nullopt when it is not one (it loads whole). BrickedDatasets.cpp.
     std::optional<Result<LoadedDataset>> loadBricked(const std::string& id,
                                                      const std::string& source,
                                                      const BuildHooks* hooks) const;
@@ -170,6 +183,14 @@ class DatasetCatalog {
     std::unique_ptr<BackgroundJobs> makePyramidJobs();
     // The job's listeners hear PYRAMID_JOB_FINISHED, and listen no more.
     void pyramidJobFinished(std::uint32_t taskId);
+    // Whether a volume of these dims and bytes opens bricked.
+    bool overBrickingThreshold(glm::ivec3 dims, std::uint64_t bytes) const;
+    // The dataset of a pyramid: the bricked volume placed as `header`, its
+    // proxy, description and fingerprint (pyramidMs: the time its cache
+    // took, for the log).
+    Result<LoadedDataset> openPyramidDataset(const std::string& id, PyramidFile file,
+                                             const Volume& header, std::string warning,
+                                             double pyramidMs) const;
     // The header of a data file that opens bricked (its geometry as the
     // whole-volume loader reads it); nullopt when it loads whole.
     std::optional<Volume> brickedHeader(const std::string& id, const std::string& source) const;
