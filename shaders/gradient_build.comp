@@ -15,11 +15,12 @@ layout(binding = IMAGE_GRADIENT_OUT, rgba8) uniform writeonly image3D uGradient;
 #endif
 uniform ivec3 uDims;
 uniform float uValueScale;  // stored value -> f
+uniform ivec3 uOrigin;      // the first voxel of the box dispatched (GradientBuild)
 
 float at(ivec3 p) { return texelFetch(uVolume, clamp(p, ivec3(0), uDims - 1), 0).r; }
 
 void main() {
-    ivec3 p = ivec3(gl_GlobalInvocationID);
+    ivec3 p = uOrigin + ivec3(gl_GlobalInvocationID);
     if (any(greaterThanEqual(p, uDims))) return;
     vec3 g = vec3(at(p + ivec3(1, 0, 0)) - at(p - ivec3(1, 0, 0)),
                   at(p + ivec3(0, 1, 0)) - at(p - ivec3(0, 1, 0)),

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "obscura/render/SampleCount.h"
 #include "render/BandScissor.h"
@@ -76,6 +77,27 @@ void noteStillRefinable(RenderContext& context) {
     context.setStat("stillRefinable", 1.0);
 }
 
+namespace {
+
+// A frame drawn on the fly while the stored gradient builds in steps:
+// refined like a progressive frame until it is in (as lightvol's preview,
+// RenderService::progressiveProgress). A later pass of a final frame
+// (imageOnBatchEnd) would send the same picture again: it only advances
+// the build, and the caller returns (true).
+bool noteGradientBuild(RenderContext& context, double progress) {
+    context.setStat("gradientBuildProgress", progress);
+    context.setStat("samples", 1.0);
+    context.setStat("converged", 0.0);
+    context.setStat("buildProgress", progress);
+    if (!context.scene().imageOnBatchEnd) return false;
+    context.setStat("batchComplete", 0.0);
+    context.setStat("structureOnly", 1.0);  // no rows drawn: not the rows' cost
+    context.skipImage();
+    return true;
+}
+
+}  // namespace
+
 void setPhongUniforms(const GlProgram& p, const Scene& scene, const PhongParameters& phong) {
     const glm::dvec3 spacing = scene.volume->spacing;
     const double minSpacing = std::min({spacing.x, spacing.y, spacing.z});
@@ -110,9 +132,19 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     // and scenes with meshes draw the proxy volume (scene.volume).
     if (scene.bricked && !extension && scene.meshes.empty())
         return drawBrickedRaycast(context, target, lit, phong);
-    const bool storedGradient =
-        lit && !gradientsOnTheFly(gradientSourceOf(scene.parameters), *scene.volume,
-                                  context.cache().budgetBytes());
+    const std::optional<RowBand> rows =
+        extension && extension->rows ? extension->rows : std::optional<RowBand>(scene.rows);
+    // A large volume's stored gradient may be building in steps: until it
+    // is complete the frame takes it on the fly, the same image.
+    std::shared_ptr<GradientVolume> gradient;
+    if (lit && !gradientsOnTheFly(gradientSourceOf(scene.parameters), *scene.volume,
+                                  context.cache().budgetBytes())) {
+        auto acquired = context.gradientVolumeInSteps(rows->whole() || rows->begin == 0);
+        if (!acquired) return acquired.error();
+        gradient = acquired->volume;
+        if (!gradient && noteGradientBuild(context, acquired->progress)) return {};
+    }
+    const bool storedGradient = gradient != nullptr;
     std::vector<ShaderDefine> defines;
     if (lit) defines.push_back({"SHADING_PHONG", "1"});
     if (lit && !storedGradient) defines.push_back({"GRADIENT_ON_THE_FLY", "1"});
@@ -123,7 +155,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
         defines.insert(defines.end(), extension->defines.begin(), extension->defines.end());
     // A band of the frame draws (and clears) only its rows: each pixel is
     // its own ray, so the bands put together are the whole frame.
-    const BandScissor band(extension && extension->rows ? *extension->rows : scene.rows, target);
+    const BandScissor band(*rows, target);
     // Scene meshes, unless the extension composites them itself (vao/vct):
     // depth-correct compositing, no AO (docs/meshes.md).
     std::shared_ptr<MeshSurfaceBuffers> meshes;
@@ -146,12 +178,6 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     auto scalar = context.volumeTexture();
     if (!scalar) return scalar.error();
     const auto tf = context.transferFunctionTexture();
-    std::shared_ptr<GradientVolume> gradient;
-    if (storedGradient) {
-        auto built = context.gradientVolume();
-        if (!built) return built.error();
-        gradient = *built;
-    }
     std::shared_ptr<OccupancyGrid> occupancy;
     if (scene.settings.emptySpaceSkipping) occupancy = context.occupancyGrid();
 

@@ -1,9 +1,11 @@
 #include "obscura/render/RenderContext.h"
 
 #include <algorithm>
+#include <chrono>
 
 #include "render/BrickGrid.h"
 #include "render/CoreStructures.h"
+#include "render/GradientBuild.h"
 #include "render/GradientVolume.h"
 #include "render/TransferFunctionTexture.h"
 #include "render/VolumeTexture.h"
@@ -60,10 +62,55 @@ Result<std::shared_ptr<GradientVolume>> RenderContext::gradientVolume() {
         mCache.getOrBuild<GradientVolume>(key, [&]() -> Result<std::shared_ptr<GradientVolume>> {
             auto scalar = volumeTexture();
             if (!scalar) return scalar.error();
-            return GradientVolume::build(**scalar);
+            return GradientVolume::build(mPrograms, **scalar);
         });
     if (result) noteUse(key, (*result)->memoryBytes());
     return result;
+}
+
+Result<RenderContext::GradientInSteps> RenderContext::gradientVolumeInSteps(bool advance) {
+    auto scalar = volumeTexture();
+    if (!scalar) return scalar.error();
+    const glm::ivec3 d = (*scalar)->dims();
+    const auto voxels = static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y) *
+                        static_cast<std::size_t>(d.z);
+    const float budgetMs = mScene.settings.structureBudgetMs;
+    if (!(budgetMs > 0.0f) || voxels <= GRADIENT_STEPS_MIN_VOXELS) {
+        auto whole = gradientVolume();
+        if (!whole) return whole.error();
+        return GradientInSteps{*whole, 1.0};
+    }
+    const std::string key =
+        StructureKey(mScene, "gradient", core_structures::gradientVolume()).str();
+    if (auto found = std::dynamic_pointer_cast<GradientVolume>(mCache.lookup(key))) {
+        noteUse(key, found->memoryBytes());
+        return GradientInSteps{found, 1.0};
+    }
+    // The build in progress is a structure of its own: it holds the whole
+    // texture, so it counts against the budget, and it goes with the volume.
+    const std::string buildKey = key + "/in-steps";
+    auto build = std::dynamic_pointer_cast<GradientBuild>(mCache.lookup(buildKey));
+    if (!build) {
+        auto begun = GradientBuild::begin(**scalar);
+        if (!begun) return begun.error();
+        build = *begun;
+        mCache.insert(buildKey, build);
+    }
+    if (advance) {
+        const auto deadline = GradientBuild::Clock::now() +
+                              std::chrono::duration_cast<GradientBuild::Clock::duration>(
+                                  std::chrono::duration<double, std::milli>(budgetMs));
+        if (Status s = build->advance(mPrograms, **scalar, deadline); !s) return s.error();
+    }
+    if (!build->done()) {
+        noteUse(buildKey, build->memoryBytes());
+        return GradientInSteps{nullptr, build->progress()};
+    }
+    auto finished = build->finish();
+    mCache.erase(buildKey);
+    mCache.insert(key, finished);
+    noteUse(key, finished->memoryBytes());
+    return GradientInSteps{finished, 1.0};
 }
 
 std::shared_ptr<BrickGrid> RenderContext::brickGrid() {

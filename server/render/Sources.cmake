@@ -5,6 +5,7 @@ target_sources(obscura_render PRIVATE
     render/FrameTarget.cpp
     render/PassAccumulation.cpp
     render/PixelFootprint.cpp
+    render/GradientBuild.cpp
     render/GradientVolume.cpp
     render/InterleavedResolve.cpp
     render/Light.cpp

@@ -15,6 +15,39 @@ std::uint16_t normalisedTexel(double value, const ValueRange& range) {
     return static_cast<std::uint16_t>(std::lround(f * 65535.0));
 }
 
+namespace {
+
+// A 16-bit integer volume's texels through a table of its 65536 values:
+// the texels normalisedTexel gives voxel by voxel, several times sooner
+// (the per-voxel conversion was most of a large volume's upload, on the
+// render thread). T is std::uint16_t or std::int16_t.
+template <typename T>
+void normaliseThroughTable(const Volume& volume, const ValueRange& range,
+                           std::vector<std::uint16_t>& out) {
+    std::vector<std::uint16_t> table(65536);
+    for (std::size_t bits = 0; bits < table.size(); ++bits) {
+        const auto value = static_cast<T>(static_cast<std::uint16_t>(bits));
+        table[bits] = normalisedTexel(static_cast<double>(value), range);
+    }
+    const T* in = volume.dataAs<T>();
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = table[static_cast<std::uint16_t>(in[i])];
+}
+
+void normaliseVoxels(const Volume& volume, const ValueRange& range,
+                     std::vector<std::uint16_t>& out) {
+    if (volume.type == ScalarType::UInt16)
+        return normaliseThroughTable<std::uint16_t>(volume, range, out);
+    if (volume.type == ScalarType::Int16)
+        return normaliseThroughTable<std::int16_t>(volume, range, out);
+    std::size_t i = 0;
+    for (int z = 0; z < volume.dims.z; ++z)
+        for (int y = 0; y < volume.dims.y; ++y)
+            for (int x = 0; x < volume.dims.x; ++x, ++i)
+                out[i] = normalisedTexel(volume.valueAt(x, y, z), range);
+}
+
+}  // namespace
+
 Result<std::shared_ptr<VolumeTexture>> VolumeTexture::create(const Volume& volume) {
     if (volume.voxelCount() == 0) return makeError("VolumeTexture::create(): empty volume");
     const bool bytes = volume.type == ScalarType::UInt8;
@@ -47,12 +80,7 @@ Result<std::shared_ptr<VolumeTexture>> VolumeTexture::create(const Volume& volum
             return makeError("VolumeTexture::create(): out of memory normalising " +
                              std::to_string(volume.voxelCount()) + " voxels");
         }
-        std::size_t i = 0;
-        for (int z = 0; z < volume.dims.z; ++z) {
-            for (int y = 0; y < volume.dims.y; ++y)
-                for (int x = 0; x < volume.dims.x; ++x, ++i)
-                    normalised[i] = normalisedTexel(volume.valueAt(x, y, z), range);
-        }
+        normaliseVoxels(volume, range, normalised);
         result->mInternalFormat = GL_R16;
         glTextureSubImage3D(id, 0, 0, 0, 0, volume.dims.x, volume.dims.y, volume.dims.z, GL_RED,
                             GL_UNSIGNED_SHORT, normalised.data());

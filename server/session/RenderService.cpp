@@ -1336,10 +1336,15 @@ std::optional<protocol::Progress> RenderService::progressiveProgress(
     progress.message = outcome.converged ? "converged" : "refining";
     progress.samples = count;
     // A frame drawn with a stand-in while a structure is built in steps
-    // (lightvol's preview): the fraction is the build's.
+    // (lightvol's preview, a gradient taken on the fly): the fraction is
+    // the build's.
     if (const auto build = stats.find("buildProgress");
         build != stats.end() && !outcome.converged) {
-        progress.message = "building lighting";
+        const auto preview = stats.find("lightvolPreview");
+        const bool lighting = preview != stats.end() && preview->second >= 1.0;
+        progress.message = lighting || !stats.contains("gradientBuildProgress")
+                               ? "building lighting"
+                               : "building gradients";
         progress.fraction = std::clamp(build->second, 0.0, 0.999);
         if (error != stats.end()) progress.standardError = error->second;
         return progress;

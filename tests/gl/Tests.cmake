@@ -38,6 +38,7 @@ target_sources(obscura_gl_tests PRIVATE
     gl/PlaneOutlineGLTest.cpp
     gl/BrickedGLTest.cpp
     gl/GradientSourceGLTest.cpp
+    gl/GradientStepsGLTest.cpp
     gl/Dsat3dLevelGLTest.cpp
 )
 gtest_discover_tests(obscura_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

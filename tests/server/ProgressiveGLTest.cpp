@@ -347,6 +347,67 @@ TEST_F(ProgressiveGLTest, AFineLightVolumeIsBuiltOverTheSessionsTurns) {
     EXPECT_EQ(still->payload, frames[1].payload);
 }
 
+// A large volume's stored gradient (demo:phantom:257, past 2^24 voxels) is
+// built over the idle session's turns too (docs/methods/baselines.md,
+// "Gradients built in steps"): the first frame takes the gradient on the
+// fly and is sent as refining, with the build's progress, the passes while
+// the build goes on send nothing, and the last frame, final, is drawn with
+// the stored gradient: the same picture up to the 8-bit stored gradient's
+// rounding. Before, the first frame waited for the whole build.
+TEST_F(ProgressiveGLTest, ALargeVolumesGradientIsBuiltOverTheSessionsTurns) {
+    auto c = test::connectTo(*server);
+    ASSERT_TRUE(c->handshake().ok());
+    p::SetQuality quality;
+    quality.encoding = p::Encoding::Raw;
+    quality.stillPasses = 1;
+    c->send(quality);
+    c->send(p::SetViewport{0, 48, 48});
+    c->send(p::OpenDataset{0, "demo:phantom:257"});
+    ASSERT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
+    p::SetMethod method;
+    method.name = "phong";
+    c->send(method);
+    const std::uint32_t seq = c->send(test::orbit(30.0));
+    std::vector<ReceivedFrame> frames;
+    std::vector<p::Progress> progress;  // task 0
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    while (std::chrono::steady_clock::now() < deadline &&
+           (frames.empty() || !(frames.back().header.flags & p::FRAME_FINAL))) {
+        auto item = c->receive(SESSION_TIMEOUT);
+        if (!item) break;
+        if (auto* m = std::get_if<p::ServerMessage>(&*item)) {
+            if (auto* pr = std::get_if<p::Progress>(m); pr && pr->taskId == 0)
+                progress.push_back(*pr);
+            continue;
+        }
+        auto* frame = std::get_if<ReceivedFrame>(&*item);
+        if (!frame) continue;
+        c->send(p::FrameAck{0, frame->header.frameId});
+        if (frame->header.inputSeq >= seq && !(frame->header.flags & p::FRAME_INTERACTIVE))
+            frames.push_back(std::move(*frame));
+    }
+    ASSERT_FALSE(frames.empty());
+    ASSERT_TRUE(frames.back().header.flags & p::FRAME_FINAL) << "no final frame";
+    ASSERT_EQ(frames.size(), 2u) << "on the fly, then with the gradient built";
+    EXPECT_TRUE(frames[0].header.flags & p::FRAME_PROGRESSIVE);
+    EXPECT_FALSE(frames[0].header.flags & p::FRAME_FINAL);
+    ASSERT_FALSE(progress.empty());
+    EXPECT_EQ(progress.front().frameId, frames[0].header.frameId);
+    EXPECT_EQ(progress.front().message, "building gradients");
+    EXPECT_LT(progress.front().fraction, 1.0);
+    ASSERT_EQ(frames[0].payload.size(), frames[1].payload.size());
+    double meanAbs = 0.0;
+    int maxAbs = 0;
+    for (std::size_t i = 0; i < frames[0].payload.size(); ++i) {
+        const int d = std::abs(frames[0].payload[i] - frames[1].payload[i]);
+        meanAbs += d;
+        maxAbs = std::max(maxAbs, d);
+    }
+    meanAbs /= static_cast<double>(frames[0].payload.size());
+    EXPECT_LE(meanAbs, 0.5);  // GradientSourceGLTest's tolerance for 8-bit data
+    EXPECT_LE(maxAbs, 12);
+}
+
 // A screenshot draws the refined still's passes at once: the frame the
 // refinement reaches (up to rounding and the clamp, as above), whether or
 // not the refinement had finished, and so the same pixels every time. A

@@ -58,6 +58,8 @@ add_dependencies(obscura_session_tests obscura-server obscura-cli)
 foreach(test ProgressiveWholeBatchGLTest.RefinesUntilConvergedThenRestartsOnCameraChange
         ProgressiveGLTest.ABatchDrawnInBandsIsSentOnceComplete
         ProgressiveGLTest.RefinementRespectsTheFlowControlWindow
+        ProgressiveGLTest.AFineLightVolumeIsBuiltOverTheSessionsTurns
+        ProgressiveGLTest.ALargeVolumesGradientIsBuiltOverTheSessionsTurns
         ProgressiveGLTest.LongRefinementDoesNotStarveAnotherSession
         ProgressiveGLTest.AnIdleStillIsRefinedIntoTheFrameOfItsPasses
         ProgressiveGLTest.AScreenshotIsTheStillItsRefinementReaches

@@ -54,6 +54,16 @@ class RenderContext {
 
     Result<std::shared_ptr<VolumeTexture>> volumeTexture();
     Result<std::shared_ptr<GradientVolume>> gradientVolume();
+    // The gradient volume as a frame may wait for it: under a structure
+    // budget (Scene::settings.structureBudgetMs) a volume above
+    // GRADIENT_STEPS_MIN_VOXELS has it built in steps (GradientBuild),
+    // advanced by the budget when `advance` (a frame's first band); `volume`
+    // is null until the build is complete. Otherwise built whole.
+    struct GradientInSteps {
+        std::shared_ptr<GradientVolume> volume;
+        double progress = 1.0;  // of the build, 0..1
+    };
+    Result<GradientInSteps> gradientVolumeInSteps(bool advance);
     std::shared_ptr<BrickGrid> brickGrid();
     // The TF table with opacity corrected to the ray step.
     std::shared_ptr<TransferFunctionTexture> transferFunctionTexture();
