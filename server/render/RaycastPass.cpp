@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
 
 #include "obscura/render/SampleCount.h"
 #include "render/BandScissor.h"
@@ -132,14 +131,13 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
     // and scenes with meshes draw the proxy volume (scene.volume).
     if (scene.bricked && !extension && scene.meshes.empty())
         return drawBrickedRaycast(context, target, lit, phong);
-    const std::optional<RowBand> rows =
-        extension && extension->rows ? extension->rows : std::optional<RowBand>(scene.rows);
+    const RowBand rows = extension && extension->rows ? *extension->rows : scene.rows;
     // A large volume's stored gradient may be building in steps: until it
     // is complete the frame takes it on the fly, the same image.
     std::shared_ptr<GradientVolume> gradient;
     if (lit && !gradientsOnTheFly(gradientSourceOf(scene.parameters), *scene.volume,
                                   context.cache().budgetBytes())) {
-        auto acquired = context.gradientVolumeInSteps(rows->whole() || rows->begin == 0);
+        auto acquired = context.gradientVolumeInSteps(rows.whole() || rows.begin == 0);
         if (!acquired) return acquired.error();
         gradient = acquired->volume;
         if (!gradient && noteGradientBuild(context, acquired->progress)) return {};
@@ -155,7 +153,7 @@ Status drawRaycast(RenderContext& context, FrameTarget& target, RaycastShading s
         defines.insert(defines.end(), extension->defines.begin(), extension->defines.end());
     // A band of the frame draws (and clears) only its rows: each pixel is
     // its own ray, so the bands put together are the whole frame.
-    const BandScissor band(*rows, target);
+    const BandScissor band(rows, target);
     // Scene meshes, unless the extension composites them itself (vao/vct):
     // depth-correct compositing, no AO (docs/meshes.md).
     std::shared_ptr<MeshSurfaceBuffers> meshes;
