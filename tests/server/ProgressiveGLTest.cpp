@@ -277,6 +277,34 @@ TEST_F(ProgressiveGLTest, AnIdleStillIsRefinedIntoTheFrameOfItsPasses) {
     EXPECT_GT(meanToSingle, 4.0 * meanToAtOnce) << "refinement changed the still";
 }
 
+// The frames of input `seq` and later up to a final one, interactive ones
+// aside, and the task-0 progress meanwhile (a structure built in steps).
+struct FramesAndProgress {
+    std::vector<ReceivedFrame> frames;
+    std::vector<p::Progress> progress;
+};
+
+FramesAndProgress framesUntilFinal(Client& c, std::uint32_t seq) {
+    FramesAndProgress out;
+    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
+    while (std::chrono::steady_clock::now() < deadline &&
+           (out.frames.empty() || !(out.frames.back().header.flags & p::FRAME_FINAL))) {
+        auto item = c.receive(SESSION_TIMEOUT);
+        if (!item) break;
+        if (auto* m = std::get_if<p::ServerMessage>(&*item)) {
+            if (auto* pr = std::get_if<p::Progress>(m); pr && pr->taskId == 0)
+                out.progress.push_back(*pr);
+            continue;
+        }
+        auto* frame = std::get_if<ReceivedFrame>(&*item);
+        if (!frame) continue;
+        c.send(p::FrameAck{0, frame->header.frameId});
+        if (frame->header.inputSeq >= seq && !(frame->header.flags & p::FRAME_INTERACTIVE))
+            out.frames.push_back(std::move(*frame));
+    }
+    return out;
+}
+
 // A fine light volume (lightvol at resolution 1 on demo:phantom:64: two
 // faces of 64^3 cells, past what is built whole under a budget) is built
 // over the idle session's turns, a slice budget each (docs/methods/
@@ -300,24 +328,7 @@ TEST_F(ProgressiveGLTest, AFineLightVolumeIsBuiltOverTheSessionsTurns) {
     method.parameters = {{"resolution", 1.0}, {"levelFromImage", "off"}};
     c->send(method);
     const std::uint32_t seq = c->send(test::orbit(30.0));
-    std::vector<ReceivedFrame> frames;
-    std::vector<p::Progress> progress;  // task 0
-    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
-    while (std::chrono::steady_clock::now() < deadline &&
-           (frames.empty() || !(frames.back().header.flags & p::FRAME_FINAL))) {
-        auto item = c->receive(SESSION_TIMEOUT);
-        if (!item) break;
-        if (auto* m = std::get_if<p::ServerMessage>(&*item)) {
-            if (auto* pr = std::get_if<p::Progress>(m); pr && pr->taskId == 0)
-                progress.push_back(*pr);
-            continue;
-        }
-        auto* frame = std::get_if<ReceivedFrame>(&*item);
-        if (!frame) continue;
-        c->send(p::FrameAck{0, frame->header.frameId});
-        if (frame->header.inputSeq >= seq && !(frame->header.flags & p::FRAME_INTERACTIVE))
-            frames.push_back(std::move(*frame));
-    }
+    auto [frames, progress] = framesUntilFinal(*c, seq);
     ASSERT_FALSE(frames.empty());
     ASSERT_TRUE(frames.back().header.flags & p::FRAME_FINAL) << "no final frame";
     ASSERT_EQ(frames.size(), 2u) << "the preview, then the frame of the volume built";
@@ -368,24 +379,7 @@ TEST_F(ProgressiveGLTest, ALargeVolumesGradientIsBuiltOverTheSessionsTurns) {
     method.name = "phong";
     c->send(method);
     const std::uint32_t seq = c->send(test::orbit(30.0));
-    std::vector<ReceivedFrame> frames;
-    std::vector<p::Progress> progress;  // task 0
-    const auto deadline = std::chrono::steady_clock::now() + SESSION_TIMEOUT;
-    while (std::chrono::steady_clock::now() < deadline &&
-           (frames.empty() || !(frames.back().header.flags & p::FRAME_FINAL))) {
-        auto item = c->receive(SESSION_TIMEOUT);
-        if (!item) break;
-        if (auto* m = std::get_if<p::ServerMessage>(&*item)) {
-            if (auto* pr = std::get_if<p::Progress>(m); pr && pr->taskId == 0)
-                progress.push_back(*pr);
-            continue;
-        }
-        auto* frame = std::get_if<ReceivedFrame>(&*item);
-        if (!frame) continue;
-        c->send(p::FrameAck{0, frame->header.frameId});
-        if (frame->header.inputSeq >= seq && !(frame->header.flags & p::FRAME_INTERACTIVE))
-            frames.push_back(std::move(*frame));
-    }
+    auto [frames, progress] = framesUntilFinal(*c, seq);
     ASSERT_FALSE(frames.empty());
     ASSERT_TRUE(frames.back().header.flags & p::FRAME_FINAL) << "no final frame";
     ASSERT_EQ(frames.size(), 2u) << "on the fly, then with the gradient built";
