@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <deque>
 #include <map>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -305,6 +306,21 @@ FramesAndProgress framesUntilFinal(Client& c, std::uint32_t seq) {
     return out;
 }
 
+// Raw frames and one still pass, `dataset` opened at size^2 with `method`,
+// then an orbit: its seq (nullopt when the dataset did not open).
+std::optional<std::uint32_t> orbitWith(Client& c, const std::string& dataset, int size,
+                                       const p::SetMethod& method) {
+    p::SetQuality quality;
+    quality.encoding = p::Encoding::Raw;
+    quality.stillPasses = 1;
+    c.send(quality);
+    c.send(p::SetViewport{0, static_cast<std::uint32_t>(size), static_cast<std::uint32_t>(size)});
+    c.send(p::OpenDataset{0, dataset});
+    if (!c.waitMessage("dataset_opened", SESSION_TIMEOUT)) return std::nullopt;
+    c.send(method);
+    return c.send(test::orbit(30.0));
+}
+
 // A fine light volume (lightvol at resolution 1 on demo:phantom:64: two
 // faces of 64^3 cells, past what is built whole under a budget) is built
 // over the idle session's turns, a slice budget each (docs/methods/
@@ -316,19 +332,12 @@ FramesAndProgress framesUntilFinal(Client& c, std::uint32_t seq) {
 TEST_F(ProgressiveGLTest, AFineLightVolumeIsBuiltOverTheSessionsTurns) {
     auto c = test::connectTo(*server);
     ASSERT_TRUE(c->handshake().ok());
-    p::SetQuality quality;
-    quality.encoding = p::Encoding::Raw;
-    quality.stillPasses = 1;
-    c->send(quality);
-    c->send(p::SetViewport{0, 64, 64});
-    c->send(p::OpenDataset{0, "demo:phantom:64"});
-    ASSERT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
     p::SetMethod method;
     method.name = "lightvol";
     method.parameters = {{"resolution", 1.0}, {"levelFromImage", "off"}};
-    c->send(method);
-    const std::uint32_t seq = c->send(test::orbit(30.0));
-    auto [frames, progress] = framesUntilFinal(*c, seq);
+    const auto seq = orbitWith(*c, "demo:phantom:64", 64, method);
+    ASSERT_TRUE(seq);
+    auto [frames, progress] = framesUntilFinal(*c, *seq);
     ASSERT_FALSE(frames.empty());
     ASSERT_TRUE(frames.back().header.flags & p::FRAME_FINAL) << "no final frame";
     ASSERT_EQ(frames.size(), 2u) << "the preview, then the frame of the volume built";
@@ -368,18 +377,11 @@ TEST_F(ProgressiveGLTest, AFineLightVolumeIsBuiltOverTheSessionsTurns) {
 TEST_F(ProgressiveGLTest, ALargeVolumesGradientIsBuiltOverTheSessionsTurns) {
     auto c = test::connectTo(*server);
     ASSERT_TRUE(c->handshake().ok());
-    p::SetQuality quality;
-    quality.encoding = p::Encoding::Raw;
-    quality.stillPasses = 1;
-    c->send(quality);
-    c->send(p::SetViewport{0, 48, 48});
-    c->send(p::OpenDataset{0, "demo:phantom:257"});
-    ASSERT_TRUE(c->waitMessage("dataset_opened", SESSION_TIMEOUT).has_value());
     p::SetMethod method;
     method.name = "phong";
-    c->send(method);
-    const std::uint32_t seq = c->send(test::orbit(30.0));
-    auto [frames, progress] = framesUntilFinal(*c, seq);
+    const auto seq = orbitWith(*c, "demo:phantom:257", 48, method);
+    ASSERT_TRUE(seq);
+    auto [frames, progress] = framesUntilFinal(*c, *seq);
     ASSERT_FALSE(frames.empty());
     ASSERT_TRUE(frames.back().header.flags & p::FRAME_FINAL) << "no final frame";
     ASSERT_EQ(frames.size(), 2u) << "on the fly, then with the gradient built";
