@@ -106,13 +106,14 @@ pacs::RetrieveHooks retrievalHooks(const std::weak_ptr<Session>& weak,
 }
 
 // The pyramid build's steps as `progress` messages of the task ("pyramid:
-// building the pyramid: X of Y MB"); 1 is left for dataset_opened.
-std::function<void(double, const std::string&)> pyramidReporter(const std::weak_ptr<Session>& weak,
-                                                                std::uint32_t seq,
-                                                                std::uint32_t taskId) {
-    return [weak, seq, taskId](double fraction, const std::string& stage) {
+// building the pyramid: X of Y MB"); 1 is left for dataset_opened. A
+// session that went away cancels the task, and so the build.
+std::function<void(double, const std::string&)> pyramidReporter(
+    const std::weak_ptr<Session>& weak, const std::shared_ptr<std::atomic<bool>>& cancel,
+    std::uint32_t seq, std::uint32_t taskId) {
+    return [weak, cancel, seq, taskId](double fraction, const std::string& stage) {
         auto self = weak.lock();
-        if (!self) return;
+        if (!self) return cancel->store(true);
         protocol::Progress p;
         p.seq = seq;
         p.taskId = taskId;
@@ -132,11 +133,12 @@ struct SeriesPyramidHooks {
         hooks.cancel = &token;
         hooks.progress = [this, report = std::move(report), cancel = std::move(cancel),
                           lastPercent = -1](double fraction, const std::string& stage) mutable {
-            if (cancel->load()) token.cancel();
             const int percent = static_cast<int>(fraction * 100.0);
-            if (percent == lastPercent) return;
-            lastPercent = percent;
-            report(fraction, stage);
+            if (percent != lastPercent) {
+                lastPercent = percent;
+                report(fraction, stage);
+            }
+            if (cancel->load()) token.cancel();
         };
     }
     SeriesPyramidHooks(const SeriesPyramidHooks&) = delete;
@@ -237,7 +239,7 @@ void Session::on(std::uint32_t, const protocol::OpenSeries& m) {
                                 taskId, cancel, executor = mExecutor] {
             const pacs::RetrieveHooks hooks = retrievalHooks(weak, cancel, m.seq, taskId);
             // A series over the bricking threshold then builds its pyramid.
-            SeriesPyramidHooks pyramidHooks(pyramidReporter(weak, m.seq, taskId), cancel);
+            SeriesPyramidHooks pyramidHooks(pyramidReporter(weak, cancel, m.seq, taskId), cancel);
             runPacsTask(
                 service, taskId,
                 [&] {
