@@ -17,33 +17,68 @@ std::uint16_t normalisedTexel(double value, const ValueRange& range) {
 
 namespace {
 
-// A 16-bit integer volume's texels through a table of its 65536 values:
-// the texels normalisedTexel gives voxel by voxel, several times sooner
-// (the per-voxel conversion was most of a large volume's upload, on the
-// render thread). T is std::uint16_t or std::int16_t.
-template <typename T>
-void normaliseThroughTable(const Volume& volume, const ValueRange& range,
-                           std::vector<std::uint16_t>& out) {
+// Texels are converted and uploaded a slab of slices at a time: the slab
+// stays in cache between the two, and no copy of the whole volume is made
+// (128 MB for 400^3 uint16 before).
+constexpr std::size_t SLAB_TEXELS = std::size_t{1} << 21;
+
+// A 16-bit integer volume's texels come through a table of its 65536
+// values: the texels normalisedTexel gives voxel by voxel, several times
+// sooner (the per-voxel conversion was most of a large volume's upload, on
+// the render thread). Other types convert voxel by voxel.
+std::vector<std::uint16_t> texelTable(const Volume& volume, const ValueRange& range) {
+    if (volume.type != ScalarType::UInt16 && volume.type != ScalarType::Int16) return {};
     std::vector<std::uint16_t> table(65536);
     for (std::size_t bits = 0; bits < table.size(); ++bits) {
-        const auto value = static_cast<T>(static_cast<std::uint16_t>(bits));
-        table[bits] = normalisedTexel(static_cast<double>(value), range);
+        const auto stored = static_cast<std::uint16_t>(bits);
+        const double value = volume.type == ScalarType::Int16
+                                 ? static_cast<double>(static_cast<std::int16_t>(stored))
+                                 : static_cast<double>(stored);
+        table[bits] = normalisedTexel(value, range);
     }
-    const T* in = volume.dataAs<T>();
-    for (std::size_t i = 0; i < out.size(); ++i) out[i] = table[static_cast<std::uint16_t>(in[i])];
+    return table;
 }
 
-void normaliseVoxels(const Volume& volume, const ValueRange& range,
-                     std::vector<std::uint16_t>& out) {
-    if (volume.type == ScalarType::UInt16)
-        return normaliseThroughTable<std::uint16_t>(volume, range, out);
-    if (volume.type == ScalarType::Int16)
-        return normaliseThroughTable<std::int16_t>(volume, range, out);
+// Slices [z0, z0 + slices) as 16-bit texels into `out`.
+void convertSlices(const Volume& volume, const ValueRange& range,
+                   const std::vector<std::uint16_t>& table, int z0, int slices,
+                   std::uint16_t* out) {
+    const std::size_t slice = static_cast<std::size_t>(volume.dims.x) * volume.dims.y;
+    const std::size_t first = static_cast<std::size_t>(z0) * slice;
+    const std::size_t count = static_cast<std::size_t>(slices) * slice;
+    if (!table.empty()) {
+        // uint16 or int16 alike: the table is indexed by the stored bits.
+        const auto* in = volume.dataAs<std::uint16_t>() + first;
+        for (std::size_t i = 0; i < count; ++i) out[i] = table[in[i]];
+        return;
+    }
     std::size_t i = 0;
-    for (int z = 0; z < volume.dims.z; ++z)
+    for (int z = z0; z < z0 + slices; ++z)
         for (int y = 0; y < volume.dims.y; ++y)
             for (int x = 0; x < volume.dims.x; ++x, ++i)
                 out[i] = normalisedTexel(volume.valueAt(x, y, z), range);
+}
+
+Status uploadNormalised(GLuint texture, const Volume& volume, const ValueRange& range) {
+    const glm::ivec3 d = volume.dims;
+    const std::size_t slice = static_cast<std::size_t>(d.x) * static_cast<std::size_t>(d.y);
+    const int slabSlices = static_cast<int>(
+        std::clamp<std::size_t>(SLAB_TEXELS / slice, 1, static_cast<std::size_t>(d.z)));
+    std::vector<std::uint16_t> slab;
+    try {
+        slab.resize(static_cast<std::size_t>(slabSlices) * slice);
+    } catch (const std::bad_alloc&) {
+        return makeError("VolumeTexture::create(): out of memory normalising a slab of " +
+                         std::to_string(slabSlices) + " slices");
+    }
+    const std::vector<std::uint16_t> table = texelTable(volume, range);
+    for (int z0 = 0; z0 < d.z; z0 += slabSlices) {
+        const int slices = std::min(slabSlices, d.z - z0);
+        convertSlices(volume, range, table, z0, slices, slab.data());
+        glTextureSubImage3D(texture, 0, 0, 0, z0, d.x, d.y, slices, GL_RED, GL_UNSIGNED_SHORT,
+                            slab.data());
+    }
+    return {};
 }
 
 }  // namespace
@@ -73,17 +108,8 @@ Result<std::shared_ptr<VolumeTexture>> VolumeTexture::create(const Volume& volum
     } else {
         // Normalise to 16 bits on the CPU: one texture format for all wider
         // types keeps the shaders free of per-type paths.
-        std::vector<std::uint16_t> normalised;
-        try {
-            normalised.resize(volume.voxelCount());
-        } catch (const std::bad_alloc&) {
-            return makeError("VolumeTexture::create(): out of memory normalising " +
-                             std::to_string(volume.voxelCount()) + " voxels");
-        }
-        normaliseVoxels(volume, range, normalised);
+        if (Status s = uploadNormalised(id, volume, range); !s) return s.error();
         result->mInternalFormat = GL_R16;
-        glTextureSubImage3D(id, 0, 0, 0, 0, volume.dims.x, volume.dims.y, volume.dims.z, GL_RED,
-                            GL_UNSIGNED_SHORT, normalised.data());
         result->mScale = 1.0f;
         result->mBias = 0.0f;
         result->mBytes = volume.voxelCount() * 2;
