@@ -45,14 +45,13 @@ PyramidBuildOptions buildOptions(const std::string& id, const Volume& header,
         static_cast<std::uint64_t>(header.voxelCount()) * bytesPerVoxel(header.type);
     PyramidBuildOptions build;
     build.spacing = header.spacing;
-    auto reported = std::make_shared<double>(-1.0);
     auto progress = hooks ? hooks->progress : nullptr;
-    build.progress = [id, bytes, reported, progress](double f) {
+    build.progress = [id, bytes, progress, reported = -1.0](double f) mutable {
         // The job's progress in bytes of the input (the fraction counts the
         // voxels of every level done).
         if (progress) progress(f, pyramidStage(f, bytes));
-        if (f - *reported < 0.1 && f < 1.0) return;
-        *reported = f;
+        if (f - reported < 0.1 && f < 1.0) return;
+        reported = f;
         spdlog::info("dataset {}: pyramid {:.0f}%", id, f * 100.0);
     };
     if (hooks) build.cancel = hooks->cancel;
@@ -74,7 +73,7 @@ bool DatasetCatalog::overBrickingThreshold(glm::ivec3 dims, std::uint64_t bytes)
 std::optional<Volume> DatasetCatalog::brickedHeader(const std::string& id,
                                                     const std::string& source) const {
     if (mBricking.thresholdBytes == 0 || source.starts_with("demo:")) return std::nullopt;
-    // Closed again: openOrBuildPyramid maps it itself when it must build.
+    // Closed again: loadBricked maps it for the pyramid.
     auto mapped = MappedVolumeFile::open(source);
     if (!mapped) return std::nullopt;  // not raw/NRRD: the loaders decide
     if (!overBrickingThreshold(mapped->dims(), mapped->dataBytes())) return std::nullopt;
@@ -97,17 +96,10 @@ std::optional<Result<LoadedDataset>> DatasetCatalog::loadBricked(const std::stri
     const std::filesystem::path cacheDir = id.starts_with(UPLOAD_PREFIX)
                                                ? std::filesystem::path(source).parent_path()
                                                : mBricking.cacheDir;
-    std::error_code ec;
-    std::filesystem::create_directories(cacheDir, ec);
-    spdlog::info("dataset {}: opening bricked ({} MB)", id,
-                 (header->voxelCount() * bytesPerVoxel(header->type)) >> 20);
-    if (hooks && hooks->progress) hooks->progress(0.0, "opening the pyramid cache");
-    const auto start = std::chrono::steady_clock::now();
-    auto cache =
-        openOrBuildPyramid(source, cacheDir / cacheName(source), buildOptions(id, *header, hooks));
-    if (!cache) return Result<LoadedDataset>(cache.error());
-    return openPyramidDataset(id, std::move(cache->file), *header, std::move(cache->warning),
-                              millisecondsSince(start));
+    auto mapped = MappedVolumeFile::open(source);
+    if (!mapped) return Result<LoadedDataset>(mapped.error());
+    return openPyramidDataset(id, *mapped, std::filesystem::path(source).filename().string(),
+                              cacheDir / cacheName(source), *header, hooks);
 }
 
 std::optional<Result<LoadedDataset>> DatasetCatalog::openInMemoryBricked(
@@ -118,25 +110,25 @@ std::optional<Result<LoadedDataset>> DatasetCatalog::openInMemoryBricked(
     // again finds its pyramid.
     auto view = MappedVolumeFile::view(volume, volumeFingerprint(volume));
     if (!view) return std::nullopt;  // a type the pyramid does not hold: whole
-    std::error_code ec;
-    std::filesystem::create_directories(mBricking.cacheDir, ec);
-    spdlog::info("dataset {}: opening bricked from memory ({} MB)", id, volume.byteSize() >> 20);
-    if (hooks && hooks->progress) hooks->progress(0.0, "opening the pyramid cache");
-    const auto start = std::chrono::steady_clock::now();
-    auto cache = openOrBuildPyramid(*view, volume.name, mBricking.cacheDir / cacheName(cacheKey),
-                                    buildOptions(id, volume, hooks));
-    if (!cache) return Result<LoadedDataset>(cache.error());
-    return openPyramidDataset(id, std::move(cache->file), volume, std::move(cache->warning),
-                              millisecondsSince(start));
+    return openPyramidDataset(id, *view, volume.name, mBricking.cacheDir / cacheName(cacheKey),
+                              volume, hooks);
 }
 
-Result<LoadedDataset> DatasetCatalog::openPyramidDataset(const std::string& id, PyramidFile file,
-                                                         const Volume& header, std::string warning,
-                                                         double pyramidMs) const {
-    if (!warning.empty()) spdlog::warn("dataset {}: {}", id, warning);
+Result<LoadedDataset> DatasetCatalog::openPyramidDataset(
+    const std::string& id, const MappedVolumeFile& source, const std::string& sourceName,
+    const std::filesystem::path& cacheFile, const Volume& header, const BuildHooks* hooks) const {
+    std::error_code ec;
+    std::filesystem::create_directories(cacheFile.parent_path(), ec);
+    spdlog::info("dataset {}: opening bricked ({} MB)", id, source.dataBytes() >> 20);
+    if (hooks && hooks->progress) hooks->progress(0.0, "opening the pyramid cache");
+    const auto cacheStart = std::chrono::steady_clock::now();
+    auto cache = openOrBuildPyramid(source, sourceName, cacheFile, buildOptions(id, header, hooks));
+    if (!cache) return cache.error();
+    const double pyramidMs = millisecondsSince(cacheStart);
+    if (!cache->warning.empty()) spdlog::warn("dataset {}: {}", id, cache->warning);
     const auto start = std::chrono::steady_clock::now();
     auto bricked = std::make_shared<BrickedVolume>(
-        std::make_shared<const PyramidFile>(std::move(file)), mBricking.cpuCacheBytes);
+        std::make_shared<const PyramidFile>(std::move(cache->file)), mBricking.cpuCacheBytes);
     bricked->setPlacement({header.origin, header.direction, header.name, header.modality});
     auto proxy = bricked->makeProxy(mBricking.maxTextureEdge, mBricking.proxyBytes);
     if (!proxy) return proxy.error();
@@ -144,7 +136,7 @@ Result<LoadedDataset> DatasetCatalog::openPyramidDataset(const std::string& id, 
     LoadedDataset loaded;
     loaded.bricked = bricked;
     loaded.volume = *proxy;
-    loaded.warning = std::move(warning);
+    loaded.warning = std::move(cache->warning);
     loaded.volumeId = volumeFingerprint(**proxy) ^ bricked->file().header().sourceFingerprint;
     loaded.info = describeVolume(id, **proxy, HISTOGRAM_BINS);
     const double totalMs = millisecondsSince(start);

@@ -30,8 +30,8 @@ namespace obscura {
 // that open the first entry (the web client without ?dataset=) open it.
 inline constexpr const char* FIRST_VIEW_DATASET = "demo:chest-ct";
 
-class BrickedVolume;  // obscura/render/BrickedVolume.h
-class PyramidFile;    // obscura/bricks/PyramidFile.h
+class BrickedVolume;     // obscura/render/BrickedVolume.h
+class MappedVolumeFile;  // obscura/bricks/MappedVolumeFile.h
 
 struct LoadedDataset {
     std::shared_ptr<const Volume> volume;
@@ -185,12 +185,13 @@ class DatasetCatalog {
     void pyramidJobFinished(std::uint32_t taskId);
     // Whether a volume of these dims and bytes opens bricked.
     bool overBrickingThreshold(glm::ivec3 dims, std::uint64_t bytes) const;
-    // The dataset of a pyramid: the bricked volume placed as `header`, its
-    // proxy, description and fingerprint (pyramidMs: the time its cache
-    // took, for the log).
-    Result<LoadedDataset> openPyramidDataset(const std::string& id, PyramidFile file,
-                                             const Volume& header, std::string warning,
-                                             double pyramidMs) const;
+    // The dataset of `source`'s pyramid, opened from `cacheFile` or built
+    // into it (`sourceName` names the source in warnings): the bricked
+    // volume placed as `header`, its proxy, description and fingerprint.
+    Result<LoadedDataset> openPyramidDataset(const std::string& id, const MappedVolumeFile& source,
+                                             const std::string& sourceName,
+                                             const std::filesystem::path& cacheFile,
+                                             const Volume& header, const BuildHooks* hooks) const;
     // The header of a data file that opens bricked (its geometry as the
     // whole-volume loader reads it); nullopt when it loads whole.
     std::optional<Volume> brickedHeader(const std::string& id, const std::string& source) const;
